@@ -1,0 +1,136 @@
+"""The bot interface: everything that sits at an RBT table implements :class:`Bot`.
+
+    >>> import bots
+    >>> bot = bots.load("qmix")
+
+Life cycle, once per game (the runner calls these; a bot never calls the env):
+
+1. ``reset(seat, rng, game)`` — before the game. ``seat`` is ``"blind"`` or ``"sighted"``, ``rng``
+   a seeded ``numpy.random.Generator`` that is the bot's only source of randomness, ``game`` the
+   public :class:`GameInfo` (window, rotate, who moves first).
+2. ``act(observation, info)`` — each time the bot is to move, with exactly what its PettingZoo agent
+   sees then: the observation dict (``"observation"`` planes and ``"action_mask"``) and its infos
+   (for the blind seat, ``info["window"]`` lists the cells sensed this turn). Return a cell 0–8.
+
+A sighted bot may also implement ``policy(board)`` (a probability vector over the 9 cells for a
+full text board) so that it can be an opponent model and be evaluated exactly.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from rbt_arena.belief import History, Observation
+from rbt_arena.rules import INDEX, board_from_text
+
+SEATS = ("blind", "sighted")
+
+
+@dataclass(frozen=True)
+class GameInfo:
+    """What every bot may know before a game starts."""
+
+    window: tuple[int, int] = (2, 2)
+    rotate: bool = False
+    blind_first: bool = True
+
+    def mark(self, seat: str) -> str:
+        """``"X"`` or ``"O"``: the first mover plays X."""
+        return "X" if (seat == "blind") == self.blind_first else "O"
+
+
+class Bot:
+    """Base class of all bots. Subclasses set ``seats`` and implement :meth:`act`.
+
+    ``spec`` is the spec string the bot was loaded from (set by :func:`bots.load`).
+    """
+
+    seats: ClassVar[tuple[str, ...]] = SEATS
+    spec: str = ""
+
+    def reset(self, seat: str, rng: np.random.Generator, game: GameInfo) -> None:
+        """Called before each game; keep the arguments (subclasses call ``super().reset``)."""
+        if seat not in self.seats:
+            raise ValueError(f"{type(self).__name__} cannot sit {seat!r}; it plays {self.seats}")
+        self.seat, self.rng, self.game = seat, rng, game
+
+    def act(self, observation: dict, info: dict) -> int:
+        """Called when it is this bot's turn: return a cell 0–8."""
+        raise NotImplementedError
+
+    def policy(self, board: str) -> np.ndarray | None:
+        """Sighted bots: probabilities over the 9 cells on the full ``board``, or None."""
+        return None
+
+
+def sample(probs: np.ndarray, rng: np.random.Generator) -> int:
+    """Draw a cell from ``probs`` with one uniform number from ``rng``."""
+    cdf = np.cumsum(probs)
+    return int(min(np.searchsorted(cdf, rng.random() * cdf[-1], side="right"), 8))
+
+
+def uniform_over(cells) -> np.ndarray:
+    """The uniform distribution over ``cells`` as a 9-vector."""
+    probs = np.zeros(9)
+    probs[list(cells)] = 1.0 / len(cells)
+    return probs
+
+
+def board_of(observation: dict, game: GameInfo) -> str:
+    """The sighted seat's full board, in text form, from its observation planes."""
+    planes = observation["observation"].reshape(9, 2)
+    own, opp = game.mark("sighted"), game.mark("blind")
+    return "".join(own if p[0] else opp if p[1] else "." for p in planes)
+
+
+def window_of(observation: dict, info: dict, game: GameInfo) -> Observation:
+    """The blind seat's window this turn as ``(cells, contents over .XO)``."""
+    planes = observation["observation"].reshape(9, 4)
+    cells = tuple(int(c) for c in info.get("window", ()))
+    own, opp = game.mark("blind"), game.mark("sighted")
+    return cells, "".join(own if planes[c, 0] else opp if planes[c, 1] else "." for c in cells)
+
+
+class PolicyBot(Bot):
+    """A bot whose move is drawn from an explicit distribution, so it can be evaluated exactly.
+
+    Blind subclasses implement ``blind_policy(history)``: probabilities over the cells given the
+    blind history ``(obs_0, a_0, ..., obs_k)`` (see :mod:`rbt_arena.belief`). Sighted subclasses
+    implement ``policy(board)``. ``act`` keeps the history and samples with the bot's generator.
+    """
+
+    def reset(self, seat: str, rng: np.random.Generator, game: GameInfo) -> None:
+        super().reset(seat, rng, game)
+        self.history: History = ()
+
+    def blind_policy(self, history: History) -> np.ndarray:
+        raise NotImplementedError
+
+    def act(self, observation: dict, info: dict) -> int:
+        if self.seat == "sighted":
+            return sample(self.policy(board_of(observation, self.game)), self.rng)
+        self.history += (window_of(observation, info, self.game),)
+        cell = sample(self.blind_policy(self.history), self.rng)
+        self.history += (cell,)
+        return cell
+
+
+def known_board(history: History, game: GameInfo) -> tuple[int, int]:
+    """``(own, seen)`` masks of the blind seat: its marks and the opponent marks it has seen."""
+    own = sum(1 << a for a in history[1::2])
+    opp = game.mark("sighted")
+    seen = 0
+    for cells, contents in history[0::2]:
+        seen |= sum(1 << c for c, ch in zip(cells, contents) if ch == opp)
+    return own, seen
+
+
+def position(board: str) -> int:
+    """The position number of a legal text board (raises ValueError for an illegal one)."""
+    try:
+        return INDEX[board_from_text(board)]
+    except KeyError:
+        raise ValueError(f"{board!r} is not a reachable tic-tac-toe position") from None

@@ -1,0 +1,84 @@
+"""The paper's blind bots: ``qmix`` (Q-mixture, i.e. QMDP) and ``maxbelief`` (SPEC §4)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from bots.base import GameInfo, PolicyBot, known_board, uniform_over
+from rbt_arena.belief import History, tracker
+from rbt_arena.opponents import canonical
+from rbt_arena.qvalues import check_q, maximisers, mixture_values, most_probable, q_table
+
+
+_DECISIONS: dict[tuple, np.ndarray] = {}  # (bot key, history) -> move distribution; exact
+
+
+class BeliefBot(PolicyBot):
+    """A blind bot that tracks the exact belief and decides from fully observable Q-values.
+
+    Decisions are cached per information state (the belief is a function of the history), so a
+    bot pays for each distinct history once per process.
+    """
+
+    seats = ("blind",)
+
+    def __init__(self, opponent_model: str = "uniform", q: str = "expectimax") -> None:
+        self.opponent_model = canonical(opponent_model)
+        self.q = check_q(q)
+
+    def reset(self, seat: str, rng: np.random.Generator, game: GameInfo) -> None:
+        super().reset(seat, rng, game)
+        self.tracker = tracker(self.opponent_model, game.blind_first)
+        self.Q = q_table(self.opponent_model, self.q)
+        self._key = (type(self).__name__, self.opponent_model, self.q, game.blind_first, self.extra_key())
+
+    def extra_key(self) -> tuple:
+        return ()
+
+    def blind_policy(self, history: History) -> np.ndarray:
+        key = (self._key, history)
+        found = _DECISIONS.get(key)
+        if found is None:
+            own, seen = known_board(history, self.game)
+            allowed = np.array([not (own | seen) >> c & 1 for c in range(9)])
+            belief = self.tracker.belief(history)
+            found = _DECISIONS[key] = self.decide(belief.states, belief.probs, allowed)
+        return found
+
+    def decide(self, states: np.ndarray, probs: np.ndarray, allowed: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+
+class QMixBot(BeliefBot):
+    """The paper's Q-mixture policy: argmax_a Σ_s β(s) Q(s, a) — the QMDP heuristic of Littman,
+    Cassandra & Kaelbling (1995). Ties uniform; cells known to be occupied are never chosen."""
+
+    def decide(self, states, probs, allowed):
+        return uniform_over(maximisers(mixture_values(states, probs, self.Q), allowed))
+
+
+class MaxBeliefBot(BeliefBot):
+    """The paper's alternative: act on the most probable states S_max only.
+
+    ``ties="average"`` (the paper's equation): argmax of the mean Q over S_max.
+    ``ties="sample"``: greedy on one state drawn uniformly from S_max.
+    """
+
+    TIES = ("average", "sample")
+
+    def __init__(self, opponent_model: str = "uniform", q: str = "expectimax", ties: str = "average"):
+        super().__init__(opponent_model, q)
+        if ties not in self.TIES:
+            raise ValueError(f"unknown ties {ties!r}; choose one of: {', '.join(self.TIES)}")
+        self.ties = ties
+
+    def extra_key(self) -> tuple:
+        return (self.ties,)
+
+    def decide(self, states, probs, allowed):
+        top = most_probable(states, probs)
+        if self.ties == "average":
+            return uniform_over(maximisers(self.Q[top].mean(axis=0), allowed))
+        return np.mean([uniform_over(maximisers(self.Q[s], allowed)) for s in top], axis=0)
+
+

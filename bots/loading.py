@@ -1,0 +1,177 @@
+"""Spec strings: one name for a bot everywhere (CLI, configs, Python). SPEC §4.
+
+``NAME[:key=value,...]`` where NAME is a built-in name, an entry point of group
+``rbt_arena.bots``, ``package.module:Class`` or ``path/to/file.py[:Class]``.
+
+    >>> load("maxbelief:ties=sample").ties
+    'sample'
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+import inspect
+import sys
+from importlib.metadata import entry_points
+from pathlib import Path
+from typing import Any
+
+from bots.base import Bot
+from bots.belief_bots import MaxBeliefBot, QMixBot
+from bots.simple import MinimaxBot, RandomBot
+
+BUILTIN: dict[str, type[Bot]] = {
+    "random": RandomBot,
+    "minimax": MinimaxBot,
+    "qmix": QMixBot,
+    "maxbelief": MaxBeliefBot,
+}
+GROUP = "rbt_arena.bots"
+
+
+class BotLoadError(ValueError):
+    """A spec string that does not name a loadable bot; the message says why."""
+
+
+def _plugins() -> dict[str, Any]:
+    return {ep.name: ep for ep in entry_points(group=GROUP)}
+
+
+def available() -> list[str]:
+    """Names usable as NAME: built-ins first, then installed entry points."""
+    return list(BUILTIN) + sorted(set(_plugins()) - set(BUILTIN))
+
+
+def _split(spec: str) -> tuple[str, str]:
+    """``"pkg.mod:Cls:k=v"`` → ``("pkg.mod:Cls", "k=v")``; a segment without '=' is a class name."""
+    head, _, rest = spec.partition(":")
+    if rest:
+        first, _, params = rest.partition(":")
+        if "=" not in first:
+            return f"{head}:{first}", params
+    return head, rest
+
+
+def _parse_params(text: str, spec: str) -> dict[str, str]:
+    params = {}
+    for item in filter(None, (p.strip() for p in text.split(","))):
+        key, eq, value = item.partition("=")
+        if not eq or not key.strip():
+            raise BotLoadError(f"bad parameter {item!r} in bot spec {spec!r}: expected key=value")
+        params[key.strip()] = value.strip()
+    return params
+
+
+def _from_file(path_text: str, cls_name: str | None, spec: str) -> type:
+    path = Path(path_text)
+    if not path.is_file():
+        raise BotLoadError(f"bot file not found: {path_text!r} (in spec {spec!r})")
+    module_name = f"rbt_user_bot_{abs(hash(str(path.resolve())))}"
+    module = sys.modules.get(module_name)
+    if module is None:
+        loader_spec = importlib.util.spec_from_file_location(module_name, path)
+        module = importlib.util.module_from_spec(loader_spec)
+        try:
+            loader_spec.loader.exec_module(module)
+        except Exception as exc:
+            raise BotLoadError(f"could not import bot file {path_text!r}: {exc}") from exc
+        sys.modules[module_name] = module
+    if cls_name:
+        return _attr(module, cls_name, spec)
+    found = [
+        obj
+        for obj in vars(module).values()
+        if inspect.isclass(obj) and issubclass(obj, Bot) and obj.__module__ == module.__name__
+    ]
+    if len(found) != 1:
+        names = ", ".join(c.__name__ for c in found) or "none"
+        raise BotLoadError(
+            f"bot file {path_text!r} must define exactly one Bot subclass or name one with "
+            f"'{path_text}:Class' (found: {names})"
+        )
+    return found[0]
+
+
+def _attr(module: Any, name: str, spec: str) -> Any:
+    try:
+        return getattr(module, name)
+    except AttributeError:
+        raise BotLoadError(f"{module.__name__!r} has no attribute {name!r} (in spec {spec!r})") from None
+
+
+def _resolve(name: str, spec: str) -> type:
+    if name in BUILTIN:
+        return BUILTIN[name]
+    plugins = _plugins()
+    if name in plugins:
+        try:
+            return plugins[name].load()
+        except Exception as exc:
+            raise BotLoadError(f"entry point {name!r} failed to load: {exc}") from exc
+    path_part, _, cls_name = name.partition(":")
+    if path_part.endswith(".py"):
+        return _from_file(path_part, cls_name or None, spec)
+    if cls_name:
+        try:
+            module = importlib.import_module(path_part)
+        except ImportError as exc:
+            raise BotLoadError(f"cannot import module {path_part!r} (in spec {spec!r}): {exc}") from exc
+        return _attr(module, cls_name, spec)
+    raise BotLoadError(
+        f"unknown bot {name!r}; available: {', '.join(available())}, "
+        "or package.module:Class, or path/to/file.py[:Class]"
+    )
+
+
+def _convert(value: str, default: Any, key: str, spec: str) -> Any:
+    try:
+        if isinstance(default, bool):
+            if value.lower() in ("1", "true", "yes", "on"):
+                return True
+            if value.lower() in ("0", "false", "no", "off"):
+                return False
+            raise ValueError
+        if isinstance(default, int):
+            return int(value)
+        if isinstance(default, float):
+            return float(value)
+    except ValueError:
+        raise BotLoadError(
+            f"parameter {key}={value!r} of bot spec {spec!r} must be a {type(default).__name__}"
+        ) from None
+    return value
+
+
+def load(spec: str) -> Bot:
+    """A fresh bot from its spec string, e.g. ``"qmix:opponent_model=epsilon:0.2"``."""
+    if not isinstance(spec, str) or not spec.strip():
+        raise BotLoadError(f"a bot spec must be a non-empty string, got {spec!r}")
+    spec = spec.strip()
+    name, param_text = _split(spec)
+    cls = _resolve(name, spec)
+    if not (inspect.isclass(cls) and issubclass(cls, Bot)):
+        raise BotLoadError(f"{name!r} is not a bot: it must be a subclass of bots.Bot")
+    params = _parse_params(param_text, spec)
+    signature = inspect.signature(cls.__init__)
+    allowed = {
+        p.name: p.default
+        for p in list(signature.parameters.values())[1:]
+        if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)
+    }
+    for key in params:
+        if key not in allowed:
+            names = ", ".join(allowed) or "none"
+            raise BotLoadError(f"bot {name!r} has no parameter {key!r} (parameters: {names})")
+    kwargs = {k: _convert(v, allowed[k], k, spec) for k, v in params.items()}
+    try:
+        bot = cls(**kwargs)
+    except (ValueError, TypeError) as exc:
+        raise BotLoadError(f"bad parameter for bot {name!r}: {exc}") from None
+    bot.spec = spec
+    return bot
+
+
+def seats_of(spec: str) -> tuple[str, ...]:
+    """The seats the bot named by ``spec`` can play."""
+    return tuple(load(spec).seats)

@@ -1,0 +1,38 @@
+"""The two bots that need no belief: ``random`` and ``minimax`` (SPEC §4)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from bots.base import PolicyBot, known_board, position, uniform_over
+from rbt_arena import minimax
+from rbt_arena.opponents import policy_table
+from rbt_arena.rules import FULL, board_from_text, cells_of
+
+
+class RandomBot(PolicyBot):
+    """Uniform over its action mask, in either seat."""
+
+    def policy(self, board: str) -> np.ndarray:
+        return policy_table("uniform")[position(board)].copy()
+
+    def blind_policy(self, history) -> np.ndarray:
+        own, seen = known_board(history, self.game)
+        return uniform_over(cells_of(FULL & ~(own | seen)))
+
+
+class MinimaxBot(PolicyBot):
+    """Perfect tic-tac-toe play on the board it knows.
+
+    Sighted: perfect play on the true board (quicker wins, slower losses), uniform among equally
+    good moves; this is also the ``minimax`` opponent model. Blind: the same search on its known
+    board, unknown cells taken as empty — the naive baseline that ignores hidden information.
+    """
+
+    def policy(self, board: str) -> np.ndarray:
+        board_from_text(board)
+        return policy_table("minimax")[position(board)].copy()
+
+    def blind_policy(self, history) -> np.ndarray:
+        own, seen = known_board(history, self.game)
+        return uniform_over(minimax.best_moves(own, seen))

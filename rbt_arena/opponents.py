@@ -1,0 +1,61 @@
+"""Opponent models: distributions over the sighted seat's move given the full board (SPEC §3).
+
+``uniform`` (uniform over empty cells), ``minimax`` (uniform over the perfect-play moves of
+:mod:`rbt_arena.minimax`) and ``epsilon:<e>`` (minimax with probability 1−e, else uniform).
+
+    >>> table = policy_table("epsilon:0.2")
+    >>> table.shape
+    (5478, 9)
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+from rbt_arena import minimax
+from rbt_arena.rules import EMPTY_CELLS, MOVER, N_POSITIONS, O_MASK, ONGOING, OUTCOME, X, X_MASK
+
+MODELS = ("uniform", "minimax", "epsilon:<e>")
+
+
+def canonical(name: str) -> str:
+    """Validate a model name and return its canonical spelling (``"epsilon:0.2"``)."""
+    if name in ("uniform", "minimax"):
+        return name
+    if isinstance(name, str) and name.startswith("epsilon:"):
+        try:
+            eps = float(name.split(":", 1)[1])
+        except ValueError:
+            eps = -1.0
+        if 0.0 <= eps <= 1.0:
+            return f"epsilon:{eps:g}"
+    raise ValueError(
+        f"unknown opponent model {name!r}; choose one of: uniform, minimax, epsilon:<e> "
+        "with 0 <= e <= 1"
+    )
+
+
+@lru_cache(maxsize=None)
+def policy_table(name: str) -> np.ndarray:
+    """``table[i, c]``: probability that the mover of position ``i`` plays ``c`` (rows of finished
+    positions are zero). Read-only."""
+    name = canonical(name)
+    if name == "uniform":
+        table = EMPTY_CELLS.astype(np.float64)
+    elif name == "minimax":
+        table = np.zeros((N_POSITIONS, 9))
+        for i in range(N_POSITIONS):
+            if OUTCOME[i] == ONGOING:
+                x, o = int(X_MASK[i]), int(O_MASK[i])
+                mine, theirs = (x, o) if MOVER[i] == X else (o, x)
+                table[i, list(minimax.best_moves(mine, theirs))] = 1.0
+    else:
+        eps = float(name.split(":", 1)[1])
+        table = (1 - eps) * policy_table("minimax") + eps * policy_table("uniform")
+    table[OUTCOME != ONGOING] = 0.0
+    sums = table.sum(axis=1, keepdims=True)
+    table = np.divide(table, sums, out=np.zeros_like(table), where=sums > 0)
+    table.flags.writeable = False
+    return table
