@@ -29,8 +29,12 @@ class BeliefBot(PolicyBot):
     def reset(self, seat: str, rng: np.random.Generator, game: GameInfo) -> None:
         super().reset(seat, rng, game)
         self.tracker = tracker(self.opponent_model, game.blind_first)
-        self.Q = q_table(self.opponent_model, self.q)
         self._key = (type(self).__name__, self.opponent_model, self.q, game.blind_first, self.extra_key())
+
+    @property
+    def Q(self) -> np.ndarray:
+        """The fully observable Q table the bot mixes (computed once per process)."""
+        return q_table(self.opponent_model, self.q)
 
     def extra_key(self) -> tuple:
         return ()

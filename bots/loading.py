@@ -46,7 +46,7 @@ def available() -> list[str]:
 def _split(spec: str) -> tuple[str, str]:
     """``"pkg.mod:Cls:k=v"`` → ``("pkg.mod:Cls", "k=v")``; a segment without '=' is a class name."""
     head, _, rest = spec.partition(":")
-    if rest:
+    if rest and head not in BUILTIN and head not in _plugins():
         first, _, params = rest.partition(":")
         if "=" not in first:
             return f"{head}:{first}", params

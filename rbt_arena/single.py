@@ -62,6 +62,12 @@ class SingleAgentEnv(gymnasium.Env):
         self.agent = BLIND if seat == "blind" else SIGHTED
         self.other = SIGHTED if seat == "blind" else BLIND
         self.opponent = _as_bot(opponent)
+        other_seat = "sighted" if seat == "blind" else "blind"
+        if other_seat not in getattr(self.opponent, "seats", (other_seat,)):
+            raise ValueError(
+                f"opponent {getattr(self.opponent, 'spec', '') or opponent!r} cannot sit "
+                f"{other_seat}; it plays {tuple(self.opponent.seats)}"
+            )
         self.aec = raw_env(**env_kwargs)
         self.render_mode = self.aec.render_mode
         self.observation_space = self.aec.observation_space(self.agent)
@@ -76,11 +82,8 @@ class SingleAgentEnv(gymnasium.Env):
         super().reset(seed=seed)
         env_seed, bot_seed = (int(s) for s in self.np_random.integers(2**63, size=2))
         self.aec.reset(seed=env_seed)
-        self.opponent.reset(
-            "blind" if self.other == BLIND else "sighted",
-            np.random.default_rng(bot_seed),
-            self._game_info(),
-        )
+        other_seat = "blind" if self.other == BLIND else "sighted"
+        self.opponent.reset(other_seat, np.random.default_rng(bot_seed), self._game_info())
         self._play_opponent()
         return self.aec.observe(self.agent), dict(self.aec.infos[self.agent])
 

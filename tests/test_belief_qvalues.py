@@ -1,0 +1,165 @@
+"""Beliefs and Q-values against the paper's example and independent brute force (SPEC §3)."""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import bots
+from bots.base import GameInfo
+from rbt_arena.belief import posterior
+from rbt_arena.qvalues import q_table
+from rbt_arena.rules import INDEX, N_POSITIONS, board_from_text, placements
+
+LINES = [(0, 1, 2), (3, 4, 5), (6, 7, 8), (0, 3, 6), (1, 4, 7), (2, 5, 8), (0, 4, 8), (2, 4, 6)]
+
+
+def test_there_are_5478_positions():
+    assert N_POSITIONS == 5478
+
+
+def test_paper_figure_1_golden_belief():
+    belief = posterior([4, 1], [([0, 1, 3, 4], "...X"), ([1, 2, 4, 5], "X.XO")])
+    assert belief == {
+        "OX..XO...": 0.125,
+        ".X.OXO...": 0.125,
+        ".X..XOO..": 0.25,
+        ".X..XO.O.": 0.25,
+        ".X..XO..O": 0.25,
+    }
+
+
+def test_posterior_sighted_first_and_errors():
+    belief = posterior([], [([4], "X")], blind_first=False)
+    assert belief == {"....X....": 1.0}  # the first mover, sighted here, plays X
+    belief = posterior([], [([0], ".")], blind_first=False)
+    assert len(belief) == 8 and abs(sum(belief.values()) - 1) < 1e-12
+    with pytest.raises(ValueError, match="expected 1 windows"):
+        posterior([4], [])
+    with pytest.raises(ValueError, match="no board"):
+        posterior([4], [([4], ".")])
+    with pytest.raises(ValueError, match="characters"):
+        posterior([4], [([0, 1], "Z.")])
+
+
+def test_placements():
+    assert len(placements((2, 2))) == 4
+    assert len(placements((3, 1))) == 3 and placements((3, 1))[0] == (0, 3, 6)
+    assert len(placements((3, 1), rotate=True)) == 6
+    assert len(placements((2, 2), rotate=True)) == 4
+    assert len(placements((0, 0))) == 16 and placements((0, 0))[0] == ()
+    assert placements((3, 3)) == (tuple(range(9)),)
+    for r in range(4):
+        for c in range(4):
+            assert len(placements((r, c))) == (4 - r) * (4 - c)
+
+
+# --- an independent expectimax over text boards -------------------------------------------
+
+
+def _won(board: str, mark: str) -> bool:
+    return any(all(board[i] == mark for i in line) for line in LINES)
+
+
+@lru_cache(maxsize=None)
+def _brute_v(board: str, me: str) -> float:
+    return max(_brute_q(board, me, a) for a in range(9))
+
+
+@lru_cache(maxsize=None)
+def _brute_q(board: str, me: str, a: int) -> float:
+    if board[a] != ".":
+        return -1.0
+    them = "O" if me == "X" else "X"
+    after = board[:a] + me + board[a + 1 :]
+    if _won(after, me):
+        return 1.0
+    empty = [i for i, ch in enumerate(after) if ch == "."]
+    if not empty:
+        return 0.0
+    total = 0.0
+    for b in empty:
+        reply = after[:b] + them + after[b + 1 :]
+        if _won(reply, them):
+            total -= 1.0
+        elif "." not in reply:
+            total += 0.0
+        else:
+            total += _brute_v(reply, me)
+    return total / len(empty)
+
+
+def test_uniform_q_on_the_empty_board_matches_brute_force():
+    Q = q_table("uniform")
+    assert np.allclose(Q[0], [_brute_q("." * 9, "X", a) for a in range(9)], atol=1e-12)
+    for text in ("X...O....", "XO..X...O", "....X..O."):
+        x, o = board_from_text(text)
+        me = "X" if text.count("X") == text.count("O") else "O"
+        assert np.allclose(Q[INDEX[(x, o)]], [_brute_q(text, me, a) for a in range(9)], atol=1e-12)
+
+
+def test_q_spot_checks():
+    Q, Qm = q_table("uniform"), q_table("uniform", "minimax")
+    row = INDEX[board_from_text("XX.OO....")]  # X to move: 2 wins at once
+    assert Q[row, 2] == 1.0 and Qm[row, 2] == 1.0
+    assert all(Q[row, c] == -1.0 and Qm[row, c] == -1.0 for c in (0, 1, 3, 4))  # occupied
+    # X to move, no win of its own; O threatens 2 (0-1-2) and 8 (0-4-8): a forced loss.
+    forced = INDEX[board_from_text("OO.XOX.X.")]
+    assert Qm[forced].max() == -1.0
+    # Against the uniform model, blocking at 2 (or 8) leaves O two cells: one wins for O, the
+    # other lets X complete 2-5-8. Playing 6 leaves O two winning cells.
+    assert list(Q[forced, [2, 6, 8]]) == [0.0, -1.0, 0.0]
+
+
+def test_minimax_q_is_adversarial_and_never_above_expectimax():
+    Q, Qm = q_table("uniform"), q_table("uniform", "minimax")
+    assert set(np.unique(Qm)) <= {-1.0, 0.0, 1.0}
+    assert np.all(Qm <= Q + 1e-12)
+    assert np.all(Qm[0] == 0.0)  # tic-tac-toe is a draw
+
+
+# --- the bot's belief is the posterior of its history -------------------------------------
+
+MODELS = ["uniform", "minimax", "epsilon:0.3"]
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    model=st.sampled_from(MODELS),
+    window=st.sampled_from(["1x1", "2x1", "2x2", "3x1", "3x2"]),
+    blind_first=st.booleans(),
+    seed=st.integers(0, 2**31),
+)
+def test_qmix_belief_equals_posterior_and_contains_the_true_board(model, window, blind_first, seed):
+    import rbt_arena
+
+    env = rbt_arena.raw_env(window=window, blind_first=blind_first)
+    env.reset(seed=seed)
+    blind = bots.load(f"qmix:opponent_model={model}")
+    sighted = bots.load("minimax" if model == "minimax" else "random")
+    game = GameInfo(env.window, False, blind_first)
+    rng = np.random.default_rng(seed)
+    blind.reset("blind", rng, game)
+    sighted.reset("sighted", rng, game)
+    windows, moves = [], []
+    while env.reason is None:
+        agent = env.agent_selection
+        obs, info = env.observe(agent), dict(env.infos[agent])
+        if agent == "blind_0":
+            cells = info["window"]
+            windows.append((cells, "".join(env.board[c] for c in cells)))
+            move = blind.act(obs, info)
+            tracked = blind.tracker.belief(blind.history[:-1]).as_dict()
+            # posterior() takes the windows shown after sighted moves: not the opening one.
+            expected = posterior(moves, windows[1:] if blind_first else windows, model, blind_first)
+            assert tracked.keys() == expected.keys()
+            assert all(abs(tracked[k] - expected[k]) < 1e-12 for k in tracked)
+            assert env.board in tracked
+            moves.append(move)
+        else:
+            move = sighted.act(obs, info)
+        env.step(move)

@@ -1,0 +1,251 @@
+"""The bot interface, the built-in bots, loading by spec string, and the game runner (SPEC §4)."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import bots
+import rbt_arena
+from bots.base import GameInfo
+from bots.play import play_game, seeds
+from rbt_arena.qvalues import maximisers, q_table
+from rbt_arena.rules import INDEX, board_from_text
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def readme_bot(tmp_path: Path) -> Path:
+    """The bot of README's "Write your own bot" section, written to a file as a user would."""
+    text = (ROOT / "README.md").read_text()
+    section = text.split("## Write your own bot", 1)[1]
+    code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
+    path = tmp_path / "my_bot.py"
+    path.write_text(code)
+    return path
+
+
+def test_readme_bot_is_about_15_lines_and_loads(tmp_path):
+    path = readme_bot(tmp_path)
+    lines = [ln for ln in path.read_text().splitlines() if ln.strip()]
+    assert len(lines) <= 20
+    bot = bots.load(str(path))
+    assert isinstance(bot, bots.Bot) and bot.seats == ("blind", "sighted")
+    assert bots.load(f"{path}:shuffle=true").shuffle is True
+
+
+SPECS = ["random", "minimax", "qmix", "maxbelief", "maxbelief:ties=sample", "qmix:opponent_model=epsilon:0.2,q=minimax"]
+
+
+@pytest.mark.parametrize("spec", SPECS + ["README"])
+def test_every_bot_plays_1000_games_in_each_seat(spec, tmp_path):
+    if spec == "README":
+        spec = str(readme_bot(tmp_path))
+    bot = bots.load(spec)
+    for seat in bot.seats:
+        other = bots.load("random")
+        for i in range(1000):
+            game = GameInfo(((1, 1), (2, 1), (2, 2), (3, 1), (3, 2))[i % 5], i % 3 == 0, i % 2 == 0)
+            pair = (bot, other) if seat == "blind" else (other, bot)
+            rec = play_game(*pair, game, seed=i)
+            assert rec.reason in ("win", "draw", "illegal"), rec.error
+            assert rec.error is None
+
+
+@settings(max_examples=400, deadline=None)
+@given(seed=st.integers(0, 2**40), window=st.sampled_from(["0x0", "1x1", "2x2", "3x3"]), blind_first=st.booleans())
+def test_minimax_never_loses_tic_tac_toe(seed, window, blind_first):
+    from rbt_arena.rules import parse_window
+
+    game = GameInfo(parse_window(window), False, blind_first)
+    for blind in ("random", "minimax"):
+        rec = play_game(bots.load(blind), bots.load("minimax"), game, seed)
+        assert rec.winner != "blind"
+
+
+def test_minimax_prefers_quick_wins_and_blocks():
+    bot = bots.load("minimax")
+    p = bot.policy("XX.OO....")  # X... as sighted O to move? counts equal means X to move
+    assert list(np.flatnonzero(p)) == [2]
+    p = bot.policy("XX.O.....")  # O to move: must block at 2
+    assert list(np.flatnonzero(p)) == [2]
+    with pytest.raises(ValueError, match="reachable"):
+        bot.policy("XXX......")
+
+
+@pytest.mark.parametrize("spec", ["qmix", "maxbelief", "maxbelief:ties=sample"])
+def test_belief_bots_with_a_full_window_play_the_fully_observable_optimum(spec):
+    Q = q_table("uniform")
+    env = rbt_arena.raw_env(window="3x3")
+    bot, opp = bots.load(spec), bots.load("random")
+    for game_no in range(300):
+        env.reset(seed=game_no)
+        game = GameInfo((3, 3), False, True)
+        bot.reset("blind", np.random.default_rng(game_no), game)
+        opp.reset("sighted", np.random.default_rng(game_no + 1), game)
+        while env.reason is None:
+            agent = env.agent_selection
+            obs, info = env.observe(agent), dict(env.infos[agent])
+            if agent == "blind_0":
+                state = INDEX[board_from_text(env.board)]
+                move = bot.act(obs, info)
+                chosen = set(np.flatnonzero(bot.blind_policy(bot.history[:-1])))
+                assert chosen == set(maximisers(Q[state], obs["action_mask"].astype(bool)))
+            else:
+                move = opp.act(obs, info)
+            env.step(move)
+
+
+def test_maxbelief_ties_average_versus_sample_on_a_hand_made_belief():
+    """Two equally likely states; ``average`` takes the argmax of the mean, ``sample`` mixes the
+    two greedy choices."""
+    Q = q_table("uniform")
+    a, b = INDEX[board_from_text("XX.OO....")], INDEX[board_from_text("XO.XO....")]
+    states, probs = np.array([a, b]), np.array([0.5, 0.5])
+    allowed = np.ones(9, dtype=bool)
+    avg = bots.load("maxbelief").decide(states, probs, allowed)
+    smp = bots.load("maxbelief:ties=sample").decide(states, probs, allowed)
+    mean = (Q[a] + Q[b]) / 2
+    assert set(np.flatnonzero(avg)) == set(maximisers(mean))
+    assert smp[2] == 0.5 and smp[6] == 0.5  # a wins at 2, b wins at 6
+    qmix = bots.load("qmix").decide(states, probs, allowed)
+    assert np.allclose(qmix, avg)  # with only maximal states, the two agree
+
+
+# --- the runner ----------------------------------------------------------------------------
+
+
+def _wrapped_record(blind_spec, sighted_spec, game: GameInfo, seed: int):
+    env = rbt_arena.env(window=game.window, rotate=game.rotate, blind_first=game.blind_first)
+    env_seed, blind_rng, sighted_rng = seeds(seed)
+    env.reset(seed=env_seed)
+    players = {"blind_0": bots.load(blind_spec), "sighted_0": bots.load(sighted_spec)}
+    players["blind_0"].reset("blind", blind_rng, game)
+    players["sighted_0"].reset("sighted", sighted_rng, game)
+    for agent in env.agent_iter():
+        obs, _, term, trunc, info = env.last()
+        env.step(None if term or trunc else players[agent].act(obs, info))
+    raw = env.unwrapped
+    return raw.moves, [list(w) for w in raw.windows], raw.reason
+
+
+@pytest.mark.parametrize("pair", [("qmix", "random"), ("random", "minimax"), ("maxbelief:ties=sample", "random")])
+def test_fast_runner_matches_the_wrapped_env(pair):
+    for i in range(1000):
+        game = GameInfo(((1, 1), (2, 2), (3, 2))[i % 3], i % 4 == 0, i % 5 != 0)
+        rec = play_game(bots.load(pair[0]), bots.load(pair[1]), game, seed=i)
+        assert (rec.moves, rec.windows, rec.reason) == _wrapped_record(*pair, game, i)
+
+
+def test_same_seed_same_game_and_different_seeds_differ():
+    game = GameInfo()
+    a = [play_game(bots.load("qmix"), bots.load("random"), game, s).moves for s in range(20)]
+    b = [play_game(bots.load("qmix"), bots.load("random"), game, s).moves for s in range(20)]
+    assert a == b and len({tuple(m) for m in a}) > 5
+
+
+class Raiser(bots.Bot):
+    def act(self, observation, info):
+        raise RuntimeError("boom")
+
+
+class FortyTwo(bots.Bot):
+    def act(self, observation, info):
+        return 42
+
+
+class Sleeper(bots.Bot):
+    def act(self, observation, info):
+        import time
+
+        time.sleep(5)
+        return 0
+
+
+@pytest.mark.parametrize("bot, text", [(Raiser(), "RuntimeError: boom"), (FortyTwo(), "42"), (Sleeper(), "time limit")])
+def test_faulty_bots_forfeit(bot, text):
+    for seat in ("blind", "sighted"):
+        pair = (bot, bots.load("random")) if seat == "blind" else (bots.load("random"), bot)
+        rec = play_game(*pair, GameInfo(), seed=1, move_timeout=0.2)
+        assert rec.reason == "forfeit" and rec.winner != seat and text in rec.error
+
+
+# --- loading -------------------------------------------------------------------------------
+
+
+def test_available_lists_the_builtins():
+    assert bots.available()[:4] == ["random", "minimax", "qmix", "maxbelief"]
+
+
+def test_parameters_are_converted_and_specs_kept():
+    bot = bots.load("qmix:opponent_model=epsilon:0.2,q=minimax")
+    assert (bot.opponent_model, bot.q, bot.spec) == ("epsilon:0.2", "minimax", "qmix:opponent_model=epsilon:0.2,q=minimax")
+    assert bots.load("random") is not bots.load("random")
+
+
+@pytest.mark.parametrize(
+    "spec, message",
+    [
+        ("nobody", r"unknown bot 'nobody'; available: random, minimax, qmix, maxbelief"),
+        ("maxbelief:ties=coin", r"unknown ties 'coin'; choose one of: average, sample"),
+        ("qmix:opponent_model=smart", r"unknown opponent model 'smart'; choose one of: uniform, minimax"),
+        ("qmix:q=deep", r"unknown q 'deep'; choose one of: expectimax, minimax"),
+        ("qmix:depth=3", r"bot 'qmix' has no parameter 'depth' \(parameters: opponent_model, q\)"),
+        ("qmix:fast", r"bad parameter 'fast'"),
+        ("missing/file.py", r"bot file not found"),
+        ("json:JSONDecoder", r"'json:JSONDecoder' is not a bot"),
+        ("json:Nope", r"'json' has no attribute 'Nope'"),
+        ("no_such_module_xyz:Bot", r"cannot import module 'no_such_module_xyz'"),
+        ("", r"non-empty string"),
+    ],
+)
+def test_loading_errors_say_what_is_wrong(spec, message):
+    with pytest.raises(bots.BotLoadError, match=message):
+        bots.load(spec)
+
+
+def test_file_errors(tmp_path):
+    two = tmp_path / "two.py"
+    two.write_text("from bots import Bot\nclass A(Bot): pass\nclass B(Bot): pass\n")
+    with pytest.raises(bots.BotLoadError, match="exactly one Bot subclass.*A, B"):
+        bots.load(str(two))
+    assert type(bots.load(f"{two}:B")).__name__ == "B"
+    broken = tmp_path / "broken.py"
+    broken.write_text("this is not python\n")
+    with pytest.raises(bots.BotLoadError, match="could not import bot file"):
+        bots.load(str(broken))
+    typed = tmp_path / "typed.py"
+    typed.write_text("from bots import Bot\nclass T(Bot):\n    def __init__(self, depth: int = 2, on: bool = False):\n        self.depth, self.on = depth, on\n")
+    bot = bots.load(f"{typed}:depth=5,on=yes")
+    assert (bot.depth, bot.on) == (5, True)
+    with pytest.raises(bots.BotLoadError, match="depth='x'.*must be a int"):
+        bots.load(f"{typed}:depth=x")
+
+
+def test_entry_point_plugins_and_module_class(tmp_path):
+    pkg = tmp_path / "rbt_plugin_demo"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("from bots import Bot\nclass Demo(Bot):\n    def act(self, o, i):\n        return 4\n")
+    dist = tmp_path / "rbt_plugin_demo-1.0.dist-info"
+    dist.mkdir()
+    (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: rbt-plugin-demo\nVersion: 1.0\n")
+    (dist / "entry_points.txt").write_text("[rbt_arena.bots]\ndemo = rbt_plugin_demo:Demo\n")
+    code = textwrap.dedent(
+        """
+        import bots
+        print(bots.available())
+        print(type(bots.load("demo")).__name__, type(bots.load("rbt_plugin_demo:Demo")).__name__)
+        """
+    )
+    out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True,
+                         env={**__import__("os").environ, "PYTHONPATH": str(tmp_path)})
+    assert out.returncode == 0, out.stderr
+    assert "'demo'" in out.stdout and "Demo Demo" in out.stdout

@@ -1,0 +1,1 @@
+"""Round-robin tournaments of RBT bots: schedule, SQLite store, statistics and reports."""
