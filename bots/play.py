@@ -117,7 +117,7 @@ def play_game(
             env.step(check_action(f"{seat_of[current]} bot {record.blind if current == BLIND else record.sighted}", move))
     except MoveTimeout:
         _forfeit(record, seat_of[current], f"{seat_of[current]} bot exceeded the move time limit of {move_timeout} s")
-    except Exception as exc:  # any bot fault ends only this game
+    except (Exception, SystemExit) as exc:  # any bot fault ends only this game
         _forfeit(record, seat_of[current], f"{seat_of[current]} bot failed: {type(exc).__name__}: {exc}")
     else:
         record.reason = env.reason

@@ -7,8 +7,7 @@ import sys
 from typing import Sequence
 
 
-class UserError(Exception):
-    """A mistake in what the user asked for; printed as one line, exit status 2."""
+from rbt_arena.errors import UserError
 
 
 def _window(text: str) -> tuple[int, int]:

@@ -24,7 +24,10 @@ def wilson(successes: float, n: int, z: float = Z95) -> tuple[float, float]:
     p = successes / n
     centre = (p + z * z / (2 * n)) / (1 + z * z / n)
     half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-    return max(0.0, centre - half), min(1.0, centre + half)
+    # At p = 0 or 1 the bound is exactly 0 or 1; rounding would leave it a hair inside.
+    lo = 0.0 if successes <= 0 else max(0.0, centre - half)
+    hi = 1.0 if successes >= n else min(1.0, centre + half)
+    return lo, hi
 
 
 def mean_ci(values: Sequence[float], z: float = Z95) -> tuple[float, float]:
@@ -86,10 +89,14 @@ def fit_elo(
         cov = np.linalg.pinv(info)
         step = cov @ grad
         theta = theta + step
-        if prior_sd is None:
-            theta[:n] -= theta[:n].mean()
         if np.abs(step).max() < 1e-9:
             break
+    # Only differences of ratings are identified: report them about their mean, with the
+    # covariance projected onto that sum-zero subspace (the prior's pull on the mean drops out).
+    theta[:n] -= theta[:n].mean()
+    proj = np.eye(n + 1)
+    proj[:n, :n] -= 1.0 / n
+    cov = proj @ cov @ proj.T
     se = np.sqrt(np.clip(np.diag(cov), 0, None))
     return EloFit(
         names,

@@ -1,0 +1,235 @@
+"""The tournament manager end to end: resume, kill -9, determinism, faults, user errors."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from tournaments.schedule import game_seed, pairings
+from tournaments.stats import fit_elo, mean_ci, wilson
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def rbt(*args, cwd, timeout=300, check=True):
+    proc = subprocess.run([sys.executable, "-m", "rbt_arena.cli", *args], cwd=cwd, capture_output=True,
+                          text=True, timeout=timeout)
+    if check:
+        assert proc.returncode == 0, proc.stderr
+    return proc
+
+
+def small_config(tmp_path: Path, **extra) -> Path:
+    body = {"bots": '["qmix", "random", "minimax"]', "window": '"2x2"', "games": "30", "seed": "7", **extra}
+    path = tmp_path / "small.toml"
+    path.write_text("".join(f"{k} = {v}\n" for k, v in body.items()))
+    return path
+
+
+def test_rerun_plays_nothing_and_prints_the_same_tables(tmp_path):
+    cfg = small_config(tmp_path)
+    first = rbt("tournament", str(cfg), "--jobs", "2", cwd=tmp_path)
+    assert "180 to play" in first.stderr
+    second = rbt("tournament", str(cfg), "--jobs", "2", cwd=tmp_path)
+    assert "180 of 180 games stored, 0 to play" in second.stderr
+    assert "played" not in second.stderr
+    assert first.stdout == second.stdout
+    assert "Crosstable" in first.stdout and "Standings" in first.stdout
+    out = tmp_path / "results" / "small"
+    for name in ("results.json", "standings.csv", "crosstable.csv", "report.md", "crosstable.png"):
+        assert (out / name).stat().st_size > 0
+    results = json.loads((out / "results.json").read_text())
+    assert {(p["blind"], p["sighted"]) for p in results["pairings"]} == {
+        (b, s) for b in ("qmix", "random", "minimax") for s in ("random", "minimax")}
+    for p in results["pairings"]:
+        assert p["games"] == 30 == p["blind_wins"] + p["draws"] + p["sighted_wins"]
+    keys = {"bot", "games", "wins", "draws", "losses", "win_rate", "win_rate_ci95", "score", "elo", "elo_se"}
+    assert all(keys <= set(s) for s in results["standings"])
+
+
+def test_same_results_with_one_or_two_jobs(tmp_path):
+    cfg = small_config(tmp_path)
+    rbt("tournament", str(cfg), "--jobs", "1", "--db", "one.sqlite", "--out", "one", cwd=tmp_path)
+    rbt("tournament", str(cfg), "--jobs", "2", "--db", "two.sqlite", "--out", "two", cwd=tmp_path)
+    assert (tmp_path / "one/results.json").read_text() == (tmp_path / "two/results.json").read_text()
+    rows = lambda db: sqlite3.connect(tmp_path / db).execute(
+        "SELECT blind, sighted, game_index, seed, moves, windows, reason, winner FROM games ORDER BY 1, 2, 3").fetchall()
+    assert rows("one.sqlite") == rows("two.sqlite")
+
+
+def _count(db: Path) -> int:
+    try:
+        return sqlite3.connect(db, timeout=5).execute("SELECT count(*) FROM games").fetchone()[0]
+    except sqlite3.Error:
+        return 0
+
+
+@pytest.mark.parametrize("kill_after", [1, 700, 1800])
+def test_kill_minus_nine_then_resume_gives_the_uninterrupted_result(tmp_path, kill_after):
+    cfg = small_config(tmp_path, bots='["qmix", "random"]', games="1200")
+    args = [sys.executable, "-m", "rbt_arena.cli", "tournament", str(cfg), "--jobs", "2"]
+    proc = subprocess.Popen([*args, "--db", "killed.sqlite", "--out", "killed"], cwd=tmp_path,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    db = tmp_path / "killed.sqlite"
+    deadline = time.time() + 120
+    while _count(db) < kill_after and proc.poll() is None and time.time() < deadline:
+        time.sleep(0.01)
+    os.killpg(proc.pid, signal.SIGKILL)  # the tournament and its workers, mid-game
+    proc.wait()
+    stored = _count(db)
+    assert stored < 2400, "the run finished before it could be killed"
+    rbt("tournament", str(cfg), "--jobs", "2", "--db", "killed.sqlite", "--out", "killed", cwd=tmp_path)
+    rbt("tournament", str(cfg), "--jobs", "2", "--db", "clean.sqlite", "--out", "clean", cwd=tmp_path)
+    assert (tmp_path / "killed/results.json").read_text() == (tmp_path / "clean/results.json").read_text()
+    conn = sqlite3.connect(db)
+    assert conn.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
+    assert conn.execute("SELECT count(*), count(DISTINCT blind || '|' || sighted || '|' || game_index) FROM games").fetchone() == (2400, 2400)
+
+
+FAULTY = '''
+import os, time
+from bots import Bot
+
+class Raises(Bot):
+    seats = ("blind",)
+    def act(self, observation, info):
+        raise RuntimeError("deliberate failure")
+
+class FortyTwo(Bot):
+    seats = ("blind",)
+    def act(self, observation, info):
+        return 42
+
+class Letter(Bot):
+    seats = ("blind",)
+    def act(self, observation, info):
+        return "a"
+
+class Sleeper(Bot):
+    seats = ("blind",)
+    def act(self, observation, info):
+        time.sleep(3)
+        return 0
+
+class Crasher(Bot):
+    seats = ("blind",)
+    def act(self, observation, info):
+        os._exit(3)
+'''
+
+
+def test_faulty_bots_forfeit_and_the_rest_finish(tmp_path):
+    (tmp_path / "faulty.py").write_text(FAULTY)
+    specs = [f"faulty.py:{c}" for c in ("Raises", "FortyTwo", "Letter", "Sleeper", "Crasher")] + ["qmix", "random"]
+    proc = rbt("tournament", "--bots", ",".join(specs), "--games", "3", "--move-timeout", "0.3", "--jobs", "2",
+               "--out", "out", cwd=tmp_path, timeout=300)
+    results = json.loads((tmp_path / "out/results.json").read_text())
+    by_pair = {(p["blind"], p["sighted"]): p for p in results["pairings"]}
+    for spec in specs[:5]:
+        p = by_pair[(spec, "random")]
+        assert p["games"] == 3 and p["forfeits"] == 3 and p["sighted_wins"] == 3, p
+    assert by_pair[("qmix", "random")]["forfeits"] == 0 and by_pair[("qmix", "random")]["games"] == 3
+    errors = dict(sqlite3.connect(tmp_path / "results/default.sqlite").execute(
+        "SELECT blind, error FROM games WHERE sighted = 'random' AND game_index = 0"))
+    assert "RuntimeError: deliberate failure" in errors["faulty.py:Raises"]
+    assert "got 42" in errors["faulty.py:FortyTwo"]
+    assert "'a'" in errors["faulty.py:Letter"]
+    assert "time limit of 0.3 s" in errors["faulty.py:Sleeper"]
+    assert "crashed its worker" in errors["faulty.py:Crasher"]
+    assert errors["qmix"] is None
+    assert "Traceback" not in proc.stderr
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--bots", "qmix,nobody"], "unknown bot 'nobody'"),
+        (["--window", "4x4"], "window rows and cols must each be 0..3"),
+        (["missing.toml"], "config file not found: missing.toml"),
+        (["bad.toml"], "is not valid TOML"),
+        (["typo.toml"], "unknown key(s) gmaes"),
+        (["--db", "foreign.sqlite"], "not an RBT Arena store"),
+        (["--bots", "qmix,maxbelief"], "no pairing"),
+        (["--games", "0"], "at least 1"),
+    ],
+)
+def test_user_errors_exit_2_with_one_line(tmp_path, args, message):
+    (tmp_path / "bad.toml").write_text("bots = [qmix\n")
+    (tmp_path / "typo.toml").write_text("gmaes = 3\n")
+    (tmp_path / "foreign.sqlite").write_bytes(b"my precious data\n")
+    proc = rbt("tournament", *args, cwd=tmp_path, check=False)
+    assert proc.returncode == 2
+    assert message in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1 and "Traceback" not in proc.stderr
+    assert (tmp_path / "foreign.sqlite").read_bytes() == b"my precious data\n"
+
+
+def test_a_store_from_another_tournament_is_refused_untouched(tmp_path):
+    rbt("tournament", "--bots", "random", "--games", "2", "--db", "t.sqlite", cwd=tmp_path)
+    proc = rbt("tournament", "--bots", "random", "--games", "3", "--db", "t.sqlite", cwd=tmp_path, check=False)
+    assert proc.returncode == 2 and "holds a different tournament (games: store has 2, asked 3)" in proc.stderr
+    other = tmp_path / "other.sqlite"
+    sqlite3.connect(other).execute("CREATE TABLE x (y)")
+    proc = rbt("tournament", "--db", "other.sqlite", cwd=tmp_path, check=False)
+    assert proc.returncode == 2 and "not an RBT Arena store" in proc.stderr
+    assert sqlite3.connect(tmp_path / "t.sqlite").execute("SELECT count(*) FROM games").fetchone()[0] == 2
+
+
+# --- schedule and statistics ---------------------------------------------------------------
+
+
+def test_pairings_and_seeds():
+    seats = {"qmix": ("blind",), "random": ("blind", "sighted"), "minimax": ("blind", "sighted")}
+    assert pairings(["qmix", "random", "minimax"], seats) == [
+        ("qmix", "random"), ("qmix", "minimax"), ("random", "random"), ("random", "minimax"),
+        ("minimax", "random"), ("minimax", "minimax")]
+    assert game_seed(0, "qmix", "random", 3) == game_seed(0, "qmix", "random", 3)
+    assert len({game_seed(0, "qmix", "random", i) for i in range(1000)}) == 1000
+    assert game_seed(0, "qmix", "random", 0) != game_seed(1, "qmix", "random", 0)
+    assert 0 <= game_seed(5, "a", "b", 9) < 2**63
+
+
+def test_wilson_interval_by_hand():
+    # p = 0.8, n = 10, z = 1.96: centre (0.8 + 0.19208) / 1.38416, half-width 0.26...
+    lo, hi = wilson(8, 10)
+    assert lo == pytest.approx(0.4901625, abs=1e-6) and hi == pytest.approx(0.9433178, abs=1e-6)
+    assert wilson(0, 10)[0] == 0.0 and wilson(10, 10)[1] == 1.0
+    assert wilson(0, 0) == (0.0, 1.0)
+    mean, half = mean_ci([1, -1, 1, 1])
+    assert mean == 0.5 and half == pytest.approx(1.959964 * 1.0 / 2, abs=1e-6)
+
+
+def test_elo_fit_by_hand():
+    import math
+
+    # A scores 75 % against B from both seats: a 400·log10(3) gap, no seat advantage.
+    fit = fit_elo([("A", "B", 100, 75), ("B", "A", 100, 25)], prior_sd=None)
+    assert fit.elo["A"] - fit.elo["B"] == pytest.approx(400 * math.log10(3), abs=1e-6)
+    assert fit.blind_advantage == pytest.approx(0, abs=1e-6)
+    k = math.log(10) / 400
+    se_gap = 1 / math.sqrt(k * k * 2 * 100 * 0.75 * 0.25)
+    assert fit.elo_se["A"] == pytest.approx(se_gap / 2, rel=1e-6)
+    # 90 % as blind, 50 % as sighted: gap d and seat term h with d + h = logit(.9), h - d = 0.
+    fit = fit_elo([("A", "B", 100, 90), ("B", "A", 100, 50)], prior_sd=None)
+    assert fit.elo["A"] - fit.elo["B"] == pytest.approx(200 * math.log10(9), abs=1e-6)
+    assert fit.blind_advantage == pytest.approx(200 * math.log10(9), abs=1e-6)
+    assert fit.elo["A"] + fit.elo["B"] == pytest.approx(3000)
+
+
+def test_elo_ranks_the_stronger_bot_higher_even_when_it_never_loses():
+    fit = fit_elo([("A", "B", 50, 50), ("B", "A", 50, 0), ("A", "C", 50, 40), ("C", "A", 50, 5),
+                   ("B", "C", 50, 20), ("C", "B", 50, 25)])
+    assert fit.elo["A"] > fit.elo["C"] > fit.elo["B"]
+    assert all(math_finite(v) for v in fit.elo.values())
+
+
+def math_finite(x: float) -> bool:
+    return x == x and abs(x) < 1e6

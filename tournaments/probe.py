@@ -1,0 +1,23 @@
+"""Replays one game in its own process, printing the seat before each bot call, so that a game
+that kills its process can be blamed on the right bot. Used by :mod:`tournaments.runner`."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+from tournaments.runner import Settings, play_task
+from tournaments.schedule import GameTask
+
+
+def main() -> None:
+    payload = json.loads(sys.stdin.read())
+    settings = payload["settings"]
+    settings["window"] = tuple(settings["window"])
+    row = play_task(GameTask(**payload["task"]), Settings(**settings),
+                    on_move=lambda seat: print(seat, flush=True))
+    print(json.dumps(row), flush=True)
+
+
+if __name__ == "__main__":
+    main()

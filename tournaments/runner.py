@@ -1,0 +1,137 @@
+"""Play a tournament's missing games in worker processes and store each as it finishes.
+
+Workers create the bots from their spec strings, fresh for every game, so a game's result depends
+only on its seed — never on which worker played it, in what order, or after what interruption.
+A worker that dies is replaced and its games are played again; a game that kills its worker twice
+is replayed alone in a probe process to find the seat at fault, which forfeits it.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import asdict, dataclass
+from typing import Any, Callable, Sequence
+
+from bots.base import GameInfo
+from tournaments.schedule import GameTask
+
+MAX_CRASHES = 2  # times a game may take its worker down before the probe decides it
+
+
+@dataclass(frozen=True)
+class Settings:
+    """What a worker needs besides the task: the game and the move time limit."""
+
+    window: tuple[int, int]
+    rotate: bool
+    blind_first: bool
+    move_timeout: float | None
+
+
+def play_task(task: GameTask, settings: Settings, on_move: Callable[[str], None] | None = None) -> dict[str, Any]:
+    """Play one scheduled game and return its row for the store."""
+    import bots
+    from bots.play import GameRecord, play_game
+
+    game = GameInfo(tuple(settings.window), settings.rotate, settings.blind_first)
+    try:
+        blind, sighted = bots.load(task.blind), bots.load(task.sighted)
+    except Exception as exc:  # a bot that stops loading mid-tournament forfeits, like any fault
+        rec = GameRecord(task.blind, task.sighted, task.seed, reason="forfeit", winner=None,
+                         error=f"could not load a bot: {exc}")
+    else:
+        if on_move is not None:
+            blind, sighted = _Announced(blind, "blind", on_move), _Announced(sighted, "sighted", on_move)
+        rec = play_game(blind, sighted, game, task.seed, settings.move_timeout)
+    row = rec.to_dict()
+    row.update(blind=task.blind, sighted=task.sighted, game_index=task.index)
+    return row
+
+
+class _Announced:
+    """Wraps a bot to report each move before it is asked for (used by the crash probe)."""
+
+    def __init__(self, bot: Any, seat: str, on_move: Callable[[str], None]) -> None:
+        self.bot, self.seat, self.on_move = bot, seat, on_move
+        self.spec, self.seats = bot.spec, bot.seats
+
+    def reset(self, *args: Any) -> None:
+        self.on_move(self.seat)
+        self.bot.reset(*args)
+
+    def act(self, observation: dict, info: dict) -> int:
+        self.on_move(self.seat)
+        return self.bot.act(observation, info)
+
+
+def play_chunk(chunk: Sequence[GameTask], settings: Settings) -> list[dict[str, Any]]:
+    return [play_task(task, settings) for task in chunk]
+
+
+def _probe(task: GameTask, settings: Settings) -> dict[str, Any]:
+    """Replay a game that crashes its worker in a child process, to blame the right seat."""
+    payload = json.dumps({"task": asdict(task), "settings": asdict(settings)})
+    proc = subprocess.run([sys.executable, "-m", "tournaments.probe"], input=payload,
+                          capture_output=True, text=True)
+    lines = proc.stdout.splitlines()
+    if proc.returncode == 0 and lines and lines[-1].startswith("{"):
+        return json.loads(lines[-1])  # it did not crash this time
+    seat = lines[-1] if lines and lines[-1] in ("blind", "sighted") else "blind"
+    return {
+        "blind": task.blind, "sighted": task.sighted, "game_index": task.index, "seed": task.seed,
+        "moves": [], "windows": [], "reason": "forfeit",
+        "winner": "sighted" if seat == "blind" else "blind",
+        "blind_return": -1 if seat == "blind" else 1,
+        "error": f"{seat} bot crashed its worker process (exit status {proc.returncode})",
+        "duration": 0.0,
+    }
+
+
+def run(
+    pending: Sequence[GameTask],
+    settings: Settings,
+    jobs: int,
+    on_done: Callable[[list[dict[str, Any]]], None],
+    chunk_size: int | None = None,
+) -> None:
+    """Play ``pending`` games with ``jobs`` worker processes; ``on_done`` receives finished rows."""
+    if not pending:
+        return
+    size = chunk_size or max(1, min(16, len(pending) // (jobs * 8) or 1))
+    queue = [list(pending[i : i + size]) for i in range(0, len(pending), size)]
+    queue.reverse()  # pop() from the end keeps schedule order
+    crashes: dict[GameTask, int] = {}
+    while queue:
+        pool = ProcessPoolExecutor(max_workers=jobs)
+        running: dict[Future, list[GameTask]] = {}
+        try:
+            while queue or running:
+                while queue and len(running) < jobs * 3:
+                    chunk = queue.pop()
+                    running[pool.submit(play_chunk, chunk, settings)] = chunk
+                finished, _ = wait(running, return_when=FIRST_COMPLETED)
+                for future in finished:
+                    rows = future.result()  # raises BrokenProcessPool with the chunk still running
+                    del running[future]
+                    on_done(rows)
+        except BrokenProcessPool:
+            # Every in-flight chunk is lost with the pool: split them into single games, and let
+            # a game that has crashed too often be judged by the probe.
+            for chunk in running.values():
+                for task in chunk:
+                    crashes[task] = crashes.get(task, 0) + 1
+                    if crashes[task] > MAX_CRASHES:
+                        on_done([_probe(task, settings)])
+                    else:
+                        queue.append([task])
+        finally:
+            pool.shutdown(wait=False, cancel_futures=True)
+
+
+def default_jobs() -> int:
+    return os.cpu_count() or 1

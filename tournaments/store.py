@@ -1,0 +1,143 @@
+"""The tournament store: one SQLite file (WAL), one row per game, committed as it finishes.
+
+    >>> store = Store.open("results/demo.sqlite", {"bots": ["qmix", "random"], "games": 10})
+
+Opening a store with a configuration different from the one it was created with is refused, and
+so is a file that is not a store (it is not touched).
+"""
+
+from __future__ import annotations
+
+import json
+import sqlite3
+from pathlib import Path
+from typing import Any, Iterable
+
+FORMAT = "rbt-arena-store"
+VERSION = 1
+_HEADER = b"SQLite format 3\x00"
+
+_SCHEMA = """
+CREATE TABLE tournament (
+    id INTEGER PRIMARY KEY CHECK (id = 1),
+    format TEXT NOT NULL,
+    version INTEGER NOT NULL,
+    config TEXT NOT NULL,
+    created TEXT NOT NULL DEFAULT (datetime('now'))
+);
+CREATE TABLE games (
+    blind TEXT NOT NULL,
+    sighted TEXT NOT NULL,
+    game_index INTEGER NOT NULL,
+    seed INTEGER NOT NULL,
+    moves TEXT NOT NULL,
+    windows TEXT NOT NULL,
+    reason TEXT NOT NULL,
+    winner TEXT,
+    blind_return INTEGER NOT NULL,
+    error TEXT,
+    duration REAL NOT NULL,
+    finished TEXT NOT NULL DEFAULT (datetime('now')),
+    PRIMARY KEY (blind, sighted, game_index)
+);
+"""
+
+GAME_COLUMNS = ("blind", "sighted", "game_index", "seed", "moves", "windows", "reason", "winner",
+                "blind_return", "error", "duration")
+
+
+class StoreError(Exception):
+    """The file cannot be used as this tournament's store; the message says why."""
+
+
+def _canonical(config: dict[str, Any]) -> str:
+    return json.dumps(config, sort_keys=True, separators=(",", ":"))
+
+
+class Store:
+    """A tournament's games in SQLite. Use :meth:`open`."""
+
+    def __init__(self, path: Path, conn: sqlite3.Connection, config: dict[str, Any]) -> None:
+        self.path, self.conn, self.config = path, conn, config
+
+    @classmethod
+    def open(cls, path: str | Path, config: dict[str, Any]) -> "Store":
+        """Open (or create) the store at ``path`` for a tournament with ``config``."""
+        path = Path(path)
+        if path.exists() and path.is_dir():
+            raise StoreError(f"{path} is a directory, not a tournament store")
+        fresh = not path.exists() or path.stat().st_size == 0
+        if not fresh:
+            with path.open("rb") as fh:
+                if fh.read(16) != _HEADER:
+                    raise StoreError(f"{path} is not an RBT Arena store (not an SQLite file); refusing to touch it")
+        path.parent.mkdir(parents=True, exist_ok=True)
+        try:
+            conn = sqlite3.connect(path, timeout=30, isolation_level=None)
+        except sqlite3.Error as exc:
+            raise StoreError(f"cannot open {path}: {exc}") from None
+        try:
+            if fresh:
+                conn.execute("PRAGMA journal_mode=WAL")
+                conn.executescript("BEGIN;" + _SCHEMA + "COMMIT;")
+                conn.execute(
+                    "INSERT INTO tournament (id, format, version, config) VALUES (1, ?, ?, ?)",
+                    (FORMAT, VERSION, _canonical(config)),
+                )
+            else:
+                cls._check(path, conn, config)
+                conn.execute("PRAGMA journal_mode=WAL")
+            conn.execute("PRAGMA synchronous=NORMAL")
+        except BaseException:
+            conn.close()
+            raise
+        return cls(path, conn, config)
+
+    @staticmethod
+    def _check(path: Path, conn: sqlite3.Connection, config: dict[str, Any]) -> None:
+        try:
+            row = conn.execute("SELECT format, version, config FROM tournament WHERE id = 1").fetchone()
+        except sqlite3.DatabaseError:
+            row = None
+        if row is None or row[0] != FORMAT:
+            raise StoreError(f"{path} is an SQLite file but not an RBT Arena store; refusing to touch it")
+        if row[1] != VERSION:
+            raise StoreError(f"{path} is a store of format version {row[1]}; this rbt reads version {VERSION}")
+        stored = json.loads(row[2])
+        if stored != json.loads(_canonical(config)):
+            diff = sorted(k for k in set(stored) | set(config) if stored.get(k) != config.get(k))
+            details = "; ".join(f"{k}: store has {stored.get(k)!r}, asked {config.get(k)!r}" for k in diff)
+            raise StoreError(
+                f"{path} holds a different tournament ({details}); use another --db or the same settings"
+            )
+
+    def done(self) -> set[tuple[str, str, int]]:
+        """Keys ``(blind, sighted, game_index)`` of the games already stored."""
+        return set(self.conn.execute("SELECT blind, sighted, game_index FROM games"))
+
+    def add(self, records: Iterable[dict[str, Any]]) -> None:
+        """Store finished games (each committed; a game already present is left as it is)."""
+        rows = [
+            (r["blind"], r["sighted"], r["game_index"], r["seed"], json.dumps(r["moves"]),
+             json.dumps(r["windows"]), r["reason"], r["winner"], r["blind_return"], r["error"], r["duration"])
+            for r in records
+        ]
+        with self.conn:
+            self.conn.execute("BEGIN")
+            self.conn.executemany(
+                f"INSERT OR IGNORE INTO games ({', '.join(GAME_COLUMNS)}) VALUES ({', '.join('?' * len(GAME_COLUMNS))})",
+                rows,
+            )
+
+    def games(self) -> list[dict[str, Any]]:
+        """Every stored game, in (blind, sighted, index) order, with moves and windows decoded."""
+        cur = self.conn.execute(f"SELECT {', '.join(GAME_COLUMNS)} FROM games ORDER BY blind, sighted, game_index")
+        out = []
+        for row in cur:
+            game = dict(zip(GAME_COLUMNS, row))
+            game["moves"], game["windows"] = json.loads(game["moves"]), json.loads(game["windows"])
+            out.append(game)
+        return out
+
+    def close(self) -> None:
+        self.conn.close()
