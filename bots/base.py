@@ -51,6 +51,12 @@ class Bot:
     seats: ClassVar[tuple[str, ...]] = SEATS
     spec: str = ""
 
+    def prepare(self) -> None:
+        """Called once per process before any game (optional): precompute what games reuse.
+
+        Tournaments call it in the parent process before starting workers, so forked workers
+        share the result."""
+
     def reset(self, seat: str, rng: np.random.Generator, game: GameInfo) -> None:
         """Called before each game; keep the arguments (subclasses call ``super().reset``)."""
         if seat not in self.seats:

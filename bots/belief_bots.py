@@ -36,6 +36,9 @@ class BeliefBot(PolicyBot):
         """The fully observable Q table the bot mixes (computed once per process)."""
         return q_table(self.opponent_model, self.q)
 
+    def prepare(self) -> None:
+        self.Q  # noqa: B018 - builds the cached table
+
     def extra_key(self) -> tuple:
         return ()
 

@@ -13,6 +13,7 @@ import importlib
 import importlib.util
 import inspect
 import sys
+from functools import lru_cache
 from importlib.metadata import entry_points
 from pathlib import Path
 from typing import Any
@@ -34,6 +35,7 @@ class BotLoadError(ValueError):
     """A spec string that does not name a loadable bot; the message says why."""
 
 
+@lru_cache(maxsize=1)
 def _plugins() -> dict[str, Any]:
     return {ep.name: ep for ep in entry_points(group=GROUP)}
 
@@ -148,6 +150,18 @@ def load(spec: str) -> Bot:
     if not isinstance(spec, str) or not spec.strip():
         raise BotLoadError(f"a bot spec must be a non-empty string, got {spec!r}")
     spec = spec.strip()
+    cls, kwargs = _resolve_spec(spec)
+    try:
+        bot = cls(**dict(kwargs))
+    except (ValueError, TypeError) as exc:
+        raise BotLoadError(f"bad parameter for bot {_split(spec)[0]!r}: {exc}") from None
+    bot.spec = spec
+    return bot
+
+
+@lru_cache(maxsize=None)
+def _resolve_spec(spec: str) -> tuple[type, tuple[tuple[str, Any], ...]]:
+    """The class and converted parameters of a spec (cached: tournaments load bots per game)."""
     name, param_text = _split(spec)
     cls = _resolve(name, spec)
     if not (inspect.isclass(cls) and issubclass(cls, Bot)):
@@ -163,13 +177,7 @@ def load(spec: str) -> Bot:
         if key not in allowed:
             names = ", ".join(allowed) or "none"
             raise BotLoadError(f"bot {name!r} has no parameter {key!r} (parameters: {names})")
-    kwargs = {k: _convert(v, allowed[k], k, spec) for k, v in params.items()}
-    try:
-        bot = cls(**kwargs)
-    except (ValueError, TypeError) as exc:
-        raise BotLoadError(f"bad parameter for bot {name!r}: {exc}") from None
-    bot.spec = spec
-    return bot
+    return cls, tuple((k, _convert(v, allowed[k], k, spec)) for k, v in params.items())
 
 
 def seats_of(spec: str) -> tuple[str, ...]:

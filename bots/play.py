@@ -14,7 +14,7 @@ from __future__ import annotations
 import signal
 import threading
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from typing import Any, Callable
 
 import numpy as np
@@ -42,7 +42,9 @@ class GameRecord:
         return {None: 0, "blind": 1, "sighted": -1}[self.winner]
 
     def to_dict(self) -> dict[str, Any]:
-        return {**asdict(self), "blind_return": self.blind_return}
+        return {"blind": self.blind, "sighted": self.sighted, "seed": self.seed, "moves": list(self.moves),
+                "windows": [list(w) for w in self.windows], "reason": self.reason, "winner": self.winner,
+                "error": self.error, "duration": self.duration, "blind_return": self.blind_return}
 
 
 class MoveTimeout(Exception):
@@ -63,21 +65,30 @@ def _on_alarm(signum, frame):
     raise MoveTimeout
 
 
-def call_with_timeout(fn: Callable[[], Any], timeout: float | None) -> Any:
+def _can_interrupt() -> bool:
+    """Whether moves can be interrupted by SIGALRM here; installs the handler if so."""
+    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "setitimer"):
+        return False
+    if signal.getsignal(signal.SIGALRM) is not _on_alarm:
+        signal.signal(signal.SIGALRM, _on_alarm)  # harmless while no timer is armed
+    return True
+
+
+def call_with_timeout(fn: Callable[[], Any], timeout: float | None, interrupt: bool | None = None) -> Any:
     """Run ``fn()``; raise :class:`MoveTimeout` once it has run ``timeout`` seconds.
 
     In the main thread it is interrupted by SIGALRM; elsewhere it is timed and judged after.
     """
     if not timeout:
         return fn()
-    if threading.current_thread() is threading.main_thread() and hasattr(signal, "setitimer"):
-        previous = signal.signal(signal.SIGALRM, _on_alarm)
+    if interrupt is None:
+        interrupt = _can_interrupt()
+    if interrupt:
         signal.setitimer(signal.ITIMER_REAL, timeout)
         try:
             return fn()
         finally:
             signal.setitimer(signal.ITIMER_REAL, 0)
-            signal.signal(signal.SIGALRM, previous)
     start = time.perf_counter()
     result = fn()
     if time.perf_counter() - start > timeout:
@@ -104,6 +115,7 @@ def play_game(
     env = _env(game)
     env.reset(seed=env_seed)
     players = {BLIND: blind, SIGHTED: sighted}
+    interrupt = bool(move_timeout) and _can_interrupt()
     seat_of = {BLIND: "blind", SIGHTED: "sighted"}
     try:
         for agent, rng in ((BLIND, blind_rng), (SIGHTED, sighted_rng)):
@@ -113,7 +125,7 @@ def play_game(
             current = env.agent_selection
             bot = players[current]
             obs, info = env.observe(current), dict(env.infos[current])
-            move = call_with_timeout(lambda: bot.act(obs, info), move_timeout)
+            move = call_with_timeout(lambda: bot.act(obs, info), move_timeout, interrupt)
             env.step(check_action(f"{seat_of[current]} bot {record.blind if current == BLIND else record.sighted}", move))
     except MoveTimeout:
         _forfeit(record, seat_of[current], f"{seat_of[current]} bot exceeded the move time limit of {move_timeout} s")

@@ -29,6 +29,10 @@ History = tuple  # (Observation, int, Observation, int, ..., Observation)
 _CODE = {ch: i for i, ch in enumerate(MARKS)}
 
 
+class ImpossibleObservation(ValueError):
+    """A window shows contents that no board of the belief has: the history has probability 0."""
+
+
 @dataclass(frozen=True, eq=False)
 class Belief:
     """Probabilities ``probs`` over the positions ``states`` (sorted, unique)."""
@@ -86,7 +90,7 @@ def observe(belief: Belief, cells: Sequence[int], contents: str) -> Belief:
     keep = np.all(CELLS[belief.states][:, cells] == want, axis=1)
     total = belief.probs[keep].sum()
     if total <= 0:
-        raise ValueError(f"no board in the belief shows {contents!r} at cells {cells}")
+        raise ImpossibleObservation(f"no board in the belief shows {contents!r} at cells {cells}")
     return Belief(belief.states[keep], belief.probs[keep] / total)
 
 
@@ -120,6 +124,11 @@ def posterior(
 class Tracker:
     """Beliefs of blind histories, memoised (a belief is a function of its history).
 
+    When the opponent does something its model rules out (a ``minimax`` model meeting a random
+    player), the history has probability zero under the model; the tracker then falls back to the
+    posterior under the ``uniform`` model, which gives every legal history positive probability,
+    and goes on with the model from there.
+
     >>> t = Tracker("uniform", blind_first=True)
     >>> len(t.belief((((0, 1, 3, 4), "...."),)))
     1
@@ -130,6 +139,7 @@ class Tracker:
         self.blind_first = blind_first
         self._start = initial(self.opponent_model, blind_first)
         self._memo: dict[History, Belief] = {}
+        self._fallback = None if self.opponent_model == "uniform" else Tracker("uniform", blind_first)
 
     def belief(self, history: History) -> Belief:
         found = self._memo.get(history)
@@ -138,7 +148,13 @@ class Tracker:
                 prior = self._start
             else:
                 prior = advance(self.belief(history[:-2]), history[-2], self.opponent_model)
-            found = self._memo[history] = observe(prior, *history[-1])
+            try:
+                found = observe(prior, *history[-1])
+            except ImpossibleObservation:
+                if self._fallback is None:
+                    raise
+                found = self._fallback.belief(history)
+            self._memo[history] = found
         return found
 
 

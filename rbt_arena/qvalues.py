@@ -17,7 +17,7 @@ from functools import lru_cache
 import numpy as np
 
 from rbt_arena.opponents import canonical, policy_table
-from rbt_arena.rules import CHILD, DEPTH, DRAW, EMPTY_CELLS, N_POSITIONS, ONGOING, OUTCOME
+from rbt_arena.rules import CHILD, DEPTH, DRAW, N_POSITIONS, ONGOING, OUTCOME
 
 Q_KINDS = ("expectimax", "minimax")
 
@@ -30,37 +30,37 @@ def check_q(q: str) -> str:
 
 @lru_cache(maxsize=None)
 def q_table(opponent_model: str = "uniform", q: str = "expectimax") -> np.ndarray:
-    """``Q[i, a]`` for the mover of position ``i`` (read-only; rows of finished positions are 0)."""
-    check_q(q)
+    """``Q[i, a]`` for the mover of position ``i`` (read-only; rows of finished positions are 0).
+
+    Computed backwards one depth (number of marks) at a time, as array operations.
+    """
+    kind = check_q(q)
     pi = policy_table(canonical(opponent_model))
     Q = np.zeros((N_POSITIONS, 9))
     V = np.zeros(N_POSITIONS)  # value for the mover, defined at ongoing positions
+    ongoing = OUTCOME == ONGOING
     for depth in range(8, -1, -1):
-        rows = np.flatnonzero((DEPTH == depth) & (OUTCOME == ONGOING))
-        for i in rows:
-            for a in range(9):
-                j = CHILD[i, a]
-                if j < 0:
-                    Q[i, a] = -1.0
-                elif OUTCOME[j] != ONGOING:
-                    Q[i, a] = 0.0 if OUTCOME[j] == DRAW else 1.0
-                else:
-                    Q[i, a] = _reply_value(j, pi[j], V, q)
-            V[i] = Q[i].max()
+        rows = np.flatnonzero((DEPTH == depth) & ongoing)
+        after = CHILD[rows]  # (r, 9): the blind move
+        q = np.where(after < 0, -1.0, 0.0)
+        done = (after >= 0) & ~ongoing[after]
+        q[done] = np.where(OUTCOME[after[done]] == DRAW, 0.0, 1.0)
+        live = (after >= 0) & ongoing[after]
+        q[live] = _reply_values(after[live], pi, V, kind)
+        Q[rows], V[rows] = q, q.max(axis=1)
     Q.flags.writeable = False
     return Q
 
 
-def _reply_value(j: int, policy: np.ndarray, V: np.ndarray, q: str) -> float:
-    """Value for the blind seat after the sighted seat replies at position ``j``."""
-    values = []
-    for b in np.flatnonzero(EMPTY_CELLS[j]):
-        k = CHILD[j, b]
-        values.append(0.0 if OUTCOME[k] == DRAW else -1.0 if OUTCOME[k] != ONGOING else V[k])
-    values = np.array(values)
-    if q == "minimax":
-        return float(values.min())
-    return float(policy[np.flatnonzero(EMPTY_CELLS[j])] @ values)
+def _reply_values(positions: np.ndarray, pi: np.ndarray, V: np.ndarray, kind: str) -> np.ndarray:
+    """The blind seat's value after the sighted seat replies at each of ``positions``."""
+    replies = CHILD[positions]  # (m, 9)
+    legal = replies >= 0
+    safe = np.where(legal, replies, 0)
+    value = np.where(OUTCOME[safe] == ONGOING, V[safe], np.where(OUTCOME[safe] == DRAW, 0.0, -1.0))
+    if kind == "minimax":
+        return np.where(legal, value, np.inf).min(axis=1)
+    return (np.where(legal, pi[positions] * value, 0.0)).sum(axis=1)
 
 
 def maximisers(values: np.ndarray, allowed: np.ndarray | None = None) -> np.ndarray:

@@ -91,17 +91,17 @@ def crosstable_rows(results: dict[str, Any]) -> list[list[str]]:
     return table
 
 
-STANDINGS_HEADER = ["#", "bot", "games", "W", "D", "L", "illegal", "forfeit", "win rate", "95% CI",
-                    "score", "Elo", "±"]
+STANDINGS_HEADER = ["#", "bot", "Elo", "±", "games", "W", "D", "L", "illegal", "forfeit",
+                    "win rate [95% CI]", "score"]
 
 
 def standings_rows(results: dict[str, Any]) -> list[list[str]]:
     out = []
     for rank, r in enumerate(results["standings"], 1):
         lo, hi = r["win_rate_ci95"]
-        out.append([str(rank), r["bot"], str(r["games"]), str(r["wins"]), str(r["draws"]), str(r["losses"]),
-                    str(r["illegal"]), str(r["forfeits"]), f"{r['win_rate']:.3f}", f"{lo:.3f}-{hi:.3f}",
-                    f"{r['score']:g}", f"{r['elo']:.0f}", f"{1.96 * r['elo_se']:.0f}"])
+        out.append([str(rank), r["bot"], f"{r['elo']:.0f}", f"{1.96 * r['elo_se']:.0f}", str(r["games"]),
+                    str(r["wins"]), str(r["draws"]), str(r["losses"]), str(r["illegal"]), str(r["forfeits"]),
+                    f"{r['win_rate']:.3f} [{lo:.3f}, {hi:.3f}]", f"{r['score']:g}"])
     return out
 
 
@@ -119,13 +119,14 @@ def print_tables(results: dict[str, Any], console: Any) -> None:
     console.print(f"[bold]{_title(results)}[/bold]")
     t = Table(title="Crosstable: blind W-D-L and blind score", title_justify="left")
     for i, head in enumerate(cross[0]):
-        t.add_column(head, justify="left" if i == 0 else "right", no_wrap=True)
+        t.add_column(head, justify="left" if i == 0 else "right", overflow="fold")
     for row in cross[1:]:
         t.add_row(*row)
     console.print(t)
     s = Table(title="Standings (self-play excluded; elo ± is a 95% interval)", title_justify="left")
     for i, head in enumerate(STANDINGS_HEADER):
-        s.add_column(head, justify="left" if head == "bot" else "right", no_wrap=True)
+        s.add_column(head, justify="left" if head == "bot" else "right",
+                     no_wrap=head != "bot", overflow="fold")
     for row in standings_rows(results):
         s.add_row(*row)
     console.print(s)
