@@ -19,7 +19,7 @@ full text board) so that it can be an opponent model and be evaluated exactly.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import ClassVar, Hashable
 
 import numpy as np
 
@@ -105,21 +105,51 @@ class PolicyBot(Bot):
 
     Blind subclasses implement ``blind_policy(history)``: probabilities over the cells given the
     blind history ``(obs_0, a_0, ..., obs_k)`` (see :mod:`rbt_arena.belief`). Sighted subclasses
-    implement ``policy(board)``. ``act`` keeps the history and samples with the bot's generator.
+    implement ``policy(board)``. ``act`` samples from them with the bot's generator.
+
+    Exact evaluation and the optimal solver walk the bot's *information states*: by default the
+    history itself. A bot whose play depends on less (a belief, the board it knows) can override
+    ``info_start``/``info_next``/``info_policy`` with a compact state, so that histories that
+    lead to the same state are evaluated once.
     """
 
     def reset(self, seat: str, rng: np.random.Generator, game: GameInfo) -> None:
         super().reset(seat, rng, game)
         self.history: History = ()
+        self.info = self.info_start()
 
     def blind_policy(self, history: History) -> np.ndarray:
         raise NotImplementedError
 
+    def info_start(self) -> Hashable:
+        """The information state before the first window."""
+        return ()
+
+    def info_next(self, state: Hashable, action: int | None, obs: Observation) -> Hashable:
+        """The state after the bot's ``action`` (None before its first turn) and the next window."""
+        return state + ((obs,) if action is None else (action, obs))
+
+    def info_policy(self, state: Hashable) -> np.ndarray:
+        """The move distribution in an information state."""
+        return self.blind_policy(state)
+
+    def info_of(self, history: History) -> Hashable:
+        """Fold a history into its information state."""
+        state, last = self.info_start(), None
+        for item in history:
+            if isinstance(item, tuple):
+                state = self.info_next(state, last, item)
+            else:
+                last = item
+        return state
+
     def act(self, observation: dict, info: dict) -> int:
         if self.seat == "sighted":
             return sample(self.policy(board_of(observation, self.game)), self.rng)
-        self.history += (window_of(observation, info, self.game),)
-        cell = sample(self.blind_policy(self.history), self.rng)
+        obs = window_of(observation, info, self.game)
+        self.info = self.info_next(self.info, self.history[-1] if self.history else None, obs)
+        self.history += (obs,)
+        cell = sample(self.info_policy(self.info), self.rng)
         self.history += (cell,)
         return cell
 

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from bots.base import GameInfo, PolicyBot, known_board, uniform_over
+from bots.base import GameInfo, PolicyBot, uniform_over
 from rbt_arena.belief import History, tracker
 from rbt_arena.opponents import canonical
 from rbt_arena.qvalues import check_q, maximisers, mixture_values, most_probable, q_table
 
 
-_DECISIONS: dict[tuple, np.ndarray] = {}  # (bot key, history) -> move distribution; exact
+_DECISIONS: dict[tuple, np.ndarray] = {}  # (bot key, information state) -> move distribution
 
 
 class BeliefBot(PolicyBot):
@@ -42,15 +42,30 @@ class BeliefBot(PolicyBot):
     def extra_key(self) -> tuple:
         return ()
 
-    def blind_policy(self, history: History) -> np.ndarray:
-        key = (self._key, history)
+    # Information state: (belief node of the tracker, own marks, seen opponent marks).
+    def info_start(self):
+        return (-1, 0, 0)
+
+    def info_next(self, state, action, obs):
+        node, own, seen = state
+        if action is not None:
+            own |= 1 << action
+        opp = self.game.mark("sighted")
+        seen |= sum(1 << c for c, ch in zip(*obs) if ch == opp)
+        return self.tracker.child(node, action, obs), own, seen
+
+    def info_policy(self, state) -> np.ndarray:
+        key = (self._key, state)
         found = _DECISIONS.get(key)
         if found is None:
-            own, seen = known_board(history, self.game)
+            node, own, seen = state
             allowed = np.array([not (own | seen) >> c & 1 for c in range(9)])
-            belief = self.tracker.belief(history)
+            belief = self.tracker.beliefs[node]
             found = _DECISIONS[key] = self.decide(belief.states, belief.probs, allowed)
         return found
+
+    def blind_policy(self, history: History) -> np.ndarray:
+        return self.info_policy(self.info_of(history))
 
     def decide(self, states: np.ndarray, probs: np.ndarray, allowed: np.ndarray) -> np.ndarray:
         raise NotImplementedError

@@ -10,18 +10,36 @@ from rbt_arena.opponents import policy_table
 from rbt_arena.rules import FULL, board_from_text, cells_of
 
 
-class RandomBot(PolicyBot):
+class KnownBoardBot(PolicyBot):
+    """A blind bot whose move depends only on the board it knows: its information state is
+    ``(own marks, seen opponent marks)`` as bit masks."""
+
+    def info_start(self):
+        return (0, 0)
+
+    def info_next(self, state, action, obs):
+        own, seen = state
+        if action is not None:
+            own |= 1 << action
+        opp = self.game.mark("sighted")
+        return own, seen | sum(1 << c for c, ch in zip(*obs) if ch == opp)
+
+    def blind_policy(self, history) -> np.ndarray:
+        return self.info_policy(known_board(history, self.game))
+
+
+class RandomBot(KnownBoardBot):
     """Uniform over its action mask, in either seat."""
 
     def policy(self, board: str) -> np.ndarray:
         return policy_table("uniform")[position(board)].copy()
 
-    def blind_policy(self, history) -> np.ndarray:
-        own, seen = known_board(history, self.game)
+    def info_policy(self, state) -> np.ndarray:
+        own, seen = state
         return uniform_over(cells_of(FULL & ~(own | seen)))
 
 
-class MinimaxBot(PolicyBot):
+class MinimaxBot(KnownBoardBot):
     """Perfect tic-tac-toe play on the board it knows.
 
     Sighted: perfect play on the true board (quicker wins, slower losses), uniform among equally
@@ -33,6 +51,5 @@ class MinimaxBot(PolicyBot):
         board_from_text(board)
         return policy_table("minimax")[position(board)].copy()
 
-    def blind_policy(self, history) -> np.ndarray:
-        own, seen = known_board(history, self.game)
-        return uniform_over(minimax.best_moves(own, seen))
+    def info_policy(self, state) -> np.ndarray:
+        return uniform_over(minimax.best_moves(*state))

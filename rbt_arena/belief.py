@@ -16,12 +16,15 @@ A blind *history* is ``(obs_0, a_0, obs_1, a_1, ..., obs_k)``: the windows it wa
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Sequence
 
 import numpy as np
 
 from rbt_arena.opponents import canonical, policy_table
-from rbt_arena.rules import CELLS, CHILD, MARKS, ONGOING, OUTCOME, POSITIONS, board_to_text
+from rbt_arena.rules import (
+    CELLS, CHILD, MARKS, ONGOING, OUTCOME, POSITIONS, WINDOW_CODE, board_to_text, code_texts,
+)
 
 Observation = tuple[tuple[int, ...], str]
 History = tuple  # (Observation, int, Observation, int, ..., Observation)
@@ -33,12 +36,17 @@ class ImpossibleObservation(ValueError):
     """A window shows contents that no board of the belief has: the history has probability 0."""
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(eq=False)
 class Belief:
     """Probabilities ``probs`` over the positions ``states`` (sorted, unique)."""
 
     states: np.ndarray
     probs: np.ndarray
+
+    @cached_property
+    def fingerprint(self) -> tuple[bytes, bytes]:
+        """A hashable form (probabilities rounded to 12 decimals)."""
+        return self.states.tobytes(), np.round(self.probs, 12).tobytes()
 
     def as_dict(self) -> dict[str, float]:
         """``{text board: probability}``."""
@@ -94,6 +102,26 @@ def observe(belief: Belief, cells: Sequence[int], contents: str) -> Belief:
     return Belief(belief.states[keep], belief.probs[keep] / total)
 
 
+def group_by_window(states: np.ndarray, cells: tuple[int, ...]) -> dict[str, list[int]]:
+    """Row indices of ``states`` grouped by what the window ``cells`` shows (contents text)."""
+    codes = (CELLS[states][:, list(cells)] @ WINDOW_CODE[: len(cells)]).tolist()
+    texts = code_texts(len(cells))
+    groups: dict[str, list[int]] = {}
+    for i, code in enumerate(codes):
+        groups.setdefault(texts[code], []).append(i)
+    return groups
+
+
+def split(belief: Belief, cells: Sequence[int]) -> dict[Observation, Belief]:
+    """:func:`observe` for every contents the window ``cells`` can show, in one pass."""
+    cells = tuple(cells)
+    out = {}
+    for contents, rows in group_by_window(belief.states, cells).items():
+        probs = belief.probs[rows]
+        out[(cells, contents)] = Belief(belief.states[rows], probs / probs.sum())
+    return out
+
+
 def posterior(
     blind_moves: Sequence[int],
     windows: Sequence[tuple[Sequence[int], str]],
@@ -122,40 +150,84 @@ def posterior(
 
 
 class Tracker:
-    """Beliefs of blind histories, memoised (a belief is a function of its history).
+    """Beliefs of blind histories as a graph of interned nodes (a belief is a function of its
+    history, and histories with equal beliefs share their continuations).
+
+    A node is a small integer: :meth:`root` and :meth:`child` move through the graph, ``beliefs``
+    holds each node's belief. :meth:`belief` does the same for a whole history.
 
     When the opponent does something its model rules out (a ``minimax`` model meeting a random
     player), the history has probability zero under the model; the tracker then falls back to the
     posterior under the ``uniform`` model, which gives every legal history positive probability,
-    and goes on with the model from there.
+    and goes on with the model from there. A node therefore also remembers its fallback node.
 
     >>> t = Tracker("uniform", blind_first=True)
-    >>> len(t.belief((((0, 1, 3, 4), "...."),)))
+    >>> len(t.beliefs[t.root(((0, 1, 3, 4), "...."))])
     1
     """
 
     def __init__(self, opponent_model: str = "uniform", blind_first: bool = True) -> None:
         self.opponent_model = canonical(opponent_model)
         self.blind_first = blind_first
-        self._start = initial(self.opponent_model, blind_first)
-        self._memo: dict[History, Belief] = {}
         self._fallback = None if self.opponent_model == "uniform" else Tracker("uniform", blind_first)
+        self.beliefs: list[Belief] = []
+        self._fallback_of: list[int | None] = []
+        self._index: dict[tuple, int] = {}
+        self._start = initial(self.opponent_model, blind_first)
+        # (node, move) -> {window: child node}; node -1 with move None is the start.
+        self._kids: dict[tuple, dict[Observation, int]] = {}
+        self._priors: dict[tuple, Belief] = {}
+        self._splits: dict[tuple, dict[Observation, Belief]] = {}  # (node, move, window cells)
+
+    def _intern(self, belief: Belief, fallback: int | None) -> int:
+        key = (belief.fingerprint, fallback)
+        found = self._index.get(key)
+        if found is None:
+            found = self._index[key] = len(self.beliefs)
+            self.beliefs.append(belief)
+            self._fallback_of.append(fallback)
+        return found
+
+    def root(self, obs: Observation) -> int:
+        """The node after the first window."""
+        return self.child(-1, None, obs)
+
+    def child(self, node: int, action: int | None, obs: Observation) -> int:
+        """The node after ``action`` from ``node`` and the window ``obs``."""
+        kids = self._kids.get((node, action))
+        if kids is None:
+            kids = self._kids[(node, action)] = {}
+        found = kids.get(obs)
+        if found is None:
+            prior = self._priors.get((node, action))
+            if prior is None:
+                prior = self._start if node < 0 else advance(self.beliefs[node], action, self.opponent_model)
+                self._priors[(node, action)] = prior
+            fallback = None
+            if self._fallback is not None:
+                fallback = self._fallback.child(self._fallback_of[node] if node >= 0 else -1, action, obs)
+            beliefs = self._splits.get((node, action, obs[0]))
+            if beliefs is None:
+                beliefs = self._splits[(node, action, obs[0])] = split(prior, obs[0])
+            if obs in beliefs:
+                found = self._intern(beliefs[obs], fallback)
+            elif fallback is None:
+                observe(prior, *obs)  # raises ImpossibleObservation, naming the window
+            else:
+                found = self._intern(self._fallback.beliefs[fallback], fallback)
+            kids[obs] = found
+        return found
+
+    def node(self, history: History) -> int:
+        """The node of a whole history ``(obs_0, a_0, ..., obs_k)``."""
+        node = self.root(history[0])
+        for i in range(1, len(history), 2):
+            node = self.child(node, history[i], history[i + 1])
+        return node
 
     def belief(self, history: History) -> Belief:
-        found = self._memo.get(history)
-        if found is None:
-            if len(history) == 1:
-                prior = self._start
-            else:
-                prior = advance(self.belief(history[:-2]), history[-2], self.opponent_model)
-            try:
-                found = observe(prior, *history[-1])
-            except ImpossibleObservation:
-                if self._fallback is None:
-                    raise
-                found = self._fallback.belief(history)
-            self._memo[history] = found
-        return found
+        """The exact belief after ``history``."""
+        return self.beliefs[self.node(history)]
 
 
 _TRACKERS: dict[tuple[str, bool], Tracker] = {}

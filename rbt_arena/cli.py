@@ -103,7 +103,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
             return run_evaluate(args)
         if args.command == "reproduce":
-            from rbt_arena.reproduce import run_reproduce
+            from tournaments.reproduce import run_reproduce
 
             return run_reproduce(args)
     except (UserError, BotLoadError) as exc:

@@ -192,3 +192,14 @@ def placements(window: tuple[int, int], rotate: bool = False) -> tuple[tuple[int
 def window_text(window: tuple[int, int]) -> str:
     """``(2, 1)`` → ``"2x1"``."""
     return f"{window[0]}x{window[1]}"
+
+
+_POWERS = [3**k for k in range(10)]
+WINDOW_CODE = np.array(_POWERS[:9], dtype=np.int64)
+"""``CELLS[i][:, cells] @ WINDOW_CODE[:len(cells)]``: a window's contents as one integer."""
+
+
+@lru_cache(maxsize=None)
+def code_texts(n: int) -> tuple[str, ...]:
+    """``code_texts(n)[code]``: the contents string over ``.XO`` of an n-cell window code."""
+    return tuple("".join(MARKS[code // _POWERS[k] % 3] for k in range(n)) for code in range(3**n))

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -14,9 +12,7 @@ from bots.base import GameInfo
 from rbt_arena.belief import posterior
 from rbt_arena.qvalues import q_table
 from rbt_arena.rules import INDEX, N_POSITIONS, board_from_text, placements
-
-LINES = [(0, 1, 2), (3, 4, 5), (6, 7, 8), (0, 3, 6), (1, 4, 7), (2, 5, 8), (0, 4, 8), (2, 4, 6)]
-
+from tests.brute import brute_q as _brute_q
 
 def test_there_are_5478_positions():
     assert N_POSITIONS == 5478
@@ -56,41 +52,6 @@ def test_placements():
     for r in range(4):
         for c in range(4):
             assert len(placements((r, c))) == (4 - r) * (4 - c)
-
-
-# --- an independent expectimax over text boards -------------------------------------------
-
-
-def _won(board: str, mark: str) -> bool:
-    return any(all(board[i] == mark for i in line) for line in LINES)
-
-
-@lru_cache(maxsize=None)
-def _brute_v(board: str, me: str) -> float:
-    return max(_brute_q(board, me, a) for a in range(9))
-
-
-@lru_cache(maxsize=None)
-def _brute_q(board: str, me: str, a: int) -> float:
-    if board[a] != ".":
-        return -1.0
-    them = "O" if me == "X" else "X"
-    after = board[:a] + me + board[a + 1 :]
-    if _won(after, me):
-        return 1.0
-    empty = [i for i, ch in enumerate(after) if ch == "."]
-    if not empty:
-        return 0.0
-    total = 0.0
-    for b in empty:
-        reply = after[:b] + them + after[b + 1 :]
-        if _won(reply, them):
-            total -= 1.0
-        elif "." not in reply:
-            total += 0.0
-        else:
-            total += _brute_v(reply, me)
-    return total / len(empty)
 
 
 def test_uniform_q_on_the_empty_board_matches_brute_force():

@@ -1,0 +1,100 @@
+"""Monte Carlo experiments on the tournament's game runner, and the paper's per-step metrics.
+
+    >>> rows = monte_carlo("qmix", "random", window=(2, 2), episodes=100, seed=0)
+    >>> len(rows)
+    100
+
+Seeds come from :func:`tournaments.schedule.game_seed` with the window in the key, so every
+(episode, window, pairing) has its own reproducible game, whatever the number of workers.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import numpy as np
+
+from bots.base import GameInfo, known_board
+from rbt_arena.belief import tracker
+from rbt_arena.qvalues import maximisers, mixture_values, most_probable, q_table
+from rbt_arena.rules import window_text
+from tournaments import runner
+from tournaments.schedule import GameTask, game_seed
+
+
+def monte_carlo(
+    blind: str,
+    sighted: str,
+    window: tuple[int, int],
+    episodes: int,
+    seed: int,
+    rotate: bool = False,
+    jobs: int = 1,
+    on_done: Callable[[int], None] | None = None,
+) -> list[dict[str, Any]]:
+    """Play ``episodes`` seeded games of ``blind`` against ``sighted``; rows in episode order."""
+    key = f"{blind}@{window_text(window)}{'r' if rotate else ''}"
+    tasks = [GameTask(blind, sighted, i, game_seed(seed, key, sighted, i)) for i in range(episodes)]
+    rows: list[dict[str, Any]] = []
+
+    def collect(done: list[dict[str, Any]]) -> None:
+        rows.extend(done)
+        if on_done:
+            on_done(len(done))
+
+    runner.run(tasks, runner.Settings(window, rotate, True, None), jobs, collect)
+    return sorted(rows, key=lambda r: r["game_index"])
+
+
+def blind_histories(row: dict[str, Any], blind_first: bool = True):
+    """Replay a stored game: yield ``(history, true board)`` at each blind turn."""
+    board = ["."] * 9
+    moves, windows = list(row["moves"]), list(row["windows"])
+    marks = {"blind": "X" if blind_first else "O", "sighted": "O" if blind_first else "X"}
+    seat = "blind" if blind_first else "sighted"
+    history: tuple = ()
+    for move in moves:
+        if seat == "blind":
+            cells = tuple(windows.pop(0))
+            history += ((cells, "".join(board[c] for c in cells)),)
+            yield history, "".join(board)
+            history += (move,)
+        if board[move] != ".":
+            return
+        board[move] = marks[seat]
+        seat = "sighted" if seat == "blind" else "blind"
+
+
+@dataclass
+class StepMetrics:
+    """The paper's metrics at one blind timestep, averaged over the episodes that reach it."""
+
+    t: int
+    episodes: int
+    iou: float
+    m_alt: float
+
+
+def paper_metrics(rows: list[dict[str, Any]], opponent_model: str = "uniform") -> list[StepMetrics]:
+    """Per timestep t: IoU of A_mix and A_max and the value margin M_alt (experiments.tex)."""
+    Q = q_table(opponent_model)
+    track = tracker(opponent_model, True)
+    game = GameInfo()
+    per_t: dict[int, list[tuple[float, float]]] = {}
+    for row in rows:
+        for t, (history, _) in enumerate(blind_histories(row)):
+            belief = track.belief(history)
+            own, seen = known_board(history, game)
+            allowed = np.array([not (own | seen) >> c & 1 for c in range(9)])
+            q_mix = mixture_values(belief.states, belief.probs, Q)
+            a_mix = set(maximisers(q_mix, allowed).tolist())
+            a_max = set(maximisers(Q[most_probable(belief.states, belief.probs)].mean(axis=0), allowed).tolist())
+            iou = len(a_mix & a_max) / len(a_mix | a_max)
+            m_alt = q_mix[next(iter(a_mix))] - float(np.mean([q_mix[a] for a in a_max]))
+            per_t.setdefault(t, []).append((iou, m_alt))
+    return [StepMetrics(t, len(v), float(np.mean([x[0] for x in v])), float(np.mean([x[1] for x in v])))
+            for t, v in sorted(per_t.items())]
+
+
+__all__ = ["StepMetrics", "blind_histories", "monte_carlo", "paper_metrics"]

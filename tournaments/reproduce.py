@@ -1,0 +1,256 @@
+"""``rbt reproduce``: the paper's Table, Fig. 2 and Fig. 3 and a Fig. 1-style belief (SPEC §6).
+
+For every paper window and policy against the uniform-random sighted bot: Monte Carlo over N
+seeded episodes (the paper used 1000), the exact expected return, and the paper's number.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+from typing import Any
+
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+from rich.table import Table
+
+import bots
+from rbt_arena.evaluation import evaluate
+from rbt_arena.rules import window_text
+from tournaments import runner
+from tournaments.experiments import StepMetrics, monte_carlo, paper_metrics
+from tournaments.stats import mean_ci
+
+WINDOWS = [(1, 1), (2, 1), (2, 2), (3, 1), (3, 2)]
+POLICIES = ["qmix", "maxbelief", "maxbelief:ties=sample"]
+OPPONENT = "random"
+# The paper's Table (average returns ± 95 % CI over 1000 episodes): Q-mixture, alternative policy.
+PAPER = {
+    "1x1": ((0.215, 0.06), (-0.197, 0.06)),
+    "2x1": ((0.316, 0.06), (0.019, 0.06)),
+    "2x2": ((0.532, 0.06), (0.279, 0.06)),
+    "3x1": ((0.592, 0.06), (0.2, 0.06)),
+    "3x2": ((0.813, 0.05), (0.632, 0.05)),
+}
+COLUMNS = ["window", "policy", "episodes", "mc_mean", "mc_ci95", "exact", "exact_win", "exact_draw",
+           "exact_loss", "exact_illegal", "paper", "paper_ci95"]
+
+
+def paper_value(window: str, policy: str) -> tuple[float, float]:
+    """The paper's number for a policy: Q-mixture column for qmix, alternative for the rest."""
+    return PAPER[window][0 if policy.split(":")[0] == "qmix" else 1]
+
+
+def exact_value(policy: str, window: tuple[int, int], rotate: bool) -> dict[str, float]:
+    """The exact evaluation of ``policy`` against the sighted opponent (run in a worker)."""
+    return evaluate(bots.load(policy), bots.load(OPPONENT), window, rotate).to_dict()
+
+
+def run_experiments(episodes: int, seed: int, rotate: bool, jobs: int, progress: Progress | None = None,
+                    policies: list[str] | None = None) -> tuple[list[dict[str, Any]], dict[str, list]]:
+    """The table rows, and the Monte Carlo games of each (window, policy) for the figures."""
+    policies = policies or POLICIES
+    combos = [(w, p) for w in WINDOWS for p in policies]
+    bar = progress.add_task("reproduce", total=len(combos) * (episodes + 1)) if progress else None
+    advance = (lambda n: progress.advance(bar, n)) if progress else (lambda n: None)
+    games = {}
+    for window, policy in combos:
+        games[(window, policy)] = monte_carlo(policy, OPPONENT, window, episodes, seed, rotate=rotate,
+                                              jobs=jobs, on_done=advance)
+    exact = {}
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        # Small windows and sampled tie-breaks have the most information states: start them first.
+        order = sorted(combos, key=lambda c: (c[0][0] * c[0][1], "sample" not in c[1]))
+        futures = {pool.submit(exact_value, p, w, rotate): (w, p) for w, p in order}
+        for future in as_completed(futures):
+            exact[futures[future]] = future.result()
+            advance(1)
+    rows = []
+    for window, policy in combos:
+        w = window_text(window)
+        mean, half = mean_ci([g["blind_return"] for g in games[(window, policy)]])
+        ev = exact[(window, policy)]
+        paper, paper_ci = paper_value(w, policy)
+        rows.append({"window": w, "policy": policy, "episodes": episodes, "mc_mean": mean, "mc_ci95": half,
+                     "exact": ev["expected_return"], "exact_win": ev["win"], "exact_draw": ev["draw"],
+                     "exact_loss": ev["loss"], "exact_illegal": ev["illegal"], "paper": paper,
+                     "paper_ci95": paper_ci})
+    return rows, {f"{window_text(w)}|{p}": g for (w, p), g in games.items()}
+
+
+def write_table(rows: list[dict[str, Any]], out: Path) -> list[Path]:
+    csv_path, md_path = out / "table.csv", out / "table.md"
+    with csv_path.open("w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=COLUMNS)
+        writer.writeheader()
+        for r in rows:
+            writer.writerow({k: (f"{v:.12g}" if isinstance(v, float) else v) for k, v in r.items()})
+    lines = ["| window | policy | Monte Carlo (N={}) | exact | paper |".format(rows[0]["episodes"]),
+             "|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['window']} | `{r['policy']}` | {r['mc_mean']:+.3f} ± {r['mc_ci95']:.3f} | "
+                     f"{r['exact']:+.3f} | {r['paper']:+.3f} ± {r['paper_ci95']:.2f} |")
+    md_path.write_text("\n".join(lines) + "\n")
+    return [csv_path, md_path]
+
+
+def print_table(rows: list[dict[str, Any]], console: Console) -> None:
+    t = Table(title=f"Average blind return against {OPPONENT} (mean ± 95% CI)", title_justify="left")
+    for head in ("window", "policy", f"Monte Carlo (N={rows[0]['episodes']})", "exact", "paper"):
+        t.add_column(head, justify="left" if head in ("window", "policy") else "right")
+    for r in rows:
+        t.add_row(r["window"], r["policy"], f"{r['mc_mean']:+.3f} ± {r['mc_ci95']:.3f}", f"{r['exact']:+.3f}",
+                  f"{r['paper']:+.3f} ± {r['paper_ci95']:.2f}")
+    console.print(t)
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_returns(rows: list[dict[str, Any]], path: Path) -> Path:
+    """Fig. 2: returns against window, Monte Carlo with error bars, exact and paper marked."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7.5, 5.2))
+    labels = [window_text(w) for w in WINDOWS]
+    policies = list(dict.fromkeys(r["policy"] for r in rows))
+    for k, policy in enumerate(policies):
+        mine = [next(r for r in rows if r["policy"] == policy and r["window"] == w) for w in labels]
+        x = [i + (k - (len(policies) - 1) / 2) * 0.12 for i in range(len(labels))]
+        line = ax.errorbar(x, [r["mc_mean"] for r in mine], yerr=[r["mc_ci95"] for r in mine], fmt="o-",
+                           capsize=3, label=f"{policy} (Monte Carlo)")
+        ax.plot(x, [r["exact"] for r in mine], "x", color=line[0].get_color(), markersize=9,
+                label=f"{policy} (exact)")
+    for col, name in ((0, "paper: Q-mixture"), (1, "paper: alternative")):
+        ax.errorbar(range(len(labels)), [PAPER[w][col][0] for w in labels], yerr=[PAPER[w][col][1] for w in labels],
+                    fmt="s--", mfc="none", color="grey" if col else "black", capsize=3, alpha=0.7, label=name)
+    ax.set_xticks(range(len(labels)), labels)
+    ax.set_xlabel("sensing window")
+    ax.set_ylabel(f"average return against {OPPONENT}")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, ncol=3, loc="upper center", bbox_to_anchor=(0.5, -0.14))
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
+
+
+def plot_metrics(metrics: list[StepMetrics], path: Path) -> Path:
+    """Fig. 3: IoU of A_mix and A_max, and M_alt, per timestep (window 2x2)."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6, 3.6))
+    ts = [m.t for m in metrics]
+    ax.plot(ts, [m.iou for m in metrics], "o-", label="IoU(A_mix, A_max)")
+    ax.plot(ts, [m.m_alt for m in metrics], "s-", label="M_alt")
+    for m in metrics:
+        ax.annotate(f"n={m.episodes}", (m.t, m.iou), textcoords="offset points", xytext=(0, 6), fontsize=7, ha="center")
+    ax.set_xlabel("blind timestep t")
+    ax.set_xticks(ts)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    ax.set_title("qmix against random, window 2x2", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
+
+
+def pick_belief(games: list[dict[str, Any]], t: int = 2):
+    """A game whose belief at blind step ``t`` is multimodal but small enough to draw."""
+    from tournaments.experiments import blind_histories
+    from rbt_arena.belief import tracker
+
+    track = tracker("uniform", True)
+    best = None
+    for row in games:
+        turns = list(blind_histories(row))
+        if len(turns) > t:
+            history, board = turns[t]
+            belief = track.belief(history)
+            score = (len(set(belief.probs.round(9))) > 1, -abs(len(belief) - 5))
+            if best is None or score > best[0]:
+                best = (score, history, board, belief)
+    return best[1:] if best else None
+
+
+def plot_belief(games: list[dict[str, Any]], path: Path) -> Path | None:
+    """A Fig. 1-style picture: the observations with their windows, then every board of the
+    belief with its probability; the true board is marked."""
+    picked = pick_belief(games)
+    if picked is None:
+        return None
+    history, true_board, belief = picked
+    plt = _pyplot()
+    from matplotlib.patches import Rectangle
+
+    observations = history[0::2]
+    boards = sorted(belief.as_dict().items(), key=lambda kv: (kv[1], kv[0]))
+    n = len(observations) + len(boards)
+    fig, axes = plt.subplots(1, n, figsize=(1.45 * n, 2.1))
+
+    def draw(ax, text, title, window=()):
+        ax.set_xlim(0, 3)
+        ax.set_ylim(3, 0)
+        ax.set_aspect("equal")
+        ax.axis("off")
+        for i in (1, 2):
+            ax.plot([i, i], [0, 3], color="black", lw=1)
+            ax.plot([0, 3], [i, i], color="black", lw=1)
+        for c, ch in enumerate(text):
+            if ch != ".":
+                ax.text(c % 3 + 0.5, c // 3 + 0.55, ch, ha="center", va="center", fontsize=14,
+                        color="tab:blue" if ch == "X" else "tab:red")
+        if window:
+            rows, cols = [c // 3 for c in window], [c % 3 for c in window]
+            ax.add_patch(Rectangle((min(cols) + 0.05, min(rows) + 0.05), max(cols) - min(cols) + 0.9,
+                                   max(rows) - min(rows) + 0.9, fill=False, ec="grey", lw=2.5, alpha=0.8))
+        ax.set_title(title, fontsize=8)
+
+    for k, (cells, contents) in enumerate(observations):
+        shown = ["."] * 9
+        for c in history[1 : 2 * k : 2]:  # blind's own moves so far
+            shown[c] = "X"
+        for c, ch in zip(cells, contents):
+            shown[c] = ch
+        draw(axes[k], "".join(shown), f"o_{k}", cells)
+    for j, (board, p) in enumerate(boards):
+        label = f"{p:.3f}" + ("\n(true)" if board == true_board else "")
+        draw(axes[len(observations) + j], board, label)
+    fig.suptitle(f"belief after {2 * (len(observations) - 1)} plies (qmix vs random, window 2x2)", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
+
+
+def run_reproduce(args: argparse.Namespace) -> int:
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    err = Console(stderr=True, soft_wrap=True)
+    jobs = args.jobs or runner.default_jobs()
+    start = time.perf_counter()
+    with Progress(TextColumn("reproduce"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                  TimeRemainingColumn(), console=err, transient=True) as progress:
+        rows, games = run_experiments(args.episodes, args.seed, args.rotate, jobs, progress)
+    written = write_table(rows, out)
+    print_table(rows, Console(width=120))
+    try:
+        written.append(plot_returns(rows, out / "returns.png"))
+        metrics = paper_metrics(games["2x2|qmix"])
+        written.append(plot_metrics(metrics, out / "metrics.png"))
+        belief = plot_belief(games["2x2|qmix"], out / "belief.png")
+        written += [belief] if belief else []
+        print("per-step metrics, qmix vs random, window 2x2: "
+              + "; ".join(f"t={m.t}: IoU {m.iou:.3f}, M_alt {m.m_alt:.3f}" for m in metrics))
+    except ImportError:
+        err.print("figures need matplotlib: pip install 'rbt-arena[plots]'")
+    err.print(f"done in {time.perf_counter() - start:.1f} s; wrote " + ", ".join(str(p) for p in written))
+    return 0
