@@ -9,6 +9,7 @@ See :mod:`bots.base` for the interface and README "Write your own bot" for a com
 from bots.base import Bot, GameInfo, PolicyBot, sample, uniform_over
 from bots.belief_bots import MaxBeliefBot, QMixBot
 from bots.loading import BUILTIN, BotLoadError, available, load, seats_of
+from bots.optimal import OptimalBot
 from bots.simple import MinimaxBot, RandomBot
 
 __all__ = [
@@ -18,6 +19,7 @@ __all__ = [
     "GameInfo",
     "MaxBeliefBot",
     "MinimaxBot",
+    "OptimalBot",
     "PolicyBot",
     "QMixBot",
     "RandomBot",

@@ -51,8 +51,9 @@ class Bot:
     seats: ClassVar[tuple[str, ...]] = SEATS
     spec: str = ""
 
-    def prepare(self) -> None:
-        """Called once per process before any game (optional): precompute what games reuse.
+    def prepare(self, game: GameInfo) -> None:
+        """Called once per process before games of ``game`` (optional): precompute what games
+        reuse.
 
         Tournaments call it in the parent process before starting workers, so forked workers
         share the result."""

@@ -36,7 +36,7 @@ class BeliefBot(PolicyBot):
         """The fully observable Q table the bot mixes (computed once per process)."""
         return q_table(self.opponent_model, self.q)
 
-    def prepare(self) -> None:
+    def prepare(self, game: GameInfo) -> None:
         self.Q  # noqa: B018 - builds the cached table
 
     def extra_key(self) -> tuple:
@@ -60,9 +60,13 @@ class BeliefBot(PolicyBot):
         if found is None:
             node, own, seen = state
             allowed = np.array([not (own | seen) >> c & 1 for c in range(9)])
-            belief = self.tracker.beliefs[node]
-            found = _DECISIONS[key] = self.decide(belief.states, belief.probs, allowed)
+            found = _DECISIONS[key] = self.decide_node(node, allowed)
         return found
+
+    def decide_node(self, node: int, allowed: np.ndarray) -> np.ndarray:
+        """The move distribution at a belief node of the tracker."""
+        belief = self.tracker.beliefs[node]
+        return self.decide(belief.states, belief.probs, allowed)
 
     def blind_policy(self, history: History) -> np.ndarray:
         return self.info_policy(self.info_of(history))

@@ -20,6 +20,7 @@ from typing import Any
 
 from bots.base import Bot
 from bots.belief_bots import MaxBeliefBot, QMixBot
+from bots.optimal import OptimalBot
 from bots.simple import MinimaxBot, RandomBot
 
 BUILTIN: dict[str, type[Bot]] = {
@@ -27,6 +28,7 @@ BUILTIN: dict[str, type[Bot]] = {
     "minimax": MinimaxBot,
     "qmix": QMixBot,
     "maxbelief": MaxBeliefBot,
+    "optimal": OptimalBot,
 }
 GROUP = "rbt_arena.bots"
 

@@ -173,13 +173,14 @@ class Tracker:
         self.beliefs: list[Belief] = []
         self._fallback_of: list[int | None] = []
         self._index: dict[tuple, int] = {}
-        self._start = initial(self.opponent_model, blind_first)
+        self.start = initial(self.opponent_model, blind_first)
         # (node, move) -> {window: child node}; node -1 with move None is the start.
         self._kids: dict[tuple, dict[Observation, int]] = {}
         self._priors: dict[tuple, Belief] = {}
-        self._splits: dict[tuple, dict[Observation, Belief]] = {}  # (node, move, window cells)
+        self._splits: dict[tuple, list] = {}  # (node, move, window cells) -> window_children
 
-    def _intern(self, belief: Belief, fallback: int | None) -> int:
+    def intern(self, belief: Belief, fallback: int | None = None) -> int:
+        """The node of ``belief`` (created if new)."""
         key = (belief.fingerprint, fallback)
         found = self._index.get(key)
         if found is None:
@@ -192,6 +193,34 @@ class Tracker:
         """The node after the first window."""
         return self.child(-1, None, obs)
 
+    def prior(self, node: int, action: int | None) -> Belief:
+        """The belief after ``action`` and the opponent's reply, before the window, *unnormalised*
+        (its weights sum to the probability that the game goes on); node −1 is the start."""
+        found = self._priors.get((node, action))
+        if found is None:
+            found = self.start if node < 0 else advance(self.beliefs[node], action, self.opponent_model)
+            self._priors[(node, action)] = found
+        return found
+
+    def window_children(self, node: int, action: int | None, cells: tuple[int, ...]) -> list[tuple[Observation, int, float]]:
+        """Every ``(window, child node, probability)`` that the window ``cells`` can show after
+        ``action``; the probabilities sum to P(game goes on)."""
+        key = (node, action, cells)
+        found = self._splits.get(key)
+        if found is None:
+            prior = self.prior(node, action)
+            found = []
+            for contents, rows in group_by_window(prior.states, cells).items():
+                probs = prior.probs[rows]
+                mass = float(probs.sum())
+                obs = (cells, contents)
+                fallback = None
+                if self._fallback is not None:
+                    fallback = self._fallback.child(self._fallback_of[node] if node >= 0 else -1, action, obs)
+                found.append((obs, self.intern(Belief(prior.states[rows], probs / mass), fallback), mass))
+            self._splits[key] = found
+        return found
+
     def child(self, node: int, action: int | None, obs: Observation) -> int:
         """The node after ``action`` from ``node`` and the window ``obs``."""
         kids = self._kids.get((node, action))
@@ -199,23 +228,14 @@ class Tracker:
             kids = self._kids[(node, action)] = {}
         found = kids.get(obs)
         if found is None:
-            prior = self._priors.get((node, action))
-            if prior is None:
-                prior = self._start if node < 0 else advance(self.beliefs[node], action, self.opponent_model)
-                self._priors[(node, action)] = prior
-            fallback = None
-            if self._fallback is not None:
+            for seen, child, _ in self.window_children(node, action, obs[0]):
+                kids[seen] = child
+            found = kids.get(obs)
+            if found is None:  # the model rules this window out
+                if self._fallback is None:
+                    observe(self.prior(node, action), *obs)  # raises, naming the window
                 fallback = self._fallback.child(self._fallback_of[node] if node >= 0 else -1, action, obs)
-            beliefs = self._splits.get((node, action, obs[0]))
-            if beliefs is None:
-                beliefs = self._splits[(node, action, obs[0])] = split(prior, obs[0])
-            if obs in beliefs:
-                found = self._intern(beliefs[obs], fallback)
-            elif fallback is None:
-                observe(prior, *obs)  # raises ImpossibleObservation, naming the window
-            else:
-                found = self._intern(self._fallback.beliefs[fallback], fallback)
-            kids[obs] = found
+                found = kids[obs] = self.intern(self._fallback.beliefs[fallback], fallback)
         return found
 
     def node(self, history: History) -> int:

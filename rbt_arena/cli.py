@@ -82,6 +82,12 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--out", default="results/reproduce")
     r.add_argument("--rotate", action="store_true")
     r.add_argument("--jobs", type=_positive, help="worker processes (default: CPU count)")
+
+    v = sub.add_parser("solve", help="solve the belief-MDP: the optimal blind value")
+    v.add_argument("--window", type=_window, default=(2, 2))
+    v.add_argument("--rotate", action="store_true")
+    v.add_argument("--opponent-model", default="uniform", help="uniform, minimax or epsilon:<e>")
+    v.add_argument("--no-cache", action="store_true", help="solve afresh; neither read nor write the cache")
     return parser
 
 
@@ -102,6 +108,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             from rbt_arena.evaluation import run_evaluate
 
             return run_evaluate(args)
+        if args.command == "solve":
+            from bots.optimal import run_solve
+
+            return run_solve(args)
         if args.command == "reproduce":
             from tournaments.reproduce import run_reproduce
 

@@ -92,13 +92,14 @@ def _probe(task: GameTask, settings: Settings) -> dict[str, Any]:
     }
 
 
-def _prepare(specs: set[str]) -> None:
+def _prepare(specs: set[str], settings: Settings) -> None:
     """Let each bot build its tables here, before the workers fork, so that they share them."""
     import bots
 
+    game = GameInfo(tuple(settings.window), settings.rotate, settings.blind_first)
     for spec in sorted(specs):
         try:
-            bots.load(spec).prepare()
+            bots.load(spec).prepare(game)
         except Exception:  # a bot that fails here will forfeit its games in the workers
             pass
 
@@ -113,7 +114,7 @@ def run(
     """Play ``pending`` games with ``jobs`` worker processes; ``on_done`` receives finished rows."""
     if not pending:
         return
-    _prepare({t.blind for t in pending} | {t.sighted for t in pending})
+    _prepare({t.blind for t in pending} | {t.sighted for t in pending}, settings)
     size = chunk_size or max(1, min(16, len(pending) // (jobs * 8) or 1))
     queue = [list(pending[i : i + size]) for i in range(0, len(pending), size)]
     queue.reverse()  # pop() from the end keeps schedule order

@@ -1,0 +1,139 @@
+"""The Bayes-optimal blind policy: the belief-MDP of RBT solved exactly (beyond the paper).
+
+From a belief β the optimal value is
+
+    V(β) = max_a  Σ_s β(s) [immediate outcome of a in s]
+                 + Σ_(window, contents) P(window, contents | β, a) · V(β')
+
+with the sighted seat playing the opponent model. The belief is a sufficient statistic, so the
+solver memoises on the interned belief nodes of :class:`rbt_arena.belief.Tracker`. The game is
+finite (at most five blind turns), so the recursion is the exact solution.
+
+    >>> s = Solver(window=(3, 2))
+    >>> round(s.value(), 4)
+    0.9644
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+
+from rbt_arena.belief import Tracker
+from rbt_arena.opponents import canonical, policy_table
+from rbt_arena.rules import CHILD, DRAW, ONGOING, OUTCOME, parse_window, placements
+
+class Solver:
+    """Optimal action values ``q(node)`` for every belief node the blind seat can reach."""
+
+    def __init__(self, window=(2, 2), rotate: bool = False, opponent_model: str = "uniform",
+                 blind_first: bool = True, tracker: Tracker | None = None,
+                 on_node: Callable[[int], None] | None = None) -> None:
+        self.window, self.rotate = parse_window(window), bool(rotate)
+        self.opponent_model, self.blind_first = canonical(opponent_model), bool(blind_first)
+        self.tracker = tracker or Tracker(self.opponent_model, self.blind_first)
+        if (self.tracker.opponent_model, self.tracker.blind_first) != (self.opponent_model, self.blind_first):
+            raise ValueError("the tracker must use the solver's opponent model and move order")
+        self.placements = placements(self.window, self.rotate)
+        self.q: dict[int, np.ndarray] = {}
+        self.known: dict[tuple[bytes, bytes], np.ndarray] = {}  # loaded from the cache
+        self.on_node = on_node
+
+    def values(self, node: int) -> np.ndarray:
+        """Optimal expected final return of each of the 9 moves at a belief node."""
+        found = self.q.get(node)
+        if found is None:
+            found = self.known.get(self.tracker.beliefs[node].fingerprint)
+            if found is None:
+                found = self._solve(node)
+                if self.on_node:
+                    self.on_node(len(self.q) + 1)
+            self.q[node] = found
+        return found
+
+    # --- the disk cache: one table per (window, rotate, model, move order) ------------------
+
+    @property
+    def cache_name(self) -> str:
+        model = self.opponent_model.replace(":", "-")
+        return (f"optimal-{self.window[0]}x{self.window[1]}{'-rotate' if self.rotate else ''}-{model}"
+                f"-{'blind' if self.blind_first else 'sighted'}first.npz")
+
+    @property
+    def cache_meta(self) -> str:
+        return f"optimal v1 window={self.window} rotate={self.rotate} model={self.opponent_model} blind_first={self.blind_first}"
+
+    def table(self) -> dict[str, np.ndarray]:
+        """Every solved belief and its action values, as arrays."""
+        nodes = sorted(self.q)
+        beliefs = [self.tracker.beliefs[n] for n in nodes]
+        sizes = np.array([len(b) for b in beliefs], dtype=np.int64)
+        return {
+            "offsets": np.concatenate([[0], np.cumsum(sizes)]),
+            "states": np.concatenate([b.states for b in beliefs]).astype(np.int32),
+            "probs": np.concatenate([np.round(b.probs, 12) for b in beliefs]),
+            "q": np.array([self.q[n] for n in nodes]),
+        }
+
+    def preload(self, arrays: dict[str, np.ndarray]) -> None:
+        """Take action values solved earlier (see :meth:`table`)."""
+        off, states, probs = arrays["offsets"], arrays["states"], arrays["probs"]
+        for i, q in enumerate(arrays["q"]):
+            lo, hi = off[i], off[i + 1]
+            self.known[(states[lo:hi].tobytes(), probs[lo:hi].tobytes())] = q
+
+    def solve(self, use_cache: bool = True) -> float:
+        """Solve every reachable belief (loading or filling the disk cache); the game's value."""
+        from rbt_arena import cache
+
+        if use_cache and not self.known:
+            arrays = cache.load(self.cache_name, self.cache_meta)
+            if arrays is not None:
+                self.preload(arrays)
+        fresh = not self.known
+        value = self.value()
+        if use_cache and fresh:
+            cache.save(self.cache_name, self.cache_meta, self.table())
+        return value
+
+    @property
+    def beliefs_solved(self) -> int:
+        """Distinct beliefs with known action values."""
+        return max(len(self.q), len(self.known))
+
+    def node_value(self, node: int) -> float:
+        return float(self.values(node).max())
+
+    def _solve(self, node: int) -> np.ndarray:
+        belief = self.tracker.beliefs[node]
+        states, probs = belief.states, belief.probs
+        q = np.full(9, -1.0)  # a cell occupied in every state loses for sure
+        for a in np.flatnonzero((CHILD[states] >= 0).any(axis=0)):
+            after = CHILD[states, a]
+            ok = after >= 0
+            ended = OUTCOME[np.where(ok, after, 0)]
+            value = -probs[~ok].sum() + probs[ok & (ended != ONGOING) & (ended != DRAW)].sum()
+            live = ok & (ended == ONGOING)
+            if live.any():
+                # The sighted reply: its wins count −1; what goes on is spread over windows.
+                pi = policy_table(self.opponent_model)[after[live]] * probs[live, None]
+                replies = CHILD[after[live]]
+                legal = (replies >= 0) & (pi > 0)
+                reply_end = OUTCOME[np.where(legal, replies, 0)]
+                value -= pi[legal & (reply_end != ONGOING) & (reply_end != DRAW)].sum()
+                value += self._after_window(node, int(a))
+            q[a] = value
+        return q
+
+    def _after_window(self, node: int, action: int | None) -> float:
+        """Expected optimal value after ``action`` (unnormalised by P(game goes on))."""
+        total = 0.0
+        for cells in self.placements:
+            for _, child, mass in self.tracker.window_children(node, action, cells):
+                total += mass * self.node_value(child)
+        return total / len(self.placements)
+
+    def value(self) -> float:
+        """The optimal expected return of the whole game for the blind seat."""
+        return self._after_window(-1, None)
