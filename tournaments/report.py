@@ -123,7 +123,7 @@ def print_tables(results: dict[str, Any], console: Any) -> None:
     for row in cross[1:]:
         t.add_row(*row)
     console.print(t)
-    s = Table(title="Standings (self-play excluded; elo ± is a 95% interval)", title_justify="left")
+    s = Table(title="Standings (self-play excluded; Elo ± is a 95% interval)", title_justify="left")
     for i, head in enumerate(STANDINGS_HEADER):
         s.add_column(head, justify="left" if head == "bot" else "right",
                      no_wrap=head != "bot", overflow="fold")
