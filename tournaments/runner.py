@@ -36,21 +36,33 @@ class Settings:
 def play_task(task: GameTask, settings: Settings, on_move: Callable[[str], None] | None = None) -> dict[str, Any]:
     """Play one scheduled game and return its row for the store."""
     import bots
-    from bots.play import GameRecord, play_game
+    from bots.play import play_game
 
     game = GameInfo(tuple(settings.window), settings.rotate, settings.blind_first)
-    try:
-        blind, sighted = bots.load(task.blind), bots.load(task.sighted)
-    except Exception as exc:  # a bot that stops loading mid-tournament forfeits, like any fault
-        rec = GameRecord(task.blind, task.sighted, task.seed, reason="forfeit", winner=None,
-                         error=f"could not load a bot: {exc}")
-    else:
-        if on_move is not None:
-            blind, sighted = _Announced(blind, "blind", on_move), _Announced(sighted, "sighted", on_move)
-        rec = play_game(blind, sighted, game, task.seed, settings.move_timeout)
+    players = {}
+    for seat, spec in (("blind", task.blind), ("sighted", task.sighted)):
+        try:
+            players[seat] = bots.load(spec)
+        except Exception as exc:  # a bot that stops loading mid-tournament forfeits, like any fault
+            return forfeit_row(task, seat, f"{seat} bot could not be loaded: {exc}")
+    blind, sighted = players["blind"], players["sighted"]
+    if on_move is not None:
+        blind, sighted = _Announced(blind, "blind", on_move), _Announced(sighted, "sighted", on_move)
+    return _row(task, play_game(blind, sighted, game, task.seed, settings.move_timeout))
+
+
+def _row(task: GameTask, rec: Any) -> dict[str, Any]:
     row = rec.to_dict()
     row.update(blind=task.blind, sighted=task.sighted, game_index=task.index)
     return row
+
+
+def forfeit_row(task: GameTask, seat: str, error: str) -> dict[str, Any]:
+    """The stored row of a game that ``seat`` forfeited before or without playing it out."""
+    from bots.play import GameRecord
+
+    winner = "sighted" if seat == "blind" else "blind"
+    return _row(task, GameRecord(task.blind, task.sighted, task.seed, reason="forfeit", winner=winner, error=error))
 
 
 class _Announced:
@@ -82,14 +94,7 @@ def _probe(task: GameTask, settings: Settings) -> dict[str, Any]:
     if proc.returncode == 0 and lines and lines[-1].startswith("{"):
         return json.loads(lines[-1])  # it did not crash this time
     seat = lines[-1] if lines and lines[-1] in ("blind", "sighted") else "blind"
-    return {
-        "blind": task.blind, "sighted": task.sighted, "game_index": task.index, "seed": task.seed,
-        "moves": [], "windows": [], "reason": "forfeit",
-        "winner": "sighted" if seat == "blind" else "blind",
-        "blind_return": -1 if seat == "blind" else 1,
-        "error": f"{seat} bot crashed its worker process (exit status {proc.returncode})",
-        "duration": 0.0,
-    }
+    return forfeit_row(task, seat, f"{seat} bot crashed its worker process (exit status {proc.returncode})")
 
 
 def _prepare(specs: set[str], settings: Settings) -> None:
