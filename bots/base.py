@@ -155,13 +155,26 @@ class PolicyBot(Bot):
         return cell
 
 
+def marks_in(obs: Observation, mark: str) -> int:
+    """The cells of a window observation that show ``mark``, as a bit mask."""
+    cells, contents = obs
+    return sum(1 << c for c, ch in zip(cells, contents) if ch == mark)
+
+
+def next_known(own: int, seen: int, action: int | None, obs: Observation, game: GameInfo) -> tuple[int, int]:
+    """``(own, seen)`` after the blind seat's ``action`` (None before its first) and a window."""
+    if action is not None:
+        own |= 1 << action
+    return own, seen | marks_in(obs, game.mark("sighted"))
+
+
 def known_board(history: History, game: GameInfo) -> tuple[int, int]:
     """``(own, seen)`` masks of the blind seat: its marks and the opponent marks it has seen."""
     own = sum(1 << a for a in history[1::2])
     opp = game.mark("sighted")
     seen = 0
-    for cells, contents in history[0::2]:
-        seen |= sum(1 << c for c, ch in zip(cells, contents) if ch == opp)
+    for obs in history[0::2]:
+        seen |= marks_in(obs, opp)
     return own, seen
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from bots.base import GameInfo, PolicyBot, uniform_over
+from bots.base import GameInfo, PolicyBot, next_known, uniform_over
 from rbt_arena.belief import History, tracker
 from rbt_arena.opponents import canonical
 from rbt_arena.qvalues import check_q, maximisers, mixture_values, most_probable, q_table
@@ -48,11 +48,7 @@ class BeliefBot(PolicyBot):
 
     def info_next(self, state, action, obs):
         node, own, seen = state
-        if action is not None:
-            own |= 1 << action
-        opp = self.game.mark("sighted")
-        seen |= sum(1 << c for c, ch in zip(*obs) if ch == opp)
-        return self.tracker.child(node, action, obs), own, seen
+        return (self.tracker.child(node, action, obs), *next_known(own, seen, action, obs, self.game))
 
     def info_policy(self, state) -> np.ndarray:
         key = (self._key, state)

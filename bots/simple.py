@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from bots.base import PolicyBot, known_board, position, uniform_over
+from bots.base import PolicyBot, known_board, next_known, position, uniform_over
 from rbt_arena import minimax
 from rbt_arena.opponents import policy_table
 from rbt_arena.rules import FULL, board_from_text, cells_of
@@ -18,11 +18,7 @@ class KnownBoardBot(PolicyBot):
         return (0, 0)
 
     def info_next(self, state, action, obs):
-        own, seen = state
-        if action is not None:
-            own |= 1 << action
-        opp = self.game.mark("sighted")
-        return own, seen | sum(1 << c for c, ch in zip(*obs) if ch == opp)
+        return next_known(*state, action, obs, self.game)
 
     def blind_policy(self, history) -> np.ndarray:
         return self.info_policy(known_board(history, self.game))

@@ -1,0 +1,54 @@
+"""What a belief bot costs: full games/s of qmix vs random through rbt_arena.env(), divided by
+random vs random through the same env, side by side in one run.
+
+    python benchmarks/bot_overhead.py [--games 3000] [--window 2x2]
+
+Bots are driven with the PettingZoo loop a user writes (``agent_iter``/``last``/``step``).
+The first round warms qmix's per-information-state caches, as any long run would.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+import bots
+import rbt_arena
+from bots.base import GameInfo
+from rbt_arena.rules import parse_window
+
+
+def games_per_second(blind_spec: str, games: int, window: tuple[int, int]) -> float:
+    env = rbt_arena.env(window=window)
+    game = GameInfo(window)
+    blind, sighted = bots.load(blind_spec), bots.load("random")
+    start = time.perf_counter()
+    for i in range(games):
+        env.reset(seed=i)
+        blind.reset("blind", np.random.default_rng(i), game)
+        sighted.reset("sighted", np.random.default_rng(i + 1), game)
+        players = {"blind_0": blind, "sighted_0": sighted}
+        for agent in env.agent_iter():
+            obs, _, term, trunc, info = env.last()
+            env.step(None if term or trunc else players[agent].act(obs, info))
+    return games / (time.perf_counter() - start)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--games", type=int, default=3000)
+    parser.add_argument("--window", default="2x2")
+    args = parser.parse_args()
+    window = parse_window(args.window)
+    games_per_second("qmix", args.games, window)  # warm-up round
+    qmix = games_per_second("qmix", args.games, window)
+    rand = games_per_second("random", args.games, window)
+    print(f"qmix vs random     {qmix:9,.0f} games/s")
+    print(f"random vs random   {rand:9,.0f} games/s")
+    print(f"ratio              {qmix / rand:9.2f}")
+
+
+if __name__ == "__main__":
+    main()
