@@ -73,9 +73,9 @@ def run_solve(args) -> int:
         solver = Solver(args.window, args.rotate, model, True, tracker=tracker(model, True),
                         on_node=lambda n: progress.update(task, completed=n) if n % 200 == 0 else None)
         value = solver.solve(use_cache=not args.no_cache)
-    source = "from the cache" if solver.known else "solved"
+    source = "from the cache" if solver.loaded else "solved"
     print(f"window {window_text(args.window)}{' rotate' if args.rotate else ''}, opponent model {model}: "
           f"optimal blind value {value:+.6f}")
-    print(f"{solver.beliefs_solved:,} distinct beliefs, {source} in {time.perf_counter() - start:.1f} s "
+    print(f"{solver.beliefs_solved:,} distinct beliefs (up to symmetry), {source} in {time.perf_counter() - start:.1f} s "
           f"(cache: {cache_dir()})")
     return 0

@@ -203,3 +203,28 @@ WINDOW_CODE = np.array(_POWERS[:9], dtype=np.int64)
 def code_texts(n: int) -> tuple[str, ...]:
     """``code_texts(n)[code]``: the contents string over ``.XO`` of an n-cell window code."""
     return tuple("".join(MARKS[code // _POWERS[k] % 3] for k in range(n)) for code in range(3**n))
+
+
+def _dihedral() -> tuple[tuple[int, ...], ...]:
+    maps = [lambda r, c: (r, c), lambda r, c: (c, 2 - r), lambda r, c: (2 - r, 2 - c), lambda r, c: (2 - c, r),
+            lambda r, c: (r, 2 - c), lambda r, c: (2 - r, c), lambda r, c: (c, r), lambda r, c: (2 - c, 2 - r)]
+    return tuple(tuple(3 * f(c // 3, c % 3)[0] + f(c // 3, c % 3)[1] for c in range(9)) for f in maps)
+
+
+SYMMETRIES = _dihedral()
+"""The 8 symmetries of the board as cell permutations: cell ``c`` goes to ``g[c]``."""
+
+
+@lru_cache(maxsize=None)
+def position_permutation(g: tuple[int, ...]) -> np.ndarray:
+    """``perm[i]``: the position number of position ``i`` with its cells moved by ``g``."""
+    out = np.empty(N_POSITIONS, dtype=np.int32)
+    for i, (x, o) in enumerate(POSITIONS):
+        out[i] = INDEX[(sum(1 << g[c] for c in cells_of(x)), sum(1 << g[c] for c in cells_of(o)))]
+    return out
+
+
+def window_symmetries(window: tuple[int, int], rotate: bool = False) -> tuple[tuple[int, ...], ...]:
+    """The board symmetries that map the set of window placements onto itself."""
+    places = {frozenset(p) for p in placements(window, rotate)}
+    return tuple(g for g in SYMMETRIES if {frozenset(g[c] for c in p) for p in places} == places)

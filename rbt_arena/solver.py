@@ -22,7 +22,9 @@ import numpy as np
 
 from rbt_arena.belief import Tracker
 from rbt_arena.opponents import canonical, policy_table
-from rbt_arena.rules import CHILD, DRAW, ONGOING, OUTCOME, parse_window, placements
+from rbt_arena.rules import (
+    CHILD, DRAW, ONGOING, OUTCOME, parse_window, placements, position_permutation, window_symmetries,
+)
 
 class Solver:
     """Optimal action values ``q(node)`` for every belief node the blind seat can reach."""
@@ -36,19 +38,40 @@ class Solver:
         if (self.tracker.opponent_model, self.tracker.blind_first) != (self.opponent_model, self.blind_first):
             raise ValueError("the tracker must use the solver's opponent model and move order")
         self.placements = placements(self.window, self.rotate)
-        self.q: dict[int, np.ndarray] = {}
-        self.known: dict[tuple[bytes, bytes], np.ndarray] = {}  # loaded from the cache
+        self.q: dict[int, np.ndarray] = {}  # per tracker node
+        # Per belief *up to symmetry*: the game, the window placements and the opponent models
+        # are invariant under these board symmetries, so a belief and its images share values.
+        self.symmetries = [(np.array(g), position_permutation(g)) for g in window_symmetries(self.window, self.rotate)]
+        self.canonical_q: dict[tuple[bytes, bytes], np.ndarray] = {}
+        self.loaded = False
         self.on_node = on_node
+
+    def _canonical(self, node: int) -> tuple[tuple[bytes, bytes], np.ndarray]:
+        """The belief's canonical fingerprint and the cell map into its canonical frame."""
+        belief = self.tracker.beliefs[node]
+        best = None
+        for cells, positions in self.symmetries:
+            mapped = positions[belief.states]
+            order = np.argsort(mapped)
+            key = (mapped[order].tobytes(), np.round(belief.probs[order], 12).tobytes())
+            if best is None or key < best[0]:
+                best = (key, cells)
+        return best
 
     def values(self, node: int) -> np.ndarray:
         """Optimal expected final return of each of the 9 moves at a belief node."""
         found = self.q.get(node)
         if found is None:
-            found = self.known.get(self.tracker.beliefs[node].fingerprint)
-            if found is None:
+            key, cells = self._canonical(node)
+            canon = self.canonical_q.get(key)
+            if canon is None:
                 found = self._solve(node)
+                canon = self.canonical_q[key] = np.empty(9)
+                canon[cells] = found  # move a of this belief is move cells[a] of the canonical one
                 if self.on_node:
-                    self.on_node(len(self.q) + 1)
+                    self.on_node(len(self.canonical_q))
+            else:
+                found = canon[cells]
             self.q[node] = found
         return found
 
@@ -62,18 +85,18 @@ class Solver:
 
     @property
     def cache_meta(self) -> str:
-        return f"optimal v1 window={self.window} rotate={self.rotate} model={self.opponent_model} blind_first={self.blind_first}"
+        return f"optimal v2 window={self.window} rotate={self.rotate} model={self.opponent_model} blind_first={self.blind_first}"
 
     def table(self) -> dict[str, np.ndarray]:
-        """Every solved belief and its action values, as arrays."""
-        nodes = sorted(self.q)
-        beliefs = [self.tracker.beliefs[n] for n in nodes]
-        sizes = np.array([len(b) for b in beliefs], dtype=np.int64)
+        """Every solved canonical belief and its action values, as arrays."""
+        keys = sorted(self.canonical_q)
+        states = [np.frombuffer(k[0], dtype=np.int32) for k in keys]
+        probs = [np.frombuffer(k[1], dtype=np.float64) for k in keys]
         return {
-            "offsets": np.concatenate([[0], np.cumsum(sizes)]),
-            "states": np.concatenate([b.states for b in beliefs]).astype(np.int32),
-            "probs": np.concatenate([np.round(b.probs, 12) for b in beliefs]),
-            "q": np.array([self.q[n] for n in nodes]),
+            "offsets": np.concatenate([[0], np.cumsum([len(s) for s in states])]).astype(np.int64),
+            "states": np.concatenate(states).astype(np.int32),
+            "probs": np.concatenate(probs),
+            "q": np.array([self.canonical_q[k] for k in keys]),
         }
 
     def preload(self, arrays: dict[str, np.ndarray]) -> None:
@@ -81,17 +104,18 @@ class Solver:
         off, states, probs = arrays["offsets"], arrays["states"], arrays["probs"]
         for i, q in enumerate(arrays["q"]):
             lo, hi = off[i], off[i + 1]
-            self.known[(states[lo:hi].tobytes(), probs[lo:hi].tobytes())] = q
+            self.canonical_q[(states[lo:hi].tobytes(), probs[lo:hi].tobytes())] = q
+        self.loaded = True
 
     def solve(self, use_cache: bool = True) -> float:
         """Solve every reachable belief (loading or filling the disk cache); the game's value."""
         from rbt_arena import cache
 
-        if use_cache and not self.known:
+        if use_cache and not self.canonical_q:
             arrays = cache.load(self.cache_name, self.cache_meta)
             if arrays is not None:
                 self.preload(arrays)
-        fresh = not self.known
+        fresh = not self.loaded
         value = self.value()
         if use_cache and fresh:
             cache.save(self.cache_name, self.cache_meta, self.table())
@@ -99,8 +123,8 @@ class Solver:
 
     @property
     def beliefs_solved(self) -> int:
-        """Distinct beliefs with known action values."""
-        return max(len(self.q), len(self.known))
+        """Distinct beliefs, up to the board's symmetries, with known action values."""
+        return len(self.canonical_q)
 
     def node_value(self, node: int) -> float:
         return float(self.values(node).max())

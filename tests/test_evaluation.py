@@ -124,14 +124,19 @@ def test_rbt_reproduce_writes_every_file(tmp_path):
     for name in ("table.csv", "table.md", "returns.png", "metrics.png", "belief.png"):
         assert (out / name).stat().st_size > 0, name
     rows = list(csv.DictReader((out / "table.csv").open()))
-    assert len(rows) == 5 * 3
+    policies = ("qmix", "maxbelief", "maxbelief:ties=sample", "optimal")
+    assert len(rows) == 5 * len(policies)
     assert {(r["window"], r["policy"]) for r in rows} == {
-        (w, p) for w in ("1x1", "2x1", "2x2", "3x1", "3x2") for p in ("qmix", "maxbelief", "maxbelief:ties=sample")}
+        (w, p) for w in ("1x1", "2x1", "2x2", "3x1", "3x2") for p in policies}
     for r in rows:
         assert all(v != "" for v in r.values()), r
         assert int(r["episodes"]) == 200
         total = sum(float(r[k]) for k in ("exact_win", "exact_draw", "exact_loss", "exact_illegal"))
         assert abs(total - 1) < 1e-9
-    qmix_2x2 = next(r for r in rows if r["window"] == "2x2" and r["policy"] == "qmix")
-    assert float(qmix_2x2["paper"]) == 0.532
+    cell = {(r["window"], r["policy"]): r for r in rows}
+    assert float(cell[("2x2", "qmix")]["paper"]) == 0.532
+    assert cell[("2x2", "optimal")]["paper"] == "n/a"
+    for w in ("1x1", "2x1", "2x2", "3x1", "3x2"):  # nobody beats optimal play on average
+        best = float(cell[(w, "optimal")]["exact"])
+        assert all(float(cell[(w, p)]["exact"]) <= best + 1e-12 for p in policies)
     assert "Average blind return" in proc.stdout and "IoU" in proc.stdout

@@ -22,10 +22,10 @@ def test_full_window_optimum_is_the_fully_observable_optimum():
     assert Solver((3, 3)).solve(use_cache=False) == pytest.approx(brute_v("." * 9, "X"), abs=1e-12)
 
 
-@pytest.mark.parametrize("window", [(3, 1), (3, 2)])
+@pytest.mark.parametrize("window", [(1, 1), (2, 1), (2, 2), (3, 1), (3, 2)], ids=lambda w: f"{w[0]}x{w[1]}")
 def test_optimal_is_at_least_qmix_and_maxbelief_and_its_evaluation_is_its_value(window):
     value = Solver(window).solve()
-    for spec in ("qmix", "maxbelief", "maxbelief:ties=sample"):
+    for spec in ("qmix", "maxbelief"):
         assert value >= evaluate(bots.load(spec), bots.load("random"), window).expected_return - 1e-12
     assert evaluate(bots.load("optimal"), bots.load("random"), window).expected_return == pytest.approx(value, abs=1e-12)
 
@@ -69,7 +69,7 @@ def test_corrupt_or_truncated_cache_is_rebuilt(tmp_path, monkeypatch):
         path.write_bytes(broken)
         assert cache.load(solver.cache_name, solver.cache_meta) is None
         again = Solver((3, 3))
-        assert again.solve() == value and not again.known  # solved afresh, not trusted
+        assert again.solve() == value and not again.loaded  # solved afresh, not trusted
         assert cache.load(solver.cache_name, solver.cache_meta) is not None  # and rewritten
     assert cache.load(solver.cache_name, "some other table") is None  # stale: not for this
 

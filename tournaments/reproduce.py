@@ -18,6 +18,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from rich.table import Table
 
 import bots
+from bots.base import GameInfo
 from rbt_arena.evaluation import evaluate
 from rbt_arena.rules import window_text
 from tournaments import runner
@@ -25,7 +26,7 @@ from tournaments.experiments import StepMetrics, monte_carlo, paper_metrics
 from tournaments.stats import mean_ci
 
 WINDOWS = [(1, 1), (2, 1), (2, 2), (3, 1), (3, 2)]
-POLICIES = ["qmix", "maxbelief", "maxbelief:ties=sample"]
+POLICIES = ["qmix", "maxbelief", "maxbelief:ties=sample", "optimal"]  # optimal: beyond the paper
 OPPONENT = "random"
 # The paper's Table (average returns ± 95 % CI over 1000 episodes): Q-mixture, alternative policy.
 PAPER = {
@@ -39,14 +40,34 @@ COLUMNS = ["window", "policy", "episodes", "mc_mean", "mc_ci95", "exact", "exact
            "exact_loss", "exact_illegal", "paper", "paper_ci95"]
 
 
-def paper_value(window: str, policy: str) -> tuple[float, float]:
-    """The paper's number for a policy: Q-mixture column for qmix, alternative for the rest."""
-    return PAPER[window][0 if policy.split(":")[0] == "qmix" else 1]
+def paper_value(window: str, policy: str) -> tuple[float, float] | tuple[str, str]:
+    """The paper's number for a policy: Q-mixture column for qmix, alternative for maxbelief;
+    ``("n/a", "n/a")`` for a policy the paper did not run."""
+    name = policy.split(":")[0]
+    if name not in ("qmix", "maxbelief"):
+        return "n/a", "n/a"
+    return PAPER[window][0 if name == "qmix" else 1]
+
+
+def _paper_text(r: dict[str, Any]) -> str:
+    return "—" if r["paper"] == "n/a" else f"{r['paper']:+.3f} ± {r['paper_ci95']:.2f}"
 
 
 def exact_value(policy: str, window: tuple[int, int], rotate: bool) -> dict[str, float]:
     """The exact evaluation of ``policy`` against the sighted opponent (run in a worker)."""
     return evaluate(bots.load(policy), bots.load(OPPONENT), window, rotate).to_dict()
+
+
+def _solve(policy: str, window: tuple[int, int], rotate: bool) -> None:
+    bots.load(policy).prepare(GameInfo(window, rotate, True))  # solves and fills the disk cache
+
+
+def _solve_ahead(policies: list[str], rotate: bool, jobs: int) -> None:
+    """Solve the optimal bots' tables in parallel; later runs load them from the disk cache."""
+    if policies:
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            for future in [pool.submit(_solve, p, w, rotate) for w in WINDOWS for p in policies]:
+                future.result()
 
 
 def run_experiments(episodes: int, seed: int, rotate: bool, jobs: int, progress: Progress | None = None,
@@ -56,6 +77,7 @@ def run_experiments(episodes: int, seed: int, rotate: bool, jobs: int, progress:
     combos = [(w, p) for w in WINDOWS for p in policies]
     bar = progress.add_task("reproduce", total=len(combos) * (episodes + 1)) if progress else None
     advance = (lambda n: progress.advance(bar, n)) if progress else (lambda n: None)
+    _solve_ahead([p for p in policies if p.split(":")[0] == "optimal"], rotate, jobs)
     games = {}
     for window, policy in combos:
         games[(window, policy)] = monte_carlo(policy, OPPONENT, window, episodes, seed, rotate=rotate,
@@ -63,6 +85,7 @@ def run_experiments(episodes: int, seed: int, rotate: bool, jobs: int, progress:
     exact = {}
     with ProcessPoolExecutor(max_workers=jobs) as pool:
         # Small windows and sampled tie-breaks have the most information states: start them first.
+        # (The optimal bot's tables were solved, and cached on disk, by the Monte Carlo runs.)
         order = sorted(combos, key=lambda c: (c[0][0] * c[0][1], "sample" not in c[1]))
         futures = {pool.submit(exact_value, p, w, rotate): (w, p) for w, p in order}
         for future in as_completed(futures):
@@ -92,7 +115,7 @@ def write_table(rows: list[dict[str, Any]], out: Path) -> list[Path]:
              "|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['window']} | `{r['policy']}` | {r['mc_mean']:+.3f} ± {r['mc_ci95']:.3f} | "
-                     f"{r['exact']:+.3f} | {r['paper']:+.3f} ± {r['paper_ci95']:.2f} |")
+                     f"{r['exact']:+.3f} | {_paper_text(r)} |")
     md_path.write_text("\n".join(lines) + "\n")
     return [csv_path, md_path]
 
@@ -103,7 +126,7 @@ def print_table(rows: list[dict[str, Any]], console: Console) -> None:
         t.add_column(head, justify="left" if head in ("window", "policy") else "right")
     for r in rows:
         t.add_row(r["window"], r["policy"], f"{r['mc_mean']:+.3f} ± {r['mc_ci95']:.3f}", f"{r['exact']:+.3f}",
-                  f"{r['paper']:+.3f} ± {r['paper_ci95']:.2f}")
+                  _paper_text(r))
     console.print(t)
 
 
