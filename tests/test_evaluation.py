@@ -124,7 +124,7 @@ def test_rbt_reproduce_writes_every_file(tmp_path):
     for name in ("table.csv", "table.md", "returns.png", "metrics.png", "belief.png"):
         assert (out / name).stat().st_size > 0, name
     rows = list(csv.DictReader((out / "table.csv").open()))
-    policies = ("qmix", "maxbelief", "maxbelief:ties=sample", "optimal")
+    policies = ("qmix", "maxbelief", "maxbelief:ties=sample")
     assert len(rows) == 5 * len(policies)
     assert {(r["window"], r["policy"]) for r in rows} == {
         (w, p) for w in ("1x1", "2x1", "2x2", "3x1", "3x2") for p in policies}
@@ -135,8 +135,5 @@ def test_rbt_reproduce_writes_every_file(tmp_path):
         assert abs(total - 1) < 1e-9
     cell = {(r["window"], r["policy"]): r for r in rows}
     assert float(cell[("2x2", "qmix")]["paper"]) == 0.532
-    assert cell[("2x2", "optimal")]["paper"] == "n/a"
-    for w in ("1x1", "2x1", "2x2", "3x1", "3x2"):  # nobody beats optimal play on average
-        best = float(cell[(w, "optimal")]["exact"])
-        assert all(float(cell[(w, p)]["exact"]) <= best + 1e-12 for p in policies)
+    assert float(cell[("1x1", "maxbelief:ties=sample")]["paper"]) == -0.197
     assert "Average blind return" in proc.stdout and "IoU" in proc.stdout

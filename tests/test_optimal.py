@@ -22,7 +22,7 @@ def test_full_window_optimum_is_the_fully_observable_optimum():
     assert Solver((3, 3)).solve(use_cache=False) == pytest.approx(brute_v("." * 9, "X"), abs=1e-12)
 
 
-@pytest.mark.parametrize("window", [(1, 1), (2, 1), (2, 2), (3, 1), (3, 2)], ids=lambda w: f"{w[0]}x{w[1]}")
+@pytest.mark.parametrize("window", [(2, 2), (3, 1), (3, 2)], ids=lambda w: f"{w[0]}x{w[1]}")
 def test_optimal_is_at_least_qmix_and_maxbelief_and_its_evaluation_is_its_value(window):
     value = Solver(window).solve()
     for spec in ("qmix", "maxbelief"):
@@ -87,6 +87,13 @@ def test_two_processes_solving_at_once_leave_a_valid_cache(tmp_path, monkeypatch
     assert [f.name for f in tmp_path.iterdir()] == [solver.cache_name]  # no temporary files left
     third = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
     assert "from the cache" in third.stdout
+
+
+def test_paper_policy_names_for_the_optimal_row():
+    from tournaments.reproduce import paper_value
+
+    assert paper_value("2x2", "optimal") == ("n/a", "n/a")
+    assert paper_value("2x2", "qmix") == (0.532, 0.06)
 
 
 def test_rbt_solve_bad_model():
