@@ -130,8 +130,8 @@ def run(
         try:
             while queue or running:
                 while queue and len(running) < jobs * 3:
-                    chunk = queue.pop()
-                    running[pool.submit(play_chunk, chunk, settings)] = chunk
+                    future = pool.submit(play_chunk, queue[-1], settings)  # may raise: keep the chunk queued
+                    running[future] = queue.pop()
                 finished, _ = wait(running, return_when=FIRST_COMPLETED)
                 for future in finished:
                     rows = future.result()  # raises BrokenProcessPool with the chunk still running
