@@ -86,7 +86,7 @@ def run_experiments(episodes: int, seed: int, rotate: bool, jobs: int, progress:
     exact = {}
     with ProcessPoolExecutor(max_workers=jobs) as pool:
         # Small windows and sampled tie-breaks have the most information states: start them first.
-        # (The optimal bot's tables were solved, and cached on disk, by the Monte Carlo runs.)
+        # (The optimal bot's tables were solved and cached on disk by _solve_ahead.)
         order = sorted(combos, key=lambda c: (c[0][0] * c[0][1], "sample" not in c[1]))
         futures = {pool.submit(exact_value, p, w, rotate): (w, p) for w, p in order}
         for future in as_completed(futures):
