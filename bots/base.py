@@ -134,6 +134,16 @@ class PolicyBot(Bot):
         """The move distribution in an information state."""
         return self.blind_policy(state)
 
+    symmetric = False
+    """Set to True in a class (subclasses must set it again: overriding a method can break it)
+    whose play is unchanged by the board's symmetries: in the information state moved by a
+    symmetry it plays the moved distribution. :meth:`info_image` must then map states."""
+
+    def info_image(self, state: Hashable, g: tuple[int, ...]) -> Hashable:
+        """The information state with every cell moved by the board symmetry ``g`` (cell c to
+        g[c]); used by exact evaluation to evaluate symmetric states once (see ``symmetric``)."""
+        raise NotImplementedError
+
     def info_of(self, history: History) -> Hashable:
         """Fold a history into its information state."""
         state, last = self.info_start(), None

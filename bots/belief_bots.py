@@ -7,6 +7,7 @@ import numpy as np
 from bots.base import GameInfo, PolicyBot, next_known, uniform_over
 from rbt_arena.belief import History, tracker
 from rbt_arena.opponents import canonical
+from rbt_arena.rules import mask_permutation
 from rbt_arena.qvalues import check_q, maximisers, mixture_values, most_probable, q_table
 
 
@@ -50,6 +51,11 @@ class BeliefBot(PolicyBot):
         node, own, seen = state
         return (self.tracker.child(node, action, obs), *next_known(own, seen, action, obs, self.game))
 
+    def info_image(self, state, g):
+        node, own, seen = state
+        perm = mask_permutation(g)
+        return self.tracker.image(node, g), perm[own], perm[seen]
+
     def info_policy(self, state) -> np.ndarray:
         key = (self._key, state)
         found = _DECISIONS.get(key)
@@ -75,6 +81,8 @@ class QMixBot(BeliefBot):
     """The paper's Q-mixture policy: argmax_a Σ_s β(s) Q(s, a) — the QMDP heuristic of Littman,
     Cassandra & Kaelbling (1995). Ties uniform; cells known to be occupied are never chosen."""
 
+    symmetric = True
+
     def decide(self, states, probs, allowed):
         return uniform_over(maximisers(mixture_values(states, probs, self.Q), allowed))
 
@@ -87,6 +95,7 @@ class MaxBeliefBot(BeliefBot):
     """
 
     TIES = ("average", "sample")
+    symmetric = True
 
     def __init__(self, opponent_model: str = "uniform", q: str = "expectimax", ties: str = "average"):
         super().__init__(opponent_model, q)

@@ -35,6 +35,8 @@ def solver_for(game: GameInfo, opponent_model: str, on_node=None) -> Solver:
 class OptimalBot(BeliefBot):
     """Optimal blind play against ``opponent_model`` (default ``uniform``)."""
 
+    symmetric = True
+
     def __init__(self, opponent_model: str = "uniform") -> None:
         super().__init__(opponent_model)
 

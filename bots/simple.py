@@ -7,12 +7,16 @@ import numpy as np
 from bots.base import PolicyBot, known_board, next_known, position, uniform_over
 from rbt_arena import minimax
 from rbt_arena.opponents import policy_table
-from rbt_arena.rules import FULL, board_from_text, cells_of
+from rbt_arena.rules import FULL, board_from_text, cells_of, mask_permutation
 
 
 class KnownBoardBot(PolicyBot):
     """A blind bot whose move depends only on the board it knows: its information state is
     ``(own marks, seen opponent marks)`` as bit masks."""
+
+    def info_image(self, state, g):
+        perm = mask_permutation(g)
+        return perm[state[0]], perm[state[1]]
 
     def info_start(self):
         return (0, 0)
@@ -26,6 +30,8 @@ class KnownBoardBot(PolicyBot):
 
 class RandomBot(KnownBoardBot):
     """Uniform over its action mask, in either seat."""
+
+    symmetric = True
 
     def policy(self, board: str) -> np.ndarray:
         return policy_table("uniform")[position(board)].copy()
@@ -42,6 +48,8 @@ class MinimaxBot(KnownBoardBot):
     good moves; this is also the ``minimax`` opponent model. Blind: the same search on its known
     board, unknown cells taken as empty — the naive baseline that ignores hidden information.
     """
+
+    symmetric = True
 
     def policy(self, board: str) -> np.ndarray:
         board_from_text(board)

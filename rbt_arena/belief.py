@@ -24,6 +24,7 @@ import numpy as np
 from rbt_arena.opponents import canonical, policy_table
 from rbt_arena.rules import (
     CELLS, CHILD, MARKS, ONGOING, OUTCOME, POSITIONS, WINDOW_CODE, board_to_text, code_texts,
+    position_permutation,
 )
 
 Observation = tuple[tuple[int, ...], str]
@@ -178,6 +179,7 @@ class Tracker:
         self._kids: dict[tuple, dict[Observation, int]] = {}
         self._priors: dict[tuple, Belief] = {}
         self._splits: dict[tuple, list] = {}  # (node, move, window cells) -> window_children
+        self._images: dict[tuple, int] = {}  # (node, symmetry) -> node
 
     def intern(self, belief: Belief, fallback: int | None = None) -> int:
         """The node of ``belief`` (created if new)."""
@@ -236,6 +238,22 @@ class Tracker:
                     observe(self.prior(node, action), *obs)  # raises, naming the window
                 fallback = self._fallback.child(self._fallback_of[node] if node >= 0 else -1, action, obs)
                 found = kids[obs] = self.intern(self._fallback.beliefs[fallback], fallback)
+        return found
+
+    def image(self, node: int, g: tuple[int, ...]) -> int:
+        """The node of ``node``'s belief with every cell moved by the board symmetry ``g``
+        (cell c to g[c]). The start (−1) is its own image: the opening belief is symmetric."""
+        if node < 0:
+            return node
+        found = self._images.get((node, g))
+        if found is None:
+            belief = self.beliefs[node]
+            mapped = position_permutation(g)[belief.states]
+            order = np.argsort(mapped)
+            fallback = self._fallback_of[node]
+            if fallback is not None:
+                fallback = self._fallback.image(fallback, g)
+            found = self._images[(node, g)] = self.intern(Belief(mapped[order], belief.probs[order]), fallback)
         return found
 
     def node(self, history: History) -> int:

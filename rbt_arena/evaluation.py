@@ -11,7 +11,9 @@ policy, and the blind bot's tie-breaks — so the numbers are exact, not sampled
 The evaluator walks the blind bot's information states (:class:`bots.PolicyBot`: by default the
 history, for the built-in bots a belief or the board it knows). From an information state the
 outcome is linear in the distribution over true boards, so the evaluator memoises one outcome
-row per (information state, true board).
+row per (information state, true board). When the blind bot declares itself ``symmetric`` and the
+sighted policy is unchanged by a board symmetry that also keeps the window placements (checked at
+every position), an information state and its mirror images share one memo entry.
 """
 
 from __future__ import annotations
@@ -26,7 +28,10 @@ import numpy as np
 from bots.base import Bot, GameInfo, PolicyBot
 from rbt_arena.errors import UserError
 from rbt_arena.belief import group_by_window
-from rbt_arena.rules import CHILD, DRAW, N_POSITIONS, ONGOING, OUTCOME, POSITIONS, board_to_text, placements, window_text
+from rbt_arena.rules import (
+    CHILD, DEPTH, DRAW, N_POSITIONS, ONGOING, OUTCOME, POSITIONS, SYMMETRIES, board_to_text, placements,
+    position_permutation, window_symmetries, window_text,
+)
 
 WIN, DRAW_, LOSS, ILLEGAL = range(4)
 
@@ -72,12 +77,42 @@ def _check(blind: Bot, sighted: Bot) -> None:
 
 
 class _Evaluator:
-    def __init__(self, blind: PolicyBot, sighted: Bot, game: GameInfo) -> None:
+    def __init__(self, blind: PolicyBot, sighted: Bot, game: GameInfo, symmetry: bool = True) -> None:
         self.blind, self.sighted, self.game = blind, sighted, game
         self.placements = placements(game.window, game.rotate)
         self.pi = np.zeros((N_POSITIONS, 9))
         self.known = np.zeros(N_POSITIONS, dtype=bool)
-        self.memo: dict[Any, np.ndarray] = {}
+        self.memo: dict[Any, dict[int, np.ndarray]] = {}  # representative state -> board -> row
+        self.symmetries = self._symmetries() if symmetry else []
+        self.rep: dict[Any, tuple[Any, np.ndarray | None]] = {}  # state -> (representative, board map)
+
+    def _symmetries(self) -> list[tuple[tuple[int, ...], np.ndarray]]:
+        """The non-trivial board symmetries under which the whole game is unchanged."""
+        if not type(self.blind).__dict__.get("symmetric", False):
+            return []
+        sighted_parity = 1 if self.game.blind_first else 0
+        turns = np.flatnonzero((OUTCOME == ONGOING) & (DEPTH % 2 == sighted_parity))
+        pi = self.policy(turns)
+        out = []
+        for g in window_symmetries(self.game.window, self.game.rotate):
+            perm = position_permutation(g)
+            if g != SYMMETRIES[0] and np.allclose(self.policy(perm[turns])[:, list(g)], pi, rtol=0, atol=1e-12):
+                out.append((g, perm))
+        return out
+
+    def representative(self, state: Any) -> tuple[Any, np.ndarray | None]:
+        """The memoised state that ``state`` is a mirror image of, and the map of boards into it
+        (None: ``state`` is its own representative)."""
+        found = self.rep.get(state)
+        if found is None:
+            found = (state, None)
+            for g, perm in self.symmetries:  # a group: if an image is memoised, it is found here
+                image = self.blind.info_image(state, g)
+                if image in self.memo:
+                    found = (image, perm)
+                    break
+            self.rep[state] = found
+        return found
 
     def policy(self, positions: np.ndarray) -> np.ndarray:
         """The sighted policy at ``positions`` (asked of the bot once per position)."""
@@ -90,6 +125,9 @@ class _Evaluator:
         """Outcome probabilities (one row per true board in ``states``) from a blind turn in
         information state ``state``. The outcome is linear in the distribution over true boards,
         so values are memoised per (information state, board)."""
+        state, perm = self.representative(state)
+        if perm is not None:
+            states = perm[states]
         table = self.memo.get(state)
         if table is None:
             table = self.memo[state] = {}
@@ -150,14 +188,18 @@ class _Evaluator:
 
 
 def evaluate(
-    blind: Bot, sighted: Bot, window: tuple[int, int] = (2, 2), rotate: bool = False, blind_first: bool = True
+    blind: Bot, sighted: Bot, window: tuple[int, int] = (2, 2), rotate: bool = False, blind_first: bool = True,
+    symmetry: bool = True,
 ) -> Evaluation:
-    """Exact outcome probabilities of ``blind`` against ``sighted`` (which must expose ``policy``)."""
+    """Exact outcome probabilities of ``blind`` against ``sighted`` (which must expose ``policy``).
+
+    ``symmetry=False`` evaluates every information state on its own (same result, slower).
+    ``nodes`` counts the information states evaluated (up to symmetry)."""
     game = GameInfo(tuple(window), rotate, blind_first)
     _check(blind, sighted)
     blind.reset("blind", np.random.default_rng(0), game)
     sighted.reset("sighted", np.random.default_rng(0), game)
-    ev = _Evaluator(blind, sighted, game)
+    ev = _Evaluator(blind, sighted, game, symmetry)
     win, draw, loss, illegal = (float(v) for v in ev.run())
     return Evaluation(win, draw, loss, illegal, nodes=len(ev.memo))
 
@@ -172,7 +214,7 @@ def run_evaluate(args: argparse.Namespace) -> int:
         print(json.dumps(result.to_dict()))
         return 0
     print(f"{args.blind} (blind) vs {args.sighted} (sighted), window {window_text(args.window)}"
-          f"{' rotate' if args.rotate else ''}: exact, {result.nodes:,} information states")
+          f"{' rotate' if args.rotate else ''}: exact, {result.nodes:,} information states (up to symmetry)")
     print(f"expected blind return {result.expected_return:+.6f}")
     print(f"win {result.win:.6f}  draw {result.draw:.6f}  loss {result.loss:.6f}  illegal {result.illegal:.6f}")
     return 0

@@ -224,6 +224,12 @@ def position_permutation(g: tuple[int, ...]) -> np.ndarray:
     return out
 
 
+@lru_cache(maxsize=None)
+def mask_permutation(g: tuple[int, ...]) -> tuple[int, ...]:
+    """``perm[mask]``: the 9-bit cell mask ``mask`` with its cells moved by ``g``."""
+    return tuple(sum(1 << g[c] for c in cells_of(m)) for m in range(512))
+
+
 def window_symmetries(window: tuple[int, int], rotate: bool = False) -> tuple[tuple[int, ...], ...]:
     """The board symmetries that map the set of window placements onto itself."""
     places = {frozenset(p) for p in placements(window, rotate)}

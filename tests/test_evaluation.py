@@ -67,6 +67,46 @@ def test_sighted_first_and_perfect_play():
     assert ev.draw == pytest.approx(1.0)
 
 
+class LowestCell(bots.PolicyBot):
+    """Sighted: always the lowest empty cell — not symmetric, so no state may be merged."""
+
+    seats = ("sighted",)
+
+    def policy(self, board):
+        probs = np.zeros(9)
+        probs[board.index(".")] = 1.0
+        return probs
+
+
+class CornerQMix(bots.load("qmix").__class__):
+    """A subclass that breaks ties towards cell 0 and does not declare itself symmetric."""
+
+    def decide(self, states, probs, allowed):
+        out = super().decide(states, probs, allowed)
+        best = np.flatnonzero(out == out.max())
+        return np.eye(9)[best[0]]
+
+
+@pytest.mark.parametrize("blind, sighted, window, rotate", [
+    ("maxbelief:ties=sample", "random", (3, 2), True),
+    ("qmix:opponent_model=minimax", "minimax", (3, 2), False),
+    ("minimax", "random", (2, 2), False),
+])
+def test_merging_mirror_images_changes_no_number(blind, sighted, window, rotate):
+    merged = evaluate(bots.load(blind), bots.load(sighted), window, rotate)
+    alone = evaluate(bots.load(blind), bots.load(sighted), window, rotate, symmetry=False)
+    assert merged.nodes < alone.nodes
+    for key, value in alone.to_dict().items():
+        assert merged.to_dict()[key] == pytest.approx(value, abs=1e-12), key
+
+
+@pytest.mark.parametrize("blind, sighted", [(CornerQMix(), bots.load("random")), (bots.load("qmix"), LowestCell())])
+def test_a_bot_that_is_not_symmetric_is_evaluated_state_by_state(blind, sighted):
+    merged = evaluate(blind, sighted, (2, 2))
+    alone = evaluate(blind, sighted, (2, 2), symmetry=False)
+    assert merged == alone
+
+
 class Opaque(bots.Bot):
     def act(self, observation, info):
         return 0
