@@ -82,7 +82,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--out", default="results/reproduce")
     r.add_argument("--rotate", action="store_true")
     r.add_argument("--jobs", type=_positive, help="worker processes (default: CPU count)")
-    r.add_argument("--optimal", action="store_true", help="add the optimal bot's rows (solves every window)")
+    r.add_argument("--no-optimal", action="store_true",
+                   help="leave out the optimal bot's rows (the paper's policies only; skips the solves)")
 
     v = sub.add_parser("solve", help="solve the belief-MDP: the optimal blind value")
     v.add_argument("--window", type=_window, default=(2, 2))

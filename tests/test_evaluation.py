@@ -164,7 +164,7 @@ def test_rbt_reproduce_writes_every_file(tmp_path):
     for name in ("table.csv", "table.md", "returns.png", "metrics.png", "belief.png"):
         assert (out / name).stat().st_size > 0, name
     rows = list(csv.DictReader((out / "table.csv").open()))
-    policies = ("qmix", "maxbelief", "maxbelief:ties=sample")
+    policies = ("qmix", "maxbelief", "maxbelief:ties=sample", "optimal")
     assert len(rows) == 5 * len(policies)
     assert {(r["window"], r["policy"]) for r in rows} == {
         (w, p) for w in ("1x1", "2x1", "2x2", "3x1", "3x2") for p in policies}
@@ -173,7 +173,19 @@ def test_rbt_reproduce_writes_every_file(tmp_path):
         assert int(r["episodes"]) == 200
         total = sum(float(r[k]) for k in ("exact_win", "exact_draw", "exact_loss", "exact_illegal"))
         assert abs(total - 1) < 1e-9
+    for w in ("1x1", "2x1", "2x2", "3x1", "3x2"):
+        exact = {r["policy"]: float(r["exact"]) for r in rows if r["window"] == w}
+        assert exact["optimal"] >= max(exact.values()) - 1e-12, (w, exact)
     cell = {(r["window"], r["policy"]): r for r in rows}
     assert float(cell[("2x2", "qmix")]["paper"]) == 0.532
     assert float(cell[("1x1", "maxbelief:ties=sample")]["paper"]) == -0.197
     assert "Average blind return" in proc.stdout and "IoU" in proc.stdout
+
+
+def test_rbt_reproduce_no_optimal_leaves_out_the_optimal_rows(tmp_path):
+    out = tmp_path / "rep"
+    proc = subprocess.run([sys.executable, "-m", "rbt_arena.cli", "reproduce", "--episodes", "10", "--no-optimal",
+                           "--out", str(out)], capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, proc.stderr
+    assert "optimal" not in (out / "table.csv").read_text()
+    assert "optimal" not in proc.stdout

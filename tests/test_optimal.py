@@ -22,7 +22,7 @@ def test_full_window_optimum_is_the_fully_observable_optimum():
     assert Solver((3, 3)).solve(use_cache=False) == pytest.approx(brute_v("." * 9, "X"), abs=1e-12)
 
 
-@pytest.mark.parametrize("window", [(2, 2), (3, 1), (3, 2)], ids=lambda w: f"{w[0]}x{w[1]}")
+@pytest.mark.parametrize("window", [(1, 1), (2, 1), (2, 2), (3, 1), (3, 2)], ids=lambda w: f"{w[0]}x{w[1]}")
 def test_optimal_is_at_least_qmix_and_maxbelief_and_its_evaluation_is_its_value(window):
     value = Solver(window).solve()
     for spec in ("qmix", "maxbelief"):

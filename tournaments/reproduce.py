@@ -27,7 +27,7 @@ from tournaments.stats import mean_ci
 
 WINDOWS = [(1, 1), (2, 1), (2, 2), (3, 1), (3, 2)]
 POLICIES = ["qmix", "maxbelief", "maxbelief:ties=sample"]
-BEYOND = ["optimal"]  # with --optimal: the Bayes-optimal blind bot (solves ≈ 70 s the first time)
+BEYOND = ["optimal"]  # the Bayes-optimal blind bot (off with --no-optimal; solves ≈ 35 s the first time)
 OPPONENT = "random"
 # The paper's Table (average returns ± 95 % CI over 1000 episodes): Q-mixture, alternative policy.
 PAPER = {
@@ -263,7 +263,7 @@ def run_reproduce(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     with Progress(TextColumn("reproduce"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                   TimeRemainingColumn(), console=err, transient=True) as progress:
-        policies = POLICIES + (BEYOND if args.optimal else [])
+        policies = POLICIES + ([] if args.no_optimal else BEYOND)
         rows, games = run_experiments(args.episodes, args.seed, args.rotate, jobs, progress, policies)
     written = write_table(rows, out)
     print_table(rows, Console(width=120))
