@@ -1,19 +1,33 @@
-"""Games/s of the default tournament (four built-in bots, window 2x2) with 1 and 2 workers.
+"""Games/s of the default tournament (four built-in bots, window 2x2) with 1 and 2 workers, and
+random-vs-random games/s of our game runner beside OpenSpiel's ``phantom_ttt`` (C++).
 
-    python benchmarks/tournament_throughput.py [--games 1000]
+    python benchmarks/tournament_throughput.py [--games 1000] [--rounds 3]
 
 Each run plays every pairing into a fresh SQLite store in a temporary directory, exactly as
 ``rbt tournament --jobs J`` does; the clock covers playing and storing (worker start-up
-included), not Python's own start-up.
+included), not Python's own start-up. The two settings are run alternately ``--rounds`` times
+and the medians are printed, because a shared machine's speed drifts between runs; the speed-up
+is the median of the per-round ratios.
+
+The OpenSpiel line needs ``pip install open_spiel`` (never a dependency of rbt-arena); it is
+skipped with a note when pyspiel is not installed. Both sides play uniformly random legal-or-not
+moves to the end of the game in one process: ours through :func:`bots.play.play_game` (the
+runner behind tournaments, with two ``random`` bots and per-game seeding), OpenSpiel's by
+``state.apply_action(rng.choice(state.legal_actions()))`` until ``state.is_terminal()``.
 """
 
 from __future__ import annotations
 
 import argparse
+import random
+import statistics
 import tempfile
 import time
 from pathlib import Path
 
+import bots
+from bots.base import GameInfo
+from bots.play import play_game
 from tournaments import config, runner, schedule
 from tournaments.cli import seats_of
 from tournaments.store import Store
@@ -34,16 +48,55 @@ def games_per_second(games: int, jobs: int) -> tuple[int, float]:
     return len(tasks), len(tasks) / elapsed
 
 
+def runner_random_games_per_second(games: int) -> float:
+    """Our runner: ``random`` blind against ``random`` sighted, window 2x2, one process."""
+    game, blind, sighted = GameInfo((2, 2)), bots.load("random"), bots.load("random")
+    start = time.perf_counter()
+    for seed in range(games):
+        play_game(blind, sighted, game, seed)
+    return games / (time.perf_counter() - start)
+
+
+def openspiel_random_games_per_second(games: int) -> float | None:
+    """OpenSpiel's phantom tic-tac-toe, random playouts through pyspiel; None if not installed."""
+    try:
+        import pyspiel
+    except ImportError:
+        return None
+    game, rng = pyspiel.load_game("phantom_ttt"), random.Random(0)
+    start = time.perf_counter()
+    for _ in range(games):
+        state = game.new_initial_state()
+        while not state.is_terminal():
+            state.apply_action(rng.choice(state.legal_actions()))
+    return games / (time.perf_counter() - start)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--games", type=int, default=1000, help="games per pairing")
+    parser.add_argument("--rounds", type=int, default=3, help="alternating runs of each setting")
+    parser.add_argument("--playouts", type=int, default=20000, help="random games for the OpenSpiel comparison")
     args = parser.parse_args()
-    n, one = games_per_second(args.games, 1)
-    _, two = games_per_second(args.games, 2)
-    print(f"default tournament, {n} games")
-    print(f"--jobs 1   {one:10,.0f} games/s")
-    print(f"--jobs 2   {two:10,.0f} games/s")
-    print(f"speed-up   {two / one:10.2f}")
+    one, two = [], []
+    for _ in range(args.rounds):
+        n, rate = games_per_second(args.games, 1)
+        one.append(rate)
+        two.append(games_per_second(args.games, 2)[1])
+    ratios = [b / a for a, b in zip(one, two)]
+    print(f"default tournament, {n} games, {args.rounds} rounds (median; all rounds in brackets)")
+    print(f"--jobs 1   {statistics.median(one):10,.0f} games/s   [{', '.join(f'{r:,.0f}' for r in one)}]")
+    print(f"--jobs 2   {statistics.median(two):10,.0f} games/s   [{', '.join(f'{r:,.0f}' for r in two)}]")
+    print(f"speed-up   {statistics.median(ratios):10.2f}           [{', '.join(f'{r:.2f}' for r in ratios)}]")
+    ours = runner_random_games_per_second(args.playouts)
+    theirs = openspiel_random_games_per_second(args.playouts)
+    print(f"random vs random, one process, {args.playouts} games")
+    print(f"rbt runner        {ours:10,.0f} games/s")
+    if theirs is None:
+        print("pyspiel           not installed (pip install open_spiel): no comparison")
+    else:
+        print(f"pyspiel phantom_ttt {theirs:8,.0f} games/s")
+        print(f"ratio             {ours / theirs:10.2f}")
 
 
 if __name__ == "__main__":
