@@ -10,10 +10,11 @@ and the medians are printed, because a shared machine's speed drifts between run
 is the median of the per-round ratios.
 
 The OpenSpiel line needs ``pip install open_spiel`` (never a dependency of rbt-arena); it is
-skipped with a note when pyspiel is not installed. Both sides play uniformly random legal-or-not
-moves to the end of the game in one process: ours through :func:`bots.play.play_game` (the
-runner behind tournaments, with two ``random`` bots and per-game seeding), OpenSpiel's by
-``state.apply_action(rng.choice(state.legal_actions()))`` until ``state.is_terminal()``.
+skipped with a note when pyspiel is not installed. Both sides play uniformly random moves among
+the cells the mover does not know to be occupied, to the end of the game, in one process: ours
+through :func:`bots.play.play_game` (the runner behind tournaments, two ``random`` bots,
+per-game seeding), OpenSpiel's by ``state.apply_action(rng.choice(state.legal_actions()))``
+until ``state.is_terminal()`` (in phantom tic-tac-toe a move onto a hidden mark is retried).
 """
 
 from __future__ import annotations
