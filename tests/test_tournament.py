@@ -174,13 +174,31 @@ def test_user_errors_exit_2_with_one_line(tmp_path, args, message):
 
 def test_a_store_from_another_tournament_is_refused_untouched(tmp_path):
     rbt("tournament", "--bots", "random", "--games", "2", "--db", "t.sqlite", cwd=tmp_path)
-    proc = rbt("tournament", "--bots", "random", "--games", "3", "--db", "t.sqlite", cwd=tmp_path, check=False)
-    assert proc.returncode == 2 and "holds a different tournament (games: store has 2, asked 3)" in proc.stderr
+    proc = rbt("tournament", "--bots", "random", "--games", "2", "--seed", "5", "--db", "t.sqlite", cwd=tmp_path,
+               check=False)
+    assert proc.returncode == 2 and "holds a different tournament (seed: store has 0, asked 5)" in proc.stderr
     other = tmp_path / "other.sqlite"
     sqlite3.connect(other).execute("CREATE TABLE x (y)")
     proc = rbt("tournament", "--db", "other.sqlite", cwd=tmp_path, check=False)
     assert proc.returncode == 2 and "not an RBT Arena store" in proc.stderr
     assert sqlite3.connect(tmp_path / "t.sqlite").execute("SELECT count(*) FROM games").fetchone()[0] == 2
+
+
+@pytest.mark.parametrize("before, after, played", [
+    (["--games", "4"], ["--games", "10"], "8 of 20 games stored, 12 to play"),  # more games
+    (["--games", "10"], ["--games", "4"], "8 of 8 games stored, 0 to play"),  # fewer: the first 4
+    (["--bots", "random"], ["--bots", "random,minimax"], "6 of 24 games stored, 18 to play"),  # a new bot
+])
+def test_a_store_grows_with_more_games_or_bots_and_gives_the_fresh_result(tmp_path, before, after, played):
+    """Seeds depend only on (seed, pairing, index), so growing a store plays only the new games
+    and ends with exactly the tables of a fresh run."""
+    base = ["tournament", "--bots", "random,qmix", "--games", "6", "--jobs", "2"]
+    rbt(*base, *before, "--db", "grown.sqlite", "--out", "before", cwd=tmp_path)
+    grown = rbt(*base, *after, "--db", "grown.sqlite", "--out", "grown", cwd=tmp_path)
+    assert played in grown.stderr
+    fresh = rbt(*base, *after, "--db", "fresh.sqlite", "--out", "fresh", cwd=tmp_path)
+    assert (tmp_path / "grown/results.json").read_text() == (tmp_path / "fresh/results.json").read_text()
+    assert grown.stdout == fresh.stdout
 
 
 # --- schedule and statistics ---------------------------------------------------------------

@@ -81,7 +81,7 @@ def run_tournament(args: argparse.Namespace) -> int:
         if pending:
             elapsed = time.perf_counter() - start
             err.print(f"played {len(pending)} games in {elapsed:.1f} s ({len(pending) / elapsed:,.0f} games/s)")
-        results = report.summarize(store.games(), pairs, cfg.describe())
+        results = report.summarize(store.games(pairs, cfg.games), pairs, cfg.describe())
     finally:
         store.close()
     report.print_tables(results, Console(file=sys.stdout, width=max(120, Console().width)))

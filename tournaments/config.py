@@ -41,14 +41,18 @@ class TournamentConfig:
     db: str | None = None
     out: str | None = None
 
-    def identity(self) -> dict[str, Any]:
-        """What decides the games' results: a store is for exactly one identity."""
-        return {"bots": self.bots, "window": window_text(self.window), "rotate": self.rotate,
+    def describe(self) -> dict[str, Any]:
+        """The whole configuration that decides the tables (as written to ``results.json``)."""
+        return {"name": self.name, "bots": self.bots, "window": window_text(self.window), "rotate": self.rotate,
                 "blind_first": self.blind_first, "games": self.games, "seed": self.seed,
                 "move_timeout": self.move_timeout}
 
-    def describe(self) -> dict[str, Any]:
-        return {"name": self.name, **self.identity()}
+    def identity(self) -> dict[str, Any]:
+        """What decides every game's result besides its bots and index: a store is for exactly
+        one identity. The bots and the number of games are not part of it — a game's seed depends
+        only on its pairing and index — so a store can grow: more games, more bots."""
+        described = self.describe()
+        return {key: described[key] for key in IDENTITY}
 
     @property
     def db_path(self) -> Path:
@@ -58,6 +62,8 @@ class TournamentConfig:
     def out_dir(self) -> Path:
         return Path(self.out) if self.out else Path("results") / self.name
 
+
+IDENTITY = ("window", "rotate", "blind_first", "seed", "move_timeout")
 
 _TYPES = {"name": str, "bots": list, "window": str, "rotate": bool, "blind_first": bool, "games": int,
           "seed": int, "move_timeout": (int, float), "jobs": int, "db": str, "out": str}

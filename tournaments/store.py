@@ -1,9 +1,9 @@
 """The tournament store: one SQLite file (WAL), one row per game, committed as it finishes.
 
-    >>> store = Store.open("results/demo.sqlite", {"bots": ["qmix", "random"], "games": 10})
+    >>> store = Store.open("results/demo.sqlite", {"window": "2x2", "seed": 0})
 
-Opening a store with a configuration different from the one it was created with is refused, and
-so is a file that is not a store (it is not touched).
+Opening a store with an identity (see ``TournamentConfig.identity``) different from the one it
+was created with is refused, and so is a file that is not a store (it is not touched).
 """
 
 from __future__ import annotations
@@ -104,8 +104,10 @@ class Store:
         if row[1] != VERSION:
             raise StoreError(f"{path} is a store of format version {row[1]}; this rbt reads version {VERSION}")
         stored = json.loads(row[2])
-        if stored != json.loads(_canonical(config)):
-            diff = sorted(k for k in set(stored) | set(config) if stored.get(k) != config.get(k))
+        # Only the identity's keys count: stores written before bots and games left the identity
+        # hold those too, and stay usable.
+        if {k: stored.get(k) for k in config} != json.loads(_canonical(config)):
+            diff = sorted(k for k in config if stored.get(k) != config.get(k))
             details = "; ".join(f"{k}: store has {stored.get(k)!r}, asked {config.get(k)!r}" for k in diff)
             raise StoreError(
                 f"{path} holds a different tournament ({details}); use another --db or the same settings"
@@ -129,12 +131,18 @@ class Store:
                 rows,
             )
 
-    def games(self) -> list[dict[str, Any]]:
-        """Every stored game, in (blind, sighted, index) order, with moves and windows decoded."""
+    def games(self, pairs: Iterable[tuple[str, str]] | None = None, per_pairing: int | None = None) -> list[dict[str, Any]]:
+        """The stored games, in (blind, sighted, index) order, with moves and windows decoded:
+        all of them, or those of ``pairs`` with an index below ``per_pairing``."""
         cur = self.conn.execute(f"SELECT {', '.join(GAME_COLUMNS)} FROM games ORDER BY blind, sighted, game_index")
+        wanted = None if pairs is None else set(pairs)
         out = []
         for row in cur:
             game = dict(zip(GAME_COLUMNS, row))
+            if wanted is not None and (game["blind"], game["sighted"]) not in wanted:
+                continue
+            if per_pairing is not None and game["game_index"] >= per_pairing:
+                continue
             game["moves"], game["windows"] = json.loads(game["moves"]), json.loads(game["windows"])
             out.append(game)
         return out
