@@ -87,14 +87,15 @@ class CornerQMix(bots.load("qmix").__class__):
         return np.eye(9)[best[0]]
 
 
-@pytest.mark.parametrize("blind, sighted, window, rotate", [
-    ("maxbelief:ties=sample", "random", (3, 2), True),
-    ("qmix:opponent_model=minimax", "minimax", (3, 2), False),
-    ("minimax", "random", (2, 2), False),
+@pytest.mark.parametrize("blind, sighted, window, rotate, blind_first", [
+    ("maxbelief:ties=sample", "random", (3, 2), True, True),
+    ("qmix:opponent_model=minimax", "minimax", (3, 2), False, True),
+    ("minimax", "random", (2, 2), False, True),
+    ("qmix", "random", (3, 2), False, False),
 ])
-def test_merging_mirror_images_changes_no_number(blind, sighted, window, rotate):
-    merged = evaluate(bots.load(blind), bots.load(sighted), window, rotate)
-    alone = evaluate(bots.load(blind), bots.load(sighted), window, rotate, symmetry=False)
+def test_merging_mirror_images_changes_no_number(blind, sighted, window, rotate, blind_first):
+    merged = evaluate(bots.load(blind), bots.load(sighted), window, rotate, blind_first)
+    alone = evaluate(bots.load(blind), bots.load(sighted), window, rotate, blind_first, symmetry=False)
     assert merged.nodes < alone.nodes
     for key, value in alone.to_dict().items():
         assert merged.to_dict()[key] == pytest.approx(value, abs=1e-12), key
