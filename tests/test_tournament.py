@@ -251,3 +251,11 @@ def test_elo_ranks_the_stronger_bot_higher_even_when_it_never_loses():
 
 def math_finite(x: float) -> bool:
     return x == x and abs(x) < 1e6
+
+
+def test_readme_shows_the_real_output_of_the_default_tournament(tmp_path):
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    shown = readme.split("`rbt tournament` prints (tables on stdout; progress and file names on stderr):\n\n```\n")[1]
+    proc = rbt("tournament", cwd=tmp_path)
+    assert proc.stdout == shown.split("```")[0]
+    assert (tmp_path / "results/default.sqlite").exists() and (tmp_path / "results/default/results.json").exists()
