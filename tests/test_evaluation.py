@@ -190,3 +190,23 @@ def test_rbt_reproduce_no_optimal_leaves_out_the_optimal_rows(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert "optimal" not in (out / "table.csv").read_text()
     assert "optimal" not in proc.stdout
+
+
+class HistoryRandom(bots.PolicyBot):
+    """``random`` for the blind seat, written the way README suggests: from the whole history."""
+
+    seats = ("blind",)
+
+    def blind_policy(self, history):
+        own = set(history[1::2])
+        seen = {c for cells, contents in history[0::2] for c, ch in zip(cells, contents) if ch == "O"}
+        free = [c for c in range(9) if c not in own | seen]
+        return np.bincount(free, minlength=9) / len(free)
+
+
+def test_a_user_bot_with_only_a_history_policy_is_evaluated_exactly():
+    mine = evaluate(HistoryRandom(), bots.load("minimax"), (3, 3))
+    builtin = evaluate(bots.load("random"), bots.load("minimax"), (3, 3))
+    assert mine.nodes > builtin.nodes  # every history is its own state, and nothing is merged
+    for key, value in builtin.to_dict().items():
+        assert mine.to_dict()[key] == pytest.approx(value, abs=1e-12), key
