@@ -18,7 +18,9 @@ full text board) so that it can be an opponent model and be evaluated exactly.
 
 from __future__ import annotations
 
+from bisect import bisect_right
 from dataclasses import dataclass
+from itertools import accumulate
 from typing import ClassVar, Hashable
 
 import numpy as np
@@ -74,9 +76,10 @@ class Bot:
 
 
 def sample(probs: np.ndarray, rng: np.random.Generator) -> int:
-    """Draw a cell from ``probs`` with one uniform number from ``rng``."""
-    cdf = np.cumsum(probs)
-    return int(min(np.searchsorted(cdf, rng.random() * cdf[-1], side="right"), 8))
+    """Draw a cell from ``probs`` with one uniform number from ``rng``: the first cell whose
+    cumulative probability exceeds it (plain floats: the same sums as ``np.cumsum``, faster for 9)."""
+    cdf = list(accumulate(probs.tolist() if isinstance(probs, np.ndarray) else probs))
+    return min(bisect_right(cdf, rng.random() * cdf[-1]), 8)
 
 
 def uniform_over(cells) -> np.ndarray:

@@ -249,3 +249,16 @@ def test_entry_point_plugins_and_module_class(tmp_path):
                          env={**__import__("os").environ, "PYTHONPATH": str(tmp_path)})
     assert out.returncode == 0, out.stderr
     assert "'demo'" in out.stdout and "Demo Demo" in out.stdout
+
+
+@given(st.lists(st.floats(0, 1), min_size=9, max_size=9).filter(lambda p: sum(p) > 0), st.integers(0, 2**32))
+def test_sample_draws_a_cell_with_positive_probability_like_cumsum_and_searchsorted(probs, seed):
+    """The game runner's one draw per move: the first cell whose cumulative probability exceeds a
+    uniform number scaled to the total, so seeded games stay the same whatever implements it."""
+    from bots.base import sample
+
+    probs = np.array(probs)
+    cell = sample(probs, np.random.default_rng(seed))
+    cdf = np.cumsum(probs)
+    assert cell == min(int(np.searchsorted(cdf, np.random.default_rng(seed).random() * cdf[-1], side="right")), 8)
+    assert probs[cell] > 0 or cell == 8 and probs[8] == 0 and cdf[-1] == cdf[7]
