@@ -26,7 +26,7 @@ from typing import ClassVar, Hashable
 import numpy as np
 
 from rbt_arena.belief import History, Observation
-from rbt_arena.rules import INDEX, board_from_text
+from rbt_arena.rules import INDEX, board_from_text, mask_permutation
 
 SEATS = ("blind", "sighted")
 
@@ -179,6 +179,12 @@ def next_known(own: int, seen: int, action: int | None, obs: Observation, game: 
     if action is not None:
         own |= 1 << action
     return own, seen | marks_in(obs, game.mark("sighted"))
+
+
+def known_image(own: int, seen: int, g: tuple[int, ...]) -> tuple[int, int]:
+    """``(own, seen)`` with every cell moved by the board symmetry ``g``."""
+    perm = mask_permutation(g)
+    return perm[own], perm[seen]
 
 
 def known_board(history: History, game: GameInfo) -> tuple[int, int]:

@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from bots.base import GameInfo, PolicyBot, next_known, uniform_over
+from bots.base import GameInfo, PolicyBot, known_image, next_known, uniform_over
 from rbt_arena.belief import History, tracker
 from rbt_arena.opponents import canonical
-from rbt_arena.rules import mask_permutation
 from rbt_arena.qvalues import check_q, maximisers, mixture_values, most_probable, q_table
 
 
@@ -53,8 +52,7 @@ class BeliefBot(PolicyBot):
 
     def info_image(self, state, g):
         node, own, seen = state
-        perm = mask_permutation(g)
-        return self.tracker.image(node, g), perm[own], perm[seen]
+        return (self.tracker.image(node, g), *known_image(own, seen, g))
 
     def info_policy(self, state) -> np.ndarray:
         key = (self._key, state)

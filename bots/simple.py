@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from bots.base import PolicyBot, known_board, next_known, position, uniform_over
+from bots.base import PolicyBot, known_board, known_image, next_known, position, uniform_over
 from rbt_arena import minimax
 from rbt_arena.opponents import policy_table
-from rbt_arena.rules import FULL, board_from_text, cells_of, mask_permutation
+from rbt_arena.rules import FULL, board_from_text, cells_of
 
 
 class KnownBoardBot(PolicyBot):
@@ -15,8 +15,7 @@ class KnownBoardBot(PolicyBot):
     ``(own marks, seen opponent marks)`` as bit masks."""
 
     def info_image(self, state, g):
-        perm = mask_permutation(g)
-        return perm[state[0]], perm[state[1]]
+        return known_image(*state, g)
 
     def info_start(self):
         return (0, 0)
