@@ -16,7 +16,7 @@ A blind *history* is ``(obs_0, a_0, obs_1, a_1, ..., obs_k)``: the windows it wa
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
 from typing import Sequence
 
 import numpy as np
@@ -103,9 +103,15 @@ def observe(belief: Belief, cells: Sequence[int], contents: str) -> Belief:
     return Belief(belief.states[keep], belief.probs[keep] / total)
 
 
+@lru_cache(maxsize=None)
+def _window_codes(cells: tuple[int, ...]) -> np.ndarray:
+    """What the window ``cells`` shows on every position, as one integer (see ``WINDOW_CODE``)."""
+    return CELLS[:, list(cells)] @ WINDOW_CODE[: len(cells)]
+
+
 def group_by_window(states: np.ndarray, cells: tuple[int, ...]) -> dict[str, list[int]]:
     """Row indices of ``states`` grouped by what the window ``cells`` shows (contents text)."""
-    codes = (CELLS[states][:, list(cells)] @ WINDOW_CODE[: len(cells)]).tolist()
+    codes = _window_codes(tuple(cells))[states].tolist()
     texts = code_texts(len(cells))
     groups: dict[str, list[int]] = {}
     for i, code in enumerate(codes):
