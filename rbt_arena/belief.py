@@ -47,7 +47,7 @@ class Belief:
     @cached_property
     def fingerprint(self) -> tuple[bytes, bytes]:
         """A hashable form (probabilities rounded to 12 decimals)."""
-        return self.states.tobytes(), np.round(self.probs, 12).tobytes()
+        return self.states.tobytes(), self.probs.round(12).tobytes()
 
     def as_dict(self) -> dict[str, float]:
         """``{text board: probability}``."""

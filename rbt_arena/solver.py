@@ -53,7 +53,7 @@ class Solver:
         for cells, positions in self.symmetries:
             mapped = positions[belief.states]
             order = np.argsort(mapped)
-            key = (mapped[order].tobytes(), np.round(belief.probs[order], 12).tobytes())
+            key = (mapped[order].tobytes(), belief.probs[order].round(12).tobytes())
             if best is None or key < best[0]:
                 best = (key, cells)
         return best
