@@ -181,6 +181,11 @@ def next_known(own: int, seen: int, action: int | None, obs: Observation, game: 
     return own, seen | marks_in(obs, game.mark("sighted"))
 
 
+def allowed_cells(own: int, seen: int) -> np.ndarray:
+    """The cells not known to be occupied, as a boolean 9-vector."""
+    return np.array([not (own | seen) >> c & 1 for c in range(9)])
+
+
 def known_image(own: int, seen: int, g: tuple[int, ...]) -> tuple[int, int]:
     """``(own, seen)`` with every cell moved by the board symmetry ``g``."""
     perm = mask_permutation(g)

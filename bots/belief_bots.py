@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from bots.base import GameInfo, PolicyBot, known_image, next_known, uniform_over
+from bots.base import GameInfo, PolicyBot, allowed_cells, known_image, next_known, uniform_over
 from rbt_arena.belief import History, tracker
 from rbt_arena.opponents import canonical
 from rbt_arena.qvalues import check_q, maximisers, mixture_values, most_probable, q_table
@@ -59,8 +59,7 @@ class BeliefBot(PolicyBot):
         found = _DECISIONS.get(key)
         if found is None:
             node, own, seen = state
-            allowed = np.array([not (own | seen) >> c & 1 for c in range(9)])
-            found = _DECISIONS[key] = self.decide_node(node, allowed)
+            found = _DECISIONS[key] = self.decide_node(node, allowed_cells(own, seen))
         return found
 
     def decide_node(self, node: int, allowed: np.ndarray) -> np.ndarray:

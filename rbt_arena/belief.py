@@ -57,6 +57,13 @@ class Belief:
         return len(self.states)
 
 
+def permuted(belief: Belief, g: tuple[int, ...]) -> Belief:
+    """``belief`` with every cell moved by the board symmetry ``g`` (cell c to g[c])."""
+    mapped = position_permutation(g)[belief.states]
+    order = np.argsort(mapped)
+    return Belief(mapped[order], belief.probs[order])
+
+
 def _merge(states: np.ndarray, weights: np.ndarray) -> Belief:
     keep = weights > 0
     uniq, inverse = np.unique(states[keep], return_inverse=True)
@@ -224,10 +231,14 @@ class Tracker:
                 obs = (cells, contents)
                 fallback = None
                 if self._fallback is not None:
-                    fallback = self._fallback.child(self._fallback_of[node] if node >= 0 else -1, action, obs)
+                    fallback = self._fallback_child(node, action, obs)
                 found.append((obs, self.intern(Belief(prior.states[rows], probs / mass), fallback), mass))
             self._splits[key] = found
         return found
+
+    def _fallback_child(self, node: int, action: int | None, obs: Observation) -> int:
+        """The fallback tracker's node after ``action`` and ``obs`` from ``node``'s fallback."""
+        return self._fallback.child(self._fallback_of[node] if node >= 0 else -1, action, obs)
 
     def child(self, node: int, action: int | None, obs: Observation) -> int:
         """The node after ``action`` from ``node`` and the window ``obs``."""
@@ -242,7 +253,7 @@ class Tracker:
             if found is None:  # the model rules this window out
                 if self._fallback is None:
                     observe(self.prior(node, action), *obs)  # raises, naming the window
-                fallback = self._fallback.child(self._fallback_of[node] if node >= 0 else -1, action, obs)
+                fallback = self._fallback_child(node, action, obs)
                 found = kids[obs] = self.intern(self._fallback.beliefs[fallback], fallback)
         return found
 
@@ -253,13 +264,10 @@ class Tracker:
             return node
         found = self._images.get((node, g))
         if found is None:
-            belief = self.beliefs[node]
-            mapped = position_permutation(g)[belief.states]
-            order = np.argsort(mapped)
             fallback = self._fallback_of[node]
             if fallback is not None:
                 fallback = self._fallback.image(fallback, g)
-            found = self._images[(node, g)] = self.intern(Belief(mapped[order], belief.probs[order]), fallback)
+            found = self._images[(node, g)] = self.intern(permuted(self.beliefs[node], g), fallback)
         return found
 
     def node(self, history: History) -> int:

@@ -216,18 +216,16 @@ SYMMETRIES = _dihedral()
 
 
 @lru_cache(maxsize=None)
-def position_permutation(g: tuple[int, ...]) -> np.ndarray:
-    """``perm[i]``: the position number of position ``i`` with its cells moved by ``g``."""
-    out = np.empty(N_POSITIONS, dtype=np.int32)
-    for i, (x, o) in enumerate(POSITIONS):
-        out[i] = INDEX[(sum(1 << g[c] for c in cells_of(x)), sum(1 << g[c] for c in cells_of(o)))]
-    return out
-
-
-@lru_cache(maxsize=None)
 def mask_permutation(g: tuple[int, ...]) -> tuple[int, ...]:
     """``perm[mask]``: the 9-bit cell mask ``mask`` with its cells moved by ``g``."""
     return tuple(sum(1 << g[c] for c in cells_of(m)) for m in range(512))
+
+
+@lru_cache(maxsize=None)
+def position_permutation(g: tuple[int, ...]) -> np.ndarray:
+    """``perm[i]``: the position number of position ``i`` with its cells moved by ``g``."""
+    moved = mask_permutation(g)
+    return np.array([INDEX[(moved[x], moved[o])] for x, o in POSITIONS], dtype=np.int32)
 
 
 def window_symmetries(window: tuple[int, int], rotate: bool = False) -> tuple[tuple[int, ...], ...]:

@@ -20,10 +20,10 @@ from typing import Callable
 
 import numpy as np
 
-from rbt_arena.belief import Tracker
+from rbt_arena.belief import Tracker, permuted
 from rbt_arena.opponents import canonical, policy_table
 from rbt_arena.rules import (
-    CHILD, DRAW, ONGOING, OUTCOME, parse_window, placements, position_permutation, window_symmetries,
+    CHILD, DRAW, ONGOING, OUTCOME, parse_window, placements, window_symmetries,
 )
 
 class Solver:
@@ -41,7 +41,7 @@ class Solver:
         self.q: dict[int, np.ndarray] = {}  # per tracker node
         # Per belief *up to symmetry*: the game, the window placements and the opponent models
         # are invariant under these board symmetries, so a belief and its images share values.
-        self.symmetries = [(np.array(g), position_permutation(g)) for g in window_symmetries(self.window, self.rotate)]
+        self.symmetries = window_symmetries(self.window, self.rotate)
         self.canonical_q: dict[tuple[bytes, bytes], np.ndarray] = {}
         self.loaded = False
         self.on_node = on_node
@@ -49,14 +49,8 @@ class Solver:
     def _canonical(self, node: int) -> tuple[tuple[bytes, bytes], np.ndarray]:
         """The belief's canonical fingerprint and the cell map into its canonical frame."""
         belief = self.tracker.beliefs[node]
-        best = None
-        for cells, positions in self.symmetries:
-            mapped = positions[belief.states]
-            order = np.argsort(mapped)
-            key = (mapped[order].tobytes(), belief.probs[order].round(12).tobytes())
-            if best is None or key < best[0]:
-                best = (key, cells)
-        return best
+        key, g = min(((permuted(belief, g).fingerprint, g) for g in self.symmetries), key=lambda kg: kg[0])
+        return key, np.array(g)
 
     def values(self, node: int) -> np.ndarray:
         """Optimal expected final return of each of the 9 moves at a belief node."""

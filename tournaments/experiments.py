@@ -15,7 +15,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from bots.base import GameInfo, known_board
+from bots.base import GameInfo, allowed_cells, known_board
 from rbt_arena.belief import tracker
 from rbt_arena.qvalues import maximisers, mixture_values, most_probable, q_table
 from rbt_arena.rules import window_text
@@ -85,8 +85,7 @@ def paper_metrics(rows: list[dict[str, Any]], opponent_model: str = "uniform") -
     for row in rows:
         for t, (history, _) in enumerate(blind_histories(row)):
             belief = track.belief(history)
-            own, seen = known_board(history, game)
-            allowed = np.array([not (own | seen) >> c & 1 for c in range(9)])
+            allowed = allowed_cells(*known_board(history, game))
             q_mix = mixture_values(belief.states, belief.probs, Q)
             a_mix = set(maximisers(q_mix, allowed).tolist())
             a_max = set(maximisers(Q[most_probable(belief.states, belief.probs)].mean(axis=0), allowed).tolist())
