@@ -77,9 +77,20 @@ class Bot:
 
 def sample(probs: np.ndarray, rng: np.random.Generator) -> int:
     """Draw a cell from ``probs`` with one uniform number from ``rng``: the first cell whose
-    cumulative probability exceeds it (plain floats: the same sums as ``np.cumsum``, faster for 9)."""
-    cdf = list(accumulate(probs.tolist() if isinstance(probs, np.ndarray) else probs))
-    return min(bisect_right(cdf, rng.random() * cdf[-1]), 8)
+    cumulative probability exceeds it."""
+    return draw(cdf_of(probs), rng.random())
+
+
+def cdf_of(probs: np.ndarray) -> list[float]:
+    """Cumulative sums of a move distribution (plain floats: the same sums as ``np.cumsum``,
+    faster for 9)."""
+    return list(accumulate(probs.tolist() if isinstance(probs, np.ndarray) else probs))
+
+
+def draw(cdf: list[float], u: float) -> int:
+    """The cell that the uniform number ``u`` in [0, 1) picks from ``cdf`` (see :func:`sample`)."""
+    cell = bisect_right(cdf, u * cdf[-1])
+    return cell if cell < 9 else 8  # u * total can round up to the total
 
 
 def uniform_over(cells) -> np.ndarray:

@@ -7,6 +7,8 @@ tournaments and Monte Carlo experiments.
 
 It drives :class:`rbt_arena.raw_env` directly (no wrapper stack) with the same seeding as
 ``rbt_arena.env()``: the record is identical to a game played through the wrapped env.
+
+:func:`play_games` is the fast runner: a batch of seeds, the same records as ``play_game``.
 """
 
 from __future__ import annotations
@@ -15,12 +17,14 @@ import signal
 import threading
 import time
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from bots.base import Bot, GameInfo
+from bots.base import Bot, GameInfo, PolicyBot, cdf_of, draw
+from bots.streams import MAX_SEED, draws
 from rbt_arena.env import BLIND, SIGHTED, check_action, raw_env
+from rbt_arena.rules import board_to_text, placements, play
 
 
 @dataclass
@@ -127,10 +131,8 @@ def play_game(
             obs, info = env.observe(current), dict(env.infos[current])
             move = call_with_timeout(lambda: bot.act(obs, info), move_timeout, interrupt)
             env.step(check_action(f"{seat_of[current]} bot {record.blind if current == BLIND else record.sighted}", move))
-    except MoveTimeout:
-        _forfeit(record, seat_of[current], f"{seat_of[current]} bot exceeded the move time limit of {move_timeout} s")
     except (Exception, SystemExit) as exc:  # any bot fault ends only this game
-        _forfeit(record, seat_of[current], f"{seat_of[current]} bot failed: {type(exc).__name__}: {exc}")
+        _forfeit(record, seat_of[current], exc, move_timeout)
     else:
         record.reason = env.reason
         record.winner = None if env.winner is None else seat_of[env.winner]
@@ -140,7 +142,150 @@ def play_game(
     return record
 
 
-def _forfeit(record: GameRecord, seat: str, error: str) -> None:
+def _forfeit(record: GameRecord, seat: str, exc: BaseException, move_timeout: float | None) -> None:
+    """``seat`` loses the game by a fault: ``exc`` raised while it was to move."""
     record.reason = "forfeit"
     record.winner = "sighted" if seat == "blind" else "blind"
-    record.error = error
+    if isinstance(exc, MoveTimeout):
+        record.error = f"{seat} bot exceeded the move time limit of {move_timeout} s"
+    else:
+        record.error = f"{seat} bot failed: {type(exc).__name__}: {exc}"
+
+
+# --- the fast runner ----------------------------------------------------------------------
+
+
+def play_games(
+    blind: Bot, sighted: Bot, game: GameInfo, seeds: Sequence[int], move_timeout: float | None = None
+) -> list[GameRecord]:
+    """Play one game per seed: the same records as ``[play_game(blind, sighted, game, s,
+    move_timeout) for s in seeds]`` (durations aside), many times faster when both bots are
+    :class:`~bots.base.PolicyBot`\\ s that keep its ``act``.
+
+        >>> recs = play_games(bots.load("random"), bots.load("random"), GameInfo(), range(100))
+
+    Such games are played on the rules directly: the bots' information states and move
+    distributions are memoized per bot (``info_next``, ``info_policy`` and ``policy`` must be
+    pure functions, as exact evaluation already assumes) and the moves drawn from the seeded
+    generators that ``play_game`` would give them (:mod:`bots.streams`). Any other bot, or a seed
+    outside ``[0, 2**128)``, is played by :func:`play_game`.
+    """
+    seeds = list(seeds)
+    seats = _Seat.of(blind, "blind", game), _Seat.of(sighted, "sighted", game)
+    if None in seats or blind is sighted or not all(type(s) is int and 0 <= s < MAX_SEED for s in seeds):
+        return [play_game(blind, sighted, game, s, move_timeout) for s in seeds]
+    table = _Table(*seats, game, move_timeout)
+    return [table.play(seed, *rows) for seed, *rows in zip(seeds, *draws(seeds, len(table.spots)))]
+
+
+def fast_playable(bot: Bot) -> bool:
+    """Whether :func:`play_games` plays ``bot`` on the rules: a PolicyBot that keeps its ``act``."""
+    return isinstance(bot, PolicyBot) and type(bot).act is PolicyBot.act
+
+
+class _NoRandom:
+    """Given to bots played by the fast runner in place of a generator: the runner draws their
+    moves, so information-state functions that draw would silently change the game."""
+
+    def __getattr__(self, name: str) -> Any:
+        raise RuntimeError("a PolicyBot's info_next/info_policy/policy must not use self.rng: "
+                           "the runner draws its moves from their distributions")
+
+
+class _Seat:
+    """A PolicyBot in one seat, with its memoized transitions and move distributions."""
+
+    def __init__(self, bot: PolicyBot) -> None:
+        self.bot = bot
+        # blind: (state, own last move, placement, own and opponent marks in it) -> (state, cdf)
+        self.steps: dict[tuple, tuple[Any, list[float]]] = {}
+        self.cdfs: dict[Any, list[float]] = {}  # blind: per information state; sighted: per (x, o)
+
+    @staticmethod
+    def of(bot: Bot, seat: str, game: GameInfo) -> _Seat | None:
+        """The bot's seat, reset for ``game``; None if the fast runner cannot play it."""
+        if not fast_playable(bot):
+            return None
+        try:
+            bot.reset(seat, _NoRandom(), game)
+        except Exception:
+            return None  # play_game records the forfeit
+        memo = bot.__dict__.setdefault("_fast_seats", {})
+        return memo.setdefault((seat, game), _Seat(bot))
+
+    def blind_step(self, key: tuple, obs: tuple) -> tuple[Any, list[float]]:
+        """The information state after transition ``key`` (``obs`` its window) and its cdf."""
+        state = self.bot.info_next(key[0], key[1], obs)
+        cdf = self.cdfs.get(state)
+        if cdf is None:
+            cdf = self.cdfs[state] = cdf_of(self.bot.info_policy(state))
+        found = self.steps[key] = (state, cdf)
+        return found
+
+    def sighted_cdf(self, blind: int, sighted: int, game: GameInfo) -> list[float]:
+        """The cdf on the board where the seats have these marks."""
+        x, o = (blind, sighted) if game.blind_first else (sighted, blind)
+        cdf = self.cdfs[blind, sighted] = cdf_of(self.bot.policy(board_to_text(x, o)))
+        return cdf
+
+
+class _Table:
+    """Two seats and a game: plays seeded games on the rules (see :func:`play_games`)."""
+
+    def __init__(self, blind: _Seat, sighted: _Seat, game: GameInfo, move_timeout: float | None) -> None:
+        self.blind, self.sighted, self.game, self.move_timeout = blind, sighted, game, move_timeout
+        self.names = tuple(s.bot.spec or type(s.bot).__name__ for s in (blind, sighted))
+        self.spots = [(cells, sum(1 << c for c in cells)) for cells in placements(game.window, game.rotate)]
+        self.interrupt = bool(move_timeout) and _can_interrupt()
+
+    def _timed(self, fn: Callable[[], Any]) -> Any:
+        return call_with_timeout(fn, self.move_timeout, self.interrupt)
+
+    def play(self, seed: int, spot_draws: list[int], blind_draws: list[float], sighted_draws: list[float]) -> GameRecord:
+        """One game, given the draws of its three generators (see :func:`bots.streams.draws`)."""
+        start = time.perf_counter()
+        spot_draws, blind_draws, sighted_draws = iter(spot_draws), iter(blind_draws), iter(sighted_draws)
+        blind, sighted, spots = self.blind, self.sighted, self.spots
+        record = GameRecord(*self.names, seed)
+        moves, windows = record.moves, record.windows
+        mine = theirs = 0  # the blind seat's marks and the sighted seat's
+        blind_turn = self.game.blind_first
+        state, last = blind.bot.info_start(), None
+        try:
+            while True:
+                if blind_turn:
+                    p = next(spot_draws)
+                    cells, wmask = spots[p]
+                    windows.append(list(cells))
+                    key = (state, last, p, mine & wmask, theirs & wmask)
+                    found = blind.steps.get(key)
+                    if found is None:
+                        obs = (cells, _window_contents(cells, mine, theirs, self.game))
+                        found = self._timed(lambda: blind.blind_step(key, obs))
+                    state, cdf = found
+                    last = cell = draw(cdf, next(blind_draws))
+                    moves.append(cell)
+                    mine, reason = play(mine, theirs, cell)
+                else:
+                    cdf = sighted.cdfs.get((mine, theirs))
+                    if cdf is None:
+                        cdf = self._timed(lambda: sighted.sighted_cdf(mine, theirs, self.game))
+                    cell = draw(cdf, next(sighted_draws))
+                    moves.append(cell)
+                    theirs, reason = play(theirs, mine, cell)
+                if reason is not None:
+                    break
+                blind_turn = not blind_turn
+        except (Exception, SystemExit) as exc:
+            _forfeit(record, "blind" if blind_turn else "sighted", exc, self.move_timeout)
+        else:
+            seat, other = ("blind", "sighted") if blind_turn else ("sighted", "blind")
+            record.reason, record.winner = reason, {"win": seat, "illegal": other, "draw": None}[reason]
+        record.duration = time.perf_counter() - start
+        return record
+
+
+def _window_contents(cells: tuple[int, ...], own: int, other: int, game: GameInfo) -> str:
+    """What the blind seat sees in a window, over ``.XO`` (as :func:`bots.base.window_of` reads it)."""
+    mine, theirs = game.mark("blind"), game.mark("sighted")
+    return "".join(mine if own >> c & 1 else theirs if other >> c & 1 else "." for c in cells)

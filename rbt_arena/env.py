@@ -18,7 +18,7 @@ from pettingzoo import AECEnv
 from pettingzoo.utils import wrappers
 
 from rbt_arena import render as _render
-from rbt_arena.rules import FULL, IS_LINE, O, X, board_to_text, parse_window, placements
+from rbt_arena.rules import FULL, O, X, board_to_text, parse_window, placements, play
 
 BLIND, SIGHTED = "blind_0", "sighted_0"
 
@@ -183,14 +183,13 @@ class raw_env(AECEnv, EzPickle):
         other = self._order[1] if agent == self._order[0] else self._order[0]
         mark = self.marks[agent]
         self.moves.append(cell)
-        if (self.masks[X] | self.masks[O]) >> cell & 1:
-            self._finish("illegal", winner=other, loser=agent)
-        else:
-            self.masks[mark] |= 1 << cell
-            if IS_LINE[self.masks[mark]]:
-                self._finish("win", winner=agent, loser=other)
-            elif (self.masks[X] | self.masks[O]) == FULL:
-                self._finish("draw")
+        self.masks[mark], reason = play(self.masks[mark], self.masks[mark ^ 3], cell)
+        if reason == "illegal":
+            self._finish(reason, winner=other, loser=agent)
+        elif reason == "win":
+            self._finish(reason, winner=agent, loser=other)
+        elif reason == "draw":
+            self._finish(reason)
         self.agent_selection = other
         if self.reason is None and other == BLIND:
             self._sense()

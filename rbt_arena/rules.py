@@ -64,6 +64,21 @@ def outcome(x: int, o: int) -> int:
     return ONGOING
 
 
+def play(own: int, other: int, cell: int) -> tuple[int, str | None]:
+    """The mover's marks after it plays ``cell`` against ``other``'s, and how that ends the game:
+    ``"illegal"`` (the cell is occupied: the mover loses), ``"win"``, ``"draw"`` or None.
+
+    >>> play(0b011, 0b11000, 2)
+    (7, 'win')
+    """
+    if (own | other) >> cell & 1:
+        return own, "illegal"
+    own |= 1 << cell
+    if IS_LINE[own]:
+        return own, "win"
+    return own, "draw" if own | other == FULL else None
+
+
 def mover(x: int, o: int) -> int:
     """The mark to move: X moves first, so X is to move when the counts are equal."""
     return X if bin(x).count("1") == bin(o).count("1") else O

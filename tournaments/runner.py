@@ -2,6 +2,9 @@
 
 Workers create the bots from their spec strings, fresh for every game, so a game's result depends
 only on its seed — never on which worker played it, in what order, or after what interruption.
+Bots the fast runner plays on the rules (:func:`bots.play.fast_playable`: their play is a pure
+function of their information state) are loaded once per worker and play a chunk's games of a
+pairing in one :func:`bots.play.play_games` call, which gives the same games.
 A worker that dies is replaced and its games are played again; a game that kills its worker twice
 is replayed alone in a probe process to find the seat at fault, which forfeits it.
 """
@@ -15,6 +18,7 @@ import sys
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import asdict, dataclass
+from itertools import groupby
 from typing import Any, Callable, Sequence
 
 from bots.base import GameInfo
@@ -82,7 +86,40 @@ class _Announced:
 
 
 def play_chunk(chunk: Sequence[GameTask], settings: Settings) -> list[dict[str, Any]]:
-    return [play_task(task, settings) for task in chunk]
+    rows: list[dict[str, Any]] = []
+    for _, group in groupby(chunk, key=lambda t: (t.blind, t.sighted)):
+        rows += _play_pairing(list(group), settings)
+    return rows
+
+
+def _play_pairing(tasks: list[GameTask], settings: Settings) -> list[dict[str, Any]]:
+    """Games of one pairing: by the fast runner if both bots allow it, else one by one."""
+    from bots.play import play_games
+
+    blind, sighted = _fast_bot(tasks[0].blind), _fast_bot(tasks[0].sighted)
+    if blind is None or sighted is None:
+        return [play_task(task, settings) for task in tasks]
+    game = GameInfo(tuple(settings.window), settings.rotate, settings.blind_first)
+    records = play_games(blind[0], sighted[1], game, [t.seed for t in tasks], settings.move_timeout)
+    return [_row(task, rec) for task, rec in zip(tasks, records)]
+
+
+_FAST_BOTS: dict[str, tuple[Any, Any] | None] = {}
+
+
+def _fast_bot(spec: str) -> tuple[Any, Any] | None:
+    """This worker's two instances of a fast-playable bot (one per seat), or None (a bot that
+    does not load is played, and forfeits, game by game)."""
+    if spec not in _FAST_BOTS:
+        import bots
+        from bots.play import fast_playable
+
+        try:
+            pair = bots.load(spec), bots.load(spec)
+        except Exception:
+            pair = None
+        _FAST_BOTS[spec] = pair if pair and fast_playable(pair[0]) else None
+    return _FAST_BOTS[spec]
 
 
 def _probe(task: GameTask, settings: Settings) -> dict[str, Any]:
