@@ -21,7 +21,7 @@ unnoticed.
 
 from __future__ import annotations
 
-from typing import Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 
@@ -150,10 +150,27 @@ def _outputs(hi: np.ndarray, lo: np.ndarray, inc: tuple, steps: int) -> tuple[np
     return np.stack(out, axis=-1), (hi, lo)
 
 
-def _first_accepted(values: np.ndarray, ok: np.ndarray, k: int) -> np.ndarray:
-    """Per row, the first ``k`` of ``values`` where ``ok`` holds, in order (rows must have k)."""
-    order = np.argsort(~ok, axis=-1, kind="stable")
-    return np.take_along_axis(values, order, axis=-1)[:, :k]
+def integers_from(bits: np.ndarray, more: Callable[[], np.ndarray], n: int, k: int = MOVES) -> np.ndarray:
+    """Per row, the first ``k`` values of ``Generator.integers(n)`` from the row's 64-bit draws
+    ``bits`` (shape (rows, m)); ``more()`` gives each row's next draw (shape (rows, 1)) when some
+    row has not got enough.
+
+    numpy's method (Lemire's) takes 32-bit words, the low half of a 64-bit draw and then its
+    high half; a word gives ``word * n >> 32`` unless the low 32 bits of ``word * n`` are below
+    ``2**32 % n``, when it is dropped and the next word tried. A one-value range draws nothing."""
+    if n == 1:
+        return np.zeros((len(bits), k), dtype=np.uint64)
+    threshold = _U64((2**32 - n) % n)
+    words = np.stack([bits & _M32, bits >> _U64(32)], axis=-1).reshape(len(bits), -1)
+    while True:
+        m = words * _U64(n)
+        kept = (m & _M32) >= threshold
+        if kept.sum(axis=1).min() >= k:
+            break
+        extra = more()  # a dropped word: p < 4e-9 a draw
+        words = np.concatenate([words, extra & _M32, extra >> _U64(32)], axis=1)
+    order = np.argsort(~kept, axis=-1, kind="stable")  # the kept words first, in order
+    return np.take_along_axis(m >> _U64(32), order, axis=-1)[:, :k]
 
 
 def draws(seeds: Sequence[int], n_spots: int) -> tuple[list[list[int]], list[list[float]], list[list[float]]]:
@@ -163,28 +180,17 @@ def draws(seeds: Sequence[int], n_spots: int) -> tuple[list[list[int]], list[lis
     be ints in ``[0, MAX_SEED)``."""
     if any(not 0 <= s < MAX_SEED for s in seeds):
         raise ValueError(f"game seeds must be in [0, 2**{32 * POOL}) here")
-    n = len(seeds)
     children = _mix(_pool(_words(np.array(seeds, dtype=object))), _SPAWN_KEYS)  # (3, POOL, n)
     env_seeds = _state(children[0], 1)[0] >> _U64(1)
     pools = np.stack([_pool(_words(env_seeds.astype(object))), children[1], children[2]])
     hi, lo, inc = _pcg64(_state(pools, 4))
-    bits, (hi, lo) = _outputs(hi, lo, inc, MOVES)  # (3, n, MOVES): env, blind, sighted
+    bits, state = _outputs(hi, lo, inc, MOVES)  # (3, n, MOVES): env, blind, sighted
     uniforms = (bits[1:] >> _U64(11)).astype(np.float64) * (1.0 / 9007199254740992.0)
-    if n_spots == 1:
-        spots = np.zeros((n, MOVES), dtype=np.uint64)  # numpy draws nothing for one value
-    else:
-        # integers(n): Lemire's method on 32-bit draws (the low half of a 64-bit draw, then
-        # its high half), redrawing while the low 32 bits of word * n are below the threshold.
-        threshold = _U64((2**32 - n_spots) % n_spots)
-        words = np.stack([bits[0] & _M32, bits[0] >> _U64(32)], axis=-1).reshape(n, -1)
-        more = (hi[0], lo[0]), (inc[0][0], inc[0][1])
-        while True:
-            m = words * _U64(n_spots)
-            ok = (m & _M32) >= threshold
-            if ok.sum(axis=1).min() >= MOVES:
-                break
-            extra, state = _outputs(*more[0], more[1], 1)  # a rejection (p < 4e-9 a draw)
-            more = state, more[1]
-            words = np.concatenate([words, extra & _M32, extra >> _U64(32)], axis=1)
-        spots = _first_accepted(m >> _U64(32), ok, MOVES)
+
+    def more() -> np.ndarray:
+        nonlocal state
+        extra, state = _outputs(state[0], state[1], inc, 1)
+        return extra[0]
+
+    spots = integers_from(bits[0], more, n_spots)
     return spots.tolist(), uniforms[0].tolist(), uniforms[1].tolist()

@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 import bots
 import rbt_arena
 from bots.base import GameInfo
-from bots.play import play_game, seeds
+from bots.play import play_game, play_games, seeds
 from rbt_arena.qvalues import maximisers, q_table
 from rbt_arena.rules import INDEX, board_from_text
 
@@ -137,12 +137,107 @@ def _wrapped_record(blind_spec, sighted_spec, game: GameInfo, seed: int):
     return raw.moves, [list(w) for w in raw.windows], raw.reason
 
 
+def same_records(a, b) -> bool:
+    """Records equal in everything but their durations."""
+    return [{**r.to_dict(), "duration": 0} for r in a] == [{**r.to_dict(), "duration": 0} for r in b]
+
+
 @pytest.mark.parametrize("pair", [("qmix", "random"), ("random", "minimax"), ("maxbelief:ties=sample", "random")])
-def test_fast_runner_matches_the_wrapped_env(pair):
+def test_runners_match_the_wrapped_env(pair):
+    """play_game (raw env) and play_games (the rules, batch draws) play the wrapped env's games."""
     for i in range(1000):
         game = GameInfo(((1, 1), (2, 2), (3, 2))[i % 3], i % 4 == 0, i % 5 != 0)
         rec = play_game(bots.load(pair[0]), bots.load(pair[1]), game, seed=i)
         assert (rec.moves, rec.windows, rec.reason) == _wrapped_record(*pair, game, i)
+        assert same_records([rec], play_games(bots.load(pair[0]), bots.load(pair[1]), game, [i]))
+
+
+GAMES = [GameInfo(w, r, f) for w in ((0, 0), (1, 1), (2, 1), (2, 2), (3, 1), (3, 2), (3, 3))
+         for r in (False, True) for f in (True, False)]
+
+
+@pytest.mark.parametrize("blind", ["random", "minimax", "qmix", "maxbelief", "maxbelief:ties=sample",
+                                   "qmix:opponent_model=epsilon:0.2,q=minimax"])
+def test_play_games_plays_play_games_games(blind):
+    """Every built-in blind bot against both sighted built-ins, in every window, rotation and
+    move order: 1,680 games each, one play_games batch per setting (bots reused across the
+    batch), each game against play_game with fresh bots."""
+    from tournaments.schedule import game_seed
+
+    b, s = bots.load(blind), {name: bots.load(name) for name in ("random", "minimax")}
+    for game in GAMES:
+        for sighted in s:
+            seeds = [game_seed(len(blind), blind, sighted, i) for i in range(30)] + [2**127 + 1]
+            fast = play_games(b, s[sighted], game, seeds)
+            slow = [play_game(bots.load(blind), bots.load(sighted), game, seed) for seed in seeds]
+            assert same_records(fast, slow)
+
+
+def test_play_games_batches_and_repeats_give_the_same_games():
+    blind, sighted = bots.load("qmix"), bots.load("random")
+    seeds = list(range(500))
+    whole = play_games(blind, sighted, GameInfo(), seeds)
+    assert same_records(whole, play_games(blind, sighted, GameInfo(), seeds))
+    assert same_records(whole, [r for i in range(0, 500, 7) for r in play_games(blind, sighted, GameInfo(), seeds[i : i + 7])])
+
+
+class Picky(bots.simple.KnownBoardBot):
+    """Random play, with a fault on some boards (the centre taken, the corner 0 free, three or
+    more marks): raises, or takes too long."""
+
+    symmetric = False
+
+    def __init__(self, fault: str = "raise"):
+        self.fault = fault
+
+    def _check(self, occupied: int) -> None:
+        if occupied >> 4 & 1 and not occupied & 1 and bin(occupied).count("1") >= 3:
+            if self.fault == "raise":
+                raise ValueError(f"no idea what to do on {occupied:09b}")
+            import time
+
+            time.sleep(0.3)
+
+    def info_policy(self, state):
+        self._check(state[0] | state[1])
+        return bots.base.uniform_over([c for c in range(9) if not (state[0] | state[1]) >> c & 1])
+
+    def policy(self, board):
+        self._check(sum(1 << c for c in range(9) if board[c] != "."))
+        return bots.base.uniform_over([c for c in range(9) if board[c] == "."])
+
+
+@pytest.mark.parametrize("fault", ["raise", "sleep"])
+@pytest.mark.parametrize("seat", ["blind", "sighted"])
+def test_play_games_forfeits_as_play_game_does(fault, seat):
+    picky, other = Picky(fault), bots.load("random")
+    pair = (picky, other) if seat == "blind" else (other, picky)
+    seeds = list(range(12 if fault == "sleep" else 200))
+    fast = play_games(*pair, GameInfo((2, 2)), seeds, move_timeout=0.1)
+    slow = [play_game(*pair, GameInfo((2, 2)), s, move_timeout=0.1) for s in seeds]
+    assert same_records(fast, slow)
+    assert any(r.reason == "forfeit" for r in fast) and any(r.reason != "forfeit" for r in fast)
+    text = "ValueError: no idea" if fault == "raise" else "time limit of 0.1 s"
+    assert all(text in r.error and r.winner != seat for r in fast if r.reason == "forfeit")
+
+
+def test_play_games_plays_other_bots_with_play_game(tmp_path):
+    corner = bots.load(str(readme_bot(tmp_path)) + ":shuffle=true")
+    for pair in ((corner, bots.load("minimax")), (bots.load("qmix"), corner), (Raiser(), bots.load("random"))):
+        assert same_records(play_games(*pair, GameInfo(), range(50)),
+                            [play_game(*pair, GameInfo(), s) for s in range(50)])
+
+
+class Dicey(bots.simple.KnownBoardBot):
+    symmetric = False
+
+    def info_policy(self, state):
+        return bots.base.uniform_over([int(self.rng.integers(9))])
+
+
+def test_a_policy_bot_that_draws_its_own_numbers_is_told_why_it_forfeits():
+    (rec,) = play_games(Dicey(), bots.load("random"), GameInfo(), [1])
+    assert rec.reason == "forfeit" and "must not use self.rng" in rec.error
 
 
 def test_same_seed_same_game_and_different_seeds_differ():

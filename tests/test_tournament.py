@@ -148,6 +148,24 @@ def test_faulty_bots_forfeit_and_the_rest_finish(tmp_path):
     assert "Traceback" not in proc.stderr
 
 
+def test_workers_play_chunks_as_they_play_single_games(tmp_path, monkeypatch):
+    """A chunk mixes fast pairings (one play_games call, bots kept by the worker) with bots that
+    are played game by game; its rows are those of the games played one at a time."""
+    from tournaments import runner
+    from tournaments.schedule import GameTask
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "faulty.py").write_text(FAULTY)
+    pairs = [("qmix", "random"), ("faulty.py:Raises", "random"), ("random", "minimax"), ("nobody", "random"),
+             ("maxbelief", "minimax"), ("qmix", "random")]
+    chunk = [GameTask(b, s, i, game_seed(5, b, s, i)) for b, s in pairs for i in range(25)]
+    for settings in (runner.Settings((2, 2), False, True, None), runner.Settings((3, 1), True, False, 1.0)):
+        rows = runner.play_chunk(chunk, settings)
+        alone = [runner.play_task(task, settings) for task in chunk]
+        assert [{**r, "duration": 0} for r in rows] == [{**r, "duration": 0} for r in alone]
+        assert {r["reason"] for r in rows} >= {"win", "forfeit"}
+
+
 @pytest.mark.parametrize(
     "args, message",
     [

@@ -6,7 +6,7 @@ import argparse
 
 import bots
 from bots.base import GameInfo
-from bots.play import play_game
+from bots.play import play_games
 from tournaments.schedule import game_seed
 from tournaments.stats import mean_ci
 
@@ -22,10 +22,7 @@ def load_for_seat(spec: str, seat: str) -> bots.Bot:
 def run_match(args: argparse.Namespace) -> int:
     blind, sighted = load_for_seat(args.blind, "blind"), load_for_seat(args.sighted, "sighted")
     game = GameInfo(args.window, args.rotate, True)
-    records = [
-        play_game(blind, sighted, game, game_seed(args.seed, args.blind, args.sighted, i))
-        for i in range(args.games)
-    ]
+    records = play_games(blind, sighted, game, [game_seed(args.seed, args.blind, args.sighted, i) for i in range(args.games)])
     returns = [r.blind_return for r in records]
     mean, half = mean_ci(returns)
     wins = sum(r == 1 for r in returns)
