@@ -12,9 +12,11 @@ is the median of the per-round ratios.
 The OpenSpiel line needs ``pip install open_spiel`` (never a dependency of rbt-arena); it is
 skipped with a note when pyspiel is not installed. Both sides play uniformly random moves among
 the cells the mover does not know to be occupied, to the end of the game, in one process: ours
-through :func:`bots.play.play_game` (the runner behind tournaments, two ``random`` bots,
-per-game seeding), OpenSpiel's by ``state.apply_action(rng.choice(state.legal_actions()))``
-until ``state.is_terminal()`` (in phantom tic-tac-toe a move onto a hidden mark is retried).
+through the fast runner :func:`bots.play.play_games` (two ``random`` bots, window 2x2, every
+game seeded from its own seed exactly as in tournaments — the records equal ``play_game``'s),
+in one batch as ``rbt match`` plays and in batches of 64 as a tournament worker plays a chunk;
+OpenSpiel's by ``state.apply_action(rng.choice(state.legal_actions()))`` until
+``state.is_terminal()`` (in phantom tic-tac-toe a move onto a hidden mark is retried).
 """
 
 from __future__ import annotations
@@ -28,7 +30,7 @@ from pathlib import Path
 
 import bots
 from bots.base import GameInfo
-from bots.play import play_game
+from bots.play import play_games
 from tournaments import config, runner, schedule
 from tournaments.cli import seats_of
 from tournaments.store import Store
@@ -42,19 +44,20 @@ def games_per_second(games: int, jobs: int) -> tuple[int, float]:
     with tempfile.TemporaryDirectory() as tmp:
         store = Store.open(Path(tmp) / "bench.sqlite", cfg.identity())
         start = time.perf_counter()
-        runner.run(tasks, settings, jobs, store.add)
+        runner.run(tasks, settings, jobs, lambda keys: None, store=store.path)
         elapsed = time.perf_counter() - start
         assert len(store.done()) == len(tasks)
         store.close()
     return len(tasks), len(tasks) / elapsed
 
 
-def runner_random_games_per_second(games: int) -> float:
-    """Our runner: ``random`` blind against ``random`` sighted, window 2x2, one process."""
+def runner_random_games_per_second(games: int, batch: int) -> float:
+    """The fast runner: ``random`` blind against ``random`` sighted, window 2x2, one process,
+    ``batch`` seeds per call (fresh bots: their memos start empty)."""
     game, blind, sighted = GameInfo((2, 2)), bots.load("random"), bots.load("random")
     start = time.perf_counter()
-    for seed in range(games):
-        play_game(blind, sighted, game, seed)
+    for first in range(0, games, batch):
+        play_games(blind, sighted, game, range(first, min(first + batch, games)))
     return games / (time.perf_counter() - start)
 
 
@@ -89,15 +92,18 @@ def main() -> None:
     print(f"--jobs 1   {statistics.median(one):10,.0f} games/s   [{', '.join(f'{r:,.0f}' for r in one)}]")
     print(f"--jobs 2   {statistics.median(two):10,.0f} games/s   [{', '.join(f'{r:,.0f}' for r in two)}]")
     print(f"speed-up   {statistics.median(ratios):10.2f}           [{', '.join(f'{r:.2f}' for r in ratios)}]")
-    ours = runner_random_games_per_second(args.playouts)
+    whole = runner_random_games_per_second(args.playouts, args.playouts)
+    chunked = runner_random_games_per_second(args.playouts, 64)
     theirs = openspiel_random_games_per_second(args.playouts)
     print(f"random vs random, one process, {args.playouts} games")
-    print(f"rbt runner        {ours:10,.0f} games/s")
+    print(f"rbt play_games, one batch   {whole:10,.0f} games/s")
+    print(f"rbt play_games, batches of 64 {chunked:8,.0f} games/s")
     if theirs is None:
-        print("pyspiel           not installed (pip install open_spiel): no comparison")
+        print("pyspiel                     not installed (pip install open_spiel): no comparison")
     else:
-        print(f"pyspiel phantom_ttt {theirs:8,.0f} games/s")
-        print(f"ratio             {ours / theirs:10.2f}")
+        print(f"pyspiel phantom_ttt         {theirs:10,.0f} games/s")
+        print(f"ratio, one batch            {whole / theirs:10.2f}")
+        print(f"ratio, batches of 64        {chunked / theirs:10.2f}")
 
 
 if __name__ == "__main__":

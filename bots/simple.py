@@ -7,7 +7,7 @@ import numpy as np
 from bots.base import PolicyBot, known_board, known_image, next_known, position, uniform_over
 from rbt_arena import minimax
 from rbt_arena.opponents import policy_table
-from rbt_arena.rules import FULL, board_from_text, cells_of
+from rbt_arena.rules import FULL, cells_of
 
 
 class KnownBoardBot(PolicyBot):
@@ -27,20 +27,30 @@ class KnownBoardBot(PolicyBot):
         return self.info_policy(known_board(history, self.game))
 
 
-class RandomBot(KnownBoardBot):
+class TableBot(KnownBoardBot):
+    """A known-board bot whose sighted play is the opponent-model table ``TABLE``."""
+
+    TABLE = ""
+
+    def prepare(self, game):
+        policy_table(self.TABLE)  # built once, before tournament workers fork
+
+    def policy(self, board: str) -> np.ndarray:
+        return policy_table(self.TABLE)[position(board)].copy()
+
+
+class RandomBot(TableBot):
     """Uniform over its action mask, in either seat."""
 
     symmetric = True
-
-    def policy(self, board: str) -> np.ndarray:
-        return policy_table("uniform")[position(board)].copy()
+    TABLE = "uniform"
 
     def info_policy(self, state) -> np.ndarray:
         own, seen = state
         return uniform_over(cells_of(FULL & ~(own | seen)))
 
 
-class MinimaxBot(KnownBoardBot):
+class MinimaxBot(TableBot):
     """Perfect tic-tac-toe play on the board it knows.
 
     Sighted: perfect play on the true board (quicker wins, slower losses), uniform among equally
@@ -49,10 +59,7 @@ class MinimaxBot(KnownBoardBot):
     """
 
     symmetric = True
-
-    def policy(self, board: str) -> np.ndarray:
-        board_from_text(board)
-        return policy_table("minimax")[position(board)].copy()
+    TABLE = "minimax"  # the search of every legal position, which the blind seat's search reuses
 
     def info_policy(self, state) -> np.ndarray:
         return uniform_over(minimax.best_moves(*state))

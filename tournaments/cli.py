@@ -71,13 +71,12 @@ def run_tournament(args: argparse.Namespace) -> int:
                       transient=True, disable=not pending) as progress:
             bar = progress.add_task("games", total=len(pending), rate="")
 
-            def on_done(rows):
-                store.add(rows)
-                done_now = progress.tasks[0].completed + len(rows)
+            def on_done(keys):  # the workers have stored these games
+                done_now = progress.tasks[0].completed + len(keys)
                 rate = done_now / max(time.perf_counter() - start, 1e-9)
-                progress.update(bar, advance=len(rows), rate=f"{rate:,.0f} games/s")
+                progress.update(bar, advance=len(keys), rate=f"{rate:,.0f} games/s")
 
-            runner.run(pending, settings, jobs, on_done)
+            runner.run(pending, settings, jobs, on_done, store=cfg.db_path)
         if pending:
             elapsed = time.perf_counter() - start
             err.print(f"played {len(pending)} games in {elapsed:.1f} s ({len(pending) / elapsed:,.0f} games/s)")

@@ -85,11 +85,27 @@ class _Announced:
         return self.bot.act(observation, info)
 
 
-def play_chunk(chunk: Sequence[GameTask], settings: Settings) -> list[dict[str, Any]]:
+def play_chunk(chunk: Sequence[GameTask], settings: Settings, store: str | None = None) -> list[Any]:
+    """Play a chunk of games: their rows, or, given a ``store`` path, store them (one
+    transaction) and return their keys."""
     rows: list[dict[str, Any]] = []
     for _, group in groupby(chunk, key=lambda t: (t.blind, t.sighted)):
         rows += _play_pairing(list(group), settings)
-    return rows
+    return rows if store is None else _stored(store, rows)
+
+
+_CONNECTIONS: dict[tuple[int, str], Any] = {}
+
+
+def _stored(path: str, rows: list[dict[str, Any]]) -> list[tuple[str, str, int]]:
+    """Add ``rows`` to the store at ``path`` on this process's own connection; their keys."""
+    from tournaments.store import connect, insert
+
+    key = (os.getpid(), path)  # a connection must not cross a fork
+    if key not in _CONNECTIONS:
+        _CONNECTIONS[key] = connect(path)
+    insert(_CONNECTIONS[key], rows)
+    return [(r["blind"], r["sighted"], r["game_index"]) for r in rows]
 
 
 def _play_pairing(tasks: list[GameTask], settings: Settings) -> list[dict[str, Any]]:
@@ -150,10 +166,19 @@ def run(
     pending: Sequence[GameTask],
     settings: Settings,
     jobs: int,
-    on_done: Callable[[list[dict[str, Any]]], None],
+    on_done: Callable[[list[Any]], None],
     chunk_size: int | None = None,
+    store: str | os.PathLike | None = None,
 ) -> None:
-    """Play ``pending`` games with ``jobs`` worker processes; ``on_done`` receives finished rows."""
+    """Play ``pending`` games with ``jobs`` worker processes; ``on_done`` receives each batch of
+    finished games: their rows, or, with ``store`` (the path of a store already opened with
+    :meth:`Store.open`), their keys once the workers have stored them — so the parent does no
+    per-game work and the workers scale."""
+    store = None if store is None else os.fspath(store)
+
+    def deliver(rows: list[dict[str, Any]]) -> None:  # rows made in this process
+        on_done(rows if store is None else _stored(store, rows))
+
     if not pending:
         return
     _prepare({t.blind for t in pending} | {t.sighted for t in pending}, settings)
@@ -169,7 +194,7 @@ def run(
         try:
             while queue or running:
                 while queue and len(running) < jobs * 3:
-                    future = pool.submit(play_chunk, queue[-1], settings)  # may raise: keep the chunk queued
+                    future = pool.submit(play_chunk, queue[-1], settings, store)  # may raise: keep the chunk queued
                     running[future] = queue.pop()
                 finished, _ = wait(running, return_when=FIRST_COMPLETED)
                 for future in finished:
@@ -183,7 +208,7 @@ def run(
                 for task in chunk:
                     crashes[task] = crashes.get(task, 0) + 1
                     if crashes[task] > MAX_CRASHES:
-                        on_done([_probe(task, settings)])
+                        deliver([_probe(task, settings)])
                     else:
                         queue.append([task])
         finally:

@@ -46,6 +46,29 @@ GAME_COLUMNS = ("blind", "sighted", "game_index", "seed", "moves", "windows", "r
                 "blind_return", "error", "duration")
 
 
+def connect(path: str | Path) -> sqlite3.Connection:
+    """A connection to a store's file that waits for other writers (autocommit, WAL)."""
+    conn = sqlite3.connect(path, timeout=30, isolation_level=None)
+    conn.execute("PRAGMA synchronous=NORMAL")  # WAL: durable at checkpoints, never corrupt
+    return conn
+
+
+def insert(conn: sqlite3.Connection, records: Iterable[dict[str, Any]]) -> None:
+    """Add finished games in one transaction; a game already present is left as it is. Worker
+    processes call this on their own connection to the store that :meth:`Store.open` checked."""
+    rows = [
+        (r["blind"], r["sighted"], r["game_index"], r["seed"], json.dumps(r["moves"]),
+         json.dumps(r["windows"]), r["reason"], r["winner"], r["blind_return"], r["error"], r["duration"])
+        for r in records
+    ]
+    with conn:
+        conn.execute("BEGIN")
+        conn.executemany(
+            f"INSERT OR IGNORE INTO games ({', '.join(GAME_COLUMNS)}) VALUES ({', '.join('?' * len(GAME_COLUMNS))})",
+            rows,
+        )
+
+
 class StoreError(Exception):
     """The file cannot be used as this tournament's store; the message says why."""
 
@@ -73,7 +96,7 @@ class Store:
                     raise StoreError(f"{path} is not an RBT Arena store (not an SQLite file); refusing to touch it")
         path.parent.mkdir(parents=True, exist_ok=True)
         try:
-            conn = sqlite3.connect(path, timeout=30, isolation_level=None)
+            conn = connect(path)
         except sqlite3.Error as exc:
             raise StoreError(f"cannot open {path}: {exc}") from None
         try:
@@ -87,7 +110,6 @@ class Store:
             else:
                 cls._check(path, conn, config)
                 conn.execute("PRAGMA journal_mode=WAL")
-            conn.execute("PRAGMA synchronous=NORMAL")
         except BaseException:
             conn.close()
             raise
@@ -119,17 +141,7 @@ class Store:
 
     def add(self, records: Iterable[dict[str, Any]]) -> None:
         """Store finished games (each committed; a game already present is left as it is)."""
-        rows = [
-            (r["blind"], r["sighted"], r["game_index"], r["seed"], json.dumps(r["moves"]),
-             json.dumps(r["windows"]), r["reason"], r["winner"], r["blind_return"], r["error"], r["duration"])
-            for r in records
-        ]
-        with self.conn:
-            self.conn.execute("BEGIN")
-            self.conn.executemany(
-                f"INSERT OR IGNORE INTO games ({', '.join(GAME_COLUMNS)}) VALUES ({', '.join('?' * len(GAME_COLUMNS))})",
-                rows,
-            )
+        insert(self.conn, records)
 
     def games(self, pairs: Iterable[tuple[str, str]] | None = None, per_pairing: int | None = None) -> list[dict[str, Any]]:
         """The stored games, in (blind, sighted, index) order, with moves and windows decoded:
