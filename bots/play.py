@@ -13,6 +13,7 @@ It drives :class:`rbt_arena.raw_env` directly (no wrapper stack) with the same s
 
 from __future__ import annotations
 
+import gc
 import signal
 import threading
 import time
@@ -175,7 +176,13 @@ def play_games(
     if None in seats or blind is sighted or not all(type(s) is int and 0 <= s < MAX_SEED for s in seeds):
         return [play_game(blind, sighted, game, s, move_timeout) for s in seeds]
     table = _Table(*seats, game, move_timeout)
-    return [table.play(seed, *rows) for seed, *rows in zip(seeds, *draws(seeds, len(table.spots)))]
+    collecting = gc.isenabled()
+    gc.disable()  # games make many small acyclic objects; collector passes over the memos cost ~20 %
+    try:
+        return [table.play(seed, *rows) for seed, *rows in zip(seeds, *draws(seeds, len(table.spots)))]
+    finally:
+        if collecting:
+            gc.enable()
 
 
 def fast_playable(bot: Bot) -> bool:

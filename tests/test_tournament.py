@@ -72,9 +72,9 @@ def _count(db: Path) -> int:
         return 0
 
 
-@pytest.mark.parametrize("kill_after", [1, 700, 1800])
+@pytest.mark.parametrize("kill_after", [1, 2000, 4500])
 def test_kill_minus_nine_then_resume_gives_the_uninterrupted_result(tmp_path, kill_after):
-    cfg = small_config(tmp_path, bots='["qmix", "random"]', games="1200")
+    cfg = small_config(tmp_path, bots='["qmix", "random"]', games="3000")
     args = [sys.executable, "-m", "rbt_arena.cli", "tournament", str(cfg), "--jobs", "2"]
     proc = subprocess.Popen([*args, "--db", "killed.sqlite", "--out", "killed"], cwd=tmp_path,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
@@ -85,13 +85,13 @@ def test_kill_minus_nine_then_resume_gives_the_uninterrupted_result(tmp_path, ki
     os.killpg(proc.pid, signal.SIGKILL)  # the tournament and its workers, mid-game
     proc.wait()
     stored = _count(db)
-    assert stored < 2400, "the run finished before it could be killed"
+    assert stored < 6000, "the run finished before it could be killed"
     rbt("tournament", str(cfg), "--jobs", "2", "--db", "killed.sqlite", "--out", "killed", cwd=tmp_path)
     rbt("tournament", str(cfg), "--jobs", "2", "--db", "clean.sqlite", "--out", "clean", cwd=tmp_path)
     assert (tmp_path / "killed/results.json").read_text() == (tmp_path / "clean/results.json").read_text()
     conn = sqlite3.connect(db)
     assert conn.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
-    assert conn.execute("SELECT count(*), count(DISTINCT blind || '|' || sighted || '|' || game_index) FROM games").fetchone() == (2400, 2400)
+    assert conn.execute("SELECT count(*), count(DISTINCT blind || '|' || sighted || '|' || game_index) FROM games").fetchone() == (6000, 6000)
 
 
 FAULTY = '''

@@ -182,9 +182,9 @@ def run(
     if not pending:
         return
     _prepare({t.blind for t in pending} | {t.sighted for t in pending}, settings)
-    # Chunks of up to 64 games keep the parent's share (unpickling, one commit per chunk) small;
-    # at least 8 chunks per worker keep the workers evenly loaded to the end.
-    size = chunk_size or max(1, min(64, len(pending) // (jobs * 8) or 1))
+    # Chunks of up to 256 games spread the per-chunk costs (seeding a batch, one commit, one
+    # message to the parent) thin; at least 8 chunks per worker keep the workers evenly loaded.
+    size = chunk_size or max(1, min(256, len(pending) // (jobs * 8) or 1))
     queue = [list(pending[i : i + size]) for i in range(0, len(pending), size)]
     queue.reverse()  # pop() from the end keeps schedule order
     crashes: dict[GameTask, int] = {}
