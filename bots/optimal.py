@@ -4,7 +4,8 @@ At every turn it takes a move that maximises the exact expected final return und
 assuming it keeps playing optimally — the solution of the belief-MDP (:mod:`rbt_arena.solver`).
 Ties are broken uniformly with the bot's generator. Solved tables are cached on disk.
 
-    >>> bot = load("optimal:opponent_model=uniform")
+    >>> import bots
+    >>> bot = bots.load("optimal:opponent_model=uniform")
 """
 
 from __future__ import annotations

@@ -1,6 +1,7 @@
 """Play one game between two bots and return its record — the runner behind ``rbt match``,
 tournaments and Monte Carlo experiments.
 
+    >>> import bots
     >>> rec = play_game(bots.load("qmix"), bots.load("random"), GameInfo(), seed=1)
     >>> rec.reason in ("win", "draw", "illegal")
     True
@@ -163,7 +164,10 @@ def play_games(
     move_timeout) for s in seeds]`` (durations aside), many times faster when both bots are
     :class:`~bots.base.PolicyBot`\\ s that keep its ``act``.
 
+        >>> import bots
         >>> recs = play_games(bots.load("random"), bots.load("random"), GameInfo(), range(100))
+        >>> recs[7].moves == play_game(bots.load("random"), bots.load("random"), GameInfo(), 7).moves
+        True
 
     Such games are played on the rules directly: the bots' information states and move
     distributions are memoized per bot (``info_next``, ``info_policy`` and ``policy`` must be

@@ -15,7 +15,7 @@ from functools import lru_cache
 import numpy as np
 
 from rbt_arena import minimax
-from rbt_arena.rules import EMPTY_CELLS, MOVER, N_POSITIONS, O_MASK, ONGOING, OUTCOME, X, X_MASK
+from rbt_arena.rules import EMPTY_CELLS, MOVER, O_MASK, ONGOING, OUTCOME, X, X_MASK
 
 MODELS = ("uniform", "minimax", "epsilon:<e>")
 
@@ -45,12 +45,9 @@ def policy_table(name: str) -> np.ndarray:
     if name == "uniform":
         table = EMPTY_CELLS.astype(np.float64)
     elif name == "minimax":
-        table = np.zeros((N_POSITIONS, 9))
-        for i in range(N_POSITIONS):
-            if OUTCOME[i] == ONGOING:
-                x, o = int(X_MASK[i]), int(O_MASK[i])
-                mine, theirs = (x, o) if MOVER[i] == X else (o, x)
-                table[i, list(minimax.best_moves(mine, theirs))] = 1.0
+        mine, theirs = np.where(MOVER == X, X_MASK, O_MASK), np.where(MOVER == X, O_MASK, X_MASK)
+        rows = minimax.scores()[mine, theirs]  # finished rows are zeroed below
+        table = (rows == rows.max(axis=1, keepdims=True)).astype(np.float64)
     else:
         eps = float(name.split(":", 1)[1])
         table = (1 - eps) * policy_table("minimax") + eps * policy_table("uniform")

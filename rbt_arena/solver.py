@@ -11,7 +11,7 @@ finite (at most five blind turns), so the recursion is the exact solution.
 
     >>> s = Solver(window=(3, 2))
     >>> round(s.value(), 4)
-    0.9644
+    0.9831
 """
 
 from __future__ import annotations

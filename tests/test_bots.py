@@ -71,6 +71,36 @@ def test_minimax_never_loses_tic_tac_toe(seed, window, blind_first):
         assert rec.winner != "blind"
 
 
+def test_minimax_scores_every_board_as_the_recursive_search_does():
+    """The retrograde table against the definition, searched recursively, on all 19,171 boards
+    (disjoint masks, not full), legal positions or not."""
+    from functools import lru_cache
+
+    from rbt_arena import minimax
+    from rbt_arena.rules import FULL, IS_LINE
+
+    @lru_cache(maxsize=None)
+    def move_scores(mine, theirs):
+        empty = 8 - bin(mine | theirs).count("1")  # after the move
+        out = {}
+        for c in (c for c in range(9) if not (mine | theirs) >> c & 1):
+            after = mine | 1 << c
+            out[c] = 1 + empty if IS_LINE[after] else 0 if after | theirs == FULL else -max(move_scores(theirs, after).values())
+        return out
+
+    table, boards = minimax.scores(), 0
+    for mine in range(512):
+        for theirs in range(512):
+            if mine & theirs or mine | theirs == FULL:
+                continue
+            boards += 1
+            row = table[mine, theirs]
+            assert {c: int(row[c]) for c in range(9) if row[c] != minimax.OCCUPIED} == move_scores(mine, theirs)
+    assert boards == 19171
+    with pytest.raises(ValueError, match="no empty cell"):
+        minimax.best_moves(0b101010101, 0b010101010)
+
+
 def test_minimax_prefers_quick_wins_and_blocks():
     bot = bots.load("minimax")
     p = bot.policy("XX.OO....")  # X... as sighted O to move? counts equal means X to move
