@@ -14,7 +14,7 @@ skipped with a note when pyspiel is not installed. Both sides play uniformly ran
 the cells the mover does not know to be occupied, to the end of the game, in one process: ours
 through the fast runner :func:`bots.play.play_games` (two ``random`` bots, window 2x2, every
 game seeded from its own seed exactly as in tournaments — the records equal ``play_game``'s),
-in one batch as ``rbt match`` plays and in batches of 64 as a tournament worker plays a chunk;
+in one batch as ``rbt match`` plays and in batches of 256 as a tournament worker plays a chunk;
 OpenSpiel's by ``state.apply_action(rng.choice(state.legal_actions()))`` until
 ``state.is_terminal()`` (in phantom tic-tac-toe a move onto a hidden mark is retried).
 """
@@ -93,17 +93,17 @@ def main() -> None:
     print(f"--jobs 2   {statistics.median(two):10,.0f} games/s   [{', '.join(f'{r:,.0f}' for r in two)}]")
     print(f"speed-up   {statistics.median(ratios):10.2f}           [{', '.join(f'{r:.2f}' for r in ratios)}]")
     whole = runner_random_games_per_second(args.playouts, args.playouts)
-    chunked = runner_random_games_per_second(args.playouts, 64)
+    chunked = runner_random_games_per_second(args.playouts, 256)
     theirs = openspiel_random_games_per_second(args.playouts)
     print(f"random vs random, one process, {args.playouts} games")
     print(f"rbt play_games, one batch   {whole:10,.0f} games/s")
-    print(f"rbt play_games, batches of 64 {chunked:8,.0f} games/s")
+    print(f"rbt play_games, batches of 256 {chunked:7,.0f} games/s")
     if theirs is None:
         print("pyspiel                     not installed (pip install open_spiel): no comparison")
     else:
         print(f"pyspiel phantom_ttt         {theirs:10,.0f} games/s")
         print(f"ratio, one batch            {whole / theirs:10.2f}")
-        print(f"ratio, batches of 64        {chunked / theirs:10.2f}")
+        print(f"ratio, batches of 256       {chunked / theirs:10.2f}")
 
 
 if __name__ == "__main__":
