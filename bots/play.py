@@ -210,7 +210,8 @@ class _Seat:
         self.bot = bot
         # blind: (state, own last move, placement, own and opponent marks in it) -> (state, cdf)
         self.steps: dict[tuple, tuple[Any, list[float]]] = {}
-        self.cdfs: dict[Any, list[float]] = {}  # blind: per information state; sighted: per (x, o)
+        self.cdfs: dict[Any, list[float]] = {}  # blind: per information state; sighted: per
+        # (blind seat's marks, sighted seat's marks)
 
     @staticmethod
     def of(bot: Bot, seat: str, game: GameInfo) -> _Seat | None:
@@ -219,10 +220,12 @@ class _Seat:
             return None
         try:
             bot.reset(seat, _NoRandom(), game)
+            start = bot.info_start()
         except Exception:
             return None  # play_game records the forfeit
-        memo = bot.__dict__.setdefault("_fast_seats", {})
-        return memo.setdefault((seat, game), _Seat(bot))
+        found = bot.__dict__.setdefault("_fast_seats", {}).setdefault((seat, game), _Seat(bot))
+        found.start = start  # the information state before the first window
+        return found
 
     def blind_step(self, key: tuple, obs: tuple) -> tuple[Any, list[float]]:
         """The information state after transition ``key`` (``obs`` its window) and its cdf."""
@@ -261,7 +264,7 @@ class _Table:
         moves, windows = record.moves, record.windows
         mine = theirs = 0  # the blind seat's marks and the sighted seat's
         blind_turn = self.game.blind_first
-        state, last = blind.bot.info_start(), None
+        state, last = blind.start, None
         try:
             while True:
                 if blind_turn:
