@@ -148,6 +148,23 @@ def test_faulty_bots_forfeit_and_the_rest_finish(tmp_path):
     assert "Traceback" not in proc.stderr
 
 
+def test_workers_keep_to_a_pairing_then_take_a_free_one_then_share_the_largest():
+    from tournaments.runner import _Work
+    from tournaments.schedule import GameTask
+
+    chunks = {p: [[GameTask(*p, i, i)] for i in range(n)] for p, n in ((("a", "x"), 3), (("b", "x"), 2), (("c", "x"), 1))}
+    work = _Work([c for cs in chunks.values() for c in cs])
+    assert work.take(None, set()) == chunks["a", "x"][0]  # the largest free pairing
+    assert work.take(("b", "x"), {("a", "x")}) == chunks["b", "x"][0]  # keeps to its own
+    assert work.take(("b", "x"), {("a", "x")}) == chunks["b", "x"][1]
+    assert work.take(("b", "x"), {("a", "x")}) == chunks["c", "x"][0]  # done: a free one
+    assert work.take(("c", "x"), {("a", "x")}) == chunks["a", "x"][2]  # none free: the tail of the largest
+    work.put_back(chunks["c", "x"][0])
+    assert work.take(("c", "x"), {("a", "x")}) == chunks["c", "x"][0]  # a crashed game comes back first
+    assert work.take(("a", "x"), set()) == chunks["a", "x"][1]
+    assert work.take(("a", "x"), set()) is None
+
+
 def test_workers_play_chunks_as_they_play_single_games(tmp_path, monkeypatch):
     """A chunk mixes fast pairings (one play_games call, bots kept by the worker) with bots that
     are played game by game; its rows are those of the games played one at a time."""

@@ -17,7 +17,8 @@ import subprocess
 import sys
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
-from dataclasses import asdict, dataclass
+from collections import deque
+from dataclasses import asdict, dataclass, field
 from itertools import groupby
 from typing import Any, Callable, Sequence
 
@@ -162,6 +163,43 @@ def _prepare(specs: set[str], settings: Settings) -> None:
             pass
 
 
+class _Work:
+    """The chunks left to play, by pairing. A worker keeps to one pairing — its bots' memos and
+    caches are warm there, and two workers on one pairing would each compute the same
+    information states — and moves on when it is done: to a pairing nobody plays, else to the
+    tail of the largest one left."""
+
+    def __init__(self, chunks: list[list[GameTask]]) -> None:
+        self.left: dict[tuple[str, str], deque[list[GameTask]]] = {}
+        for chunk in chunks:
+            self.left.setdefault(_pairing(chunk), deque()).append(chunk)
+
+    def take(self, current: tuple[str, str] | None, busy: set) -> list[GameTask] | None:
+        if self.left.get(current):
+            return self.left[current].popleft()
+        free = [p for p, q in self.left.items() if q and p not in busy]
+        if free:
+            return self.left[max(free, key=lambda p: len(self.left[p]))].popleft()
+        rest = [p for p, q in self.left.items() if q]
+        return self.left[max(rest, key=lambda p: len(self.left[p]))].pop() if rest else None
+
+    def put_back(self, chunk: list[GameTask]) -> None:
+        self.left.setdefault(_pairing(chunk), deque()).appendleft(chunk)
+
+
+def _pairing(chunk: list[GameTask]) -> tuple[str, str]:
+    return chunk[0].blind, chunk[0].sighted
+
+
+@dataclass
+class _Worker:
+    """One worker process (a pool of one, so that chunks can be given to a chosen worker)."""
+
+    pool: ProcessPoolExecutor | None = None
+    pairing: tuple[str, str] | None = None
+    running: dict = field(default_factory=dict)  # Future -> chunk
+
+
 def run(
     pending: Sequence[GameTask],
     settings: Settings,
@@ -174,45 +212,69 @@ def run(
     finished games: their rows, or, with ``store`` (the path of a store already opened with
     :meth:`Store.open`), their keys once the workers have stored them — so the parent does no
     per-game work and the workers scale."""
-    store = None if store is None else os.fspath(store)
-
-    def deliver(rows: list[dict[str, Any]]) -> None:  # rows made in this process
-        on_done(rows if store is None else _stored(store, rows))
-
     if not pending:
         return
+    store = None if store is None else os.fspath(store)
     _prepare({t.blind for t in pending} | {t.sighted for t in pending}, settings)
     # Chunks of up to 256 games spread the per-chunk costs (seeding a batch, one commit, one
     # message to the parent) thin; at least 8 chunks per worker keep the workers evenly loaded.
     size = chunk_size or max(1, min(256, len(pending) // (jobs * 8) or 1))
-    queue = [list(pending[i : i + size]) for i in range(0, len(pending), size)]
-    queue.reverse()  # pop() from the end keeps schedule order
+    by_pairing: dict[tuple[str, str], list[GameTask]] = {}
+    for task in pending:
+        by_pairing.setdefault((task.blind, task.sighted), []).append(task)
+    work = _Work([tasks[i : i + size] for tasks in by_pairing.values() for i in range(0, len(tasks), size)])
+    workers = [_Worker() for _ in range(jobs)]
     crashes: dict[GameTask, int] = {}
-    while queue:
-        pool = ProcessPoolExecutor(max_workers=jobs)
-        running: dict[Future, list[GameTask]] = {}
-        try:
-            while queue or running:
-                while queue and len(running) < jobs * 3:
-                    future = pool.submit(play_chunk, queue[-1], settings, store)  # may raise: keep the chunk queued
-                    running[future] = queue.pop()
-                finished, _ = wait(running, return_when=FIRST_COMPLETED)
-                for future in finished:
-                    rows = future.result()  # raises BrokenProcessPool with the chunk still running
-                    del running[future]
-                    on_done(rows)
-        except BrokenProcessPool:
-            # Every in-flight chunk is lost with the pool: split them into single games, and let
-            # a game that has crashed too often be judged by the probe.
-            for chunk in running.values():
-                for task in chunk:
-                    crashes[task] = crashes.get(task, 0) + 1
-                    if crashes[task] > MAX_CRASHES:
-                        deliver([_probe(task, settings)])
-                    else:
-                        queue.append([task])
-        finally:
-            pool.shutdown(wait=False, cancel_futures=True)
+    try:
+        while True:
+            for w in workers:
+                while len(w.running) < 2:  # one to play, one waiting, so no worker waits for us
+                    chunk = work.take(w.pairing, {v.pairing for v in workers if v is not w})
+                    if chunk is None:
+                        break
+                    w.pool = w.pool or ProcessPoolExecutor(max_workers=1)
+                    w.pairing = _pairing(chunk)
+                    try:
+                        w.running[w.pool.submit(play_chunk, chunk, settings, store)] = chunk
+                    except BrokenProcessPool:
+                        work.put_back(chunk)
+                        _lost(w, work, crashes, settings, store, on_done)
+            owner = {f: w for w in workers for f in w.running}
+            if not owner:
+                return
+            for future in wait(owner, return_when=FIRST_COMPLETED)[0]:
+                w = owner[future]
+                if future not in w.running:
+                    continue  # its worker died and was already dealt with
+                try:
+                    rows = future.result()
+                except BrokenProcessPool:
+                    _lost(w, work, crashes, settings, store, on_done)
+                    continue
+                del w.running[future]
+                on_done(rows)
+    finally:
+        for w in workers:
+            if w.pool is not None:
+                w.pool.shutdown(wait=False, cancel_futures=True)
+
+
+def _lost(w: _Worker, work: _Work, crashes: dict[GameTask, int], settings: Settings, store: str | None,
+          on_done: Callable[[list[Any]], None]) -> None:
+    """A worker died: its chunks go back as single games, and a game that has crashed too often
+    is judged by the probe; the worker is replaced."""
+    for chunk in w.running.values():
+        for task in reversed(chunk):
+            crashes[task] = crashes.get(task, 0) + 1
+            if crashes[task] > MAX_CRASHES:
+                rows = [_probe(task, settings)]
+                on_done(rows if store is None else _stored(store, rows))
+            else:
+                work.put_back([task])
+    w.running = {}
+    if w.pool is not None:
+        w.pool.shutdown(wait=False, cancel_futures=True)
+    w.pool = None
 
 
 def default_jobs() -> int:
