@@ -4,7 +4,8 @@ Workers create the bots from their spec strings, fresh for every game, so a game
 only on its seed — never on which worker played it, in what order, or after what interruption.
 Bots the fast runner plays on the rules (:func:`bots.play.fast_playable`: their play is a pure
 function of their information state) are loaded once per worker and play a chunk's games of a
-pairing in one :func:`bots.play.play_games` call, which gives the same games.
+pairing in one :func:`bots.play.play_games` call, which gives the same games. Each worker keeps
+to a pairing while it has games left (see :class:`_Work`).
 A worker that dies is replaced and its games are played again; a game that kills its worker twice
 is replayed alone in a probe process to find the seat at fault, which forfeits it.
 """
@@ -15,7 +16,7 @@ import json
 import os
 import subprocess
 import sys
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from collections import deque
 from dataclasses import asdict, dataclass, field
