@@ -258,6 +258,35 @@ def test_play_games_plays_other_bots_with_play_game(tmp_path):
                             [play_game(*pair, GameInfo(), s) for s in range(50)])
 
 
+class Windowed(bots.PolicyBot):
+    """A user bot on the default information state (the whole history), in both seats: blind, it
+    prefers free cells it has seen least often in its windows; sighted, the two lowest empty cells."""
+
+    def blind_policy(self, history):
+        mine = "X" if self.game.blind_first else "O"
+        own = set(history[1::2])
+        seen = {c for cells, text in history[0::2] for c, ch in zip(cells, text) if ch not in (".", mine)}
+        free = [c for c in range(9) if c not in own | seen]
+        looks = [sum(c in cells for cells, _ in history[0::2]) for c in free]
+        probs = np.zeros(9)
+        probs[[c for c, n in zip(free, looks) if n == min(looks)]] = 1.0
+        return probs / probs.sum()
+
+    def policy(self, board):
+        probs = np.zeros(9)
+        probs[[i for i, ch in enumerate(board) if ch == "."][:2]] = 1.0
+        return probs / probs.sum()
+
+
+@pytest.mark.parametrize("pair", [("user", "random"), ("qmix", "user"), ("user", "user")])
+def test_play_games_plays_a_users_history_policy_bot_exactly(pair):
+    load = lambda spec: Windowed() if spec == "user" else bots.load(spec)  # noqa: E731
+    blind, sighted = load(pair[0]), load(pair[1])
+    for game in GAMES[::3]:
+        fast = play_games(blind, sighted, game, range(40))
+        assert same_records(fast, [play_game(load(pair[0]), load(pair[1]), game, s) for s in range(40)])
+
+
 class Dicey(bots.simple.KnownBoardBot):
     symmetric = False
 
