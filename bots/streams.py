@@ -14,9 +14,9 @@ games ``play_game`` plays:
 
 It is numpy's SeedSequence (``numpy/random/bit_generator.pyx``), PCG64 (XSL-RR, 128-bit LCG),
 ``random()`` (53 high bits) and ``integers(n)`` (Lemire's method on 32-bit halves) written out
-on uint32/uint64 arrays. numpy keeps these streams stable across versions, and the tests
-compare every draw with numpy's own, so a change in numpy would fail them rather than pass
-unnoticed.
+on uint32/uint64 arrays. numpy promises stable bit streams (NEP 19), not every ``Generator``
+method's algorithm; the tests compare every draw with the installed numpy's, so a change there
+would fail them rather than pass unnoticed.
 """
 
 from __future__ import annotations
@@ -180,6 +180,8 @@ def draws(seeds: Sequence[int], n_spots: int) -> tuple[list[list[int]], list[lis
     be ints in ``[0, MAX_SEED)``."""
     if any(not 0 <= s < MAX_SEED for s in seeds):
         raise ValueError(f"game seeds must be in [0, 2**{32 * POOL}) here")
+    if not seeds:
+        return [], [], []
     children = _mix(_pool(_words(np.array(seeds, dtype=object))), _SPAWN_KEYS)  # (3, POOL, n)
     env_seeds = _state(children[0], 1)[0] >> _U64(1)
     pools = np.stack([_pool(_words(env_seeds.astype(object))), children[1], children[2]])

@@ -71,6 +71,14 @@ def test_dropped_words_are_skipped_as_numpy_skips_them(n):
         assert got[row].tolist() == lemire_reference(halves, n, MOVES)
 
 
+def test_no_seeds_no_draws():
+    import bots
+    from bots.play import play_games
+
+    assert draws([], 4) == ([], [], [])
+    assert play_games(bots.load("random"), bots.load("random"), bots.GameInfo(), []) == []
+
+
 def test_seeds_out_of_range_are_refused():
     with pytest.raises(ValueError, match="seeds must be in"):
         draws([MAX_SEED], 4)
