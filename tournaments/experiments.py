@@ -34,17 +34,32 @@ def monte_carlo(
     on_done: Callable[[int], None] | None = None,
 ) -> list[dict[str, Any]]:
     """Play ``episodes`` seeded games of ``blind`` against ``sighted``; rows in episode order."""
-    key = f"{blind}@{window_text(window)}{'r' if rotate else ''}"
-    tasks = [GameTask(blind, sighted, i, game_seed(seed, key, sighted, i)) for i in range(episodes)]
-    rows: list[dict[str, Any]] = []
+    return monte_carlo_many([blind], sighted, window, episodes, seed, rotate, jobs, on_done)[blind]
+
+
+def monte_carlo_many(
+    blinds: list[str],
+    sighted: str,
+    window: tuple[int, int],
+    episodes: int,
+    seed: int,
+    rotate: bool = False,
+    jobs: int = 1,
+    on_done: Callable[[int], None] | None = None,
+) -> dict[str, list[dict[str, Any]]]:
+    """:func:`monte_carlo` for several blind bots in one run of the workers (the same games)."""
+    tasks = [GameTask(blind, sighted, i, game_seed(seed, f"{blind}@{window_text(window)}{'r' if rotate else ''}", sighted, i))
+             for blind in blinds for i in range(episodes)]
+    rows: dict[str, list[dict[str, Any]]] = {blind: [] for blind in blinds}
 
     def collect(done: list[dict[str, Any]]) -> None:
-        rows.extend(done)
+        for row in done:
+            rows[row["blind"]].append(row)
         if on_done:
             on_done(len(done))
 
     runner.run(tasks, runner.Settings(window, rotate, True, None), jobs, collect)
-    return sorted(rows, key=lambda r: r["game_index"])
+    return {blind: sorted(r, key=lambda r: r["game_index"]) for blind, r in rows.items()}
 
 
 def blind_histories(row: dict[str, Any], blind_first: bool = True):
@@ -96,4 +111,4 @@ def paper_metrics(rows: list[dict[str, Any]], opponent_model: str = "uniform") -
             for t, v in sorted(per_t.items())]
 
 
-__all__ = ["StepMetrics", "blind_histories", "monte_carlo", "paper_metrics"]
+__all__ = ["StepMetrics", "blind_histories", "monte_carlo", "monte_carlo_many", "paper_metrics"]

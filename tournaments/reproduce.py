@@ -22,7 +22,7 @@ from bots.base import GameInfo
 from rbt_arena.evaluation import evaluate
 from rbt_arena.rules import window_text
 from tournaments import runner
-from tournaments.experiments import StepMetrics, monte_carlo, paper_metrics
+from tournaments.experiments import StepMetrics, monte_carlo_many, paper_metrics
 from tournaments.stats import mean_ci
 
 WINDOWS = [(1, 1), (2, 1), (2, 2), (3, 1), (3, 2)]
@@ -80,9 +80,9 @@ def run_experiments(episodes: int, seed: int, rotate: bool, jobs: int, progress:
     advance = (lambda n: progress.advance(bar, n)) if progress else (lambda n: None)
     _solve_ahead([p for p in policies if p.split(":")[0] == "optimal"], rotate, jobs)
     games = {}
-    for window, policy in combos:
-        games[(window, policy)] = monte_carlo(policy, OPPONENT, window, episodes, seed, rotate=rotate,
-                                              jobs=jobs, on_done=advance)
+    for window in WINDOWS:  # one run of the workers per window, all policies in it
+        played = monte_carlo_many(policies, OPPONENT, window, episodes, seed, rotate=rotate, jobs=jobs, on_done=advance)
+        games.update({(window, policy): rows for policy, rows in played.items()})
     exact = {}
     with ProcessPoolExecutor(max_workers=jobs) as pool:
         # Small windows and sampled tie-breaks have the most information states: start them first.
