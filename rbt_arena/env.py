@@ -183,7 +183,7 @@ class raw_env(AECEnv, EzPickle):
         other = self._order[1] if agent == self._order[0] else self._order[0]
         mark = self.marks[agent]
         self.moves.append(cell)
-        self.masks[mark], reason = play(self.masks[mark], self.masks[mark ^ 3], cell)
+        self.masks[mark], reason = play(self.masks[mark], self.masks[O if mark == X else X], cell)
         if reason == "illegal":
             self._finish(reason, winner=other, loser=agent)
         elif reason == "win":
