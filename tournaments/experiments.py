@@ -23,18 +23,11 @@ from tournaments import runner
 from tournaments.schedule import GameTask, game_seed
 
 
-def monte_carlo(
-    blind: str,
-    sighted: str,
-    window: tuple[int, int],
-    episodes: int,
-    seed: int,
-    rotate: bool = False,
-    jobs: int = 1,
-    on_done: Callable[[int], None] | None = None,
-) -> list[dict[str, Any]]:
-    """Play ``episodes`` seeded games of ``blind`` against ``sighted``; rows in episode order."""
-    return monte_carlo_many([blind], sighted, window, episodes, seed, rotate, jobs, on_done)[blind]
+def monte_carlo(blind: str, sighted: str, window: tuple[int, int], episodes: int, seed: int,
+                **options: Any) -> list[dict[str, Any]]:
+    """Play ``episodes`` seeded games of ``blind`` against ``sighted``; rows in episode order.
+    ``options``: ``rotate``, ``jobs`` and ``on_done`` of :func:`monte_carlo_many`."""
+    return monte_carlo_many([blind], sighted, window, episodes, seed, **options)[blind]
 
 
 def monte_carlo_many(
@@ -47,8 +40,10 @@ def monte_carlo_many(
     jobs: int = 1,
     on_done: Callable[[int], None] | None = None,
 ) -> dict[str, list[dict[str, Any]]]:
-    """:func:`monte_carlo` for several blind bots in one run of the workers (the same games)."""
-    tasks = [GameTask(blind, sighted, i, game_seed(seed, f"{blind}@{window_text(window)}{'r' if rotate else ''}", sighted, i))
+    """:func:`monte_carlo` for several blind bots in one run of the workers (the same games);
+    ``on_done`` is told how many games each finished batch held."""
+    setting = f"{window_text(window)}{'r' if rotate else ''}"
+    tasks = [GameTask(blind, sighted, i, game_seed(seed, f"{blind}@{setting}", sighted, i))
              for blind in blinds for i in range(episodes)]
     rows: dict[str, list[dict[str, Any]]] = {blind: [] for blind in blinds}
 

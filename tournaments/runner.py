@@ -93,16 +93,19 @@ def play_chunk(chunk: Sequence[GameTask], settings: Settings, store: str | None 
     rows: list[dict[str, Any]] = []
     for _, group in groupby(chunk, key=lambda t: (t.blind, t.sighted)):
         rows += _play_pairing(list(group), settings)
-    return rows if store is None else _stored(store, rows)
+    return _stored(store, rows)
 
 
 _CONNECTIONS: dict[tuple[int, str], Any] = {}
 
 
-def _stored(path: str, rows: list[dict[str, Any]]) -> list[tuple[str, str, int]]:
-    """Add ``rows`` to the store at ``path`` on this process's own connection; their keys."""
+def _stored(path: str | None, rows: list[dict[str, Any]]) -> list[Any]:
+    """``rows`` as they are without a store; else added to the store at ``path`` (on this
+    process's own connection), and their keys."""
     from tournaments.store import connect, insert
 
+    if path is None:
+        return rows
     key = (os.getpid(), path)  # a connection must not cross a fork
     if key not in _CONNECTIONS:
         _CONNECTIONS[key] = connect(path)
@@ -268,8 +271,7 @@ def _lost(w: _Worker, work: _Work, crashes: dict[GameTask, int], settings: Setti
         for task in reversed(chunk):
             crashes[task] = crashes.get(task, 0) + 1
             if crashes[task] > MAX_CRASHES:
-                rows = [_probe(task, settings)]
-                on_done(rows if store is None else _stored(store, rows))
+                on_done(_stored(store, [_probe(task, settings)]))
             else:
                 work.put_back([task])
     w.running = {}

@@ -139,10 +139,6 @@ class Store:
         """Keys ``(blind, sighted, game_index)`` of the games already stored."""
         return set(self.conn.execute("SELECT blind, sighted, game_index FROM games"))
 
-    def add(self, records: Iterable[dict[str, Any]]) -> None:
-        """Store finished games (each committed; a game already present is left as it is)."""
-        insert(self.conn, records)
-
     def games(self, pairs: Iterable[tuple[str, str]] | None = None, per_pairing: int | None = None) -> list[dict[str, Any]]:
         """The stored games, in (blind, sighted, index) order, with moves and windows decoded:
         all of them, or those of ``pairs`` with an index below ``per_pairing``."""
