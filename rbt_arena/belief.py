@@ -82,16 +82,48 @@ def initial(opponent_model: str = "uniform", blind_first: bool = True) -> Belief
 def advance(belief: Belief, action: int, opponent_model: str = "uniform") -> Belief:
     """The blind move ``action`` and the opponent's reply, *unnormalised*: the weights sum to the
     probability that the game goes on."""
-    after = CHILD[belief.states, action]
-    ok = after >= 0
-    ok[ok] = OUTCOME[after[ok]] == ONGOING
-    after, probs = after[ok], belief.probs[ok]
-    pi = policy_table(canonical(opponent_model))[after]  # (k, 9)
-    replies = CHILD[after]  # (k, 9)
-    weights = probs[:, None] * pi
-    live = (replies >= 0) & (weights > 0)
-    live[live] = OUTCOME[replies[live]] == ONGOING
-    return _merge(replies[live], weights[live])
+    states, probs = _advance(belief.states.tolist(), belief.probs.tolist(), action, _moves(canonical(opponent_model)))
+    return Belief(np.array(states, dtype=np.int32), np.array(probs, dtype=np.float64))
+
+
+def _advance(states: list[int], probs: list[float], action: int, moves: "_Moves") -> tuple[list[int], list[float]]:
+    """:func:`advance` on plain lists: beliefs hold a few dozen states, where a Python loop is
+    10x quicker than numpy's cost per call. Each reply's weights are added state by state, the
+    order of the ``np.bincount`` this replaced, so the numbers are the same to the last bit."""
+    acc: dict[int, float] = {}
+    for state, p in zip(states, probs):
+        for reply, w in moves.replies(state, action):
+            weight = p * w
+            if weight > 0:
+                acc[reply] = acc.get(reply, 0.0) + weight
+    order = sorted(acc)
+    return order, [acc[s] for s in order]
+
+
+class _Moves:
+    """Per (position, blind move): the positions after each reply of the opponent model that the
+    game goes on from, with the model's probability of that reply (computed when first asked)."""
+
+    def __init__(self, opponent_model: str) -> None:
+        self.pi = policy_table(opponent_model).tolist()
+        self.child, self.ongoing = CHILD.tolist(), (OUTCOME == ONGOING).tolist()
+        self.found: dict[int, list[tuple[int, float]]] = {}
+
+    def replies(self, state: int, action: int) -> list[tuple[int, float]]:
+        key = state * 9 + action
+        found = self.found.get(key)
+        if found is None:
+            after = self.child[state][action]
+            found = self.found[key] = [] if after < 0 or not self.ongoing[after] else [
+                (reply, w) for reply, w in zip(self.child[after], self.pi[after])
+                if reply >= 0 and w > 0 and self.ongoing[reply]
+            ]
+        return found
+
+
+@lru_cache(maxsize=None)
+def _moves(opponent_model: str) -> _Moves:
+    return _Moves(opponent_model)
 
 
 def observe(belief: Belief, cells: Sequence[int], contents: str) -> Belief:
@@ -111,29 +143,47 @@ def observe(belief: Belief, cells: Sequence[int], contents: str) -> Belief:
 
 
 @lru_cache(maxsize=None)
-def _window_codes(cells: tuple[int, ...]) -> np.ndarray:
+def _window_codes(cells: tuple[int, ...]) -> list[int]:
     """What the window ``cells`` shows on every position, as one integer (see ``WINDOW_CODE``)."""
-    return CELLS[:, list(cells)] @ WINDOW_CODE[: len(cells)]
+    return (CELLS[:, list(cells)] @ WINDOW_CODE[: len(cells)]).tolist()
 
 
-def group_by_window(states: np.ndarray, cells: tuple[int, ...]) -> dict[str, list[int]]:
-    """Row indices of ``states`` grouped by what the window ``cells`` shows (contents text)."""
-    codes = _window_codes(tuple(cells))[states].tolist()
-    texts = code_texts(len(cells))
+def group_by_window(states: Sequence[int], cells: tuple[int, ...]) -> dict[str, list[int]]:
+    """Row indices of ``states`` grouped by what the window ``cells`` shows (contents text), in
+    order of first appearance."""
+    codes, texts = _window_codes(tuple(cells)), code_texts(len(cells))
     groups: dict[str, list[int]] = {}
-    for i, code in enumerate(codes):
-        groups.setdefault(texts[code], []).append(i)
+    for i, state in enumerate(states.tolist() if isinstance(states, np.ndarray) else states):
+        groups.setdefault(texts[codes[state]], []).append(i)
     return groups
 
 
 def split(belief: Belief, cells: Sequence[int]) -> dict[Observation, Belief]:
     """:func:`observe` for every contents the window ``cells`` can show, in one pass."""
-    cells = tuple(cells)
-    out = {}
-    for contents, rows in group_by_window(belief.states, cells).items():
-        probs = belief.probs[rows]
-        out[(cells, contents)] = Belief(belief.states[rows], probs / probs.sum())
-    return out
+    parts = _parts(belief.states.tolist(), belief.probs.tolist(), tuple(cells))
+    return {obs: Belief(np.array(states, dtype=np.int32), np.array(probs)) for obs, states, probs, _ in parts}
+
+
+def _parts(states: list[int], probs: list[float], cells: tuple[int, ...]) -> list[tuple[Observation, list[int], list[float], float]]:
+    """``(window, states, probabilities given it, its probability)`` for each contents the
+    window ``cells`` shows on some of ``states`` (see :func:`group_by_window`)."""
+    parts = []
+    for contents, rows in group_by_window(states, cells).items():
+        weights = [probs[i] for i in rows]
+        mass = _sum(weights)
+        parts.append(((cells, contents), [states[i] for i in rows], [w / mass for w in weights], mass))
+    return parts
+
+
+def _sum(values: list[float]) -> float:
+    """numpy's sum of ``values``, to the last bit: numpy adds fewer than 8 numbers in order (its
+    pairwise summation starts at 8). Not ``sum()``, which compensates from Python 3.12 on."""
+    if len(values) >= 8:
+        return float(np.add.reduce(np.array(values)))
+    total = 0.0
+    for v in values:
+        total += v
+    return total
 
 
 def posterior(
@@ -190,17 +240,22 @@ class Tracker:
         self.start = initial(self.opponent_model, blind_first)
         # (node, move) -> {window: child node}; node -1 with move None is the start.
         self._kids: dict[tuple, dict[Observation, int]] = {}
-        self._priors: dict[tuple, Belief] = {}
+        self._priors: dict[tuple, tuple[list[int], list[float]]] = {}
+        self._moves = _moves(self.opponent_model)
         self._splits: dict[tuple, list] = {}  # (node, move, window cells) -> window_children
         self._images: dict[tuple, int] = {}  # (node, symmetry) -> node
 
     def intern(self, belief: Belief, fallback: int | None = None) -> int:
         """The node of ``belief`` (created if new)."""
-        key = (belief.fingerprint, fallback)
+        return self._node(belief.states.tolist(), belief.probs.tolist(), fallback, belief)
+
+    def _node(self, states: list[int], probs: list[float], fallback: int | None, belief: Belief | None = None) -> int:
+        # Keyed like Belief.fingerprint: np.round(p, 12) is rint(p * 1e12) / 1e12.
+        key = (tuple(states), tuple([round(p * 1e12) for p in probs]), fallback)
         found = self._index.get(key)
         if found is None:
             found = self._index[key] = len(self.beliefs)
-            self.beliefs.append(belief)
+            self.beliefs.append(belief or Belief(np.array(states, dtype=np.int32), np.array(probs)))
             self._fallback_of.append(fallback)
         return found
 
@@ -208,12 +263,15 @@ class Tracker:
         """The node after the first window."""
         return self.child(-1, None, obs)
 
-    def prior(self, node: int, action: int | None) -> Belief:
+    def prior(self, node: int, action: int | None) -> tuple[list[int], list[float]]:
         """The belief after ``action`` and the opponent's reply, before the window, *unnormalised*
-        (its weights sum to the probability that the game goes on); node −1 is the start."""
+        (its weights sum to the probability that the game goes on), as lists of states and
+        weights; node −1 is the start."""
         found = self._priors.get((node, action))
         if found is None:
-            found = self.start if node < 0 else advance(self.beliefs[node], action, self.opponent_model)
+            belief = self.start if node < 0 else self.beliefs[node]
+            states, probs = belief.states.tolist(), belief.probs.tolist()
+            found = (states, probs) if node < 0 else _advance(states, probs, action, self._moves)
             self._priors[(node, action)] = found
         return found
 
@@ -223,17 +281,10 @@ class Tracker:
         key = (node, action, cells)
         found = self._splits.get(key)
         if found is None:
-            prior = self.prior(node, action)
-            found = []
-            for contents, rows in group_by_window(prior.states, cells).items():
-                probs = prior.probs[rows]
-                mass = float(probs.sum())
-                obs = (cells, contents)
-                fallback = None
-                if self._fallback is not None:
-                    fallback = self._fallback_child(node, action, obs)
-                found.append((obs, self.intern(Belief(prior.states[rows], probs / mass), fallback), mass))
-            self._splits[key] = found
+            found = self._splits[key] = [
+                (obs, self._node(states, probs, None if self._fallback is None else self._fallback_child(node, action, obs)), mass)
+                for obs, states, probs, mass in _parts(*self.prior(node, action), cells)
+            ]
         return found
 
     def _fallback_child(self, node: int, action: int | None, obs: Observation) -> int:
@@ -252,7 +303,8 @@ class Tracker:
             found = kids.get(obs)
             if found is None:  # the model rules this window out
                 if self._fallback is None:
-                    observe(self.prior(node, action), *obs)  # raises, naming the window
+                    states, probs = self.prior(node, action)  # observe() raises, naming the window
+                    observe(Belief(np.array(states, dtype=np.int32), np.array(probs)), *obs)
                 fallback = self._fallback_child(node, action, obs)
                 found = kids[obs] = self.intern(self._fallback.beliefs[fallback], fallback)
         return found

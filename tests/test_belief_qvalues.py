@@ -9,9 +9,10 @@ from hypothesis import strategies as st
 
 import bots
 from bots.base import GameInfo
-from rbt_arena.belief import posterior
+from rbt_arena.belief import Tracker, _sum, posterior
+from rbt_arena.opponents import policy_table
 from rbt_arena.qvalues import q_table
-from rbt_arena.rules import INDEX, N_POSITIONS, board_from_text, placements
+from rbt_arena.rules import CELLS, CHILD, INDEX, N_POSITIONS, ONGOING, OUTCOME, board_from_text, placements
 from tests.brute import brute_q as _brute_q
 
 def test_there_are_5478_positions():
@@ -124,3 +125,65 @@ def test_qmix_belief_equals_posterior_and_contains_the_true_board(model, window,
         else:
             move = sighted.act(obs, info)
         env.step(move)
+
+
+def _advance_by_arrays(belief, action, model):
+    """The belief update as whole-array numpy operations, as it was first written: the list
+    code that replaced it must give the same numbers to the last bit."""
+    after = CHILD[belief.states, action]
+    ok = after >= 0
+    ok[ok] = OUTCOME[after[ok]] == ONGOING
+    after, probs = after[ok], belief.probs[ok]
+    weights = probs[:, None] * policy_table(model)[after]
+    replies = CHILD[after]
+    live = (replies >= 0) & (weights > 0)
+    live[live] = OUTCOME[replies[live]] == ONGOING
+    states, inverse = np.unique(replies[live], return_inverse=True)
+    return states, np.bincount(inverse, weights=weights[live])
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    model=st.sampled_from(MODELS),
+    window=st.sampled_from([(1, 1), (2, 1), (2, 2), (3, 1), (3, 2)]),
+    blind_first=st.booleans(),
+    seed=st.integers(0, 2**31),
+)
+def test_tracker_updates_equal_the_array_definition_bit_for_bit(model, window, blind_first, seed):
+    rng = np.random.default_rng(seed)
+    tracker = Tracker(model, blind_first)
+    spots = placements(window, rotate=True)
+    node, action = -1, None
+    for _ in range(5):
+        if node >= 0:
+            states, probs = _advance_by_arrays(tracker.beliefs[node], action, model)
+            assert tracker.prior(node, action) == (states.tolist(), probs.tolist())
+        else:
+            states, probs = tracker.start.states, tracker.start.probs
+        cells = spots[rng.integers(len(spots))]
+        children = tracker.window_children(node, action, cells)
+        shown = ["".join(".XO"[v] for v in CELLS[s, list(cells)]) for s in states]
+        assert [obs for obs, _, _ in children] == [(cells, c) for c in dict.fromkeys(shown)]
+        for (_, contents), child, mass in children:
+            rows = [i for i, c in enumerate(shown) if c == contents]
+            assert mass == float(probs[rows].sum())
+            belief = tracker.beliefs[child]  # equal up to the rounding that merges nodes
+            assert belief.states.tobytes() == states[rows].astype(np.int32).tobytes()
+            assert np.array_equal(belief.probs.round(12), (probs[rows] / mass).round(12))
+        if not children:
+            break
+        node = children[rng.integers(len(children))][1]
+        legal = np.flatnonzero((CHILD[tracker.beliefs[node].states] >= 0).all(axis=0))
+        if not legal.size:
+            break
+        action = int(rng.choice(legal))
+
+
+@given(st.lists(st.floats(0, 1), max_size=300))
+def test_belief_sums_are_numpys_to_the_last_bit(values):
+    assert _sum(values) == float(np.add.reduce(np.array(values, dtype=np.float64)))
+
+
+@given(st.floats(0, 1))
+def test_tracker_key_rounds_probabilities_like_the_fingerprint(p):
+    assert round(p * 1e12) / 1e12 == np.round(np.float64(p), 12)
