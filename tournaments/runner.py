@@ -12,6 +12,7 @@ is replayed alone in a probe process to find the seat at fault, which forfeits i
 
 from __future__ import annotations
 
+import gc
 import json
 import os
 import subprocess
@@ -229,6 +230,9 @@ def run(
     work = _Work([tasks[i : i + size] for tasks in by_pairing.values() for i in range(0, len(tasks), size)])
     workers = [_Worker() for _ in range(jobs)]
     crashes: dict[GameTask, int] = {}
+    # Workers fork from here: frozen, what they inherit is left alone by their collector (no
+    # passes over it, no copy-on-write of the pages it touches).
+    gc.freeze()
     try:
         while True:
             for w in workers:
@@ -261,6 +265,7 @@ def run(
         for w in workers:
             if w.pool is not None:
                 w.pool.shutdown(wait=False, cancel_futures=True)
+        gc.unfreeze()
 
 
 def _lost(w: _Worker, work: _Work, crashes: dict[GameTask, int], settings: Settings, store: str | None,
