@@ -95,9 +95,11 @@ def draw(cdf: list[float], u: float) -> int:
 
 def uniform_over(cells) -> np.ndarray:
     """The uniform distribution over ``cells`` as a 9-vector."""
-    probs = np.zeros(9)
-    probs[list(cells)] = 1.0 / len(cells)
-    return probs
+    cells = list(cells)
+    probs, share = [0.0] * 9, 1.0 / len(cells)
+    for c in cells:  # a list, then one array: several times quicker than numpy on 9 cells
+        probs[c] = share
+    return np.array(probs)
 
 
 def board_of(observation: dict, game: GameInfo) -> str:
@@ -193,8 +195,12 @@ def next_known(own: int, seen: int, action: int | None, obs: Observation, game: 
 
 
 def allowed_cells(own: int, seen: int) -> np.ndarray:
-    """The cells not known to be occupied, as a boolean 9-vector."""
-    return np.array([not (own | seen) >> c & 1 for c in range(9)])
+    """The cells not known to be occupied, as a boolean 9-vector (read-only)."""
+    return _ALLOWED[own | seen]
+
+
+_ALLOWED = (np.arange(512)[:, None] >> np.arange(9) & 1) == 0  # per mask of known-occupied cells
+_ALLOWED.flags.writeable = False
 
 
 def known_image(own: int, seen: int, g: tuple[int, ...]) -> tuple[int, int]:

@@ -18,8 +18,9 @@ import gc
 import signal
 import threading
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
-from typing import Any, Callable, Sequence
+from typing import Any, Callable, Iterator, Sequence
 
 import numpy as np
 
@@ -180,10 +181,18 @@ def play_games(
     if None in seats or blind is sighted or not all(type(s) is int and 0 <= s < MAX_SEED for s in seeds):
         return [play_game(blind, sighted, game, s, move_timeout) for s in seeds]
     table = _Table(*seats, game, move_timeout)
-    collecting = gc.isenabled()
-    gc.disable()  # games make many small acyclic objects; collector passes over the memos cost ~20 %
-    try:
+    with collector_paused():
         return [table.play(seed, *rows) for seed, *rows in zip(seeds, *draws(seeds, len(table.spots)))]
+
+
+@contextmanager
+def collector_paused() -> Iterator[None]:
+    """No cyclic garbage collection inside: batches of games make many small acyclic objects,
+    and collector passes over the growing memos cost ~20 % of the time."""
+    collecting = gc.isenabled()
+    gc.disable()
+    try:
+        yield
     finally:
         if collecting:
             gc.enable()

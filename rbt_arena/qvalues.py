@@ -12,6 +12,7 @@ mover playing the blind role, so one table serves both move orders.
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 
 import numpy as np
@@ -65,9 +66,11 @@ def _reply_values(positions: np.ndarray, pi: np.ndarray, V: np.ndarray, kind: st
 
 def maximisers(values: np.ndarray, allowed: np.ndarray | None = None) -> np.ndarray:
     """Indices within 1e-9 of the maximum of ``values`` (over ``allowed`` cells if given)."""
+    values = np.asarray(values, dtype=np.float64).tolist()  # on 9 numbers plain Python is quicker
     if allowed is not None:
-        values = np.where(allowed, values, -np.inf)
-    return np.flatnonzero(values >= values.max() - 1e-9)
+        values = [v if ok else -math.inf for v, ok in zip(values, np.asarray(allowed).tolist())]
+    top = max(values) - 1e-9
+    return np.array([i for i, v in enumerate(values) if v >= top], dtype=np.intp)
 
 
 def mixture_values(states: np.ndarray, probs: np.ndarray, Q: np.ndarray) -> np.ndarray:

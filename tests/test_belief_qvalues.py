@@ -8,10 +8,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import bots
-from bots.base import GameInfo
+from bots.base import GameInfo, allowed_cells, uniform_over
 from rbt_arena.belief import Tracker, _sum, posterior
 from rbt_arena.opponents import policy_table
-from rbt_arena.qvalues import q_table
+from rbt_arena.qvalues import maximisers, q_table
 from rbt_arena.rules import CELLS, CHILD, INDEX, N_POSITIONS, ONGOING, OUTCOME, board_from_text, placements
 from tests.brute import brute_q as _brute_q
 
@@ -187,3 +187,19 @@ def test_belief_sums_are_numpys_to_the_last_bit(values):
 @given(st.floats(0, 1))
 def test_tracker_key_rounds_probabilities_like_the_fingerprint(p):
     assert round(p * 1e12) / 1e12 == np.round(np.float64(p), 12)
+
+
+@given(st.lists(st.floats(-2, 2), min_size=9, max_size=9), st.lists(st.booleans(), min_size=9, max_size=9))
+def test_maximisers_and_uniform_over_equal_their_array_definitions(values, mask):
+    values, allowed = np.array(values), np.array(mask)
+    if allowed.any():
+        expected = np.flatnonzero(np.where(allowed, values, -np.inf) >= np.where(allowed, values, -np.inf).max() - 1e-9)
+        assert maximisers(values, allowed).tolist() == expected.tolist()
+    assert maximisers(values).tolist() == np.flatnonzero(values >= values.max() - 1e-9).tolist()
+    cells = np.flatnonzero(allowed)
+    if cells.size:
+        probs = np.zeros(9)
+        probs[cells] = 1.0 / cells.size
+        assert uniform_over(cells).tobytes() == probs.tobytes()
+    own = int(sum(1 << c for c in range(9) if not mask[c]))
+    assert allowed_cells(own, 0).tolist() == mask

@@ -91,10 +91,13 @@ class _Announced:
 def play_chunk(chunk: Sequence[GameTask], settings: Settings, store: str | None = None) -> list[Any]:
     """Play a chunk of games: their rows, or, given a ``store`` path, store them (one
     transaction) and return their keys."""
-    rows: list[dict[str, Any]] = []
-    for _, group in groupby(chunk, key=lambda t: (t.blind, t.sighted)):
-        rows += _play_pairing(list(group), settings)
-    return _stored(store, rows)
+    from bots.play import collector_paused
+
+    with collector_paused():  # rows and the insert, too
+        rows: list[dict[str, Any]] = []
+        for _, group in groupby(chunk, key=lambda t: (t.blind, t.sighted)):
+            rows += _play_pairing(list(group), settings)
+        return _stored(store, rows)
 
 
 _CONNECTIONS: dict[tuple[int, str], Any] = {}
