@@ -165,6 +165,23 @@ def test_workers_keep_to_a_pairing_then_take_a_free_one_then_share_the_largest()
     assert work.take(("a", "x"), set()) is None
 
 
+def test_chunks_get_smaller_toward_the_end_and_every_game_is_taken_once():
+    from tournaments.runner import _Work
+    from tournaments.schedule import GameTask
+
+    games = {p: [GameTask(*p, i, i) for i in range(n)] for p, n in ((("a", "x"), 700), (("b", "x"), 300))}
+    work = _Work([ts[i : i + 256] for ts in games.values() for i in range(0, len(ts), 256)], workers=2)
+    first = work.take(None, set())
+    assert first == games["a", "x"][:62]  # 1,000 games left: 1000 // 16 per chunk
+    taken, sizes, current = list(first), [], ("a", "x")
+    while (chunk := work.take(current, {("b", "x")} if current == ("a", "x") else set())) is not None:
+        taken += chunk
+        sizes.append(len(chunk))
+        current = chunk[0].blind, chunk[0].sighted
+    assert sorted(taken, key=lambda t: (t.blind, t.index)) == games["a", "x"] + games["b", "x"]
+    assert max(sizes[-10:]) <= _Work.MIN_CHUNK < max(sizes)
+
+
 def test_workers_play_chunks_as_they_play_single_games(tmp_path, monkeypatch):
     """A chunk mixes fast pairings (one play_games call, bots kept by the worker) with bots that
     are played game by game; its rows are those of the games played one at a time."""

@@ -175,24 +175,38 @@ class _Work:
     """The chunks left to play, by pairing. A worker keeps to one pairing — its bots' memos and
     caches are warm there, and two workers on one pairing would each compute the same
     information states — and moves on when it is done: to a pairing nobody plays, else to the
-    tail of the largest one left."""
+    tail of the largest one left. Toward the end chunks are cut smaller (at most an eighth of
+    the games left per worker, at least ``MIN_CHUNK``), so that the workers finish together."""
 
-    def __init__(self, chunks: list[list[GameTask]]) -> None:
+    MIN_CHUNK = 16
+
+    def __init__(self, chunks: list[list[GameTask]], workers: int = 1) -> None:
         self.left: dict[tuple[str, str], deque[list[GameTask]]] = {}
         for chunk in chunks:
             self.left.setdefault(_pairing(chunk), deque()).append(chunk)
+        self.games, self.workers = sum(map(len, chunks)), workers
 
     def take(self, current: tuple[str, str] | None, busy: set) -> list[GameTask] | None:
         if self.left.get(current):
-            return self.left[current].popleft()
+            return self._cut(self.left[current], front=True)
         free = [p for p, q in self.left.items() if q and p not in busy]
         if free:
-            return self.left[max(free, key=lambda p: len(self.left[p]))].popleft()
+            return self._cut(self.left[max(free, key=lambda p: len(self.left[p]))], front=True)
         rest = [p for p, q in self.left.items() if q]
-        return self.left[max(rest, key=lambda p: len(self.left[p]))].pop() if rest else None
+        return self._cut(self.left[max(rest, key=lambda p: len(self.left[p]))], front=False) if rest else None
+
+    def _cut(self, chunks: deque[list[GameTask]], front: bool) -> list[GameTask]:
+        chunk = chunks.popleft() if front else chunks.pop()
+        size = max(self.MIN_CHUNK, self.games // (8 * self.workers))
+        if len(chunk) > size:  # the rest stays where it was
+            chunk, rest = (chunk[:size], chunk[size:]) if front else (chunk[-size:], chunk[:-size])
+            chunks.appendleft(rest) if front else chunks.append(rest)
+        self.games -= len(chunk)
+        return chunk
 
     def put_back(self, chunk: list[GameTask]) -> None:
         self.left.setdefault(_pairing(chunk), deque()).appendleft(chunk)
+        self.games += len(chunk)
 
 
 def _pairing(chunk: list[GameTask]) -> tuple[str, str]:
@@ -230,7 +244,7 @@ def run(
     by_pairing: dict[tuple[str, str], list[GameTask]] = {}
     for task in pending:
         by_pairing.setdefault((task.blind, task.sighted), []).append(task)
-    work = _Work([tasks[i : i + size] for tasks in by_pairing.values() for i in range(0, len(tasks), size)])
+    work = _Work([tasks[i : i + size] for tasks in by_pairing.values() for i in range(0, len(tasks), size)], jobs)
     workers = [_Worker() for _ in range(jobs)]
     crashes: dict[GameTask, int] = {}
     # Workers fork from here: frozen, what they inherit is left alone by their collector (no
