@@ -1,13 +1,17 @@
 """Games/s of the default tournament (four built-in bots, window 2x2) with 1 and 2 workers, and
 random-vs-random games/s of our game runner beside OpenSpiel's ``phantom_ttt`` (C++).
 
-    python benchmarks/tournament_throughput.py [--games 1000] [--rounds 3]
+    python benchmarks/tournament_throughput.py [--games 1000] [--rounds 7]
 
 Each run plays every pairing into a fresh SQLite store in a temporary directory, exactly as
 ``rbt tournament --jobs J`` does; the clock covers playing and storing (worker start-up
-included), not Python's own start-up. The two settings are run alternately ``--rounds`` times
-and the medians are printed, because a shared machine's speed drifts between runs; the speed-up
-is the median of the per-round ratios.
+included), not Python's own start-up. A round runs ``--jobs 1``, ``--jobs 2`` and then the
+*ceiling*: two independent ``--jobs 1`` tournaments at once, each playing every game. Nothing is
+shared or split between those two, so ``2 x`` (``--jobs 1`` alone) / (the slower of the two) is
+the speed-up two cores give this work on this machine at that moment — busy cores here do not
+each keep the speed of one alone (shared caches and memory, the host's other guests). Medians
+over the rounds are printed, because a shared machine's speed drifts between runs; the speed-up,
+the ceiling and their ratio are medians of the per-round figures.
 
 The OpenSpiel line needs ``pip install open_spiel`` (never a dependency of rbt-arena); it is
 skipped with a note when pyspiel is not installed. Both sides play uniformly random moves among
@@ -22,6 +26,7 @@ OpenSpiel's by ``state.apply_action(rng.choice(state.legal_actions()))`` until
 from __future__ import annotations
 
 import argparse
+import multiprocessing
 import random
 import statistics
 import tempfile
@@ -36,19 +41,40 @@ from tournaments.cli import seats_of
 from tournaments.store import Store
 
 
-def games_per_second(games: int, jobs: int) -> tuple[int, float]:
+def games_per_second(games: int, jobs: int, barrier=None) -> tuple[int, float]:
+    """(games, games/s) of one default tournament; the clock starts when ``barrier`` opens."""
     cfg = config.TournamentConfig(games=games)
     seats = seats_of(cfg.bots)
     tasks = list(schedule.tasks(cfg.bots, seats, cfg.games, cfg.seed))
     settings = runner.Settings(cfg.window, cfg.rotate, cfg.blind_first, cfg.move_timeout)
     with tempfile.TemporaryDirectory() as tmp:
         store = Store.open(Path(tmp) / "bench.sqlite", cfg.identity())
+        if barrier is not None:
+            barrier.wait()
         start = time.perf_counter()
         runner.run(tasks, settings, jobs, lambda keys: None, store=store.path)
         elapsed = time.perf_counter() - start
         assert len(store.done()) == len(tasks)
         store.close()
     return len(tasks), len(tasks) / elapsed
+
+
+def _timed_alone(games: int, barrier, results) -> None:
+    results.put(games_per_second(games, 1, barrier)[1])
+
+
+def ceiling(games: int, rate_alone: float) -> float:
+    """The speed-up two cores give this work when nothing is shared: two independent ``--jobs 1``
+    tournaments at once, each playing every game, against ``rate_alone`` of one alone."""
+    ctx = multiprocessing.get_context("fork")
+    barrier, results = ctx.Barrier(2), ctx.Queue()
+    procs = [ctx.Process(target=_timed_alone, args=(games, barrier, results)) for _ in range(2)]
+    for p in procs:
+        p.start()
+    slowest = min(results.get() for _ in procs)
+    for p in procs:
+        p.join()
+    return 2 * slowest / rate_alone
 
 
 def runner_random_games_per_second(games: int, batch: int) -> float:
@@ -79,19 +105,24 @@ def openspiel_random_games_per_second(games: int) -> float | None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--games", type=int, default=1000, help="games per pairing")
-    parser.add_argument("--rounds", type=int, default=3, help="alternating runs of each setting")
+    parser.add_argument("--rounds", type=int, default=7, help="runs of each setting, in turn")
     parser.add_argument("--playouts", type=int, default=20000, help="random games for the OpenSpiel comparison")
     args = parser.parse_args()
-    one, two = [], []
+    one, two, ceilings = [], [], []
     for _ in range(args.rounds):
         n, rate = games_per_second(args.games, 1)
         one.append(rate)
         two.append(games_per_second(args.games, 2)[1])
+        ceilings.append(ceiling(args.games, rate))
     ratios = [b / a for a, b in zip(one, two)]
+    shares = [r / c for r, c in zip(ratios, ceilings)]
     print(f"default tournament, {n} games, {args.rounds} rounds (median; all rounds in brackets)")
     print(f"--jobs 1   {statistics.median(one):10,.0f} games/s   [{', '.join(f'{r:,.0f}' for r in one)}]")
     print(f"--jobs 2   {statistics.median(two):10,.0f} games/s   [{', '.join(f'{r:,.0f}' for r in two)}]")
     print(f"speed-up   {statistics.median(ratios):10.2f}           [{', '.join(f'{r:.2f}' for r in ratios)}]")
+    print(f"ceiling    {statistics.median(ceilings):10.2f}           [{', '.join(f'{r:.2f}' for r in ceilings)}]"
+          "   (two --jobs 1 runs at once vs one alone)")
+    print(f"of ceiling {statistics.median(shares):10.0%}           [{', '.join(f'{r:.0%}' for r in shares)}]")
     whole = runner_random_games_per_second(args.playouts, args.playouts)
     chunked = runner_random_games_per_second(args.playouts, 256)
     theirs = openspiel_random_games_per_second(args.playouts)
