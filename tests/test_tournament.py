@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import multiprocessing
 import os
 import signal
 import sqlite3
@@ -311,3 +312,24 @@ def test_readme_shows_the_real_output_of_the_default_tournament(tmp_path):
     proc = rbt("tournament", cwd=tmp_path)
     assert proc.stdout == shown.split("```")[0]
     assert (tmp_path / "results/default.sqlite").exists() and (tmp_path / "results/default/results.json").exists()
+
+
+def test_workers_exit_when_a_run_ends_and_an_error_in_one_is_raised_in_the_parent(tmp_path):
+    from tournaments import runner, schedule
+    from tournaments.store import Store
+
+    def no_worker_left():
+        for worker in multiprocessing.active_children():
+            worker.join(timeout=10)  # let go: it exits once its pipe closes
+            assert not worker.is_alive()
+
+    tasks = list(schedule.tasks(["random"], {"random": ("blind", "sighted")}, 40, 0))
+    settings = runner.Settings((2, 2), False, True, None)
+    store = Store.open(tmp_path / "ok.sqlite", {"seed": 0})
+    runner.run(tasks, settings, 2, lambda keys: None, store=store.path)
+    assert len(store.done()) == 40
+    no_worker_left()
+    with pytest.raises(sqlite3.OperationalError) as info:
+        runner.run(tasks, settings, 2, lambda keys: None, store=tmp_path / "missing" / "x.sqlite")
+    assert "raised in a worker process" in info.value.__notes__[0]
+    no_worker_left()

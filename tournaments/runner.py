@@ -14,13 +14,14 @@ from __future__ import annotations
 
 import gc
 import json
+import multiprocessing
+import multiprocessing.connection
 import os
 import subprocess
 import sys
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-from concurrent.futures.process import BrokenProcessPool
+import traceback
 from collections import deque
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from itertools import groupby
 from typing import Any, Callable, Sequence
 
@@ -213,13 +214,80 @@ def _pairing(chunk: list[GameTask]) -> tuple[str, str]:
     return chunk[0].blind, chunk[0].sighted
 
 
-@dataclass
 class _Worker:
-    """One worker process (a pool of one, so that chunks can be given to a chosen worker)."""
+    """One worker process: chunks go down a pipe and their results come back in order, so the
+    parent chooses what each worker plays. (Plain pipes, where a one-process pool per worker
+    took the parent a millisecond of its threads' time per chunk, on a core the workers need.)"""
 
-    pool: ProcessPoolExecutor | None = None
-    pairing: tuple[str, str] | None = None
-    running: dict = field(default_factory=dict)  # Future -> chunk
+    def __init__(self) -> None:
+        self.process: Any = None
+        self.conn: Any = None
+        self.pairing: tuple[str, str] | None = None
+        self.running: deque[list[GameTask]] = deque()  # sent, in the order they come back
+
+    def send(self, chunk: list[GameTask], settings: Settings, store: str | None) -> bool:
+        """Give the worker a chunk (all of one pairing), starting it if need be; False if it
+        has died."""
+        if self.process is None:
+            ctx = multiprocessing.get_context()
+            self.conn, theirs = ctx.Pipe()
+            # A forked worker inherits the parent's ends of its own and the other workers' pipes:
+            # it closes them, so that a worker sees its pipe end when the parent closes it or dies.
+            inherited = [self.conn, *_PARENT_ENDS] if ctx.get_start_method() == "fork" else []
+            self.process = ctx.Process(target=_serve, args=(theirs, inherited), daemon=True)
+            self.process.start()
+            theirs.close()  # so that the worker's death reads as the end of the pipe
+            _PARENT_ENDS.add(self.conn)
+        blind, sighted = _pairing(chunk)
+        try:  # plain lists: GameTasks take the parent ten times longer to pickle
+            self.conn.send((blind, sighted, [t.index for t in chunk], [t.seed for t in chunk], settings, store))
+        except OSError:
+            return False
+        self.running.append(chunk)
+        return True
+
+    def receive(self) -> list[Any] | None:
+        """The result of the oldest chunk sent; None if the worker has died."""
+        try:
+            status, value, where = self.conn.recv()
+        except (EOFError, OSError):
+            return None
+        self.running.popleft()
+        if status == "error":
+            value.add_note(f"(raised in a worker process)\n{where}")
+            raise value
+        return value
+
+    def stop(self) -> None:
+        """Let the worker go: it finishes what it is playing and exits."""
+        if self.process is not None:
+            _PARENT_ENDS.discard(self.conn)
+            self.conn.close()
+            self.process, self.conn, self.running = None, None, deque()
+
+
+_PARENT_ENDS: set[Any] = set()  # the parent's ends of the pipes to live workers
+
+
+def _serve(conn: Any, inherited: list[Any]) -> None:
+    """A worker process: play each chunk that comes down the pipe, until it closes."""
+    for other in inherited:
+        other.close()
+    while True:
+        try:
+            blind, sighted, indices, seeds, settings, store = conn.recv()
+        except (EOFError, OSError):
+            return
+        try:
+            result = ("ok", play_chunk([GameTask(blind, sighted, i, s) for i, s in zip(indices, seeds)], settings, store), "")
+        except BaseException as exc:  # the parent raises it
+            result = ("error", exc, traceback.format_exc())
+        try:
+            conn.send(result)
+        except (EOFError, OSError):
+            return
+        except Exception:  # an exception that does not pickle
+            conn.send(("error", RuntimeError(repr(result[1])), result[2]))
 
 
 def run(
@@ -257,31 +325,23 @@ def run(
                     chunk = work.take(w.pairing, {v.pairing for v in workers if v is not w})
                     if chunk is None:
                         break
-                    w.pool = w.pool or ProcessPoolExecutor(max_workers=1)
                     w.pairing = _pairing(chunk)
-                    try:
-                        w.running[w.pool.submit(play_chunk, chunk, settings, store)] = chunk
-                    except BrokenProcessPool:
+                    if not w.send(chunk, settings, store):
                         work.put_back(chunk)
                         _lost(w, work, crashes, settings, store, on_done)
-            owner = {f: w for w in workers for f in w.running}
-            if not owner:
+            busy = {w.conn: w for w in workers if w.running}
+            if not busy:
                 return
-            for future in wait(owner, return_when=FIRST_COMPLETED)[0]:
-                w = owner[future]
-                if future not in w.running:
-                    continue  # its worker died and was already dealt with
-                try:
-                    rows = future.result()
-                except BrokenProcessPool:
+            for conn in multiprocessing.connection.wait(list(busy)):
+                w = busy[conn]
+                result = w.receive()
+                if result is None:
                     _lost(w, work, crashes, settings, store, on_done)
-                    continue
-                del w.running[future]
-                on_done(rows)
+                else:
+                    on_done(result)
     finally:
         for w in workers:
-            if w.pool is not None:
-                w.pool.shutdown(wait=False, cancel_futures=True)
+            w.stop()
         gc.unfreeze()
 
 
@@ -289,17 +349,14 @@ def _lost(w: _Worker, work: _Work, crashes: dict[GameTask, int], settings: Setti
           on_done: Callable[[list[Any]], None]) -> None:
     """A worker died: its chunks go back as single games, and a game that has crashed too often
     is judged by the probe; the worker is replaced."""
-    for chunk in w.running.values():
+    for chunk in w.running:
         for task in reversed(chunk):
             crashes[task] = crashes.get(task, 0) + 1
             if crashes[task] > MAX_CRASHES:
                 on_done(_stored(store, [_probe(task, settings)]))
             else:
                 work.put_back([task])
-    w.running = {}
-    if w.pool is not None:
-        w.pool.shutdown(wait=False, cancel_futures=True)
-    w.pool = None
+    w.stop()
 
 
 def default_jobs() -> int:
