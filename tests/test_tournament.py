@@ -173,14 +173,16 @@ def test_chunks_get_smaller_toward_the_end_and_every_game_is_taken_once():
     games = {p: [GameTask(*p, i, i) for i in range(n)] for p, n in ((("a", "x"), 700), (("b", "x"), 300))}
     work = _Work([ts[i : i + 256] for ts in games.values() for i in range(0, len(ts), 256)], workers=2)
     first = work.take(None, set())
-    assert first == games["a", "x"][:62]  # 1,000 games left: 1000 // 16 per chunk
+    assert first == games["a", "x"][:125]  # 1,000 games left: a quarter of them per worker
     taken, sizes, current = list(first), [], ("a", "x")
     while (chunk := work.take(current, {("b", "x")} if current == ("a", "x") else set())) is not None:
         taken += chunk
         sizes.append(len(chunk))
         current = chunk[0].blind, chunk[0].sighted
     assert sorted(taken, key=lambda t: (t.blind, t.index)) == games["a", "x"] + games["b", "x"]
-    assert max(sizes[-10:]) <= _Work.MIN_CHUNK < max(sizes)
+    assert max(sizes[-6:]) < 2 * _Work.MIN_CHUNK < max(sizes)  # the last ones are small
+    alone = _Work([games["a", "x"][:256]], workers=1)
+    assert alone.take(None, set()) == games["a", "x"][:256]  # one worker: nothing to balance
 
 
 def test_workers_play_chunks_as_they_play_single_games(tmp_path, monkeypatch):

@@ -176,10 +176,11 @@ class _Work:
     """The chunks left to play, by pairing. A worker keeps to one pairing — its bots' memos and
     caches are warm there, and two workers on one pairing would each compute the same
     information states — and moves on when it is done: to a pairing nobody plays, else to the
-    tail of the largest one left. Toward the end chunks are cut smaller (at most an eighth of
-    the games left per worker, at least ``MIN_CHUNK``), so that the workers finish together."""
+    tail of the largest one left. With several workers, chunks are cut smaller toward the end (at
+    most a quarter of the games left per worker, at least ``MIN_CHUNK``), so that they finish
+    together; each chunk costs ~1 ms (seeding its batch, a commit), so no smaller."""
 
-    MIN_CHUNK = 16
+    MIN_CHUNK = 32
 
     def __init__(self, chunks: list[list[GameTask]], workers: int = 1) -> None:
         self.left: dict[tuple[str, str], deque[list[GameTask]]] = {}
@@ -198,8 +199,8 @@ class _Work:
 
     def _cut(self, chunks: deque[list[GameTask]], front: bool) -> list[GameTask]:
         chunk = chunks.popleft() if front else chunks.pop()
-        size = max(self.MIN_CHUNK, self.games // (8 * self.workers))
-        if len(chunk) > size:  # the rest stays where it was
+        size = max(self.MIN_CHUNK, self.games // (4 * self.workers))
+        if self.workers > 1 and len(chunk) > size:  # the rest stays where it was
             chunk, rest = (chunk[:size], chunk[size:]) if front else (chunk[-size:], chunk[:-size])
             chunks.appendleft(rest) if front else chunks.append(rest)
         self.games -= len(chunk)
