@@ -25,8 +25,11 @@ from dataclasses import asdict, dataclass
 from itertools import groupby
 from typing import Any, Callable, Sequence
 
+import bots
 from bots.base import GameInfo
+from bots.play import GameRecord, collector_paused, fast_playable, play_game, play_games
 from tournaments.schedule import GameTask
+from tournaments.store import connect, insert
 
 MAX_CRASHES = 2  # times a game may take its worker down before the probe decides it
 
@@ -43,9 +46,6 @@ class Settings:
 
 def play_task(task: GameTask, settings: Settings, on_move: Callable[[str], None] | None = None) -> dict[str, Any]:
     """Play one scheduled game and return its row for the store."""
-    import bots
-    from bots.play import play_game
-
     game = GameInfo(tuple(settings.window), settings.rotate, settings.blind_first)
     players = {}
     for seat, spec in (("blind", task.blind), ("sighted", task.sighted)):
@@ -67,8 +67,6 @@ def _row(task: GameTask, rec: Any) -> dict[str, Any]:
 
 def forfeit_row(task: GameTask, seat: str, error: str) -> dict[str, Any]:
     """The stored row of a game that ``seat`` forfeited before or without playing it out."""
-    from bots.play import GameRecord
-
     winner = "sighted" if seat == "blind" else "blind"
     return _row(task, GameRecord(task.blind, task.sighted, task.seed, reason="forfeit", winner=winner, error=error))
 
@@ -92,8 +90,6 @@ class _Announced:
 def play_chunk(chunk: Sequence[GameTask], settings: Settings, store: str | None = None) -> list[Any]:
     """Play a chunk of games: their rows, or, given a ``store`` path, store them (one
     transaction) and return their keys."""
-    from bots.play import collector_paused
-
     with collector_paused():  # rows and the insert, too
         rows: list[dict[str, Any]] = []
         for _, group in groupby(chunk, key=lambda t: (t.blind, t.sighted)):
@@ -107,8 +103,6 @@ _CONNECTIONS: dict[tuple[int, str], Any] = {}
 def _stored(path: str | None, rows: list[dict[str, Any]]) -> list[Any]:
     """``rows`` as they are without a store; else added to the store at ``path`` (on this
     process's own connection), and their keys."""
-    from tournaments.store import connect, insert
-
     if path is None:
         return rows
     key = (os.getpid(), path)  # a connection must not cross a fork
@@ -120,8 +114,6 @@ def _stored(path: str | None, rows: list[dict[str, Any]]) -> list[Any]:
 
 def _play_pairing(tasks: list[GameTask], settings: Settings) -> list[dict[str, Any]]:
     """Games of one pairing: by the fast runner if both bots allow it, else one by one."""
-    from bots.play import play_games
-
     blind, sighted = _fast_bot(tasks[0].blind), _fast_bot(tasks[0].sighted)
     if blind is None or sighted is None:
         return [play_task(task, settings) for task in tasks]
@@ -137,9 +129,6 @@ def _fast_bot(spec: str) -> tuple[Any, Any] | None:
     """This worker's two instances of a fast-playable bot (one per seat), or None (a bot that
     does not load is played, and forfeits, game by game)."""
     if spec not in _FAST_BOTS:
-        import bots
-        from bots.play import fast_playable
-
         try:
             pair = bots.load(spec), bots.load(spec)
         except Exception:
@@ -162,8 +151,6 @@ def _probe(task: GameTask, settings: Settings) -> dict[str, Any]:
 
 def _prepare(specs: set[str], settings: Settings) -> None:
     """Let each bot build its tables here, before the workers fork, so that they share them."""
-    import bots
-
     game = GameInfo(tuple(settings.window), settings.rotate, settings.blind_first)
     for spec in sorted(specs):
         try:
