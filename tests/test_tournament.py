@@ -13,6 +13,8 @@ import time
 from pathlib import Path
 
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from tournaments.schedule import game_seed, pairings
 from tournaments.stats import fit_elo, mean_ci, wilson
@@ -335,3 +337,10 @@ def test_workers_exit_when_a_run_ends_and_an_error_in_one_is_raised_in_the_paren
         runner.run(tasks, settings, 2, lambda keys: None, store=tmp_path / "missing" / "x.sqlite")
     assert "raised in a worker process" in info.value.__notes__[0]
     no_worker_left()
+
+
+@given(st.lists(st.one_of(st.integers(-2, 10**6), st.lists(st.integers(0, 8), max_size=9), st.booleans()), max_size=12))
+def test_moves_and_windows_are_stored_as_json_dumps_writes_them(cells):
+    from tournaments.store import _json_cells
+
+    assert _json_cells(cells) == json.dumps(cells)

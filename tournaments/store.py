@@ -57,8 +57,8 @@ def insert(conn: sqlite3.Connection, records: Iterable[dict[str, Any]]) -> None:
     """Add finished games in one transaction; a game already present is left as it is. Worker
     processes call this on their own connection to the store that :meth:`Store.open` checked."""
     rows = [
-        (r["blind"], r["sighted"], r["game_index"], r["seed"], json.dumps(r["moves"]),
-         json.dumps(r["windows"]), r["reason"], r["winner"], r["blind_return"], r["error"], r["duration"])
+        (r["blind"], r["sighted"], r["game_index"], r["seed"], _json_cells(r["moves"]),
+         _json_cells(r["windows"]), r["reason"], r["winner"], r["blind_return"], r["error"], r["duration"])
         for r in records
     ]
     with conn:
@@ -67,6 +67,17 @@ def insert(conn: sqlite3.Connection, records: Iterable[dict[str, Any]]) -> None:
             f"INSERT OR IGNORE INTO games ({', '.join(GAME_COLUMNS)}) VALUES ({', '.join('?' * len(GAME_COLUMNS))})",
             rows,
         )
+
+
+_CELL_LIST_CHARS = frozenset("0123456789[], ")
+
+
+def _json_cells(cells: list) -> str:
+    """``json.dumps`` of a list (of lists) of cells. ``str()`` writes a list of Python ints
+    exactly as ``json.dumps`` does, three times quicker; anything else (a numpy int, a bool)
+    shows other characters and goes through ``json.dumps``."""
+    text = str(cells)
+    return text if _CELL_LIST_CHARS.issuperset(text) else json.dumps(cells)
 
 
 class StoreError(Exception):
