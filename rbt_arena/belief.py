@@ -59,9 +59,20 @@ class Belief:
 
 def permuted(belief: Belief, g: tuple[int, ...]) -> Belief:
     """``belief`` with every cell moved by the board symmetry ``g`` (cell c to g[c])."""
-    mapped = position_permutation(g)[belief.states]
-    order = np.argsort(mapped)
-    return Belief(mapped[order], belief.probs[order])
+    states, probs = _moved(belief.states.tolist(), belief.probs.tolist(), g)
+    return Belief(np.array(states, dtype=np.int32), np.array(probs, dtype=np.float64))
+
+
+def _moved(states: list[int], probs: list[float], g: tuple[int, ...]) -> tuple[list[int], list[float]]:
+    """:func:`permuted` on lists (states kept sorted)."""
+    perm = _permutation_list(g)
+    pairs = sorted(zip([perm[s] for s in states], probs))
+    return [s for s, _ in pairs], [p for _, p in pairs]
+
+
+@lru_cache(maxsize=None)
+def _permutation_list(g: tuple[int, ...]) -> list[int]:
+    return position_permutation(g).tolist()
 
 
 def _merge(states: np.ndarray, weights: np.ndarray) -> Belief:
@@ -319,7 +330,9 @@ class Tracker:
             fallback = self._fallback_of[node]
             if fallback is not None:
                 fallback = self._fallback.image(fallback, g)
-            found = self._images[(node, g)] = self.intern(permuted(self.beliefs[node], g), fallback)
+            belief = self.beliefs[node]
+            moved = _moved(belief.states.tolist(), belief.probs.tolist(), g)
+            found = self._images[(node, g)] = self._node(*moved, fallback)
         return found
 
     def node(self, history: History) -> int:

@@ -9,10 +9,12 @@ from hypothesis import strategies as st
 
 import bots
 from bots.base import GameInfo, allowed_cells, uniform_over
-from rbt_arena.belief import Tracker, _sum, posterior
+from rbt_arena.belief import Belief, Tracker, _sum, permuted, posterior
 from rbt_arena.opponents import policy_table
 from rbt_arena.qvalues import maximisers, q_table
-from rbt_arena.rules import CELLS, CHILD, INDEX, N_POSITIONS, ONGOING, OUTCOME, board_from_text, placements
+from rbt_arena.rules import (
+    CELLS, CHILD, INDEX, N_POSITIONS, ONGOING, OUTCOME, SYMMETRIES, board_from_text, placements, position_permutation,
+)
 from tests.brute import brute_q as _brute_q
 
 def test_there_are_5478_positions():
@@ -203,3 +205,14 @@ def test_maximisers_and_uniform_over_equal_their_array_definitions(values, mask)
         assert uniform_over(cells).tobytes() == probs.tobytes()
     own = int(sum(1 << c for c in range(9) if not mask[c]))
     assert allowed_cells(own, 0).tolist() == mask
+
+
+@given(st.sets(st.integers(0, N_POSITIONS - 1), min_size=1, max_size=80), st.sampled_from(SYMMETRIES), st.randoms())
+def test_permuted_equals_its_array_definition(states, g, rnd):
+    states = np.array(sorted(states), dtype=np.int32)
+    probs = np.array([rnd.random() + 1e-3 for _ in states])
+    mapped = position_permutation(g)[states]
+    order = np.argsort(mapped)
+    moved = permuted(Belief(states, probs / probs.sum()), g)
+    assert moved.states.tobytes() == mapped[order].tobytes()
+    assert moved.probs.tobytes() == (probs / probs.sum())[order].tobytes()
