@@ -188,8 +188,12 @@ class _Work:
         chunk = chunks.popleft() if front else chunks.pop()
         size = max(self.MIN_CHUNK, self.games // (4 * self.workers))
         if self.workers > 1 and len(chunk) > size:  # the rest stays where it was
-            chunk, rest = (chunk[:size], chunk[size:]) if front else (chunk[-size:], chunk[:-size])
-            chunks.appendleft(rest) if front else chunks.append(rest)
+            if front:
+                chunk, rest = chunk[:size], chunk[size:]
+                chunks.appendleft(rest)
+            else:
+                chunk, rest = chunk[-size:], chunk[:-size]
+                chunks.append(rest)
         self.games -= len(chunk)
         return chunk
 
