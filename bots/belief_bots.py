@@ -38,6 +38,7 @@ class BeliefBot(PolicyBot):
 
     def prepare(self, game: GameInfo) -> None:
         self.Q  # noqa: B018 - builds the cached table
+        tracker(self.opponent_model, game.blind_first)  # and the tracker's move tables
 
     def extra_key(self) -> tuple:
         return ()
