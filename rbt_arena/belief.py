@@ -178,12 +178,19 @@ def split(belief: Belief, cells: Sequence[int]) -> dict[Observation, Belief]:
 def _parts(states: list[int], probs: list[float], cells: tuple[int, ...]) -> list[tuple[Observation, list[int], list[float], float]]:
     """``(window, states, probabilities given it, its probability)`` for each contents the
     window ``cells`` shows on some of ``states`` (see :func:`group_by_window`)."""
-    parts = []
-    for contents, rows in group_by_window(states, cells).items():
-        weights = [probs[i] for i in rows]
-        mass = _sum(weights)
-        parts.append(((cells, contents), [states[i] for i in rows], [w / mass for w in weights], mass))
-    return parts
+    return [((cells, contents), *_part(states, probs, rows)) for contents, rows in group_by_window(states, cells).items()]
+
+
+def _part(states: list[int], probs: list[float], rows: list[int]) -> tuple[list[int], list[float], float]:
+    """The states at ``rows``, their probabilities normalised, and their mass."""
+    weights = [probs[i] for i in rows]
+    mass = _sum(weights)
+    return [states[i] for i in rows], [w / mass for w in weights], mass
+
+
+@lru_cache(maxsize=None)
+def _content_codes(n: int) -> dict[str, int]:
+    return {text: code for code, text in enumerate(code_texts(n))}
 
 
 def _sum(values: list[float]) -> float:
@@ -303,21 +310,25 @@ class Tracker:
         return self._fallback.child(self._fallback_of[node] if node >= 0 else -1, action, obs)
 
     def child(self, node: int, action: int | None, obs: Observation) -> int:
-        """The node after ``action`` from ``node`` and the window ``obs``."""
+        """The node after ``action`` from ``node`` and the window ``obs``. (Only the part of the
+        prior that shows ``obs`` is computed: a game meets one window of each split.)"""
         kids = self._kids.get((node, action))
         if kids is None:
             kids = self._kids[(node, action)] = {}
         found = kids.get(obs)
         if found is None:
-            for seen, child, _ in self.window_children(node, action, obs[0]):
-                kids[seen] = child
-            found = kids.get(obs)
-            if found is None:  # the model rules this window out
-                if self._fallback is None:
-                    states, probs = self.prior(node, action)  # observe() raises, naming the window
+            states, probs = self.prior(node, action)
+            cells, contents = obs
+            code, codes = _content_codes(len(cells)).get(contents), _window_codes(tuple(cells))
+            rows = [i for i, state in enumerate(states) if codes[state] == code]
+            fallback = None if self._fallback is None else self._fallback_child(node, action, obs)
+            if rows:
+                found = self._node(*_part(states, probs, rows)[:2], fallback)
+            else:  # the model rules this window out
+                if self._fallback is None:  # observe() raises, naming the window
                     observe(Belief(np.array(states, dtype=np.int32), np.array(probs)), *obs)
-                fallback = self._fallback_child(node, action, obs)
-                found = kids[obs] = self.intern(self._fallback.beliefs[fallback], fallback)
+                found = self.intern(self._fallback.beliefs[fallback], fallback)
+            kids[obs] = found
         return found
 
     def image(self, node: int, g: tuple[int, ...]) -> int:

@@ -153,9 +153,9 @@ def _advance_by_arrays(belief, action, model):
 )
 def test_tracker_updates_equal_the_array_definition_bit_for_bit(model, window, blind_first, seed):
     rng = np.random.default_rng(seed)
-    tracker = Tracker(model, blind_first)
+    tracker, walker = Tracker(model, blind_first), Tracker(model, blind_first)  # walker: child() alone
     spots = placements(window, rotate=True)
-    node, action = -1, None
+    node, walked, action = -1, -1, None
     for _ in range(5):
         if node >= 0:
             states, probs = _advance_by_arrays(tracker.beliefs[node], action, model)
@@ -174,7 +174,9 @@ def test_tracker_updates_equal_the_array_definition_bit_for_bit(model, window, b
             assert np.array_equal(belief.probs.round(12), (probs[rows] / mass).round(12))
         if not children:
             break
-        node = children[rng.integers(len(children))][1]
+        obs, node, _ = children[rng.integers(len(children))]
+        walked = walker.child(walked, action, obs)
+        assert walker.beliefs[walked].fingerprint == tracker.beliefs[node].fingerprint
         legal = np.flatnonzero((CHILD[tracker.beliefs[node].states] >= 0).all(axis=0))
         if not legal.size:
             break
