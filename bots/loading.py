@@ -169,12 +169,13 @@ def _resolve_spec(spec: str) -> tuple[type, tuple[tuple[str, Any], ...]]:
     if not (inspect.isclass(cls) and issubclass(cls, Bot)):
         raise BotLoadError(f"{name!r} is not a bot: it must be a subclass of bots.Bot")
     params = _parse_params(param_text, spec)
-    signature = inspect.signature(cls.__init__)
-    allowed = {
-        p.name: p.default
-        for p in list(signature.parameters.values())[1:]
-        if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)
-    }
+    allowed = {}
+    if cls.__init__ is not object.__init__:  # whose signature inspect parses from text (~15 ms)
+        allowed = {
+            p.name: p.default
+            for p in list(inspect.signature(cls.__init__).parameters.values())[1:]
+            if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)
+        }
     for key in params:
         if key not in allowed:
             names = ", ".join(allowed) or "none"
