@@ -20,7 +20,8 @@ through the fast runner :func:`bots.play.play_games` (two ``random`` bots, windo
 game seeded from its own seed exactly as in tournaments — the records equal ``play_game``'s),
 in one batch as ``rbt match`` plays and in batches of 256 as a tournament worker plays a chunk;
 OpenSpiel's by ``state.apply_action(rng.choice(state.legal_actions()))`` until
-``state.is_terminal()`` (in phantom tic-tac-toe a move onto a hidden mark is retried).
+``state.is_terminal()`` (in phantom tic-tac-toe a move onto a hidden mark is retried). The three
+are run in turn three times and the ratios are medians of the per-round ratios.
 """
 
 from __future__ import annotations
@@ -123,19 +124,21 @@ def main() -> None:
     print(f"ceiling    {statistics.median(ceilings):10.2f}           [{', '.join(f'{r:.2f}' for r in ceilings)}]"
           "   (two --jobs 1 runs at once vs one alone)")
     print(f"of ceiling {statistics.median(shares):10.0%}           [{', '.join(f'{r:.0%}' for r in shares)}]")
-    whole = runner_random_games_per_second(args.playouts, args.playouts)
-    chunked = runner_random_games_per_second(args.playouts, 256)
-    theirs = openspiel_random_games_per_second(args.playouts)
-    print(f"random vs random, one process, {args.playouts} games")
-    print(f"rbt play_games, one batch   {whole:10,.0f} games/s")
-    print(f"rbt play_games, batches of 256 {chunked:7,.0f} games/s")
-    if theirs is None:
+    # Ours and theirs in turn, three times: the machine's speed drifts between the runs.
+    whole, chunked, theirs = [], [], []
+    for _ in range(3):
+        whole.append(runner_random_games_per_second(args.playouts, args.playouts))
+        chunked.append(runner_random_games_per_second(args.playouts, 256))
+        theirs.append(openspiel_random_games_per_second(args.playouts))
+    print(f"random vs random, one process, {args.playouts} games, 3 rounds (median)")
+    print(f"rbt play_games, one batch   {statistics.median(whole):10,.0f} games/s")
+    print(f"rbt play_games, batches of 256 {statistics.median(chunked):7,.0f} games/s")
+    if theirs[0] is None:
         print("pyspiel                     not installed (pip install open_spiel): no comparison")
     else:
-        print(f"pyspiel phantom_ttt         {theirs:10,.0f} games/s")
-        print(f"ratio, one batch            {whole / theirs:10.2f}")
-        print(f"ratio, batches of 256       {chunked / theirs:10.2f}")
-
+        print(f"pyspiel phantom_ttt         {statistics.median(theirs):10,.0f} games/s")
+        print(f"ratio, one batch            {statistics.median(a / b for a, b in zip(whole, theirs)):10.2f}")
+        print(f"ratio, batches of 256       {statistics.median(a / b for a, b in zip(chunked, theirs)):10.2f}")
 
 if __name__ == "__main__":
     main()
