@@ -94,10 +94,18 @@ def _state(pool: np.ndarray, n64: int) -> np.ndarray:
     return v[..., 0::2, :] | v[..., 1::2, :] << _U64(32)  # little-endian word pairs
 
 
-def _words(seeds: np.ndarray) -> np.ndarray:
-    """Seeds (an object array of Python ints) as little-endian 32-bit words, zero-padded to
-    the pool size as SeedSequence pads them: shape (POOL, n)."""
-    return np.array([seeds >> 32 * i & 0xFFFFFFFF for i in range(POOL)], dtype=object).astype(np.uint32)
+def _words(seeds: Sequence[int] | np.ndarray) -> np.ndarray:
+    """Seeds (Python ints, or a uint64 array) as little-endian 32-bit words, zero-padded to the
+    pool size as SeedSequence pads them: shape (POOL, n). Seeds below 2**64 (a tournament's all
+    are) go through uint64 arrays, larger ones through Python ints."""
+    if not isinstance(seeds, np.ndarray):
+        if max(seeds) >> 64:
+            big = np.array(seeds, dtype=object)
+            return np.array([big >> 32 * i & 0xFFFFFFFF for i in range(POOL)], dtype=object).astype(np.uint32)
+        seeds = np.array(seeds, dtype=np.uint64)
+    words = np.zeros((POOL, len(seeds)), dtype=np.uint32)
+    words[0], words[1] = (seeds & _M32).astype(np.uint32), (seeds >> _U64(32)).astype(np.uint32)
+    return words
 
 
 # --- PCG64 on (high, low) uint64 pairs -----------------------------------------------------
@@ -182,9 +190,9 @@ def draws(seeds: Sequence[int], n_spots: int) -> tuple[list[list[int]], list[lis
         raise ValueError(f"game seeds must be in [0, 2**{32 * POOL}) here")
     if not seeds:
         return [], [], []
-    children = _mix(_pool(_words(np.array(seeds, dtype=object))), _SPAWN_KEYS)  # (3, POOL, n)
+    children = _mix(_pool(_words(seeds)), _SPAWN_KEYS)  # (3, POOL, n)
     env_seeds = _state(children[0], 1)[0] >> _U64(1)
-    pools = np.stack([_pool(_words(env_seeds.astype(object))), children[1], children[2]])
+    pools = np.stack([_pool(_words(env_seeds)), children[1], children[2]])
     hi, lo, inc = _pcg64(_state(pools, 4))
     bits, state = _outputs(hi, lo, inc, MOVES)  # (3, n, MOVES): env, blind, sighted
     uniforms = (bits[1:] >> _U64(11)).astype(np.float64) * (1.0 / 9007199254740992.0)
