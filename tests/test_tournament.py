@@ -97,6 +97,31 @@ def test_kill_minus_nine_then_resume_gives_the_uninterrupted_result(tmp_path, ki
     assert conn.execute("SELECT count(*), count(DISTINCT blind || '|' || sighted || '|' || game_index) FROM games").fetchone() == (6000, 6000)
 
 
+
+def test_ctrl_c_stops_the_workers_says_so_and_resume_gives_the_uninterrupted_result(tmp_path):
+    cfg = small_config(tmp_path, bots='["qmix", "random"]', games="20000")
+    args = [sys.executable, "-m", "rbt_arena.cli", "tournament", str(cfg), "--jobs", "2"]
+    # Ctrl-C reaches the whole foreground process group (pytest may run with SIGINT ignored).
+    proc = subprocess.Popen([*args, "--db", "stopped.sqlite", "--out", "stopped"], cwd=tmp_path,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    db = tmp_path / "stopped.sqlite"
+    deadline = time.time() + 120
+    while _count(db) < 2000 and proc.poll() is None and time.time() < deadline:
+        time.sleep(0.01)
+    os.killpg(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and "rbt tournament: interrupted" in err
+    assert "Traceback" not in err
+    time.sleep(0.5)
+    with pytest.raises(ProcessLookupError):  # no worker left behind
+        os.killpg(proc.pid, 0)
+    assert _count(db) < 40000, "the run finished before it could be interrupted"
+    rbt("tournament", str(cfg), "--jobs", "2", "--db", "stopped.sqlite", "--out", "stopped", cwd=tmp_path)
+    rbt("tournament", str(cfg), "--jobs", "2", "--db", "clean.sqlite", "--out", "clean", cwd=tmp_path)
+    assert (tmp_path / "stopped/results.json").read_text() == (tmp_path / "clean/results.json").read_text()
+
+
 FAULTY = '''
 import os, time
 from bots import Bot
