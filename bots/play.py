@@ -27,7 +27,7 @@ import numpy as np
 from bots.base import Bot, GameInfo, PolicyBot, cdf_of, draw
 from bots.streams import MAX_SEED, draws
 from rbt_arena.env import BLIND, SIGHTED, check_action, raw_env
-from rbt_arena.rules import board_to_text, placements, play
+from rbt_arena.rules import board_to_text, mask_of, placements, play
 
 
 @dataclass
@@ -258,7 +258,7 @@ class _Table:
     def __init__(self, blind: _Seat, sighted: _Seat, game: GameInfo, move_timeout: float | None) -> None:
         self.blind, self.sighted, self.game, self.move_timeout = blind, sighted, game, move_timeout
         self.names = tuple(s.bot.spec or type(s.bot).__name__ for s in (blind, sighted))
-        self.spots = [(cells, sum(1 << c for c in cells)) for cells in placements(game.window, game.rotate)]
+        self.spots = [(cells, mask_of(cells)) for cells in placements(game.window, game.rotate)]
         self.interrupt = bool(move_timeout) and _can_interrupt()
 
     def _timed(self, fn: Callable[[], Any]) -> Any:

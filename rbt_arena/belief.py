@@ -49,6 +49,16 @@ class Belief:
         """A hashable form (probabilities rounded to 12 decimals)."""
         return self.states.tobytes(), self.probs.round(12).tobytes()
 
+    @classmethod
+    def of_lists(cls, states: list[int], probs: list[float]) -> Belief:
+        """The belief of plain lists (see :meth:`lists`)."""
+        return cls(np.array(states, dtype=np.int32), np.array(probs, dtype=np.float64))
+
+    def lists(self) -> tuple[list[int], list[float]]:
+        """States and probabilities as plain lists, which the updates below work on: beliefs hold
+        a few dozen states, where a Python loop is 10x quicker than numpy's cost per call."""
+        return self.states.tolist(), self.probs.tolist()
+
     def as_dict(self) -> dict[str, float]:
         """``{text board: probability}``."""
         return {board_to_text(*POSITIONS[s]): float(p) for s, p in zip(self.states, self.probs)}
@@ -59,8 +69,7 @@ class Belief:
 
 def permuted(belief: Belief, g: tuple[int, ...]) -> Belief:
     """``belief`` with every cell moved by the board symmetry ``g`` (cell c to g[c])."""
-    states, probs = _moved(belief.states.tolist(), belief.probs.tolist(), g)
-    return Belief(np.array(states, dtype=np.int32), np.array(probs, dtype=np.float64))
+    return Belief.of_lists(*_moved(*belief.lists(), g))
 
 
 def _moved(states: list[int], probs: list[float], g: tuple[int, ...]) -> tuple[list[int], list[float]]:
@@ -93,14 +102,12 @@ def initial(opponent_model: str = "uniform", blind_first: bool = True) -> Belief
 def advance(belief: Belief, action: int, opponent_model: str = "uniform") -> Belief:
     """The blind move ``action`` and the opponent's reply, *unnormalised*: the weights sum to the
     probability that the game goes on."""
-    states, probs = _advance(belief.states.tolist(), belief.probs.tolist(), action, _moves(canonical(opponent_model)))
-    return Belief(np.array(states, dtype=np.int32), np.array(probs, dtype=np.float64))
+    return Belief.of_lists(*_advance(*belief.lists(), action, _moves(canonical(opponent_model))))
 
 
 def _advance(states: list[int], probs: list[float], action: int, moves: "_Moves") -> tuple[list[int], list[float]]:
-    """:func:`advance` on plain lists: beliefs hold a few dozen states, where a Python loop is
-    10x quicker than numpy's cost per call. Each reply's weights are added state by state, the
-    order of the ``np.bincount`` this replaced, so the numbers are the same to the last bit."""
+    """:func:`advance` on plain lists. Each reply's weights are added state by state, the order of
+    the ``np.bincount`` this replaced, so the numbers are the same to the last bit."""
     acc: dict[int, float] = {}
     for state, p in zip(states, probs):
         for reply, w in moves.replies(state, action):
@@ -171,8 +178,7 @@ def group_by_window(states: Sequence[int], cells: tuple[int, ...]) -> dict[str, 
 
 def split(belief: Belief, cells: Sequence[int]) -> dict[Observation, Belief]:
     """:func:`observe` for every contents the window ``cells`` can show, in one pass."""
-    parts = _parts(belief.states.tolist(), belief.probs.tolist(), tuple(cells))
-    return {obs: Belief(np.array(states, dtype=np.int32), np.array(probs)) for obs, states, probs, _ in parts}
+    return {obs: Belief.of_lists(states, probs) for obs, states, probs, _ in _parts(*belief.lists(), tuple(cells))}
 
 
 def _parts(states: list[int], probs: list[float], cells: tuple[int, ...]) -> list[tuple[Observation, list[int], list[float], float]]:
@@ -265,7 +271,7 @@ class Tracker:
 
     def intern(self, belief: Belief, fallback: int | None = None) -> int:
         """The node of ``belief`` (created if new)."""
-        return self._node(belief.states.tolist(), belief.probs.tolist(), fallback, belief)
+        return self._node(*belief.lists(), fallback, belief)
 
     def _node(self, states: list[int], probs: list[float], fallback: int | None, belief: Belief | None = None) -> int:
         # Keyed like Belief.fingerprint: np.round(p, 12) is rint(p * 1e12) / 1e12.
@@ -273,7 +279,7 @@ class Tracker:
         found = self._index.get(key)
         if found is None:
             found = self._index[key] = len(self.beliefs)
-            self.beliefs.append(belief or Belief(np.array(states, dtype=np.int32), np.array(probs)))
+            self.beliefs.append(belief or Belief.of_lists(states, probs))
             self._fallback_of.append(fallback)
         return found
 
@@ -287,9 +293,7 @@ class Tracker:
         weights; node −1 is the start."""
         found = self._priors.get((node, action))
         if found is None:
-            belief = self.start if node < 0 else self.beliefs[node]
-            states, probs = belief.states.tolist(), belief.probs.tolist()
-            found = (states, probs) if node < 0 else _advance(states, probs, action, self._moves)
+            found = self.start.lists() if node < 0 else _advance(*self.beliefs[node].lists(), action, self._moves)
             self._priors[(node, action)] = found
         return found
 
@@ -326,7 +330,7 @@ class Tracker:
                 found = self._node(*_part(states, probs, rows)[:2], fallback)
             else:  # the model rules this window out
                 if self._fallback is None:  # observe() raises, naming the window
-                    observe(Belief(np.array(states, dtype=np.int32), np.array(probs)), *obs)
+                    observe(Belief.of_lists(states, probs), *obs)
                 found = self.intern(self._fallback.beliefs[fallback], fallback)
             kids[obs] = found
         return found
@@ -341,9 +345,7 @@ class Tracker:
             fallback = self._fallback_of[node]
             if fallback is not None:
                 fallback = self._fallback.image(fallback, g)
-            belief = self.beliefs[node]
-            moved = _moved(belief.states.tolist(), belief.probs.tolist(), g)
-            found = self._images[(node, g)] = self._node(*moved, fallback)
+            found = self._images[(node, g)] = self._node(*_moved(*self.beliefs[node].lists(), g), fallback)
         return found
 
     def node(self, history: History) -> int:

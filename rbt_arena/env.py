@@ -18,7 +18,7 @@ from pettingzoo import AECEnv
 from pettingzoo.utils import wrappers
 
 from rbt_arena import render as _render
-from rbt_arena.rules import FULL, O, X, board_to_text, parse_window, placements, play
+from rbt_arena.rules import FULL, O, X, board_to_text, mask_of, parse_window, placements, play
 
 BLIND, SIGHTED = "blind_0", "sighted_0"
 
@@ -140,7 +140,7 @@ class raw_env(AECEnv, EzPickle):
         self.window_cells = cells
         self.windows.append(cells)
         # Stored, not recomputed in observe(): later sighted moves inside the old window stay hidden.
-        self.visible = self.masks[self.marks[SIGHTED]] & sum(1 << c for c in cells)
+        self.visible = self.masks[self.marks[SIGHTED]] & mask_of(cells)
         self.seen |= self.visible
         self.infos[BLIND] = {"window": list(cells)}
 
@@ -162,7 +162,7 @@ class raw_env(AECEnv, EzPickle):
     def observe(self, agent: str) -> dict[str, np.ndarray]:
         own = self.masks[self.marks[agent]]
         if agent == BLIND:
-            window = sum(1 << c for c in self.window_cells)
+            window = mask_of(self.window_cells)
             planes = _PLANE[[own, self.visible, window, self.seen]]
         else:
             planes = _PLANE[[own, self.masks[self.marks[BLIND]]]]

@@ -92,6 +92,11 @@ def cells_of(mask: int) -> list[int]:
 # --- the legal positions ------------------------------------------------------------------
 
 
+def mask_of(cells) -> int:
+    """The 9-bit mask of ``cells`` (the inverse of :func:`cells_of`)."""
+    return sum(1 << c for c in cells)
+
+
 def _enumerate_positions() -> list[tuple[int, int]]:
     seen = {(0, 0): None}
     frontier = [(0, 0)]

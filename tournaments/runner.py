@@ -43,10 +43,13 @@ class Settings:
     blind_first: bool
     move_timeout: float | None
 
+    @property
+    def game(self) -> GameInfo:
+        return GameInfo(tuple(self.window), self.rotate, self.blind_first)
+
 
 def play_task(task: GameTask, settings: Settings, on_move: Callable[[str], None] | None = None) -> dict[str, Any]:
     """Play one scheduled game and return its row for the store."""
-    game = GameInfo(tuple(settings.window), settings.rotate, settings.blind_first)
     players = {}
     for seat, spec in (("blind", task.blind), ("sighted", task.sighted)):
         try:
@@ -56,7 +59,7 @@ def play_task(task: GameTask, settings: Settings, on_move: Callable[[str], None]
     blind, sighted = players["blind"], players["sighted"]
     if on_move is not None:
         blind, sighted = _Announced(blind, "blind", on_move), _Announced(sighted, "sighted", on_move)
-    return _row(task, play_game(blind, sighted, game, task.seed, settings.move_timeout))
+    return _row(task, play_game(blind, sighted, settings.game, task.seed, settings.move_timeout))
 
 
 def _row(task: GameTask, rec: Any) -> dict[str, Any]:
@@ -117,8 +120,7 @@ def _play_pairing(tasks: list[GameTask], settings: Settings) -> list[dict[str, A
     blind, sighted = _fast_bot(tasks[0].blind), _fast_bot(tasks[0].sighted)
     if blind is None or sighted is None:
         return [play_task(task, settings) for task in tasks]
-    game = GameInfo(tuple(settings.window), settings.rotate, settings.blind_first)
-    records = play_games(blind[0], sighted[1], game, [t.seed for t in tasks], settings.move_timeout)
+    records = play_games(blind[0], sighted[1], settings.game, [t.seed for t in tasks], settings.move_timeout)
     return [_row(task, rec) for task, rec in zip(tasks, records)]
 
 
@@ -151,10 +153,9 @@ def _probe(task: GameTask, settings: Settings) -> dict[str, Any]:
 
 def _prepare(specs: set[str], settings: Settings) -> None:
     """Let each bot build its tables here, before the workers fork, so that they share them."""
-    game = GameInfo(tuple(settings.window), settings.rotate, settings.blind_first)
     for spec in sorted(specs):
         try:
-            bots.load(spec).prepare(game)
+            bots.load(spec).prepare(settings.game)
         except Exception:  # a bot that fails here will forfeit its games in the workers
             pass
 
@@ -178,11 +179,12 @@ class _Work:
     def take(self, current: tuple[str, str] | None, busy: set) -> list[GameTask] | None:
         if self.left.get(current):
             return self._cut(self.left[current], front=True)
-        free = [p for p, q in self.left.items() if q and p not in busy]
-        if free:
-            return self._cut(self.left[max(free, key=lambda p: len(self.left[p]))], front=True)
-        rest = [p for p, q in self.left.items() if q]
-        return self._cut(self.left[max(rest, key=lambda p: len(self.left[p]))], front=False) if rest else None
+        left = [p for p, q in self.left.items() if q]
+        free = [p for p in left if p not in busy]
+        if not left:
+            return None
+        largest = self.left[max(free or left, key=lambda p: len(self.left[p]))]
+        return self._cut(largest, front=bool(free))
 
     def _cut(self, chunks: deque[list[GameTask]], front: bool) -> list[GameTask]:
         chunk = chunks.popleft() if front else chunks.pop()
