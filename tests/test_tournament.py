@@ -369,3 +369,12 @@ def test_moves_and_windows_are_stored_as_json_dumps_writes_them(cells):
     from tournaments.store import _json_cells
 
     assert _json_cells(cells) == json.dumps(cells)
+
+
+def test_a_reader_that_goes_away_stops_rbt_quietly(tmp_path):
+    proc = subprocess.Popen([sys.executable, "-m", "rbt_arena.cli", "match", "random", "random", "--games", "10"],
+                            cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc.stdout.close()  # like `rbt match ... | head -0`
+    err = proc.stderr.read()
+    assert proc.wait(timeout=60) == 141
+    assert "Traceback" not in err
