@@ -60,6 +60,17 @@ class Bot:
         Tournaments call it in the parent process before starting workers, so forked workers
         share the result."""
 
+    def cache_group(self) -> Hashable:
+        """Bots that return the same value share what they compute in a process (a belief
+        tracker, say), so tournament workers keep their games together and compute it once.
+        By default the bot's spec: a bot shares with no other.
+
+            >>> import bots
+            >>> bots.load("qmix").cache_group() == bots.load("maxbelief").cache_group()
+            True
+        """
+        return self.spec
+
     def reset(self, seat: str, rng: np.random.Generator, game: GameInfo) -> None:
         """Called before each game; keep the arguments (subclasses call ``super().reset``)."""
         if seat not in self.seats:

@@ -40,6 +40,9 @@ class BeliefBot(PolicyBot):
         self.Q  # noqa: B018 - builds the cached table
         tracker(self.opponent_model, game.blind_first)  # and the tracker's move tables
 
+    def cache_group(self) -> tuple:
+        return ("belief tracker", self.opponent_model)  # the one of rbt_arena.belief.tracker()
+
     def extra_key(self) -> tuple:
         return ()
 

@@ -176,21 +176,37 @@ def test_faulty_bots_forfeit_and_the_rest_finish(tmp_path):
     assert "Traceback" not in proc.stderr
 
 
-def test_workers_keep_to_a_pairing_then_take_a_free_one_then_share_the_largest():
+def test_workers_keep_to_a_pairing_then_its_cache_group_then_take_what_nobody_plays():
     from tournaments.runner import _Work
     from tournaments.schedule import GameTask
 
-    chunks = {p: [[GameTask(*p, i, i)] for i in range(n)] for p, n in ((("a", "x"), 3), (("b", "x"), 2), (("c", "x"), 1))}
-    work = _Work([c for cs in chunks.values() for c in cs])
-    assert work.take(None, set()) == chunks["a", "x"][0]  # the largest free pairing
-    assert work.take(("b", "x"), {("a", "x")}) == chunks["b", "x"][0]  # keeps to its own
-    assert work.take(("b", "x"), {("a", "x")}) == chunks["b", "x"][1]
-    assert work.take(("b", "x"), {("a", "x")}) == chunks["c", "x"][0]  # done: a free one
-    assert work.take(("c", "x"), {("a", "x")}) == chunks["a", "x"][2]  # none free: the tail of the largest
-    work.put_back(chunks["c", "x"][0])
-    assert work.take(("c", "x"), {("a", "x")}) == chunks["c", "x"][0]  # a crashed game comes back first
-    assert work.take(("a", "x"), set()) == chunks["a", "x"][1]
-    assert work.take(("a", "x"), set()) is None
+    games = {p: [GameTask(*p, i, i) for i in range(n)]
+             for p, n in ((("a1", "x"), 4), (("b", "x"), 2), (("a2", "x"), 3), (("a1", "y"), 2), (("c", "x"), 1))}
+    work = _Work(games, size=1, groups={"a1": "A", "a2": "A"})  # a1 and a2 share their caches
+    one, two = ("a1", "x"), ("b", "x")
+    assert work.take(None, set()) == games[one][:1]  # the group with the most games, from its front
+    assert work.take(None, {one}) == games[two][:1]  # a group nobody plays
+    assert work.take(two, {one}) == games[two][1:]  # keeps to its pairing
+    assert work.take(two, {one}) == games["c", "x"]  # then another group nobody plays
+    assert work.take(("c", "x"), {one}) == games["a1", "y"][:1]  # then the far end of the largest group
+    for i in (1, 2, 3):
+        assert work.take(one, {("a1", "y")}) == [games[one][i]]
+    assert work.take(one, {("a1", "y")}) == games["a2", "x"][:1]  # its group's pairing nearest to it
+    assert work.take(("a1", "y"), {("a2", "x")}) == games["a1", "y"][1:]
+    assert work.take(("a1", "y"), {("a2", "x")}) == games["a2", "x"][2:]  # none free: the back of the largest
+    work.put_back(games["c", "x"])
+    assert work.take(None, {("a2", "x")}) == games["c", "x"]  # a game put back after a crash
+    assert work.take(("a2", "x"), set()) == games["a2", "x"][1:2]
+    assert work.take(("a2", "x"), set()) is None
+
+
+def test_bots_that_share_a_belief_tracker_are_one_cache_group():
+    from tournaments.runner import Settings, _prepare
+
+    specs = {"qmix", "maxbelief:ties=sample", "qmix:opponent_model=minimax", "random", "minimax", "no-such-bot"}
+    groups = _prepare(specs, Settings((2, 2), False, True, None))
+    assert groups["qmix"] == groups["maxbelief:ties=sample"]
+    assert len({groups[s] for s in specs}) == 5  # another opponent model is another tracker
 
 
 def test_chunks_get_smaller_toward_the_end_and_every_game_is_taken_once():
@@ -198,7 +214,7 @@ def test_chunks_get_smaller_toward_the_end_and_every_game_is_taken_once():
     from tournaments.schedule import GameTask
 
     games = {p: [GameTask(*p, i, i) for i in range(n)] for p, n in ((("a", "x"), 700), (("b", "x"), 300))}
-    work = _Work([ts[i : i + 256] for ts in games.values() for i in range(0, len(ts), 256)], workers=2)
+    work = _Work(games, size=256, workers=2)
     first = work.take(None, set())
     assert first == games["a", "x"][:125]  # 1,000 games left: a quarter of them per worker
     taken, sizes, current = list(first), [], ("a", "x")
@@ -208,7 +224,8 @@ def test_chunks_get_smaller_toward_the_end_and_every_game_is_taken_once():
         current = chunk[0].blind, chunk[0].sighted
     assert sorted(taken, key=lambda t: (t.blind, t.index)) == games["a", "x"] + games["b", "x"]
     assert max(sizes[-6:]) < 2 * _Work.MIN_CHUNK < max(sizes)  # the last ones are small
-    alone = _Work([games["a", "x"][:256]], workers=1)
+    assert min(sizes) >= _Work.MIN_CHUNK  # and no sliver is left at a pairing's end
+    alone = _Work({("a", "x"): games["a", "x"]}, size=256, workers=1)
     assert alone.take(None, set()) == games["a", "x"][:256]  # one worker: nothing to balance
 
 
@@ -378,3 +395,21 @@ def test_a_reader_that_goes_away_stops_rbt_quietly(tmp_path):
     err = proc.stderr.read()
     assert proc.wait(timeout=60) == 141
     assert "Traceback" not in err
+
+
+def _serve_with_ctrl_c(conn, inherited):
+    from tournaments.runner import _serve
+
+    signal.signal(signal.SIGINT, signal.default_int_handler)  # pytest may run with SIGINT ignored
+    _serve(conn, inherited)
+
+
+def test_a_worker_waiting_for_work_ends_quietly_on_ctrl_c():
+    ctx = multiprocessing.get_context("fork")
+    ours, theirs = ctx.Pipe()
+    worker = ctx.Process(target=_serve_with_ctrl_c, args=(theirs, [ours]))
+    worker.start()
+    time.sleep(0.5)  # waiting in recv
+    os.kill(worker.pid, signal.SIGINT)
+    worker.join(10)
+    assert worker.exitcode == 0  # 1, and a traceback on stderr, if KeyboardInterrupt escaped

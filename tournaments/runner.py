@@ -23,7 +23,8 @@ import traceback
 from collections import deque
 from dataclasses import asdict, dataclass
 from itertools import groupby
-from typing import Any, Callable, Sequence
+from operator import attrgetter
+from typing import Any, Callable, Hashable, Sequence
 
 import bots
 from bots.base import GameInfo
@@ -151,56 +152,94 @@ def _probe(task: GameTask, settings: Settings) -> dict[str, Any]:
     return forfeit_row(task, seat, f"{seat} bot crashed its worker process (exit status {proc.returncode})")
 
 
-def _prepare(specs: set[str], settings: Settings) -> None:
-    """Let each bot build its tables here, before the workers fork, so that they share them."""
+def _prepare(specs: set[str], settings: Settings) -> dict[str, Hashable]:
+    """Let each bot build its tables here, before the workers fork, so that they share them;
+    the bots' cache groups (see :meth:`bots.base.Bot.cache_group`)."""
+    groups: dict[str, Hashable] = {}
     for spec in sorted(specs):
         try:
-            bots.load(spec).prepare(settings.game)
+            bot = bots.load(spec)
+            bot.prepare(settings.game)
+            groups[spec] = bot.cache_group()
         except Exception:  # a bot that fails here will forfeit its games in the workers
-            pass
+            groups[spec] = spec
+    return groups
 
 
 class _Work:
-    """The chunks left to play, by pairing. A worker keeps to one pairing — its bots' memos and
-    caches are warm there, and two workers on one pairing would each compute the same
-    information states — and moves on when it is done: to a pairing nobody plays, else to the
-    tail of the largest one left. With several workers, chunks are cut smaller toward the end (at
-    most a quarter of the games left per worker, at least ``MIN_CHUNK``), so that they finish
-    together; each chunk costs ~1 ms (seeding its batch, a commit), so no smaller."""
+    """The games left to play, by pairing, and which a worker plays next.
+
+    What a worker computes for one pairing (its bots' memos, a belief tracker that bots share)
+    the next one reuses, and two workers on one pairing would each compute the same. So the
+    pairings are grouped by the cache group of their blind bot (:meth:`bots.base.Bot.cache_group`),
+    ordered by sighted bot within a group, and a worker keeps to its pairing, then to the pairing
+    of its group nearest to it. A worker that has neither takes the group nobody plays with the
+    most games left, from its front; else a whole pairing from the far end of the group with the
+    most games left; else the back of the pairing with the most games left.
+
+    With several workers, chunks are cut smaller toward the end (at most a quarter of the games
+    left per worker, at least ``MIN_CHUNK``), so that the workers finish together; each chunk
+    costs ~1 ms (seeding its batch, a commit), so no smaller."""
 
     MIN_CHUNK = 32
 
-    def __init__(self, chunks: list[list[GameTask]], workers: int = 1) -> None:
-        self.left: dict[tuple[str, str], deque[list[GameTask]]] = {}
-        for chunk in chunks:
-            self.left.setdefault(_pairing(chunk), deque()).append(chunk)
-        self.games, self.workers = sum(map(len, chunks)), workers
+    def __init__(self, tasks: dict[tuple[str, str], list[GameTask]], size: int, workers: int = 1,
+                 groups: dict[str, Hashable] | None = None) -> None:
+        self.left = {p: deque(ts) for p, ts in tasks.items() if ts}
+        self.retries: dict[tuple[str, str], deque[GameTask]] = {p: deque() for p in self.left}
+        self.group = {p: (groups or {}).get(p[0], p[0]) for p in self.left}
+        rank: dict[Hashable, int] = {}  # groups, sighted bots, blind bots: in order of first appearance
+        for blind, sighted in self.left:
+            for key in (self.group[blind, sighted], sighted, blind):
+                rank.setdefault(key, len(rank))
+        self.order = sorted(self.left, key=lambda p: (rank[self.group[p]], rank[p[1]], rank[p[0]]))
+        self.size, self.workers, self.games = size, workers, sum(map(len, self.left.values()))
 
-    def take(self, current: tuple[str, str] | None, busy: set) -> list[GameTask] | None:
-        if self.left.get(current):
-            return self._cut(self.left[current], front=True)
-        left = [p for p, q in self.left.items() if q]
-        free = [p for p in left if p not in busy]
-        if not left:
+    def take(self, current: tuple[str, str] | None, others: set) -> list[GameTask] | None:
+        """The next chunk for a worker that last played ``current``, while the others play
+        ``others``; None when every game is taken."""
+        if self._count(current):
+            return self._cut(current, front=True)
+        live = [p for p in self.order if self._count(p)]
+        free = [p for p in live if p not in others]
+        if not live:
             return None
-        largest = self.left[max(free or left, key=lambda p: len(self.left[p]))]
-        return self._cut(largest, front=bool(free))
+        if not free:
+            return self._cut(max(live, key=self._count), front=False)
+        mine = [p for p in free if current in self.group and self.group[p] == self.group[current]]
+        if mine:
+            at = self.order.index(current)
+            return self._cut(min(mine, key=lambda p: (abs(self.order.index(p) - at), self.order.index(p) < at)), True)
+        played = {self.group[p] for p in others if p in self.group}
+        untouched = [p for p in free if self.group[p] not in played]
+        left = {}
+        for p in live:
+            left[self.group[p]] = left.get(self.group[p], 0) + self._count(p)
+        group = max((self.group[p] for p in untouched or free), key=left.__getitem__)
+        ends = [p for p in free if self.group[p] == group]
+        return self._cut(ends[0] if untouched else ends[-1], True)
 
-    def _cut(self, chunks: deque[list[GameTask]], front: bool) -> list[GameTask]:
-        chunk = chunks.popleft() if front else chunks.pop()
-        size = max(self.MIN_CHUNK, self.games // (4 * self.workers))
-        if self.workers > 1 and len(chunk) > size:  # the rest stays where it was
-            if front:
-                chunk, rest = chunk[:size], chunk[size:]
-                chunks.appendleft(rest)
-            else:
-                chunk, rest = chunk[-size:], chunk[:-size]
-                chunks.append(rest)
-        self.games -= len(chunk)
+    def _count(self, pairing: tuple[str, str] | None) -> int:
+        return len(self.left[pairing]) + len(self.retries[pairing]) if pairing in self.left else 0
+
+    def _cut(self, pairing: tuple[str, str], front: bool) -> list[GameTask]:
+        if self.retries[pairing]:  # a game put back after a crash is played alone
+            self.games -= 1
+            return [self.retries[pairing].popleft()]
+        games = self.left[pairing]
+        n = self.size
+        if self.workers > 1:
+            n = min(n, max(self.MIN_CHUNK, self.games // (4 * self.workers)))
+        if len(games) - n < self.MIN_CHUNK and len(games) <= self.size:
+            n = len(games)  # no sliver left behind
+        n = min(n, len(games))
+        chunk = [games.popleft() for _ in range(n)] if front else [games.pop() for _ in range(n)][::-1]
+        self.games -= n
         return chunk
 
     def put_back(self, chunk: list[GameTask]) -> None:
-        self.left.setdefault(_pairing(chunk), deque()).appendleft(chunk)
+        """Games of a worker that died: each is played again alone, before the rest."""
+        self.retries[_pairing(chunk)].extendleft(reversed(chunk))
         self.games += len(chunk)
 
 
@@ -267,21 +306,24 @@ def _serve(conn: Any, inherited: list[Any]) -> None:
     """A worker process: play each chunk that comes down the pipe, until it closes."""
     for other in inherited:
         other.close()
-    while True:
-        try:
-            blind, sighted, indices, seeds, settings, store = conn.recv()
-        except (EOFError, OSError):
-            return
-        try:
-            result = ("ok", play_chunk([GameTask(blind, sighted, i, s) for i, s in zip(indices, seeds)], settings, store), "")
-        except BaseException as exc:  # the parent raises it
-            result = ("error", exc, traceback.format_exc())
-        try:
-            conn.send(result)
-        except (EOFError, OSError):
-            return
-        except Exception:  # an exception that does not pickle
-            conn.send(("error", RuntimeError(repr(result[1])), result[2]))
+    try:
+        while True:
+            try:
+                blind, sighted, indices, seeds, settings, store = conn.recv()
+            except (EOFError, OSError):
+                return
+            try:
+                result = ("ok", play_chunk([GameTask(blind, sighted, i, s) for i, s in zip(indices, seeds)], settings, store), "")
+            except BaseException as exc:  # the parent raises it
+                result = ("error", exc, traceback.format_exc())
+            try:
+                conn.send(result)
+            except (EOFError, OSError):
+                return
+            except Exception:  # an exception that does not pickle
+                conn.send(("error", RuntimeError(repr(result[1])), result[2]))
+    except KeyboardInterrupt:  # Ctrl-C reaches the whole process group: the parent says so
+        return
 
 
 def run(
@@ -299,14 +341,14 @@ def run(
     if not pending:
         return
     store = None if store is None else os.fspath(store)
-    _prepare({t.blind for t in pending} | {t.sighted for t in pending}, settings)
+    by_pairing: dict[tuple[str, str], list[GameTask]] = {}
+    for pairing, tasks in groupby(pending, key=attrgetter("blind", "sighted")):
+        by_pairing.setdefault(pairing, []).extend(tasks)
+    groups = _prepare({spec for pairing in by_pairing for spec in pairing}, settings)
     # Chunks of up to 256 games spread the per-chunk costs (seeding a batch, one commit, one
     # message to the parent) thin; at least 8 chunks per worker keep the workers evenly loaded.
     size = chunk_size or max(1, min(256, len(pending) // (jobs * 8) or 1))
-    by_pairing: dict[tuple[str, str], list[GameTask]] = {}
-    for task in pending:
-        by_pairing.setdefault((task.blind, task.sighted), []).append(task)
-    work = _Work([tasks[i : i + size] for tasks in by_pairing.values() for i in range(0, len(tasks), size)], jobs)
+    work = _Work(by_pairing, size, jobs, groups)
     workers = [_Worker() for _ in range(jobs)]
     crashes: dict[GameTask, int] = {}
     # Workers fork from here: frozen, what they inherit is left alone by their collector (no
