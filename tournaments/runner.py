@@ -5,7 +5,8 @@ only on its seed — never on which worker played it, in what order, or after wh
 Bots the fast runner plays on the rules (:func:`bots.play.fast_playable`: their play is a pure
 function of their information state) are loaded once per worker and play a chunk's games of a
 pairing in one :func:`bots.play.play_games` call, which gives the same games. Each worker keeps
-to a pairing while it has games left (see :class:`_Work`).
+to a pairing while it has games left, and then to pairings whose bots share its caches (see
+:class:`_Work`).
 A worker that dies is replaced and its games are played again; a game that kills its worker twice
 is replayed alone in a probe process to find the seat at fault, which forfeits it.
 """
