@@ -229,6 +229,43 @@ def test_chunks_get_smaller_toward_the_end_and_every_game_is_taken_once():
     assert alone.take(None, set()) == games["a", "x"][:256]  # one worker: nothing to balance
 
 
+@given(st.lists(st.tuples(st.sampled_from("abcd"), st.sampled_from("xyz"), st.integers(1, 80)), min_size=1, max_size=8),
+       st.integers(1, 40), st.integers(1, 3), st.dictionaries(st.sampled_from("abcd"), st.sampled_from("GH")),
+       st.lists(st.booleans(), max_size=40))
+def test_every_game_is_handed_out_until_played_once_whatever_the_workers_do(pairings, size, workers, groups, deaths):
+    from tournaments.runner import _Work
+    from tournaments.schedule import GameTask
+
+    games = {(b, s): [GameTask(b, s, i, i) for i in range(n)] for b, s, n in pairings}
+    work = _Work(games, size, workers, groups)
+    current, running = [None] * workers, [[] for _ in range(workers)]
+    out, played, deaths = set(), [], iter(deaths)  # out: handed out and not lost since
+    while True:
+        for w in range(workers):
+            while len(running[w]) < 2:  # as the runner keeps each worker fed
+                chunk = work.take(current[w], {c for i, c in enumerate(current) if i != w})
+                if chunk is None:
+                    break
+                assert chunk and len({(t.blind, t.sighted) for t in chunk}) == 1
+                assert len(chunk) <= max(size, 2 * _Work.MIN_CHUNK) and not out & set(chunk)
+                out |= set(chunk)
+                current[w] = chunk[0].blind, chunk[0].sighted
+                running[w].append(chunk)
+        if not any(running):
+            break
+        for w in range(workers):
+            if running[w] and next(deaths, False):  # the worker dies: its games go back, one by one
+                for chunk in running[w]:
+                    for task in reversed(chunk):
+                        out.discard(task)
+                        work.put_back([task])
+                running[w] = []
+            elif running[w]:
+                played += running[w].pop(0)
+    key = lambda t: (t.blind, t.sighted, t.index)  # noqa: E731
+    assert sorted(played, key=key) == sorted((t for ts in games.values() for t in ts), key=key)
+
+
 def test_workers_play_chunks_as_they_play_single_games(tmp_path, monkeypatch):
     """A chunk mixes fast pairings (one play_games call, bots kept by the worker) with bots that
     are played game by game; its rows are those of the games played one at a time."""

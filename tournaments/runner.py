@@ -188,60 +188,65 @@ class _Work:
                  groups: dict[str, Hashable] | None = None) -> None:
         self.left = {p: deque(ts) for p, ts in tasks.items() if ts}
         self.retries: dict[tuple[str, str], deque[GameTask]] = {p: deque() for p in self.left}
+        self.count = {p: len(ts) for p, ts in self.left.items()}  # games left, both queues
         self.group = {p: (groups or {}).get(p[0], p[0]) for p in self.left}
+        self.group_count: dict[Hashable, int] = {}
         rank: dict[Hashable, int] = {}  # groups, sighted bots, blind bots: in order of first appearance
-        for blind, sighted in self.left:
-            for key in (self.group[blind, sighted], sighted, blind):
+        for (blind, sighted), group in self.group.items():
+            self.group_count[group] = self.group_count.get(group, 0) + self.count[blind, sighted]
+            for key in (group, sighted, blind):
                 rank.setdefault(key, len(rank))
-        self.order = sorted(self.left, key=lambda p: (rank[self.group[p]], rank[p[1]], rank[p[0]]))
-        self.size, self.workers, self.games = size, workers, sum(map(len, self.left.values()))
+        self.live = sorted(self.left, key=lambda p: (rank[self.group[p]], rank[p[1]], rank[p[0]]))
+        self.at = {p: i for i, p in enumerate(self.live)}
+        self.size, self.workers, self.games = size, workers, sum(self.count.values())
 
     def take(self, current: tuple[str, str] | None, others: set) -> list[GameTask] | None:
         """The next chunk for a worker that last played ``current``, while the others play
         ``others``; None when every game is taken."""
-        if self._count(current):
+        if self.count.get(current):
             return self._cut(current, front=True)
-        live = [p for p in self.order if self._count(p)]
-        free = [p for p in live if p not in others]
-        if not live:
-            return None
+        self.live = [p for p in self.live if self.count[p]]  # in order, the pairings with games left
+        free = [p for p in self.live if p not in others]
         if not free:
-            return self._cut(max(live, key=self._count), front=False)
-        mine = [p for p in free if current in self.group and self.group[p] == self.group[current]]
-        if mine:
-            at = self.order.index(current)
-            return self._cut(min(mine, key=lambda p: (abs(self.order.index(p) - at), self.order.index(p) < at)), True)
-        played = {self.group[p] for p in others if p in self.group}
+            return self._cut(max(self.live, key=self.count.__getitem__), front=False) if self.live else None
+        if current in self.group:
+            mine = [p for p in free if self.group[p] == self.group[current]]
+            if mine:
+                at = self.at[current]
+                return self._cut(min(mine, key=lambda p: (abs(self.at[p] - at), self.at[p] < at)), True)
+        played = {self.group.get(p) for p in others}
         untouched = [p for p in free if self.group[p] not in played]
-        left = {}
-        for p in live:
-            left[self.group[p]] = left.get(self.group[p], 0) + self._count(p)
-        group = max((self.group[p] for p in untouched or free), key=left.__getitem__)
+        group = max((self.group[p] for p in untouched or free), key=self.group_count.__getitem__)
         ends = [p for p in free if self.group[p] == group]
         return self._cut(ends[0] if untouched else ends[-1], True)
 
-    def _count(self, pairing: tuple[str, str] | None) -> int:
-        return len(self.left[pairing]) + len(self.retries[pairing]) if pairing in self.left else 0
-
     def _cut(self, pairing: tuple[str, str], front: bool) -> list[GameTask]:
-        if self.retries[pairing]:  # a game put back after a crash is played alone
-            self.games -= 1
-            return [self.retries[pairing].popleft()]
-        games = self.left[pairing]
-        n = self.size
-        if self.workers > 1:
-            n = min(n, max(self.MIN_CHUNK, self.games // (4 * self.workers)))
-        if len(games) - n < self.MIN_CHUNK and len(games) <= self.size:
-            n = len(games)  # no sliver left behind
-        n = min(n, len(games))
-        chunk = [games.popleft() for _ in range(n)] if front else [games.pop() for _ in range(n)][::-1]
-        self.games -= n
+        games, retries = self.left[pairing], self.retries[pairing]
+        if retries:  # a game put back after a crash is played alone
+            chunk = [retries.popleft()]
+        else:
+            n = self.size
+            if self.workers > 1:
+                n = min(n, max(self.MIN_CHUNK, self.games // (4 * self.workers)))
+            if len(games) - n < self.MIN_CHUNK and len(games) <= self.size:
+                n = len(games)  # no sliver left behind
+            n = min(n, len(games))
+            chunk = [games.popleft() for _ in range(n)] if front else [games.pop() for _ in range(n)][::-1]
+        self._counted(pairing, -len(chunk))
         return chunk
 
     def put_back(self, chunk: list[GameTask]) -> None:
         """Games of a worker that died: each is played again alone, before the rest."""
-        self.retries[_pairing(chunk)].extendleft(reversed(chunk))
-        self.games += len(chunk)
+        pairing = _pairing(chunk)
+        self.retries[pairing].extendleft(reversed(chunk))
+        self._counted(pairing, len(chunk))
+        if pairing not in self.live:
+            self.live = sorted([*self.live, pairing], key=self.at.__getitem__)
+
+    def _counted(self, pairing: tuple[str, str], games: int) -> None:
+        self.count[pairing] += games
+        self.group_count[self.group[pairing]] += games
+        self.games += games
 
 
 def _pairing(chunk: list[GameTask]) -> tuple[str, str]:
