@@ -200,13 +200,17 @@ def test_workers_keep_to_a_pairing_then_its_cache_group_then_take_what_nobody_pl
     assert work.take(("a2", "x"), set()) is None
 
 
-def test_bots_that_share_a_belief_tracker_are_one_cache_group():
+def test_bots_that_share_a_belief_tracker_are_one_cache_group(tmp_path, monkeypatch):
     from tournaments.runner import Settings, _prepare
 
-    specs = {"qmix", "maxbelief:ties=sample", "qmix:opponent_model=minimax", "random", "minimax", "no-such-bot"}
+    monkeypatch.chdir(tmp_path)
+    Path("odd.py").write_text("from bots import Bot\n\nclass Odd(Bot):\n    def cache_group(self):\n        return []\n")
+    specs = {"qmix", "maxbelief:ties=sample", "qmix:opponent_model=minimax", "random", "minimax", "no-such-bot",
+             "odd.py:Odd"}
     groups = _prepare(specs, Settings((2, 2), False, True, None))
     assert groups["qmix"] == groups["maxbelief:ties=sample"]
-    assert len({groups[s] for s in specs}) == 5  # another opponent model is another tracker
+    assert groups["odd.py:Odd"] == "odd.py:Odd" and groups["no-such-bot"] == "no-such-bot"  # unusable: its own
+    assert len({groups[s] for s in specs}) == 6  # another opponent model is another tracker
 
 
 def test_chunks_get_smaller_toward_the_end_and_every_game_is_taken_once():

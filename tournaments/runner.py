@@ -158,12 +158,15 @@ def _prepare(specs: set[str], settings: Settings) -> dict[str, Hashable]:
     the bots' cache groups (see :meth:`bots.base.Bot.cache_group`)."""
     groups: dict[str, Hashable] = {}
     for spec in sorted(specs):
+        groups[spec] = spec
         try:
             bot = bots.load(spec)
             bot.prepare(settings.game)
-            groups[spec] = bot.cache_group()
+            group = bot.cache_group()
+            hash(group)
         except Exception:  # a bot that fails here will forfeit its games in the workers
-            groups[spec] = spec
+            continue
+        groups[spec] = group
     return groups
 
 
