@@ -21,7 +21,7 @@ game seeded from its own seed exactly as in tournaments — the records equal ``
 in one batch as ``rbt match`` plays and in batches of 256 as a tournament worker plays a chunk;
 OpenSpiel's by ``state.apply_action(rng.choice(state.legal_actions()))`` until
 ``state.is_terminal()`` (in phantom tic-tac-toe a move onto a hidden mark is retried). The three
-are run in turn three times and the ratios are medians of the per-round ratios.
+are run in turn five times and the ratios are medians of the per-round ratios.
 """
 
 from __future__ import annotations
@@ -124,13 +124,13 @@ def main() -> None:
     print(f"ceiling    {statistics.median(ceilings):10.2f}           [{', '.join(f'{r:.2f}' for r in ceilings)}]"
           "   (two --jobs 1 runs at once vs one alone)")
     print(f"of ceiling {statistics.median(shares):10.0%}           [{', '.join(f'{r:.0%}' for r in shares)}]")
-    # Ours and theirs in turn, three times: the machine's speed drifts between the runs.
+    # Ours and theirs in turn, five times: the machine's speed drifts between the runs.
     whole, chunked, theirs = [], [], []
-    for _ in range(3):
+    for _ in range(5):
         whole.append(runner_random_games_per_second(args.playouts, args.playouts))
         chunked.append(runner_random_games_per_second(args.playouts, 256))
         theirs.append(openspiel_random_games_per_second(args.playouts))
-    print(f"random vs random, one process, {args.playouts} games, 3 rounds (median)")
+    print(f"random vs random, one process, {args.playouts} games, {len(whole)} rounds (median)")
     print(f"rbt play_games, one batch   {statistics.median(whole):10,.0f} games/s")
     print(f"rbt play_games, batches of 256 {statistics.median(chunked):7,.0f} games/s")
     if theirs[0] is None:
