@@ -61,9 +61,10 @@ class Bot:
         share the result."""
 
     def cache_group(self) -> Hashable:
-        """Bots that return the same value share what they compute in a process (a belief
-        tracker, say), so tournament workers keep their games together and compute it once.
-        By default the bot's spec: a bot shares with no other.
+        """Called once per tournament, in the parent process, before the workers start. Bots
+        that return the same value share what they compute in a process (a belief tracker, say),
+        so tournament workers keep their games together and compute it once. By default the
+        bot's spec: a bot shares with no other.
 
             >>> import bots
             >>> bots.load("qmix").cache_group() == bots.load("maxbelief").cache_group()

@@ -10,6 +10,7 @@ import sqlite3
 import subprocess
 import sys
 import time
+from operator import attrgetter
 from pathlib import Path
 
 import pytest
@@ -266,7 +267,7 @@ def test_every_game_is_handed_out_until_played_once_whatever_the_workers_do(pair
                 running[w] = []
             elif running[w]:
                 played += running[w].pop(0)
-    key = lambda t: (t.blind, t.sighted, t.index)  # noqa: E731
+    key = attrgetter("blind", "sighted", "index")
     assert sorted(played, key=key) == sorted((t for ts in games.values() for t in ts), key=key)
 
 
@@ -453,4 +454,5 @@ def test_a_worker_waiting_for_work_ends_quietly_on_ctrl_c():
     time.sleep(0.5)  # waiting in recv
     os.kill(worker.pid, signal.SIGINT)
     worker.join(10)
+    ours.close(), theirs.close()
     assert worker.exitcode == 0  # 1, and a traceback on stderr, if KeyboardInterrupt escaped
