@@ -195,10 +195,14 @@ def test_workers_keep_to_a_pairing_then_its_cache_group_then_take_what_nobody_pl
     assert work.take(one, {("a1", "y")}) == games["a2", "x"][:1]  # its group's pairing nearest to it
     assert work.take(("a1", "y"), {("a2", "x")}) == games["a1", "y"][1:]
     assert work.take(("a1", "y"), {("a2", "x")}) == games["a2", "x"][2:]  # none free: the back of the largest
-    work.put_back(games["c", "x"])
+    work.put_back(games["c", "x"], alone=True)
     assert work.take(None, {("a2", "x")}) == games["c", "x"]  # a game put back after a crash
     assert work.take(("a2", "x"), set()) == games["a2", "x"][1:2]
     assert work.take(("a2", "x"), set()) is None
+    unsent = _Work({one: games[one]}, size=2)
+    chunk = unsent.take(None, set())
+    unsent.put_back(chunk)  # its worker had died before it got the chunk
+    assert unsent.take(None, set()) == chunk  # back whole, not game by game
 
 
 def test_bots_that_share_a_belief_tracker_are_one_cache_group(tmp_path, monkeypatch):
@@ -263,7 +267,7 @@ def test_every_game_is_handed_out_until_played_once_whatever_the_workers_do(pair
                 for chunk in running[w]:
                     for task in reversed(chunk):
                         out.discard(task)
-                        work.put_back([task])
+                        work.put_back([task], alone=True)
                 running[w] = []
             elif running[w]:
                 played += running[w].pop(0)

@@ -97,7 +97,7 @@ def play_chunk(chunk: Sequence[GameTask], settings: Settings, store: str | None 
     transaction) and return their keys."""
     with collector_paused():  # rows and the insert, too
         rows: list[dict[str, Any]] = []
-        for _, group in groupby(chunk, key=lambda t: (t.blind, t.sighted)):
+        for _, group in groupby(chunk, key=attrgetter("blind", "sighted")):
             rows += _play_pairing(list(group), settings)
         return _stored(store, rows)
 
@@ -238,10 +238,11 @@ class _Work:
         self._counted(pairing, -len(chunk))
         return chunk
 
-    def put_back(self, chunk: list[GameTask]) -> None:
-        """Games of a worker that died: each is played again alone, before the rest."""
+    def put_back(self, chunk: list[GameTask], alone: bool = False) -> None:
+        """Games handed out and not played, back before the rest of their pairing; ``alone``:
+        a worker died playing them, so each is played again on its own."""
         pairing = _pairing(chunk)
-        self.retries[pairing].extendleft(reversed(chunk))
+        (self.retries if alone else self.left)[pairing].extendleft(reversed(chunk))
         self._counted(pairing, len(chunk))
         if pairing not in self.live:
             self.live = sorted([*self.live, pairing], key=self.at.__getitem__)
@@ -400,7 +401,7 @@ def _lost(w: _Worker, work: _Work, crashes: dict[GameTask, int], settings: Setti
             if crashes[task] > MAX_CRASHES:
                 on_done(_stored(store, [_probe(task, settings)]))
             else:
-                work.put_back([task])
+                work.put_back([task], alone=True)
     w.stop()
 
 
