@@ -6,25 +6,30 @@
 See :mod:`bots.base` for the interface and README "Write your own bot" for a complete example.
 """
 
-from bots.base import Bot, GameInfo, PolicyBot, sample, uniform_over
+from bots.base import Bot, PolicyBot, sample, uniform_over
 from bots.belief_bots import MaxBeliefBot, QMixBot
 from bots.loading import BUILTIN, BotLoadError, available, load, seats_of
 from bots.optimal import OptimalBot
+from bots.play import GameRecord, play_game, play_games
 from bots.simple import MinimaxBot, RandomBot
+from bots.single import SingleAgentEnv
 
 __all__ = [
     "BUILTIN",
     "Bot",
     "BotLoadError",
-    "GameInfo",
+    "GameRecord",
     "MaxBeliefBot",
     "MinimaxBot",
     "OptimalBot",
     "PolicyBot",
     "QMixBot",
     "RandomBot",
+    "SingleAgentEnv",
     "available",
     "load",
+    "play_game",
+    "play_games",
     "sample",
     "seats_of",
     "uniform_over",

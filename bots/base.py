@@ -3,45 +3,38 @@
     >>> import bots
     >>> bot = bots.load("qmix")
 
-Life cycle, once per game (the runner calls these; a bot never calls the env):
+A bot's life, and what it may know at each moment (the runner calls these; a bot never calls the
+env):
 
-1. ``reset(seat, rng, game)`` — before the game. ``seat`` is ``"blind"`` or ``"sighted"``, ``rng``
-   a seeded ``numpy.random.Generator`` that is the bot's only source of randomness, ``game`` the
-   public :class:`GameInfo` (window, rotate, who moves first).
-2. ``act(observation, info)`` — each time the bot is to move, with exactly what its PettingZoo agent
-   sees then: the observation dict (``"observation"`` planes and ``"action_mask"``) and its infos
-   (for the blind seat, ``info["window"]`` lists the cells sensed this turn). Return a cell 0–8.
+1. ``__init__(**params)``: once, from its spec's parameters (``qmix:opponent_model=minimax``).
+2. ``check(game)``: before games of a :class:`~rbt_arena.game.Game` are played; raise
+   :class:`~rbt_arena.errors.UnsupportedGame` if the bot cannot play that board or window.
+3. ``prepare(game)``: once per process before games of ``game``; build tables here (tournaments
+   call it before their workers start, so the workers share them).
+4. ``reset(seat, rng, game)``: before each game. ``seat`` is a :class:`~rbt_arena.game.Seat`,
+   ``rng`` a seeded :class:`numpy.random.Generator` (an :class:`~rbt_arena.streams.Rng`: the
+   bot's only source of randomness), ``game`` the public settings.
+5. ``act(observation, info)``: each time the bot is to move, with exactly what its PettingZoo
+   agent sees then: the observation dict (``"observation"`` planes and ``"action_mask"``) and its
+   infos (the blind seat's ``info["window"]`` lists the cells shown this turn). Return a cell.
 
-A sighted bot may also implement ``policy(board)`` (a probability vector over the 9 cells for a
-full text board) so that it can be an opponent model and be evaluated exactly.
+A sighted bot may also implement ``policy(board)`` (a probability per cell for a full text board)
+so that it can be an opponent model and be evaluated exactly.
 """
 
 from __future__ import annotations
 
 from bisect import bisect_right
-from dataclasses import dataclass
 from itertools import accumulate
-from typing import ClassVar, Hashable
+from typing import Any, ClassVar, Hashable
 
 import numpy as np
 
 from rbt_arena.belief import History, Observation
-from rbt_arena.rules import INDEX, board_from_text, mask_permutation
-
-SEATS = ("blind", "sighted")
-
-
-@dataclass(frozen=True)
-class GameInfo:
-    """What every bot may know before a game starts."""
-
-    window: tuple[int, int] = (2, 2)
-    rotate: bool = False
-    blind_first: bool = True
-
-    def mark(self, seat: str) -> str:
-        """``"X"`` or ``"O"``: the first mover plays X."""
-        return "X" if (seat == "blind") == self.blind_first else "O"
+from rbt_arena.game import SEATS, Game, Seat
+from rbt_arena.policies import check_distribution
+from rbt_arena.positions import INDEX, board_from_text, mask_permutation
+from rbt_arena.streams import M64, Rng, Stream
 
 
 class Bot:
@@ -50,10 +43,14 @@ class Bot:
     ``spec`` is the spec string the bot was loaded from (set by :func:`bots.load`).
     """
 
-    seats: ClassVar[tuple[str, ...]] = SEATS
+    seats: ClassVar[tuple[str, ...]] = tuple(SEATS)
     spec: str = ""
 
-    def prepare(self, game: GameInfo) -> None:
+    def check(self, game: Game) -> None:
+        """Called before games of ``game``: raise :class:`~rbt_arena.errors.UnsupportedGame` (or
+        another ``ValueError``) if this bot cannot play it. By default it plays every game."""
+
+    def prepare(self, game: Game) -> None:
         """Called once per process before games of ``game`` (optional): precompute what games
         reuse.
 
@@ -72,28 +69,29 @@ class Bot:
         """
         return self.spec
 
-    def reset(self, seat: str, rng: np.random.Generator, game: GameInfo) -> None:
+    def reset(self, seat: Seat | str, rng: np.random.Generator, game: Game) -> None:
         """Called before each game; keep the arguments (subclasses call ``super().reset``)."""
+        seat = Seat.parse(seat)
         if seat not in self.seats:
-            raise ValueError(f"{type(self).__name__} cannot sit {seat!r}; it plays {self.seats}")
+            raise ValueError(f"{type(self).__name__} cannot sit {seat.value}; it plays {', '.join(self.seats)}")
         self.seat, self.rng, self.game = seat, rng, game
 
     def act(self, observation: dict, info: dict) -> int:
-        """Called when it is this bot's turn: return a cell 0–8."""
+        """Called when it is this bot's turn: return a cell."""
         raise NotImplementedError
 
     def policy(self, board: str) -> np.ndarray | None:
-        """Sighted bots: probabilities over the 9 cells on the full ``board``, or None."""
+        """Sighted bots: probabilities over the cells on the full ``board``, or None."""
         return None
 
 
-def sample(probs: np.ndarray, rng: np.random.Generator) -> int:
+def sample(probs: np.ndarray | list[float], rng: np.random.Generator) -> int:
     """Draw a cell from ``probs`` with one uniform number from ``rng``: the first cell whose
     cumulative probability exceeds it."""
     return draw(cdf_of(probs), rng.random())
 
 
-def cdf_of(probs: np.ndarray) -> list[float]:
+def cdf_of(probs: np.ndarray | list[float]) -> list[float]:
     """Cumulative sums of a move distribution (plain floats: the same sums as ``np.cumsum``,
     faster for 9)."""
     return list(accumulate(probs.tolist() if isinstance(probs, np.ndarray) else probs))
@@ -102,30 +100,30 @@ def cdf_of(probs: np.ndarray) -> list[float]:
 def draw(cdf: list[float], u: float) -> int:
     """The cell that the uniform number ``u`` in [0, 1) picks from ``cdf`` (see :func:`sample`)."""
     cell = bisect_right(cdf, u * cdf[-1])
-    return cell if cell < 9 else 8  # u * total can round up to the total
+    return cell if cell < len(cdf) else len(cdf) - 1  # u * total can round up to the total
 
 
-def uniform_over(cells) -> np.ndarray:
-    """The uniform distribution over ``cells`` as a 9-vector."""
+def uniform_over(cells: Any, n: int = 9) -> np.ndarray:
+    """The uniform distribution over ``cells`` as an ``n``-vector."""
     cells = list(cells)
-    probs, share = [0.0] * 9, 1.0 / len(cells)
+    probs, share = [0.0] * n, 1.0 / len(cells)
     for c in cells:  # a list, then one array: several times quicker than numpy on 9 cells
         probs[c] = share
     return np.array(probs)
 
 
-def board_of(observation: dict, game: GameInfo) -> str:
+def board_of(observation: dict, game: Game) -> str:
     """The sighted seat's full board, in text form, from its observation planes."""
-    planes = observation["observation"].reshape(9, 2)
-    own, opp = game.mark("sighted"), game.mark("blind")
+    planes = observation["observation"].reshape(-1, 2)
+    own, opp = game.mark(Seat.SIGHTED), game.mark(Seat.BLIND)
     return "".join(own if p[0] else opp if p[1] else "." for p in planes)
 
 
-def window_of(observation: dict, info: dict, game: GameInfo) -> Observation:
+def window_of(observation: dict, info: dict, game: Game) -> Observation:
     """The blind seat's window this turn as ``(cells, contents over .XO)``."""
-    planes = observation["observation"].reshape(9, 4)
+    planes = observation["observation"].reshape(-1, 4)
     cells = tuple(int(c) for c in info.get("window", ()))
-    own, opp = game.mark("blind"), game.mark("sighted")
+    own, opp = game.mark(Seat.BLIND), game.mark(Seat.SIGHTED)
     return cells, "".join(own if planes[c, 0] else opp if planes[c, 1] else "." for c in cells)
 
 
@@ -134,18 +132,22 @@ class PolicyBot(Bot):
 
     Blind subclasses implement ``blind_policy(history)``: probabilities over the cells given the
     blind history ``(obs_0, a_0, ..., obs_k)`` (see :mod:`rbt_arena.belief`). Sighted subclasses
-    implement ``policy(board)``. ``act`` samples from them with the bot's generator.
+    implement ``policy(board)``. ``act`` draws the ``t``-th move of a game with the ``t``-th
+    uniform of the bot's stream (``rng.stream``, :mod:`rbt_arena.streams`); distributions are
+    checked (non-negative, finite, summing to 1), and a bad one is an error that names the bot.
 
     Exact evaluation and the optimal solver walk the bot's *information states*: by default the
     history itself. A bot whose play depends on less (a belief, the board it knows) can override
     ``info_start``/``info_next``/``info_policy`` with a compact state, so that histories that
-    lead to the same state are evaluated once.
+    lead to the same state are evaluated once. These methods must be pure functions of their
+    arguments (they must not draw from ``self.rng``).
     """
 
-    def reset(self, seat: str, rng: np.random.Generator, game: GameInfo) -> None:
+    def reset(self, seat: Seat | str, rng: np.random.Generator, game: Game) -> None:
         super().reset(seat, rng, game)
         self.history: History = ()
         self.info = self.info_start()
+        self.stream = rng.stream if isinstance(rng, Rng) else None
 
     def blind_policy(self, history: History) -> np.ndarray:
         raise NotImplementedError
@@ -154,11 +156,11 @@ class PolicyBot(Bot):
         """The information state before the first window."""
         return ()
 
-    def info_next(self, state: Hashable, action: int | None, obs: Observation) -> Hashable:
+    def info_next(self, state: Any, action: int | None, obs: Observation) -> Hashable:
         """The state after the bot's ``action`` (None before its first turn) and the next window."""
         return state + ((obs,) if action is None else (action, obs))
 
-    def info_policy(self, state: Hashable) -> np.ndarray:
+    def info_policy(self, state: Any) -> np.ndarray:
         """The move distribution in an information state."""
         return self.blind_policy(state)
 
@@ -167,7 +169,7 @@ class PolicyBot(Bot):
     whose play is unchanged by the board's symmetries: in the information state moved by a
     symmetry it plays the moved distribution. :meth:`info_image` must then map states."""
 
-    def info_image(self, state: Hashable, g: tuple[int, ...]) -> Hashable:
+    def info_image(self, state: Any, g: tuple[int, ...]) -> Hashable:
         """The information state with every cell moved by the board symmetry ``g`` (cell c to
         g[c]); used by exact evaluation to evaluate symmetric states once (see ``symmetric``)."""
         raise NotImplementedError
@@ -182,13 +184,20 @@ class PolicyBot(Bot):
                 last = item
         return state
 
+    def _draw(self, probs: Any, where: Any) -> int:
+        if self.stream is None:  # reset with a plain numpy Generator: take a stream from it
+            self.stream = Stream(int(self.rng.integers(M64, dtype=np.uint64)))
+        checked = check_distribution(probs, self.game.geometry.cells, self.spec or type(self).__name__, where)
+        return draw(cdf_of(checked), self.stream.uniform())
+
     def act(self, observation: dict, info: dict) -> int:
-        if self.seat == "sighted":
-            return sample(self.policy(board_of(observation, self.game)), self.rng)
+        if self.seat == Seat.SIGHTED:
+            board = board_of(observation, self.game)
+            return self._draw(self.policy(board), board)
         obs = window_of(observation, info, self.game)
         self.info = self.info_next(self.info, self.history[-1] if self.history else None, obs)
         self.history += (obs,)
-        cell = sample(self.info_policy(self.info), self.rng)
+        cell = self._draw(self.info_policy(self.info), self.history)
         self.history += (cell,)
         return cell
 
@@ -199,15 +208,15 @@ def marks_in(obs: Observation, mark: str) -> int:
     return sum(1 << c for c, ch in zip(cells, contents) if ch == mark)
 
 
-def next_known(own: int, seen: int, action: int | None, obs: Observation, game: GameInfo) -> tuple[int, int]:
+def next_known(own: int, seen: int, action: int | None, obs: Observation, game: Game) -> tuple[int, int]:
     """``(own, seen)`` after the blind seat's ``action`` (None before its first) and a window."""
     if action is not None:
         own |= 1 << action
-    return own, seen | marks_in(obs, game.mark("sighted"))
+    return own, seen | marks_in(obs, game.mark(Seat.SIGHTED))
 
 
 def allowed_cells(own: int, seen: int) -> np.ndarray:
-    """The cells not known to be occupied, as a boolean 9-vector (read-only)."""
+    """The cells of the 3x3 board not known to be occupied, as a boolean 9-vector (read-only)."""
     return _ALLOWED[own | seen]
 
 
@@ -221,10 +230,10 @@ def known_image(own: int, seen: int, g: tuple[int, ...]) -> tuple[int, int]:
     return perm[own], perm[seen]
 
 
-def known_board(history: History, game: GameInfo) -> tuple[int, int]:
+def known_board(history: History, game: Game) -> tuple[int, int]:
     """``(own, seen)`` masks of the blind seat: its marks and the opponent marks it has seen."""
     own = sum(1 << a for a in history[1::2])
-    opp = game.mark("sighted")
+    opp = game.mark(Seat.SIGHTED)
     seen = 0
     for obs in history[0::2]:
         seen |= marks_in(obs, opp)
@@ -232,7 +241,7 @@ def known_board(history: History, game: GameInfo) -> tuple[int, int]:
 
 
 def position(board: str) -> int:
-    """The position number of a legal text board (raises ValueError for an illegal one)."""
+    """The position number of a legal 3x3 text board (raises ValueError for an illegal one)."""
     try:
         return INDEX[board_from_text(board)]
     except KeyError:

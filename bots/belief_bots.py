@@ -1,11 +1,14 @@
-"""The paper's blind bots: ``qmix`` (Q-mixture, i.e. QMDP) and ``maxbelief`` (SPEC §4)."""
+"""The paper's blind bots: ``qmix`` (Q-mixture, i.e. QMDP) and ``maxbelief``."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from bots.base import GameInfo, PolicyBot, allowed_cells, known_image, next_known, uniform_over
+from typing import Any
+
+from bots.base import PolicyBot, allowed_cells, known_image, next_known, uniform_over
 from rbt_arena.belief import History, tracker
+from rbt_arena.game import Game, Seat
 from rbt_arena.opponents import canonical
 from rbt_arena.qvalues import check_q, maximisers, mixture_values, most_probable, q_table
 
@@ -26,7 +29,11 @@ class BeliefBot(PolicyBot):
         self.opponent_model = canonical(opponent_model)
         self.q = check_q(q)
 
-    def reset(self, seat: str, rng: np.random.Generator, game: GameInfo) -> None:
+    def check(self, game: Game) -> None:
+        game.require_classic(f"the {self.spec or type(self).__name__} bot (exact beliefs)")
+
+    def reset(self, seat: Seat | str, rng: np.random.Generator, game: Game) -> None:
+        self.check(game)
         super().reset(seat, rng, game)
         self.tracker = tracker(self.opponent_model, game.blind_first)
         self._key = (type(self).__name__, self.opponent_model, self.q, game.blind_first, self.extra_key())
@@ -36,7 +43,7 @@ class BeliefBot(PolicyBot):
         """The fully observable Q table the bot mixes (computed once per process)."""
         return q_table(self.opponent_model, self.q)
 
-    def prepare(self, game: GameInfo) -> None:
+    def prepare(self, game: Game) -> None:
         self.Q  # noqa: B018 - builds the cached table
         tracker(self.opponent_model, game.blind_first)  # and the tracker's move tables
 

@@ -1,4 +1,4 @@
-"""Spec strings: one name for a bot everywhere (CLI, configs, Python). SPEC §4.
+"""Spec strings: one name for a bot everywhere (CLI, configs, Python).
 
 ``NAME[:key=value,...]`` where NAME is a built-in name, an entry point of group
 ``rbt_arena.bots``, ``package.module:Class`` or ``path/to/file.py[:Class]``.
@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from bots.base import Bot
+from rbt_arena.errors import RBTError
 from bots.belief_bots import MaxBeliefBot, QMixBot
 from bots.optimal import OptimalBot
 from bots.simple import MinimaxBot, RandomBot
@@ -33,7 +34,7 @@ BUILTIN: dict[str, type[Bot]] = {
 GROUP = "rbt_arena.bots"
 
 
-class BotLoadError(ValueError):
+class BotLoadError(RBTError, ValueError):
     """A spec string that does not name a loadable bot; the message says why."""
 
 

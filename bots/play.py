@@ -1,15 +1,15 @@
-"""Play one game between two bots and return its record — the runner behind ``rbt match``,
+"""Play games between two bots and return their records: the runner behind ``rbt match``,
 tournaments and Monte Carlo experiments.
 
     >>> import bots
-    >>> rec = play_game(bots.load("qmix"), bots.load("random"), GameInfo(), seed=1)
-    >>> rec.reason in ("win", "draw", "illegal")
+    >>> rec = play_game(bots.load("qmix"), bots.load("random"), Game(), seed=1)
+    >>> rec.outcome.reason in (Reason.WIN, Reason.DRAW, Reason.ILLEGAL)
     True
 
-It drives :class:`rbt_arena.raw_env` directly (no wrapper stack) with the same seeding as
-``rbt_arena.env()``: the record is identical to a game played through the wrapped env.
-
-:func:`play_games` is the fast runner: a batch of seeds, the same records as ``play_game``.
+:func:`play_game` drives :class:`rbt_arena.raw_env` with game seed ``seed``: the same windows as
+``env.reset(seed=seed)``, and each bot reset with its own stream of that seed
+(:mod:`rbt_arena.streams`). :func:`play_games` is the fast runner: a batch of seeds, the same
+records as ``play_game``.
 """
 
 from __future__ import annotations
@@ -22,31 +22,39 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any, Callable, Iterator, Sequence
 
-import numpy as np
+from bots.base import Bot, PolicyBot, cdf_of, draw
+from rbt_arena.environment import check_action, raw_env
+from rbt_arena.game import Game, Outcome, Reason, Seat, State
+from rbt_arena.policies import check_distribution
+from rbt_arena.streams import Rng, belows, bot_key, bot_keys, chance_keys, uniforms
 
-from bots.base import Bot, GameInfo, PolicyBot, cdf_of, draw
-from bots.streams import MAX_SEED, draws
-from rbt_arena.env import BLIND, SIGHTED, check_action, raw_env
-from rbt_arena.rules import board_to_text, mask_of, placements, play
+__all__ = ["GameRecord", "Reason", "fast_playable", "name_of", "play_game", "play_games"]
 
 
 @dataclass
 class GameRecord:
-    """Everything needed to score and replay a game. ``winner`` is a seat name or None."""
+    """Everything needed to score and replay a game."""
 
     blind: str
     sighted: str
     seed: int
     moves: list[int] = field(default_factory=list)
     windows: list[list[int]] = field(default_factory=list)
-    reason: str = ""
-    winner: str | None = None
+    outcome: Outcome | None = None
     error: str | None = None
     duration: float = 0.0
 
     @property
+    def reason(self) -> str:
+        return "" if self.outcome is None else self.outcome.reason.value
+
+    @property
+    def winner(self) -> str | None:
+        return None if self.outcome is None or self.outcome.winner is None else self.outcome.winner.value
+
+    @property
     def blind_return(self) -> int:
-        return {None: 0, "blind": 1, "sighted": -1}[self.winner]
+        return 0 if self.outcome is None else self.outcome.blind_return
 
     def to_dict(self) -> dict[str, Any]:
         return {"blind": self.blind, "sighted": self.sighted, "seed": self.seed, "moves": list(self.moves),
@@ -58,17 +66,12 @@ class MoveTimeout(Exception):
     pass
 
 
-def seeds(seed: int) -> tuple[int, np.random.Generator, np.random.Generator]:
-    """The env seed and the two bots' generators of game seed ``seed``."""
-    env_ss, blind_ss, sighted_ss = np.random.SeedSequence(seed).spawn(3)
-    return (
-        int(env_ss.generate_state(1, np.uint64)[0] >> np.uint64(1)),
-        np.random.default_rng(blind_ss),
-        np.random.default_rng(sighted_ss),
-    )
+def name_of(bot: Bot) -> str:
+    """A bot's name in records and in the key of its stream: its spec, else its class name."""
+    return bot.spec or type(bot).__name__
 
 
-def _on_alarm(signum, frame):
+def _on_alarm(signum: int, frame: Any) -> None:
     raise MoveTimeout
 
 
@@ -103,86 +106,83 @@ def call_with_timeout(fn: Callable[[], Any], timeout: float | None, interrupt: b
     return result
 
 
-_ENVS: dict[GameInfo, raw_env] = {}
+_ENVS: dict[Game, raw_env] = {}
 
 
-def _env(game: GameInfo) -> raw_env:
+def _env(game: Game) -> raw_env:
     if game not in _ENVS:
-        _ENVS[game] = raw_env(window=game.window, rotate=game.rotate, blind_first=game.blind_first)
+        _ENVS[game] = raw_env.for_game(game)
     return _ENVS[game]
 
 
-def play_game(
-    blind: Bot, sighted: Bot, game: GameInfo, seed: int, move_timeout: float | None = None
-) -> GameRecord:
+def play_game(blind: Bot, sighted: Bot, game: Game, seed: int, move_timeout: float | None = None) -> GameRecord:
     """Play one game; a bot that raises, returns a non-cell or runs out of time forfeits."""
     start = time.perf_counter()
-    env_seed, blind_rng, sighted_rng = seeds(seed)
-    record = GameRecord(blind.spec or type(blind).__name__, sighted.spec or type(sighted).__name__, seed)
+    record = GameRecord(name_of(blind), name_of(sighted), seed)
     env = _env(game)
-    env.reset(seed=env_seed)
-    players = {BLIND: blind, SIGHTED: sighted}
+    env.reset(seed=seed)
+    players = {Seat.BLIND: blind, Seat.SIGHTED: sighted}
     interrupt = bool(move_timeout) and _can_interrupt()
-    seat_of = {BLIND: "blind", SIGHTED: "sighted"}
+    current = Seat.BLIND
     try:
-        for agent, rng in ((BLIND, blind_rng), (SIGHTED, sighted_rng)):
-            current = agent
-            players[agent].reset(seat_of[agent], rng, game)
-        while env.reason is None:
-            current = env.agent_selection
+        for current, bot in players.items():
+            bot.reset(current, Rng(bot_key(seed, current.value, name_of(bot))), game)
+        while env.state.outcome is None:
+            current = Seat.parse(env.agent_selection)
             bot = players[current]
-            obs, info = env.observe(current), dict(env.infos[current])
+            obs, info = env.observe(current.agent), dict(env.infos[current.agent])
             move = call_with_timeout(lambda: bot.act(obs, info), move_timeout, interrupt)
-            env.step(check_action(f"{seat_of[current]} bot {record.blind if current == BLIND else record.sighted}", move))
+            env.step(check_action(f"{current.value} bot {name_of(bot)}", move, game.geometry.cells))
     except (Exception, SystemExit) as exc:  # any bot fault ends only this game
-        _forfeit(record, seat_of[current], exc, move_timeout)
-    else:
-        record.reason = env.reason
-        record.winner = None if env.winner is None else seat_of[env.winner]
-    record.moves = list(env.moves)
-    record.windows = [list(w) for w in env.windows]
+        env.state.forfeit(current)
+        record.error = _fault(current, exc, move_timeout)
+    record.outcome = env.state.outcome
+    record.moves = list(env.state.moves)
+    record.windows = [list(w) for w in env.state.windows]
     record.duration = time.perf_counter() - start
     return record
 
 
-def _forfeit(record: GameRecord, seat: str, exc: BaseException, move_timeout: float | None) -> None:
-    """``seat`` loses the game by a fault: ``exc`` raised while it was to move."""
-    record.reason = "forfeit"
-    record.winner = "sighted" if seat == "blind" else "blind"
+def _fault(seat: Seat, exc: BaseException, move_timeout: float | None) -> str:
+    """The stored error of a forfeit by ``seat``: ``exc`` was raised while it was to move."""
     if isinstance(exc, MoveTimeout):
-        record.error = f"{seat} bot exceeded the move time limit of {move_timeout} s"
-    else:
-        record.error = f"{seat} bot failed: {type(exc).__name__}: {exc}"
+        return f"{seat.value} bot exceeded the move time limit of {move_timeout} s"
+    return f"{seat.value} bot failed: {type(exc).__name__}: {exc}"
 
 
 # --- the fast runner ----------------------------------------------------------------------
 
 
-def play_games(
-    blind: Bot, sighted: Bot, game: GameInfo, seeds: Sequence[int], move_timeout: float | None = None
-) -> list[GameRecord]:
+def play_games(blind: Bot, sighted: Bot, game: Game, seeds: Sequence[int], move_timeout: float | None = None
+               ) -> list[GameRecord]:
     """Play one game per seed: the same records as ``[play_game(blind, sighted, game, s,
     move_timeout) for s in seeds]`` (durations aside), many times faster when both bots are
     :class:`~bots.base.PolicyBot`\\ s that keep its ``act``.
 
         >>> import bots
-        >>> recs = play_games(bots.load("random"), bots.load("random"), GameInfo(), range(100))
-        >>> recs[7].moves == play_game(bots.load("random"), bots.load("random"), GameInfo(), 7).moves
+        >>> recs = play_games(bots.load("random"), bots.load("random"), Game(), range(100))
+        >>> recs[7].moves == play_game(bots.load("random"), bots.load("random"), Game(), 7).moves
         True
 
-    Such games are played on the rules directly: the bots' information states and move
+    Such games are played on the game model directly: the bots' information states and move
     distributions are memoized per bot (``info_next``, ``info_policy`` and ``policy`` must be
-    pure functions, as exact evaluation already assumes) and the moves drawn from the seeded
-    generators that ``play_game`` would give them (:mod:`bots.streams`). Any other bot, or a seed
-    outside ``[0, 2**128)``, is played by :func:`play_game`.
+    pure functions, as exact evaluation already assumes) and the moves drawn from the bots'
+    streams, computed for the whole batch at once (:mod:`rbt_arena.streams`). Any other bot is
+    played by :func:`play_game`.
     """
     seeds = list(seeds)
-    seats = _Seat.of(blind, "blind", game), _Seat.of(sighted, "sighted", game)
-    if None in seats or blind is sighted or not all(type(s) is int and 0 <= s < MAX_SEED for s in seeds):
+    seats = _Seat.of(blind, Seat.BLIND, game), _Seat.of(sighted, Seat.SIGHTED, game)
+    if seats[0] is None or seats[1] is None or blind is sighted:
         return [play_game(blind, sighted, game, s, move_timeout) for s in seeds]
-    table = _Table(*seats, game, move_timeout)
+    table = _Table(seats[0], seats[1], game, move_timeout)
+    if not seeds:
+        return []
+    turns = (game.geometry.cells + 1) // 2  # the most moves either seat makes
+    spots = belows(chance_keys(seeds), len(game.placements), turns).tolist()
+    blind_u = uniforms(bot_keys(seeds, Seat.BLIND.value, table.names[0]), turns).tolist()
+    sighted_u = uniforms(bot_keys(seeds, Seat.SIGHTED.value, table.names[1]), turns).tolist()
     with collector_paused():
-        return [table.play(seed, *rows) for seed, *rows in zip(seeds, *draws(seeds, len(table.spots)))]
+        return [table.play(*args) for args in zip(seeds, spots, blind_u, sighted_u)]
 
 
 @contextmanager
@@ -217,98 +217,92 @@ class _Seat:
 
     def __init__(self, bot: PolicyBot) -> None:
         self.bot = bot
+        self.start: Any = None  # the information state before the first window
         # blind: (state, own last move, placement, own and opponent marks in it) -> (state, cdf)
         self.steps: dict[tuple, tuple[Any, list[float]]] = {}
         self.cdfs: dict[Any, list[float]] = {}  # blind: per information state; sighted: per
         # (blind seat's marks, sighted seat's marks)
 
     @staticmethod
-    def of(bot: Bot, seat: str, game: GameInfo) -> _Seat | None:
+    def of(bot: Bot, seat: Seat, game: Game) -> _Seat | None:
         """The bot's seat, reset for ``game``; None if the fast runner cannot play it."""
         if not fast_playable(bot):
             return None
         try:
-            bot.reset(seat, _NoRandom(), game)
-            start = bot.info_start()
+            bot.reset(seat, _NoRandom(), game)  # type: ignore[arg-type]
+            start = bot.info_start()  # type: ignore[attr-defined]
         except Exception:
             return None  # play_game records the forfeit
-        found = bot.__dict__.setdefault("_fast_seats", {}).setdefault((seat, game), _Seat(bot))
-        found.start = start  # the information state before the first window
+        found = bot.__dict__.setdefault("_fast_seats", {}).setdefault((seat, game), _Seat(bot))  # type: ignore[arg-type]
+        found.start = start
         return found
+
+    def _cdf(self, probs: Any, where: Any) -> list[float]:
+        bot = self.bot
+        return cdf_of(check_distribution(probs, bot.game.geometry.cells, name_of(bot), where))
 
     def blind_step(self, key: tuple, obs: tuple) -> tuple[Any, list[float]]:
         """The information state after transition ``key`` (``obs`` its window) and its cdf."""
         state = self.bot.info_next(key[0], key[1], obs)
         cdf = self.cdfs.get(state)
         if cdf is None:
-            cdf = self.cdfs[state] = cdf_of(self.bot.info_policy(state))
+            cdf = self.cdfs[state] = self._cdf(self.bot.info_policy(state), state)
         found = self.steps[key] = (state, cdf)
         return found
 
-    def sighted_cdf(self, blind: int, sighted: int, game: GameInfo) -> list[float]:
-        """The cdf on the board where the seats have these marks."""
-        x, o = (blind, sighted) if game.blind_first else (sighted, blind)
-        cdf = self.cdfs[blind, sighted] = cdf_of(self.bot.policy(board_to_text(x, o)))
+    def sighted_cdf(self, state: State) -> list[float]:
+        """The cdf on the state's board."""
+        board = state.board_text()
+        cdf = self.cdfs[state.blind, state.sighted] = self._cdf(self.bot.policy(board), board)
         return cdf
 
 
 class _Table:
-    """Two seats and a game: plays seeded games on the rules (see :func:`play_games`)."""
+    """Two seats and a game: plays seeded games on the game model (see :func:`play_games`)."""
 
-    def __init__(self, blind: _Seat, sighted: _Seat, game: GameInfo, move_timeout: float | None) -> None:
+    def __init__(self, blind: _Seat, sighted: _Seat, game: Game, move_timeout: float | None) -> None:
         self.blind, self.sighted, self.game, self.move_timeout = blind, sighted, game, move_timeout
-        self.names = tuple(s.bot.spec or type(s.bot).__name__ for s in (blind, sighted))
-        self.spots = [(cells, mask_of(cells)) for cells in placements(game.window, game.rotate)]
+        self.names = name_of(blind.bot), name_of(sighted.bot)
         self.interrupt = bool(move_timeout) and _can_interrupt()
 
     def _timed(self, fn: Callable[[], Any]) -> Any:
         return call_with_timeout(fn, self.move_timeout, self.interrupt)
 
-    def play(self, seed: int, spot_draws: list[int], blind_draws: list[float], sighted_draws: list[float]) -> GameRecord:
-        """One game, given the draws of its three generators (see :func:`bots.streams.draws`)."""
+    def play(self, seed: int, spots: list[int], blind_u: list[float], sighted_u: list[float]) -> GameRecord:
+        """One game, given its chance draws and the bots' uniforms (see :func:`play_games`)."""
         start = time.perf_counter()
-        spot_draws, blind_draws, sighted_draws = iter(spot_draws), iter(blind_draws), iter(sighted_draws)
-        blind, sighted, spots = self.blind, self.sighted, self.spots
+        blind, sighted, masks = self.blind, self.sighted, self.game.placement_masks
+        state = State(self.game)
         record = GameRecord(*self.names, seed)
-        moves, windows = record.moves, record.windows
-        mine = theirs = 0  # the blind seat's marks and the sighted seat's
-        blind_turn = self.game.blind_first
-        state, last = blind.start, None
+        info, last = blind.start, None
+        turn = 0  # the blind seat's turns so far
+        other = 0  # the sighted seat's
         try:
-            while True:
-                if blind_turn:
-                    p = next(spot_draws)
-                    cells, wmask = spots[p]
-                    windows.append(list(cells))
-                    key = (state, last, p, mine & wmask, theirs & wmask)
+            while state.outcome is None:
+                if state.to_move is Seat.BLIND:
+                    p = spots[turn]
+                    state.sense(p)
+                    key = (info, last, p, state.blind & masks[p], state.visible)
                     found = blind.steps.get(key)
                     if found is None:
-                        obs = (cells, _window_contents(cells, mine, theirs, self.game))
+                        obs = (state.window, state.window_contents())
                         found = self._timed(lambda: blind.blind_step(key, obs))
-                    state, cdf = found
-                    last = cell = draw(cdf, next(blind_draws))
-                    moves.append(cell)
-                    mine, reason = play(mine, theirs, cell)
+                    info, cdf = found
+                    last = draw(cdf, blind_u[turn])
+                    turn += 1
+                    state.move(last)
                 else:
-                    cdf = sighted.cdfs.get((mine, theirs))
+                    cdf = sighted.cdfs.get((state.blind, state.sighted))
                     if cdf is None:
-                        cdf = self._timed(lambda: sighted.sighted_cdf(mine, theirs, self.game))
-                    cell = draw(cdf, next(sighted_draws))
-                    moves.append(cell)
-                    theirs, reason = play(theirs, mine, cell)
-                if reason is not None:
-                    break
-                blind_turn = not blind_turn
+                        cdf = self._timed(lambda: sighted.sighted_cdf(state))
+                    cell = draw(cdf, sighted_u[other])
+                    other += 1
+                    state.move(cell)
         except (Exception, SystemExit) as exc:
-            _forfeit(record, "blind" if blind_turn else "sighted", exc, self.move_timeout)
-        else:
-            seat, other = ("blind", "sighted") if blind_turn else ("sighted", "blind")
-            record.reason, record.winner = reason, {"win": seat, "illegal": other, "draw": None}[reason]
+            seat = state.to_move or Seat.BLIND
+            state.forfeit(seat)
+            record.error = _fault(seat, exc, self.move_timeout)
+        record.outcome, record.moves = state.outcome, state.moves
+        record.windows = [list(w) for w in state.windows]
         record.duration = time.perf_counter() - start
         return record
-
-
-def _window_contents(cells: tuple[int, ...], own: int, other: int, game: GameInfo) -> str:
-    """What the blind seat sees in a window, over ``.XO`` (as :func:`bots.base.window_of` reads it)."""
-    mine, theirs = game.mark("blind"), game.mark("sighted")
-    return "".join(mine if own >> c & 1 else theirs if other >> c & 1 else "." for c in cells)

@@ -1,57 +1,50 @@
-"""The two bots that need no belief: ``random`` and ``minimax`` (SPEC §4)."""
+"""The two bots that need no belief: ``random`` (any board) and ``minimax`` (the 3x3 board)."""
 
 from __future__ import annotations
+
+from typing import Any
 
 import numpy as np
 
 from bots.base import PolicyBot, known_board, known_image, next_known, position, uniform_over
 from rbt_arena import minimax
+from rbt_arena.game import Game
 from rbt_arena.opponents import policy_table
-from rbt_arena.rules import FULL, cells_of
 
 
 class KnownBoardBot(PolicyBot):
     """A blind bot whose move depends only on the board it knows: its information state is
     ``(own marks, seen opponent marks)`` as bit masks."""
 
-    def info_image(self, state, g):
+    def info_image(self, state: Any, g: tuple[int, ...]) -> tuple[int, int]:
         return known_image(*state, g)
 
-    def info_start(self):
+    def info_start(self) -> tuple[int, int]:
         return (0, 0)
 
-    def info_next(self, state, action, obs):
+    def info_next(self, state: Any, action: int | None, obs: Any) -> tuple[int, int]:
         return next_known(*state, action, obs, self.game)
 
-    def blind_policy(self, history) -> np.ndarray:
+    def blind_policy(self, history: Any) -> np.ndarray:
         return self.info_policy(known_board(history, self.game))
 
 
-class TableBot(KnownBoardBot):
-    """A known-board bot whose sighted play is the opponent-model table ``TABLE``."""
-
-    TABLE = ""
-
-    def prepare(self, game):
-        policy_table(self.TABLE)  # built once, before tournament workers fork
-
-    def policy(self, board: str) -> np.ndarray:
-        return policy_table(self.TABLE)[position(board)].copy()
-
-
-class RandomBot(TableBot):
-    """Uniform over its action mask, in either seat."""
+class RandomBot(KnownBoardBot):
+    """Uniform over its action mask, in either seat, on any board."""
 
     symmetric = True
-    TABLE = "uniform"
 
-    def info_policy(self, state) -> np.ndarray:
+    def info_policy(self, state: Any) -> np.ndarray:
         own, seen = state
-        return uniform_over(cells_of(FULL & ~(own | seen)))
+        geometry = self.game.geometry
+        return uniform_over(geometry.cells_of(geometry.full & ~(own | seen)), geometry.cells)
+
+    def policy(self, board: str) -> np.ndarray:
+        return uniform_over([c for c, ch in enumerate(board) if ch == "."], len(board))
 
 
-class MinimaxBot(TableBot):
-    """Perfect tic-tac-toe play on the board it knows.
+class MinimaxBot(KnownBoardBot):
+    """Perfect tic-tac-toe play on the board it knows (the 3x3 board only).
 
     Sighted: perfect play on the true board (quicker wins, slower losses), uniform among equally
     good moves; this is also the ``minimax`` opponent model. Blind: the same search on its known
@@ -59,7 +52,15 @@ class MinimaxBot(TableBot):
     """
 
     symmetric = True
-    TABLE = "minimax"  # the search of every legal position, which the blind seat's search reuses
 
-    def info_policy(self, state) -> np.ndarray:
+    def check(self, game: Game) -> None:
+        game.require_classic("the minimax bot")
+
+    def prepare(self, game: Game) -> None:
+        policy_table("minimax")  # the search of every legal position, built before workers fork
+
+    def info_policy(self, state: Any) -> np.ndarray:
         return uniform_over(minimax.best_moves(*state))
+
+    def policy(self, board: str) -> np.ndarray:
+        return policy_table("minimax")[position(board)].copy()

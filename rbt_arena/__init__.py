@@ -1,24 +1,28 @@
-"""RBT Arena: Reconnaissance Blind TicTacToe for PettingZoo, with exact beliefs and bots.
+"""RBT Arena: Reconnaissance Blind TicTacToe for PettingZoo, with exact beliefs and exact engines.
 
     >>> import rbt_arena
     >>> env = rbt_arena.env(window="2x2")
 
-See ``SPEC.md`` §1–§3 for the rules. Heavy pieces (beliefs, Q-values) load on first use.
+:mod:`rbt_arena.game` holds the rules (``docs/rules.md`` explains them); :mod:`rbt_arena.environment` is
+the PettingZoo environment. Beliefs, Q-values, the solver and exact evaluation are in their own
+modules; the env (and PettingZoo with it) loads on first use, so commands that do not need it
+start quickly.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-from rbt_arena.env import BLIND, SIGHTED, env, raw_env
+from rbt_arena.errors import RBTError
+from rbt_arena.game import AGENTS, SEATS, Game, Outcome, Reason, Seat, State
 
-__version__ = "0.1.0"
-__all__ = ["BLIND", "SIGHTED", "SingleAgentEnv", "env", "raw_env"]
+__version__ = "0.2.0"
+__all__ = ["AGENTS", "SEATS", "Game", "Outcome", "RBTError", "Reason", "Seat", "State", "env", "raw_env"]
 
 
 def __getattr__(name: str) -> Any:
-    if name == "SingleAgentEnv":
-        from rbt_arena.single import SingleAgentEnv
+    if name in ("env", "raw_env"):
+        from rbt_arena import environment as module
 
-        return SingleAgentEnv
+        return getattr(module, name)
     raise AttributeError(f"module 'rbt_arena' has no attribute {name!r}")

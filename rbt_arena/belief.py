@@ -1,4 +1,4 @@
-"""Exact beliefs of the blind seat over full boards (the paper's Eq. belief_update, SPEC §3).
+"""Exact beliefs of the blind seat over full boards (the paper's belief update, Eq. 2).
 
 A belief is a pair of arrays: position numbers (see :mod:`rbt_arena.rules`) and probabilities.
 Because the window placement is drawn independently of the board and is itself observed, one
@@ -21,20 +21,17 @@ from typing import Sequence
 
 import numpy as np
 
+from rbt_arena.errors import ImpossibleObservation, InvalidValue
+from rbt_arena.game import MARKS
 from rbt_arena.opponents import canonical, policy_table
-from rbt_arena.rules import (
-    CELLS, CHILD, MARKS, ONGOING, OUTCOME, POSITIONS, WINDOW_CODE, board_to_text, code_texts,
-    position_permutation,
+from rbt_arena.positions import (
+    CELLS, CHILD, ONGOING, OUTCOME, POSITIONS, WINDOW_CODE, board_to_text, code_texts, position_permutation,
 )
 
 Observation = tuple[tuple[int, ...], str]
 History = tuple  # (Observation, int, Observation, int, ..., Observation)
 
 _CODE = {ch: i for i, ch in enumerate(MARKS)}
-
-
-class ImpossibleObservation(ValueError):
-    """A window shows contents that no board of the belief has: the history has probability 0."""
 
 
 @dataclass(eq=False)
@@ -148,7 +145,7 @@ def observe(belief: Belief, cells: Sequence[int], contents: str) -> Belief:
     """Keep the states whose ``cells`` hold ``contents`` (over ``.XO``), renormalised."""
     cells = list(cells)
     if len(contents) != len(cells) or set(contents) - set(MARKS):
-        raise ValueError(
+        raise InvalidValue(
             f"window contents must be {len(cells)} characters over '.XO' for cells {cells}, "
             f"got {contents!r}"
         )
@@ -224,7 +221,7 @@ def posterior(
     """
     expected = len(blind_moves) + (0 if blind_first else 1)
     if len(windows) != expected:
-        raise ValueError(
+        raise InvalidValue(
             f"expected {expected} windows for {len(blind_moves)} blind moves "
             f"(blind_first={blind_first}), got {len(windows)}"
         )

@@ -1,88 +1,105 @@
-"""Exact evaluation: the outcome distribution of a blind bot against a sighted bot (SPEC §6).
+"""Exact evaluation: the outcome distribution of a blind policy against a sighted policy.
 
-Every chance outcome is enumerated — window placements, the sighted seat's moves under its
-policy, and the blind bot's tie-breaks — so the numbers are exact, not sampled.
+Every chance outcome is enumerated (window placements, the sighted seat's moves under its
+policy, and the blind player's tie-breaks), so the numbers are exact, not sampled.
 
     >>> import bots
-    >>> ev = evaluate(bots.load("qmix"), bots.load("random"), window=(2, 2))
-    >>> round(ev.win + ev.draw + ev.loss + ev.illegal, 12)
-    1.0
+    >>> ev = evaluate(bots.load("qmix"), bots.load("random"), Game(window=(2, 2)))
+    >>> round(ev.expected_return, 6)
+    0.802862
 
-The evaluator walks the blind bot's information states (:class:`bots.PolicyBot`: by default the
-history, for the built-in bots a belief or the board it knows). From an information state the
-outcome is linear in the distribution over true boards, so the evaluator memoises one outcome
-row per (information state, true board). When the blind bot declares itself ``symmetric`` and the
-sighted policy is unchanged by a board symmetry that also keeps the window placements (checked at
-every position), an information state and its mirror images share one memo entry.
+The evaluator walks the blind player's information states (:mod:`rbt_arena.policies`). From an
+information state the outcome is linear in the distribution over true boards, so it memoises
+one outcome row per (information state, true board). When the blind player declares itself
+``symmetric`` and the sighted policy is unchanged by a board symmetry that also keeps the window
+placements (checked at every position), an information state and its mirror images share one
+memo entry.
 """
 
 from __future__ import annotations
 
-import argparse
-import json
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from bots.base import Bot, GameInfo, PolicyBot
-from rbt_arena.errors import UserError
 from rbt_arena.belief import group_by_window
-from rbt_arena.rules import (
-    CHILD, DEPTH, DRAW, N_POSITIONS, ONGOING, OUTCOME, POSITIONS, SYMMETRIES, board_to_text, placements,
-    position_permutation, window_symmetries, window_text,
+from rbt_arena.errors import NotEvaluable
+from rbt_arena.game import Game, Outcome, Seat
+from rbt_arena.policies import check_distribution, name_of
+from rbt_arena.positions import (
+    CHILD, DEPTH, DRAWS, GOES_ON, ILLEGAL, N_POSITIONS, ONGOING, OUTCOME, POSITIONS, RESULT, SYMMETRIES, WINS,
+    board_to_text, position_permutation, window_symmetries,
 )
+from rbt_arena.streams import Rng
 
-WIN, DRAW_, LOSS, ILLEGAL = range(4)
-
-
-class NotEvaluable(UserError):
-    """The bot does not expose the move distribution that exact evaluation needs."""
+COLUMNS = (Outcome.BLIND_WINS, Outcome.SIGHTED_WINS, Outcome.DRAW, Outcome.BLIND_ILLEGAL, Outcome.SIGHTED_ILLEGAL)
+"""The outcomes of exact play (no forfeits), in the order of the evaluator's rows."""
+_BW, _SW, _DR, _BI, _SI = range(5)
 
 
 @dataclass(frozen=True)
 class Evaluation:
-    """Exact probabilities from the blind seat's view; ``illegal`` is the blind seat's own
-    illegal moves (a sighted illegal move counts as a blind win)."""
+    """Exact outcome probabilities; ``win``, ``draw``, ``loss`` and ``illegal`` are the blind
+    seat's view (a sighted illegal move is a blind win, ``illegal`` is the blind seat's own)."""
 
-    win: float
+    blind_wins: float
+    sighted_wins: float
     draw: float
-    loss: float
-    illegal: float
+    blind_illegal: float
+    sighted_illegal: float
     nodes: int = 0
+    """Information states evaluated (up to symmetry)."""
+
+    @property
+    def win(self) -> float:
+        return self.blind_wins + self.sighted_illegal
+
+    @property
+    def loss(self) -> float:
+        return self.sighted_wins
+
+    @property
+    def illegal(self) -> float:
+        return self.blind_illegal
 
     @property
     def expected_return(self) -> float:
         return self.win - self.loss - self.illegal
 
+    def probability(self, outcome: Outcome) -> float:
+        """The probability of one outcome (0 for forfeits)."""
+        return dict(zip(COLUMNS, self.row)).get(outcome, 0.0)
+
+    @property
+    def row(self) -> tuple[float, ...]:
+        return self.blind_wins, self.sighted_wins, self.draw, self.blind_illegal, self.sighted_illegal
+
     def to_dict(self) -> dict[str, float]:
+        """The documented JSON form (``rbt evaluate --json``)."""
         return {"expected_return": self.expected_return, "win": self.win, "draw": self.draw,
                 "loss": self.loss, "illegal": self.illegal}
 
 
-def _check(blind: Bot, sighted: Bot) -> None:
-    name = lambda b: b.spec or type(b).__name__
-    if "blind" not in blind.seats:
-        raise UserError(f"bot {name(blind)!r} cannot sit blind; it plays {', '.join(blind.seats)}")
-    if "sighted" not in sighted.seats:
-        raise UserError(f"bot {name(sighted)!r} cannot sit sighted; it plays {', '.join(sighted.seats)}")
-    if not isinstance(blind, PolicyBot) or type(blind).blind_policy is PolicyBot.blind_policy:
-        raise NotEvaluable(
-            f"bot {name(blind)!r} cannot be evaluated exactly: it does not expose its move "
-            "distribution (subclass bots.PolicyBot and implement blind_policy)")
-    if sighted.policy("." * 9) is None:
-        raise NotEvaluable(
-            f"bot {name(sighted)!r} cannot be evaluated exactly as the sighted seat: its "
-            "policy(board) returns None")
+def check_evaluable(blind: Any, sighted: Any) -> None:
+    """Raise :class:`~rbt_arena.errors.NotEvaluable` unless ``blind`` exposes its information-state
+    policy and ``sighted`` its board policy."""
+    if not all(callable(getattr(blind, m, None)) for m in ("info_start", "info_next", "info_policy")):
+        raise NotEvaluable(f"bot {name_of(blind)!r} cannot be evaluated exactly: it does not expose its move "
+                           "distribution (subclass bots.PolicyBot and implement blind_policy)")
+    if not callable(getattr(sighted, "policy", None)) or sighted.policy("." * 9) is None:
+        raise NotEvaluable(f"bot {name_of(sighted)!r} cannot be evaluated exactly as the sighted seat: its "
+                           "policy(board) returns None")
 
 
 class _Evaluator:
-    def __init__(self, blind: PolicyBot, sighted: Bot, game: GameInfo, symmetry: bool = True) -> None:
+    def __init__(self, blind: Any, sighted: Any, game: Game, symmetry: bool = True) -> None:
         self.blind, self.sighted, self.game = blind, sighted, game
-        self.placements = placements(game.window, game.rotate)
+        self.placements = game.placements
         self.pi = np.zeros((N_POSITIONS, 9))
         self.known = np.zeros(N_POSITIONS, dtype=bool)
         self.memo: dict[Any, dict[int, np.ndarray]] = {}  # representative state -> board -> row
+        self.moves: dict[Any, np.ndarray] = {}  # information state -> checked distribution
         self.symmetries = self._symmetries() if symmetry else []
         self.rep: dict[Any, tuple[Any, np.ndarray | None]] = {}  # state -> (representative, board map)
 
@@ -94,7 +111,7 @@ class _Evaluator:
         turns = np.flatnonzero((OUTCOME == ONGOING) & (DEPTH % 2 == sighted_parity))
         pi = self.policy(turns)
         out = []
-        for g in window_symmetries(self.game.window, self.game.rotate):
+        for g in window_symmetries(self.game):
             perm = position_permutation(g)
             if g != SYMMETRIES[0] and np.allclose(self.policy(perm[turns])[:, list(g)], pi, rtol=0, atol=1e-12):
                 out.append((g, perm))
@@ -115,11 +132,18 @@ class _Evaluator:
         return found
 
     def policy(self, positions: np.ndarray) -> np.ndarray:
-        """The sighted policy at ``positions`` (asked of the bot once per position)."""
+        """The sighted policy at ``positions`` (asked of the player once per position)."""
         for s in positions[~self.known[positions]]:
-            self.pi[s] = np.asarray(self.sighted.policy(board_to_text(*POSITIONS[s])), dtype=float)
+            board = board_to_text(*POSITIONS[s])
+            self.pi[s] = check_distribution(self.sighted.policy(board), 9, name_of(self.sighted), board)
             self.known[s] = True
         return self.pi[positions]
+
+    def blind_moves(self, state: Any) -> np.ndarray:
+        found = self.moves.get(state)
+        if found is None:
+            found = self.moves[state] = check_distribution(self.blind.info_policy(state), 9, name_of(self.blind), state)
+        return found
 
     def node(self, state: Any, states: np.ndarray) -> np.ndarray:
         """Outcome probabilities (one row per true board in ``states``) from a blind turn in
@@ -139,41 +163,38 @@ class _Evaluator:
         return np.array([table[s] for s in keys])
 
     def expand(self, state: Any, states: np.ndarray) -> np.ndarray:
-        out = np.zeros((len(states), 4))
-        moves = self.blind.info_policy(state)
+        out = np.zeros((len(states), 5))
+        moves = self.blind_moves(state)
         for a in np.flatnonzero(moves):
             p = moves[a]
-            after = CHILD[states, a]
-            ok = after >= 0
-            ended = OUTCOME[np.where(ok, after, 0)]
-            out[~ok, ILLEGAL] += p
-            out[ok & (ended != ONGOING) & (ended != DRAW), WIN] += p
-            out[ok & (ended == DRAW), DRAW_] += p
-            live = np.flatnonzero(ok & (ended == ONGOING))
+            result = RESULT[states, a]
+            out[result == ILLEGAL, _BI] += p
+            out[result == WINS, _BW] += p
+            out[result == DRAWS, _DR] += p
+            live = np.flatnonzero(result == GOES_ON)
             if live.size:
-                out[live] += p * self.reply(state, int(a), after[live])
+                out[live] += p * self.reply(state, int(a), CHILD[states[live], a])
         return out
 
     def reply(self, state: Any, action: int | None, states: np.ndarray) -> np.ndarray:
         """Rows per board in ``states``, the sighted seat to move, then the next window."""
         pi = self.policy(states)
-        replies = CHILD[states]
-        out = np.zeros((len(states), 4))
-        legal = (replies >= 0) & (pi > 0)
-        ended = OUTCOME[np.where(legal, replies, 0)]
-        out[:, WIN] = np.where((replies < 0) & (pi > 0), pi, 0).sum(axis=1)  # sighted illegal move
-        out[:, DRAW_] = np.where(legal & (ended == DRAW), pi, 0).sum(axis=1)
-        out[:, LOSS] = np.where(legal & (ended != ONGOING) & (ended != DRAW), pi, 0).sum(axis=1)
-        rows, cols = np.nonzero(legal & (ended == ONGOING))
+        result = RESULT[states]
+        out = np.zeros((len(states), 5))
+        played = pi > 0
+        out[:, _SI] = np.where(played & (result == ILLEGAL), pi, 0).sum(axis=1)
+        out[:, _DR] = np.where(played & (result == DRAWS), pi, 0).sum(axis=1)
+        out[:, _SW] = np.where(played & (result == WINS), pi, 0).sum(axis=1)
+        rows, cols = np.nonzero(played & (result == GOES_ON))
         if rows.size:
-            nxt, inverse = np.unique(replies[rows, cols], return_inverse=True)
+            nxt, inverse = np.unique(CHILD[states][rows, cols], return_inverse=True)
             values = self.sense(state, action, nxt.astype(np.int32))
             np.add.at(out, rows, pi[rows, cols, None] * values[inverse.reshape(-1)])
         return out
 
     def sense(self, state: Any, action: int | None, states: np.ndarray) -> np.ndarray:
         """Rows per board: a window placement is drawn, then the blind seat moves."""
-        out = np.zeros((len(states), 4))
+        out = np.zeros((len(states), 5))
         share = 1.0 / len(self.placements)
         for cells in self.placements:
             for contents, members in group_by_window(states, cells).items():
@@ -187,37 +208,23 @@ class _Evaluator:
         return rows[0]
 
 
-def evaluate(
-    blind: Bot, sighted: Bot, window: tuple[int, int] = (2, 2), rotate: bool = False, blind_first: bool = True,
-    symmetry: bool = True,
-) -> Evaluation:
-    """Exact outcome probabilities of ``blind`` against ``sighted`` (which must expose ``policy``).
+def evaluate(blind: Any, sighted: Any, game: Game = Game(), symmetry: bool = True) -> Evaluation:
+    """Exact outcome probabilities of ``blind`` against ``sighted`` (see :mod:`rbt_arena.policies`).
 
-    ``symmetry=False`` evaluates every information state on its own (same result, slower).
-    ``nodes`` counts the information states evaluated (up to symmetry)."""
-    game = GameInfo(tuple(window), rotate, blind_first)
-    _check(blind, sighted)
-    blind.reset("blind", np.random.default_rng(0), game)
-    sighted.reset("sighted", np.random.default_rng(0), game)
+    Both are reset for ``game`` first (``reset(seat, rng, game)``, if they have it).
+    ``symmetry=False`` evaluates every information state on its own (same result, slower)."""
+    game.require_classic("exact evaluation")
+    check_evaluable(blind, sighted)
+    for player, seat in ((blind, Seat.BLIND), (sighted, Seat.SIGHTED)):
+        if callable(getattr(player, "reset", None)):
+            player.reset(seat, Rng(0), game)
     ev = _Evaluator(blind, sighted, game, symmetry)
-    win, draw, loss, illegal = (float(v) for v in ev.run())
-    return Evaluation(win, draw, loss, illegal, nodes=len(ev.memo))
+    try:
+        row = ev.run()
+    except NotImplementedError:
+        raise NotEvaluable(f"bot {name_of(blind)!r} cannot be evaluated exactly: it does not expose its move "
+                           "distribution (subclass bots.PolicyBot and implement blind_policy)") from None
+    return Evaluation(*(float(v) for v in row), nodes=len(ev.memo))
 
 
-def run_evaluate(args: argparse.Namespace) -> int:
-    """``rbt evaluate BLIND SIGHTED [--window RxC] [--rotate] [--json]``."""
-    from tournaments.match import load_for_seat
-
-    blind, sighted = load_for_seat(args.blind, "blind"), load_for_seat(args.sighted, "sighted")
-    result = evaluate(blind, sighted, args.window, args.rotate)
-    if args.json:
-        print(json.dumps(result.to_dict()))
-        return 0
-    print(f"{args.blind} (blind) vs {args.sighted} (sighted), window {window_text(args.window)}"
-          f"{' rotate' if args.rotate else ''}: exact, {result.nodes:,} information states (up to symmetry)")
-    print(f"expected blind return {result.expected_return:+.6f}")
-    print(f"win {result.win:.6f}  draw {result.draw:.6f}  loss {result.loss:.6f}  illegal {result.illegal:.6f}")
-    return 0
-
-
-__all__ = ["Evaluation", "NotEvaluable", "evaluate"]
+__all__ = ["COLUMNS", "Evaluation", "check_evaluable", "evaluate"]

@@ -1,4 +1,5 @@
-"""Perfect-play search for ordinary tic-tac-toe on any board, from the mover's point of view.
+"""Perfect-play search for ordinary 3x3 tic-tac-toe, from the mover's point of view, on every pair of
+masks (reachable or not).
 
 Scores prefer quicker wins and slower losses: a move that wins with ``e`` empty cells left
 scores ``1 + e``, one that fills the board without a line 0, any other the negated value of the
@@ -17,7 +18,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from rbt_arena.rules import FULL, IS_LINE
+from rbt_arena.game import geometry
 
 OCCUPIED = -128
 """The score table's entry for a cell that is not empty."""
@@ -29,7 +30,8 @@ def scores() -> np.ndarray:
     against ``theirs`` (9-bit masks, disjoint), or :data:`OCCUPIED`. Read-only."""
     table = np.full((512, 512, 9), OCCUPIED, dtype=np.int8)
     value = np.zeros((512, 512), dtype=np.int8)
-    is_line = np.array(IS_LINE)
+    board = geometry(3, 3, 3)
+    full, is_line = board.full, np.array([board.has_line(m) for m in range(512)])
     masks = np.arange(512)
     empties = 9 - np.array([bin(m).count("1") for m in range(512)])
     mine, theirs = np.nonzero((masks[:, None] & masks[None, :]) == 0)  # every disjoint pair
@@ -40,7 +42,7 @@ def scores() -> np.ndarray:
             free = ((m | t) >> c & 1) == 0
             mc, tc = m[free], t[free]
             after = mc | 1 << c
-            score = np.where(is_line[after], e, np.where((after | tc) == FULL, 0, -value[tc, after]))
+            score = np.where(is_line[after], e, np.where((after | tc) == full, 0, -value[tc, after]))
             table[mc, tc, c] = score
         value[m, t] = table[m, t].max(axis=1)
     table.flags.writeable = False

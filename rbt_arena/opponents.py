@@ -1,4 +1,4 @@
-"""Opponent models: distributions over the sighted seat's move given the full board (SPEC §3).
+"""Opponent models: distributions over the sighted seat's move given the full board.
 
 ``uniform`` (uniform over empty cells), ``minimax`` (uniform over the perfect-play moves of
 :mod:`rbt_arena.minimax`) and ``epsilon:<e>`` (minimax with probability 1−e, else uniform).
@@ -14,8 +14,9 @@ from functools import lru_cache
 
 import numpy as np
 
+from rbt_arena.errors import InvalidValue
 from rbt_arena import minimax
-from rbt_arena.rules import EMPTY_CELLS, MOVER, O_MASK, ONGOING, OUTCOME, X, X_MASK
+from rbt_arena.positions import EMPTY_CELLS, MOVER, O_MASK, ONGOING, OUTCOME, X, X_MASK
 
 MODELS = ("uniform", "minimax", "epsilon:<e>")
 
@@ -31,7 +32,7 @@ def canonical(name: str) -> str:
             eps = -1.0
         if 0.0 <= eps <= 1.0:
             return f"epsilon:{eps:g}"
-    raise ValueError(
+    raise InvalidValue(
         f"unknown opponent model {name!r}; choose one of: uniform, minimax, epsilon:<e> "
         "with 0 <= e <= 1"
     )

@@ -1,4 +1,4 @@
-"""Fully observable action values Q(s, a) for the blind seat (SPEC §3).
+"""Fully observable action values Q(s, a) for the blind seat.
 
 The blind seat sees the board ``s`` and moves; the sighted seat answers with an opponent model.
 ``q="expectimax"`` (default) is the optimal value against that model; ``q="minimax"`` the
@@ -17,15 +17,16 @@ from functools import lru_cache
 
 import numpy as np
 
+from rbt_arena.errors import InvalidValue
 from rbt_arena.opponents import canonical, policy_table
-from rbt_arena.rules import CHILD, DEPTH, DRAW, N_POSITIONS, ONGOING, OUTCOME
+from rbt_arena.positions import CHILD, DEPTH, GOES_ON, ILLEGAL, N_POSITIONS, ONGOING, OUTCOME, RESULT
 
 Q_KINDS = ("expectimax", "minimax")
 
 
 def check_q(q: str) -> str:
     if q not in Q_KINDS:
-        raise ValueError(f"unknown q {q!r}; choose one of: {', '.join(Q_KINDS)}")
+        raise InvalidValue(f"unknown q {q!r}; choose one of: {', '.join(Q_KINDS)}")
     return q
 
 
@@ -33,32 +34,35 @@ def check_q(q: str) -> str:
 def q_table(opponent_model: str = "uniform", q: str = "expectimax") -> np.ndarray:
     """``Q[i, a]`` for the mover of position ``i`` (read-only; rows of finished positions are 0).
 
-    Computed backwards one depth (number of marks) at a time, as array operations.
+    Computed backwards one depth (number of marks) at a time, as array operations on the move
+    tables of :mod:`rbt_arena.positions`.
     """
     kind = check_q(q)
     pi = policy_table(canonical(opponent_model))
     Q = np.zeros((N_POSITIONS, 9))
     V = np.zeros(N_POSITIONS)  # value for the mover, defined at ongoing positions
-    ongoing = OUTCOME == ONGOING
     for depth in range(8, -1, -1):
-        rows = np.flatnonzero((DEPTH == depth) & ongoing)
-        after = CHILD[rows]  # (r, 9): the blind move
-        q = np.where(after < 0, -1.0, 0.0)
-        done = (after >= 0) & ~ongoing[after]
-        q[done] = np.where(OUTCOME[after[done]] == DRAW, 0.0, 1.0)
-        live = (after >= 0) & ongoing[after]
-        q[live] = _reply_values(after[live], pi, V, kind)
+        rows = np.flatnonzero((DEPTH == depth) & (OUTCOME == ONGOING))
+        result = RESULT[rows]  # (r, 9): what the blind move does
+        q = _FINAL[result]
+        live = result == GOES_ON
+        q[live] = _reply_values(CHILD[rows][live], pi, V, kind)
         Q[rows], V[rows] = q, q.max(axis=1)
     Q.flags.writeable = False
     return Q
 
 
+_FINAL = np.array([0.0, 1.0, 0.0, -1.0])
+"""A move's value to its mover by its RESULT code, where it ends the game (GOES_ON: filled in)."""
+_AFTER_REPLY = np.array([0.0, -1.0, 0.0, 0.0])
+"""The blind seat's value when the sighted reply ends the game, by the reply's RESULT code."""
+
+
 def _reply_values(positions: np.ndarray, pi: np.ndarray, V: np.ndarray, kind: str) -> np.ndarray:
     """The blind seat's value after the sighted seat replies at each of ``positions``."""
-    replies = CHILD[positions]  # (m, 9)
-    legal = replies >= 0
-    safe = np.where(legal, replies, 0)
-    value = np.where(OUTCOME[safe] == ONGOING, V[safe], np.where(OUTCOME[safe] == DRAW, 0.0, -1.0))
+    replies, result = CHILD[positions], RESULT[positions]  # (m, 9)
+    legal = result != ILLEGAL
+    value = np.where(result == GOES_ON, V[np.where(legal, replies, 0)], _AFTER_REPLY[result])
     if kind == "minimax":
         return np.where(legal, value, np.inf).min(axis=1)
     return (np.where(legal, pi[positions] * value, 0.0)).sum(axis=1)

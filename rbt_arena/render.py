@@ -1,67 +1,62 @@
-"""Text and image renderings of a game: the true board, this turn's window, what blind knows.
+"""Text and image renderings of a game: the true board, this turn's window, what the blind seat
+knows. Pure numpy, no pygame; both read a :class:`~rbt_arena.game.State` and change nothing.
 
-Pure numpy, no pygame. Both functions read a ``raw_env``; neither changes it.
+    >>> from rbt_arena.game import Game
+    >>> print(ansi(Game().new_state()).splitlines()[0])
+    board   window  blind_0 knows
 """
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 
-from rbt_arena.rules import O, X, window_text
-
-if TYPE_CHECKING:
-    from rbt_arena.env import raw_env
+from rbt_arena.game import Seat, State, size_text
 
 
-def _grids(env: raw_env) -> tuple[str, str, str]:
-    """Three 9-character grids: true board, window contents ('#' outside), blind's knowledge."""
-    board = env.board
-    blind_mark = "X" if env.marks["blind_0"] == X else "O"
-    opp_mark = "O" if blind_mark == "X" else "X"
-    own = env.masks[env.marks["blind_0"]]
+def grids(state: State) -> tuple[str, str, str]:
+    """Three text grids, a character per cell: the true board, the window as it was shown
+    (``#`` outside it) and what the blind seat knows (``?`` where it knows nothing)."""
+    game = state.game
+    board = state.board_text()
+    own, opp = game.mark(Seat.BLIND), game.mark(Seat.SIGHTED)
+    cells = range(game.geometry.cells)
     # What was revealed when the window was drawn; later sighted moves inside it stay hidden.
     window = "".join(
-        "#" if c not in env.window_cells
-        else blind_mark if own >> c & 1
-        else opp_mark if env.visible >> c & 1
-        else "."
-        for c in range(9)
+        "#" if c not in state.window else own if state.blind >> c & 1 else opp if state.visible >> c & 1 else "."
+        for c in cells
     )
-    knows = "".join(
-        blind_mark if own >> c & 1 else opp_mark if env.seen >> c & 1 else "?" for c in range(9)
-    )
+    knows = "".join(own if state.blind >> c & 1 else opp if state.seen >> c & 1 else "?" for c in cells)
     return board, window, knows
 
 
-def _status(env: raw_env) -> str:
-    mark = {X: "X", O: "O"}
-    if env.reason is None:
-        agent = env.agent_selection
-        return f"{agent} ({mark[env.marks[agent]]}) to move"
-    if env.winner is None:
-        return f"game over: {env.reason}"
-    return f"game over: {env.winner} wins ({env.reason})"
+def status(state: State) -> str:
+    """``"blind_0 (X) to move"`` or ``"game over: sighted_0 wins (illegal)"``."""
+    if state.outcome is None:
+        seat = state.to_move
+        assert seat is not None
+        return f"{seat.agent} ({state.game.mark(seat)}) to move"
+    if state.outcome.winner is None:
+        return f"game over: {state.outcome.reason.value}"
+    return f"game over: {state.outcome.winner.agent} wins ({state.outcome.reason.value})"
 
 
-def ansi(env: raw_env) -> str:
-    """The three grids side by side, then one status line.
-
-    ::
+def ansi(state: State) -> str:
+    """The three grids side by side, then one status line::
 
         board   window  blind_0 knows
-        X . .    X . #    X ? ?
-        . O .    . O #    ? O ?
-        . . .    # # #    ? ? ?
+        X . .   X . #   X ? ?
+        . O .   . O #   ? O ?
+        . . .   # # #   ? ? ?
         blind_0 (X) to move | window 2x2 at 0,1,3,4
     """
-    grids = _grids(env)
-    lines = ["board   window  blind_0 knows"]
-    for row in range(3):
-        lines.append("   ".join(" ".join(g[3 * row : 3 * row + 3]) for g in grids))
-    cells = ",".join(map(str, env.window_cells)) or "-"
-    lines.append(f"{_status(env)} | window {window_text(env.window)} at {cells}")
+    cols = state.game.cols
+    width = 2 * cols - 1
+    heads = ("board", "window", "blind_0 knows")
+    lines = ["".join(h.ljust(width + 3) for h in heads[:-1]) + heads[-1]]
+    for row in range(state.game.rows):
+        lines.append("   ".join(" ".join(g[cols * row: cols * row + cols]) for g in grids(state)))
+    cells = ",".join(map(str, state.window)) or "-"
+    lines.append(f"{status(state)} | window {size_text(state.game.window)} at {cells}")
     return "\n".join(lines)
 
 
@@ -85,17 +80,17 @@ def _glyph(kind: str) -> np.ndarray:
 _GLYPHS = {"X": _glyph("X"), "O": _glyph("O")}
 
 
-def rgb(env: raw_env) -> np.ndarray:
+def rgb(state: State) -> np.ndarray:
     """A uint8 H×W×3 picture of the three grids (window cells tinted, unknown cells grey)."""
-    grids = _grids(env)
-    size = 3 * CELL
-    img = np.full((size + 2 * GAP, 3 * size + 4 * GAP, 3), 255, dtype=np.uint8)
-    for panel, grid in enumerate(grids):
-        left = GAP + panel * (size + GAP)
+    rows, cols = state.game.rows, state.game.cols
+    height, width = rows * CELL, cols * CELL
+    img = np.full((height + 2 * GAP, 3 * width + 4 * GAP, 3), 255, dtype=np.uint8)
+    for panel, grid in enumerate(grids(state)):
+        left = GAP + panel * (width + GAP)
         for c, ch in enumerate(grid):
-            top, x0 = GAP + (c // 3) * CELL, left + (c % 3) * CELL
-            tile = img[top : top + CELL, x0 : x0 + CELL]
-            if panel > 0 and c in env.window_cells:
+            top, x0 = GAP + (c // cols) * CELL, left + (c % cols) * CELL
+            tile = img[top: top + CELL, x0: x0 + CELL]
+            if panel > 0 and c in state.window:
                 tile[:] = _WINDOW
             elif panel == 1 or ch == "?":
                 tile[:] = _UNKNOWN if ch in "#?" else _WHITE

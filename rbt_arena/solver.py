@@ -9,8 +9,7 @@ with the sighted seat playing the opponent model. The belief is a sufficient sta
 solver memoises on the interned belief nodes of :class:`rbt_arena.belief.Tracker`. The game is
 finite (at most five blind turns), so the recursion is the exact solution.
 
-    >>> s = Solver(window=(3, 2))
-    >>> round(s.value(), 4)
+    >>> round(Solver(Game(window=(3, 2))).value(), 4)
     0.9831
 """
 
@@ -21,27 +20,27 @@ from typing import Callable
 import numpy as np
 
 from rbt_arena.belief import Tracker, permuted
+from rbt_arena.game import Game
 from rbt_arena.opponents import canonical, policy_table
-from rbt_arena.rules import (
-    CHILD, DRAW, ONGOING, OUTCOME, parse_window, placements, window_symmetries,
-)
+from rbt_arena.positions import CHILD, GOES_ON, ILLEGAL, RESULT, WINS, window_symmetries
+
 
 class Solver:
     """Optimal action values ``q(node)`` for every belief node the blind seat can reach."""
 
-    def __init__(self, window=(2, 2), rotate: bool = False, opponent_model: str = "uniform",
-                 blind_first: bool = True, tracker: Tracker | None = None,
+    def __init__(self, game: Game = Game(), opponent_model: str = "uniform", tracker: Tracker | None = None,
                  on_node: Callable[[int], None] | None = None) -> None:
-        self.window, self.rotate = parse_window(window), bool(rotate)
-        self.opponent_model, self.blind_first = canonical(opponent_model), bool(blind_first)
-        self.tracker = tracker or Tracker(self.opponent_model, self.blind_first)
-        if (self.tracker.opponent_model, self.tracker.blind_first) != (self.opponent_model, self.blind_first):
+        game.require_classic("the optimal solver")
+        self.game = game
+        self.opponent_model = canonical(opponent_model)
+        self.tracker = tracker or Tracker(self.opponent_model, game.blind_first)
+        if (self.tracker.opponent_model, self.tracker.blind_first) != (self.opponent_model, game.blind_first):
             raise ValueError("the tracker must use the solver's opponent model and move order")
-        self.placements = placements(self.window, self.rotate)
+        self.placements = game.placements
         self.q: dict[int, np.ndarray] = {}  # per tracker node
         # Per belief *up to symmetry*: the game, the window placements and the opponent models
         # are invariant under these board symmetries, so a belief and its images share values.
-        self.symmetries = window_symmetries(self.window, self.rotate)
+        self.symmetries = window_symmetries(game)
         self.canonical_q: dict[tuple[bytes, bytes], np.ndarray] = {}
         self.loaded = False
         self.on_node = on_node
@@ -73,13 +72,14 @@ class Solver:
 
     @property
     def cache_name(self) -> str:
-        model = self.opponent_model.replace(":", "-")
-        return (f"optimal-{self.window[0]}x{self.window[1]}{'-rotate' if self.rotate else ''}-{model}"
-                f"-{'blind' if self.blind_first else 'sighted'}first.npz")
+        g, model = self.game, self.opponent_model.replace(":", "-")
+        return (f"optimal-{g.window[0]}x{g.window[1]}{'-rotate' if g.rotate else ''}-{model}"
+                f"-{'blind' if g.blind_first else 'sighted'}first.npz")
 
     @property
     def cache_meta(self) -> str:
-        return f"optimal v2 window={self.window} rotate={self.rotate} model={self.opponent_model} blind_first={self.blind_first}"
+        g = self.game
+        return f"optimal v2 window={g.window} rotate={g.rotate} model={self.opponent_model} blind_first={g.blind_first}"
 
     def table(self) -> dict[str, np.ndarray]:
         """Every solved canonical belief and its action values, as arrays."""
@@ -127,19 +127,15 @@ class Solver:
         belief = self.tracker.beliefs[node]
         states, probs = belief.states, belief.probs
         q = np.full(9, -1.0)  # a cell occupied in every state loses for sure
-        for a in np.flatnonzero((CHILD[states] >= 0).any(axis=0)):
-            after = CHILD[states, a]
-            ok = after >= 0
-            ended = OUTCOME[np.where(ok, after, 0)]
-            value = -probs[~ok].sum() + probs[ok & (ended != ONGOING) & (ended != DRAW)].sum()
-            live = ok & (ended == ONGOING)
+        for a in np.flatnonzero((RESULT[states] != ILLEGAL).any(axis=0)):
+            result = RESULT[states, a]
+            value = -probs[result == ILLEGAL].sum() + probs[result == WINS].sum()
+            live = result == GOES_ON
             if live.any():
                 # The sighted reply: its wins count −1; what goes on is spread over windows.
-                pi = policy_table(self.opponent_model)[after[live]] * probs[live, None]
-                replies = CHILD[after[live]]
-                legal = (replies >= 0) & (pi > 0)
-                reply_end = OUTCOME[np.where(legal, replies, 0)]
-                value -= pi[legal & (reply_end != ONGOING) & (reply_end != DRAW)].sum()
+                after = CHILD[states[live], a]
+                pi = policy_table(self.opponent_model)[after] * probs[live, None]
+                value -= pi[(RESULT[after] == WINS) & (pi > 0)].sum()
                 value += self._after_window(node, int(a))
             q[a] = value
         return q

@@ -1,4 +1,4 @@
-"""Beliefs and Q-values against the paper's example and independent brute force (SPEC §3)."""
+"""Beliefs and Q-values against the paper's example and independent brute force ."""
 
 from __future__ import annotations
 
@@ -8,13 +8,15 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import bots
-from bots.base import GameInfo, allowed_cells, uniform_over
+from bots.base import allowed_cells, uniform_over
 from rbt_arena.belief import Belief, Tracker, _sum, permuted, posterior
+from rbt_arena.game import Game
 from rbt_arena.opponents import policy_table
 from rbt_arena.qvalues import maximisers, q_table
-from rbt_arena.rules import (
+from rbt_arena.positions import (
     CELLS, CHILD, INDEX, N_POSITIONS, ONGOING, OUTCOME, SYMMETRIES, board_from_text, placements, position_permutation,
 )
+from rbt_arena.streams import Rng
 from tests.brute import brute_q as _brute_q
 
 def test_there_are_5478_positions():
@@ -105,12 +107,11 @@ def test_qmix_belief_equals_posterior_and_contains_the_true_board(model, window,
     env.reset(seed=seed)
     blind = bots.load(f"qmix:opponent_model={model}")
     sighted = bots.load("minimax" if model == "minimax" else "random")
-    game = GameInfo(env.window, False, blind_first)
-    rng = np.random.default_rng(seed)
-    blind.reset("blind", rng, game)
-    sighted.reset("sighted", rng, game)
+    game = env.game
+    blind.reset("blind", Rng(seed), game)
+    sighted.reset("sighted", Rng(seed + 1), game)
     windows, moves = [], []
-    while env.reason is None:
+    while env.outcome is None:
         agent = env.agent_selection
         obs, info = env.observe(agent), dict(env.infos[agent])
         if agent == "blind_0":

@@ -1,4 +1,4 @@
-"""The bot interface, the built-in bots, loading by spec string, and the game runner (SPEC §4)."""
+"""The bot interface, the built-in bots, loading by spec string, and the game runner ."""
 
 from __future__ import annotations
 
@@ -15,10 +15,12 @@ from hypothesis import strategies as st
 
 import bots
 import rbt_arena
-from bots.base import GameInfo
-from bots.play import play_game, play_games, seeds
+from bots.play import play_game, play_games
+from rbt_arena.game import Game, geometry, parse_size
+from rbt_arena.positions import INDEX, board_from_text
 from rbt_arena.qvalues import maximisers, q_table
-from rbt_arena.rules import INDEX, board_from_text
+from rbt_arena.streams import Rng, bot_key
+from tournaments.schedule import game_seed
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -45,6 +47,7 @@ def test_readme_bot_is_about_15_lines_and_loads(tmp_path):
 SPECS = ["random", "minimax", "qmix", "maxbelief", "maxbelief:ties=sample", "qmix:opponent_model=epsilon:0.2,q=minimax"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("spec", SPECS + ["README"])
 def test_every_bot_plays_1000_games_in_each_seat(spec, tmp_path):
     if spec == "README":
@@ -53,7 +56,7 @@ def test_every_bot_plays_1000_games_in_each_seat(spec, tmp_path):
     for seat in bot.seats:
         other = bots.load("random")
         for i in range(1000):
-            game = GameInfo(((1, 1), (2, 1), (2, 2), (3, 1), (3, 2))[i % 5], i % 3 == 0, i % 2 == 0)
+            game = Game(((1, 1), (2, 1), (2, 2), (3, 1), (3, 2))[i % 5], i % 3 == 0, i % 2 == 0)
             pair = (bot, other) if seat == "blind" else (other, bot)
             rec = play_game(*pair, game, seed=i)
             assert rec.reason in ("win", "draw", "illegal"), rec.error
@@ -63,9 +66,7 @@ def test_every_bot_plays_1000_games_in_each_seat(spec, tmp_path):
 @settings(max_examples=400, deadline=None)
 @given(seed=st.integers(0, 2**40), window=st.sampled_from(["0x0", "1x1", "2x2", "3x3"]), blind_first=st.booleans())
 def test_minimax_never_loses_tic_tac_toe(seed, window, blind_first):
-    from rbt_arena.rules import parse_window
-
-    game = GameInfo(parse_window(window), False, blind_first)
+    game = Game(parse_size(window), False, blind_first)
     for blind in ("random", "minimax"):
         rec = play_game(bots.load(blind), bots.load("minimax"), game, seed)
         assert rec.winner != "blind"
@@ -77,7 +78,9 @@ def test_minimax_scores_every_board_as_the_recursive_search_does():
     from functools import lru_cache
 
     from rbt_arena import minimax
-    from rbt_arena.rules import FULL, IS_LINE
+
+    board = geometry(3, 3, 3)
+    FULL, IS_LINE = board.full, [board.has_line(m) for m in range(512)]
 
     @lru_cache(maxsize=None)
     def move_scores(mine, theirs):
@@ -118,10 +121,10 @@ def test_belief_bots_with_a_full_window_play_the_fully_observable_optimum(spec):
     bot, opp = bots.load(spec), bots.load("random")
     for game_no in range(300):
         env.reset(seed=game_no)
-        game = GameInfo((3, 3), False, True)
-        bot.reset("blind", np.random.default_rng(game_no), game)
-        opp.reset("sighted", np.random.default_rng(game_no + 1), game)
-        while env.reason is None:
+        game = env.game
+        bot.reset("blind", Rng(game_no), game)
+        opp.reset("sighted", Rng(game_no + 1), game)
+        while env.outcome is None:
             agent = env.agent_selection
             obs, info = env.observe(agent), dict(env.infos[agent])
             if agent == "blind_0":
@@ -153,18 +156,19 @@ def test_maxbelief_ties_average_versus_sample_on_a_hand_made_belief():
 # --- the runner ----------------------------------------------------------------------------
 
 
-def _wrapped_record(blind_spec, sighted_spec, game: GameInfo, seed: int):
+def _wrapped_record(blind_spec, sighted_spec, game: Game, seed: int):
+    """The game as a user plays it through the wrapped env, each bot given its stream of ``seed``."""
     env = rbt_arena.env(window=game.window, rotate=game.rotate, blind_first=game.blind_first)
-    env_seed, blind_rng, sighted_rng = seeds(seed)
-    env.reset(seed=env_seed)
+    env.reset(seed=seed)
     players = {"blind_0": bots.load(blind_spec), "sighted_0": bots.load(sighted_spec)}
-    players["blind_0"].reset("blind", blind_rng, game)
-    players["sighted_0"].reset("sighted", sighted_rng, game)
+    for agent, bot in players.items():
+        seat = agent.removesuffix("_0")
+        bot.reset(seat, Rng(bot_key(seed, seat, bot.spec)), game)
     for agent in env.agent_iter():
         obs, _, term, trunc, info = env.last()
         env.step(None if term or trunc else players[agent].act(obs, info))
     raw = env.unwrapped
-    return raw.moves, [list(w) for w in raw.windows], raw.reason
+    return raw.state.moves, [list(w) for w in raw.state.windows], raw.outcome.reason.value
 
 
 def same_records(a, b) -> bool:
@@ -173,31 +177,30 @@ def same_records(a, b) -> bool:
 
 
 @pytest.mark.parametrize("pair", [("qmix", "random"), ("random", "minimax"), ("maxbelief:ties=sample", "random")])
-def test_runners_match_the_wrapped_env(pair):
-    """play_game (raw env) and play_games (the rules, batch draws) play the wrapped env's games."""
-    for i in range(1000):
-        game = GameInfo(((1, 1), (2, 2), (3, 2))[i % 3], i % 4 == 0, i % 5 != 0)
+def test_runners_match_the_wrapped_env(pair, request):
+    """play_game (raw env) and play_games (the game model, batch draws) play the wrapped env's games."""
+    for i in range(1000 if request.config.getoption("-m") != "not slow" else 150):
+        game = Game(((1, 1), (2, 2), (3, 2))[i % 3], i % 4 == 0, i % 5 != 0)
         rec = play_game(bots.load(pair[0]), bots.load(pair[1]), game, seed=i)
         assert (rec.moves, rec.windows, rec.reason) == _wrapped_record(*pair, game, i)
         assert same_records([rec], play_games(bots.load(pair[0]), bots.load(pair[1]), game, [i]))
 
 
-GAMES = [GameInfo(w, r, f) for w in ((0, 0), (1, 1), (2, 1), (2, 2), (3, 1), (3, 2), (3, 3))
+GAMES = [Game(w, r, f) for w in ((0, 0), (1, 1), (2, 1), (2, 2), (3, 1), (3, 2), (3, 3))
          for r in (False, True) for f in (True, False)]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("blind", ["random", "minimax", "qmix", "maxbelief", "maxbelief:ties=sample",
                                    "qmix:opponent_model=epsilon:0.2,q=minimax"])
 def test_play_games_plays_play_games_games(blind):
     """Every built-in blind bot against both sighted built-ins, in every window, rotation and
-    move order: 1,680 games each, one play_games batch per setting (bots reused across the
+    move order: 1,736 games each, one play_games batch per setting (bots reused across the
     batch), each game against play_game with fresh bots."""
-    from tournaments.schedule import game_seed
-
     b, s = bots.load(blind), {name: bots.load(name) for name in ("random", "minimax")}
     for game in GAMES:
         for sighted in s:
-            seeds = [game_seed(len(blind), blind, sighted, i) for i in range(30)] + [2**127 + 1]
+            seeds = [game_seed(len(blind), i) for i in range(30)] + [2**127 + 1]
             fast = play_games(b, s[sighted], game, seeds)
             slow = [play_game(bots.load(blind), bots.load(sighted), game, seed) for seed in seeds]
             assert same_records(fast, slow)
@@ -206,9 +209,9 @@ def test_play_games_plays_play_games_games(blind):
 def test_play_games_batches_and_repeats_give_the_same_games():
     blind, sighted = bots.load("qmix"), bots.load("random")
     seeds = list(range(500))
-    whole = play_games(blind, sighted, GameInfo(), seeds)
-    assert same_records(whole, play_games(blind, sighted, GameInfo(), seeds))
-    assert same_records(whole, [r for i in range(0, 500, 7) for r in play_games(blind, sighted, GameInfo(), seeds[i : i + 7])])
+    whole = play_games(blind, sighted, Game(), seeds)
+    assert same_records(whole, play_games(blind, sighted, Game(), seeds))
+    assert same_records(whole, [r for i in range(0, 500, 7) for r in play_games(blind, sighted, Game(), seeds[i : i + 7])])
 
 
 class Picky(bots.simple.KnownBoardBot):
@@ -243,8 +246,8 @@ def test_play_games_forfeits_as_play_game_does(fault, seat):
     picky, other = Picky(fault), bots.load("random")
     pair = (picky, other) if seat == "blind" else (other, picky)
     seeds = list(range(12 if fault == "sleep" else 200))
-    fast = play_games(*pair, GameInfo((2, 2)), seeds, move_timeout=0.1)
-    slow = [play_game(*pair, GameInfo((2, 2)), s, move_timeout=0.1) for s in seeds]
+    fast = play_games(*pair, Game((2, 2)), seeds, move_timeout=0.1)
+    slow = [play_game(*pair, Game((2, 2)), s, move_timeout=0.1) for s in seeds]
     assert same_records(fast, slow)
     assert any(r.reason == "forfeit" for r in fast) and any(r.reason != "forfeit" for r in fast)
     text = "ValueError: no idea" if fault == "raise" else "time limit of 0.1 s"
@@ -254,8 +257,8 @@ def test_play_games_forfeits_as_play_game_does(fault, seat):
 def test_play_games_plays_other_bots_with_play_game(tmp_path):
     corner = bots.load(str(readme_bot(tmp_path)) + ":shuffle=true")
     for pair in ((corner, bots.load("minimax")), (bots.load("qmix"), corner), (Raiser(), bots.load("random"))):
-        assert same_records(play_games(*pair, GameInfo(), range(50)),
-                            [play_game(*pair, GameInfo(), s) for s in range(50)])
+        assert same_records(play_games(*pair, Game(), range(50)),
+                            [play_game(*pair, Game(), s) for s in range(50)])
 
 
 class Windowed(bots.PolicyBot):
@@ -295,12 +298,12 @@ class Dicey(bots.simple.KnownBoardBot):
 
 
 def test_a_policy_bot_that_draws_its_own_numbers_is_told_why_it_forfeits():
-    (rec,) = play_games(Dicey(), bots.load("random"), GameInfo(), [1])
+    (rec,) = play_games(Dicey(), bots.load("random"), Game(), [1])
     assert rec.reason == "forfeit" and "must not use self.rng" in rec.error
 
 
 def test_same_seed_same_game_and_different_seeds_differ():
-    game = GameInfo()
+    game = Game()
     a = [play_game(bots.load("qmix"), bots.load("random"), game, s).moves for s in range(20)]
     b = [play_game(bots.load("qmix"), bots.load("random"), game, s).moves for s in range(20)]
     assert a == b and len({tuple(m) for m in a}) > 5
@@ -328,7 +331,7 @@ class Sleeper(bots.Bot):
 def test_faulty_bots_forfeit(bot, text):
     for seat in ("blind", "sighted"):
         pair = (bot, bots.load("random")) if seat == "blind" else (bots.load("random"), bot)
-        rec = play_game(*pair, GameInfo(), seed=1, move_timeout=0.2)
+        rec = play_game(*pair, Game(), seed=1, move_timeout=0.2)
         assert rec.reason == "forfeit" and rec.winner != seat and text in rec.error
 
 

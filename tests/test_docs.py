@@ -12,13 +12,39 @@ import bots
 import rbt_arena
 import tournaments
 
-MODULES = sorted(f"{pkg.__name__}.{info.name}" for pkg in (rbt_arena, bots, tournaments)
-                 for info in pkgutil.iter_modules(pkg.__path__) if info.name not in ("__main__", "probe"))
+
+def _with_examples() -> list[str]:
+    """The modules whose own docstrings hold examples (the ones doctest would run)."""
+    names = sorted(info.name for pkg in (rbt_arena, bots, tournaments)
+                   for info in pkgutil.walk_packages(pkg.__path__, f"{pkg.__name__}.") if not info.name.endswith("__main__"))
+    finder = doctest.DocTestFinder()
+    return [n for n in names if any(t.examples for t in finder.find(importlib.import_module(n)))]
 
 
-@pytest.mark.parametrize("name", MODULES)
+@pytest.mark.parametrize("name", _with_examples())
 def test_docstring_examples(name, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)  # examples that write files write them here
     monkeypatch.setenv("RBT_CACHE_DIR", str(tmp_path / "cache"))
     result = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS)
     assert result.failed == 0
+
+
+def test_the_rules_document_runs_as_shown():
+    from pathlib import Path
+
+    result = doctest.testfile(str(Path(__file__).resolve().parents[1] / "docs" / "rules.md"), module_relative=False)
+    assert result.attempted > 0 and result.failed == 0
+
+
+def test_the_readme_python_examples_run(tmp_path, monkeypatch, capsys):
+    """Every ```python block of the README but the bot file (tests/test_bots.py plays that one)."""
+    import re
+    from pathlib import Path
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    blocks = [b for b in re.findall(r"```python\n(.*?)```", readme, re.S) if "class CornerBot" not in b]
+    assert len(blocks) >= 3
+    monkeypatch.chdir(tmp_path)
+    for block in blocks:
+        exec(compile(block, "README.md", "exec"), {})
+    assert capsys.readouterr().out.strip()

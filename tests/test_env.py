@@ -1,8 +1,9 @@
-"""The environment: PettingZoo's own tests, leak-freeness, invariants, bad input (SPEC §1–§2)."""
+"""The environment: PettingZoo's own tests, leak-freeness, invariants, bad input."""
 
 from __future__ import annotations
 
 import copy
+import pickle
 
 import numpy as np
 import pytest
@@ -11,16 +12,20 @@ from hypothesis import strategies as st
 from pettingzoo.test import api_test, render_test, seed_test
 
 import rbt_arena
-from rbt_arena.env import BLIND, SIGHTED
+from rbt_arena.environment import BLIND_AGENT as BLIND
+from rbt_arena.environment import SIGHTED_AGENT as SIGHTED
+from rbt_arena.game import Game, Outcome
 
 PAPER_WINDOWS = ["1x1", "2x1", "2x2", "3x1", "3x2"]
 CONFIGS = [
     {"window": w} for w in ["0x0", *PAPER_WINDOWS, "3x3"]
-] + [{"window": "2x1", "rotate": True}, {"window": "3x2", "rotate": True}, {"blind_first": False}]
+] + [{"window": "2x1", "rotate": True}, {"window": "3x2", "rotate": True}, {"blind_first": False},
+     {"board": "4x4"}, {"board": "4x4", "k": 4, "window": "1x3", "rotate": True},
+     {"board": "6x5", "k": 4, "window": "2x3", "blind_first": False}, {"board": "3x6", "k": 6, "window": "3x1"}]
 
 
 @pytest.mark.parametrize("kwargs", CONFIGS, ids=lambda k: ",".join(f"{a}={b}" for a, b in k.items()))
-def test_pettingzoo_api_seed_render(kwargs):
+def test_pettingzoo_api_seed_render(kwargs, capsys):
     api_test(rbt_arena.env(**kwargs), num_cycles=200)
     seed_test(lambda **kw: rbt_arena.env(**kwargs, **kw), num_cycles=100)
     render_test(lambda render_mode: rbt_arena.env(**kwargs, render_mode=render_mode))
@@ -34,6 +39,9 @@ def test_metadata_and_agents():
     assert env.possible_agents == ["blind_0", "sighted_0"]
     assert env.observation_space(BLIND)["observation"].shape == (3, 3, 4)
     assert env.observation_space(SIGHTED)["observation"].shape == (3, 3, 2)
+    big = rbt_arena.env(board="4x5", k=4)
+    assert big.observation_space(BLIND)["observation"].shape == (4, 5, 4)
+    assert big.action_space(SIGHTED).n == 20
 
 
 def _play(env, actions):
@@ -64,7 +72,7 @@ def test_first_mover_plays_x_and_window_is_sensed_before_every_blind_turn():
     assert env.agent_selection == SIGHTED
     env.step(0)
     assert env.unwrapped.board == "O...X...."
-    assert len(env.unwrapped.windows) == 2
+    assert len(env.unwrapped.state.windows) == 2
     env2 = rbt_arena.env(window="2x2", blind_first=False)
     env2.reset(seed=3)
     assert env2.agent_selection == SIGHTED and env2.infos[BLIND]["window"] == []
@@ -143,6 +151,7 @@ game_cfg = st.fixed_dictionaries(
 )
 
 
+@pytest.mark.slow
 @settings(max_examples=1500, deadline=None)
 @given(cfg=game_cfg, seed=st.integers(0, 2**32 - 1), moves=st.lists(st.integers(0, 8), min_size=18, max_size=18))
 def test_random_games_keep_the_invariants(cfg, seed, moves):
@@ -161,23 +170,21 @@ def test_random_games_keep_the_invariants(cfg, seed, moves):
         else:
             assert info["reason"] in ("win", "draw", "illegal")
     raw = env.unwrapped
-    board = raw.board
-    reason = raw.reason
-    from rbt_arena.rules import board_from_text, outcome, X_WINS, O_WINS, DRAW
+    board, outcome, moves_played = raw.board, raw.outcome, raw.state.moves
+    from tests.brute import won
 
-    x, o = board_from_text(board)
     winner_mark = {BLIND: "X" if cfg["blind_first"] else "O", SIGHTED: "O" if cfg["blind_first"] else "X"}
-    if reason == "draw":
-        assert outcome(x, o) == DRAW and raw.winner is None
-    elif reason == "win":
-        assert outcome(x, o) == (X_WINS if winner_mark[raw.winner] == "X" else O_WINS)
+    winner = None if outcome.winner is None else outcome.winner.agent
+    if outcome.reason == "draw":
+        assert "." not in board and not won(board, "X") and not won(board, "O") and winner is None
+    elif outcome.reason == "win":
+        assert won(board, winner_mark[winner]) and board[moves_played[-1]] == winner_mark[winner]
     else:
-        assert reason == "illegal"
-        loser = SIGHTED if raw.winner == BLIND else BLIND
-        last = raw.moves[-1]
-        assert board[last] != "." and outcome(x, o) == 0
-        assert (len(raw.moves) % 2 == 1) == (winner_mark[loser] == "X")
-    assert finals[raw.winner] == 1 if raw.winner else finals[BLIND] == 0
+        assert outcome.reason == "illegal"
+        loser = SIGHTED if winner == BLIND else BLIND
+        assert moves_played[-1] in moves_played[:-1] and not won(board, "X") and not won(board, "O")
+        assert (len(moves_played) % 2 == 1) == (winner_mark[loser] == "X")
+    assert finals[winner] == 1 if winner else finals[BLIND] == 0
 
 
 def _blind_view(cfg, seed, sighted_moves, blind_moves):
@@ -199,6 +206,7 @@ def _blind_view(cfg, seed, sighted_moves, blind_moves):
     return views
 
 
+@pytest.mark.slow
 @settings(max_examples=800, deadline=None)
 @given(
     cfg=game_cfg,
@@ -251,8 +259,8 @@ def test_blind_view_is_a_function_of_its_history_not_of_hidden_cells():
 def _state(env):
     raw = env.unwrapped
     return copy.deepcopy(
-        (raw.board, raw.moves, raw.windows, raw.agent_selection, raw.rewards, raw.infos,
-         raw.terminations, raw.seen, raw.np_random.bit_generator.state)
+        (raw.state.to_text(), raw.board, raw.agent_selection, raw.rewards, raw.infos, raw.terminations,
+         raw.state.seen, raw._chance.count)
     )
 
 
@@ -280,7 +288,7 @@ def test_numpy_integers_are_accepted():
     env.step(np.int64(4))
     env.step(np.int8(0))
     env.step(np.array(8))
-    assert env.unwrapped.moves == [4, 0, 8]
+    assert env.unwrapped.state.moves == [4, 0, 8]
 
 
 def test_step_before_reset_is_a_clear_error():
@@ -290,13 +298,73 @@ def test_step_before_reset_is_a_clear_error():
         rbt_arena.raw_env().step(0)
 
 
-def test_bad_constructor_arguments():
-    with pytest.raises(ValueError, match="window"):
-        rbt_arena.env(window="4x1")
-    with pytest.raises(ValueError, match="window"):
-        rbt_arena.env(window="big")
-    with pytest.raises(ValueError, match="render_mode"):
-        rbt_arena.env(render_mode="pygame")
+@pytest.mark.parametrize("kwargs, message", [
+    ({"window": "4x1"}, "window 4x1 does not fit the 3x3 board"),
+    ({"window": "big"}, "window must look like 'RxC'"),
+    ({"window": (-1, 2)}, "window must be 'RxC' or a (rows, cols) pair"),
+    ({"window": "1x4", "board": "3x4", "rotate": True}, "window 4x1 (rotated) does not fit the 3x4 board"),
+    ({"render_mode": "pygame"}, "render_mode"),
+    ({"board": "7x3"}, "3 to 6 rows and columns"),
+    ({"board": "4x4", "k": 5}, "k must be 3 to 4"),
+    ({"board": "4x4", "k": 2}, "k must be 3 to 4"),
+    ({"rotate": "no"}, "rotate must be True or False, got 'no'"),
+    ({"blind_first": "false"}, "blind_first must be True or False"),
+    ({"blind_first": 1}, "blind_first must be True or False"),
+])
+def test_bad_constructor_arguments(kwargs, message):
+    with pytest.raises(ValueError) as info:
+        rbt_arena.env(**kwargs)
+    assert message in str(info.value)
+
+
+def test_a_copied_or_pickled_env_goes_on_from_the_same_point():
+    env = rbt_arena.env(window="1x1")
+    env.reset(seed=11)
+    env.step(4)
+    env.step(0)
+    for other in (copy.deepcopy(env), pickle.loads(pickle.dumps(env))):
+        assert other.unwrapped.state.to_text() == env.unwrapped.state.to_text()
+        assert other.agent_selection == env.agent_selection
+        for e in (env, other):
+            e.step(8)
+            e.step(2)
+        assert other.unwrapped.state.to_text() == env.unwrapped.state.to_text()
+        env.reset(seed=11)
+        env.step(4)
+        env.step(0)
+
+
+def test_reset_without_a_seed_continues_the_seeded_sequence():
+    a, b = rbt_arena.env(), rbt_arena.env()
+    for env in (a, b):
+        env.reset(seed=3)
+    seeds = []
+    for _ in range(5):
+        a.reset()
+        b.reset()
+        assert a.unwrapped.game_seed == b.unwrapped.game_seed
+        assert a.unwrapped.state.windows == b.unwrapped.state.windows
+        seeds.append(a.unwrapped.game_seed)
+    assert len(set(seeds)) == 5 and 3 not in seeds
+    fresh = rbt_arena.env()
+    fresh.reset()
+    fresh.reset()  # never seeded: seeds from the operating system
+    assert fresh.unwrapped.game_seed >= 0
+
+
+def test_bigger_boards_play_by_their_own_lines():
+    env = rbt_arena.env(board="4x4", k=3, window="4x4")
+    env.reset(seed=0)
+    for cell in (5, 0, 10, 1, 15):  # X on the diagonal 5-10-15
+        env.step(cell)
+    assert env.unwrapped.outcome is Outcome.BLIND_WINS
+    env = rbt_arena.env(board="4x4", k=4, window="4x4")
+    env.reset(seed=0)
+    for cell in (5, 0, 10, 1, 15, 2, 6):
+        env.step(cell)
+    assert env.unwrapped.outcome is None  # three in a row is not enough with k=4
+    env.step(3)
+    assert env.unwrapped.outcome is Outcome.SIGHTED_WINS
 
 
 # --- rendering -----------------------------------------------------------------------------
@@ -312,7 +380,7 @@ def test_ansi_render_shows_board_window_and_knowledge():
     assert lines[0].split()[0] == "board"
     rows = [line.split() for line in lines[1:4]]
     assert [r[:3] for r in rows] == [[".", ".", "."], [".", "X", "."], [".", ".", "O"]]
-    window = env.unwrapped.window_cells
+    window = env.unwrapped.state.window
     for c in range(9):
         cell = rows[c // 3][3 + c % 3]
         assert (cell == "#") == (c not in window)

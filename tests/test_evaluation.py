@@ -1,4 +1,4 @@
-"""Exact evaluation against Monte Carlo and independent computations (SPEC §6)."""
+"""Exact evaluation against Monte Carlo and independent computations ."""
 
 from __future__ import annotations
 
@@ -10,7 +10,9 @@ import numpy as np
 import pytest
 
 import bots
-from rbt_arena.evaluation import NotEvaluable, evaluate
+from rbt_arena.errors import NotEvaluable
+from rbt_arena.evaluation import evaluate
+from rbt_arena.game import Game
 from tests.brute import brute_v
 from tournaments.experiments import blind_histories, monte_carlo
 from tournaments.stats import mean_ci
@@ -25,10 +27,10 @@ def _inside_ci(spec, sighted, window, episodes=4000, seed=1, rotate=False):
     seeds 2, 4 and 5 each put one of the ten paper cases just outside (by under 0.006), and
     20,000-episode runs of qmix at 1x1 and 3x1 agree with the exact values to 0.004, so the
     evaluator is unbiased; a real bias larger than the interval fails for any seed."""
-    exact = evaluate(bots.load(spec), bots.load(sighted), window, rotate)
+    exact = evaluate(bots.load(spec), bots.load(sighted), Game(window, rotate))
     total = exact.win + exact.draw + exact.loss + exact.illegal
     assert total == pytest.approx(1.0, abs=1e-9)
-    rows = monte_carlo(spec, sighted, window, episodes, seed, rotate=rotate, jobs=2)
+    rows = monte_carlo(spec, sighted, Game(window, rotate), episodes, seed, jobs=2)
     mean, half = mean_ci([r["blind_return"] for r in rows])
     assert abs(mean - exact.expected_return) <= half, (spec, window, mean, half, exact)
     illegal = np.mean([r["reason"] == "illegal" and r["winner"] == "sighted" for r in rows])
@@ -37,12 +39,14 @@ def _inside_ci(spec, sighted, window, episodes=4000, seed=1, rotate=False):
     return exact
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("window", PAPER_WINDOWS, ids=lambda w: f"{w[0]}x{w[1]}")
 @pytest.mark.parametrize("spec", ["qmix", "maxbelief"])
 def test_exact_value_lies_in_the_monte_carlo_interval(spec, window):
     _inside_ci(spec, "random", window)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("spec, sighted, window, rotate", [
     ("random", "random", (2, 2), False),
     ("minimax", "random", (2, 1), True),
@@ -55,15 +59,15 @@ def test_other_bots_and_options_agree_with_monte_carlo(spec, sighted, window, ro
 
 
 def test_full_window_gives_qmix_the_fully_observable_optimum():
-    exact = evaluate(bots.load("qmix"), bots.load("random"), (3, 3))
+    exact = evaluate(bots.load("qmix"), bots.load("random"), Game((3, 3)))
     assert exact.expected_return == pytest.approx(brute_v("." * 9, "X"), abs=1e-12)
     assert exact.illegal == 0.0
 
 
 def test_sighted_first_and_perfect_play():
-    ev = evaluate(bots.load("minimax"), bots.load("minimax"), (3, 3), blind_first=False)
+    ev = evaluate(bots.load("minimax"), bots.load("minimax"), Game((3, 3), blind_first=False))
     assert ev.win == 0.0 and ev.illegal == 0.0 and ev.draw == pytest.approx(1.0)
-    ev = evaluate(bots.load("minimax"), bots.load("minimax"), (3, 3))
+    ev = evaluate(bots.load("minimax"), bots.load("minimax"), Game((3, 3)))
     assert ev.draw == pytest.approx(1.0)
 
 
@@ -94,8 +98,9 @@ class CornerQMix(bots.load("qmix").__class__):
     ("qmix", "random", (3, 2), False, False),
 ])
 def test_merging_mirror_images_changes_no_number(blind, sighted, window, rotate, blind_first):
-    merged = evaluate(bots.load(blind), bots.load(sighted), window, rotate, blind_first)
-    alone = evaluate(bots.load(blind), bots.load(sighted), window, rotate, blind_first, symmetry=False)
+    game = Game(window, rotate, blind_first)
+    merged = evaluate(bots.load(blind), bots.load(sighted), game)
+    alone = evaluate(bots.load(blind), bots.load(sighted), game, symmetry=False)
     assert merged.nodes < alone.nodes
     for key, value in alone.to_dict().items():
         assert merged.to_dict()[key] == pytest.approx(value, abs=1e-12), key
@@ -103,8 +108,8 @@ def test_merging_mirror_images_changes_no_number(blind, sighted, window, rotate,
 
 @pytest.mark.parametrize("blind, sighted", [(CornerQMix(), bots.load("random")), (bots.load("qmix"), LowestCell())])
 def test_a_bot_that_is_not_symmetric_is_evaluated_state_by_state(blind, sighted):
-    merged = evaluate(blind, sighted, (2, 2))
-    alone = evaluate(blind, sighted, (2, 2), symmetry=False)
+    merged = evaluate(blind, sighted, Game((2, 2)))
+    alone = evaluate(blind, sighted, Game((2, 2)), symmetry=False)
     assert merged == alone
 
 
@@ -121,7 +126,7 @@ def test_bots_that_cannot_be_evaluated_say_why():
 
 
 def test_replayed_histories_match_the_game():
-    rows = monte_carlo("qmix", "random", (2, 2), 20, seed=1)
+    rows = monte_carlo("qmix", "random", Game((2, 2)), 20, seed=1)
     for row in rows:
         turns = list(blind_histories(row))
         assert len(turns) == len(row["windows"])
@@ -131,7 +136,7 @@ def test_replayed_histories_match_the_game():
 
 
 def rbt(*args):
-    return subprocess.run([sys.executable, "-m", "rbt_arena.cli", *args], capture_output=True, text=True, timeout=300)
+    return subprocess.run([sys.executable, "-m", "tournaments.cli", *args], capture_output=True, text=True, timeout=300)
 
 
 def test_rbt_evaluate_json_and_text():
@@ -148,6 +153,8 @@ def test_rbt_evaluate_json_and_text():
     (["nobody", "random"], "unknown bot 'nobody'"),
     (["random", "qmix"], "bot 'qmix' cannot sit sighted"),
     (["qmix", "random", "--window", "2y2"], "window must look like 'RxC'"),
+    (["qmix", "random", "--board", "4x4"], "supports only the 3x3 board with k=3"),
+    (["random", "random", "--board", "4x4"], "exact evaluation supports only the 3x3 board"),
 ])
 def test_rbt_evaluate_bad_input(args, message):
     proc = rbt("evaluate", *args)
@@ -155,11 +162,12 @@ def test_rbt_evaluate_bad_input(args, message):
     assert len(proc.stderr.strip().splitlines()) == 1
 
 
+@pytest.mark.slow
 def test_rbt_reproduce_writes_every_file(tmp_path):
     import csv
 
     out = tmp_path / "rep"
-    proc = subprocess.run([sys.executable, "-m", "rbt_arena.cli", "reproduce", "--episodes", "200", "--out", str(out),
+    proc = subprocess.run([sys.executable, "-m", "tournaments.cli", "reproduce", "--episodes", "200", "--out", str(out),
                            "--jobs", "2"], capture_output=True, text=True, timeout=900)
     assert proc.returncode == 0, proc.stderr
     for name in ("table.csv", "table.md", "returns.png", "metrics.png", "belief.png"):
@@ -183,9 +191,10 @@ def test_rbt_reproduce_writes_every_file(tmp_path):
     assert "Average blind return" in proc.stdout and "IoU" in proc.stdout
 
 
+@pytest.mark.slow
 def test_rbt_reproduce_no_optimal_leaves_out_the_optimal_rows(tmp_path):
     out = tmp_path / "rep"
-    proc = subprocess.run([sys.executable, "-m", "rbt_arena.cli", "reproduce", "--episodes", "10", "--no-optimal",
+    proc = subprocess.run([sys.executable, "-m", "tournaments.cli", "reproduce", "--episodes", "10", "--no-optimal",
                            "--out", str(out)], capture_output=True, text=True, timeout=900)
     assert proc.returncode == 0, proc.stderr
     assert "optimal" not in (out / "table.csv").read_text()
@@ -205,8 +214,8 @@ class HistoryRandom(bots.PolicyBot):
 
 
 def test_a_user_bot_with_only_a_history_policy_is_evaluated_exactly():
-    mine = evaluate(HistoryRandom(), bots.load("minimax"), (3, 3))
-    builtin = evaluate(bots.load("random"), bots.load("minimax"), (3, 3))
+    mine = evaluate(HistoryRandom(), bots.load("minimax"), Game((3, 3)))
+    builtin = evaluate(bots.load("random"), bots.load("minimax"), Game((3, 3)))
     assert mine.nodes > builtin.nodes  # every history is its own state, and nothing is merged
     for key, value in builtin.to_dict().items():
         assert mine.to_dict()[key] == pytest.approx(value, abs=1e-12), key

@@ -1,4 +1,4 @@
-"""The gymnasium single-agent wrapper (SPEC §2)."""
+"""The Gymnasium single-agent env."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import bots
-from rbt_arena import SingleAgentEnv
+from bots import SingleAgentEnv
 
 
 @pytest.mark.parametrize("seat", ["blind", "sighted"])
@@ -55,3 +55,16 @@ def test_bad_arguments():
     env.reset(seed=0)
     with pytest.raises(ValueError, match="blind_0"):
         env.step(11)
+
+
+def test_an_opponent_that_fails_forfeits_and_never_plays_the_learners_seat():
+    env = SingleAgentEnv(seat="blind", opponent=lambda obs: 9)
+    env.reset(seed=1)
+    with pytest.raises(ValueError, match="sighted_0: action must be a cell 0-8, got 9"):
+        env.step(4)
+    assert env.aec.state.outcome.reason == "forfeit" and env.aec.state.outcome.winner == "blind"
+    assert env.aec.state.moves == [4]
+    with pytest.raises(RuntimeError, match="call reset"):
+        env.step(0)
+    obs, _ = env.reset(seed=2)
+    assert env.aec.state.moves == [] and obs["action_mask"].sum() == 9

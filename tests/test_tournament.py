@@ -5,11 +5,11 @@ from __future__ import annotations
 import json
 import multiprocessing
 import os
+import select
 import signal
 import sqlite3
 import subprocess
 import sys
-import time
 from operator import attrgetter
 from pathlib import Path
 
@@ -17,15 +17,29 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from rbt_arena.game import Game
 from tournaments.schedule import game_seed, pairings
 from tournaments.stats import fit_elo, mean_ci, wilson
 
 ROOT = Path(__file__).resolve().parents[1]
+RBT = [sys.executable, "-m", "tournaments.cli"]
 
 
-def rbt(*args, cwd, timeout=300, check=True):
-    proc = subprocess.run([sys.executable, "-m", "rbt_arena.cli", *args], cwd=cwd, capture_output=True,
-                          text=True, timeout=timeout)
+def rbt_here(*args, cwd, monkeypatch, capsys) -> tuple[int, str, str]:
+    """``rbt ARGS`` run in this process (the same code as the command, without its start-up)."""
+    from tournaments.cli import main
+
+    monkeypatch.chdir(cwd)
+    try:
+        code = main(list(args))
+    except SystemExit as exc:  # argparse's own errors
+        code = exc.code
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def rbt(*args, cwd, timeout=300, check=True, env=None):
+    proc = subprocess.run([*RBT, *args], cwd=cwd, capture_output=True, text=True, timeout=timeout, env=env)
     if check:
         assert proc.returncode == 0, proc.stderr
     return proc
@@ -59,68 +73,109 @@ def test_rerun_plays_nothing_and_prints_the_same_tables(tmp_path):
     assert all(keys <= set(s) for s in results["standings"])
 
 
+def _run(tmp_path: Path, name: str, **options):
+    """A tournament run in this process through the library API."""
+    from tournaments.config import TournamentConfig
+    from tournaments.tournament import run_tournament
+
+    options.setdefault("bots", ["qmix", "random", "minimax"])
+    options.setdefault("game", Game((2, 2)))
+    return run_tournament(TournamentConfig(name=name, db=str(tmp_path / f"{name}.sqlite"), **options))
+
+
+def _tables(run) -> dict:
+    """The results of a run but for the tournament's name."""
+    return {key: value for key, value in run.results.items() if key != "config"}
+
+
 def test_same_results_with_one_or_two_jobs(tmp_path):
-    cfg = small_config(tmp_path)
-    rbt("tournament", str(cfg), "--jobs", "1", "--db", "one.sqlite", "--out", "one", cwd=tmp_path)
-    rbt("tournament", str(cfg), "--jobs", "2", "--db", "two.sqlite", "--out", "two", cwd=tmp_path)
-    assert (tmp_path / "one/results.json").read_text() == (tmp_path / "two/results.json").read_text()
+    one = _run(tmp_path, "one", games=30, seed=7, jobs=1)
+    two = _run(tmp_path, "two", games=30, seed=7, jobs=2)
+    assert _tables(one) == _tables(two) and one.played == two.played == 180
     rows = lambda db: sqlite3.connect(tmp_path / db).execute(
         "SELECT blind, sighted, game_index, seed, moves, windows, reason, winner FROM games ORDER BY 1, 2, 3").fetchall()
     assert rows("one.sqlite") == rows("two.sqlite")
 
 
 def _count(db: Path) -> int:
-    try:
-        return sqlite3.connect(db, timeout=5).execute("SELECT count(*) FROM games").fetchone()[0]
-    except sqlite3.Error:
-        return 0
+    return sqlite3.connect(db, timeout=5).execute("SELECT count(*) FROM games").fetchone()[0]
 
 
-@pytest.mark.parametrize("kill_after", [1, 2000, 4500])
-def test_kill_minus_nine_then_resume_gives_the_uninterrupted_result(tmp_path, kill_after):
-    cfg = small_config(tmp_path, bots='["qmix", "random"]', games="3000")
-    args = [sys.executable, "-m", "rbt_arena.cli", "tournament", str(cfg), "--jobs", "2"]
-    proc = subprocess.Popen([*args, "--db", "killed.sqlite", "--out", "killed"], cwd=tmp_path,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-    db = tmp_path / "killed.sqlite"
-    deadline = time.time() + 120
-    while _count(db) < kill_after and proc.poll() is None and time.time() < deadline:
-        time.sleep(0.01)
-    os.killpg(proc.pid, signal.SIGKILL)  # the tournament and its workers, mid-game
-    proc.wait()
-    stored = _count(db)
-    assert stored < 6000, "the run finished before it could be killed"
-    rbt("tournament", str(cfg), "--jobs", "2", "--db", "killed.sqlite", "--out", "killed", cwd=tmp_path)
-    rbt("tournament", str(cfg), "--jobs", "2", "--db", "clean.sqlite", "--out", "clean", cwd=tmp_path)
-    assert (tmp_path / "killed/results.json").read_text() == (tmp_path / "clean/results.json").read_text()
-    conn = sqlite3.connect(db)
-    assert conn.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
-    assert conn.execute("SELECT count(*), count(DISTINCT blind || '|' || sighted || '|' || game_index) FROM games").fetchone() == (6000, 6000)
+GATE = """
+import os, threading
+from bots import RandomBot
 
 
+class Gate(RandomBot):
+    \"\"\"``random``, played game by game (it has its own act). With RBT_TEST_GATE set, each process
+    says so on that pipe at its RBT_TEST_GATE_AFTER-th move, then waits there for good.\"\"\"
 
-def test_ctrl_c_stops_the_workers_says_so_and_resume_gives_the_uninterrupted_result(tmp_path):
-    cfg = small_config(tmp_path, bots='["qmix", "random"]', games="20000")
-    args = [sys.executable, "-m", "rbt_arena.cli", "tournament", str(cfg), "--jobs", "2"]
-    # Ctrl-C reaches the whole foreground process group (pytest may run with SIGINT ignored).
-    proc = subprocess.Popen([*args, "--db", "stopped.sqlite", "--out", "stopped"], cwd=tmp_path,
+    def act(self, observation, info):
+        gate = os.environ.get("RBT_TEST_GATE")
+        if gate:
+            Gate.moves = getattr(Gate, "moves", 0) + 1
+            if Gate.moves == int(os.environ["RBT_TEST_GATE_AFTER"]):
+                with open(gate, "w") as pipe:
+                    pipe.write(f"{os.getpid()}\\n")
+                threading.Event().wait()
+        return super().act(observation, info)
+"""
+
+
+def _start_gated(tmp_path: Path, after: int, name: str) -> tuple[subprocess.Popen, int]:
+    """``rbt tournament`` of the gate bot and random, stopped (for good) in each worker at its
+    ``after``-th gate move; returns once a worker says it has stopped there."""
+    (tmp_path / "gate.py").write_text(GATE)
+    fifo = tmp_path / f"{name}.fifo"
+    os.mkfifo(fifo)
+    reader = os.open(fifo, os.O_RDONLY | os.O_NONBLOCK)
+    env = {**os.environ, "RBT_TEST_GATE": str(fifo), "RBT_TEST_GATE_AFTER": str(after)}
+    proc = subprocess.Popen([*RBT, "tournament", "--bots", "gate.py,random", "--games", "400", "--seed", "7",
+                             "--jobs", "2", "--db", f"{name}.sqlite", "--out", name], cwd=tmp_path, env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True,
                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    db = tmp_path / "stopped.sqlite"
-    deadline = time.time() + 120
-    while _count(db) < 2000 and proc.poll() is None and time.time() < deadline:
-        time.sleep(0.01)
-    os.killpg(proc.pid, signal.SIGINT)
+    ready, _, _ = select.select([reader], [], [], 120)  # a worker writes its pid, then waits
+    assert ready, "no worker reached the gate"
+    os.close(reader)
+    return proc, int(proc.pid)
+
+
+def _clean_run(tmp_path: Path) -> str:
+    rbt("tournament", "--bots", "gate.py,random", "--games", "400", "--seed", "7", "--jobs", "2",
+        "--db", "clean.sqlite", "--out", "clean", cwd=tmp_path)
+    return (tmp_path / "clean/results.json").read_text()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("after", [1, 300, 1500])
+def test_kill_minus_nine_then_resume_gives_the_uninterrupted_result(tmp_path, after):
+    proc, group = _start_gated(tmp_path, after, "killed")
+    os.killpg(group, signal.SIGKILL)  # the tournament and its workers, mid-game
+    proc.wait()
+    stored = _count(tmp_path / "killed.sqlite")
+    assert stored < 1600
+    rbt("tournament", "--bots", "gate.py,random", "--games", "400", "--seed", "7", "--jobs", "2",
+        "--db", "killed.sqlite", "--out", "killed", cwd=tmp_path)
+    assert (tmp_path / "killed/results.json").read_text() == _clean_run(tmp_path)
+    conn = sqlite3.connect(tmp_path / "killed.sqlite")
+    assert conn.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
+    assert conn.execute("SELECT count(*), count(DISTINCT blind || '|' || sighted || '|' || game_index) FROM games"
+                        ).fetchone() == (1600, 1600)
+
+
+@pytest.mark.slow
+def test_ctrl_c_stops_the_workers_says_so_and_resume_gives_the_uninterrupted_result(tmp_path):
+    proc, group = _start_gated(tmp_path, 200, "stopped")
+    os.killpg(group, signal.SIGINT)  # Ctrl-C reaches the whole foreground process group
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130 and "rbt tournament: interrupted" in err
     assert "Traceback" not in err
-    time.sleep(0.5)
-    with pytest.raises(ProcessLookupError):  # no worker left behind
-        os.killpg(proc.pid, 0)
-    assert _count(db) < 40000, "the run finished before it could be interrupted"
-    rbt("tournament", str(cfg), "--jobs", "2", "--db", "stopped.sqlite", "--out", "stopped", cwd=tmp_path)
-    rbt("tournament", str(cfg), "--jobs", "2", "--db", "clean.sqlite", "--out", "clean", cwd=tmp_path)
-    assert (tmp_path / "stopped/results.json").read_text() == (tmp_path / "clean/results.json").read_text()
+    with pytest.raises(ProcessLookupError):  # the tournament waited for its workers: none is left
+        os.killpg(group, 0)
+    assert _count(tmp_path / "stopped.sqlite") < 1600
+    rbt("tournament", "--bots", "gate.py,random", "--games", "400", "--seed", "7", "--jobs", "2",
+        "--db", "stopped.sqlite", "--out", "stopped", cwd=tmp_path)
+    assert (tmp_path / "stopped/results.json").read_text() == _clean_run(tmp_path)
 
 
 FAULTY = '''
@@ -206,13 +261,13 @@ def test_workers_keep_to_a_pairing_then_its_cache_group_then_take_what_nobody_pl
 
 
 def test_bots_that_share_a_belief_tracker_are_one_cache_group(tmp_path, monkeypatch):
-    from tournaments.runner import Settings, _prepare
+    from tournaments.runner import _prepare
 
     monkeypatch.chdir(tmp_path)
     Path("odd.py").write_text("from bots import Bot\n\nclass Odd(Bot):\n    def cache_group(self):\n        return []\n")
     specs = {"qmix", "maxbelief:ties=sample", "qmix:opponent_model=minimax", "random", "minimax", "no-such-bot",
              "odd.py:Odd"}
-    groups = _prepare(specs, Settings((2, 2), False, True, None))
+    groups = _prepare(specs, Game())
     assert groups["qmix"] == groups["maxbelief:ties=sample"]
     assert groups["odd.py:Odd"] == "odd.py:Odd" and groups["no-such-bot"] == "no-such-bot"  # unusable: its own
     assert len({groups[s] for s in specs}) == 6  # another opponent model is another tracker
@@ -285,10 +340,10 @@ def test_workers_play_chunks_as_they_play_single_games(tmp_path, monkeypatch):
     (tmp_path / "faulty.py").write_text(FAULTY)
     pairs = [("qmix", "random"), ("faulty.py:Raises", "random"), ("random", "minimax"), ("nobody", "random"),
              ("maxbelief", "minimax"), ("qmix", "random")]
-    chunk = [GameTask(b, s, i, game_seed(5, b, s, i)) for b, s in pairs for i in range(25)]
-    for settings in (runner.Settings((2, 2), False, True, None), runner.Settings((3, 1), True, False, 1.0)):
-        rows = runner.play_chunk(chunk, settings)
-        alone = [runner.play_task(task, settings) for task in chunk]
+    chunk = [GameTask(b, s, i, game_seed(5, i)) for b, s in pairs for i in range(25)]
+    for game, timeout in ((Game(), None), (Game((3, 1), True, False), 1.0)):
+        rows = runner.play_chunk(chunk, game, timeout)
+        alone = [runner.play_task(task, game, timeout) for task in chunk]
         assert [{**r, "duration": 0} for r in rows] == [{**r, "duration": 0} for r in alone]
         assert {r["reason"] for r in rows} >= {"win", "forfeit"}
 
@@ -297,7 +352,15 @@ def test_workers_play_chunks_as_they_play_single_games(tmp_path, monkeypatch):
     "args, message",
     [
         (["--bots", "qmix,nobody"], "unknown bot 'nobody'"),
-        (["--window", "4x4"], "window rows and cols must each be 0..3"),
+        (["--window", "4x4"], "window 4x4 does not fit the 3x3 board"),
+        (["--window", "-1x2"], "window must look like 'RxC'"),
+        (["--move-timeout", "nan"], "positive, finite number of seconds"),
+        (["--move-timeout", "inf"], "positive, finite number of seconds"),
+        (["--move-timeout", "1e12"], "at most 86400"),
+        (["--bots", ""], "must not be empty"),
+        (["--db", ""], "must not be empty"),
+        (["--out", ""], "must not be empty"),
+        (["--bots", "qmix,random", "--board", "4x4"], "supports only the 3x3 board"),
         (["missing.toml"], "config file not found: missing.toml"),
         (["bad.toml"], "is not valid TOML"),
         (["typo.toml"], "unknown key(s) gmaes"),
@@ -306,15 +369,21 @@ def test_workers_play_chunks_as_they_play_single_games(tmp_path, monkeypatch):
         (["--games", "0"], "at least 1"),
     ],
 )
-def test_user_errors_exit_2_with_one_line(tmp_path, args, message):
+def test_user_errors_exit_2_with_one_line(tmp_path, args, message, monkeypatch, capsys):
     (tmp_path / "bad.toml").write_text("bots = [qmix\n")
     (tmp_path / "typo.toml").write_text("gmaes = 3\n")
     (tmp_path / "foreign.sqlite").write_bytes(b"my precious data\n")
-    proc = rbt("tournament", *args, cwd=tmp_path, check=False)
-    assert proc.returncode == 2
-    assert message in proc.stderr
-    assert len(proc.stderr.strip().splitlines()) == 1 and "Traceback" not in proc.stderr
+    code, _, err = rbt_here("tournament", *args, cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
+    assert code == 2
+    assert message in err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
     assert (tmp_path / "foreign.sqlite").read_bytes() == b"my precious data\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.toml", "foreign.sqlite", "typo.toml"]  # nothing written
+
+
+def test_a_user_error_is_one_line_from_the_real_command_too(tmp_path):
+    proc = rbt("tournament", "--bots", "qmix,nobody", cwd=tmp_path, check=False)
+    assert proc.returncode == 2 and proc.stderr.strip().count("\n") == 0 and "unknown bot 'nobody'" in proc.stderr
 
 
 def test_a_store_from_another_tournament_is_refused_untouched(tmp_path):
@@ -330,20 +399,19 @@ def test_a_store_from_another_tournament_is_refused_untouched(tmp_path):
 
 
 @pytest.mark.parametrize("before, after, played", [
-    (["--games", "4"], ["--games", "10"], "8 of 20 games stored, 12 to play"),  # more games
-    (["--games", "10"], ["--games", "4"], "8 of 8 games stored, 0 to play"),  # fewer: the first 4
-    (["--bots", "random"], ["--bots", "random,minimax"], "6 of 24 games stored, 18 to play"),  # a new bot
+    ({"games": 4}, {"games": 10}, (8, 12)),  # more games
+    ({"games": 10}, {"games": 4}, (8, 0)),  # fewer: the first 4
+    ({"bots": ["random"]}, {"bots": ["random", "minimax"]}, (6, 18)),  # a new bot
 ])
 def test_a_store_grows_with_more_games_or_bots_and_gives_the_fresh_result(tmp_path, before, after, played):
-    """Seeds depend only on (seed, pairing, index), so growing a store plays only the new games
-    and ends with exactly the tables of a fresh run."""
-    base = ["tournament", "--bots", "random,qmix", "--games", "6", "--jobs", "2"]
-    rbt(*base, *before, "--db", "grown.sqlite", "--out", "before", cwd=tmp_path)
-    grown = rbt(*base, *after, "--db", "grown.sqlite", "--out", "grown", cwd=tmp_path)
-    assert played in grown.stderr
-    fresh = rbt(*base, *after, "--db", "fresh.sqlite", "--out", "fresh", cwd=tmp_path)
-    assert (tmp_path / "grown/results.json").read_text() == (tmp_path / "fresh/results.json").read_text()
-    assert grown.stdout == fresh.stdout
+    """Seeds depend only on the tournament seed and the game index, so growing a store plays
+    only the new games and ends with exactly the tables of a fresh run."""
+    base = {"bots": ["random", "qmix"], "games": 6, "jobs": 2}
+    _run(tmp_path, "grown", **{**base, **before})
+    grown = _run(tmp_path, "grown", **{**base, **after})
+    assert (grown.stored, grown.played) == played
+    fresh = _run(tmp_path, "fresh", **{**base, **after})
+    assert _tables(grown) == _tables(fresh)
 
 
 # --- schedule and statistics ---------------------------------------------------------------
@@ -354,10 +422,10 @@ def test_pairings_and_seeds():
     assert pairings(["qmix", "random", "minimax"], seats) == [
         ("qmix", "random"), ("qmix", "minimax"), ("random", "random"), ("random", "minimax"),
         ("minimax", "random"), ("minimax", "minimax")]
-    assert game_seed(0, "qmix", "random", 3) == game_seed(0, "qmix", "random", 3)
-    assert len({game_seed(0, "qmix", "random", i) for i in range(1000)}) == 1000
-    assert game_seed(0, "qmix", "random", 0) != game_seed(1, "qmix", "random", 0)
-    assert 0 <= game_seed(5, "a", "b", 9) < 2**63
+    assert game_seed(0, 3) == game_seed(0, 3)
+    assert len({game_seed(0, i) for i in range(1000)}) == 1000
+    assert game_seed(0, 0) != game_seed(1, 0)
+    assert 0 <= game_seed(5, 9) < 2**63
 
 
 def test_wilson_interval_by_hand():
@@ -416,13 +484,12 @@ def test_workers_exit_when_a_run_ends_and_an_error_in_one_is_raised_in_the_paren
             assert not worker.is_alive()
 
     tasks = list(schedule.tasks(["random"], {"random": ("blind", "sighted")}, 40, 0))
-    settings = runner.Settings((2, 2), False, True, None)
     store = Store.open(tmp_path / "ok.sqlite", {"seed": 0})
-    runner.run(tasks, settings, 2, lambda keys: None, store=store.path)
+    runner.run(tasks, Game(), None, 2, lambda keys: None, store=store.path)
     assert len(store.done()) == 40
     no_worker_left()
     with pytest.raises(sqlite3.OperationalError) as info:
-        runner.run(tasks, settings, 2, lambda keys: None, store=tmp_path / "missing" / "x.sqlite")
+        runner.run(tasks, Game(), None, 2, lambda keys: None, store=tmp_path / "missing" / "x.sqlite")
     assert "raised in a worker process" in info.value.__notes__[0]
     no_worker_left()
 
@@ -435,7 +502,7 @@ def test_moves_and_windows_are_stored_as_json_dumps_writes_them(cells):
 
 
 def test_a_reader_that_goes_away_stops_rbt_quietly(tmp_path):
-    proc = subprocess.Popen([sys.executable, "-m", "rbt_arena.cli", "match", "random", "random", "--games", "10"],
+    proc = subprocess.Popen([*RBT, "match", "random", "random", "--games", "10"],
                             cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     proc.stdout.close()  # like `rbt match ... | head -0`
     err = proc.stderr.read()
@@ -455,7 +522,8 @@ def test_a_worker_waiting_for_work_ends_quietly_on_ctrl_c():
     ours, theirs = ctx.Pipe()
     worker = ctx.Process(target=_serve_with_ctrl_c, args=(theirs, [ours]))
     worker.start()
-    time.sleep(0.5)  # waiting in recv
+    ours.send(("random", "random", [0], [1], Game(), None, None))
+    assert ours.recv()[0] == "ok"  # it has served a chunk: it now waits in recv for the next
     os.kill(worker.pid, signal.SIGINT)
     worker.join(10)
     ours.close(), theirs.close()

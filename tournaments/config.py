@@ -1,15 +1,19 @@
-"""Tournament configuration: defaults, TOML files, and command-line overrides (SPEC §5).
+"""Tournament configuration: defaults, TOML files, and command-line overrides.
 
     name = "paper"
     bots = ["qmix", "maxbelief", "random", "minimax"]
     window = "2x2"
     games = 100
+
+Keys: ``name``, ``bots``, ``window``, ``rotate``, ``blind_first``, ``board``, ``k``, ``games``,
+``seed``, ``move_timeout``, ``jobs``, ``db``, ``out``.
 """
 
 from __future__ import annotations
 
+import math
 import sys
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -18,22 +22,26 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-from rbt_arena.rules import parse_window, window_text
+from rbt_arena.errors import InvalidGame, RBTError
+from rbt_arena.game import Game
 
 DEFAULT_BOTS = ("random", "minimax", "qmix", "maxbelief")
+GAME_KEYS = ("window", "rotate", "blind_first", "board", "k")
+MAX_MOVE_TIMEOUT = 86400.0
+"""The longest move time limit accepted: one day."""
 
 
-class ConfigError(ValueError):
+class ConfigError(RBTError, ValueError):
     """A configuration file or value that cannot be used; the message says which and why."""
 
 
 @dataclass
 class TournamentConfig:
+    """Everything that defines a tournament. ``game`` holds the board and window settings."""
+
     name: str = "default"
     bots: list[str] = field(default_factory=lambda: list(DEFAULT_BOTS))
-    window: tuple[int, int] = (2, 2)
-    rotate: bool = False
-    blind_first: bool = True
+    game: Game = field(default_factory=Game)
     games: int = 100
     seed: int = 0
     move_timeout: float = 5.0
@@ -43,43 +51,36 @@ class TournamentConfig:
 
     def describe(self) -> dict[str, Any]:
         """The whole configuration that decides the tables (as written to ``results.json``)."""
-        return {"name": self.name, "bots": self.bots, "window": window_text(self.window), "rotate": self.rotate,
-                "blind_first": self.blind_first, "games": self.games, "seed": self.seed,
-                "move_timeout": self.move_timeout}
+        return {"name": self.name, "bots": self.bots, **self.game.to_dict(), "games": self.games,
+                "seed": self.seed, "move_timeout": self.move_timeout}
 
     def identity(self) -> dict[str, Any]:
         """What decides every game's result besides its bots and index: a store is for exactly
-        one identity. The bots and the number of games are not part of it — a game's seed depends
-        only on its pairing and index — so a store can grow: more games, more bots."""
-        described = self.describe()
-        return {key: described[key] for key in IDENTITY}
+        one identity. The bots and the number of games are not part of it (a game's seed depends
+        only on the tournament seed and its index), so a store can grow: more games, more bots."""
+        return {**self.game.to_dict(), "seed": self.seed, "move_timeout": self.move_timeout}
 
     @property
     def db_path(self) -> Path:
-        return Path(self.db) if self.db else Path("results") / f"{self.name}.sqlite"
+        return Path(self.db) if self.db is not None else Path("results") / f"{self.name}.sqlite"
 
     @property
     def out_dir(self) -> Path:
-        return Path(self.out) if self.out else Path("results") / self.name
+        return Path(self.out) if self.out is not None else Path("results") / self.name
 
 
-IDENTITY = ("window", "rotate", "blind_first", "seed", "move_timeout")
+_TYPES: dict[str, Any] = {"name": str, "bots": list, "window": str, "rotate": bool, "blind_first": bool,
+                          "board": str, "k": int, "games": int, "seed": int, "move_timeout": (int, float),
+                          "jobs": int, "db": str, "out": str}
+KEYS = tuple(_TYPES)
 
-_TYPES = {"name": str, "bots": list, "window": str, "rotate": bool, "blind_first": bool, "games": int,
-          "seed": int, "move_timeout": (int, float), "jobs": int, "db": str, "out": str}
 
-
-def _set(config: TournamentConfig, key: str, value: Any, where: str) -> None:
+def _checked(key: str, value: Any, where: str) -> Any:
     expected = _TYPES[key]
     if isinstance(value, bool) and expected in (int, (int, float)) or not isinstance(value, expected):
-        kind = getattr(expected, "__name__", "number")
+        kind = {(int, float): "number", list: "list of bot specs"}.get(expected, getattr(expected, "__name__", ""))
         raise ConfigError(f"{where}: '{key}' must be a {kind}, got {value!r}")
-    if key == "window":
-        try:
-            value = parse_window(value)
-        except ValueError as exc:
-            raise ConfigError(f"{where}: {exc}") from None
-    elif key == "bots":
+    if key == "bots":
         if not value or not all(isinstance(b, str) and b.strip() for b in value):
             raise ConfigError(f"{where}: 'bots' must be a non-empty list of bot spec strings")
         value = [b.strip() for b in value]
@@ -88,15 +89,20 @@ def _set(config: TournamentConfig, key: str, value: Any, where: str) -> None:
     elif key in ("games", "jobs") and value < 1:
         raise ConfigError(f"{where}: '{key}' must be at least 1, got {value}")
     elif key == "move_timeout":
-        if value <= 0:
-            raise ConfigError(f"{where}: 'move_timeout' must be positive, got {value}")
         value = float(value)
-    setattr(config, key, value)
+        if not (math.isfinite(value) and 0 < value <= MAX_MOVE_TIMEOUT):
+            raise ConfigError(f"{where}: 'move_timeout' must be a number of seconds above 0 and at most "
+                              f"{MAX_MOVE_TIMEOUT:g}, got {value!r}")
+    elif key in ("name", "db", "out") and not value.strip():
+        raise ConfigError(f"{where}: '{key}' must not be empty")
+    return value
 
 
 def load(path: str | None, overrides: dict[str, Any]) -> TournamentConfig:
-    """Defaults, then the TOML file at ``path`` (if any), then the non-None ``overrides``."""
-    config = TournamentConfig()
+    """Defaults, then the TOML file at ``path`` (if any), then the non-None ``overrides``
+    (the same keys; ``window`` and ``board`` may also be ``(rows, cols)`` pairs)."""
+    settings: dict[str, Any] = {}
+    name = "default"
     if path is not None:
         try:
             data = tomllib.loads(Path(path).read_text())
@@ -106,17 +112,25 @@ def load(path: str | None, overrides: dict[str, Any]) -> TournamentConfig:
             raise ConfigError(f"cannot read config {path}: {exc}") from None
         except tomllib.TOMLDecodeError as exc:
             raise ConfigError(f"config {path} is not valid TOML: {exc}") from None
-        known = {f.name for f in fields(TournamentConfig)}
-        unknown = sorted(set(data) - known)
+        unknown = sorted(set(data) - set(KEYS))
         if unknown:
-            raise ConfigError(f"config {path}: unknown key(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}")
-        config.name = Path(path).stem
-        for key, value in data.items():
-            _set(config, key, value, f"config {path}")
+            raise ConfigError(f"config {path}: unknown key(s) {', '.join(unknown)}; known: {', '.join(sorted(KEYS))}")
+        name = Path(path).stem
+        settings.update({k: _checked(k, v, f"config {path}") for k, v in data.items()})
     for key, value in overrides.items():
-        if value is not None:
-            if key == "window" and isinstance(value, tuple):
-                config.window = value
-            else:
-                _set(config, key, value, "command line")
-    return config
+        if value is None:
+            continue
+        if key in ("window", "board") and isinstance(value, tuple):
+            settings[key] = value
+        else:
+            settings[key] = _checked(key, value, "command line")
+    game_settings = {k: settings.pop(k) for k in GAME_KEYS if k in settings}
+    try:
+        game = Game.make(**game_settings)
+    except InvalidGame as exc:
+        raise ConfigError(str(exc)) from None
+    config = TournamentConfig(name=name, game=game)
+    return replace(config, **settings)
+
+
+__all__ = ["ConfigError", "TournamentConfig", "load"]

@@ -1,11 +1,11 @@
 """Monte Carlo experiments on the tournament's game runner, and the paper's per-step metrics.
 
-    >>> rows = monte_carlo("qmix", "random", window=(2, 2), episodes=100, seed=0)
+    >>> rows = monte_carlo("qmix", "random", Game(window=(2, 2)), episodes=100, seed=0)
     >>> len(rows)
     100
 
-Seeds come from :func:`tournaments.schedule.game_seed` with the window in the key, so every
-(episode, window, pairing) has its own reproducible game, whatever the number of workers.
+Episode ``i`` has the seed ``game_seed(seed, i)`` (:mod:`rbt_arena.streams`), whatever the number
+of workers; every blind policy meets the same windows and sighted draws in episode ``i``.
 """
 
 from __future__ import annotations
@@ -15,36 +15,32 @@ from typing import Any, Callable
 
 import numpy as np
 
-from bots.base import GameInfo, allowed_cells, known_board
+from bots.base import allowed_cells, known_board
 from rbt_arena.belief import tracker
+from rbt_arena.game import Game, Seat, replay
 from rbt_arena.qvalues import maximisers, mixture_values, most_probable, q_table
-from rbt_arena.rules import window_text
 from tournaments import runner
 from tournaments.schedule import GameTask, game_seed
 
 
-def monte_carlo(blind: str, sighted: str, window: tuple[int, int], episodes: int, seed: int,
-                **options: Any) -> list[dict[str, Any]]:
+def monte_carlo(blind: str, sighted: str, game: Game, episodes: int, seed: int, **options: Any) -> list[dict[str, Any]]:
     """Play ``episodes`` seeded games of ``blind`` against ``sighted``; rows in episode order.
-    ``options``: ``rotate``, ``jobs`` and ``on_done`` of :func:`monte_carlo_many`."""
-    return monte_carlo_many([blind], sighted, window, episodes, seed, **options)[blind]
+    ``options``: ``jobs`` and ``on_done`` of :func:`monte_carlo_many`."""
+    return monte_carlo_many([blind], sighted, game, episodes, seed, **options)[blind]
 
 
 def monte_carlo_many(
     blinds: list[str],
     sighted: str,
-    window: tuple[int, int],
+    game: Game,
     episodes: int,
     seed: int,
-    rotate: bool = False,
     jobs: int = 1,
     on_done: Callable[[int], None] | None = None,
 ) -> dict[str, list[dict[str, Any]]]:
     """:func:`monte_carlo` for several blind bots in one run of the workers (the same games);
     ``on_done`` is told how many games each finished batch held."""
-    setting = f"{window_text(window)}{'r' if rotate else ''}"
-    tasks = [GameTask(blind, sighted, i, game_seed(seed, f"{blind}@{setting}", sighted, i))
-             for blind in blinds for i in range(episodes)]
+    tasks = [GameTask(blind, sighted, i, game_seed(seed, i)) for blind in blinds for i in range(episodes)]
     rows: dict[str, list[dict[str, Any]]] = {blind: [] for blind in blinds}
 
     def collect(done: list[dict[str, Any]]) -> None:
@@ -53,27 +49,15 @@ def monte_carlo_many(
         if on_done:
             on_done(len(done))
 
-    runner.run(tasks, runner.Settings(window, rotate, True, None), jobs, collect)
+    runner.run(tasks, game, None, jobs, collect)
     return {blind: sorted(r, key=lambda r: r["game_index"]) for blind, r in rows.items()}
 
 
-def blind_histories(row: dict[str, Any], blind_first: bool = True):
+def blind_histories(row: dict[str, Any], game: Game = Game()):
     """Replay a stored game: yield ``(history, true board)`` at each blind turn."""
-    board = ["."] * 9
-    moves, windows = list(row["moves"]), list(row["windows"])
-    marks = {"blind": "X" if blind_first else "O", "sighted": "O" if blind_first else "X"}
-    seat = "blind" if blind_first else "sighted"
-    history: tuple = ()
-    for move in moves:
-        if seat == "blind":
-            cells = tuple(windows.pop(0))
-            history += ((cells, "".join(board[c] for c in cells)),)
-            yield history, "".join(board)
-            history += (move,)
-        if board[move] != ".":
-            return
-        board[move] = marks[seat]
-        seat = "sighted" if seat == "blind" else "blind"
+    for state in replay(game, row["moves"], row["windows"]):
+        if state.to_move is Seat.BLIND and not state.needs_window:
+            yield state.blind_history(), state.board_text()
 
 
 @dataclass
@@ -90,7 +74,7 @@ def paper_metrics(rows: list[dict[str, Any]], opponent_model: str = "uniform") -
     """Per timestep t: IoU of A_mix and A_max and the value margin M_alt (experiments.tex)."""
     Q = q_table(opponent_model)
     track = tracker(opponent_model, True)
-    game = GameInfo()
+    game = Game()
     per_t: dict[int, list[tuple[float, float]]] = {}
     for row in rows:
         for t, (history, _) in enumerate(blind_histories(row)):

@@ -1,37 +1,67 @@
-"""``rbt match BLIND SIGHTED``: one pairing, played in this process, and a one-screen summary."""
+"""One pairing played in this process: ``rbt match BLIND SIGHTED``.
+
+    >>> result = match("qmix", "random", Game(), games=200)
+    >>> result.games == result.win + result.draw + result.loss + result.illegal + result.forfeit
+    True
+"""
 
 from __future__ import annotations
 
-import argparse
+from collections import Counter
+from dataclasses import dataclass
+from typing import Any
 
 import bots
-from bots.base import GameInfo
 from bots.play import play_games
+from rbt_arena.game import Game, Outcome
 from tournaments.schedule import game_seed
 from tournaments.stats import mean_ci
 
 
-def load_for_seat(spec: str, seat: str) -> bots.Bot:
-    """Load ``spec`` and check it can sit ``seat`` (a :class:`bots.BotLoadError` otherwise)."""
+def load_for_seat(spec: str, seat: str, game: Game | None = None) -> bots.Bot:
+    """Load ``spec``, check it can sit ``seat`` (and play ``game``), or raise a clear error."""
     bot = bots.load(spec)
     if seat not in bot.seats:
-        raise bots.BotLoadError(f"bot {spec!r} cannot sit {seat}; it plays {', '.join(bot.seats)}")
+        raise bots.BotLoadError(f"bot {spec!r} cannot sit {seat}; it plays {', '.join(bot.seats) or 'no seat'}")
+    if game is not None:
+        bot.check(game)
     return bot
 
 
-def run_match(args: argparse.Namespace) -> int:
-    blind, sighted = load_for_seat(args.blind, "blind"), load_for_seat(args.sighted, "sighted")
-    game = GameInfo(args.window, args.rotate, True)
-    records = play_games(blind, sighted, game, [game_seed(args.seed, args.blind, args.sighted, i) for i in range(args.games)])
-    returns = [r.blind_return for r in records]
-    mean, half = mean_ci(returns)
-    wins = sum(r == 1 for r in returns)
-    losses = sum(r == -1 for r in returns)
-    illegal = sum(r.reason == "illegal" for r in records)
-    forfeits = sum(r.reason == "forfeit" for r in records)
-    print(f"{args.blind} (blind) vs {args.sighted} (sighted), window {args.window[0]}x{args.window[1]}"
-          f"{' rotate' if args.rotate else ''}, {args.games} games, seed {args.seed}")
-    print(f"blind wins {wins}  draws {args.games - wins - losses}  sighted wins {losses}  "
-          f"illegal moves {illegal}  forfeits {forfeits}")
-    print(f"mean blind return {mean:+.3f} ± {half:.3f} (95% CI)")
-    return 0
+@dataclass(frozen=True)
+class MatchResult:
+    """The blind seat's results over the games of a match, counted as ``rbt evaluate`` counts
+    probabilities: ``win`` (any blind win, a sighted illegal move or forfeit included),
+    ``draw``, ``loss`` (the sighted seat's k in a row), ``illegal`` and ``forfeit`` (the blind
+    seat's own). ``expected_return`` is the mean blind return, ``ci95`` its 95 % half-width."""
+
+    blind: str
+    sighted: str
+    games: int
+    win: int
+    draw: int
+    loss: int
+    illegal: int
+    forfeit: int
+    expected_return: float
+    ci95: float
+
+    def to_dict(self) -> dict[str, Any]:
+        """The documented JSON form (``rbt match --json``)."""
+        return {"expected_return": self.expected_return, "ci95": self.ci95, "win": self.win, "draw": self.draw,
+                "loss": self.loss, "illegal": self.illegal, "forfeit": self.forfeit, "games": self.games}
+
+
+def match(blind_spec: str, sighted_spec: str, game: Game, games: int = 100, seed: int = 0,
+          move_timeout: float | None = None) -> MatchResult:
+    """Play ``games`` games of one pairing (game ``i`` has the seed ``game_seed(seed, i)``)."""
+    blind, sighted = load_for_seat(blind_spec, "blind", game), load_for_seat(sighted_spec, "sighted", game)
+    blind.prepare(game)
+    sighted.prepare(game)
+    records = play_games(blind, sighted, game, [game_seed(seed, i) for i in range(games)], move_timeout)
+    mean, half = mean_ci([r.blind_return for r in records])
+    count = Counter(r.outcome for r in records)
+    return MatchResult(blind_spec, sighted_spec, games,
+                       count[Outcome.BLIND_WINS] + count[Outcome.SIGHTED_ILLEGAL] + count[Outcome.SIGHTED_FORFEITS],
+                       count[Outcome.DRAW], count[Outcome.SIGHTED_WINS], count[Outcome.BLIND_ILLEGAL],
+                       count[Outcome.BLIND_FORFEITS], mean, half)

@@ -6,15 +6,14 @@ from __future__ import annotations
 import json
 import sys
 
-from tournaments.runner import Settings, play_task
+from rbt_arena.game import Game
+from tournaments.runner import play_task
 from tournaments.schedule import GameTask
 
 
 def main() -> None:
     payload = json.loads(sys.stdin.read())
-    settings = payload["settings"]
-    settings["window"] = tuple(settings["window"])
-    row = play_task(GameTask(**payload["task"]), Settings(**settings),
+    row = play_task(GameTask(**payload["task"]), Game.from_dict(payload["game"]), payload["move_timeout"],
                     on_move=lambda seat: print(seat, flush=True))
     print(json.dumps(row), flush=True)
 

@@ -1,4 +1,4 @@
-"""Tournament tables: the crosstable and standings of SPEC §5, for the terminal and for files.
+"""Tournament tables: the crosstable and standings, for the terminal and for files.
 
 :func:`summarize` turns stored games into the ``results.json`` structure; everything else only
 formats that structure, so every output shows the same numbers.
@@ -11,6 +11,7 @@ import json
 from pathlib import Path
 from typing import Any, Sequence
 
+from rbt_arena.game import Game
 from tournaments.stats import fit_elo, wilson
 
 
@@ -107,8 +108,8 @@ def standings_rows(results: dict[str, Any]) -> list[list[str]]:
 
 def _title(results: dict[str, Any]) -> str:
     c = results["config"]
-    return (f"{c['name']}: window {c['window']}{' rotate' if c['rotate'] else ''}, "
-            f"{c['games']} games per pairing, seed {c['seed']}, {results['games']} games")
+    game = Game.from_dict({key: c[key] for key in ("window", "rotate", "blind_first", "board", "k")})
+    return f"{c['name']}: {game.describe()}, {c['games']} games per pairing, seed {c['seed']}, {results['games']} games"
 
 
 def print_tables(results: dict[str, Any], console: Any) -> None:

@@ -1,4 +1,4 @@
-"""``rbt reproduce``: the paper's Table, Fig. 2 and Fig. 3 and a Fig. 1-style belief (SPEC §6).
+"""The paper's Table, Fig. 2 and Fig. 3 and a Fig. 1-style belief (``rbt reproduce``).
 
 For every paper window and policy against the uniform-random sighted bot: Monte Carlo over N
 seeded episodes (the paper used 1000), the exact expected return, and the paper's number.
@@ -6,22 +6,17 @@ seeded episodes (the paper used 1000), the exact expected return, and the paper'
 
 from __future__ import annotations
 
-import argparse
 import csv
-import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from rich.console import Console
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 from rich.table import Table
 
 import bots
-from bots.base import GameInfo
 from rbt_arena.evaluation import evaluate
-from rbt_arena.rules import window_text
-from tournaments import runner
+from rbt_arena.game import Game, size_text
 from tournaments.experiments import StepMetrics, monte_carlo_many, paper_metrics
 from tournaments.stats import mean_ci
 
@@ -54,47 +49,52 @@ def _paper_text(r: dict[str, Any]) -> str:
     return "—" if r["paper"] == "n/a" else f"{r['paper']:+.3f} ± {r['paper_ci95']:.2f}"
 
 
-def exact_value(policy: str, window: tuple[int, int], rotate: bool) -> dict[str, float]:
+def exact_value(policy: str, game: Game) -> dict[str, float]:
     """The exact evaluation of ``policy`` against the sighted opponent (run in a worker)."""
-    return evaluate(bots.load(policy), bots.load(OPPONENT), window, rotate).to_dict()
+    return evaluate(bots.load(policy), bots.load(OPPONENT), game).to_dict()
 
 
-def _solve(policy: str, window: tuple[int, int], rotate: bool) -> None:
-    bots.load(policy).prepare(GameInfo(window, rotate, True))  # solves and fills the disk cache
+def _solve(policy: str, game: Game) -> None:
+    bots.load(policy).prepare(game)  # solves and fills the disk cache
 
 
 def _solve_ahead(policies: list[str], rotate: bool, jobs: int) -> None:
     """Solve the optimal bots' tables in parallel; later runs load them from the disk cache."""
     if policies:
         with ProcessPoolExecutor(max_workers=jobs) as pool:
-            for future in [pool.submit(_solve, p, w, rotate) for w in WINDOWS for p in policies]:
+            for future in [pool.submit(_solve, p, Game(w, rotate)) for w in WINDOWS for p in policies]:
                 future.result()
 
 
-def run_experiments(episodes: int, seed: int, rotate: bool, jobs: int, progress: Progress | None = None,
-                    policies: list[str] | None = None) -> tuple[list[dict[str, Any]], dict[str, list]]:
-    """The table rows, and the Monte Carlo games of each (window, policy) for the figures."""
+def steps(episodes: int, policies: list[str]) -> int:
+    """The number of steps :func:`run_experiments` reports to ``advance``."""
+    return len(WINDOWS) * len(policies) * (episodes + 1)
+
+
+def run_experiments(episodes: int, seed: int, rotate: bool, jobs: int, policies: list[str] | None = None,
+                    advance: Callable[[int], None] | None = None) -> tuple[list[dict[str, Any]], dict[str, list]]:
+    """The table rows, and the Monte Carlo games of each (window, policy) for the figures;
+    ``advance(n)`` is told of each ``n`` steps done (see :func:`steps`)."""
     policies = policies or POLICIES
+    advance = advance or (lambda n: None)
     combos = [(w, p) for w in WINDOWS for p in policies]
-    bar = progress.add_task("reproduce", total=len(combos) * (episodes + 1)) if progress else None
-    advance = (lambda n: progress.advance(bar, n)) if progress else (lambda n: None)
     _solve_ahead([p for p in policies if p.split(":")[0] == "optimal"], rotate, jobs)
     games = {}
     for window in WINDOWS:  # one run of the workers per window, all policies in it
-        played = monte_carlo_many(policies, OPPONENT, window, episodes, seed, rotate=rotate, jobs=jobs, on_done=advance)
+        played = monte_carlo_many(policies, OPPONENT, Game(window, rotate), episodes, seed, jobs=jobs, on_done=advance)
         games.update({(window, policy): rows for policy, rows in played.items()})
     exact = {}
     with ProcessPoolExecutor(max_workers=jobs) as pool:
         # Small windows and sampled tie-breaks have the most information states: start them first.
         # (The optimal bot's tables were solved and cached on disk by _solve_ahead.)
         order = sorted(combos, key=lambda c: (c[0][0] * c[0][1], "sample" not in c[1]))
-        futures = {pool.submit(exact_value, p, w, rotate): (w, p) for w, p in order}
+        futures = {pool.submit(exact_value, p, Game(w, rotate)): (w, p) for w, p in order}
         for future in as_completed(futures):
             exact[futures[future]] = future.result()
             advance(1)
     rows = []
     for window, policy in combos:
-        w = window_text(window)
+        w = size_text(window)
         mean, half = mean_ci([g["blind_return"] for g in games[(window, policy)]])
         ev = exact[(window, policy)]
         paper, paper_ci = paper_value(w, policy)
@@ -102,7 +102,7 @@ def run_experiments(episodes: int, seed: int, rotate: bool, jobs: int, progress:
                      "exact": ev["expected_return"], "exact_win": ev["win"], "exact_draw": ev["draw"],
                      "exact_loss": ev["loss"], "exact_illegal": ev["illegal"], "paper": paper,
                      "paper_ci95": paper_ci})
-    return rows, {f"{window_text(w)}|{p}": g for (w, p), g in games.items()}
+    return rows, {f"{size_text(w)}|{p}": g for (w, p), g in games.items()}
 
 
 def write_table(rows: list[dict[str, Any]], out: Path) -> list[Path]:
@@ -144,7 +144,7 @@ def plot_returns(rows: list[dict[str, Any]], path: Path) -> Path:
     """Fig. 2: returns against window, Monte Carlo with error bars, exact and paper marked."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7.5, 5.2))
-    labels = [window_text(w) for w in WINDOWS]
+    labels = [size_text(w) for w in WINDOWS]
     policies = list(dict.fromkeys(r["policy"] for r in rows))
     for k, policy in enumerate(policies):
         mine = [next(r for r in rows if r["policy"] == policy and r["window"] == w) for w in labels]
@@ -255,27 +255,10 @@ def plot_belief(games: list[dict[str, Any]], path: Path) -> Path | None:
     return path
 
 
-def run_reproduce(args: argparse.Namespace) -> int:
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    err = Console(stderr=True, soft_wrap=True)
-    jobs = args.jobs or runner.default_jobs()
-    start = time.perf_counter()
-    with Progress(TextColumn("reproduce"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                  TimeRemainingColumn(), console=err, transient=True) as progress:
-        policies = POLICIES + ([] if args.no_optimal else BEYOND)
-        rows, games = run_experiments(args.episodes, args.seed, args.rotate, jobs, progress, policies)
-    written = write_table(rows, out)
-    print_table(rows, Console(width=120))
-    try:
-        written.append(plot_returns(rows, out / "returns.png"))
-        metrics = paper_metrics(games["2x2|qmix"])
-        written.append(plot_metrics(metrics, out / "metrics.png"))
-        belief = plot_belief(games["2x2|qmix"], out / "belief.png")
-        written += [belief] if belief else []
-        print("per-step metrics, qmix vs random, window 2x2: "
-              + "; ".join(f"t={m.t}: IoU {m.iou:.3f}, M_alt {m.m_alt:.3f}" for m in metrics))
-    except ImportError:
-        err.print("figures need matplotlib: pip install 'rbt-arena[plots]'")
-    err.print(f"done in {time.perf_counter() - start:.1f} s; wrote " + ", ".join(str(p) for p in written))
-    return 0
+def write_figures(rows: list[dict[str, Any]], games: dict[str, list], out: Path) -> tuple[list[Path], list[StepMetrics]]:
+    """Fig. 2, Fig. 3 and a Fig. 1-style belief into ``out`` (needs matplotlib)."""
+    written = [plot_returns(rows, out / "returns.png")]
+    metrics = paper_metrics(games["2x2|qmix"])
+    written.append(plot_metrics(metrics, out / "metrics.png"))
+    belief = plot_belief(games["2x2|qmix"], out / "belief.png")
+    return written + ([belief] if belief else []), metrics

@@ -22,35 +22,22 @@ import subprocess
 import sys
 import traceback
 from collections import deque
-from dataclasses import asdict, dataclass
+from dataclasses import asdict
 from itertools import groupby
 from operator import attrgetter
 from typing import Any, Callable, Hashable, Sequence
 
 import bots
-from bots.base import GameInfo
 from bots.play import GameRecord, collector_paused, fast_playable, play_game, play_games
+from rbt_arena.game import Game, Outcome, Seat
 from tournaments.schedule import GameTask
 from tournaments.store import connect, insert
 
 MAX_CRASHES = 2  # times a game may take its worker down before the probe decides it
 
 
-@dataclass(frozen=True)
-class Settings:
-    """What a worker needs besides the task: the game and the move time limit."""
-
-    window: tuple[int, int]
-    rotate: bool
-    blind_first: bool
-    move_timeout: float | None
-
-    @property
-    def game(self) -> GameInfo:
-        return GameInfo(tuple(self.window), self.rotate, self.blind_first)
-
-
-def play_task(task: GameTask, settings: Settings, on_move: Callable[[str], None] | None = None) -> dict[str, Any]:
+def play_task(task: GameTask, game: Game, move_timeout: float | None,
+              on_move: Callable[[str], None] | None = None) -> dict[str, Any]:
     """Play one scheduled game and return its row for the store."""
     players = {}
     for seat, spec in (("blind", task.blind), ("sighted", task.sighted)):
@@ -61,7 +48,7 @@ def play_task(task: GameTask, settings: Settings, on_move: Callable[[str], None]
     blind, sighted = players["blind"], players["sighted"]
     if on_move is not None:
         blind, sighted = _Announced(blind, "blind", on_move), _Announced(sighted, "sighted", on_move)
-    return _row(task, play_game(blind, sighted, settings.game, task.seed, settings.move_timeout))
+    return _row(task, play_game(blind, sighted, game, task.seed, move_timeout))
 
 
 def _row(task: GameTask, rec: Any) -> dict[str, Any]:
@@ -72,8 +59,8 @@ def _row(task: GameTask, rec: Any) -> dict[str, Any]:
 
 def forfeit_row(task: GameTask, seat: str, error: str) -> dict[str, Any]:
     """The stored row of a game that ``seat`` forfeited before or without playing it out."""
-    winner = "sighted" if seat == "blind" else "blind"
-    return _row(task, GameRecord(task.blind, task.sighted, task.seed, reason="forfeit", winner=winner, error=error))
+    outcome = Outcome.forfeit(Seat.parse(seat))
+    return _row(task, GameRecord(task.blind, task.sighted, task.seed, outcome=outcome, error=error))
 
 
 class _Announced:
@@ -92,13 +79,13 @@ class _Announced:
         return self.bot.act(observation, info)
 
 
-def play_chunk(chunk: Sequence[GameTask], settings: Settings, store: str | None = None) -> list[Any]:
+def play_chunk(chunk: Sequence[GameTask], game: Game, move_timeout: float | None, store: str | None = None) -> list[Any]:
     """Play a chunk of games: their rows, or, given a ``store`` path, store them (one
     transaction) and return their keys."""
     with collector_paused():  # rows and the insert, too
         rows: list[dict[str, Any]] = []
         for _, group in groupby(chunk, key=attrgetter("blind", "sighted")):
-            rows += _play_pairing(list(group), settings)
+            rows += _play_pairing(list(group), game, move_timeout)
         return _stored(store, rows)
 
 
@@ -117,12 +104,12 @@ def _stored(path: str | None, rows: list[dict[str, Any]]) -> list[Any]:
     return [(r["blind"], r["sighted"], r["game_index"]) for r in rows]
 
 
-def _play_pairing(tasks: list[GameTask], settings: Settings) -> list[dict[str, Any]]:
+def _play_pairing(tasks: list[GameTask], game: Game, move_timeout: float | None) -> list[dict[str, Any]]:
     """Games of one pairing: by the fast runner if both bots allow it, else one by one."""
     blind, sighted = _fast_bot(tasks[0].blind), _fast_bot(tasks[0].sighted)
     if blind is None or sighted is None:
-        return [play_task(task, settings) for task in tasks]
-    records = play_games(blind[0], sighted[1], settings.game, [t.seed for t in tasks], settings.move_timeout)
+        return [play_task(task, game, move_timeout) for task in tasks]
+    records = play_games(blind[0], sighted[1], game, [t.seed for t in tasks], move_timeout)
     return [_row(task, rec) for task, rec in zip(tasks, records)]
 
 
@@ -141,9 +128,9 @@ def _fast_bot(spec: str) -> tuple[Any, Any] | None:
     return _FAST_BOTS[spec]
 
 
-def _probe(task: GameTask, settings: Settings) -> dict[str, Any]:
+def _probe(task: GameTask, game: Game, move_timeout: float | None) -> dict[str, Any]:
     """Replay a game that crashes its worker in a child process, to blame the right seat."""
-    payload = json.dumps({"task": asdict(task), "settings": asdict(settings)})
+    payload = json.dumps({"task": asdict(task), "game": game.to_dict(), "move_timeout": move_timeout})
     proc = subprocess.run([sys.executable, "-m", "tournaments.probe"], input=payload,
                           capture_output=True, text=True)
     lines = proc.stdout.splitlines()
@@ -153,7 +140,7 @@ def _probe(task: GameTask, settings: Settings) -> dict[str, Any]:
     return forfeit_row(task, seat, f"{seat} bot crashed its worker process (exit status {proc.returncode})")
 
 
-def _prepare(specs: set[str], settings: Settings) -> dict[str, Hashable]:
+def _prepare(specs: set[str], game: Game) -> dict[str, Hashable]:
     """Let each bot build its tables here, before the workers fork, so that they share them;
     the bots' cache groups (see :meth:`bots.base.Bot.cache_group`)."""
     groups: dict[str, Hashable] = {}
@@ -161,7 +148,7 @@ def _prepare(specs: set[str], settings: Settings) -> dict[str, Hashable]:
         groups[spec] = spec
         try:
             bot = bots.load(spec)
-            bot.prepare(settings.game)
+            bot.prepare(game)
             group = bot.cache_group()
             hash(group)
         except Exception:  # a bot that fails here will forfeit its games in the workers
@@ -268,7 +255,7 @@ class _Worker:
         self.pairing: tuple[str, str] | None = None
         self.running: deque[list[GameTask]] = deque()  # sent, in the order they come back
 
-    def send(self, chunk: list[GameTask], settings: Settings, store: str | None) -> bool:
+    def send(self, chunk: list[GameTask], game: Game, move_timeout: float | None, store: str | None) -> bool:
         """Give the worker a chunk (all of one pairing), starting it if need be; False if it
         has died."""
         if self.process is None:
@@ -283,7 +270,7 @@ class _Worker:
             _PARENT_ENDS.add(self.conn)
         blind, sighted = _pairing(chunk)
         try:  # plain lists: GameTasks take the parent ten times longer to pickle
-            self.conn.send((blind, sighted, [t.index for t in chunk], [t.seed for t in chunk], settings, store))
+            self.conn.send((blind, sighted, [t.index for t in chunk], [t.seed for t in chunk], game, move_timeout, store))
         except OSError:
             return False
         self.running.append(chunk)
@@ -301,12 +288,14 @@ class _Worker:
             raise value
         return value
 
-    def stop(self) -> None:
-        """Let the worker go: it finishes what it is playing and exits."""
-        if self.process is not None:
+    def stop(self) -> Any:
+        """Let the worker go: it finishes what it is playing and exits. Returns its process."""
+        process = self.process
+        if process is not None:
             _PARENT_ENDS.discard(self.conn)
             self.conn.close()
             self.process, self.conn, self.running = None, None, deque()
+        return process
 
 
 _PARENT_ENDS: set[Any] = set()  # the parent's ends of the pipes to live workers
@@ -319,11 +308,12 @@ def _serve(conn: Any, inherited: list[Any]) -> None:
     try:
         while True:
             try:
-                blind, sighted, indices, seeds, settings, store = conn.recv()
+                blind, sighted, indices, seeds, game, move_timeout, store = conn.recv()
             except (EOFError, OSError):
                 return
             try:
-                result = ("ok", play_chunk([GameTask(blind, sighted, i, s) for i, s in zip(indices, seeds)], settings, store), "")
+                chunk = [GameTask(blind, sighted, i, s) for i, s in zip(indices, seeds)]
+                result = ("ok", play_chunk(chunk, game, move_timeout, store), "")
             except BaseException as exc:  # the parent raises it
                 result = ("error", exc, traceback.format_exc())
             try:
@@ -338,7 +328,8 @@ def _serve(conn: Any, inherited: list[Any]) -> None:
 
 def run(
     pending: Sequence[GameTask],
-    settings: Settings,
+    game: Game,
+    move_timeout: float | None,
     jobs: int,
     on_done: Callable[[list[Any]], None],
     chunk_size: int | None = None,
@@ -354,7 +345,7 @@ def run(
     by_pairing: dict[tuple[str, str], list[GameTask]] = {}
     for pairing, tasks in groupby(pending, key=attrgetter("blind", "sighted")):
         by_pairing.setdefault(pairing, []).extend(tasks)
-    groups = _prepare({spec for pairing in by_pairing for spec in pairing}, settings)
+    groups = _prepare({spec for pairing in by_pairing for spec in pairing}, game)
     # Chunks of up to 256 games spread the per-chunk costs (seeding a batch, one commit, one
     # message to the parent) thin; at least 8 chunks per worker keep the workers evenly loaded.
     size = chunk_size or max(1, min(256, len(pending) // (jobs * 8) or 1))
@@ -372,9 +363,9 @@ def run(
                     if chunk is None:
                         break
                     w.pairing = _pairing(chunk)
-                    if not w.send(chunk, settings, store):
+                    if not w.send(chunk, game, move_timeout, store):
                         work.put_back(chunk)
-                        _lost(w, work, crashes, settings, store, on_done)
+                        _lost(w, work, crashes, game, move_timeout, store, on_done)
             busy = {w.conn: w for w in workers if w.running}
             if not busy:
                 return
@@ -382,27 +373,37 @@ def run(
                 w = busy[conn]
                 result = w.receive()
                 if result is None:
-                    _lost(w, work, crashes, settings, store, on_done)
+                    _lost(w, work, crashes, game, move_timeout, store, on_done)
                 else:
                     on_done(result)
     finally:
-        for w in workers:
-            w.stop()
+        _wait_for([w.stop() for w in workers])
         gc.unfreeze()
 
 
-def _lost(w: _Worker, work: _Work, crashes: dict[GameTask, int], settings: Settings, store: str | None,
-          on_done: Callable[[list[Any]], None]) -> None:
+def _wait_for(processes: list[Any], timeout: float = 5.0) -> None:
+    """Wait for stopped workers to exit (they do as soon as they see their pipe close, or on the
+    Ctrl-C that reached their process group); kill one that does not, so none outlives the run."""
+    for process in processes:
+        if process is not None:
+            process.join(timeout)
+            if process.is_alive():
+                process.kill()
+                process.join()
+
+
+def _lost(w: _Worker, work: _Work, crashes: dict[GameTask, int], game: Game, move_timeout: float | None,
+          store: str | None, on_done: Callable[[list[Any]], None]) -> None:
     """A worker died: its chunks go back as single games, and a game that has crashed too often
     is judged by the probe; the worker is replaced."""
     for chunk in w.running:
         for task in reversed(chunk):
             crashes[task] = crashes.get(task, 0) + 1
             if crashes[task] > MAX_CRASHES:
-                on_done(_stored(store, [_probe(task, settings)]))
+                on_done(_stored(store, [_probe(task, game, move_timeout)]))
             else:
                 work.put_back([task], alone=True)
-    w.stop()
+    _wait_for([w.stop()])
 
 
 def default_jobs() -> int:

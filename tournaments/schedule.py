@@ -1,21 +1,19 @@
-"""The round-robin schedule and per-game seeds (SPEC §5).
+"""The round-robin schedule: who meets whom, and each game's seed.
 
     >>> [(b, s) for b, s in pairings(["qmix", "random"], {"qmix": ("blind",), "random": ("blind", "sighted")})]
     [('qmix', 'random'), ('random', 'random')]
+
+Game ``i`` of every pairing has the seed ``game_seed(tournament_seed, i)``
+(:func:`rbt_arena.streams.game_seed`): the same windows and, for a bot in the same seat, the same
+draws, whoever it meets.
 """
 
 from __future__ import annotations
 
-import hashlib
 from dataclasses import dataclass
-from typing import Iterable, Mapping, Sequence
+from typing import Iterator, Mapping, Sequence
 
-
-def game_seed(tournament_seed: int, blind: str, sighted: str, index: int) -> int:
-    """A 63-bit seed from (tournament seed, blind spec, sighted spec, game index), stable across
-    processes and Python versions."""
-    digest = hashlib.sha256(f"{tournament_seed}|{blind}|{sighted}|{index}".encode()).digest()
-    return int.from_bytes(digest[:8], "big") >> 1
+from rbt_arena.streams import game_seed
 
 
 def pairings(bots: Sequence[str], seats: Mapping[str, Sequence[str]]) -> list[tuple[str, str]]:
@@ -33,8 +31,11 @@ class GameTask:
     seed: int
 
 
-def tasks(bots: Sequence[str], seats: Mapping[str, Sequence[str]], games: int, seed: int) -> Iterable[GameTask]:
-    """All games of the tournament, pairing by pairing, in index order."""
+def tasks(bots: Sequence[str], seats: Mapping[str, Sequence[str]], games: int, seed: int) -> Iterator[GameTask]:
+    """All games of the tournament, pairing by pairing, in index order (generated as needed)."""
     for blind, sighted in pairings(bots, seats):
         for i in range(games):
-            yield GameTask(blind, sighted, i, game_seed(seed, blind, sighted, i))
+            yield GameTask(blind, sighted, i, game_seed(seed, i))
+
+
+__all__ = ["GameTask", "game_seed", "pairings", "tasks"]

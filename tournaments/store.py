@@ -3,7 +3,12 @@
     >>> store = Store.open("results/demo.sqlite", {"window": "2x2", "seed": 0})
 
 Opening a store with an identity (see ``TournamentConfig.identity``) different from the one it
-was created with is refused, and so is a file that is not a store (it is not touched).
+was created with is refused, and so is a file that is not a store (it is not touched). Each
+game has an id (``rbt replay STORE --game ID``) and its key (blind, sighted, game index).
+
+Format versions: 1 (RBT Arena 0.1, whose games were seeded by numpy generators); 2 (0.2: the
+project's own streams, so the games of a seed differ; game ids; move times). A store of another
+version is refused, never mixed with new games.
 """
 
 from __future__ import annotations
@@ -13,8 +18,10 @@ import sqlite3
 from pathlib import Path
 from typing import Any, Iterable
 
+from rbt_arena.errors import RBTError
+
 FORMAT = "rbt-arena-store"
-VERSION = 1
+VERSION = 2
 _HEADER = b"SQLite format 3\x00"
 
 _SCHEMA = """
@@ -26,6 +33,7 @@ CREATE TABLE tournament (
     created TEXT NOT NULL DEFAULT (datetime('now'))
 );
 CREATE TABLE games (
+    id INTEGER PRIMARY KEY,
     blind TEXT NOT NULL,
     sighted TEXT NOT NULL,
     game_index INTEGER NOT NULL,
@@ -37,8 +45,9 @@ CREATE TABLE games (
     blind_return INTEGER NOT NULL,
     error TEXT,
     duration REAL NOT NULL,
+    move_times TEXT,
     finished TEXT NOT NULL DEFAULT (datetime('now')),
-    PRIMARY KEY (blind, sighted, game_index)
+    UNIQUE (blind, sighted, game_index)
 );
 """
 
@@ -80,7 +89,7 @@ def _json_cells(cells: list) -> str:
     return text if _CELL_LIST_CHARS.issuperset(text) else json.dumps(cells)
 
 
-class StoreError(Exception):
+class StoreError(RBTError):
     """The file cannot be used as this tournament's store; the message says why."""
 
 
@@ -135,7 +144,9 @@ class Store:
         if row is None or row[0] != FORMAT:
             raise StoreError(f"{path} is an SQLite file but not an RBT Arena store; refusing to touch it")
         if row[1] != VERSION:
-            raise StoreError(f"{path} is a store of format version {row[1]}; this rbt reads version {VERSION}")
+            raise StoreError(f"{path} is a store of format version {row[1]}"
+                             f"{' (RBT Arena 0.1, whose games were seeded differently)' if row[1] == 1 else ''}; "
+                             f"this rbt reads version {VERSION}: use another --db for new games")
         stored = json.loads(row[2])
         # Only the identity's keys count: stores written before bots and games left the identity
         # hold those too, and stay usable.

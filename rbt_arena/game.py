@@ -1,0 +1,634 @@
+"""The game model of Reconnaissance Blind TicTacToe: the one place where the rules live.
+
+A :class:`Game` is the settings of a game (board, k in a row, window, rotation, move order) as
+one validated, hashable value; a :class:`State` is a game in progress, driven by two calls:
+:meth:`State.sense` (the chance event that shows the blind seat a window) and
+:meth:`State.move`. :meth:`Game.place` is the rule of a single move as a pure function on bit
+masks, which the state, the fast runner and the position tables of the exact engines all use.
+
+    >>> state = Game(window=(2, 2)).new_state()
+    >>> state.sense(0); state.move(4); state.move(0)
+    >>> state.board_text()
+    'O...X....'
+
+Cells are numbered row-major from the top left, ``r * cols + c``. A mask holds one bit per
+cell. The first mover plays X. The rules, with examples, are in ``docs/rules.md``.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from enum import Enum
+from functools import lru_cache
+from typing import Any, Iterable, Iterator, Sequence
+
+from rbt_arena.errors import IllegalAction, InvalidGame
+
+MARKS = ".XO"
+
+
+class Seat(str, Enum):
+    """The two seats. A seat compares equal to its name (``Seat.BLIND == "blind"``).
+
+        >>> Seat.BLIND.other, Seat.BLIND.agent
+        (<Seat.SIGHTED: 'sighted'>, 'blind_0')
+    """
+
+    BLIND = "blind"
+    SIGHTED = "sighted"
+
+    @property
+    def other(self) -> Seat:
+        return Seat.SIGHTED if self is Seat.BLIND else Seat.BLIND
+
+    @property
+    def agent(self) -> str:
+        """The seat's PettingZoo agent name."""
+        return f"{self.value}_0"
+
+    @classmethod
+    def parse(cls, value: Any) -> Seat:
+        """A seat from ``"blind"``, ``"sighted"``, an agent name or a seat."""
+        if isinstance(value, Seat):
+            return value
+        if isinstance(value, str):
+            name = value.removesuffix("_0")
+            if name in ("blind", "sighted"):
+                return cls(name)
+        raise ValueError(f"a seat is 'blind' or 'sighted', got {value!r}")
+
+    def __str__(self) -> str:
+        return self.value
+
+
+SEATS = (Seat.BLIND, Seat.SIGHTED)
+AGENTS = tuple(seat.agent for seat in SEATS)
+
+
+class Reason(str, Enum):
+    """How a game ended: three in a row, a full board, a move onto an occupied cell, or a bot
+    fault in a tournament (an error, a bad action or the clock)."""
+
+    WIN = "win"
+    DRAW = "draw"
+    ILLEGAL = "illegal"
+    FORFEIT = "forfeit"
+
+    def __str__(self) -> str:
+        return self.value
+
+
+class Outcome(Enum):
+    """The end of a game: how it ended and who won.
+
+        >>> Outcome.BLIND_ILLEGAL.winner, Outcome.BLIND_ILLEGAL.blind_return
+        (<Seat.SIGHTED: 'sighted'>, -1)
+    """
+
+    BLIND_WINS = (Reason.WIN, Seat.BLIND)
+    SIGHTED_WINS = (Reason.WIN, Seat.SIGHTED)
+    DRAW = (Reason.DRAW, None)
+    BLIND_ILLEGAL = (Reason.ILLEGAL, Seat.SIGHTED)
+    """The blind seat moved onto an occupied cell: the sighted seat wins."""
+    SIGHTED_ILLEGAL = (Reason.ILLEGAL, Seat.BLIND)
+    BLIND_FORFEITS = (Reason.FORFEIT, Seat.SIGHTED)
+    SIGHTED_FORFEITS = (Reason.FORFEIT, Seat.BLIND)
+
+    @property
+    def reason(self) -> Reason:
+        return self.value[0]
+
+    @property
+    def winner(self) -> Seat | None:
+        return self.value[1]
+
+    @property
+    def loser(self) -> Seat | None:
+        return None if self.winner is None else self.winner.other
+
+    def returns(self, seat: Seat) -> int:
+        """The final reward of ``seat``: +1, 0 or −1."""
+        return 0 if self.winner is None else 1 if self.winner == seat else -1
+
+    @property
+    def blind_return(self) -> int:
+        return self.returns(Seat.BLIND)
+
+    @classmethod
+    def of(cls, reason: Reason | str, winner: Seat | str | None) -> Outcome:
+        """The outcome with this reason and winner (as stored: ``"illegal"``, ``"sighted"``)."""
+        key = (Reason(reason), None if winner is None else Seat.parse(winner))
+        for outcome in cls:
+            if outcome.value == key:
+                return outcome
+        raise ValueError(f"no outcome has reason {reason!r} and winner {winner!r}")
+
+    @classmethod
+    def after_move(cls, mover: Seat, reason: Reason) -> Outcome:
+        """The outcome when ``mover``'s move ends the game for ``reason`` (win, draw, illegal)."""
+        if reason is Reason.DRAW:
+            return cls.DRAW
+        return cls.of(reason, mover if reason is Reason.WIN else mover.other)
+
+    @classmethod
+    def forfeit(cls, seat: Seat) -> Outcome:
+        """``seat`` forfeits: it loses."""
+        return cls.BLIND_FORFEITS if seat == Seat.BLIND else cls.SIGHTED_FORFEITS
+
+
+# --- settings --------------------------------------------------------------------------------
+
+_SIZE_RE = re.compile(r"^\s*(\d+)\s*[xX×]\s*(\d+)\s*$")
+BOARD_SIZES = range(3, 7)
+"""Rows and columns a board may have."""
+
+
+def parse_size(value: Any, what: str = "window") -> tuple[int, int]:
+    """``"RxC"`` or a ``(rows, cols)`` pair of non-negative integers as ``(rows, cols)``.
+
+        >>> parse_size("3x2")
+        (3, 2)
+    """
+    if isinstance(value, str):
+        m = _SIZE_RE.match(value)
+        if not m:
+            raise InvalidGame(f"{what} must look like 'RxC' (for example '2x2'), got {value!r}")
+        return int(m.group(1)), int(m.group(2))
+    if isinstance(value, (tuple, list)) and len(value) == 2 and all(_is_int(v) for v in value):
+        rows, cols = int(value[0]), int(value[1])
+        if rows >= 0 and cols >= 0:
+            return rows, cols
+    raise InvalidGame(f"{what} must be 'RxC' or a (rows, cols) pair of whole numbers >= 0, got {value!r}")
+
+
+def _is_int(value: Any) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool) or type(value).__module__ == "numpy" and (
+        hasattr(value, "dtype") and value.dtype.kind in "iu" and getattr(value, "shape", None) == ())
+
+
+def size_text(size: tuple[int, int]) -> str:
+    """``(2, 1)`` → ``"2x1"``."""
+    return f"{size[0]}x{size[1]}"
+
+
+def _flag(value: Any, name: str) -> bool:
+    if isinstance(value, bool):
+        return value
+    if type(value).__name__ == "bool_":  # numpy's
+        return bool(value)
+    raise InvalidGame(f"{name} must be True or False, got {value!r}")
+
+
+@dataclass(frozen=True)
+class Game:
+    """The settings of a game: window, rotation, move order, board geometry.
+
+    ``window`` is ``(rows, cols)`` (or ``"RxC"``): every placement of that rectangle fully inside
+    the board is equally likely; ``rotate`` adds the ``(cols, rows)`` placements. The first mover
+    plays X. The board is ``rows`` x ``cols`` (3 to 6 each), won by ``k`` marks in a row,
+    column or diagonal (3 <= k <= max(rows, cols)). Invalid settings raise
+    :class:`~rbt_arena.errors.InvalidGame`.
+
+        >>> game = Game(window="3x2", rotate=True)
+        >>> Game.from_text(game.to_text()) == game
+        True
+    """
+
+    window: tuple[int, int] = (2, 2)
+    rotate: bool = False
+    blind_first: bool = True
+    rows: int = 3
+    cols: int = 3
+    k: int = 3
+    geometry: Geometry = field(init=False, repr=False, compare=False)
+    placements: tuple[tuple[int, ...], ...] = field(init=False, repr=False, compare=False)
+    """Every placement of the window, each as a sorted tuple of cells, in drawing order."""
+    placement_masks: tuple[int, ...] = field(init=False, repr=False, compare=False)
+    """The mask of each placement."""
+
+    def __post_init__(self) -> None:
+        for name in ("rows", "cols", "k"):
+            value = getattr(self, name)
+            if not _is_int(value):
+                raise InvalidGame(f"{name} must be a whole number, got {value!r}")
+            object.__setattr__(self, name, int(value))
+        if self.rows not in BOARD_SIZES or self.cols not in BOARD_SIZES:
+            raise InvalidGame(f"the board must have 3 to 6 rows and columns, got {self.rows}x{self.cols}")
+        if not 3 <= self.k <= max(self.rows, self.cols):
+            raise InvalidGame(f"k must be 3 to {max(self.rows, self.cols)} on a {self.rows}x{self.cols} board, got {self.k}")
+        window = parse_size(self.window)
+        object.__setattr__(self, "window", window)
+        object.__setattr__(self, "rotate", _flag(self.rotate, "rotate"))
+        object.__setattr__(self, "blind_first", _flag(self.blind_first, "blind_first"))
+        for r, c in (window, window[::-1]) if self.rotate else (window,):
+            if r > self.rows or c > self.cols:
+                turned = " (rotated)" if (r, c) != window else ""
+                raise InvalidGame(f"window {r}x{c}{turned} does not fit the {self.rows}x{self.cols} board "
+                                  f"(at most {self.rows}x{self.cols})")
+        object.__setattr__(self, "geometry", geometry(self.rows, self.cols, self.k))
+        places = _placements(self.rows, self.cols, window, self.rotate)
+        object.__setattr__(self, "placements", places)
+        object.__setattr__(self, "placement_masks", tuple(mask_of(p) for p in places))
+
+    # --- text forms ----------------------------------------------------------------------
+
+    @classmethod
+    def make(cls, window: Any = (2, 2), rotate: Any = False, blind_first: Any = True, board: Any = (3, 3),
+             k: Any = 3) -> Game:
+        """A game from user-facing options: ``board`` as ``"RxC"``, as the env takes them.
+
+            >>> Game.make(window="2x2", board="4x4").geometry.cells
+            16
+        """
+        rows, cols = parse_size(board, "board")
+        return cls(window, rotate, blind_first, rows, cols, k)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The settings as JSON-ready values (``Game(**...)`` is not the inverse: use :meth:`from_dict`)."""
+        return {"window": size_text(self.window), "rotate": self.rotate, "blind_first": self.blind_first,
+                "board": size_text((self.rows, self.cols)), "k": self.k}
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Game:
+        unknown = sorted(set(data) - {"window", "rotate", "blind_first", "board", "k"})
+        if unknown:
+            raise InvalidGame(f"unknown game setting(s): {', '.join(unknown)}")
+        return cls.make(**data)
+
+    def to_text(self) -> str:
+        """``"window=2x2 rotate=false blind_first=true board=3x3 k=3"`` (see :meth:`from_text`)."""
+        return " ".join(f"{key}={str(value).lower()}" for key, value in self.to_dict().items())
+
+    @classmethod
+    def from_text(cls, text: str) -> Game:
+        """The game of a :meth:`to_text` string (any subset of its keys, in any order)."""
+        data: dict[str, Any] = {}
+        for item in text.split():
+            key, eq, value = item.partition("=")
+            if not eq:
+                raise InvalidGame(f"expected key=value in game text, got {item!r}")
+            if key in ("rotate", "blind_first"):
+                if value not in ("true", "false"):
+                    raise InvalidGame(f"{key} must be true or false, got {value!r}")
+                data[key] = value == "true"
+            elif key == "k":
+                if not value.isdigit():
+                    raise InvalidGame(f"k must be a whole number, got {value!r}")
+                data[key] = int(value)
+            else:
+                data[key] = value
+        return cls.from_dict(data)
+
+    def describe(self) -> str:
+        """A short human form: ``"window 2x2"``, ``"window 2x1 rotate, sighted first, board 4x4 k=3"``."""
+        parts = [f"window {size_text(self.window)}{' rotate' if self.rotate else ''}"]
+        if not self.blind_first:
+            parts.append("sighted first")
+        if not self.is_classic:
+            parts.append(f"board {self.rows}x{self.cols} k={self.k}")
+        return ", ".join(parts)
+
+    # --- the rules -----------------------------------------------------------------------
+
+    @property
+    def is_classic(self) -> bool:
+        """The 3x3 board with three in a row, which the exact engines are written for."""
+        return (self.rows, self.cols, self.k) == (3, 3, 3)
+
+    def require_classic(self, what: str) -> None:
+        """Raise :class:`~rbt_arena.errors.UnsupportedGame` unless the board is 3x3 with k=3."""
+        if not self.is_classic:
+            from rbt_arena.errors import UnsupportedGame
+
+            raise UnsupportedGame(f"{what} supports only the 3x3 board with k=3 for now, "
+                                  f"got board {self.rows}x{self.cols} k={self.k}")
+
+    @property
+    def first(self) -> Seat:
+        """The seat that moves first (and plays X)."""
+        return Seat.BLIND if self.blind_first else Seat.SIGHTED
+
+    def mark(self, seat: Seat | str) -> str:
+        """``"X"`` for the first mover, ``"O"`` for the other."""
+        return "X" if Seat.parse(seat) == self.first else "O"
+
+    def place(self, own: int, other: int, cell: int) -> tuple[int, Reason | None]:
+        """The rule of one move: the mover's marks after it plays ``cell`` against ``other``'s,
+        and how that ends the game (an occupied cell is ``ILLEGAL``: the mover loses), or None.
+
+            >>> Game().place(0b011, 0b11000, 2)
+            (7, <Reason.WIN: 'win'>)
+        """
+        return self.geometry.place(own, other, cell)
+
+    def new_state(self) -> State:
+        return State(self)
+
+
+class Geometry:
+    """A board's cells and lines, shared by every game on it (see :func:`geometry`)."""
+
+    def __init__(self, rows: int, cols: int, k: int) -> None:
+        self.rows, self.cols, self.k = rows, cols, k
+        self.cells = rows * cols
+        self.full = (1 << self.cells) - 1
+        lines = []
+        for r in range(rows):
+            for c in range(cols):
+                for dr, dc in ((0, 1), (1, 0), (1, 1), (1, -1)):
+                    end_r, end_c = r + dr * (k - 1), c + dc * (k - 1)
+                    if 0 <= end_r < rows and 0 <= end_c < cols:
+                        lines.append(sum(1 << ((r + dr * i) * cols + c + dc * i) for i in range(k)))
+        self.lines = tuple(sorted(lines))
+        self.lines_through = tuple(tuple(line for line in self.lines if line >> cell & 1) for cell in range(self.cells))
+        # On the 3x3 board a table of every mask is quicker than testing lines (the fast runner's hot path).
+        self._has_line = tuple(any(m & line == line for line in self.lines) for m in range(512)) if self.cells == 9 else None
+
+    def has_line(self, mask: int) -> bool:
+        """Whether ``mask`` holds k in a row."""
+        if self._has_line is not None:
+            return self._has_line[mask]
+        return any(mask & line == line for line in self.lines)
+
+    def place(self, own: int, other: int, cell: int) -> tuple[int, Reason | None]:
+        bit = 1 << cell
+        if (own | other) & bit:
+            return own, Reason.ILLEGAL
+        own |= bit
+        if self._has_line is not None:
+            if self._has_line[own]:
+                return own, Reason.WIN
+        elif any(own & line == line for line in self.lines_through[cell]):
+            return own, Reason.WIN
+        return own, Reason.DRAW if own | other == self.full else None
+
+    def cells_of(self, mask: int) -> list[int]:
+        """The cells set in ``mask``, in increasing order."""
+        return [c for c in range(self.cells) if mask >> c & 1]
+
+
+@lru_cache(maxsize=None)
+def geometry(rows: int = 3, cols: int = 3, k: int = 3) -> Geometry:
+    """The shared :class:`Geometry` of a board."""
+    return Geometry(rows, cols, k)
+
+
+@lru_cache(maxsize=None)
+def _placements(rows: int, cols: int, window: tuple[int, int], rotate: bool) -> tuple[tuple[int, ...], ...]:
+    def rectangles(h: int, w: int) -> list[tuple[int, ...]]:
+        spots = [(top, left) for top in range(rows - h + 1) for left in range(cols - w + 1)]
+        if h == 0 or w == 0:  # a window that shows nothing still has its number of placements
+            return [()] * len(spots)
+        return [tuple((top + r) * cols + left + c for r in range(h) for c in range(w)) for top, left in spots]
+
+    h, w = window
+    found = rectangles(h, w)
+    if rotate and h != w:
+        found += rectangles(w, h)
+    return tuple(found)
+
+
+def mask_of(cells: Iterable[int]) -> int:
+    """The mask of ``cells``."""
+    mask = 0
+    for c in cells:
+        mask |= 1 << c
+    return mask
+
+
+# --- a game in progress ----------------------------------------------------------------------
+
+
+class State:
+    """A game in progress. Two calls drive it: :meth:`sense` before each blind turn (the chance
+    event: which window placement the blind seat is shown) and :meth:`move`.
+
+    Attributes (read them; change them only through the two calls): ``blind`` and ``sighted``
+    (each seat's marks as a mask), ``to_move`` (a :class:`Seat`, None once over),
+    ``needs_window`` (the blind seat is to move and has not been shown this turn's window),
+    ``window`` (the cells of the last window shown), ``visible`` (the sighted marks it showed),
+    ``seen`` (every sighted mark the blind seat has been shown), ``moves`` and ``windows`` (the
+    history, in order) and ``outcome``.
+
+        >>> state = State.from_text(Game(), "w0,1,3,4 4 0 w1,2,4,5")
+        >>> state.to_text(), state.blind_history()
+        ('w0,1,3,4 4 0 w1,2,4,5', (((0, 1, 3, 4), '....'), 4, ((1, 2, 4, 5), '..X.')))
+    """
+
+    __slots__ = ("game", "blind", "sighted", "to_move", "needs_window", "window", "visible", "seen",
+                 "moves", "windows", "outcome")
+
+    def __init__(self, game: Game) -> None:
+        self.game = game
+        self.blind = self.sighted = 0
+        self.to_move: Seat | None = game.first
+        self.needs_window = game.blind_first
+        self.window: tuple[int, ...] = ()
+        self.visible = self.seen = 0
+        self.moves: list[int] = []
+        self.windows: list[tuple[int, ...]] = []
+        self.outcome: Outcome | None = None
+
+    # --- the two steps -------------------------------------------------------------------
+
+    def sense(self, placement: int) -> None:
+        """Show the blind seat window placement number ``placement`` of ``game.placements``."""
+        if not self.needs_window:
+            raise IllegalAction("no window is due: the blind seat is not about to move")
+        places = self.game.placements
+        if not 0 <= placement < len(places):
+            raise IllegalAction(f"placement must be 0..{len(places) - 1}, got {placement!r}")
+        cells = places[placement]
+        self.window = cells
+        self.windows.append(cells)
+        # Kept, not recomputed: a later sighted move inside the old window stays hidden.
+        self.visible = self.sighted & self.game.placement_masks[placement]
+        self.seen |= self.visible
+        self.needs_window = False
+
+    def move(self, cell: int) -> Outcome | None:
+        """The seat to move plays ``cell`` (any cell: an occupied one loses). Returns the outcome
+        if the move ends the game."""
+        mover = self.to_move
+        if mover is None:
+            raise IllegalAction("the game is over")
+        if self.needs_window:
+            raise IllegalAction("the blind seat must be shown its window (sense) before it moves")
+        if type(cell) is not int or not 0 <= cell < self.game.geometry.cells:
+            raise IllegalAction(f"a move is a cell 0..{self.game.geometry.cells - 1}, got {cell!r}")
+        self.moves.append(cell)
+        if mover is Seat.BLIND:
+            self.blind, reason = self.game.geometry.place(self.blind, self.sighted, cell)
+        else:
+            self.sighted, reason = self.game.geometry.place(self.sighted, self.blind, cell)
+        if reason is not None:
+            self.to_move, self.outcome = None, Outcome.after_move(mover, reason)
+            return self.outcome
+        self.to_move = mover.other
+        self.needs_window = mover is Seat.SIGHTED
+        return None
+
+    def forfeit(self, seat: Seat) -> Outcome:
+        """End the game: ``seat`` forfeits (a bot fault in a tournament)."""
+        if self.outcome is not None:
+            raise IllegalAction("the game is over")
+        self.to_move, self.outcome = None, Outcome.forfeit(Seat.parse(seat))
+        return self.outcome
+
+    # --- what the seats know -------------------------------------------------------------
+
+    @property
+    def over(self) -> bool:
+        return self.outcome is not None
+
+    def is_chance(self) -> bool:
+        """Whether the next step is :meth:`sense` (OpenSpiel's chance node)."""
+        return self.needs_window and self.outcome is None
+
+    def chance_outcomes(self) -> list[tuple[int, float]]:
+        """``(placement, probability)`` for every placement: they are equally likely."""
+        n = len(self.game.placements)
+        return [(p, 1.0 / n) for p in range(n)]
+
+    def marks(self, seat: Seat) -> int:
+        return self.blind if seat == Seat.BLIND else self.sighted
+
+    def allowed(self, seat: Seat) -> int:
+        """The cells ``seat`` may choose without knowingly moving onto a mark (its action mask):
+        the empty cells for the sighted seat; for the blind seat, every cell that is neither its
+        own nor a sighted mark it has been shown."""
+        full = self.game.geometry.full
+        if seat == Seat.BLIND:
+            return full & ~(self.blind | self.seen)
+        return full & ~(self.blind | self.sighted)
+
+    def window_contents(self) -> str:
+        """What the last window showed, over ``.XO`` in the order of its cells."""
+        own, other = self.game.mark(Seat.BLIND), self.game.mark(Seat.SIGHTED)
+        return "".join(own if self.blind >> c & 1 else other if self.visible >> c & 1 else "." for c in self.window)
+
+    def board_text(self) -> str:
+        """The true board, one character per cell over ``.XO``, row by row."""
+        x, o = (self.blind, self.sighted) if self.game.blind_first else (self.sighted, self.blind)
+        return "".join("X" if x >> c & 1 else "O" if o >> c & 1 else "." for c in range(self.game.geometry.cells))
+
+    def blind_history(self) -> tuple:
+        """What the blind seat has observed and done: ``(obs_0, a_0, obs_1, ..., )``, each
+        observation ``(cells, contents)`` as the window showed it."""
+        return blind_history(self.game, self.moves, self.windows)
+
+    # --- text form -----------------------------------------------------------------------
+
+    def to_text(self) -> str:
+        """The history as text: each window as ``w`` and its cells (``w-`` if empty), each move
+        as its cell, in order."""
+        return " ".join(_events_text(self.game, self.moves, self.windows))
+
+    @classmethod
+    def from_text(cls, game: Game, text: str) -> State:
+        """Replay a :meth:`to_text` history (every step is checked by the rules)."""
+        state = cls(game)
+        for _ in _steps(state, text.split()):
+            pass
+        return state
+
+    @classmethod
+    def replay(cls, game: Game, moves: Sequence[int], windows: Sequence[Sequence[int]]) -> State:
+        """The state after ``moves``, with ``windows[i]`` shown before the blind seat's i-th
+        move (and, if the game goes on, before its next turn)."""
+        state = cls(game)
+        for _ in _steps(state, _events_text(game, moves, [tuple(w) for w in windows])):
+            pass
+        return state
+
+    def clone(self) -> State:
+        other = State.__new__(State)
+        for name in State.__slots__:
+            setattr(other, name, getattr(self, name))
+        other.moves, other.windows = list(self.moves), list(self.windows)
+        return other
+
+    def __repr__(self) -> str:
+        return f"<State {self.game.describe()}: {self.to_text() or '(start)'}>"
+
+    def __getstate__(self) -> dict[str, Any]:
+        return {name: getattr(self, name) for name in State.__slots__}
+
+    def __setstate__(self, data: dict[str, Any]) -> None:
+        for name, value in data.items():
+            setattr(self, name, value)
+
+
+def replay(game: Game, moves: Sequence[int], windows: Sequence[Sequence[int]]) -> Iterator[State]:
+    """Every state of a recorded game: after each window shown and each move, in order (each a
+    copy; see :meth:`State.replay`)."""
+    state = State(game)
+    for _ in _steps(state, _events_text(game, moves, [tuple(w) for w in windows])):
+        yield state.clone()
+
+
+def _steps(state: State, tokens: Iterable[str]) -> Iterator[None]:
+    """Apply history tokens to ``state`` one by one (see :meth:`State.to_text`)."""
+    index = {cells: i for i, cells in reversed(list(enumerate(state.game.placements)))}
+    for token in tokens:
+        if token.startswith("w"):
+            cells = () if token == "w-" else tuple(_cell(t, token) for t in token[1:].split(","))
+            if cells not in index:
+                raise IllegalAction(f"{token!r} is not a window placement of this game")
+            state.sense(index[cells])
+        else:
+            state.move(_cell(token, token))
+        yield
+
+
+def _cell(text: str, token: str) -> int:
+    if not text.isdigit():
+        raise IllegalAction(f"bad token {token!r} in a game history: expected a cell number or w<cells>")
+    return int(text)
+
+
+def _events_text(game: Game, moves: Sequence[int], windows: Sequence[tuple[int, ...]]) -> Iterator[str]:
+    """Moves and windows interleaved as the game interleaves them."""
+    pending = iter(windows)
+    blind_turn = game.blind_first
+    for move in moves:
+        if blind_turn:
+            yield _window_token(next(pending, None))
+        yield str(move)
+        blind_turn = not blind_turn
+    rest = list(pending)  # the window of a blind turn that has not been played
+    for cells in rest[:1]:
+        yield _window_token(cells)
+    if len(rest) > 1:
+        raise IllegalAction(f"{len(windows)} windows for {len(moves)} moves")
+
+
+def _window_token(cells: tuple[int, ...] | None) -> str:
+    if cells is None:
+        raise IllegalAction("a blind move without the window shown before it")
+    return "w" + (",".join(map(str, cells)) if cells else "-")
+
+
+def blind_history(game: Game, moves: Sequence[int], windows: Sequence[Sequence[int]]) -> tuple:
+    """The blind seat's history ``(obs_0, a_0, obs_1, ...)`` of a game's moves and windows."""
+    own_mark, other_mark = game.mark(Seat.BLIND), game.mark(Seat.SIGHTED)
+    board = ["."] * game.geometry.cells
+    history: tuple = ()
+    pending = iter(windows)
+    seat = game.first
+    for move in [*moves, None]:
+        if seat is Seat.BLIND:
+            cells = next(pending, None)
+            if cells is None:
+                break
+            cells = tuple(cells)
+            history += ((cells, "".join(board[c] for c in cells)),)
+            if move is None:
+                break
+            history += (move,)
+        if move is None or board[move] != ".":
+            break
+        board[move] = own_mark if seat is Seat.BLIND else other_mark
+        seat = seat.other
+    return history

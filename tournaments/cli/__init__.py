@@ -1,0 +1,41 @@
+"""The ``rbt`` command line: every command's arguments and handler, above the library.
+
+Library errors (:class:`rbt_arena.errors.RBTError`) print one line to stderr and exit with
+status 2; Ctrl-C exits 130; a reader that goes away (``rbt ... | head``) ends the command
+quietly with status 141.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from typing import Sequence
+
+from rbt_arena.errors import RBTError
+from tournaments.cli import args as _args
+from tournaments.cli import commands
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _args.Parser(prog="rbt", description="Reconnaissance Blind TicTacToe arena.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_args.Parser)
+    for name, (summary, add, _) in commands.COMMANDS.items():
+        add(sub.add_parser(name, help=summary, description=summary))
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(_args.join_dash_values(list(sys.argv[1:] if argv is None else argv)))
+    handler = commands.COMMANDS[args.command][2]
+    try:
+        return handler(args)
+    except RBTError as exc:
+        print(f"rbt {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"rbt {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:  # the reader went away (``rbt ... | head``): stop quietly
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # so exit's flush cannot fail
+        return 141

@@ -1,0 +1,236 @@
+"""The handlers of ``rbt``'s commands: arguments in, library calls, tables and files out."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any, Callable
+
+from rich.console import Console
+from rich.progress import (
+    BarColumn, MofNCompleteColumn, Progress, SpinnerColumn, TextColumn, TimeElapsedColumn, TimeRemainingColumn,
+)
+
+from rbt_arena.errors import InvalidGame
+from rbt_arena.game import Game
+from tournaments.cli import args as types
+from tournaments.config import ConfigError
+
+
+def _stderr() -> Console:
+    return Console(stderr=True, soft_wrap=True)
+
+
+def _game_options(p: argparse.ArgumentParser, defaults: bool = True) -> None:
+    """``--window``, ``--rotate``, ``--sighted-first``, ``--board``, ``--k``."""
+    p.add_argument("--window", type=types.size, default=(2, 2) if defaults else None,
+                   help="sensing window RxC (default 2x2)")
+    p.add_argument("--rotate", action="store_true", default=False if defaults else None,
+                   help="also draw the rotated (cols x rows) window placements")
+    p.add_argument("--sighted-first", action="store_true", default=False if defaults else None,
+                   help="the sighted seat moves first (and plays X)")
+    p.add_argument("--board", type=types.size, default=(3, 3) if defaults else None,
+                   help="board RxC, 3 to 6 each (default 3x3)")
+    p.add_argument("--k", type=types.whole, default=3 if defaults else None, help="marks in a row that win (default 3)")
+
+
+def _game(args: argparse.Namespace) -> Game:
+    try:
+        return Game.make(args.window, args.rotate, not args.sighted_first, args.board, args.k)
+    except InvalidGame as exc:
+        raise ConfigError(str(exc)) from None
+
+
+# --- rbt tournament ------------------------------------------------------------------------
+
+
+def _add_tournament(p: argparse.ArgumentParser) -> None:
+    p.add_argument("config", nargs="?", help="TOML config file (flags override it)")
+    p.add_argument("--bots", type=types.nonempty, help="comma-separated bot specs, e.g. qmix,maxbelief,random,minimax")
+    p.add_argument("--games", type=types.positive, help="games per ordered pairing (default 100)")
+    _game_options(p, defaults=False)
+    p.add_argument("--seed", type=types.whole, help="tournament seed (default 0)")
+    p.add_argument("--jobs", type=types.positive, help="worker processes (default: CPU count)")
+    p.add_argument("--db", type=types.nonempty, help="SQLite store (default results/<name>.sqlite)")
+    p.add_argument("--out", type=types.nonempty, help="directory for results.json, CSVs, report.md and plots")
+    p.add_argument("--move-timeout", type=types.seconds, help="seconds per move before forfeit (default 5)")
+    p.add_argument("--name", type=types.nonempty, help="tournament name (default: the config's, or 'default')")
+
+
+def _tournament(args: argparse.Namespace) -> int:
+    from tournaments import config as config_mod
+    from tournaments import report
+    from tournaments.tournament import run_tournament
+
+    overrides = {
+        "bots": args.bots.split(",") if args.bots else None, "games": args.games, "window": args.window,
+        "rotate": args.rotate, "blind_first": False if args.sighted_first else None, "board": args.board, "k": args.k,
+        "seed": args.seed, "jobs": args.jobs, "db": args.db, "out": args.out, "move_timeout": args.move_timeout,
+        "name": args.name,
+    }
+    cfg = config_mod.load(args.config, overrides)
+    err = _stderr()
+    progress = Progress(TextColumn("games"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[rate]}"),
+                        TimeRemainingColumn(), console=err, transient=True, disable=not err.is_terminal)
+    state: dict[str, Any] = {}
+
+    def on_start(stored: int, to_play: int, jobs: int) -> None:
+        err.print(f"store {cfg.db_path}: {stored} of {stored + to_play} games stored, "
+                  f"{to_play} to play with {jobs} worker(s)")
+        if to_play:
+            progress.start()
+            state.update(bar=progress.add_task("games", total=to_play, rate=""), start=time.perf_counter(), done=0)
+
+    def on_played(n: int) -> None:
+        state["done"] += n
+        rate = state["done"] / max(time.perf_counter() - state["start"], 1e-9)
+        progress.update(state["bar"], advance=n, rate=f"{rate:,.0f} games/s")
+
+    try:
+        run = run_tournament(cfg, on_start, on_played)
+    finally:
+        progress.stop()
+    if run.played:
+        err.print(f"played {run.played} games in {run.seconds:.1f} s ({run.played / max(run.seconds, 1e-9):,.0f} games/s)")
+    report.print_tables(run.results, Console(file=sys.stdout, width=max(120, Console().width)))
+    written = report.write_outputs(run.results, cfg.out_dir)
+    err.print("wrote " + ", ".join(str(p) for p in written))
+    return 0
+
+
+# --- rbt match -----------------------------------------------------------------------------
+
+
+def _add_match(p: argparse.ArgumentParser) -> None:
+    p.add_argument("blind", help="bot spec for the blind seat")
+    p.add_argument("sighted", help="bot spec for the sighted seat")
+    p.add_argument("--games", type=types.positive, default=100)
+    _game_options(p)
+    p.add_argument("--seed", type=types.whole, default=0)
+    p.add_argument("--json", action="store_true", help="print the result as one JSON object")
+
+
+def _match(args: argparse.Namespace) -> int:
+    from tournaments.match import match
+
+    game = _game(args)
+    result = match(args.blind, args.sighted, game, args.games, args.seed)
+    if args.json:
+        print(json.dumps(result.to_dict()))
+        return 0
+    print(f"{args.blind} (blind) vs {args.sighted} (sighted), {game.describe()}, {args.games} games, seed {args.seed}")
+    print(f"win {result.win}  draw {result.draw}  loss {result.loss}  illegal {result.illegal}  forfeit {result.forfeit}"
+          "   (blind's view)")
+    print(f"mean blind return {result.expected_return:+.3f} ± {result.ci95:.3f} (95% CI)")
+    return 0
+
+
+# --- rbt evaluate --------------------------------------------------------------------------
+
+
+def _add_evaluate(p: argparse.ArgumentParser) -> None:
+    p.add_argument("blind")
+    p.add_argument("sighted")
+    _game_options(p)
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+
+
+def _evaluate(args: argparse.Namespace) -> int:
+    from rbt_arena.evaluation import evaluate
+    from tournaments.match import load_for_seat
+
+    game = _game(args)
+    blind, sighted = load_for_seat(args.blind, "blind", game), load_for_seat(args.sighted, "sighted", game)
+    result = evaluate(blind, sighted, game)
+    if args.json:
+        print(json.dumps(result.to_dict()))
+        return 0
+    print(f"{args.blind} (blind) vs {args.sighted} (sighted), {game.describe()}: exact, "
+          f"{result.nodes:,} information states (up to symmetry)")
+    print(f"expected blind return {result.expected_return:+.6f}")
+    print(f"win {result.win:.6f}  draw {result.draw:.6f}  loss {result.loss:.6f}  illegal {result.illegal:.6f}")
+    return 0
+
+
+# --- rbt solve -----------------------------------------------------------------------------
+
+
+def _add_solve(p: argparse.ArgumentParser) -> None:
+    _game_options(p)
+    p.add_argument("--opponent-model", default="uniform", help="uniform, minimax or epsilon:<e>")
+    p.add_argument("--no-cache", action="store_true", help="solve afresh; neither read nor write the cache")
+
+
+def _solve(args: argparse.Namespace) -> int:
+    from rbt_arena.belief import tracker
+    from rbt_arena.cache import cache_dir
+    from rbt_arena.opponents import canonical
+    from rbt_arena.solver import Solver
+
+    game = _game(args)
+    model = canonical(args.opponent_model)
+    start = time.perf_counter()
+    with Progress(SpinnerColumn(), TextColumn("solving: {task.completed:,} beliefs"), TimeElapsedColumn(),
+                  console=_stderr(), transient=True) as progress:
+        task = progress.add_task("solve", total=None)
+        solver = Solver(game, model, tracker=tracker(model, game.blind_first),
+                        on_node=lambda n: progress.update(task, completed=n) if n % 200 == 0 else None)
+        value = solver.solve(use_cache=not args.no_cache)
+    source = "from the cache" if solver.loaded else "solved"
+    print(f"{game.describe()}, opponent model {model}: optimal blind value {value:+.6f}")
+    print(f"{solver.beliefs_solved:,} distinct beliefs (up to symmetry), {source} in "
+          f"{time.perf_counter() - start:.1f} s (cache: {cache_dir()})")
+    return 0
+
+
+# --- rbt reproduce -------------------------------------------------------------------------
+
+
+def _add_reproduce(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--episodes", type=types.positive, default=1000)
+    p.add_argument("--seed", type=types.whole, default=0)
+    p.add_argument("--out", type=types.nonempty, default="results/reproduce")
+    p.add_argument("--rotate", action="store_true")
+    p.add_argument("--jobs", type=types.positive, help="worker processes (default: CPU count)")
+    p.add_argument("--no-optimal", action="store_true",
+                   help="leave out the optimal bot's rows (the paper's policies only; skips the solves)")
+
+
+def _reproduce(args: argparse.Namespace) -> int:
+    from tournaments import reproduce, runner
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    err = _stderr()
+    jobs = args.jobs or runner.default_jobs()
+    start = time.perf_counter()
+    policies = reproduce.POLICIES + ([] if args.no_optimal else reproduce.BEYOND)
+    with Progress(TextColumn("reproduce"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                  TimeRemainingColumn(), console=err, transient=True) as progress:
+        bar = progress.add_task("reproduce", total=reproduce.steps(args.episodes, policies))
+        rows, games = reproduce.run_experiments(args.episodes, args.seed, args.rotate, jobs, policies,
+                                                lambda n: progress.advance(bar, n))
+    written = reproduce.write_table(rows, out)
+    reproduce.print_table(rows, Console(width=120))
+    try:
+        figures, metrics = reproduce.write_figures(rows, games, out)
+        written += figures
+        print("per-step metrics, qmix vs random, window 2x2: "
+              + "; ".join(f"t={m.t}: IoU {m.iou:.3f}, M_alt {m.m_alt:.3f}" for m in metrics))
+    except ImportError:
+        err.print("figures need matplotlib: pip install 'rbt-arena[plots]'")
+    err.print(f"done in {time.perf_counter() - start:.1f} s; wrote " + ", ".join(str(p) for p in written))
+    return 0
+
+
+Handler = Callable[[argparse.Namespace], int]
+COMMANDS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None], Handler]] = {
+    "tournament": ("round-robin tournament of bots (resumable)", _add_tournament, _tournament),
+    "match": ("play one pairing and print a summary", _add_match, _match),
+    "evaluate": ("exact evaluation of a blind bot against a sighted bot", _add_evaluate, _evaluate),
+    "reproduce": ("reproduce the paper's table and figures", _add_reproduce, _reproduce),
+    "solve": ("solve the belief-MDP: the optimal blind value", _add_solve, _solve),
+}
