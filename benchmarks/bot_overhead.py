@@ -12,23 +12,21 @@ from __future__ import annotations
 import argparse
 import time
 
-import numpy as np
-
 import bots
 import rbt_arena
-from bots.base import GameInfo
-from rbt_arena.rules import parse_window
+from rbt_arena.game import Game, parse_size
+from rbt_arena.streams import Rng, bot_key
 
 
 def games_per_second(blind_spec: str, games: int, window: tuple[int, int]) -> float:
     env = rbt_arena.env(window=window)
-    game = GameInfo(window)
+    game = Game(window)
     blind, sighted = bots.load(blind_spec), bots.load("random")
     start = time.perf_counter()
     for i in range(games):
         env.reset(seed=i)
-        blind.reset("blind", np.random.default_rng(i), game)
-        sighted.reset("sighted", np.random.default_rng(i + 1), game)
+        blind.reset("blind", Rng(bot_key(i, "blind", blind_spec)), game)
+        sighted.reset("sighted", Rng(bot_key(i, "sighted", "random")), game)
         players = {"blind_0": blind, "sighted_0": sighted}
         for agent in env.agent_iter():
             obs, _, term, trunc, info = env.last()
@@ -41,7 +39,7 @@ def main() -> None:
     parser.add_argument("--games", type=int, default=3000)
     parser.add_argument("--window", default="2x2")
     args = parser.parse_args()
-    window = parse_window(args.window)
+    window = parse_size(args.window)
     games_per_second("qmix", args.games, window)  # warm-up round
     qmix = games_per_second("qmix", args.games, window)
     rand = games_per_second("random", args.games, window)

@@ -26,7 +26,7 @@ def steps_per_second(make_env, steps: int, seed: int) -> float:
     while done_steps < steps:
         env.reset(seed=game)
         game += 1
-        for agent in env.agent_iter():
+        for _ in env.agent_iter():
             obs, reward, term, trunc, info = env.last()
             if term or trunc:
                 env.step(None)
@@ -43,8 +43,9 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=5)
     args = parser.parse_args()
 
-    import rbt_arena
     from pettingzoo.classic import tictactoe_v3
+
+    import rbt_arena
 
     ours, theirs = [], []
     for r in range(args.rounds):

@@ -23,7 +23,7 @@ from pathlib import Path
 def reproduce(out: Path, cache: Path, jobs: int, episodes: int) -> tuple[float, str]:
     env = dict(os.environ, RBT_CACHE_DIR=str(cache))
     start = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "rbt_arena.cli", "reproduce", "--episodes", str(episodes),
+    subprocess.run([sys.executable, "-m", "tournaments.cli", "reproduce", "--episodes", str(episodes),
                     "--jobs", str(jobs), "--out", str(out)], env=env, check=True, capture_output=True)
     return time.perf_counter() - start, (out / "table.csv").read_text()
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 import time
 
-from rbt_arena.rules import parse_window
+from rbt_arena.game import Game, parse_size
 from rbt_arena.solver import Solver
 
 
@@ -21,7 +21,7 @@ def main() -> None:
     args = parser.parse_args()
     print(f"{'window':>6}  {'value':>9}  {'beliefs':>9}  {'seconds':>8}  {'µs/belief':>9}")
     for text in args.windows.split(","):
-        solver = Solver(parse_window(text))
+        solver = Solver(Game(parse_size(text)))
         start = time.perf_counter()
         value = solver.solve(use_cache=False)
         elapsed = time.perf_counter() - start

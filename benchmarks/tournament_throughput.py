@@ -35,29 +35,22 @@ import time
 from pathlib import Path
 
 import bots
-from bots.base import GameInfo
 from bots.play import play_games
-from tournaments import config, runner, schedule
-from tournaments.cli import seats_of
-from tournaments.store import Store
+from rbt_arena.game import Game
+from tournaments.config import TournamentConfig
+from tournaments.tournament import run_tournament
 
 
 def games_per_second(games: int, jobs: int, barrier=None) -> tuple[int, float]:
-    """(games, games/s) of one default tournament; the clock starts when ``barrier`` opens."""
-    cfg = config.TournamentConfig(games=games)
-    seats = seats_of(cfg.bots)
-    tasks = list(schedule.tasks(cfg.bots, seats, cfg.games, cfg.seed))
-    settings = runner.Settings(cfg.window, cfg.rotate, cfg.blind_first, cfg.move_timeout)
+    """(games, games/s) of one default tournament; the clock starts when ``barrier`` opens (the
+    library call's own clock: playing and storing, worker start-up included)."""
     with tempfile.TemporaryDirectory() as tmp:
-        store = Store.open(Path(tmp) / "bench.sqlite", cfg.identity())
+        cfg = TournamentConfig(games=games, jobs=jobs, db=str(Path(tmp) / "bench.sqlite"))
         if barrier is not None:
             barrier.wait()
-        start = time.perf_counter()
-        runner.run(tasks, settings, jobs, lambda keys: None, store=store.path)
-        elapsed = time.perf_counter() - start
-        assert len(store.done()) == len(tasks)
-        store.close()
-    return len(tasks), len(tasks) / elapsed
+        run = run_tournament(cfg)
+        assert run.played == run.results["games"]
+    return run.played, run.played / run.seconds
 
 
 def _timed_alone(games: int, barrier, results) -> None:
@@ -81,7 +74,7 @@ def ceiling(games: int, rate_alone: float) -> float:
 def runner_random_games_per_second(games: int, batch: int) -> float:
     """The fast runner: ``random`` blind against ``random`` sighted, window 2x2, one process,
     ``batch`` seeds per call (fresh bots: their memos start empty)."""
-    game, blind, sighted = GameInfo((2, 2)), bots.load("random"), bots.load("random")
+    game, blind, sighted = Game((2, 2)), bots.load("random"), bots.load("random")
     start = time.perf_counter()
     for first in range(0, games, batch):
         play_games(blind, sighted, game, range(first, min(first + batch, games)))
@@ -125,7 +118,9 @@ def main() -> None:
           "   (two --jobs 1 runs at once vs one alone)")
     print(f"of ceiling {statistics.median(shares):10.0%}           [{', '.join(f'{r:.0%}' for r in shares)}]")
     # Ours and theirs in turn, five times: the machine's speed drifts between the runs.
-    whole, chunked, theirs = [], [], []
+    whole: list[float] = []
+    chunked: list[float] = []
+    theirs: list[float | None] = []
     for _ in range(5):
         whole.append(runner_random_games_per_second(args.playouts, args.playouts))
         chunked.append(runner_random_games_per_second(args.playouts, 256))
@@ -133,12 +128,13 @@ def main() -> None:
     print(f"random vs random, one process, {args.playouts} games, {len(whole)} rounds (median)")
     print(f"rbt play_games, one batch   {statistics.median(whole):10,.0f} games/s")
     print(f"rbt play_games, batches of 256 {statistics.median(chunked):7,.0f} games/s")
-    if theirs[0] is None:
+    measured = [t for t in theirs if t is not None]
+    if not measured:
         print("pyspiel                     not installed (pip install open_spiel): no comparison")
     else:
-        print(f"pyspiel phantom_ttt         {statistics.median(theirs):10,.0f} games/s")
-        print(f"ratio, one batch            {statistics.median(a / b for a, b in zip(whole, theirs)):10.2f}")
-        print(f"ratio, batches of 256       {statistics.median(a / b for a, b in zip(chunked, theirs)):10.2f}")
+        print(f"pyspiel phantom_ttt         {statistics.median(measured):10,.0f} games/s")
+        print(f"ratio, one batch            {statistics.median(a / b for a, b in zip(whole, measured)):10.2f}")
+        print(f"ratio, batches of 256       {statistics.median(a / b for a, b in zip(chunked, measured)):10.2f}")
 
 if __name__ == "__main__":
     main()

@@ -6,13 +6,14 @@
 See :mod:`bots.base` for the interface and README "Write your own bot" for a complete example.
 """
 
+from typing import Any
+
 from bots.base import Bot, PolicyBot, sample, uniform_over
 from bots.belief_bots import MaxBeliefBot, QMixBot
 from bots.loading import BUILTIN, BotLoadError, available, load, seats_of
 from bots.optimal import OptimalBot
 from bots.play import GameRecord, play_game, play_games
 from bots.simple import MinimaxBot, RandomBot
-from bots.single import SingleAgentEnv
 
 __all__ = [
     "BUILTIN",
@@ -34,3 +35,11 @@ __all__ = [
     "seats_of",
     "uniform_over",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    if name == "SingleAgentEnv":  # Gymnasium loads on first use
+        from bots.single import SingleAgentEnv
+
+        return SingleAgentEnv
+    raise AttributeError(f"module 'bots' has no attribute {name!r}")

@@ -25,14 +25,15 @@ so that it can be an opponent model and be evaluated exactly.
 from __future__ import annotations
 
 from bisect import bisect_right
+from collections.abc import Hashable
 from itertools import accumulate
-from typing import Any, ClassVar, Hashable
+from typing import Any, ClassVar
 
 import numpy as np
 
 from rbt_arena.belief import History, Observation
 from rbt_arena.game import SEATS, Game, Seat
-from rbt_arena.policies import check_distribution
+from rbt_arena.policies import checked_cdf
 from rbt_arena.positions import INDEX, board_from_text, mask_permutation
 from rbt_arena.streams import M64, Rng, Stream
 
@@ -187,8 +188,8 @@ class PolicyBot(Bot):
     def _draw(self, probs: Any, where: Any) -> int:
         if self.stream is None:  # reset with a plain numpy Generator: take a stream from it
             self.stream = Stream(int(self.rng.integers(M64, dtype=np.uint64)))
-        checked = check_distribution(probs, self.game.geometry.cells, self.spec or type(self).__name__, where)
-        return draw(cdf_of(checked), self.stream.uniform())
+        cdf = checked_cdf(probs, self.game.geometry.cells, self.spec or type(self).__name__, where)
+        return draw(cdf, self.stream.uniform())
 
     def act(self, observation: dict, info: dict) -> int:
         if self.seat == Seat.SIGHTED:
@@ -212,7 +213,7 @@ def next_known(own: int, seen: int, action: int | None, obs: Observation, game: 
     """``(own, seen)`` after the blind seat's ``action`` (None before its first) and a window."""
     if action is not None:
         own |= 1 << action
-    return own, seen | marks_in(obs, game.mark(Seat.SIGHTED))
+    return own, seen | marks_in(obs, game.seat_marks[1])
 
 
 def allowed_cells(own: int, seen: int) -> np.ndarray:

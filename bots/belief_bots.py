@@ -4,14 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from typing import Any
-
 from bots.base import PolicyBot, allowed_cells, known_image, next_known, uniform_over
 from rbt_arena.belief import History, tracker
 from rbt_arena.game import Game, Seat
 from rbt_arena.opponents import canonical
 from rbt_arena.qvalues import check_q, maximisers, mixture_values, most_probable, q_table
-
 
 _DECISIONS: dict[tuple, np.ndarray] = {}  # (bot key, information state) -> move distribution
 
@@ -36,7 +33,7 @@ class BeliefBot(PolicyBot):
         self.check(game)
         super().reset(seat, rng, game)
         self.tracker = tracker(self.opponent_model, game.blind_first)
-        self._key = (type(self).__name__, self.opponent_model, self.q, game.blind_first, self.extra_key())
+        self._key: tuple = (type(self).__name__, self.opponent_model, self.q, game.blind_first, self.extra_key())
 
     @property
     def Q(self) -> np.ndarray:

@@ -13,16 +13,16 @@ import importlib
 import importlib.util
 import inspect
 import sys
-from functools import lru_cache
+from functools import cache, lru_cache
 from importlib.metadata import entry_points
 from pathlib import Path
 from typing import Any
 
 from bots.base import Bot
-from rbt_arena.errors import RBTError
 from bots.belief_bots import MaxBeliefBot, QMixBot
 from bots.optimal import OptimalBot
 from bots.simple import MinimaxBot, RandomBot
+from rbt_arena.errors import RBTError
 
 BUILTIN: dict[str, type[Bot]] = {
     "random": RandomBot,
@@ -76,6 +76,8 @@ def _from_file(path_text: str, cls_name: str | None, spec: str) -> type:
     module = sys.modules.get(module_name)
     if module is None:
         loader_spec = importlib.util.spec_from_file_location(module_name, path)
+        if loader_spec is None or loader_spec.loader is None:
+            raise BotLoadError(f"cannot import bot file {path_text!r} (in spec {spec!r}): not a Python file")
         module = importlib.util.module_from_spec(loader_spec)
         try:
             loader_spec.loader.exec_module(module)
@@ -162,7 +164,7 @@ def load(spec: str) -> Bot:
     return bot
 
 
-@lru_cache(maxsize=None)
+@cache
 def _resolve_spec(spec: str) -> tuple[type, tuple[tuple[str, Any], ...]]:
     """The class and converted parameters of a spec (cached: tournaments load bots per game)."""
     name, param_text = _split(spec)

@@ -18,20 +18,21 @@ import gc
 import signal
 import threading
 import time
+from bisect import bisect_right
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-from typing import Any, Callable, Iterator, Sequence
+from typing import Any
 
-from bots.base import Bot, PolicyBot, cdf_of, draw
-from rbt_arena.environment import check_action, raw_env
-from rbt_arena.game import Game, Outcome, Reason, Seat, State
-from rbt_arena.policies import check_distribution
+from bots.base import Bot, PolicyBot
+from rbt_arena.game import BLIND, Game, Outcome, Reason, Seat, State
+from rbt_arena.policies import checked_cdf
 from rbt_arena.streams import Rng, belows, bot_key, bot_keys, chance_keys, uniforms
 
 __all__ = ["GameRecord", "Reason", "fast_playable", "name_of", "play_game", "play_games"]
 
 
-@dataclass
+@dataclass(slots=True)
 class GameRecord:
     """Everything needed to score and replay a game."""
 
@@ -57,9 +58,12 @@ class GameRecord:
         return 0 if self.outcome is None else self.outcome.blind_return
 
     def to_dict(self) -> dict[str, Any]:
-        return {"blind": self.blind, "sighted": self.sighted, "seed": self.seed, "moves": list(self.moves),
-                "windows": [list(w) for w in self.windows], "reason": self.reason, "winner": self.winner,
-                "error": self.error, "duration": self.duration, "blind_return": self.blind_return}
+        """The record as a store row (reason and winner as the seats' and reasons' names)."""
+        outcome = self.outcome
+        reason, winner = ("", None) if outcome is None else (outcome.reason, outcome.winner)  # str enums
+        return {"blind": self.blind, "sighted": self.sighted, "seed": self.seed, "moves": self.moves,
+                "windows": self.windows, "reason": reason, "winner": winner, "error": self.error,
+                "duration": self.duration, "blind_return": 0 if outcome is None else outcome.blind_return}
 
 
 class MoveTimeout(Exception):
@@ -84,33 +88,37 @@ def _can_interrupt() -> bool:
     return True
 
 
-def call_with_timeout(fn: Callable[[], Any], timeout: float | None, interrupt: bool | None = None) -> Any:
-    """Run ``fn()``; raise :class:`MoveTimeout` once it has run ``timeout`` seconds.
+def call_with_timeout(fn: Callable[..., Any], timeout: float | None, interrupt: bool | None = None,
+                      *args: Any) -> Any:
+    """Run ``fn(*args)``; raise :class:`MoveTimeout` once it has run ``timeout`` seconds.
 
     In the main thread it is interrupted by SIGALRM; elsewhere it is timed and judged after.
     """
     if not timeout:
-        return fn()
+        return fn(*args)
     if interrupt is None:
         interrupt = _can_interrupt()
     if interrupt:
         signal.setitimer(signal.ITIMER_REAL, timeout)
         try:
-            return fn()
+            return fn(*args)
         finally:
             signal.setitimer(signal.ITIMER_REAL, 0)
     start = time.perf_counter()
-    result = fn()
+    result = fn(*args)
     if time.perf_counter() - start > timeout:
         raise MoveTimeout
     return result
 
 
-_ENVS: dict[Game, raw_env] = {}
+_ENVS: dict[Game, Any] = {}
 
 
-def _env(game: Game) -> raw_env:
+def _env(game: Game) -> Any:
+    """This process's raw env of ``game`` (PettingZoo loads on first use: the fast runner needs none)."""
     if game not in _ENVS:
+        from rbt_arena.environment import raw_env
+
         _ENVS[game] = raw_env.for_game(game)
     return _ENVS[game]
 
@@ -127,20 +135,26 @@ def play_game(blind: Bot, sighted: Bot, game: Game, seed: int, move_timeout: flo
     try:
         for current, bot in players.items():
             bot.reset(current, Rng(bot_key(seed, current.value, name_of(bot))), game)
-        while env.state.outcome is None:
+        while env.game_state.outcome is None:
             current = Seat.parse(env.agent_selection)
             bot = players[current]
             obs, info = env.observe(current.agent), dict(env.infos[current.agent])
-            move = call_with_timeout(lambda: bot.act(obs, info), move_timeout, interrupt)
-            env.step(check_action(f"{current.value} bot {name_of(bot)}", move, game.geometry.cells))
+            move = call_with_timeout(bot.act, move_timeout, interrupt, obs, info)
+            env.step(_checked(f"{current.value} bot {name_of(bot)}", move, game.geometry.cells))
     except (Exception, SystemExit) as exc:  # any bot fault ends only this game
-        env.state.forfeit(current)
+        env.game_state.forfeit(current)
         record.error = _fault(current, exc, move_timeout)
-    record.outcome = env.state.outcome
-    record.moves = list(env.state.moves)
-    record.windows = [list(w) for w in env.state.windows]
+    record.outcome = env.game_state.outcome
+    record.moves = list(env.game_state.moves)
+    record.windows = [list(w) for w in env.game_state.windows]
     record.duration = time.perf_counter() - start
     return record
+
+
+def _checked(who: str, move: Any, cells: int) -> int:
+    from rbt_arena.environment import check_action
+
+    return check_action(who, move, cells)
 
 
 def _fault(seat: Seat, exc: BaseException, move_timeout: float | None) -> str:
@@ -221,7 +235,7 @@ class _Seat:
         # blind: (state, own last move, placement, own and opponent marks in it) -> (state, cdf)
         self.steps: dict[tuple, tuple[Any, list[float]]] = {}
         self.cdfs: dict[Any, list[float]] = {}  # blind: per information state; sighted: per
-        # (blind seat's marks, sighted seat's marks)
+        # board, as the blind seat's marks shifted past the sighted seat's
 
     @staticmethod
     def of(bot: Bot, seat: Seat, game: Game) -> _Seat | None:
@@ -239,7 +253,7 @@ class _Seat:
 
     def _cdf(self, probs: Any, where: Any) -> list[float]:
         bot = self.bot
-        return cdf_of(check_distribution(probs, bot.game.geometry.cells, name_of(bot), where))
+        return checked_cdf(probs, bot.game.geometry.cells, name_of(bot), where)
 
     def blind_step(self, key: tuple, obs: tuple) -> tuple[Any, list[float]]:
         """The information state after transition ``key`` (``obs`` its window) and its cdf."""
@@ -253,7 +267,7 @@ class _Seat:
     def sighted_cdf(self, state: State) -> list[float]:
         """The cdf on the state's board."""
         board = state.board_text()
-        cdf = self.cdfs[state.blind, state.sighted] = self._cdf(self.bot.policy(board), board)
+        cdf = self.cdfs[state.blind << state.game.geometry.cells | state.sighted] = self._cdf(self.bot.policy(board), board)
         return cdf
 
 
@@ -265,44 +279,46 @@ class _Table:
         self.names = name_of(blind.bot), name_of(sighted.bot)
         self.interrupt = bool(move_timeout) and _can_interrupt()
 
-    def _timed(self, fn: Callable[[], Any]) -> Any:
-        return call_with_timeout(fn, self.move_timeout, self.interrupt)
+    def _timed(self, fn: Callable[..., Any], *args: Any) -> Any:
+        return call_with_timeout(fn, self.move_timeout, self.interrupt, *args)
 
     def play(self, seed: int, spots: list[int], blind_u: list[float], sighted_u: list[float]) -> GameRecord:
         """One game, given its chance draws and the bots' uniforms (see :func:`play_games`)."""
         start = time.perf_counter()
         blind, sighted, masks = self.blind, self.sighted, self.game.placement_masks
+        steps, cdfs, shift = blind.steps.get, sighted.cdfs.get, self.game.geometry.cells
+        last_cell = shift - 1
         state = State(self.game)
-        record = GameRecord(*self.names, seed)
+        sense, move = state.sense, state.move
+        error = None
         info, last = blind.start, None
-        turn = 0  # the blind seat's turns so far
-        other = 0  # the sighted seat's
+        turn = other = 0  # the moves each seat has made
         try:
             while state.outcome is None:
-                if state.to_move is Seat.BLIND:
+                if state.to_move is BLIND:
                     p = spots[turn]
-                    state.sense(p)
+                    sense(p)
                     key = (info, last, p, state.blind & masks[p], state.visible)
-                    found = blind.steps.get(key)
+                    found = steps(key)
                     if found is None:
                         obs = (state.window, state.window_contents())
-                        found = self._timed(lambda: blind.blind_step(key, obs))
+                        found = self._timed(blind.blind_step, key, obs)
                     info, cdf = found
-                    last = draw(cdf, blind_u[turn])
+                    last = bisect_right(cdf, blind_u[turn] * cdf[-1])  # bots.base.draw, inlined
+                    if last > last_cell:
+                        last = last_cell
                     turn += 1
-                    state.move(last)
+                    move(last)
                 else:
-                    cdf = sighted.cdfs.get((state.blind, state.sighted))
+                    cdf = cdfs(state.blind << shift | state.sighted)  # the board, as one int
                     if cdf is None:
-                        cdf = self._timed(lambda: sighted.sighted_cdf(state))
-                    cell = draw(cdf, sighted_u[other])
+                        cdf = self._timed(sighted.sighted_cdf, state)
+                    cell = bisect_right(cdf, sighted_u[other] * cdf[-1])
                     other += 1
-                    state.move(cell)
+                    move(cell if cell <= last_cell else last_cell)
         except (Exception, SystemExit) as exc:
             seat = state.to_move or Seat.BLIND
             state.forfeit(seat)
-            record.error = _fault(seat, exc, self.move_timeout)
-        record.outcome, record.moves = state.outcome, state.moves
-        record.windows = [list(w) for w in state.windows]
-        record.duration = time.perf_counter() - start
-        return record
+            error = _fault(seat, exc, self.move_timeout)
+        windows = [list(w) for w in state.windows]
+        return GameRecord(*self.names, seed, state.moves, windows, state.outcome, error, time.perf_counter() - start)

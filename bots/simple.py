@@ -17,13 +17,15 @@ class KnownBoardBot(PolicyBot):
     ``(own marks, seen opponent marks)`` as bit masks."""
 
     def info_image(self, state: Any, g: tuple[int, ...]) -> tuple[int, int]:
-        return known_image(*state, g)
+        own, seen = state
+        return known_image(own, seen, g)
 
     def info_start(self) -> tuple[int, int]:
         return (0, 0)
 
     def info_next(self, state: Any, action: int | None, obs: Any) -> tuple[int, int]:
-        return next_known(*state, action, obs, self.game)
+        own, seen = state
+        return next_known(own, seen, action, obs, self.game)
 
     def blind_policy(self, history: Any) -> np.ndarray:
         return self.info_policy(known_board(history, self.game))
@@ -39,7 +41,13 @@ class RandomBot(KnownBoardBot):
         geometry = self.game.geometry
         return uniform_over(geometry.cells_of(geometry.full & ~(own | seen)), geometry.cells)
 
+    def prepare(self, game: Game) -> None:
+        if game.is_classic:
+            policy_table("uniform")  # built once, before tournament workers fork
+
     def policy(self, board: str) -> np.ndarray:
+        if len(board) == 9:  # the 3x3 table: one look-up (and the same numbers)
+            return policy_table("uniform")[position(board)].copy()
         return uniform_over([c for c, ch in enumerate(board) if ch == "."], len(board))
 
 

@@ -11,7 +11,8 @@ the same windows, and the opponent drawing from its own stream of that seed.
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 import gymnasium
 import numpy as np
@@ -83,20 +84,20 @@ class SingleAgentEnv(gymnasium.Env):
 
     def _play_opponent(self) -> None:
         aec = self.aec
-        while aec.state.outcome is None and aec.agent_selection == self.other.agent:
+        while aec.game_state.outcome is None and aec.agent_selection == self.other.agent:
             try:
                 move = self.opponent.act(aec.observe(self.other.agent), dict(aec.infos[self.other.agent]))
                 aec.step(move)
             except BaseException:
-                aec.state.forfeit(self.other)  # never left with the learner to move in its place
+                aec.game_state.forfeit(self.other)  # never left with the learner to move in its place
                 raise
 
     def step(self, action: Any) -> tuple[dict, float, bool, bool, dict]:
-        if self.aec.state is None or self.aec.state.outcome is not None:
+        if not self.aec.started or self.aec.game_state.outcome is not None:
             raise RuntimeError("the game is over: call reset() before step()")
         self.aec.step(action)
         self._play_opponent()
-        outcome = self.aec.state.outcome
+        outcome = self.aec.game_state.outcome
         reward = 0.0 if outcome is None else float(outcome.returns(self.seat))
         return (self.aec.observe(self.seat.agent), reward, outcome is not None, False,
                 dict(self.aec.infos[self.seat.agent]))

@@ -15,9 +15,9 @@ A blind *history* is ``(obs_0, a_0, obs_1, a_1, ..., obs_k)``: the windows it wa
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from functools import cached_property, lru_cache
-from typing import Sequence
+from functools import cache, cached_property
 
 import numpy as np
 
@@ -25,7 +25,15 @@ from rbt_arena.errors import ImpossibleObservation, InvalidValue
 from rbt_arena.game import MARKS
 from rbt_arena.opponents import canonical, policy_table
 from rbt_arena.positions import (
-    CELLS, CHILD, ONGOING, OUTCOME, POSITIONS, WINDOW_CODE, board_to_text, code_texts, position_permutation,
+    CELLS,
+    CHILD,
+    ONGOING,
+    OUTCOME,
+    POSITIONS,
+    WINDOW_CODE,
+    board_to_text,
+    code_texts,
+    position_permutation,
 )
 
 Observation = tuple[tuple[int, ...], str]
@@ -76,7 +84,7 @@ def _moved(states: list[int], probs: list[float], g: tuple[int, ...]) -> tuple[l
     return [s for s, _ in pairs], [p for _, p in pairs]
 
 
-@lru_cache(maxsize=None)
+@cache
 def _permutation_list(g: tuple[int, ...]) -> list[int]:
     return position_permutation(g).tolist()
 
@@ -102,7 +110,7 @@ def advance(belief: Belief, action: int, opponent_model: str = "uniform") -> Bel
     return Belief.of_lists(*_advance(*belief.lists(), action, _moves(canonical(opponent_model))))
 
 
-def _advance(states: list[int], probs: list[float], action: int, moves: "_Moves") -> tuple[list[int], list[float]]:
+def _advance(states: list[int], probs: list[float], action: int, moves: _Moves) -> tuple[list[int], list[float]]:
     """:func:`advance` on plain lists. Each reply's weights are added state by state, the order of
     the ``np.bincount`` this replaced, so the numbers are the same to the last bit."""
     acc: dict[int, float] = {}
@@ -136,7 +144,7 @@ class _Moves:
         return found
 
 
-@lru_cache(maxsize=None)
+@cache
 def _moves(opponent_model: str) -> _Moves:
     return _Moves(opponent_model)
 
@@ -157,13 +165,13 @@ def observe(belief: Belief, cells: Sequence[int], contents: str) -> Belief:
     return Belief(belief.states[keep], belief.probs[keep] / total)
 
 
-@lru_cache(maxsize=None)
+@cache
 def _window_codes(cells: tuple[int, ...]) -> list[int]:
     """What the window ``cells`` shows on every position, as one integer (see ``WINDOW_CODE``)."""
     return (CELLS[:, list(cells)] @ WINDOW_CODE[: len(cells)]).tolist()
 
 
-def group_by_window(states: Sequence[int], cells: tuple[int, ...]) -> dict[str, list[int]]:
+def group_by_window(states: Sequence[int] | np.ndarray, cells: tuple[int, ...]) -> dict[str, list[int]]:
     """Row indices of ``states`` grouped by what the window ``cells`` shows (contents text), in
     order of first appearance."""
     codes, texts = _window_codes(tuple(cells)), code_texts(len(cells))
@@ -178,10 +186,14 @@ def split(belief: Belief, cells: Sequence[int]) -> dict[Observation, Belief]:
     return {obs: Belief.of_lists(states, probs) for obs, states, probs, _ in _parts(*belief.lists(), tuple(cells))}
 
 
-def _parts(states: list[int], probs: list[float], cells: tuple[int, ...]) -> list[tuple[Observation, list[int], list[float], float]]:
+Part = tuple[Observation, list[int], list[float], float]
+
+
+def _parts(states: list[int], probs: list[float], cells: tuple[int, ...]) -> list[Part]:
     """``(window, states, probabilities given it, its probability)`` for each contents the
     window ``cells`` shows on some of ``states`` (see :func:`group_by_window`)."""
-    return [((cells, contents), *_part(states, probs, rows)) for contents, rows in group_by_window(states, cells).items()]
+    groups = group_by_window(states, cells)
+    return [((cells, contents), *_part(states, probs, rows)) for contents, rows in groups.items()]
 
 
 def _part(states: list[int], probs: list[float], rows: list[int]) -> tuple[list[int], list[float], float]:
@@ -191,7 +203,7 @@ def _part(states: list[int], probs: list[float], rows: list[int]) -> tuple[list[
     return [states[i] for i in rows], [w / mass for w in weights], mass
 
 
-@lru_cache(maxsize=None)
+@cache
 def _content_codes(n: int) -> dict[str, int]:
     return {text: code for code, text in enumerate(code_texts(n))}
 
@@ -290,25 +302,35 @@ class Tracker:
         weights; node −1 is the start."""
         found = self._priors.get((node, action))
         if found is None:
-            found = self.start.lists() if node < 0 else _advance(*self.beliefs[node].lists(), action, self._moves)
+            if node < 0 or action is None:
+                found = self.start.lists()
+            else:
+                found = _advance(*self.beliefs[node].lists(), action, self._moves)
             self._priors[(node, action)] = found
         return found
 
-    def window_children(self, node: int, action: int | None, cells: tuple[int, ...]) -> list[tuple[Observation, int, float]]:
+    def window_children(self, node: int, action: int | None,
+                        cells: tuple[int, ...]) -> list[tuple[Observation, int, float]]:
         """Every ``(window, child node, probability)`` that the window ``cells`` can show after
         ``action``; the probabilities sum to P(game goes on)."""
         key = (node, action, cells)
         found = self._splits.get(key)
         if found is None:
             found = self._splits[key] = [
-                (obs, self._node(states, probs, None if self._fallback is None else self._fallback_child(node, action, obs)), mass)
+                (obs, self._node(states, probs, self._fallback_child(node, action, obs)), mass)
                 for obs, states, probs, mass in _parts(*self.prior(node, action), cells)
             ]
         return found
 
-    def _fallback_child(self, node: int, action: int | None, obs: Observation) -> int:
-        """The fallback tracker's node after ``action`` and ``obs`` from ``node``'s fallback."""
-        return self._fallback.child(self._fallback_of[node] if node >= 0 else -1, action, obs)
+    def _fallback_child(self, node: int, action: int | None, obs: Observation) -> int | None:
+        """The fallback tracker's node after ``action`` and ``obs`` from ``node``'s fallback (None
+        for the uniform model, which needs none)."""
+        if self._fallback is None:
+            return None
+        fallback = self._fallback_of[node] if node >= 0 else -1
+        if fallback is None:
+            raise ValueError(f"belief node {node} was interned without its fallback node")
+        return self._fallback.child(fallback, action, obs)
 
     def child(self, node: int, action: int | None, obs: Observation) -> int:
         """The node after ``action`` from ``node`` and the window ``obs``. (Only the part of the
@@ -322,12 +344,13 @@ class Tracker:
             cells, contents = obs
             code, codes = _content_codes(len(cells)).get(contents), _window_codes(tuple(cells))
             rows = [i for i, state in enumerate(states) if codes[state] == code]
-            fallback = None if self._fallback is None else self._fallback_child(node, action, obs)
+            fallback = self._fallback_child(node, action, obs)
             if rows:
                 found = self._node(*_part(states, probs, rows)[:2], fallback)
             else:  # the model rules this window out
-                if self._fallback is None:  # observe() raises, naming the window
+                if self._fallback is None or fallback is None:  # observe() raises, naming the window
                     observe(Belief.of_lists(states, probs), *obs)
+                    raise AssertionError("unreachable")
                 found = self.intern(self._fallback.beliefs[fallback], fallback)
             kids[obs] = found
         return found
@@ -340,7 +363,7 @@ class Tracker:
         found = self._images.get((node, g))
         if found is None:
             fallback = self._fallback_of[node]
-            if fallback is not None:
+            if fallback is not None and self._fallback is not None:
                 fallback = self._fallback.image(fallback, g)
             found = self._images[(node, g)] = self._node(*_moved(*self.beliefs[node].lists(), g), fallback)
         return found

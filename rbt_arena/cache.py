@@ -14,6 +14,7 @@ import os
 import sys
 import tempfile
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -48,7 +49,7 @@ def save(name: str, meta: str, arrays: dict[str, np.ndarray]) -> Path:
     directory = cache_dir()
     directory.mkdir(parents=True, exist_ok=True)
     path = directory / name
-    payload = {**arrays, "_meta": np.array(meta), "_version": np.array(FORMAT_VERSION)}
+    payload: dict[str, Any] = {**arrays, "_meta": np.array(meta), "_version": np.array(FORMAT_VERSION)}
     payload["_sha256"] = np.array(_digest(payload))
     fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".{name}.", suffix=".tmp")
     try:

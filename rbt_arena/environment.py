@@ -90,10 +90,12 @@ def check_action(agent: str, action: Any, cells: int = 9) -> int:
     value = action
     if isinstance(value, np.ndarray):
         if value.shape != ():
-            raise IllegalAction(f"{agent}: action must be a single cell 0-{cells - 1}, got an array of shape {value.shape}")
+            raise IllegalAction(f"{agent}: action must be a single cell 0-{cells - 1}, "
+                                f"got an array of shape {value.shape}")
         value = value[()]
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-        raise TypeError(f"{agent}: action must be an integer cell 0-{cells - 1}, got {action!r} ({type(action).__name__})")
+        raise TypeError(f"{agent}: action must be an integer cell 0-{cells - 1}, "
+                        f"got {action!r} ({type(action).__name__})")
     cell = int(value)
     if not 0 <= cell < cells:
         raise IllegalAction(f"{agent}: action must be a cell 0-{cells - 1}, got {cell}")
@@ -112,15 +114,15 @@ def env(**kwargs: Any) -> AECEnv:
 class raw_env(AECEnv):
     """The AEC environment (see the module docstring)."""
 
-    metadata = {
+    metadata: dict[str, Any] = {
         "name": "rbt_v0",
         "render_modes": ["human", "ansi", "rgb_array"],
         "is_parallelizable": False,
         "render_fps": 2,
     }
 
-    def __init__(self, window: Any = "2x2", rotate: Any = False, blind_first: Any = True, render_mode: str | None = None,
-                 board: Any = "3x3", k: Any = 3) -> None:
+    def __init__(self, window: Any = "2x2", rotate: Any = False, blind_first: Any = True,
+                 render_mode: str | None = None, board: Any = "3x3", k: Any = 3) -> None:
         super().__init__()
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']}, got {render_mode!r}")
@@ -136,7 +138,7 @@ class raw_env(AECEnv):
             for agent, planes in ((BLIND_AGENT, 4), (SIGHTED_AGENT, 2))
         }
         self.action_spaces = {agent: spaces.Discrete(n) for agent in self.possible_agents}
-        self.state: State | None = None  # type: ignore[assignment]  # AECEnv.state() is the optional global state
+        self._state: State | None = None
         self._episodes: Stream | None = None
         self._zero_mask = np.zeros(n, dtype=np.int8)
 
@@ -168,15 +170,28 @@ class raw_env(AECEnv):
         self._cumulative_rewards = {a: 0 for a in self.agents}
         self.terminations = {a: False for a in self.agents}
         self.truncations = {a: False for a in self.agents}
-        self.infos = {a: {} for a in self.agents}
+        self.infos: dict[str, dict[str, Any]] = {a: {} for a in self.agents}
         self.infos[BLIND_AGENT]["window"] = []
-        self.state = State(self.game)
+        self._state = State(self.game)
         self.agent_selection = self.game.first.agent
         self._sense()
 
+    @property
+    def game_state(self) -> State:
+        """The :class:`~rbt_arena.game.State` of the game being played (after ``reset``). (Not
+        PettingZoo's ``state()``, the optional global observation, which this env does not offer.)"""
+        if self._state is None:
+            raise RuntimeError("reset() must be called first")
+        return self._state
+
+    @property
+    def started(self) -> bool:
+        """Whether ``reset`` has been called."""
+        return self._state is not None
+
     def _sense(self) -> None:
         """Show the blind seat its window if one is due (the start of each of its turns)."""
-        state = self.state
+        state = self.game_state
         if state.is_chance():
             state.sense(self._chance.below(len(self.game.placements)))
             self.infos[BLIND_AGENT] = {"window": list(state.window)}
@@ -184,15 +199,15 @@ class raw_env(AECEnv):
     @property
     def board(self) -> str:
         """The true board in text form, for example ``"....X...."``."""
-        return self.state.board_text()
+        return self.game_state.board_text()
 
     @property
     def outcome(self) -> Any:
         """The :class:`~rbt_arena.game.Outcome` once the game is over, else None."""
-        return self.state.outcome
+        return self.game_state.outcome
 
     def observe(self, agent: str) -> dict[str, np.ndarray]:
-        state, n = self.state, self.game.geometry.cells
+        state, n = self.game_state, self.game.geometry.cells
         if agent == BLIND_AGENT:
             planes = _planes([state.blind, state.visible, mask_of(state.window), state.seen], n)
         else:
@@ -204,7 +219,7 @@ class raw_env(AECEnv):
     # --- dynamics ----------------------------------------------------------------------------
 
     def step(self, action: Any) -> None:
-        if self.state is None:
+        if self._state is None:
             raise RuntimeError("reset() must be called before step()")
         agent = self.agent_selection
         if self.terminations[agent] or self.truncations[agent]:
@@ -212,7 +227,7 @@ class raw_env(AECEnv):
             return
         cell = check_action(agent, action, self.game.geometry.cells)
         self._cumulative_rewards[agent] = 0
-        outcome = self.state.move(cell)
+        outcome = self._state.move(cell)
         other = Seat.parse(agent).other.agent
         if outcome is not None:
             winner = None if outcome.winner is None else outcome.winner.agent
@@ -232,8 +247,8 @@ class raw_env(AECEnv):
         if self.render_mode is None:
             return None
         if self.render_mode == "rgb_array":
-            return _render.rgb(self.state)
-        text = _render.ansi(self.state)
+            return _render.rgb(self.game_state)
+        text = _render.ansi(self.game_state)
         if self.render_mode == "human":
             print(text)
             return None

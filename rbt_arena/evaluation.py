@@ -28,8 +28,21 @@ from rbt_arena.errors import NotEvaluable
 from rbt_arena.game import Game, Outcome, Seat
 from rbt_arena.policies import check_distribution, name_of
 from rbt_arena.positions import (
-    CHILD, DEPTH, DRAWS, GOES_ON, ILLEGAL, N_POSITIONS, ONGOING, OUTCOME, POSITIONS, RESULT, SYMMETRIES, WINS,
-    board_to_text, position_permutation, window_symmetries,
+    CHILD,
+    DEPTH,
+    DRAWS,
+    GOES_ON,
+    ILLEGAL,
+    N_POSITIONS,
+    ONGOING,
+    OUTCOME,
+    POSITIONS,
+    RESULT,
+    SYMMETRIES,
+    WINS,
+    board_to_text,
+    position_permutation,
+    window_symmetries,
 )
 from rbt_arena.streams import Rng
 
@@ -224,7 +237,8 @@ def evaluate(blind: Any, sighted: Any, game: Game = Game(), symmetry: bool = Tru
     except NotImplementedError:
         raise NotEvaluable(f"bot {name_of(blind)!r} cannot be evaluated exactly: it does not expose its move "
                            "distribution (subclass bots.PolicyBot and implement blind_policy)") from None
-    return Evaluation(*(float(v) for v in row), nodes=len(ev.memo))
+    blind_wins, sighted_wins, draw, blind_illegal, sighted_illegal = (float(v) for v in row)
+    return Evaluation(blind_wins, sighted_wins, draw, blind_illegal, sighted_illegal, nodes=len(ev.memo))
 
 
 __all__ = ["COLUMNS", "Evaluation", "check_evaluable", "evaluate"]

@@ -18,10 +18,11 @@ cell. The first mover plays X. The rules, with examples, are in ``docs/rules.md`
 from __future__ import annotations
 
 import re
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from enum import Enum
-from functools import lru_cache
-from typing import Any, Iterable, Iterator, Sequence
+from functools import cache
+from typing import Any, NoReturn
 
 from rbt_arena.errors import IllegalAction, InvalidGame
 
@@ -40,7 +41,7 @@ class Seat(str, Enum):
 
     @property
     def other(self) -> Seat:
-        return Seat.SIGHTED if self is Seat.BLIND else Seat.BLIND
+        return _OTHER[self]
 
     @property
     def agent(self) -> str:
@@ -62,7 +63,9 @@ class Seat(str, Enum):
         return self.value
 
 
-SEATS = (Seat.BLIND, Seat.SIGHTED)
+_OTHER = {Seat.BLIND: Seat.SIGHTED, Seat.SIGHTED: Seat.BLIND}
+BLIND, SIGHTED = Seat.BLIND, Seat.SIGHTED  # module names: quicker than the class attributes on hot paths
+SEATS = (BLIND, SIGHTED)
 AGENTS = tuple(seat.agent for seat in SEATS)
 
 
@@ -95,13 +98,15 @@ class Outcome(Enum):
     BLIND_FORFEITS = (Reason.FORFEIT, Seat.SIGHTED)
     SIGHTED_FORFEITS = (Reason.FORFEIT, Seat.BLIND)
 
-    @property
-    def reason(self) -> Reason:
-        return self.value[0]
+    # Plain attributes, set once per member: outcomes are read per game on the runner's hot path.
+    reason: Reason
+    winner: Seat | None
+    blind_return: int
+    """The blind seat's final reward: +1, 0 or −1."""
 
-    @property
-    def winner(self) -> Seat | None:
-        return self.value[1]
+    def __init__(self, reason: Reason, winner: Seat | None) -> None:
+        self.reason, self.winner = reason, winner
+        self.blind_return = 0 if winner is None else 1 if winner == "blind" else -1
 
     @property
     def loser(self) -> Seat | None:
@@ -110,10 +115,6 @@ class Outcome(Enum):
     def returns(self, seat: Seat) -> int:
         """The final reward of ``seat``: +1, 0 or −1."""
         return 0 if self.winner is None else 1 if self.winner == seat else -1
-
-    @property
-    def blind_return(self) -> int:
-        return self.returns(Seat.BLIND)
 
     @classmethod
     def of(cls, reason: Reason | str, winner: Seat | str | None) -> Outcome:
@@ -127,14 +128,19 @@ class Outcome(Enum):
     @classmethod
     def after_move(cls, mover: Seat, reason: Reason) -> Outcome:
         """The outcome when ``mover``'s move ends the game for ``reason`` (win, draw, illegal)."""
-        if reason is Reason.DRAW:
-            return cls.DRAW
-        return cls.of(reason, mover if reason is Reason.WIN else mover.other)
+        return _AFTER_MOVE[mover, reason]
 
     @classmethod
     def forfeit(cls, seat: Seat) -> Outcome:
         """``seat`` forfeits: it loses."""
         return cls.BLIND_FORFEITS if seat == Seat.BLIND else cls.SIGHTED_FORFEITS
+
+
+_AFTER_MOVE = {
+    (mover, reason): Outcome.DRAW if reason is Reason.DRAW
+    else Outcome.of(reason, mover if reason is Reason.WIN else mover.other)
+    for mover in SEATS for reason in (Reason.WIN, Reason.DRAW, Reason.ILLEGAL)
+}
 
 
 # --- settings --------------------------------------------------------------------------------
@@ -206,6 +212,8 @@ class Game:
     """Every placement of the window, each as a sorted tuple of cells, in drawing order."""
     placement_masks: tuple[int, ...] = field(init=False, repr=False, compare=False)
     """The mask of each placement."""
+    seat_marks: tuple[str, str] = field(init=False, repr=False, compare=False)
+    """The blind seat's mark and the sighted seat's: ``("X", "O")`` when the blind seat moves first."""
 
     def __post_init__(self) -> None:
         for name in ("rows", "cols", "k"):
@@ -216,7 +224,8 @@ class Game:
         if self.rows not in BOARD_SIZES or self.cols not in BOARD_SIZES:
             raise InvalidGame(f"the board must have 3 to 6 rows and columns, got {self.rows}x{self.cols}")
         if not 3 <= self.k <= max(self.rows, self.cols):
-            raise InvalidGame(f"k must be 3 to {max(self.rows, self.cols)} on a {self.rows}x{self.cols} board, got {self.k}")
+            raise InvalidGame(f"k must be 3 to {max(self.rows, self.cols)} on a {self.rows}x{self.cols} board, "
+                              f"got {self.k}")
         window = parse_size(self.window)
         object.__setattr__(self, "window", window)
         object.__setattr__(self, "rotate", _flag(self.rotate, "rotate"))
@@ -230,6 +239,7 @@ class Game:
         places = _placements(self.rows, self.cols, window, self.rotate)
         object.__setattr__(self, "placements", places)
         object.__setattr__(self, "placement_masks", tuple(mask_of(p) for p in places))
+        object.__setattr__(self, "seat_marks", ("X", "O") if self.blind_first else ("O", "X"))
 
     # --- text forms ----------------------------------------------------------------------
 
@@ -311,11 +321,13 @@ class Game:
 
     def mark(self, seat: Seat | str) -> str:
         """``"X"`` for the first mover, ``"O"`` for the other."""
-        return "X" if Seat.parse(seat) == self.first else "O"
+        return self.seat_marks[0] if Seat.parse(seat) is Seat.BLIND else self.seat_marks[1]
 
     def place(self, own: int, other: int, cell: int) -> tuple[int, Reason | None]:
         """The rule of one move: the mover's marks after it plays ``cell`` against ``other``'s,
-        and how that ends the game (an occupied cell is ``ILLEGAL``: the mover loses), or None.
+        and how that ends the game (an occupied cell is ``ILLEGAL``: the mover loses; k in a row
+        is ``WIN``; a full board ``DRAW``), or None. (On boards of play, where neither side
+        already holds a line.)
 
             >>> Game().place(0b011, 0b11000, 2)
             (7, <Reason.WIN: 'win'>)
@@ -343,7 +355,8 @@ class Geometry:
         self.lines = tuple(sorted(lines))
         self.lines_through = tuple(tuple(line for line in self.lines if line >> cell & 1) for cell in range(self.cells))
         # On the 3x3 board a table of every mask is quicker than testing lines (the fast runner's hot path).
-        self._has_line = tuple(any(m & line == line for line in self.lines) for m in range(512)) if self.cells == 9 else None
+        self._has_line = None if self.cells != 9 else tuple(
+            any(m & line == line for line in self.lines) for m in range(512))
 
     def has_line(self, mask: int) -> bool:
         """Whether ``mask`` holds k in a row."""
@@ -363,18 +376,44 @@ class Geometry:
             return own, Reason.WIN
         return own, Reason.DRAW if own | other == self.full else None
 
+    def place_many(self, own: Any, other: Any, cell: Any) -> tuple[Any, Any]:
+        """:meth:`place` on numpy arrays of masks and cells (broadcast together): the marks
+        after each move and what it does, as a code of :data:`MOVE_RESULTS` (the position tables
+        of the exact engines are built with it)."""
+        import numpy as np
+
+        own, other = np.asarray(own, dtype=np.int64), np.asarray(other, dtype=np.int64)
+        bit = np.left_shift(np.int64(1), np.asarray(cell, dtype=np.int64))
+        occupied = ((own | other) & bit) != 0
+        after = np.where(occupied, own, own | bit)
+        if self._has_line is not None:
+            won = np.array(self._has_line)[after]
+        else:
+            won = np.zeros(after.shape, dtype=bool)
+            for line in self.lines:
+                won |= (after & line) == line
+        full = (after | other) == self.full
+        code = np.where(occupied, ILLEGAL_CODE, np.where(won, WIN_CODE, np.where(full, DRAW_CODE, GOES_ON_CODE)))
+        return after, code
+
     def cells_of(self, mask: int) -> list[int]:
         """The cells set in ``mask``, in increasing order."""
         return [c for c in range(self.cells) if mask >> c & 1]
 
 
-@lru_cache(maxsize=None)
+MOVE_RESULTS: tuple[Reason | None, ...] = (None, Reason.WIN, Reason.DRAW, Reason.ILLEGAL)
+"""What a move does, by code (:meth:`Geometry.place_many`): the game goes on, the mover wins, the
+board is full, the cell was occupied."""
+GOES_ON_CODE, WIN_CODE, DRAW_CODE, ILLEGAL_CODE = range(4)
+
+
+@cache
 def geometry(rows: int = 3, cols: int = 3, k: int = 3) -> Geometry:
     """The shared :class:`Geometry` of a board."""
     return Geometry(rows, cols, k)
 
 
-@lru_cache(maxsize=None)
+@cache
 def _placements(rows: int, cols: int, window: tuple[int, int], rotate: bool) -> tuple[tuple[int, ...], ...]:
     def rectangles(h: int, w: int) -> list[tuple[int, ...]]:
         spots = [(top, left) for top in range(rows - h + 1) for left in range(cols - w + 1)]
@@ -417,10 +456,11 @@ class State:
     """
 
     __slots__ = ("game", "blind", "sighted", "to_move", "needs_window", "window", "visible", "seen",
-                 "moves", "windows", "outcome")
+                 "moves", "windows", "outcome", "_place")
 
     def __init__(self, game: Game) -> None:
         self.game = game
+        self._place = game.geometry.place  # bound once: a move is the hot path of every engine
         self.blind = self.sighted = 0
         self.to_move: Seat | None = game.first
         self.needs_window = game.blind_first
@@ -434,40 +474,46 @@ class State:
 
     def sense(self, placement: int) -> None:
         """Show the blind seat window placement number ``placement`` of ``game.placements``."""
-        if not self.needs_window:
-            raise IllegalAction("no window is due: the blind seat is not about to move")
-        places = self.game.placements
-        if not 0 <= placement < len(places):
-            raise IllegalAction(f"placement must be 0..{len(places) - 1}, got {placement!r}")
-        cells = places[placement]
-        self.window = cells
+        game = self.game
+        if not self.needs_window or type(placement) is not int or not 0 <= placement < len(game.placements):
+            self._refuse_sense(placement)
+        cells = self.window = game.placements[placement]
         self.windows.append(cells)
         # Kept, not recomputed: a later sighted move inside the old window stays hidden.
-        self.visible = self.sighted & self.game.placement_masks[placement]
-        self.seen |= self.visible
+        self.visible = visible = self.sighted & game.placement_masks[placement]
+        self.seen |= visible
         self.needs_window = False
+
+    def _refuse_sense(self, placement: Any) -> NoReturn:
+        if not self.needs_window:
+            raise IllegalAction("no window is due: the blind seat is not about to move")
+        raise IllegalAction(f"placement must be 0..{len(self.game.placements) - 1}, got {placement!r}")
 
     def move(self, cell: int) -> Outcome | None:
         """The seat to move plays ``cell`` (any cell: an occupied one loses). Returns the outcome
         if the move ends the game."""
         mover = self.to_move
-        if mover is None:
+        if mover is None or self.needs_window or type(cell) is not int or not 0 <= cell < self.game.geometry.cells:
+            self._refuse(cell)
+        self.moves.append(cell)
+        if mover is BLIND:
+            self.blind, reason = self._place(self.blind, self.sighted, cell)
+            self.to_move = SIGHTED
+        else:
+            self.sighted, reason = self._place(self.sighted, self.blind, cell)
+            self.to_move, self.needs_window = BLIND, True
+        if reason is not None:
+            self.to_move, self.needs_window = None, False
+            self.outcome = _AFTER_MOVE[mover, reason]
+        return self.outcome
+
+    def _refuse(self, cell: Any) -> NoReturn:
+        """Raise the error a move of ``cell`` meets now."""
+        if self.to_move is None:
             raise IllegalAction("the game is over")
         if self.needs_window:
             raise IllegalAction("the blind seat must be shown its window (sense) before it moves")
-        if type(cell) is not int or not 0 <= cell < self.game.geometry.cells:
-            raise IllegalAction(f"a move is a cell 0..{self.game.geometry.cells - 1}, got {cell!r}")
-        self.moves.append(cell)
-        if mover is Seat.BLIND:
-            self.blind, reason = self.game.geometry.place(self.blind, self.sighted, cell)
-        else:
-            self.sighted, reason = self.game.geometry.place(self.sighted, self.blind, cell)
-        if reason is not None:
-            self.to_move, self.outcome = None, Outcome.after_move(mover, reason)
-            return self.outcome
-        self.to_move = mover.other
-        self.needs_window = mover is Seat.SIGHTED
-        return None
+        raise IllegalAction(f"a move is a cell 0..{self.game.geometry.cells - 1}, got {cell!r}")
 
     def forfeit(self, seat: Seat) -> Outcome:
         """End the game: ``seat`` forfeits (a bot fault in a tournament)."""
@@ -492,21 +538,22 @@ class State:
         return [(p, 1.0 / n) for p in range(n)]
 
     def marks(self, seat: Seat) -> int:
-        return self.blind if seat == Seat.BLIND else self.sighted
+        return self.blind if seat == BLIND else self.sighted
 
     def allowed(self, seat: Seat) -> int:
         """The cells ``seat`` may choose without knowingly moving onto a mark (its action mask):
         the empty cells for the sighted seat; for the blind seat, every cell that is neither its
         own nor a sighted mark it has been shown."""
         full = self.game.geometry.full
-        if seat == Seat.BLIND:
+        if seat == BLIND:
             return full & ~(self.blind | self.seen)
         return full & ~(self.blind | self.sighted)
 
     def window_contents(self) -> str:
         """What the last window showed, over ``.XO`` in the order of its cells."""
-        own, other = self.game.mark(Seat.BLIND), self.game.mark(Seat.SIGHTED)
-        return "".join(own if self.blind >> c & 1 else other if self.visible >> c & 1 else "." for c in self.window)
+        own, other = self.game.seat_marks
+        blind, visible = self.blind, self.visible
+        return "".join(own if blind >> c & 1 else other if visible >> c & 1 else "." for c in self.window)
 
     def board_text(self) -> str:
         """The true board, one character per cell over ``.XO``, row by row."""
@@ -553,11 +600,12 @@ class State:
         return f"<State {self.game.describe()}: {self.to_text() or '(start)'}>"
 
     def __getstate__(self) -> dict[str, Any]:
-        return {name: getattr(self, name) for name in State.__slots__}
+        return {name: getattr(self, name) for name in State.__slots__ if name != "_place"}
 
     def __setstate__(self, data: dict[str, Any]) -> None:
         for name, value in data.items():
             setattr(self, name, value)
+        self._place = self.game.geometry.place
 
 
 def replay(game: Game, moves: Sequence[int], windows: Sequence[Sequence[int]]) -> Iterator[State]:
@@ -612,13 +660,13 @@ def _window_token(cells: tuple[int, ...] | None) -> str:
 
 def blind_history(game: Game, moves: Sequence[int], windows: Sequence[Sequence[int]]) -> tuple:
     """The blind seat's history ``(obs_0, a_0, obs_1, ...)`` of a game's moves and windows."""
-    own_mark, other_mark = game.mark(Seat.BLIND), game.mark(Seat.SIGHTED)
+    own_mark, other_mark = game.mark(BLIND), game.mark(SIGHTED)
     board = ["."] * game.geometry.cells
     history: tuple = ()
     pending = iter(windows)
     seat = game.first
     for move in [*moves, None]:
-        if seat is Seat.BLIND:
+        if seat is BLIND:
             cells = next(pending, None)
             if cells is None:
                 break
@@ -629,6 +677,6 @@ def blind_history(game: Game, moves: Sequence[int], windows: Sequence[Sequence[i
             history += (move,)
         if move is None or board[move] != ".":
             break
-        board[move] = own_mark if seat is Seat.BLIND else other_mark
+        board[move] = own_mark if seat is BLIND else other_mark
         seat = seat.other
     return history

@@ -10,13 +10,13 @@
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 
-from rbt_arena.errors import InvalidValue
 from rbt_arena import minimax
-from rbt_arena.positions import EMPTY_CELLS, MOVER, O_MASK, ONGOING, OUTCOME, X, X_MASK
+from rbt_arena.errors import InvalidValue
+from rbt_arena.positions import EMPTY_CELLS, MOVER, O_MASK, ONGOING, OUTCOME, X_MASK, X
 
 MODELS = ("uniform", "minimax", "epsilon:<e>")
 
@@ -38,7 +38,7 @@ def canonical(name: str) -> str:
     )
 
 
-@lru_cache(maxsize=None)
+@cache
 def policy_table(name: str) -> np.ndarray:
     """``table[i, c]``: probability that the mover of position ``i`` plays ``c`` (rows of finished
     positions are zero). Read-only."""

@@ -14,7 +14,9 @@ methods will do.
 from __future__ import annotations
 
 import math
-from typing import Any, Hashable, Protocol, runtime_checkable
+from collections.abc import Hashable
+from itertools import accumulate
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -52,14 +54,29 @@ def check_distribution(probs: Any, cells: int, who: str, where: Any) -> np.ndarr
         raise BadPolicy(f"{who} gave a move distribution that is not numbers ({probs!r}) at {where!r}") from None
     if arr.shape != (cells,):
         raise BadPolicy(f"{who} gave a move distribution of shape {arr.shape}, not ({cells},), at {where!r}")
-    if not np.isfinite(arr).all():
-        raise BadPolicy(f"{who} gave a move distribution with a non-finite value at {where!r}: {arr.tolist()}")
-    if (arr < 0).any():
-        raise BadPolicy(f"{who} gave a move distribution with a negative probability at {where!r}: {arr.tolist()}")
-    total = math.fsum(arr.tolist())
-    if abs(total - 1.0) > TOLERANCE:
-        raise BadPolicy(f"{who} gave a move distribution that sums to {total!r}, not 1, at {where!r}")
-    return arr
+    values = arr.tolist()  # plain floats: a few times quicker than numpy's reductions on 9 numbers
+    total = sum(values)
+    if min(values) >= 0 and math.isfinite(total) and abs(total - 1.0) <= TOLERANCE:
+        return arr
+    if not all(math.isfinite(v) for v in values):
+        raise BadPolicy(f"{who} gave a move distribution with a non-finite value at {where!r}: {values}")
+    if min(values) < 0:
+        raise BadPolicy(f"{who} gave a move distribution with a negative probability at {where!r}: {values}")
+    raise BadPolicy(f"{who} gave a move distribution that sums to {math.fsum(values)!r}, not 1, at {where!r}")
+
+
+def checked_cdf(probs: Any, cells: int, who: str, where: Any) -> list[float]:
+    """The cumulative sums of ``probs`` (as ``np.cumsum`` gives them, in plain floats) once it
+    passes :func:`check_distribution`: what a runner draws a move from."""
+    values = probs.tolist() if isinstance(probs, np.ndarray) and probs.shape == (cells,) else None
+    if values is None:
+        values = check_distribution(probs, cells, who, where).tolist()
+    cdf = list(accumulate(values))
+    total = cdf[-1]
+    if min(values) >= 0 and math.isfinite(total) and abs(total - 1.0) <= TOLERANCE:
+        return cdf
+    check_distribution(probs, cells, who, where)  # raises, naming what is wrong
+    return cdf
 
 
 def name_of(player: Any) -> str:

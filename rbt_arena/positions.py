@@ -14,23 +14,22 @@ friends are numpy tables over those numbers.
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 
-from rbt_arena.game import MARKS, Game, Reason, parse_size
+from rbt_arena.game import DRAW_CODE, GOES_ON_CODE, ILLEGAL_CODE, MARKS, WIN_CODE, Game, parse_size
 
 CLASSIC = Game()
 _GEO = CLASSIC.geometry
-EMPTY, X, O = 0, 1, 2
+EMPTY, X, O = 0, 1, 2  # noqa: E741 - the marks are called X and O
 FULL = _GEO.full
 
 # Status of a position (OUTCOME).
 ONGOING, X_WINS, O_WINS, DRAW = 0, 1, 2, 3
 # What a move does for its mover (RESULT): the game goes on, it wins, it fills the board, or the
-# cell was occupied.
-GOES_ON, WINS, DRAWS, ILLEGAL = 0, 1, 2, 3
-_CODE_OF = {None: GOES_ON, Reason.WIN: WINS, Reason.DRAW: DRAWS, Reason.ILLEGAL: ILLEGAL}
+# cell was occupied (the codes of rbt_arena.game.MOVE_RESULTS).
+GOES_ON, WINS, DRAWS, ILLEGAL = GOES_ON_CODE, WIN_CODE, DRAW_CODE, ILLEGAL_CODE
 
 
 def board_from_text(text: str) -> tuple[int, int]:
@@ -51,71 +50,76 @@ def board_to_text(x: int, o: int) -> str:
     return "".join("X" if x >> c & 1 else "O" if o >> c & 1 else "." for c in range(9))
 
 
-def status(x: int, o: int) -> int:
-    """``X_WINS``, ``O_WINS``, ``DRAW`` or ``ONGOING``."""
-    if _GEO.has_line(x):
-        return X_WINS
-    if _GEO.has_line(o):
-        return O_WINS
-    return DRAW if x | o == FULL else ONGOING
+def _enumerate() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Every position breadth-first from the empty board, a layer (number of marks) at a time,
+    with each move's child and result, by :meth:`~rbt_arena.game.Geometry.place_many`.
+
+    Positions are numbered in the order a breadth-first search that tries cells 0..8 from each
+    position in turn first meets them (the numbering of RBT Arena 0.1). Returns the x and o
+    masks, the status of each position, and the CHILD and RESULT tables."""
+    cells = np.arange(9)
+    xs, os_ = [np.zeros(1, dtype=np.int64)], [np.zeros(1, dtype=np.int64)]
+    layers_child, layers_code = [], []
+    for depth in range(10):
+        x, o = xs[-1], os_[-1]
+        x_moves = depth % 2 == 0  # X moves first
+        own, other = (x, o) if x_moves else (o, x)
+        after, code = _GEO.place_many(own[:, None], other[:, None], cells[None, :])
+        ongoing = _status(x, o) == ONGOING
+        code = np.where(ongoing[:, None], code, ILLEGAL)
+        layers_code.append(code)
+        unmoved = np.broadcast_to(other[:, None], after.shape)
+        new_x, new_o = (after, unmoved) if x_moves else (unmoved, after)
+        keys = (new_x * 512 + new_o)[code != ILLEGAL]  # row-major: the order of the search
+        unique, first = np.unique(keys, return_index=True)
+        order = unique[np.argsort(first, kind="stable")]
+        layers_child.append((keys, code != ILLEGAL))
+        if not len(order):
+            break
+        xs.append(order // 512)
+        os_.append(order % 512)
+    x_all, o_all = np.concatenate(xs), np.concatenate(os_)
+    key_all = x_all * 512 + o_all
+    sorter = np.argsort(key_all)
+    child = np.full((len(x_all), 9), -1, dtype=np.int32)
+    row = 0
+    for (keys, moved), code in zip(layers_child, layers_code):
+        rows = np.arange(row, row + len(code))
+        block = np.full(code.shape, -1, dtype=np.int64)
+        block[moved] = sorter[np.searchsorted(key_all, keys, sorter=sorter)]
+        child[rows] = block
+        row += len(code)
+    result = np.concatenate(layers_code)[: len(x_all)].astype(np.int8)
+    return x_all, o_all, _status(x_all, o_all), child, result
 
 
-def mover(x: int, o: int) -> int:
-    """The mark to move: X moves first, so X is to move when the counts are equal."""
-    return X if bin(x).count("1") == bin(o).count("1") else O
+def _status(x: np.ndarray, o: np.ndarray) -> np.ndarray:
+    """The status of each position (X_WINS, O_WINS, DRAW or ONGOING), by the board's lines."""
+    lines = np.array([_GEO.has_line(m) for m in range(512)])
+    return np.where(lines[x], X_WINS, np.where(lines[o], O_WINS, np.where((x | o) == FULL, DRAW, ONGOING))).astype(np.int8)
 
 
-def _enumerate() -> tuple[list[tuple[int, int]], list[list[int]], list[list[int]]]:
-    """Every position breadth-first from the empty board, with each move's child and result."""
-    index = {(0, 0): 0}
-    boards = [(0, 0)]
-    child: list[list[int]] = []
-    result: list[list[int]] = []
-    at = 0
-    while at < len(boards):
-        x, o = boards[at]
-        at += 1
-        kids, codes = [-1] * 9, [ILLEGAL] * 9
-        if status(x, o) == ONGOING:
-            x_moves = mover(x, o) == X
-            for c in range(9):
-                own, other = (x, o) if x_moves else (o, x)
-                after, reason = _GEO.place(own, other, c)
-                codes[c] = _CODE_OF[reason]
-                if reason is not Reason.ILLEGAL:
-                    board = (after, o) if x_moves else (x, after)
-                    if board not in index:
-                        index[board] = len(boards)
-                        boards.append(board)
-                    kids[c] = index[board]
-        child.append(kids)
-        result.append(codes)
-    return boards, child, result
-
-
-_BOARDS, _CHILD, _RESULT = _enumerate()
-POSITIONS: tuple[tuple[int, int], ...] = tuple(_BOARDS)
+_X, _O, _STATUS, _CHILD, _RESULT = _enumerate()
+POSITIONS: tuple[tuple[int, int], ...] = tuple(zip(_X.tolist(), _O.tolist()))
 """Every legal position as ``(x_mask, o_mask)``, breadth-first from the empty board (index 0)."""
 N_POSITIONS = len(POSITIONS)
 INDEX: dict[tuple[int, int], int] = {b: i for i, b in enumerate(POSITIONS)}
 """Position number of a legal board."""
 
-X_MASK = np.array([x for x, _ in POSITIONS], dtype=np.int32)
-O_MASK = np.array([o for _, o in POSITIONS], dtype=np.int32)
-OUTCOME = np.array([status(x, o) for x, o in POSITIONS], dtype=np.int8)
+X_MASK = _X.astype(np.int32)
+O_MASK = _O.astype(np.int32)
+OUTCOME = _STATUS
 """``OUTCOME[i]``: the status of position ``i``."""
-DEPTH = np.array([bin(x).count("1") + bin(o).count("1") for x, o in POSITIONS], dtype=np.int8)
+_BITS = (np.arange(512)[:, None] >> np.arange(9)) & 1
+DEPTH = (_BITS[_X].sum(axis=1) + _BITS[_O].sum(axis=1)).astype(np.int8)
 """``DEPTH[i]``: the number of marks on position ``i``."""
-MOVER = np.array([mover(x, o) for x, o in POSITIONS], dtype=np.int8)
-CELLS = np.array(
-    [[X if x >> c & 1 else O if o >> c & 1 else EMPTY for c in range(9)] for x, o in POSITIONS],
-    dtype=np.int8,
-)
+MOVER = np.where(_BITS[_X].sum(axis=1) == _BITS[_O].sum(axis=1), X, O).astype(np.int8)
+CELLS = (_BITS[_X] * X + _BITS[_O] * O).astype(np.int8)
 """``CELLS[i, c]``: the content (EMPTY, X or O) of cell ``c`` in position ``i``."""
-CHILD = np.array(_CHILD, dtype=np.int32)
+CHILD = _CHILD
 """``CHILD[i, c]``: the position after the mover of ``i`` plays ``c``; −1 if ``c`` is occupied or
 ``i`` is over."""
-RESULT = np.array(_RESULT, dtype=np.int8)
+RESULT = _RESULT
 """``RESULT[i, c]``: what playing ``c`` does for the mover of ongoing position ``i`` (GOES_ON,
 WINS, DRAWS, ILLEGAL); ILLEGAL throughout the rows of finished positions."""
 EMPTY_CELLS = CELLS == EMPTY
@@ -140,7 +144,7 @@ WINDOW_CODE = np.array(_POWERS[:9], dtype=np.int64)
 """``CELLS[i][:, cells] @ WINDOW_CODE[:len(cells)]``: a window's contents as one integer."""
 
 
-@lru_cache(maxsize=None)
+@cache
 def code_texts(n: int) -> tuple[str, ...]:
     """``code_texts(n)[code]``: the contents string over ``.XO`` of an n-cell window code."""
     return tuple("".join(MARKS[code // _POWERS[k] % 3] for k in range(n)) for code in range(3**n))
@@ -159,13 +163,13 @@ SYMMETRIES = _dihedral()
 """The 8 symmetries of the board as cell permutations: cell ``c`` goes to ``g[c]``."""
 
 
-@lru_cache(maxsize=None)
+@cache
 def mask_permutation(g: tuple[int, ...]) -> tuple[int, ...]:
     """``perm[mask]``: the 9-bit cell mask ``mask`` with its cells moved by ``g``."""
     return tuple(sum(1 << g[c] for c in range(9) if m >> c & 1) for m in range(512))
 
 
-@lru_cache(maxsize=None)
+@cache
 def position_permutation(g: tuple[int, ...]) -> np.ndarray:
     """``perm[i]``: the position number of position ``i`` with its cells moved by ``g``."""
     moved = mask_permutation(g)

@@ -13,7 +13,7 @@ mover playing the blind role, so one table serves both move orders.
 from __future__ import annotations
 
 import math
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 
@@ -30,7 +30,7 @@ def check_q(q: str) -> str:
     return q
 
 
-@lru_cache(maxsize=None)
+@cache
 def q_table(opponent_model: str = "uniform", q: str = "expectimax") -> np.ndarray:
     """``Q[i, a]`` for the mover of position ``i`` (read-only; rows of finished positions are 0).
 
@@ -44,10 +44,10 @@ def q_table(opponent_model: str = "uniform", q: str = "expectimax") -> np.ndarra
     for depth in range(8, -1, -1):
         rows = np.flatnonzero((DEPTH == depth) & (OUTCOME == ONGOING))
         result = RESULT[rows]  # (r, 9): what the blind move does
-        q = _FINAL[result]
+        values = _FINAL[result]
         live = result == GOES_ON
-        q[live] = _reply_values(CHILD[rows][live], pi, V, kind)
-        Q[rows], V[rows] = q, q.max(axis=1)
+        values[live] = _reply_values(CHILD[rows][live], pi, V, kind)
+        Q[rows], V[rows] = values, values.max(axis=1)
     Q.flags.writeable = False
     return Q
 
@@ -70,11 +70,11 @@ def _reply_values(positions: np.ndarray, pi: np.ndarray, V: np.ndarray, kind: st
 
 def maximisers(values: np.ndarray, allowed: np.ndarray | None = None) -> np.ndarray:
     """Indices within 1e-9 of the maximum of ``values`` (over ``allowed`` cells if given)."""
-    values = np.asarray(values, dtype=np.float64).tolist()  # on 9 numbers plain Python is quicker
+    numbers: list[float] = np.asarray(values, dtype=np.float64).tolist()  # on 9 numbers plain Python is quicker
     if allowed is not None:
-        values = [v if ok else -math.inf for v, ok in zip(values, np.asarray(allowed).tolist())]
-    top = max(values) - 1e-9
-    return np.array([i for i, v in enumerate(values) if v >= top], dtype=np.intp)
+        numbers = [v if ok else -math.inf for v, ok in zip(numbers, np.asarray(allowed).tolist())]
+    top = max(numbers) - 1e-9
+    return np.array([i for i, v in enumerate(numbers) if v >= top], dtype=np.intp)
 
 
 def mixture_values(states: np.ndarray, probs: np.ndarray, Q: np.ndarray) -> np.ndarray:

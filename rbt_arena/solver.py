@@ -15,7 +15,7 @@ finite (at most five blind turns), so the recursion is the exact solution.
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 

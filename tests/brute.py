@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 
 LINES = [(0, 1, 2), (3, 4, 5), (6, 7, 8), (0, 3, 6), (1, 4, 7), (2, 5, 8), (0, 4, 8), (2, 4, 6)]
 
@@ -12,12 +12,12 @@ def won(board: str, mark: str) -> bool:
     return any(all(board[i] == mark for i in line) for line in LINES)
 
 
-@lru_cache(maxsize=None)
+@cache
 def brute_v(board: str, me: str) -> float:
     return max(brute_q(board, me, a) for a in range(9))
 
 
-@lru_cache(maxsize=None)
+@cache
 def brute_q(board: str, me: str, a: int) -> float:
     if board[a] != ".":
         return -1.0

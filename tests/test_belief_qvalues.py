@@ -10,14 +10,23 @@ from hypothesis import strategies as st
 import bots
 from bots.base import allowed_cells, uniform_over
 from rbt_arena.belief import Belief, Tracker, _sum, permuted, posterior
-from rbt_arena.game import Game
 from rbt_arena.opponents import policy_table
-from rbt_arena.qvalues import maximisers, q_table
 from rbt_arena.positions import (
-    CELLS, CHILD, INDEX, N_POSITIONS, ONGOING, OUTCOME, SYMMETRIES, board_from_text, placements, position_permutation,
+    CELLS,
+    CHILD,
+    INDEX,
+    N_POSITIONS,
+    ONGOING,
+    OUTCOME,
+    SYMMETRIES,
+    board_from_text,
+    placements,
+    position_permutation,
 )
+from rbt_arena.qvalues import maximisers, q_table
 from rbt_arena.streams import Rng
 from tests.brute import brute_q as _brute_q
+
 
 def test_there_are_5478_positions():
     assert N_POSITIONS == 5478

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import re
 import subprocess
 import sys
@@ -29,7 +30,9 @@ def readme_bot(tmp_path: Path) -> Path:
     """The bot of README's "Write your own bot" section, written to a file as a user would."""
     text = (ROOT / "README.md").read_text()
     section = text.split("## Write your own bot", 1)[1]
-    code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
+    found = re.search(r"```python\n(.*?)```", section, re.S)
+    assert found, "README has no bot example"
+    code = found.group(1)
     path = tmp_path / "my_bot.py"
     path.write_text(code)
     return path
@@ -75,20 +78,22 @@ def test_minimax_never_loses_tic_tac_toe(seed, window, blind_first):
 def test_minimax_scores_every_board_as_the_recursive_search_does():
     """The retrograde table against the definition, searched recursively, on all 19,171 boards
     (disjoint masks, not full), legal positions or not."""
-    from functools import lru_cache
 
     from rbt_arena import minimax
 
     board = geometry(3, 3, 3)
     FULL, IS_LINE = board.full, [board.has_line(m) for m in range(512)]
 
-    @lru_cache(maxsize=None)
+    @functools.cache
     def move_scores(mine, theirs):
         empty = 8 - bin(mine | theirs).count("1")  # after the move
         out = {}
         for c in (c for c in range(9) if not (mine | theirs) >> c & 1):
             after = mine | 1 << c
-            out[c] = 1 + empty if IS_LINE[after] else 0 if after | theirs == FULL else -max(move_scores(theirs, after).values())
+            if IS_LINE[after]:
+                out[c] = 1 + empty
+            else:
+                out[c] = 0 if after | theirs == FULL else -max(move_scores(theirs, after).values())
         return out
 
     table, boards = minimax.scores(), 0
@@ -168,7 +173,7 @@ def _wrapped_record(blind_spec, sighted_spec, game: Game, seed: int):
         obs, _, term, trunc, info = env.last()
         env.step(None if term or trunc else players[agent].act(obs, info))
     raw = env.unwrapped
-    return raw.state.moves, [list(w) for w in raw.state.windows], raw.outcome.reason.value
+    return raw.game_state.moves, [list(w) for w in raw.game_state.windows], raw.outcome.reason.value
 
 
 def same_records(a, b) -> bool:
@@ -211,7 +216,8 @@ def test_play_games_batches_and_repeats_give_the_same_games():
     seeds = list(range(500))
     whole = play_games(blind, sighted, Game(), seeds)
     assert same_records(whole, play_games(blind, sighted, Game(), seeds))
-    assert same_records(whole, [r for i in range(0, 500, 7) for r in play_games(blind, sighted, Game(), seeds[i : i + 7])])
+    pieces = [r for i in range(0, 500, 7) for r in play_games(blind, sighted, Game(), seeds[i : i + 7])]
+    assert same_records(whole, pieces)
 
 
 class Picky(bots.simple.KnownBoardBot):
@@ -344,7 +350,8 @@ def test_available_lists_the_builtins():
 
 def test_parameters_are_converted_and_specs_kept():
     bot = bots.load("qmix:opponent_model=epsilon:0.2,q=minimax")
-    assert (bot.opponent_model, bot.q, bot.spec) == ("epsilon:0.2", "minimax", "qmix:opponent_model=epsilon:0.2,q=minimax")
+    spec = "qmix:opponent_model=epsilon:0.2,q=minimax"
+    assert (bot.opponent_model, bot.q, bot.spec) == ("epsilon:0.2", "minimax", spec)
     assert bots.load("random") is not bots.load("random")
 
 
@@ -380,7 +387,9 @@ def test_file_errors(tmp_path):
     with pytest.raises(bots.BotLoadError, match="could not import bot file"):
         bots.load(str(broken))
     typed = tmp_path / "typed.py"
-    typed.write_text("from bots import Bot\nclass T(Bot):\n    def __init__(self, depth: int = 2, on: bool = False):\n        self.depth, self.on = depth, on\n")
+    typed.write_text("from bots import Bot\nclass T(Bot):\n"
+                     "    def __init__(self, depth: int = 2, on: bool = False):\n"
+                     "        self.depth, self.on = depth, on\n")
     bot = bots.load(f"{typed}:depth=5,on=yes")
     assert (bot.depth, bot.on) == (5, True)
     with pytest.raises(bots.BotLoadError, match="depth='x'.*must be a int"):
@@ -390,7 +399,8 @@ def test_file_errors(tmp_path):
 def test_entry_point_plugins_and_module_class(tmp_path):
     pkg = tmp_path / "rbt_plugin_demo"
     pkg.mkdir()
-    (pkg / "__init__.py").write_text("from bots import Bot\nclass Demo(Bot):\n    def act(self, o, i):\n        return 4\n")
+    (pkg / "__init__.py").write_text("from bots import Bot\nclass Demo(Bot):\n"
+                                     "    def act(self, o, i):\n        return 4\n")
     dist = tmp_path / "rbt_plugin_demo-1.0.dist-info"
     dist.mkdir()
     (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: rbt-plugin-demo\nVersion: 1.0\n")

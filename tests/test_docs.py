@@ -16,7 +16,8 @@ import tournaments
 def _with_examples() -> list[str]:
     """The modules whose own docstrings hold examples (the ones doctest would run)."""
     names = sorted(info.name for pkg in (rbt_arena, bots, tournaments)
-                   for info in pkgutil.walk_packages(pkg.__path__, f"{pkg.__name__}.") if not info.name.endswith("__main__"))
+                   for info in pkgutil.walk_packages(pkg.__path__, f"{pkg.__name__}.")
+                   if not info.name.endswith("__main__"))
     finder = doctest.DocTestFinder()
     return [n for n in names if any(t.examples for t in finder.find(importlib.import_module(n)))]
 

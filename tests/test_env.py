@@ -14,7 +14,7 @@ from pettingzoo.test import api_test, render_test, seed_test
 import rbt_arena
 from rbt_arena.environment import BLIND_AGENT as BLIND
 from rbt_arena.environment import SIGHTED_AGENT as SIGHTED
-from rbt_arena.game import Game, Outcome
+from rbt_arena.game import Outcome
 
 PAPER_WINDOWS = ["1x1", "2x1", "2x2", "3x1", "3x2"]
 CONFIGS = [
@@ -72,7 +72,7 @@ def test_first_mover_plays_x_and_window_is_sensed_before_every_blind_turn():
     assert env.agent_selection == SIGHTED
     env.step(0)
     assert env.unwrapped.board == "O...X...."
-    assert len(env.unwrapped.state.windows) == 2
+    assert len(env.unwrapped.game_state.windows) == 2
     env2 = rbt_arena.env(window="2x2", blind_first=False)
     env2.reset(seed=3)
     assert env2.agent_selection == SIGHTED and env2.infos[BLIND]["window"] == []
@@ -170,7 +170,7 @@ def test_random_games_keep_the_invariants(cfg, seed, moves):
         else:
             assert info["reason"] in ("win", "draw", "illegal")
     raw = env.unwrapped
-    board, outcome, moves_played = raw.board, raw.outcome, raw.state.moves
+    board, outcome, moves_played = raw.board, raw.outcome, raw.game_state.moves
     from tests.brute import won
 
     winner_mark = {BLIND: "X" if cfg["blind_first"] else "O", SIGHTED: "O" if cfg["blind_first"] else "X"}
@@ -259,8 +259,8 @@ def test_blind_view_is_a_function_of_its_history_not_of_hidden_cells():
 def _state(env):
     raw = env.unwrapped
     return copy.deepcopy(
-        (raw.state.to_text(), raw.board, raw.agent_selection, raw.rewards, raw.infos, raw.terminations,
-         raw.state.seen, raw._chance.count)
+        (raw.game_state.to_text(), raw.board, raw.agent_selection, raw.rewards, raw.infos, raw.terminations,
+         raw.game_state.seen, raw._chance.count)
     )
 
 
@@ -288,7 +288,7 @@ def test_numpy_integers_are_accepted():
     env.step(np.int64(4))
     env.step(np.int8(0))
     env.step(np.array(8))
-    assert env.unwrapped.state.moves == [4, 0, 8]
+    assert env.unwrapped.game_state.moves == [4, 0, 8]
 
 
 def test_step_before_reset_is_a_clear_error():
@@ -323,12 +323,12 @@ def test_a_copied_or_pickled_env_goes_on_from_the_same_point():
     env.step(4)
     env.step(0)
     for other in (copy.deepcopy(env), pickle.loads(pickle.dumps(env))):
-        assert other.unwrapped.state.to_text() == env.unwrapped.state.to_text()
+        assert other.unwrapped.game_state.to_text() == env.unwrapped.game_state.to_text()
         assert other.agent_selection == env.agent_selection
         for e in (env, other):
             e.step(8)
             e.step(2)
-        assert other.unwrapped.state.to_text() == env.unwrapped.state.to_text()
+        assert other.unwrapped.game_state.to_text() == env.unwrapped.game_state.to_text()
         env.reset(seed=11)
         env.step(4)
         env.step(0)
@@ -343,7 +343,7 @@ def test_reset_without_a_seed_continues_the_seeded_sequence():
         a.reset()
         b.reset()
         assert a.unwrapped.game_seed == b.unwrapped.game_seed
-        assert a.unwrapped.state.windows == b.unwrapped.state.windows
+        assert a.unwrapped.game_state.windows == b.unwrapped.game_state.windows
         seeds.append(a.unwrapped.game_seed)
     assert len(set(seeds)) == 5 and 3 not in seeds
     fresh = rbt_arena.env()
@@ -380,7 +380,7 @@ def test_ansi_render_shows_board_window_and_knowledge():
     assert lines[0].split()[0] == "board"
     rows = [line.split() for line in lines[1:4]]
     assert [r[:3] for r in rows] == [[".", ".", "."], [".", "X", "."], [".", ".", "O"]]
-    window = env.unwrapped.state.window
+    window = env.unwrapped.game_state.window
     for c in range(9):
         cell = rows[c // 3][3 + c % 3]
         assert (cell == "#") == (c not in window)

@@ -82,7 +82,7 @@ class LowestCell(bots.PolicyBot):
         return probs
 
 
-class CornerQMix(bots.load("qmix").__class__):
+class CornerQMix(bots.QMixBot):
     """A subclass that breaks ties towards cell 0 and does not declare itself symmetric."""
 
     def decide(self, states, probs, allowed):
@@ -92,9 +92,9 @@ class CornerQMix(bots.load("qmix").__class__):
 
 
 @pytest.mark.parametrize("blind, sighted, window, rotate, blind_first", [
-    ("maxbelief:ties=sample", "random", (3, 2), True, True),
+    pytest.param("maxbelief:ties=sample", "random", (3, 2), True, True, marks=pytest.mark.slow),
     ("qmix:opponent_model=minimax", "minimax", (3, 2), False, True),
-    ("minimax", "random", (2, 2), False, True),
+    pytest.param("minimax", "random", (2, 2), False, True, marks=pytest.mark.slow),
     ("qmix", "random", (3, 2), False, False),
 ])
 def test_merging_mirror_images_changes_no_number(blind, sighted, window, rotate, blind_first):
@@ -156,10 +156,16 @@ def test_rbt_evaluate_json_and_text():
     (["qmix", "random", "--board", "4x4"], "supports only the 3x3 board with k=3"),
     (["random", "random", "--board", "4x4"], "exact evaluation supports only the 3x3 board"),
 ])
-def test_rbt_evaluate_bad_input(args, message):
-    proc = rbt("evaluate", *args)
-    assert proc.returncode == 2 and message in proc.stderr
-    assert len(proc.stderr.strip().splitlines()) == 1
+def test_rbt_evaluate_bad_input(args, message, capsys):
+    from tournaments.cli import main
+
+    try:
+        code = main(["evaluate", *args])
+    except SystemExit as exc:  # argparse's own errors
+        code = exc.code
+    err = capsys.readouterr().err
+    assert code == 2 and message in err
+    assert len(err.strip().splitlines()) == 1
 
 
 @pytest.mark.slow

@@ -120,7 +120,7 @@ def test_the_text_forms_round_trip(game, data):
     states = list(replay(game, state.moves, state.windows))
     assert len(states) == len(state.moves) + len(state.windows)
     for before, after in zip(states, states[1:]):  # each state is the one before plus one step
-        assert after.to_text().startswith(before.to_text()) and len(after.to_text().split()) == len(before.to_text().split()) + 1
+        assert after.to_text().split()[:-1] == before.to_text().split()
     if states:
         assert states[-1].to_text() == state.to_text()
 
@@ -177,3 +177,48 @@ def test_the_paper_example_as_a_state():
     assert state.to_move is Seat.SIGHTED
     assert state.allowed(Seat.BLIND) == 0b111101101  # its own marks are known, the O is not
     assert state.allowed(Seat.SIGHTED) == 0b110101101
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.sampled_from(GEOMETRIES), st.data())
+def test_the_vectorised_rule_is_the_rule(geo, data):
+    from rbt_arena.game import MOVE_RESULTS
+
+    game = Game(rows=geo[0], cols=geo[1], k=geo[2])
+    n = game.geometry.cells
+    boards = data.draw(st.lists(st.tuples(st.integers(0, 2**n - 1), st.integers(0, 2**n - 1), st.integers(0, n - 1)),
+                                min_size=1, max_size=30))
+    boards = [(a & ~b, b, c) for a, b, c in boards]  # boards of play: neither side already holds a line
+    boards = [(a, b, c) for a, b, c in boards if not brute_won(a, *geo) and not brute_won(b, *geo)] or [(0, 0, 0)]
+    own = [a for a, _, _ in boards]
+    other = [b for _, b, _ in boards]
+    cells = [c for _, _, c in boards]
+    after, code = game.geometry.place_many(own, other, cells)
+    for i in range(len(boards)):
+        assert (int(after[i]), MOVE_RESULTS[int(code[i])]) == game.place(own[i], other[i], cells[i])
+
+
+def test_the_position_tables_are_a_plain_search_with_the_rule():
+    """A breadth-first search that plays Game.place one move at a time finds the same positions,
+    in the same order, with the same children and results."""
+    from rbt_arena import positions as P
+    from rbt_arena.game import MOVE_RESULTS
+
+    game = Game()
+    index, boards, child, result = {(0, 0): 0}, [(0, 0)], [], []
+    for x, o in boards:
+        kids, codes = [-1] * 9, [MOVE_RESULTS.index(Reason.ILLEGAL)] * 9
+        over = brute_won(x, 3, 3, 3) or brute_won(o, 3, 3, 3) or x | o == 511
+        x_moves = bin(x).count("1") == bin(o).count("1")
+        for c in range(9) if not over else ():
+            after, reason = game.place(*((x, o) if x_moves else (o, x)), c)
+            codes[c] = MOVE_RESULTS.index(reason)
+            if reason is not Reason.ILLEGAL:
+                board = (after, o) if x_moves else (x, after)
+                kids[c] = index.setdefault(board, len(boards))
+                if kids[c] == len(boards):
+                    boards.append(board)
+        child.append(kids)
+        result.append(codes)
+    assert list(P.POSITIONS) == boards and len(boards) == 5478
+    assert P.CHILD.tolist() == child and P.RESULT.tolist() == result

@@ -80,7 +80,8 @@ def test_two_processes_solving_at_once_leave_a_valid_cache(tmp_path, monkeypatch
     monkeypatch.setenv("RBT_CACHE_DIR", str(tmp_path))
     env = dict(os.environ)
     cmd = [sys.executable, "-m", "tournaments.cli", "solve", "--window", "3x3"]
-    procs = [subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for _ in range(2)]
+    procs = [subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+             for _ in range(2)]
     outs = [p.communicate(timeout=300) for p in procs]
     assert all(p.returncode == 0 for p in procs), outs
     assert all("+0.994792" in out for out, _ in outs)

@@ -16,7 +16,11 @@ def test_check_env_passes(seat, kwargs):
     check_env(SingleAgentEnv(seat=seat, opponent="random", **kwargs), skip_render_check=True)
 
 
-@pytest.mark.parametrize("opponent", ["random", "minimax", bots.load("random"), lambda obs: int(np.flatnonzero(obs["action_mask"])[0])])
+def _first_allowed(obs):
+    return int(np.flatnonzero(obs["action_mask"])[0])
+
+
+@pytest.mark.parametrize("opponent", ["random", "minimax", bots.load("random"), _first_allowed])
 def test_opponents_of_every_kind_play_full_games(opponent):
     env = SingleAgentEnv(seat="blind", opponent=opponent)
     rng = np.random.default_rng(0)
@@ -62,9 +66,9 @@ def test_an_opponent_that_fails_forfeits_and_never_plays_the_learners_seat():
     env.reset(seed=1)
     with pytest.raises(ValueError, match="sighted_0: action must be a cell 0-8, got 9"):
         env.step(4)
-    assert env.aec.state.outcome.reason == "forfeit" and env.aec.state.outcome.winner == "blind"
-    assert env.aec.state.moves == [4]
+    assert env.aec.game_state.outcome.reason == "forfeit" and env.aec.game_state.outcome.winner == "blind"
+    assert env.aec.game_state.moves == [4]
     with pytest.raises(RuntimeError, match="call reset"):
         env.step(0)
     obs, _ = env.reset(seed=2)
-    assert env.aec.state.moves == [] and obs["action_mask"].sum() == 9
+    assert env.aec.game_state.moves == [] and obs["action_mask"].sum() == 9

@@ -13,7 +13,17 @@ import rbt_arena
 from bots.play import play_game, play_games
 from rbt_arena.game import Game, Seat
 from rbt_arena.streams import (
-    M64, Stream, belows, bot_key, bot_keys, chance_key, chance_keys, game_seed, mix64, uniforms, words,
+    M64,
+    Stream,
+    belows,
+    bot_key,
+    bot_keys,
+    chance_key,
+    chance_keys,
+    game_seed,
+    mix64,
+    uniforms,
+    words,
 )
 
 
@@ -82,10 +92,11 @@ def test_same_seed_same_game_in_every_engine(game):
             assert agent == Seat.SIGHTED.agent
             move = sighted.act(single.aec.observe(agent), dict(single.aec.infos[agent]))
             _, _, done, _, _ = single.step(move)
-        assert single.aec.state.moves == slow.moves and [list(w) for w in single.aec.state.windows] == slow.windows
-        for i, move in enumerate(slow.moves):  # and the plain env shows the same windows
+        played = single.aec.game_state
+        assert played.moves == slow.moves and [list(w) for w in played.windows] == slow.windows
+        for move in slow.moves:  # and the plain env shows the same windows
             env.step(move)
-        assert [list(w) for w in env.state.windows] == slow.windows
+        assert [list(w) for w in env.game_state.windows] == slow.windows
 
 
 def test_two_blind_bots_meet_the_same_windows_and_sighted_draws_in_game_i():

@@ -33,7 +33,7 @@ def rbt_here(*args, cwd, monkeypatch, capsys) -> tuple[int, str, str]:
     try:
         code = main(list(args))
     except SystemExit as exc:  # argparse's own errors
-        code = exc.code
+        code = int(exc.code or 0)
     out, err = capsys.readouterr()
     return code, out, err
 
@@ -92,8 +92,10 @@ def test_same_results_with_one_or_two_jobs(tmp_path):
     one = _run(tmp_path, "one", games=30, seed=7, jobs=1)
     two = _run(tmp_path, "two", games=30, seed=7, jobs=2)
     assert _tables(one) == _tables(two) and one.played == two.played == 180
-    rows = lambda db: sqlite3.connect(tmp_path / db).execute(
-        "SELECT blind, sighted, game_index, seed, moves, windows, reason, winner FROM games ORDER BY 1, 2, 3").fetchall()
+    def rows(db):
+        return sqlite3.connect(tmp_path / db).execute(
+            "SELECT blind, sighted, game_index, seed, moves, windows, reason, winner FROM games ORDER BY 1, 2, 3"
+        ).fetchall()
     assert rows("one.sqlite") == rows("two.sqlite")
 
 
@@ -264,7 +266,8 @@ def test_bots_that_share_a_belief_tracker_are_one_cache_group(tmp_path, monkeypa
     from tournaments.runner import _prepare
 
     monkeypatch.chdir(tmp_path)
-    Path("odd.py").write_text("from bots import Bot\n\nclass Odd(Bot):\n    def cache_group(self):\n        return []\n")
+    Path("odd.py").write_text("from bots import Bot\n\nclass Odd(Bot):\n"
+                              "    def cache_group(self):\n        return []\n")
     specs = {"qmix", "maxbelief:ties=sample", "qmix:opponent_model=minimax", "random", "minimax", "no-such-bot",
              "odd.py:Odd"}
     groups = _prepare(specs, Game())
@@ -528,3 +531,26 @@ def test_a_worker_waiting_for_work_ends_quietly_on_ctrl_c():
     worker.join(10)
     ours.close(), theirs.close()
     assert worker.exitcode == 0  # 1, and a traceback on stderr, if KeyboardInterrupt escaped
+
+
+def test_a_store_written_by_version_0_1_is_refused_and_left_as_it_was(tmp_path, monkeypatch, capsys):
+    old = tmp_path / "old.sqlite"
+    conn = sqlite3.connect(old)
+    conn.executescript("CREATE TABLE tournament (id INTEGER PRIMARY KEY, format TEXT, version INTEGER, config TEXT);"
+                       "INSERT INTO tournament VALUES (1, 'rbt-arena-store', 1, '{}');")
+    conn.close()
+    before = old.read_bytes()
+    code, _, err = rbt_here("tournament", "--bots", "random", "--games", "2", "--db", str(old), cwd=tmp_path,
+                            monkeypatch=monkeypatch, capsys=capsys)
+    assert code == 2 and "format version 1 (RBT Arena 0.1, whose games were seeded differently)" in err
+    assert old.read_bytes() == before
+
+
+def test_random_plays_a_tournament_on_a_bigger_board_and_belief_bots_refuse_it(tmp_path, monkeypatch, capsys):
+    run = _run(tmp_path, "big", bots=["random"], game=Game.make("2x2", board="4x4", k=3), games=20, jobs=1)
+    assert run.played == 20 and run.results["config"]["board"] == "4x4"
+    rows = sqlite3.connect(tmp_path / "big.sqlite").execute("SELECT moves FROM games").fetchall()
+    assert any(max(json.loads(m)) > 8 for (m,) in rows)  # cells beyond the 3x3 board are played
+    code, _, err = rbt_here("tournament", "--bots", "qmix,random", "--board", "4x4", "--db", "x.sqlite",
+                            cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
+    assert code == 2 and "the qmix bot (exact beliefs) supports only the 3x3 board with k=3" in err

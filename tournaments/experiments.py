@@ -10,8 +10,9 @@ of workers; every blind policy meets the same windows and sighted draws in episo
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -71,7 +72,7 @@ class StepMetrics:
 
 
 def paper_metrics(rows: list[dict[str, Any]], opponent_model: str = "uniform") -> list[StepMetrics]:
-    """Per timestep t: IoU of A_mix and A_max and the value margin M_alt (experiments.tex)."""
+    """Per timestep t: IoU of A_mix and A_max and the value margin M_alt (the paper's Fig. 3)."""
     Q = q_table(opponent_model)
     track = tracker(opponent_model, True)
     game = Game()

@@ -8,23 +8,27 @@ from __future__ import annotations
 
 import csv
 import json
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 from rbt_arena.game import Game
 from tournaments.stats import fit_elo, wilson
 
 
-def summarize(games: Sequence[dict[str, Any]], pairs: Sequence[tuple[str, str]], config: dict[str, Any]) -> dict[str, Any]:
+def summarize(games: Sequence[dict[str, Any]], pairs: Sequence[tuple[str, str]],
+              config: dict[str, Any]) -> dict[str, Any]:
     """The results of a tournament from its stored games.
 
     Standings leave out self-play games (a bot meeting itself), which count only in the crosstable
     and in the blind-seat term of the rating.
     """
-    by_pair = {p: {"blind": p[0], "sighted": p[1], "games": 0, "blind_wins": 0, "draws": 0,
-                   "sighted_wins": 0, "illegal": 0, "forfeits": 0} for p in pairs}
+    by_pair: dict[tuple[str, str], dict[str, Any]] = {
+        p: {"blind": p[0], "sighted": p[1], "games": 0, "blind_wins": 0, "draws": 0, "sighted_wins": 0, "illegal": 0,
+            "forfeits": 0} for p in pairs}
     bots = list(dict.fromkeys([b for p in pairs for b in p]))
-    per_bot = {b: {"bot": b, "games": 0, "wins": 0, "draws": 0, "losses": 0, "illegal": 0, "forfeits": 0} for b in bots}
+    per_bot: dict[str, dict[str, Any]] = {
+        b: {"bot": b, "games": 0, "wins": 0, "draws": 0, "losses": 0, "illegal": 0, "forfeits": 0} for b in bots}
     for g in games:
         cell = by_pair.get((g["blind"], g["sighted"]))
         if cell is None:
@@ -125,7 +129,7 @@ def print_tables(results: dict[str, Any], console: Any) -> None:
         t.add_row(*row)
     console.print(t)
     s = Table(title="Standings (self-play excluded; Elo ± is a 95% interval)", title_justify="left")
-    for i, head in enumerate(STANDINGS_HEADER):
+    for head in STANDINGS_HEADER:
         s.add_column(head, justify="left" if head == "bot" else "right",
                      no_wrap=head != "bot", overflow="fold")
     for row in standings_rows(results):

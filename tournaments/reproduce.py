@@ -7,9 +7,10 @@ seeded episodes (the paper used 1000), the exact expected return, and the paper'
 from __future__ import annotations
 
 import csv
+from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from rich.console import Console
 from rich.table import Table
@@ -189,8 +190,8 @@ def plot_metrics(metrics: list[StepMetrics], path: Path) -> Path:
 
 def pick_belief(games: list[dict[str, Any]], t: int = 2):
     """A game whose belief at blind step ``t`` is multimodal but small enough to draw."""
-    from tournaments.experiments import blind_histories
     from rbt_arena.belief import tracker
+    from tournaments.experiments import blind_histories
 
     track = tracker("uniform", True)
     best = None
@@ -255,7 +256,8 @@ def plot_belief(games: list[dict[str, Any]], path: Path) -> Path | None:
     return path
 
 
-def write_figures(rows: list[dict[str, Any]], games: dict[str, list], out: Path) -> tuple[list[Path], list[StepMetrics]]:
+def write_figures(rows: list[dict[str, Any]], games: dict[str, list],
+                  out: Path) -> tuple[list[Path], list[StepMetrics]]:
     """Fig. 2, Fig. 3 and a Fig. 1-style belief into ``out`` (needs matplotlib)."""
     written = [plot_returns(rows, out / "returns.png")]
     metrics = paper_metrics(games["2x2|qmix"])

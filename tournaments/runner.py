@@ -22,10 +22,11 @@ import subprocess
 import sys
 import traceback
 from collections import deque
+from collections.abc import Callable, Hashable, Sequence
 from dataclasses import asdict
 from itertools import groupby
 from operator import attrgetter
-from typing import Any, Callable, Hashable, Sequence
+from typing import Any
 
 import bots
 from bots.play import GameRecord, collector_paused, fast_playable, play_game, play_games
@@ -39,7 +40,7 @@ MAX_CRASHES = 2  # times a game may take its worker down before the probe decide
 def play_task(task: GameTask, game: Game, move_timeout: float | None,
               on_move: Callable[[str], None] | None = None) -> dict[str, Any]:
     """Play one scheduled game and return its row for the store."""
-    players = {}
+    players: dict[str, Any] = {}
     for seat, spec in (("blind", task.blind), ("sighted", task.sighted)):
         try:
             players[seat] = bots.load(spec)
@@ -51,10 +52,13 @@ def play_task(task: GameTask, game: Game, move_timeout: float | None,
     return _row(task, play_game(blind, sighted, game, task.seed, move_timeout))
 
 
-def _row(task: GameTask, rec: Any) -> dict[str, Any]:
-    row = rec.to_dict()
-    row.update(blind=task.blind, sighted=task.sighted, game_index=task.index)
-    return row
+def _row(task: GameTask, rec: GameRecord) -> dict[str, Any]:
+    """The store row of a played game (the shape of :meth:`GameRecord.to_dict` plus its index)."""
+    outcome = rec.outcome
+    reason, winner = ("", None) if outcome is None else (outcome.reason, outcome.winner)
+    return {"blind": task.blind, "sighted": task.sighted, "game_index": task.index, "seed": rec.seed,
+            "moves": rec.moves, "windows": rec.windows, "reason": reason, "winner": winner, "error": rec.error,
+            "duration": rec.duration, "blind_return": 0 if outcome is None else outcome.blind_return}
 
 
 def forfeit_row(task: GameTask, seat: str, error: str) -> dict[str, Any]:
@@ -79,7 +83,8 @@ class _Announced:
         return self.bot.act(observation, info)
 
 
-def play_chunk(chunk: Sequence[GameTask], game: Game, move_timeout: float | None, store: str | None = None) -> list[Any]:
+def play_chunk(chunk: Sequence[GameTask], game: Game, move_timeout: float | None,
+               store: str | None = None) -> list[Any]:
     """Play a chunk of games: their rows, or, given a ``store`` path, store them (one
     transaction) and return their keys."""
     with collector_paused():  # rows and the insert, too
@@ -193,7 +198,7 @@ class _Work:
     def take(self, current: tuple[str, str] | None, others: set) -> list[GameTask] | None:
         """The next chunk for a worker that last played ``current``, while the others play
         ``others``; None when every game is taken."""
-        if self.count.get(current):
+        if current is not None and self.count.get(current):
             return self._cut(current, front=True)
         self.live = [p for p in self.live if self.count[p]]  # in order, the pairings with games left
         free = [p for p in self.live if p not in others]
@@ -270,7 +275,8 @@ class _Worker:
             _PARENT_ENDS.add(self.conn)
         blind, sighted = _pairing(chunk)
         try:  # plain lists: GameTasks take the parent ten times longer to pickle
-            self.conn.send((blind, sighted, [t.index for t in chunk], [t.seed for t in chunk], game, move_timeout, store))
+            indices, seeds = [t.index for t in chunk], [t.seed for t in chunk]
+            self.conn.send((blind, sighted, indices, seeds, game, move_timeout, store))
         except OSError:
             return False
         self.running.append(chunk)
@@ -311,6 +317,7 @@ def _serve(conn: Any, inherited: list[Any]) -> None:
                 blind, sighted, indices, seeds, game, move_timeout, store = conn.recv()
             except (EOFError, OSError):
                 return
+            result: tuple[str, Any, str]
             try:
                 chunk = [GameTask(blind, sighted, i, s) for i, s in zip(indices, seeds)]
                 result = ("ok", play_chunk(chunk, game, move_timeout, store), "")
@@ -322,8 +329,17 @@ def _serve(conn: Any, inherited: list[Any]) -> None:
                 return
             except Exception:  # an exception that does not pickle
                 conn.send(("error", RuntimeError(repr(result[1])), result[2]))
+            _settle()
     except KeyboardInterrupt:  # Ctrl-C reaches the whole process group: the parent says so
         return
+
+
+def _settle() -> None:
+    """After a chunk, in a worker: collect the youngest generation (everything the chunk made, so
+    its garbage cycles go) and freeze what survives. The bots' memos only grow; frozen, they are
+    not walked again by every later collection (which cost ~7 % of a worker's time)."""
+    gc.collect(0)
+    gc.freeze()
 
 
 def run(

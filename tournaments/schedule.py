@@ -10,8 +10,8 @@ draws, whoever it meets.
 
 from __future__ import annotations
 
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Iterator, Mapping, Sequence
 
 from rbt_arena.streams import game_seed
 

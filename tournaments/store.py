@@ -15,8 +15,9 @@ from __future__ import annotations
 
 import json
 import sqlite3
+from collections.abc import Iterable
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
 from rbt_arena.errors import RBTError
 
@@ -104,7 +105,7 @@ class Store:
         self.path, self.conn, self.config = path, conn, config
 
     @classmethod
-    def open(cls, path: str | Path, config: dict[str, Any]) -> "Store":
+    def open(cls, path: str | Path, config: dict[str, Any]) -> Store:
         """Open (or create) the store at ``path`` for a tournament with ``config``."""
         path = Path(path)
         if path.exists() and path.is_dir():
@@ -161,7 +162,8 @@ class Store:
         """Keys ``(blind, sighted, game_index)`` of the games already stored."""
         return set(self.conn.execute("SELECT blind, sighted, game_index FROM games"))
 
-    def games(self, pairs: Iterable[tuple[str, str]] | None = None, per_pairing: int | None = None) -> list[dict[str, Any]]:
+    def games(self, pairs: Iterable[tuple[str, str]] | None = None,
+              per_pairing: int | None = None) -> list[dict[str, Any]]:
         """The stored games, in (blind, sighted, index) order, with moves and windows decoded:
         all of them, or those of ``pairs`` with an index below ``per_pairing``."""
         cur = self.conn.execute(f"SELECT {', '.join(GAME_COLUMNS)} FROM games ORDER BY blind, sighted, game_index")

@@ -6,12 +6,19 @@ import argparse
 import json
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from rich.console import Console
 from rich.progress import (
-    BarColumn, MofNCompleteColumn, Progress, SpinnerColumn, TextColumn, TimeElapsedColumn, TimeRemainingColumn,
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    SpinnerColumn,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
 )
 
 from rbt_arena.errors import InvalidGame
@@ -94,7 +101,8 @@ def _tournament(args: argparse.Namespace) -> int:
     finally:
         progress.stop()
     if run.played:
-        err.print(f"played {run.played} games in {run.seconds:.1f} s ({run.played / max(run.seconds, 1e-9):,.0f} games/s)")
+        rate = run.played / max(run.seconds, 1e-9)
+        err.print(f"played {run.played} games in {run.seconds:.1f} s ({rate:,.0f} games/s)")
     report.print_tables(run.results, Console(file=sys.stdout, width=max(120, Console().width)))
     written = report.write_outputs(run.results, cfg.out_dir)
     err.print("wrote " + ", ".join(str(p) for p in written))
@@ -122,8 +130,8 @@ def _match(args: argparse.Namespace) -> int:
         print(json.dumps(result.to_dict()))
         return 0
     print(f"{args.blind} (blind) vs {args.sighted} (sighted), {game.describe()}, {args.games} games, seed {args.seed}")
-    print(f"win {result.win}  draw {result.draw}  loss {result.loss}  illegal {result.illegal}  forfeit {result.forfeit}"
-          "   (blind's view)")
+    print(f"win {result.win}  draw {result.draw}  loss {result.loss}  illegal {result.illegal}  "
+          f"forfeit {result.forfeit}   (blind's view)")
     print(f"mean blind return {result.expected_return:+.3f} ± {result.ci95:.3f} (95% CI)")
     return 0
 
