@@ -267,7 +267,8 @@ class _Seat:
     def sighted_cdf(self, state: State) -> list[float]:
         """The cdf on the state's board."""
         board = state.board_text()
-        cdf = self.cdfs[state.blind << state.game.geometry.cells | state.sighted] = self._cdf(self.bot.policy(board), board)
+        key = state.blind << state.game.geometry.cells | state.sighted
+        cdf = self.cdfs[key] = self._cdf(self.bot.policy(board), board)
         return cdf
 
 

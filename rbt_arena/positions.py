@@ -96,7 +96,8 @@ def _enumerate() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.nda
 def _status(x: np.ndarray, o: np.ndarray) -> np.ndarray:
     """The status of each position (X_WINS, O_WINS, DRAW or ONGOING), by the board's lines."""
     lines = np.array([_GEO.has_line(m) for m in range(512)])
-    return np.where(lines[x], X_WINS, np.where(lines[o], O_WINS, np.where((x | o) == FULL, DRAW, ONGOING))).astype(np.int8)
+    full = np.where((x | o) == FULL, DRAW, ONGOING)
+    return np.where(lines[x], X_WINS, np.where(lines[o], O_WINS, full)).astype(np.int8)
 
 
 _X, _O, _STATUS, _CHILD, _RESULT = _enumerate()

@@ -309,6 +309,8 @@ _PARENT_ENDS: set[Any] = set()  # the parent's ends of the pipes to live workers
 
 def _serve(conn: Any, inherited: list[Any]) -> None:
     """A worker process: play each chunk that comes down the pipe, until it closes."""
+    gc.freeze()  # what it inherits is the parent's: never collect it here (finalizers could wait on the
+    # parent's locks), nor copy its pages by walking it
     for other in inherited:
         other.close()
     try:
