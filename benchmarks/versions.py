@@ -111,16 +111,16 @@ def main() -> None:
     print(f"baseline {args.baseline} against this checkout, {args.rounds} rounds (median; ratio > 1: ours faster)")
     for jobs in (1, 2):
         base, ours = rates[("baseline", jobs)], rates[("ours", jobs)]
-        ratio = statistics.median(o / b for o, b in zip(ours, base))
+        ratios = [o / b for o, b in zip(ours, base)]
         print(f"tournament --jobs {jobs}  baseline {statistics.median(base):9,.0f}  "
               f"ours {statistics.median(ours):9,.0f}"
-              f" games/s   ratio {ratio:5.2f}")
+              f" games/s   ratio {statistics.median(ratios):5.2f}   [{', '.join(f'{r:.2f}' for r in ratios)}]")
     for label, _ in COMMANDS:
         base, ours = times[("baseline", label)], times[("ours", label)]
-        ratio = statistics.median(b / o for o, b in zip(ours, base))
+        ratios = [b / o for o, b in zip(ours, base)]
         same = "same numbers" if printed[("baseline", label)] == printed[("ours", label)] else "NUMBERS DIFFER"
         print(f"{label:<36} baseline {statistics.median(base):6.2f} s  ours {statistics.median(ours):6.2f} s"
-              f"   ratio {ratio:5.2f}   {same}")
+              f"   ratio {statistics.median(ratios):5.2f}   {same}   [{', '.join(f'{r:.2f}' for r in ratios)}]")
 
 
 if __name__ == "__main__":

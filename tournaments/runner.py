@@ -364,9 +364,10 @@ def run(
     for pairing, tasks in groupby(pending, key=attrgetter("blind", "sighted")):
         by_pairing.setdefault(pairing, []).extend(tasks)
     groups = _prepare({spec for pairing in by_pairing for spec in pairing}, game)
-    # Chunks of up to 256 games spread the per-chunk costs (seeding a batch, one commit, one
-    # message to the parent) thin; at least 8 chunks per worker keep the workers evenly loaded.
-    size = chunk_size or max(1, min(256, len(pending) // (jobs * 8) or 1))
+    # Chunks of up to 1,024 games spread the per-chunk costs (a batch's streams, one commit, one
+    # message to the parent, a collection) thin; at least 8 chunks per worker keep the workers
+    # evenly loaded (and the chunks get smaller toward the end, see _Work).
+    size = chunk_size or max(1, min(1024, len(pending) // (jobs * 8) or 1))
     work = _Work(by_pairing, size, jobs, groups)
     workers = [_Worker() for _ in range(jobs)]
     crashes: dict[GameTask, int] = {}
