@@ -17,6 +17,9 @@ env):
 5. ``act(observation, info)``: each time the bot is to move, with exactly what its PettingZoo
    agent sees then: the observation dict (``"observation"`` planes and ``"action_mask"``) and its
    infos (the blind seat's ``info["window"]`` lists the cells shown this turn). Return a cell.
+6. ``game_over(outcome, record)``: after each game, with its :class:`~rbt_arena.game.Outcome` and
+   its record (moves, windows, seed, both bots); a bot that learns across games learns here. What
+   it raises is ignored: the game's result stands.
 
 A sighted bot may also implement ``policy(board)`` (a probability per cell for a full text board)
 so that it can be an opponent model and be evaluated exactly.
@@ -27,7 +30,7 @@ from __future__ import annotations
 from bisect import bisect_right
 from collections.abc import Hashable
 from itertools import accumulate
-from typing import Any, ClassVar
+from typing import Any
 
 import numpy as np
 
@@ -44,7 +47,8 @@ class Bot:
     ``spec`` is the spec string the bot was loaded from (set by :func:`bots.load`).
     """
 
-    seats: ClassVar[tuple[str, ...]] = tuple(SEATS)
+    seats: tuple[str, ...] = tuple(SEATS)
+    """The seats the bot can play ("blind", "sighted"): set it in the class."""
     spec: str = ""
 
     def check(self, game: Game) -> None:
@@ -84,6 +88,12 @@ class Bot:
     def policy(self, board: str) -> np.ndarray | None:
         """Sighted bots: probabilities over the cells on the full ``board``, or None."""
         return None
+
+    def game_over(self, outcome: Any, record: Any) -> None:
+        """Called after each game with its outcome and record (optional)."""
+
+    def close(self) -> None:
+        """Called when the bot will play no more games in this process (optional)."""
 
 
 def sample(probs: np.ndarray | list[float], rng: np.random.Generator) -> int:

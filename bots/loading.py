@@ -81,11 +81,17 @@ def _from_file(path_text: str, cls_name: str | None, spec: str) -> type:
         module = importlib.util.module_from_spec(loader_spec)
         try:
             loader_spec.loader.exec_module(module)
-        except Exception as exc:
-            raise BotLoadError(f"could not import bot file {path_text!r}: {exc}") from exc
+        except KeyboardInterrupt:
+            raise
+        except BaseException as exc:  # SystemExit too: a bot file must not end the program
+            detail = (f"it called sys.exit({exc.code!r})" if isinstance(exc, SystemExit)
+                      else f"{type(exc).__name__}: {exc}")
+            raise BotLoadError(f"could not import bot file {path_text!r}: {detail}") from None
         sys.modules[module_name] = module
     if cls_name:
-        return _attr(module, cls_name, spec)
+        if not hasattr(module, cls_name):
+            raise BotLoadError(f"bot file {path_text!r} has no class {cls_name!r} (in spec {spec!r})")
+        return getattr(module, cls_name)
     found = [
         obj
         for obj in vars(module).values()
@@ -144,9 +150,8 @@ def _convert(value: str, default: Any, key: str, spec: str) -> Any:
         if isinstance(default, float):
             return float(value)
     except ValueError:
-        raise BotLoadError(
-            f"parameter {key}={value!r} of bot spec {spec!r} must be a {type(default).__name__}"
-        ) from None
+        kind = {bool: "true or false", int: "a whole number", float: "a number"}[type(default)]
+        raise BotLoadError(f"parameter {key}={value!r} of bot spec {spec!r} must be {kind}") from None
     return value
 
 
@@ -160,8 +165,72 @@ def load(spec: str) -> Bot:
         bot = cls(**dict(kwargs))
     except (ValueError, TypeError) as exc:
         raise BotLoadError(f"bad parameter for bot {_split(spec)[0]!r}: {exc}") from None
+    except KeyboardInterrupt:
+        raise
+    except BaseException as exc:  # a constructor that fails is a bot that does not load
+        raise BotLoadError(f"bot {spec!r} failed to load: {type(exc).__name__}: {exc}") from None
     bot.spec = spec
+    _check_seats(bot, spec)
     return bot
+
+
+def _check_seats(bot: Bot, spec: str) -> None:
+    seats = bot.seats
+    if isinstance(seats, str) or not isinstance(seats, (tuple, list)) or not seats:
+        raise BotLoadError(f"bot {spec!r} can sit no seat: its seats must be 'blind' and/or 'sighted', got {seats!r}")
+    wrong = [s for s in seats if s not in ("blind", "sighted")]
+    if wrong:
+        raise BotLoadError(f"bot {spec!r} declares seats {tuple(seats)!r}: each must be 'blind' or 'sighted', "
+                           f"not {', '.join(map(repr, wrong))}")
+
+
+def check_spec(spec: str) -> None:
+    """Check what can be checked of ``spec`` without running code that is not ours: a built-in
+    name and its parameters, an installed entry point's name, a bot file that exists. (Loading an
+    external bot is left to the process it runs isolated in.)"""
+    if not isinstance(spec, str) or not spec.strip():
+        raise BotLoadError(f"a bot spec must be a non-empty string, got {spec!r}")
+    name, params = _split(spec.strip())
+    if name in BUILTIN:
+        _resolve_spec(spec.strip())
+        return
+    _parse_params(params, spec)
+    path, _, cls_name = name.partition(":")
+    if name in _plugins() or (cls_name and not path.endswith(".py")):
+        return  # an entry point or package.module:Class: importing it would run it
+    if path.endswith(".py"):
+        if not Path(path).is_file():
+            raise BotLoadError(f"bot file not found: {path!r} (in spec {spec!r})")
+        return
+    raise BotLoadError(f"unknown bot {name!r}; available: {', '.join(available())}, "
+                       "or package.module:Class, or path/to/file.py[:Class]")
+
+
+def is_builtin(spec: str) -> bool:
+    """Whether ``spec`` names a built-in bot (``qmix:q=minimax`` is; ``my_bot.py`` is not)."""
+    return _split(spec.strip())[0] in BUILTIN
+
+
+def split_specs(text: str) -> list[str]:
+    """A comma-separated list of bot specs, where an item ``key=value`` (its first ``=`` before
+    any ``:``) continues the parameters of the spec before it:
+
+        >>> split_specs("qmix:opponent_model=minimax,q=minimax,random")
+        ['qmix:opponent_model=minimax,q=minimax', 'random']
+
+    A spec's name never holds ``=``, so the list cannot be read two ways."""
+    specs: list[str] = []
+    for item in (i.strip() for i in text.split(",")):
+        if not item:
+            raise BotLoadError(f"empty bot spec in the list {text!r}")
+        eq, colon = item.find("="), item.find(":")
+        if eq >= 0 and (colon < 0 or eq < colon):  # key=value: a parameter of the previous spec
+            if not specs:
+                raise BotLoadError(f"the list {text!r} starts with a parameter ({item!r}), not a bot")
+            specs[-1] += ("," if _split(specs[-1])[1] else ":") + item
+        else:
+            specs.append(item)
+    return specs
 
 
 @cache

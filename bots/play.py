@@ -25,7 +25,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from bots.base import Bot, PolicyBot
-from rbt_arena.game import BLIND, Game, Outcome, Reason, Seat, State
+from bots.faults import BotCrashed, BotFailed, MoveTimeout
+from rbt_arena.game import BLIND, SIGHTED, Game, Outcome, Reason, Seat, State
 from rbt_arena.policies import checked_cdf
 from rbt_arena.streams import Rng, belows, bot_key, bot_keys, chance_keys, uniforms
 
@@ -44,6 +45,8 @@ class GameRecord:
     outcome: Outcome | None = None
     error: str | None = None
     duration: float = 0.0
+    move_times: list[float] | None = None
+    """Seconds each move took, in order, for games played move by move (None: the fast runner)."""
 
     @property
     def reason(self) -> str:
@@ -60,14 +63,15 @@ class GameRecord:
     def to_dict(self) -> dict[str, Any]:
         """The record as a store row (reason and winner as the seats' and reasons' names)."""
         outcome = self.outcome
-        reason, winner = ("", None) if outcome is None else (outcome.reason, outcome.winner)  # str enums
+        reason, winner = ("", None) if outcome is None else STORED[outcome]
         return {"blind": self.blind, "sighted": self.sighted, "seed": self.seed, "moves": self.moves,
                 "windows": self.windows, "reason": reason, "winner": winner, "error": self.error,
-                "duration": self.duration, "blind_return": 0 if outcome is None else outcome.blind_return}
+                "duration": self.duration, "blind_return": 0 if outcome is None else outcome.blind_return,
+                "move_times": self.move_times}
 
 
-class MoveTimeout(Exception):
-    pass
+STORED = {o: (o.reason.value, None if o.winner is None else o.winner.value) for o in Outcome}
+"""Each outcome as it is stored: its reason and its winner's name (plain strings)."""
 
 
 def name_of(bot: Bot) -> str:
@@ -124,31 +128,85 @@ def _env(game: Game) -> Any:
 
 
 def play_game(blind: Bot, sighted: Bot, game: Game, seed: int, move_timeout: float | None = None) -> GameRecord:
-    """Play one game; a bot that raises, returns a non-cell or runs out of time forfeits."""
+    """Play one game. A bot that raises (anything: ``KeyboardInterrupt`` and ``SystemExit`` too,
+    but for a real Ctrl-C, see :func:`note_ctrl_c`), returns a non-cell or runs out of time
+    forfeits. ``move_timeout`` limits each ``reset`` and move of the bots that :func:`timed`
+    names; an :class:`~bots.isolated.IsolatedBot` keeps its own clock. Each move's time is kept
+    in the record."""
     start = time.perf_counter()
-    record = GameRecord(name_of(blind), name_of(sighted), seed)
     env = _env(game)
     env.reset(seed=seed)
-    players = {Seat.BLIND: blind, Seat.SIGHTED: sighted}
-    interrupt = bool(move_timeout) and _can_interrupt()
-    current = Seat.BLIND
+    players = {BLIND: blind, SIGHTED: sighted}
+    clocks = {seat: move_timeout if timed(bot) else None for seat, bot in players.items()}
+    interrupt = any(clocks.values()) and _can_interrupt()
+    times: list[float] = []
+    current, error = BLIND, None
     try:
         for current, bot in players.items():
-            bot.reset(current, Rng(bot_key(seed, current.value, name_of(bot))), game)
+            call_with_timeout(bot.reset, clocks[current], interrupt, current,
+                              Rng(bot_key(seed, current.value, name_of(bot))), game)
         while env.game_state.outcome is None:
             current = Seat.parse(env.agent_selection)
             bot = players[current]
             obs, info = env.observe(current.agent), dict(env.infos[current.agent])
-            move = call_with_timeout(bot.act, move_timeout, interrupt, obs, info)
+            asked = time.perf_counter()
+            move = call_with_timeout(bot.act, clocks[current], interrupt, obs, info)
+            times.append(time.perf_counter() - asked)
             env.step(_checked(f"{current.value} bot {name_of(bot)}", move, game.geometry.cells))
-    except (Exception, SystemExit) as exc:  # any bot fault ends only this game
+    except BaseException as exc:  # any bot fault ends only this game
+        if not _bot_fault(exc):
+            raise
         env.game_state.forfeit(current)
-        record.error = _fault(current, exc, move_timeout)
-    record.outcome = env.game_state.outcome
-    record.moves = list(env.game_state.moves)
-    record.windows = [list(w) for w in env.game_state.windows]
-    record.duration = time.perf_counter() - start
+        error = _fault(current, exc, move_timeout)
+    state = env.game_state
+    record = GameRecord(name_of(blind), name_of(sighted), seed, list(state.moves), [list(w) for w in state.windows],
+                        state.outcome, error, time.perf_counter() - start, times)
+    for bot in players.values():
+        _tell(bot, record)
     return record
+
+
+def _tell(bot: Bot, record: GameRecord) -> None:
+    """The bot's ``game_over`` hook; what it raises changes nothing."""
+    try:
+        bot.game_over(record.outcome, record)
+    except BaseException as exc:
+        if not _bot_fault(exc):
+            raise
+
+
+def timed(bot: Bot) -> bool:
+    """Whether the runners time a bot's calls with an alarm: every bot in this process but the
+    built-in ones (trusted and exact: they give the same results on any machine). An isolated bot
+    keeps its own clock."""
+    from bots.isolated import IsolatedBot
+    from bots.loading import BUILTIN
+
+    return not isinstance(bot, IsolatedBot) and type(bot) not in BUILTIN.values()
+
+
+_CTRL_C = threading.Event()
+_NOTING = threading.Event()
+
+
+def note_ctrl_c() -> None:
+    """Let a real Ctrl-C be told from a bot's own ``KeyboardInterrupt``: from now on SIGINT sets a
+    flag before it raises, and a ``KeyboardInterrupt`` that a bot raises without it is that bot's
+    fault (a forfeit). Without this, a ``KeyboardInterrupt`` always stops the run. Call it in the
+    main thread (the command line and tournament workers do)."""
+    def on_sigint(signum: int, frame: Any) -> None:
+        _CTRL_C.set()
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGINT, on_sigint)
+    _NOTING.set()
+
+
+def _bot_fault(exc: BaseException) -> bool:
+    """Whether ``exc``, raised while a bot was called, is the bot's fault (else: stop)."""
+    if isinstance(exc, KeyboardInterrupt):
+        return _NOTING.is_set() and not _CTRL_C.is_set()
+    return True
 
 
 def _checked(who: str, move: Any, cells: int) -> int:
@@ -160,7 +218,10 @@ def _checked(who: str, move: Any, cells: int) -> int:
 def _fault(seat: Seat, exc: BaseException, move_timeout: float | None) -> str:
     """The stored error of a forfeit by ``seat``: ``exc`` was raised while it was to move."""
     if isinstance(exc, MoveTimeout):
-        return f"{seat.value} bot exceeded the move time limit of {move_timeout} s"
+        detail = f" ({exc})" if str(exc) else ""
+        return f"{seat.value} bot exceeded the move time limit of {move_timeout} s{detail}"
+    if isinstance(exc, (BotFailed, BotCrashed)):
+        return f"{seat.value} bot failed: {exc}"
     return f"{seat.value} bot failed: {type(exc).__name__}: {exc}"
 
 
@@ -213,8 +274,9 @@ def collector_paused() -> Iterator[None]:
 
 
 def fast_playable(bot: Bot) -> bool:
-    """Whether :func:`play_games` plays ``bot`` on the rules: a PolicyBot that keeps its ``act``."""
-    return isinstance(bot, PolicyBot) and type(bot).act is PolicyBot.act
+    """Whether :func:`play_games` plays ``bot`` on the game model: a PolicyBot that keeps its
+    ``act`` and has no ``game_over`` hook."""
+    return isinstance(bot, PolicyBot) and type(bot).act is PolicyBot.act and type(bot).game_over is Bot.game_over
 
 
 class _NoRandom:
@@ -278,10 +340,11 @@ class _Table:
     def __init__(self, blind: _Seat, sighted: _Seat, game: Game, move_timeout: float | None) -> None:
         self.blind, self.sighted, self.game, self.move_timeout = blind, sighted, game, move_timeout
         self.names = name_of(blind.bot), name_of(sighted.bot)
-        self.interrupt = bool(move_timeout) and _can_interrupt()
+        self.clocks = tuple(move_timeout if timed(s.bot) else None for s in (blind, sighted))
+        self.interrupt = any(self.clocks) and _can_interrupt()
 
-    def _timed(self, fn: Callable[..., Any], *args: Any) -> Any:
-        return call_with_timeout(fn, self.move_timeout, self.interrupt, *args)
+    def _timed(self, seat: int, fn: Callable[..., Any], *args: Any) -> Any:
+        return call_with_timeout(fn, self.clocks[seat], self.interrupt, *args)
 
     def play(self, seed: int, spots: list[int], blind_u: list[float], sighted_u: list[float]) -> GameRecord:
         """One game, given its chance draws and the bots' uniforms (see :func:`play_games`)."""
@@ -303,7 +366,7 @@ class _Table:
                     found = steps(key)
                     if found is None:
                         obs = (state.window, state.window_contents())
-                        found = self._timed(blind.blind_step, key, obs)
+                        found = self._timed(0, blind.blind_step, key, obs)
                     info, cdf = found
                     last = bisect_right(cdf, blind_u[turn] * cdf[-1])  # bots.base.draw, inlined
                     if last > last_cell:
@@ -313,12 +376,14 @@ class _Table:
                 else:
                     cdf = cdfs(state.blind << shift | state.sighted)  # the board, as one int
                     if cdf is None:
-                        cdf = self._timed(sighted.sighted_cdf, state)
+                        cdf = self._timed(1, sighted.sighted_cdf, state)
                     cell = bisect_right(cdf, sighted_u[other] * cdf[-1])
                     other += 1
                     move(cell if cell <= last_cell else last_cell)
-        except (Exception, SystemExit) as exc:
-            seat = state.to_move or Seat.BLIND
+        except BaseException as exc:
+            if not _bot_fault(exc):
+                raise
+            seat = state.to_move or BLIND
             state.forfeit(seat)
             error = _fault(seat, exc, self.move_timeout)
         windows = [list(w) for w in state.windows]

@@ -18,6 +18,8 @@ from typing import Any
 
 import numpy as np
 
+from rbt_arena.errors import CacheError
+
 FORMAT_VERSION = 1
 
 
@@ -44,14 +46,37 @@ def _digest(arrays: dict[str, np.ndarray]) -> str:
     return h.hexdigest()
 
 
+def check_writable() -> Path:
+    """The cache directory, made if missing, or :class:`~rbt_arena.errors.CacheError` if it
+    cannot take files (a file in its place, no permission): checked before a long solve."""
+    directory = cache_dir()
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise CacheError(f"the solver cache {directory} cannot be created ({exc.strerror or exc}); "
+                         "set RBT_CACHE_DIR to a writable directory") from None
+    if not directory.is_dir():
+        raise CacheError(f"the solver cache {directory} is not a directory; set RBT_CACHE_DIR to one")
+    probe = directory / f".rbt-write-check-{os.getpid()}"
+    try:  # os.access says yes to root; a file made and removed says what the file system allows
+        probe.touch()
+        probe.unlink()
+    except OSError as exc:
+        raise CacheError(f"the solver cache {directory} cannot be written ({exc.strerror or exc}); "
+                         "set RBT_CACHE_DIR to a writable directory") from None
+    return directory
+
+
 def save(name: str, meta: str, arrays: dict[str, np.ndarray]) -> Path:
     """Write ``arrays`` under ``name``, tagged with ``meta`` (what they were computed for)."""
-    directory = cache_dir()
-    directory.mkdir(parents=True, exist_ok=True)
+    directory = check_writable()
     path = directory / name
     payload: dict[str, Any] = {**arrays, "_meta": np.array(meta), "_version": np.array(FORMAT_VERSION)}
     payload["_sha256"] = np.array(_digest(payload))
-    fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".{name}.", suffix=".tmp")
+    try:
+        fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".{name}.", suffix=".tmp")
+    except OSError as exc:
+        raise CacheError(f"cannot write to the solver cache {directory}: {exc.strerror or exc}") from None
     try:
         with os.fdopen(fd, "wb") as fh:
             np.savez(fh, **payload)

@@ -105,6 +105,8 @@ class Solver:
         """Solve every reachable belief (loading or filling the disk cache); the game's value."""
         from rbt_arena import cache
 
+        if use_cache:
+            cache.check_writable()  # before the work, not after it
         if use_cache and not self.canonical_q:
             arrays = cache.load(self.cache_name, self.cache_meta)
             if arrays is not None:

@@ -178,7 +178,8 @@ def _wrapped_record(blind_spec, sighted_spec, game: Game, seed: int):
 
 def same_records(a, b) -> bool:
     """Records equal in everything but their durations."""
-    return [{**r.to_dict(), "duration": 0} for r in a] == [{**r.to_dict(), "duration": 0} for r in b]
+    return [{**r.to_dict(), "duration": 0, "move_times": None} for r in a] == [
+        {**r.to_dict(), "duration": 0, "move_times": None} for r in b]
 
 
 @pytest.mark.parametrize("pair", [("qmix", "random"), ("random", "minimax"), ("maxbelief:ties=sample", "random")])
@@ -392,7 +393,7 @@ def test_file_errors(tmp_path):
                      "        self.depth, self.on = depth, on\n")
     bot = bots.load(f"{typed}:depth=5,on=yes")
     assert (bot.depth, bot.on) == (5, True)
-    with pytest.raises(bots.BotLoadError, match="depth='x'.*must be a int"):
+    with pytest.raises(bots.BotLoadError, match="depth='x'.*must be a whole number"):
         bots.load(f"{typed}:depth=x")
 
 

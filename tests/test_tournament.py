@@ -229,18 +229,24 @@ def test_faulty_bots_forfeit_and_the_rest_finish(tmp_path):
     assert "got 42" in errors["faulty.py:FortyTwo"]
     assert "'a'" in errors["faulty.py:Letter"]
     assert "time limit of 0.3 s" in errors["faulty.py:Sleeper"]
-    assert "crashed its worker" in errors["faulty.py:Crasher"]
+    assert "exited with status 3" in errors["faulty.py:Crasher"]  # isolated: its own process died
     assert errors["qmix"] is None
     assert "Traceback" not in proc.stderr
 
 
+def _pending(counts: dict) -> tuple[list, dict]:
+    """Games of each pairing (seed = index), and the same as plain task lists to compare with."""
+    from tournaments.schedule import Games, GameTask
+
+    pending = [Games(b, s, [range(n)], seed_of=lambda i: i) for (b, s), n in counts.items()]
+    return pending, {(b, s): [GameTask(b, s, i, i) for i in range(n)] for (b, s), n in counts.items()}
+
+
 def test_workers_keep_to_a_pairing_then_its_cache_group_then_take_what_nobody_plays():
     from tournaments.runner import _Work
-    from tournaments.schedule import GameTask
 
-    games = {p: [GameTask(*p, i, i) for i in range(n)]
-             for p, n in ((("a1", "x"), 4), (("b", "x"), 2), (("a2", "x"), 3), (("a1", "y"), 2), (("c", "x"), 1))}
-    work = _Work(games, size=1, groups={"a1": "A", "a2": "A"})  # a1 and a2 share their caches
+    pending, games = _pending({("a1", "x"): 4, ("b", "x"): 2, ("a2", "x"): 3, ("a1", "y"): 2, ("c", "x"): 1})
+    work = _Work(pending, size=1, groups={"a1": "A", "a2": "A"})  # a1 and a2 share their caches
     one, two = ("a1", "x"), ("b", "x")
     assert work.take(None, set()) == games[one][:1]  # the group with the most games, from its front
     assert work.take(None, {one}) == games[two][:1]  # a group nobody plays
@@ -256,7 +262,7 @@ def test_workers_keep_to_a_pairing_then_its_cache_group_then_take_what_nobody_pl
     assert work.take(None, {("a2", "x")}) == games["c", "x"]  # a game put back after a crash
     assert work.take(("a2", "x"), set()) == games["a2", "x"][1:2]
     assert work.take(("a2", "x"), set()) is None
-    unsent = _Work({one: games[one]}, size=2)
+    unsent = _Work(_pending({one: 4})[0], size=2)
     chunk = unsent.take(None, set())
     unsent.put_back(chunk)  # its worker had died before it got the chunk
     assert unsent.take(None, set()) == chunk  # back whole, not game by game
@@ -270,18 +276,19 @@ def test_bots_that_share_a_belief_tracker_are_one_cache_group(tmp_path, monkeypa
                               "    def cache_group(self):\n        return []\n")
     specs = {"qmix", "maxbelief:ties=sample", "qmix:opponent_model=minimax", "random", "minimax", "no-such-bot",
              "odd.py:Odd"}
-    groups = _prepare(specs, Game())
+    from tournaments.players import Referee
+
+    groups = _prepare(specs, Game(), Referee())
     assert groups["qmix"] == groups["maxbelief:ties=sample"]
-    assert groups["odd.py:Odd"] == "odd.py:Odd" and groups["no-such-bot"] == "no-such-bot"  # unusable: its own
+    assert groups["odd.py:Odd"] == "odd.py:Odd" and groups["no-such-bot"] == "no-such-bot"  # isolated: its own
     assert len({groups[s] for s in specs}) == 6  # another opponent model is another tracker
 
 
 def test_chunks_get_smaller_toward_the_end_and_every_game_is_taken_once():
     from tournaments.runner import _Work
-    from tournaments.schedule import GameTask
 
-    games = {p: [GameTask(*p, i, i) for i in range(n)] for p, n in ((("a", "x"), 700), (("b", "x"), 300))}
-    work = _Work(games, size=256, workers=2)
+    pending, games = _pending({("a", "x"): 700, ("b", "x"): 300})
+    work = _Work(pending, size=256, workers=2)
     first = work.take(None, set())
     assert first == games["a", "x"][:125]  # 1,000 games left: a quarter of them per worker
     taken, sizes, current = list(first), [], ("a", "x")
@@ -292,7 +299,7 @@ def test_chunks_get_smaller_toward_the_end_and_every_game_is_taken_once():
     assert sorted(taken, key=lambda t: (t.blind, t.index)) == games["a", "x"] + games["b", "x"]
     assert max(sizes[-6:]) < 2 * _Work.MIN_CHUNK < max(sizes)  # the last ones are small
     assert min(sizes) >= _Work.MIN_CHUNK  # and no sliver is left at a pairing's end
-    alone = _Work({("a", "x"): games["a", "x"]}, size=256, workers=1)
+    alone = _Work(_pending({("a", "x"): 700})[0], size=256, workers=1)
     assert alone.take(None, set()) == games["a", "x"][:256]  # one worker: nothing to balance
 
 
@@ -301,10 +308,9 @@ def test_chunks_get_smaller_toward_the_end_and_every_game_is_taken_once():
        st.lists(st.booleans(), max_size=40))
 def test_every_game_is_handed_out_until_played_once_whatever_the_workers_do(pairings, size, workers, groups, deaths):
     from tournaments.runner import _Work
-    from tournaments.schedule import GameTask
 
-    games = {(b, s): [GameTask(b, s, i, i) for i in range(n)] for b, s, n in pairings}
-    work = _Work(games, size, workers, groups)
+    pending, games = _pending({(b, s): n for b, s, n in pairings})
+    work = _Work(pending, size, workers, groups)
     current, running = [None] * workers, [[] for _ in range(workers)]
     out, played, deaths = set(), [], iter(deaths)  # out: handed out and not lost since
     while True:
@@ -344,10 +350,13 @@ def test_workers_play_chunks_as_they_play_single_games(tmp_path, monkeypatch):
     pairs = [("qmix", "random"), ("faulty.py:Raises", "random"), ("random", "minimax"), ("nobody", "random"),
              ("maxbelief", "minimax"), ("qmix", "random")]
     chunk = [GameTask(b, s, i, game_seed(5, i)) for b, s in pairs for i in range(25)]
-    for game, timeout in ((Game(), None), (Game((3, 1), True, False), 1.0)):
-        rows = runner.play_chunk(chunk, game, timeout)
-        alone = [runner.play_task(task, game, timeout) for task in chunk]
-        assert [{**r, "duration": 0} for r in rows] == [{**r, "duration": 0} for r in alone]
+    from tournaments.players import Isolation, Referee
+
+    for game, referee in ((Game(), Referee(None)), (Game((3, 1), True, False), Referee(1.0, isolate=Isolation.NONE))):
+        rows = runner.play_chunk(chunk, game, referee)
+        alone = [runner.play_task(task, game, referee) for task in chunk]
+        assert [{**r, "duration": 0, "move_times": None} for r in rows] == [
+            {**r, "duration": 0, "move_times": None} for r in alone]
         assert {r["reason"] for r in rows} >= {"win", "forfeit"}
 
 
@@ -486,13 +495,15 @@ def test_workers_exit_when_a_run_ends_and_an_error_in_one_is_raised_in_the_paren
             worker.join(timeout=10)  # let go: it exits once its pipe closes
             assert not worker.is_alive()
 
-    tasks = list(schedule.tasks(["random"], {"random": ("blind", "sighted")}, 40, 0))
+    from tournaments.players import Referee
+
+    pending = lambda: [schedule.Games("random", "random", [range(40)], 0)]  # noqa: E731
     store = Store.open(tmp_path / "ok.sqlite", {"seed": 0})
-    runner.run(tasks, Game(), None, 2, lambda keys: None, store=store.path)
-    assert len(store.done()) == 40
+    runner.run(pending(), Game(), Referee(), 2, lambda keys: None, store=store.path)
+    assert store.count() == 40
     no_worker_left()
     with pytest.raises(sqlite3.OperationalError) as info:
-        runner.run(tasks, Game(), None, 2, lambda keys: None, store=tmp_path / "missing" / "x.sqlite")
+        runner.run(pending(), Game(), Referee(), 2, lambda keys: None, store=tmp_path / "missing" / "x.sqlite")
     assert "raised in a worker process" in info.value.__notes__[0]
     no_worker_left()
 
@@ -525,7 +536,9 @@ def test_a_worker_waiting_for_work_ends_quietly_on_ctrl_c():
     ours, theirs = ctx.Pipe()
     worker = ctx.Process(target=_serve_with_ctrl_c, args=(theirs, [ours]))
     worker.start()
-    ours.send(("random", "random", [0], [1], Game(), None, None))
+    from tournaments.players import Referee
+
+    ours.send(("random", "random", [0], [1], Game(), Referee(), None))
     assert ours.recv()[0] == "ok"  # it has served a chunk: it now waits in recv for the next
     os.kill(worker.pid, signal.SIGINT)
     worker.join(10)

@@ -6,7 +6,7 @@
     games = 100
 
 Keys: ``name``, ``bots``, ``window``, ``rotate``, ``blind_first``, ``board``, ``k``, ``games``,
-``seed``, ``move_timeout``, ``jobs``, ``db``, ``out``.
+``seed``, ``move_timeout``, ``load_timeout``, ``isolate``, ``jobs``, ``db``, ``out``.
 """
 
 from __future__ import annotations
@@ -22,8 +22,10 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
+from bots.isolated import LOAD_TIMEOUT
 from rbt_arena.errors import InvalidGame, RBTError
 from rbt_arena.game import Game
+from tournaments.players import Isolation
 
 DEFAULT_BOTS = ("random", "minimax", "qmix", "maxbelief")
 GAME_KEYS = ("window", "rotate", "blind_first", "board", "k")
@@ -45,6 +47,8 @@ class TournamentConfig:
     games: int = 100
     seed: int = 0
     move_timeout: float = 5.0
+    load_timeout: float = LOAD_TIMEOUT
+    isolate: Isolation = Isolation.EXTERNAL
     jobs: int | None = None
     db: str | None = None
     out: str | None = None
@@ -71,7 +75,7 @@ class TournamentConfig:
 
 _TYPES: dict[str, Any] = {"name": str, "bots": list, "window": str, "rotate": bool, "blind_first": bool,
                           "board": str, "k": int, "games": int, "seed": int, "move_timeout": (int, float),
-                          "jobs": int, "db": str, "out": str}
+                          "load_timeout": (int, float), "isolate": str, "jobs": int, "db": str, "out": str}
 KEYS = tuple(_TYPES)
 
 
@@ -88,11 +92,16 @@ def _checked(key: str, value: Any, where: str) -> Any:
             raise ConfigError(f"{where}: 'bots' names a bot twice: {value}")
     elif key in ("games", "jobs") and value < 1:
         raise ConfigError(f"{where}: '{key}' must be at least 1, got {value}")
-    elif key == "move_timeout":
+    elif key in ("move_timeout", "load_timeout"):
         value = float(value)
         if not (math.isfinite(value) and 0 < value <= MAX_MOVE_TIMEOUT):
-            raise ConfigError(f"{where}: 'move_timeout' must be a number of seconds above 0 and at most "
+            raise ConfigError(f"{where}: '{key}' must be a number of seconds above 0 and at most "
                               f"{MAX_MOVE_TIMEOUT:g}, got {value!r}")
+    elif key == "isolate":
+        try:
+            value = Isolation.parse(value)
+        except ValueError as exc:
+            raise ConfigError(f"{where}: {exc}") from None
     elif key in ("name", "db", "out") and not value.strip():
         raise ConfigError(f"{where}: '{key}' must not be empty")
     return value

@@ -21,7 +21,8 @@ from rbt_arena.belief import tracker
 from rbt_arena.game import Game, Seat, replay
 from rbt_arena.qvalues import maximisers, mixture_values, most_probable, q_table
 from tournaments import runner
-from tournaments.schedule import GameTask, game_seed
+from tournaments.players import Referee
+from tournaments.schedule import Games
 
 
 def monte_carlo(blind: str, sighted: str, game: Game, episodes: int, seed: int, **options: Any) -> list[dict[str, Any]]:
@@ -41,7 +42,7 @@ def monte_carlo_many(
 ) -> dict[str, list[dict[str, Any]]]:
     """:func:`monte_carlo` for several blind bots in one run of the workers (the same games);
     ``on_done`` is told how many games each finished batch held."""
-    tasks = [GameTask(blind, sighted, i, game_seed(seed, i)) for blind in blinds for i in range(episodes)]
+    pending = [Games(blind, sighted, [range(episodes)], seed) for blind in blinds]
     rows: dict[str, list[dict[str, Any]]] = {blind: [] for blind in blinds}
 
     def collect(done: list[dict[str, Any]]) -> None:
@@ -50,7 +51,7 @@ def monte_carlo_many(
         if on_done:
             on_done(len(done))
 
-    runner.run(tasks, game, None, jobs, collect)
+    runner.run(pending, game, Referee(move_timeout=None), jobs, collect)
     return {blind: sorted(r, key=lambda r: r["game_index"]) for blind, r in rows.items()}
 
 

@@ -1,4 +1,5 @@
-"""One pairing played in this process: ``rbt match BLIND SIGHTED``.
+"""One pairing played in this process (bots given by file, module or entry point isolated in
+their own): ``rbt match BLIND SIGHTED``.
 
     >>> result = match("qmix", "random", Game(), games=200)
     >>> result.games == result.win + result.draw + result.loss + result.illegal + result.forfeit
@@ -12,19 +13,36 @@ from dataclasses import dataclass
 from typing import Any
 
 import bots
+from bots.loading import check_spec
 from bots.play import play_games
+from rbt_arena.errors import RBTError
 from rbt_arena.game import Game, Outcome
+from tournaments.players import Players, Referee
 from tournaments.schedule import game_seed
 from tournaments.stats import mean_ci
 
 
 def load_for_seat(spec: str, seat: str, game: Game | None = None) -> bots.Bot:
-    """Load ``spec``, check it can sit ``seat`` (and play ``game``), or raise a clear error."""
+    """Load ``spec`` in this process, check it can sit ``seat`` (and play ``game``), or raise a
+    clear error."""
     bot = bots.load(spec)
     if seat not in bot.seats:
         raise bots.BotLoadError(f"bot {spec!r} cannot sit {seat}; it plays {', '.join(bot.seats) or 'no seat'}")
     if game is not None:
         bot.check(game)
+    return bot
+
+
+def _seated(players: Players, spec: str, seat: str, game: Game) -> bots.Bot:
+    check_spec(spec)
+    try:
+        bot = players.prepared(spec, seat, game)
+    except RBTError:
+        raise
+    except Exception as exc:  # a bot process that died or hung while loading, say
+        raise bots.BotLoadError(f"bot {spec!r} failed to load: {exc}") from None
+    if seat not in bot.seats:
+        raise bots.BotLoadError(f"bot {spec!r} cannot sit {seat}; it plays {', '.join(bot.seats) or 'no seat'}")
     return bot
 
 
@@ -53,12 +71,16 @@ class MatchResult:
 
 
 def match(blind_spec: str, sighted_spec: str, game: Game, games: int = 100, seed: int = 0,
-          move_timeout: float | None = None) -> MatchResult:
+          referee: Referee | None = None) -> MatchResult:
     """Play ``games`` games of one pairing (game ``i`` has the seed ``game_seed(seed, i)``)."""
-    blind, sighted = load_for_seat(blind_spec, "blind", game), load_for_seat(sighted_spec, "sighted", game)
-    blind.prepare(game)
-    sighted.prepare(game)
-    records = play_games(blind, sighted, game, [game_seed(seed, i) for i in range(games)], move_timeout)
+    players = Players(referee or Referee())
+    try:
+        blind = _seated(players, blind_spec, "blind", game)
+        sighted = _seated(players, sighted_spec, "sighted", game)
+        seeds = [game_seed(seed, i) for i in range(games)]
+        records = play_games(blind, sighted, game, seeds, players.referee.move_timeout)
+    finally:
+        players.close()
     mean, half = mean_ci([r.blind_return for r in records])
     count = Counter(r.outcome for r in records)
     return MatchResult(blind_spec, sighted_spec, games,

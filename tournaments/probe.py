@@ -7,13 +7,15 @@ import json
 import sys
 
 from rbt_arena.game import Game
+from tournaments.players import Isolation, Referee
 from tournaments.runner import play_task
 from tournaments.schedule import GameTask
 
 
 def main() -> None:
     payload = json.loads(sys.stdin.read())
-    row = play_task(GameTask(**payload["task"]), Game.from_dict(payload["game"]), payload["move_timeout"],
+    referee = dict(payload["referee"], isolate=Isolation(payload["referee"]["isolate"]))
+    row = play_task(GameTask(**payload["task"]), Game.from_dict(payload["game"]), Referee(**referee),
                     on_move=lambda seat: print(seat, flush=True))
     print(json.dumps(row), flush=True)
 

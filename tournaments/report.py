@@ -12,57 +12,55 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from rbt_arena.game import Game
+from rbt_arena.game import Game, Outcome
 from tournaments.stats import fit_elo, wilson
 
 
-def summarize(games: Sequence[dict[str, Any]], pairs: Sequence[tuple[str, str]],
+def summarize(tallies: dict[tuple[str, str], dict[Outcome, int]], pairs: Sequence[tuple[str, str]],
               config: dict[str, Any]) -> dict[str, Any]:
-    """The results of a tournament from its stored games.
+    """The results of a tournament from how many of each pairing's games ended in each outcome
+    (:meth:`tournaments.store.Store.tallies`).
 
     Standings leave out self-play games (a bot meeting itself), which count only in the crosstable
     and in the blind-seat term of the rating.
     """
-    by_pair: dict[tuple[str, str], dict[str, Any]] = {
-        p: {"blind": p[0], "sighted": p[1], "games": 0, "blind_wins": 0, "draws": 0, "sighted_wins": 0, "illegal": 0,
-            "forfeits": 0} for p in pairs}
     bots = list(dict.fromkeys([b for p in pairs for b in p]))
     per_bot: dict[str, dict[str, Any]] = {
         b: {"bot": b, "games": 0, "wins": 0, "draws": 0, "losses": 0, "illegal": 0, "forfeits": 0} for b in bots}
-    for g in games:
-        cell = by_pair.get((g["blind"], g["sighted"]))
-        if cell is None:
+    pairings: list[dict[str, Any]] = []
+    for blind, sighted in pairs:
+        n = tallies.get((blind, sighted), {})
+
+        def count(*outcomes: Outcome, n: dict[Outcome, int] = n) -> int:
+            return sum(n.get(o, 0) for o in outcomes)
+        blind_wins = count(Outcome.BLIND_WINS, Outcome.SIGHTED_ILLEGAL, Outcome.SIGHTED_FORFEITS)
+        sighted_wins = count(Outcome.SIGHTED_WINS, Outcome.BLIND_ILLEGAL, Outcome.BLIND_FORFEITS)
+        draws = count(Outcome.DRAW)
+        games = blind_wins + sighted_wins + draws
+        pairings.append({"blind": blind, "sighted": sighted, "games": games, "blind_wins": blind_wins,
+                         "draws": draws, "sighted_wins": sighted_wins,
+                         "illegal": count(Outcome.BLIND_ILLEGAL, Outcome.SIGHTED_ILLEGAL),
+                         "forfeits": count(Outcome.BLIND_FORFEITS, Outcome.SIGHTED_FORFEITS),
+                         "blind_score": (blind_wins + draws / 2) / games if games else 0.0})
+        if blind == sighted:
             continue
-        cell["games"] += 1
-        cell[{1: "blind_wins", 0: "draws", -1: "sighted_wins"}[g["blind_return"]]] += 1
-        cell["illegal"] += g["reason"] == "illegal"
-        cell["forfeits"] += g["reason"] == "forfeit"
-        if g["blind"] == g["sighted"]:
-            continue
-        loser = {1: "sighted", -1: "blind"}.get(g["blind_return"])
-        for seat in ("blind", "sighted"):
-            row = per_bot[g[seat]]
-            row["games"] += 1
-            if loser is None:
-                row["draws"] += 1
-            elif loser == seat:
-                row["losses"] += 1
-                row["illegal"] += g["reason"] == "illegal"
-                row["forfeits"] += g["reason"] == "forfeit"
-            else:
-                row["wins"] += 1
-    pairings = []
-    for cell in by_pair.values():
-        n = cell["games"]
-        cell["blind_score"] = (cell["blind_wins"] + cell["draws"] / 2) / n if n else 0.0
-        pairings.append(cell)
+        for bot, won, lost, illegal, forfeit in (
+                (blind, blind_wins, sighted_wins, Outcome.BLIND_ILLEGAL, Outcome.BLIND_FORFEITS),
+                (sighted, sighted_wins, blind_wins, Outcome.SIGHTED_ILLEGAL, Outcome.SIGHTED_FORFEITS)):
+            row = per_bot[bot]
+            row["games"] += games
+            row["wins"] += won
+            row["draws"] += draws
+            row["losses"] += lost
+            row["illegal"] += count(illegal)
+            row["forfeits"] += count(forfeit)
     fit = fit_elo([(c["blind"], c["sighted"], c["games"], c["blind_score"] * c["games"]) for c in pairings], bots)
     standings = []
     for b in bots:
         row = per_bot[b]
-        n = row["games"]
-        row["win_rate"] = row["wins"] / n if n else 0.0
-        row["win_rate_ci95"] = list(wilson(row["wins"], n))
+        n_games = row["games"]
+        row["win_rate"] = row["wins"] / n_games if n_games else 0.0
+        row["win_rate_ci95"] = list(wilson(row["wins"], n_games))
         row["score"] = row["wins"] + row["draws"] / 2
         row["elo"], row["elo_se"] = fit.elo[b], fit.elo_se[b]
         standings.append(row)
@@ -198,7 +196,6 @@ def _heatmap(results: dict[str, Any], path: Path) -> Path | None:
                 ax.text(j, i, _cell(cells[(b, s)]), ha="center", va="center", fontsize=8)
     fig.colorbar(im, ax=ax, label="blind score")
     ax.set_title(_title(results), fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    fig.savefig(path, dpi=120, bbox_inches="tight")  # room for long bot names
     plt.close(fig)
     return path

@@ -1,12 +1,12 @@
 """Play a tournament's missing games in worker processes and store each as it finishes.
 
-Workers create the bots from their spec strings, fresh for every game, so a game's result depends
-only on its seed — never on which worker played it, in what order, or after what interruption.
-Bots the fast runner plays on the rules (:func:`bots.play.fast_playable`: their play is a pure
-function of their information state) are loaded once per worker and play a chunk's games of a
-pairing in one :func:`bots.play.play_games` call, which gives the same games. Each worker keeps
-to a pairing while it has games left, and then to pairings whose bots share its caches (see
-:class:`_Work`).
+Each worker makes its bots once (:class:`tournaments.players.Players`: in-process, or isolated in
+processes of their own) and resets them before every game; a game's result depends only on its
+seed, never on which worker played it, in what order, or after what interruption (for bots whose
+play depends only on what ``reset`` gives them). Bots the fast runner plays on the game model
+(:func:`bots.play.fast_playable`) play a chunk's games of a pairing in one
+:func:`bots.play.play_games` call, which gives the same games. Each worker keeps to a pairing
+while it has games left, and then to pairings whose bots share its caches (see :class:`_Work`).
 A worker that dies is replaced and its games are played again; a game that kills its worker twice
 is replayed alone in a probe process to find the seat at fault, which forfeits it.
 """
@@ -29,36 +29,44 @@ from operator import attrgetter
 from typing import Any
 
 import bots
-from bots.play import GameRecord, collector_paused, fast_playable, play_game, play_games
+from bots.host import die_with_parent
+from bots.play import STORED, GameRecord, collector_paused, fast_playable, note_ctrl_c, play_game, play_games
 from rbt_arena.game import Game, Outcome, Seat
-from tournaments.schedule import GameTask
+from tournaments.players import Players, Referee
+from tournaments.schedule import Games, GameTask
 from tournaments.store import connect, insert
 
 MAX_CRASHES = 2  # times a game may take its worker down before the probe decides it
 
 
-def play_task(task: GameTask, game: Game, move_timeout: float | None,
+def play_task(task: GameTask, game: Game, referee: Referee,
               on_move: Callable[[str], None] | None = None) -> dict[str, Any]:
-    """Play one scheduled game and return its row for the store."""
+    """Play one scheduled game with bots made for it (the crash probe's way) and return its row."""
     players: dict[str, Any] = {}
+    made = Players(referee)
     for seat, spec in (("blind", task.blind), ("sighted", task.sighted)):
         try:
-            players[seat] = bots.load(spec)
+            players[seat] = made.prepared(spec, seat, game)
         except Exception as exc:  # a bot that stops loading mid-tournament forfeits, like any fault
+            made.close()
             return forfeit_row(task, seat, f"{seat} bot could not be loaded: {exc}")
     blind, sighted = players["blind"], players["sighted"]
     if on_move is not None:
         blind, sighted = _Announced(blind, "blind", on_move), _Announced(sighted, "sighted", on_move)
-    return _row(task, play_game(blind, sighted, game, task.seed, move_timeout))
+    try:
+        return _row(task, play_game(blind, sighted, game, task.seed, referee.move_timeout))
+    finally:
+        made.close()
 
 
 def _row(task: GameTask, rec: GameRecord) -> dict[str, Any]:
     """The store row of a played game (the shape of :meth:`GameRecord.to_dict` plus its index)."""
     outcome = rec.outcome
-    reason, winner = ("", None) if outcome is None else (outcome.reason, outcome.winner)
+    reason, winner = ("", None) if outcome is None else STORED[outcome]
     return {"blind": task.blind, "sighted": task.sighted, "game_index": task.index, "seed": rec.seed,
             "moves": rec.moves, "windows": rec.windows, "reason": reason, "winner": winner, "error": rec.error,
-            "duration": rec.duration, "blind_return": 0 if outcome is None else outcome.blind_return}
+            "duration": rec.duration, "blind_return": 0 if outcome is None else outcome.blind_return,
+            "move_times": rec.move_times}
 
 
 def forfeit_row(task: GameTask, seat: str, error: str) -> dict[str, Any]:
@@ -67,30 +75,29 @@ def forfeit_row(task: GameTask, seat: str, error: str) -> dict[str, Any]:
     return _row(task, GameRecord(task.blind, task.sighted, task.seed, outcome=outcome, error=error))
 
 
-class _Announced:
+class _Announced(bots.Bot):
     """Wraps a bot to report each move before it is asked for (used by the crash probe)."""
 
     def __init__(self, bot: Any, seat: str, on_move: Callable[[str], None]) -> None:
-        self.bot, self.seat, self.on_move = bot, seat, on_move
+        self.bot, self.seat_name, self.on_move = bot, seat, on_move
         self.spec, self.seats = bot.spec, bot.seats
 
     def reset(self, *args: Any) -> None:
-        self.on_move(self.seat)
+        self.on_move(self.seat_name)
         self.bot.reset(*args)
 
     def act(self, observation: dict, info: dict) -> int:
-        self.on_move(self.seat)
+        self.on_move(self.seat_name)
         return self.bot.act(observation, info)
 
 
-def play_chunk(chunk: Sequence[GameTask], game: Game, move_timeout: float | None,
-               store: str | None = None) -> list[Any]:
+def play_chunk(chunk: Sequence[GameTask], game: Game, referee: Referee, store: str | None = None) -> list[Any]:
     """Play a chunk of games: their rows, or, given a ``store`` path, store them (one
-    transaction) and return their keys."""
+    transaction) and return their keys. The bots are this process's (see :func:`players`)."""
     with collector_paused():  # rows and the insert, too
         rows: list[dict[str, Any]] = []
         for _, group in groupby(chunk, key=attrgetter("blind", "sighted")):
-            rows += _play_pairing(list(group), game, move_timeout)
+            rows += _play_pairing(list(group), game, referee)
         return _stored(store, rows)
 
 
@@ -109,33 +116,49 @@ def _stored(path: str | None, rows: list[dict[str, Any]]) -> list[Any]:
     return [(r["blind"], r["sighted"], r["game_index"]) for r in rows]
 
 
-def _play_pairing(tasks: list[GameTask], game: Game, move_timeout: float | None) -> list[dict[str, Any]]:
+_PLAYERS: dict[tuple[int, Referee], Players] = {}
+_READY: set[tuple[int, str, str, Game]] = set()
+
+
+def players(referee: Referee) -> Players:
+    """This process's players for ``referee`` (made once per process: a fork starts afresh)."""
+    key = (os.getpid(), referee)
+    if key not in _PLAYERS:
+        _PLAYERS[key] = Players(referee)
+    return _PLAYERS[key]
+
+
+def _player(spec: str, seat: str, game: Game, referee: Referee) -> Any:
+    """This process's bot of ``spec`` for ``seat``, checked and prepared for ``game`` once."""
+    made = players(referee)
+    key = (os.getpid(), spec, seat, game)
+    if key not in _READY:
+        made.prepared(spec, seat, game)
+        _READY.add(key)
+    return made.get(spec, seat)
+
+
+def _play_pairing(tasks: list[GameTask], game: Game, referee: Referee) -> list[dict[str, Any]]:
     """Games of one pairing: by the fast runner if both bots allow it, else one by one."""
-    blind, sighted = _fast_bot(tasks[0].blind), _fast_bot(tasks[0].sighted)
-    if blind is None or sighted is None:
-        return [play_task(task, game, move_timeout) for task in tasks]
-    records = play_games(blind[0], sighted[1], game, [t.seed for t in tasks], move_timeout)
+    first = tasks[0]
+    try:
+        blind = _player(first.blind, "blind", game, referee)
+    except Exception as exc:  # a bot that cannot be made forfeits its games, like any fault
+        return [forfeit_row(t, "blind", f"blind bot could not be loaded: {exc}") for t in tasks]
+    try:
+        sighted = _player(first.sighted, "sighted", game, referee)
+    except Exception as exc:
+        return [forfeit_row(t, "sighted", f"sighted bot could not be loaded: {exc}") for t in tasks]
+    if fast_playable(blind) and fast_playable(sighted):
+        records = play_games(blind, sighted, game, [t.seed for t in tasks], referee.move_timeout)
+    else:
+        records = [play_game(blind, sighted, game, t.seed, referee.move_timeout) for t in tasks]
     return [_row(task, rec) for task, rec in zip(tasks, records)]
 
 
-_FAST_BOTS: dict[str, tuple[Any, Any] | None] = {}
-
-
-def _fast_bot(spec: str) -> tuple[Any, Any] | None:
-    """This worker's two instances of a fast-playable bot (one per seat), or None (a bot that
-    does not load is played, and forfeits, game by game)."""
-    if spec not in _FAST_BOTS:
-        try:
-            pair = bots.load(spec), bots.load(spec)
-        except Exception:
-            pair = None
-        _FAST_BOTS[spec] = pair if pair and fast_playable(pair[0]) else None
-    return _FAST_BOTS[spec]
-
-
-def _probe(task: GameTask, game: Game, move_timeout: float | None) -> dict[str, Any]:
+def _probe(task: GameTask, game: Game, referee: Referee) -> dict[str, Any]:
     """Replay a game that crashes its worker in a child process, to blame the right seat."""
-    payload = json.dumps({"task": asdict(task), "game": game.to_dict(), "move_timeout": move_timeout})
+    payload = json.dumps({"task": asdict(task), "game": game.to_dict(), "referee": _plain(referee)})
     proc = subprocess.run([sys.executable, "-m", "tournaments.probe"], input=payload,
                           capture_output=True, text=True)
     lines = proc.stdout.splitlines()
@@ -145,12 +168,20 @@ def _probe(task: GameTask, game: Game, move_timeout: float | None) -> dict[str, 
     return forfeit_row(task, seat, f"{seat} bot crashed its worker process (exit status {proc.returncode})")
 
 
-def _prepare(specs: set[str], game: Game) -> dict[str, Hashable]:
-    """Let each bot build its tables here, before the workers fork, so that they share them;
-    the bots' cache groups (see :meth:`bots.base.Bot.cache_group`)."""
+def _plain(referee: Referee) -> dict[str, Any]:
+    return {"move_timeout": referee.move_timeout, "load_timeout": referee.load_timeout,
+            "isolate": referee.isolate.value, "logs": referee.logs}
+
+
+def _prepare(specs: set[str], game: Game, referee: Referee) -> dict[str, Hashable]:
+    """Let each bot that plays in the workers' processes build its tables here, before the
+    workers fork, so that they share them; the bots' cache groups (see
+    :meth:`bots.base.Bot.cache_group`). An isolated bot is its own group."""
     groups: dict[str, Hashable] = {}
     for spec in sorted(specs):
         groups[spec] = spec
+        if referee.isolates(spec):
+            continue
         try:
             bot = bots.load(spec)
             bot.prepare(game)
@@ -179,11 +210,11 @@ class _Work:
 
     MIN_CHUNK = 32
 
-    def __init__(self, tasks: dict[tuple[str, str], list[GameTask]], size: int, workers: int = 1,
+    def __init__(self, pending: Sequence[Games], size: int, workers: int = 1,
                  groups: dict[str, Hashable] | None = None) -> None:
-        self.left = {p: deque(ts) for p, ts in tasks.items() if ts}
+        self.left = {(g.blind, g.sighted): g for g in pending if len(g)}
         self.retries: dict[tuple[str, str], deque[GameTask]] = {p: deque() for p in self.left}
-        self.count = {p: len(ts) for p, ts in self.left.items()}  # games left, both queues
+        self.count = {p: len(g) for p, g in self.left.items()}  # games left, both queues
         self.group = {p: (groups or {}).get(p[0], p[0]) for p in self.left}
         self.group_count: dict[Hashable, int] = {}
         rank: dict[Hashable, int] = {}  # groups, sighted bots, blind bots: in order of first appearance
@@ -225,8 +256,7 @@ class _Work:
                 n = min(n, max(self.MIN_CHUNK, self.games // (4 * self.workers)))
             if len(games) - n < self.MIN_CHUNK and len(games) <= self.size:
                 n = len(games)  # no sliver left behind
-            n = min(n, len(games))
-            chunk = [games.popleft() for _ in range(n)] if front else [games.pop() for _ in range(n)][::-1]
+            chunk = games.take(n, back=not front)
         self._counted(pairing, -len(chunk))
         return chunk
 
@@ -234,7 +264,10 @@ class _Work:
         """Games handed out and not played, back before the rest of their pairing; ``alone``:
         a worker died playing them, so each is played again on its own."""
         pairing = _pairing(chunk)
-        (self.retries if alone else self.left)[pairing].extendleft(reversed(chunk))
+        if alone:
+            self.retries[pairing].extendleft(reversed(chunk))
+        else:
+            self.left[pairing].put_back(chunk)
         self._counted(pairing, len(chunk))
         if pairing not in self.live:
             self.live = sorted([*self.live, pairing], key=self.at.__getitem__)
@@ -260,7 +293,7 @@ class _Worker:
         self.pairing: tuple[str, str] | None = None
         self.running: deque[list[GameTask]] = deque()  # sent, in the order they come back
 
-    def send(self, chunk: list[GameTask], game: Game, move_timeout: float | None, store: str | None) -> bool:
+    def send(self, chunk: list[GameTask], game: Game, referee: Referee, store: str | None) -> bool:
         """Give the worker a chunk (all of one pairing), starting it if need be; False if it
         has died."""
         if self.process is None:
@@ -269,14 +302,14 @@ class _Worker:
             # A forked worker inherits the parent's ends of its own and the other workers' pipes:
             # it closes them, so that a worker sees its pipe end when the parent closes it or dies.
             inherited = [self.conn, *_PARENT_ENDS] if ctx.get_start_method() == "fork" else []
-            self.process = ctx.Process(target=_serve, args=(theirs, inherited), daemon=True)
+            self.process = ctx.Process(target=_serve, args=(theirs, inherited, os.getpid()), daemon=True)
             self.process.start()
             theirs.close()  # so that the worker's death reads as the end of the pipe
             _PARENT_ENDS.add(self.conn)
         blind, sighted = _pairing(chunk)
         try:  # plain lists: GameTasks take the parent ten times longer to pickle
             indices, seeds = [t.index for t in chunk], [t.seed for t in chunk]
-            self.conn.send((blind, sighted, indices, seeds, game, move_timeout, store))
+            self.conn.send((blind, sighted, indices, seeds, game, referee, store))
         except OSError:
             return False
         self.running.append(chunk)
@@ -307,22 +340,24 @@ class _Worker:
 _PARENT_ENDS: set[Any] = set()  # the parent's ends of the pipes to live workers
 
 
-def _serve(conn: Any, inherited: list[Any]) -> None:
+def _serve(conn: Any, inherited: list[Any], parent: int | None = None) -> None:
     """A worker process: play each chunk that comes down the pipe, until it closes."""
+    die_with_parent(parent or os.getppid())  # a worker (and its bots' processes) never outlives its tournament
     gc.freeze()  # what it inherits is the parent's: never collect it here (finalizers could wait on the
     # parent's locks), nor copy its pages by walking it
+    note_ctrl_c()  # a bot's own KeyboardInterrupt is its forfeit; a real Ctrl-C stops the worker
     for other in inherited:
         other.close()
     try:
         while True:
             try:
-                blind, sighted, indices, seeds, game, move_timeout, store = conn.recv()
+                blind, sighted, indices, seeds, game, referee, store = conn.recv()
             except (EOFError, OSError):
                 return
             result: tuple[str, Any, str]
             try:
                 chunk = [GameTask(blind, sighted, i, s) for i, s in zip(indices, seeds)]
-                result = ("ok", play_chunk(chunk, game, move_timeout, store), "")
+                result = ("ok", play_chunk(chunk, game, referee, store), "")
             except BaseException as exc:  # the parent raises it
                 result = ("error", exc, traceback.format_exc())
             try:
@@ -334,6 +369,9 @@ def _serve(conn: Any, inherited: list[Any]) -> None:
             _settle()
     except KeyboardInterrupt:  # Ctrl-C reaches the whole process group: the parent says so
         return
+    finally:
+        for made in _PLAYERS.values():
+            made.close()
 
 
 def _settle() -> None:
@@ -345,30 +383,28 @@ def _settle() -> None:
 
 
 def run(
-    pending: Sequence[GameTask],
+    pending: Sequence[Games],
     game: Game,
-    move_timeout: float | None,
+    referee: Referee,
     jobs: int,
     on_done: Callable[[list[Any]], None],
     chunk_size: int | None = None,
     store: str | os.PathLike | None = None,
 ) -> None:
-    """Play ``pending`` games with ``jobs`` worker processes; ``on_done`` receives each batch of
-    finished games: their rows, or, with ``store`` (the path of a store already opened with
-    :meth:`Store.open`), their keys once the workers have stored them — so the parent does no
-    per-game work and the workers scale."""
-    if not pending:
+    """Play the ``pending`` games of each pairing with ``jobs`` worker processes; ``on_done``
+    receives each batch of finished games: their rows, or, with ``store`` (the path of a store
+    already opened with :meth:`Store.open`), their keys once the workers have stored them — so
+    the parent does no per-game work and the workers scale."""
+    total = sum(len(g) for g in pending)
+    if not total:
         return
     store = None if store is None else os.fspath(store)
-    by_pairing: dict[tuple[str, str], list[GameTask]] = {}
-    for pairing, tasks in groupby(pending, key=attrgetter("blind", "sighted")):
-        by_pairing.setdefault(pairing, []).extend(tasks)
-    groups = _prepare({spec for pairing in by_pairing for spec in pairing}, game)
+    groups = _prepare({spec for g in pending for spec in (g.blind, g.sighted)}, game, referee)
     # Chunks of up to 1,024 games spread the per-chunk costs (a batch's streams, one commit, one
     # message to the parent, a collection) thin; at least 8 chunks per worker keep the workers
     # evenly loaded (and the chunks get smaller toward the end, see _Work).
-    size = chunk_size or max(1, min(1024, len(pending) // (jobs * 8) or 1))
-    work = _Work(by_pairing, size, jobs, groups)
+    size = chunk_size or max(1, min(1024, total // (jobs * 8) or 1))
+    work = _Work(pending, size, jobs, groups)
     workers = [_Worker() for _ in range(jobs)]
     crashes: dict[GameTask, int] = {}
     # Workers fork from here: frozen, what they inherit is left alone by their collector (no
@@ -382,9 +418,9 @@ def run(
                     if chunk is None:
                         break
                     w.pairing = _pairing(chunk)
-                    if not w.send(chunk, game, move_timeout, store):
+                    if not w.send(chunk, game, referee, store):
                         work.put_back(chunk)
-                        _lost(w, work, crashes, game, move_timeout, store, on_done)
+                        _lost(w, work, crashes, game, referee, store, on_done)
             busy = {w.conn: w for w in workers if w.running}
             if not busy:
                 return
@@ -392,7 +428,7 @@ def run(
                 w = busy[conn]
                 result = w.receive()
                 if result is None:
-                    _lost(w, work, crashes, game, move_timeout, store, on_done)
+                    _lost(w, work, crashes, game, referee, store, on_done)
                 else:
                     on_done(result)
     finally:
@@ -411,7 +447,7 @@ def _wait_for(processes: list[Any], timeout: float = 5.0) -> None:
                 process.join()
 
 
-def _lost(w: _Worker, work: _Work, crashes: dict[GameTask, int], game: Game, move_timeout: float | None,
+def _lost(w: _Worker, work: _Work, crashes: dict[GameTask, int], game: Game, referee: Referee,
           store: str | None, on_done: Callable[[list[Any]], None]) -> None:
     """A worker died: its chunks go back as single games, and a game that has crashed too often
     is judged by the probe; the worker is replaced."""
@@ -419,7 +455,7 @@ def _lost(w: _Worker, work: _Work, crashes: dict[GameTask, int], game: Game, mov
         for task in reversed(chunk):
             crashes[task] = crashes.get(task, 0) + 1
             if crashes[task] > MAX_CRASHES:
-                on_done(_stored(store, [_probe(task, game, move_timeout)]))
+                on_done(_stored(store, [_probe(task, game, referee)]))
             else:
                 work.put_back([task], alone=True)
     _wait_for([w.stop()])

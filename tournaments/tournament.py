@@ -10,14 +10,17 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
-import bots
+from bots import BotLoadError
+from bots.loading import check_spec
 from rbt_arena.errors import RBTError
 from rbt_arena.game import Game
 from tournaments import report, runner, schedule
 from tournaments.config import ConfigError, TournamentConfig
+from tournaments.paths import check_writable_dir
+from tournaments.players import Players, Referee
 from tournaments.store import Store
 
 
@@ -33,20 +36,32 @@ class TournamentRun:
     seconds: float
 
 
-def seats_of(specs: list[str], game: Game) -> dict[str, tuple[str, ...]]:
-    """Load every bot once, before any game, so that a bad spec or a bot that cannot play the
-    game is reported up front; the seats each can sit."""
+def seats_of(specs: list[str], game: Game, referee: Referee) -> dict[str, tuple[str, ...]]:
+    """Make every bot once, before any game, so that a bad spec or a bot that cannot play the
+    game is reported up front: the seats each can sit. An isolated bot is loaded in a process of
+    its own (the tournament's process never runs its code)."""
     seats = {}
-    for spec in specs:
-        try:
-            bot = bots.load(spec)
-            bot.check(game)
-        except RBTError:
-            raise
-        except Exception as exc:
-            raise bots.BotLoadError(f"bot {spec!r} failed to load: {type(exc).__name__}: {exc}") from None
-        seats[spec] = tuple(bot.seats)
+    players = Players(replace(referee, logs=None))  # a bot that fails here says why in the error itself
+    try:
+        for spec in specs:
+            check_spec(spec)
+            try:
+                bot = players.prepared(spec, "any", game)
+            except RBTError:
+                raise
+            except Exception as exc:
+                raise BotLoadError(f"bot {spec!r} failed to load: {type(exc).__name__}: {exc}") from None
+            seats[spec] = tuple(bot.seats)
+            if not seats[spec]:
+                raise BotLoadError(f"bot {spec!r} can sit no seat")
+    finally:
+        players.close()
     return seats
+
+
+def referee_of(config: TournamentConfig) -> Referee:
+    """How the games of ``config`` are refereed (isolated bots' logs go to ``<out>/logs``)."""
+    return Referee(config.move_timeout, config.load_timeout, config.isolate, str(config.out_dir / "logs"))
 
 
 def run_tournament(config: TournamentConfig, on_start: Callable[[int, int, int], None] | None = None,
@@ -54,25 +69,27 @@ def run_tournament(config: TournamentConfig, on_start: Callable[[int, int, int],
     """Play ``config``'s missing games into its store and summarize every game of it.
 
     ``on_start(stored, to_play, jobs)`` is called once play is about to start, ``on_played(n)``
-    as each batch of ``n`` games is stored."""
-    seats = seats_of(config.bots, config.game)
+    as each batch of ``n`` games is stored. The output directory is checked writable first, so
+    no long run ends in an error."""
+    check_writable_dir(config.out_dir, "the output")
+    referee = referee_of(config)
+    seats = seats_of(config.bots, config.game, referee)
     pairs = schedule.pairings(config.bots, seats)
     if not pairs:
         raise ConfigError(f"no pairing: bots {config.bots} include no blind-seat bot or no sighted-seat bot")
     store = Store.open(config.db_path, config.identity())
     try:
-        done = store.done()
-        pending = [t for t in schedule.tasks(config.bots, seats, config.games, config.seed)
-                   if (t.blind, t.sighted, t.index) not in done]
+        pending = [schedule.Games(b, s, store.missing(b, s, config.games), config.seed) for b, s in pairs]
+        to_play = sum(len(g) for g in pending)
         jobs = config.jobs or runner.default_jobs()
         total = len(pairs) * config.games
         if on_start:
-            on_start(total - len(pending), len(pending), jobs)
+            on_start(total - to_play, to_play, jobs)
         start = time.perf_counter()
-        runner.run(pending, config.game, config.move_timeout, jobs,
+        runner.run(pending, config.game, referee, jobs,
                    (lambda keys: on_played(len(keys))) if on_played else (lambda keys: None), store=config.db_path)
         seconds = time.perf_counter() - start
-        results = report.summarize(store.games(pairs, config.games), pairs, config.describe())
+        results = report.summarize(store.tallies(pairs, config.games), pairs, config.describe())
     finally:
         store.close()
-    return TournamentRun(results, total - len(pending), len(pending), jobs, seconds)
+    return TournamentRun(results, total - to_play, to_play, jobs, seconds)

@@ -10,8 +10,10 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import threading
 from collections.abc import Sequence
 
+from bots.play import note_ctrl_c
 from rbt_arena.errors import RBTError
 from tournaments.cli import args as _args
 from tournaments.cli import commands
@@ -28,8 +30,12 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(_args.join_dash_values(list(sys.argv[1:] if argv is None else argv)))
     handler = commands.COMMANDS[args.command][2]
+    if threading.current_thread() is threading.main_thread():
+        note_ctrl_c()  # a bot's own KeyboardInterrupt forfeits its game; a real Ctrl-C stops the command
     try:
-        return handler(args)
+        code = handler(args)
+        sys.stdout.flush()  # here, not at exit: a reader that has gone away is seen (141), not an error
+        return code
     except RBTError as exc:
         print(f"rbt {args.command}: error: {exc}", file=sys.stderr)
         return 2

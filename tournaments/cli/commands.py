@@ -21,14 +21,28 @@ from rich.progress import (
     TimeRemainingColumn,
 )
 
+from bots.loading import split_specs
 from rbt_arena.errors import InvalidGame
 from rbt_arena.game import Game
 from tournaments.cli import args as types
 from tournaments.config import ConfigError
+from tournaments.paths import check_writable_dir
 
 
 def _stderr() -> Console:
     return Console(stderr=True, soft_wrap=True)
+
+
+class _Stdout(Console):
+    """The tables' console: a reader that goes away (``rbt ... | head``) raises BrokenPipeError,
+    which the command line ends quietly (rich would exit with status 1)."""
+
+    def on_broken_pipe(self) -> None:
+        raise BrokenPipeError
+
+
+def _stdout(width: int | None = None) -> Console:
+    return _Stdout(file=sys.stdout, width=width)
 
 
 def _game_options(p: argparse.ArgumentParser, defaults: bool = True) -> None:
@@ -54,16 +68,28 @@ def _game(args: argparse.Namespace) -> Game:
 # --- rbt tournament ------------------------------------------------------------------------
 
 
+def _referee_options(p: argparse.ArgumentParser, defaults: bool = True) -> None:
+    """``--move-timeout``, ``--load-timeout``, ``--isolate``."""
+    p.add_argument("--move-timeout", type=types.seconds, default=5.0 if defaults else None,
+                   help="seconds per move (and reset) before forfeit (default 5)")
+    p.add_argument("--load-timeout", type=types.seconds, default=60.0 if defaults else None,
+                   help="seconds an isolated bot may take to start and load (default 60)")
+    p.add_argument("--isolate", choices=["all", "external", "none"], default="external" if defaults else None,
+                   help="which bots run in processes of their own (default external: all but the built-in bots)")
+
+
 def _add_tournament(p: argparse.ArgumentParser) -> None:
     p.add_argument("config", nargs="?", help="TOML config file (flags override it)")
-    p.add_argument("--bots", type=types.nonempty, help="comma-separated bot specs, e.g. qmix,maxbelief,random,minimax")
+    p.add_argument("--bots", type=types.nonempty, nargs="+",
+                   help="bot specs, separated by commas or spaces: qmix,maxbelief,random,minimax; a key=value "
+                        "item continues the bot before it (qmix:opponent_model=minimax,q=minimax,random is two bots)")
     p.add_argument("--games", type=types.positive, help="games per ordered pairing (default 100)")
     _game_options(p, defaults=False)
     p.add_argument("--seed", type=types.whole, help="tournament seed (default 0)")
     p.add_argument("--jobs", type=types.positive, help="worker processes (default: CPU count)")
     p.add_argument("--db", type=types.nonempty, help="SQLite store (default results/<name>.sqlite)")
     p.add_argument("--out", type=types.nonempty, help="directory for results.json, CSVs, report.md and plots")
-    p.add_argument("--move-timeout", type=types.seconds, help="seconds per move before forfeit (default 5)")
+    _referee_options(p, defaults=False)
     p.add_argument("--name", type=types.nonempty, help="tournament name (default: the config's, or 'default')")
 
 
@@ -73,10 +99,11 @@ def _tournament(args: argparse.Namespace) -> int:
     from tournaments.tournament import run_tournament
 
     overrides = {
-        "bots": args.bots.split(",") if args.bots else None, "games": args.games, "window": args.window,
-        "rotate": args.rotate, "blind_first": False if args.sighted_first else None, "board": args.board, "k": args.k,
-        "seed": args.seed, "jobs": args.jobs, "db": args.db, "out": args.out, "move_timeout": args.move_timeout,
-        "name": args.name,
+        "bots": [spec for text in args.bots for spec in split_specs(text)] if args.bots else None,
+        "games": args.games, "window": args.window, "rotate": args.rotate,
+        "blind_first": False if args.sighted_first else None, "board": args.board, "k": args.k, "seed": args.seed,
+        "jobs": args.jobs, "db": args.db, "out": args.out, "move_timeout": args.move_timeout,
+        "load_timeout": args.load_timeout, "isolate": args.isolate, "name": args.name,
     }
     cfg = config_mod.load(args.config, overrides)
     err = _stderr()
@@ -103,9 +130,9 @@ def _tournament(args: argparse.Namespace) -> int:
     if run.played:
         rate = run.played / max(run.seconds, 1e-9)
         err.print(f"played {run.played} games in {run.seconds:.1f} s ({rate:,.0f} games/s)")
-    report.print_tables(run.results, Console(file=sys.stdout, width=max(120, Console().width)))
-    written = report.write_outputs(run.results, cfg.out_dir)
+    written = report.write_outputs(run.results, cfg.out_dir)  # before the tables: a reader may go away
     err.print("wrote " + ", ".join(str(p) for p in written))
+    report.print_tables(run.results, _stdout(max(120, Console().width)))
     return 0
 
 
@@ -118,14 +145,18 @@ def _add_match(p: argparse.ArgumentParser) -> None:
     p.add_argument("--games", type=types.positive, default=100)
     _game_options(p)
     p.add_argument("--seed", type=types.whole, default=0)
+    _referee_options(p)
+    p.add_argument("--logs", type=types.nonempty, default="rbt-logs", help="directory for isolated bots' output")
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
 
 
 def _match(args: argparse.Namespace) -> int:
     from tournaments.match import match
+    from tournaments.players import Isolation, Referee
 
     game = _game(args)
-    result = match(args.blind, args.sighted, game, args.games, args.seed)
+    referee = Referee(args.move_timeout, args.load_timeout, Isolation.parse(args.isolate), args.logs)
+    result = match(args.blind, args.sighted, game, args.games, args.seed, referee)
     if args.json:
         print(json.dumps(result.to_dict()))
         return 0
@@ -211,7 +242,11 @@ def _reproduce(args: argparse.Namespace) -> int:
     from tournaments import reproduce, runner
 
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    check_writable_dir(out, "the output")  # before minutes of work
+    if not args.no_optimal:
+        from rbt_arena.cache import check_writable
+
+        check_writable()
     err = _stderr()
     jobs = args.jobs or runner.default_jobs()
     start = time.perf_counter()
@@ -222,7 +257,7 @@ def _reproduce(args: argparse.Namespace) -> int:
         rows, games = reproduce.run_experiments(args.episodes, args.seed, args.rotate, jobs, policies,
                                                 lambda n: progress.advance(bar, n))
     written = reproduce.write_table(rows, out)
-    reproduce.print_table(rows, Console(width=120))
+    reproduce.print_table(rows, _stdout(120))
     try:
         figures, metrics = reproduce.write_figures(rows, games, out)
         written += figures
