@@ -66,10 +66,11 @@ from pettingzoo.utils import wrappers
 
 from rbt_arena import render as _render
 from rbt_arena.errors import IllegalAction
-from rbt_arena.game import AGENTS, Game, Seat, State, mask_of
+from rbt_arena.game import AGENTS, BLIND, SEATS, Game, Seat, State, mask_of
 from rbt_arena.streams import Stream, chance_key, fresh_seed, label, mix64, seed_word
 
 BLIND_AGENT, SIGHTED_AGENT = AGENTS
+_SEAT_OF = {seat.agent: seat for seat in SEATS}
 
 # _PLANE[mask] is the 9-cell 0/1 plane of a 3x3 mask; observations are then table look-ups.
 _PLANE = np.array([[m >> c & 1 for c in range(9)] for m in range(512)], dtype=np.int8)
@@ -141,6 +142,7 @@ class raw_env(AECEnv):
         self._state: State | None = None
         self._episodes: Stream | None = None
         self._zero_mask = np.zeros(n, dtype=np.int8)
+        self._masks: dict[tuple[int, ...], int] = {}  # window cells -> mask
 
     @classmethod
     def for_game(cls, game: Game, render_mode: str | None = None) -> raw_env:
@@ -208,13 +210,24 @@ class raw_env(AECEnv):
 
     def observe(self, agent: str) -> dict[str, np.ndarray]:
         state, n = self.game_state, self.game.geometry.cells
-        if agent == BLIND_AGENT:
-            planes = _planes([state.blind, state.visible, mask_of(state.window), state.seen], n)
+        seat = _SEAT_OF[agent]
+        if seat is BLIND:
+            planes = _planes([state.blind, state.visible, self._window_mask(state.window), state.seen], n)
         else:
             planes = _planes([state.sighted, state.blind], n)
-        seat = Seat.parse(agent)
-        mask = _planes([state.allowed(seat)], n)[0].copy() if state.to_move == seat else self._zero_mask.copy()
+        if state.to_move is not seat:
+            mask = self._zero_mask.copy()
+        elif n == 9:
+            mask = _PLANE[state.allowed(seat)].copy()  # one row: a view, then a copy
+        else:
+            mask = _planes([state.allowed(seat)], n)[0]
         return {"observation": planes.T.reshape(self.game.rows, self.game.cols, -1), "action_mask": mask}
+
+    def _window_mask(self, cells: tuple[int, ...]) -> int:
+        found = self._masks.get(cells)
+        if found is None:
+            found = self._masks[cells] = mask_of(cells)
+        return found
 
     # --- dynamics ----------------------------------------------------------------------------
 
@@ -228,11 +241,11 @@ class raw_env(AECEnv):
         cell = check_action(agent, action, self.game.geometry.cells)
         self._cumulative_rewards[agent] = 0
         outcome = self._state.move(cell)
-        other = Seat.parse(agent).other.agent
+        other = _SEAT_OF[agent].other.agent
         if outcome is not None:
             winner = None if outcome.winner is None else outcome.winner.agent
             for a in self.agents:
-                self.rewards[a] = outcome.returns(Seat.parse(a))
+                self.rewards[a] = outcome.returns(_SEAT_OF[a])
                 self.terminations[a] = True
                 self.infos[a] = {**self.infos[a], "reason": outcome.reason.value, "winner": winner}
             self._accumulate_rewards()

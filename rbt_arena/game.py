@@ -357,6 +357,8 @@ class Geometry:
         # On the 3x3 board a table of every mask is quicker than testing lines (the fast runner's hot path).
         self._has_line = None if self.cells != 9 else tuple(
             any(m & line == line for line in self.lines) for m in range(512))
+        if self._has_line is not None:
+            self.place = self._place_by_table  # type: ignore[method-assign]
 
     def has_line(self, mask: int) -> bool:
         """Whether ``mask`` holds k in a row."""
@@ -365,16 +367,24 @@ class Geometry:
         return any(mask & line == line for line in self.lines)
 
     def place(self, own: int, other: int, cell: int) -> tuple[int, Reason | None]:
+        """The rule of one move (see :meth:`Game.place`)."""
         bit = 1 << cell
         if (own | other) & bit:
             return own, Reason.ILLEGAL
         own |= bit
-        if self._has_line is not None:
-            if self._has_line[own]:
-                return own, Reason.WIN
-        elif any(own & line == line for line in self.lines_through[cell]):
+        if any(own & line == line for line in self.lines_through[cell]):
             return own, Reason.WIN
         return own, Reason.DRAW if own | other == self.full else None
+
+    def _place_by_table(self, own: int, other: int, cell: int) -> tuple[int, Reason | None]:
+        """:meth:`place` on the 3x3 board: a table of every mask says whether it holds a line."""
+        bit = 1 << cell
+        if (own | other) & bit:
+            return own, _ILLEGAL
+        own |= bit
+        if self._has_line[own]:  # type: ignore[index]
+            return own, _WIN
+        return own, _DRAW if own | other == 511 else None
 
     def place_many(self, own: Any, other: Any, cell: Any) -> tuple[Any, Any]:
         """:meth:`place` on numpy arrays of masks and cells (broadcast together): the marks
@@ -401,6 +411,7 @@ class Geometry:
         return [c for c in range(self.cells) if mask >> c & 1]
 
 
+_WIN, _DRAW, _ILLEGAL = Reason.WIN, Reason.DRAW, Reason.ILLEGAL
 MOVE_RESULTS: tuple[Reason | None, ...] = (None, Reason.WIN, Reason.DRAW, Reason.ILLEGAL)
 """What a move does, by code (:meth:`Geometry.place_many`): the game goes on, the mover wins, the
 board is full, the cell was occupied."""
@@ -456,11 +467,11 @@ class State:
     """
 
     __slots__ = ("game", "blind", "sighted", "to_move", "needs_window", "window", "visible", "seen",
-                 "moves", "windows", "outcome", "_place")
+                 "moves", "windows", "outcome", "_place", "_cells")
 
     def __init__(self, game: Game) -> None:
         self.game = game
-        self._place = game.geometry.place  # bound once: a move is the hot path of every engine
+        self._place, self._cells = game.geometry.place, game.geometry.cells  # a move is every engine's hot path
         self.blind = self.sighted = 0
         self.to_move: Seat | None = game.first
         self.needs_window = game.blind_first
@@ -493,7 +504,7 @@ class State:
         """The seat to move plays ``cell`` (any cell: an occupied one loses). Returns the outcome
         if the move ends the game."""
         mover = self.to_move
-        if mover is None or self.needs_window or type(cell) is not int or not 0 <= cell < self.game.geometry.cells:
+        if mover is None or self.needs_window or type(cell) is not int or not 0 <= cell < self._cells:
             self._refuse(cell)
         self.moves.append(cell)
         if mover is BLIND:
@@ -600,12 +611,12 @@ class State:
         return f"<State {self.game.describe()}: {self.to_text() or '(start)'}>"
 
     def __getstate__(self) -> dict[str, Any]:
-        return {name: getattr(self, name) for name in State.__slots__ if name != "_place"}
+        return {name: getattr(self, name) for name in State.__slots__ if name not in ("_place", "_cells")}
 
     def __setstate__(self, data: dict[str, Any]) -> None:
         for name, value in data.items():
             setattr(self, name, value)
-        self._place = self.game.geometry.place
+        self._place, self._cells = self.game.geometry.place, self.game.geometry.cells
 
 
 def replay(game: Game, moves: Sequence[int], windows: Sequence[Sequence[int]]) -> Iterator[State]:

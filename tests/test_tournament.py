@@ -352,7 +352,9 @@ def test_workers_play_chunks_as_they_play_single_games(tmp_path, monkeypatch):
     chunk = [GameTask(b, s, i, game_seed(5, i)) for b, s in pairs for i in range(25)]
     from tournaments.players import Isolation, Referee
 
-    for game, referee in ((Game(), Referee(None)), (Game((3, 1), True, False), Referee(1.0, isolate=Isolation.NONE))):
+    # In-process (isolation has tests of its own): a chunk and single games must agree.
+    for game, referee in ((Game(), Referee(None, isolate=Isolation.NONE)),
+                          (Game((3, 1), True, False), Referee(1.0, isolate=Isolation.NONE))):
         rows = runner.play_chunk(chunk, game, referee)
         alone = [runner.play_task(task, game, referee) for task in chunk]
         assert [{**r, "duration": 0, "move_times": None} for r in rows] == [
