@@ -66,7 +66,7 @@ from pettingzoo.utils import wrappers
 
 from rbt_arena import render as _render
 from rbt_arena.errors import IllegalAction
-from rbt_arena.game import AGENTS, BLIND, SEATS, Game, Seat, State, mask_of
+from rbt_arena.game import AGENTS, BLIND, SEATS, Game, State, mask_of
 from rbt_arena.streams import Stream, chance_key, fresh_seed, label, mix64, seed_word
 
 BLIND_AGENT, SIGHTED_AGENT = AGENTS
