@@ -175,6 +175,10 @@ class PolicyBot(Bot):
         """The move distribution in an information state."""
         return self.blind_policy(state)
 
+    deterministic = True
+    """Whether the move distribution is a pure function of the information state (as the fast
+    runner and exact evaluation need). A bot that samples its belief is not."""
+
     symmetric = False
     """Set to True in a class (subclasses must set it again: overriding a method can break it)
     whose play is unchanged by the board's symmetries: in the information state moved by a

@@ -8,9 +8,29 @@ from bots.base import PolicyBot, allowed_cells, known_image, next_known, uniform
 from rbt_arena.belief import History, tracker
 from rbt_arena.game import Game, Seat
 from rbt_arena.opponents import canonical
+from rbt_arena.particles import ParticleFilter
 from rbt_arena.qvalues import check_q, maximisers, mixture_values, most_probable, q_table
 
 _DECISIONS: dict[tuple, np.ndarray] = {}  # (bot key, information state) -> move distribution
+
+
+def _belief_kind(text: str) -> tuple[str, int | None]:
+    """``"exact"``, or ``"particles"`` / ``"particles:n=N"`` and its number of particles."""
+    if text == "exact":
+        return text, None
+    name, _, option = text.partition(":")
+    if name == "particles":
+        n_text = option.removeprefix("n=") if option.startswith("n=") or not option else None
+        if n_text is None:
+            raise ValueError(f"a particle belief takes n=N, got {option!r}")
+        try:
+            n = int(n_text) if n_text else 64
+        except ValueError:
+            n = 0
+        if n < 1:
+            raise ValueError(f"a particle belief needs n, a whole number of particles of at least 1, got {n_text!r}")
+        return "particles", n
+    raise ValueError(f"unknown belief {text!r}; choose exact or particles[:n=N]")
 
 
 class BeliefBot(PolicyBot):
@@ -22,15 +42,20 @@ class BeliefBot(PolicyBot):
 
     seats = ("blind",)
 
-    def __init__(self, opponent_model: str = "uniform", q: str = "expectimax") -> None:
+    def __init__(self, opponent_model: str = "uniform", q: str = "expectimax", belief: str = "exact") -> None:
         self.opponent_model = canonical(opponent_model)
         self.q = check_q(q)
+        self.belief, self.particles = _belief_kind(belief)
+        self.deterministic = self.particles is None  # a sampled belief is not a function of the history
+        self.filter: ParticleFilter | None = None
 
     def check(self, game: Game) -> None:
         game.require_classic(f"the {self.spec or type(self).__name__} bot (exact beliefs)")
 
     def reset(self, seat: Seat | str, rng: np.random.Generator, game: Game) -> None:
         self.check(game)
+        if self.particles is not None and (self.filter is None or self.filter.game != game):
+            self.filter = ParticleFilter(game, self.particles, self.opponent_model)
         super().reset(seat, rng, game)
         self.tracker = tracker(self.opponent_model, game.blind_first)
         self._key: tuple = (type(self).__name__, self.opponent_model, self.q, game.blind_first, self.extra_key())
@@ -50,19 +75,29 @@ class BeliefBot(PolicyBot):
     def extra_key(self) -> tuple:
         return ()
 
-    # Information state: (belief node of the tracker, own marks, seen opponent marks).
+    # Information state: (belief node of the tracker, own marks, seen opponent marks); with a
+    # particle belief, the ParticleBelief in place of the node (None before the first window).
     def info_start(self):
-        return (-1, 0, 0)
+        return (-1, 0, 0) if self.filter is None else (None, 0, 0)
 
     def info_next(self, state, action, obs):
         node, own, seen = state
-        return (self.tracker.child(node, action, obs), *next_known(own, seen, action, obs, self.game))
+        known = next_known(own, seen, action, obs, self.game)
+        if self.filter is not None:  # drawn from the bot's own seeded generator
+            if node is None:
+                return (self.filter.start(self.rng, obs), *known)
+            return (self.filter.update(node, self.rng, action, obs), *known)
+        return (self.tracker.child(node, action, obs), *known)
 
     def info_image(self, state, g):
         node, own, seen = state
         return (self.tracker.image(node, g), *known_image(own, seen, g))
 
     def info_policy(self, state) -> np.ndarray:
+        if self.filter is not None:
+            belief, own, seen = state
+            states, probs = belief.distribution()
+            return self.decide(states, probs, allowed_cells(own, seen))
         key = (self._key, state)
         found = _DECISIONS.get(key)
         if found is None:
@@ -102,8 +137,9 @@ class MaxBeliefBot(BeliefBot):
     TIES = ("average", "sample")
     symmetric = True
 
-    def __init__(self, opponent_model: str = "uniform", q: str = "expectimax", ties: str = "average"):
-        super().__init__(opponent_model, q)
+    def __init__(self, opponent_model: str = "uniform", q: str = "expectimax", ties: str = "average",
+                 belief: str = "exact"):
+        super().__init__(opponent_model, q, belief)
         if ties not in self.TIES:
             raise ValueError(f"unknown ties {ties!r}; choose one of: {', '.join(self.TIES)}")
         self.ties = ties

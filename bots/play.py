@@ -274,9 +274,10 @@ def collector_paused() -> Iterator[None]:
 
 
 def fast_playable(bot: Bot) -> bool:
-    """Whether :func:`play_games` plays ``bot`` on the game model: a PolicyBot that keeps its
-    ``act`` and has no ``game_over`` hook."""
-    return isinstance(bot, PolicyBot) and type(bot).act is PolicyBot.act and type(bot).game_over is Bot.game_over
+    """Whether :func:`play_games` plays ``bot`` on the game model: a deterministic PolicyBot that
+    keeps its ``act`` and has no ``game_over`` hook."""
+    return (isinstance(bot, PolicyBot) and type(bot).act is PolicyBot.act and type(bot).game_over is Bot.game_over
+            and bot.deterministic)
 
 
 class _NoRandom:

@@ -97,6 +97,9 @@ class Evaluation:
 def check_evaluable(blind: Any, sighted: Any) -> None:
     """Raise :class:`~rbt_arena.errors.NotEvaluable` unless ``blind`` exposes its information-state
     policy and ``sighted`` its board policy."""
+    if not getattr(blind, "deterministic", True):
+        raise NotEvaluable(f"bot {name_of(blind)!r} cannot be evaluated exactly: its belief is sampled, so its moves "
+                           "are not a function of what it has seen; play it (rbt match) for a Monte Carlo estimate")
     if not all(callable(getattr(blind, m, None)) for m in ("info_start", "info_next", "info_policy")):
         raise NotEvaluable(f"bot {name_of(blind)!r} cannot be evaluated exactly: it does not expose its move "
                            "distribution (subclass bots.PolicyBot and implement blind_policy)")

@@ -107,6 +107,7 @@ def run_experiments(episodes: int, seed: int, rotate: bool, jobs: int, policies:
 
 
 def write_table(rows: list[dict[str, Any]], out: Path) -> list[Path]:
+    out.mkdir(parents=True, exist_ok=True)
     csv_path, md_path = out / "table.csv", out / "table.md"
     with csv_path.open("w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=COLUMNS)

@@ -269,6 +269,48 @@ def _reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+# --- rbt samples ---------------------------------------------------------------------------
+
+
+def _add_samples(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--window", type=types.size, action="append",
+                   help="a window to study (repeat for more; default: the five paper windows)")
+    p.add_argument("--n", type=types.positive, action="append",
+                   help="a number of particles (repeat for more; default 1, 2, 4, ..., 1024)")
+    p.add_argument("--episodes", type=types.positive, default=1000, help="games per window and n (default 1000)")
+    p.add_argument("--seed", type=types.whole, default=0)
+    p.add_argument("--out", type=types.nonempty, default="results/samples")
+    p.add_argument("--jobs", type=types.positive, help="worker processes (default: CPU count)")
+
+
+def _samples(args: argparse.Namespace) -> int:
+    from tournaments import runner, samples
+
+    out = Path(args.out)
+    check_writable_dir(out, "the output")
+    windows = args.window or samples.WINDOWS
+    for window in windows:
+        Game(window)  # a window that does not fit is an error before any game
+    ns = sorted(set(args.n or samples.NS))
+    err = _stderr()
+    start = time.perf_counter()
+    with Progress(TextColumn("samples"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                  TimeRemainingColumn(), console=err, transient=True) as progress:
+        bar = progress.add_task("samples", total=len(windows) * len(ns))
+        rows = samples.study(windows, ns, args.episodes, args.seed, args.jobs or runner.default_jobs(),
+                             lambda: progress.advance(bar))
+    written = samples.write(rows, out)
+    console = _stdout(140)
+    for window, row in samples.answer(rows).items():
+        if row is None:
+            console.print(f"window {window}: no n up to {max(ns)} is within 0.01 of exact qmix (paired, 95 % CI)")
+        else:
+            console.print(f"window {window}: n = {row['n']} is within 0.01 of exact qmix: "
+                          f"difference {row['difference']:+.4f} ± {row['difference_ci95']:.4f}")
+    err.print(f"done in {time.perf_counter() - start:.1f} s; wrote " + ", ".join(str(p) for p in written))
+    return 0
+
+
 Handler = Callable[[argparse.Namespace], int]
 COMMANDS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None], Handler]] = {
     "tournament": ("round-robin tournament of bots (resumable)", _add_tournament, _tournament),
@@ -276,4 +318,5 @@ COMMANDS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None], Handle
     "evaluate": ("exact evaluation of a blind bot against a sighted bot", _add_evaluate, _evaluate),
     "reproduce": ("reproduce the paper's table and figures", _add_reproduce, _reproduce),
     "solve": ("solve the belief-MDP: the optimal blind value", _add_solve, _solve),
+    "samples": ("how many particles does the Q-mixture need? (a study)", _add_samples, _samples),
 }
