@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
-from bots.base import PolicyBot, allowed_cells, known_image, next_known, uniform_over
+from bots.base import Bot, PolicyBot, allowed_cells, known_image, next_known, uniform_over
 from rbt_arena.belief import History, tracker
 from rbt_arena.game import Game, Seat
-from rbt_arena.opponents import canonical
+from rbt_arena.opponents import canonical, invariant, register, sighted_table
 from rbt_arena.particles import ParticleFilter
 from rbt_arena.qvalues import check_q, maximisers, mixture_values, most_probable, q_table
+from rbt_arena.streams import Rng
 
 _DECISIONS: dict[tuple, np.ndarray] = {}  # (bot key, information state) -> move distribution
 
@@ -33,6 +36,31 @@ def _belief_kind(text: str) -> tuple[str, int | None]:
     raise ValueError(f"unknown belief {text!r}; choose exact or particles[:n=N]")
 
 
+_MODELS: dict[tuple[str, Game], str] = {}  # (sighted spec, game) -> registered model name
+
+
+def model_bot(name: str) -> Any:
+    """The sighted bot of an opponent model ``bot:SPEC`` (None for the named models)."""
+    if not (isinstance(name, str) and name.startswith("bot:")):
+        return None
+    from bots.loading import load  # a bot spec inside a bot spec
+
+    bot = load(name.removeprefix("bot:"))
+    if "sighted" not in bot.seats or type(bot).policy is Bot.policy:
+        raise ValueError(f"opponent model {name!r} needs a sighted bot with a policy(board) (a bots.PolicyBot)")
+    return bot
+
+
+def model_for(bot: Any, game: Game) -> str:
+    """The registered opponent model of a sighted bot in ``game`` (its table built once)."""
+    key = (bot.spec, game)
+    found = _MODELS.get(key)
+    if found is None:
+        bot.reset(Seat.SIGHTED, Rng(0), game)
+        found = _MODELS[key] = register(sighted_table(bot.policy, game, bot.spec))
+    return found
+
+
 class BeliefBot(PolicyBot):
     """A blind bot that tracks the exact belief and decides from fully observable Q-values.
 
@@ -43,7 +71,8 @@ class BeliefBot(PolicyBot):
     seats = ("blind",)
 
     def __init__(self, opponent_model: str = "uniform", q: str = "expectimax", belief: str = "exact") -> None:
-        self.opponent_model = canonical(opponent_model)
+        self.model_bot = model_bot(opponent_model)
+        self.opponent_model = opponent_model if self.model_bot else canonical(opponent_model)
         self.q = check_q(q)
         self.belief, self.particles = _belief_kind(belief)
         self.deterministic = self.particles is None  # a sampled belief is not a function of the history
@@ -52,8 +81,14 @@ class BeliefBot(PolicyBot):
     def check(self, game: Game) -> None:
         game.require_classic(f"the {self.spec or type(self).__name__} bot (exact beliefs)")
 
+    def resolve_model(self, game: Game) -> None:
+        """With ``opponent_model=bot:SPEC``: the sighted bot's table for ``game``, registered."""
+        if self.model_bot is not None:
+            self.opponent_model = model_for(self.model_bot, game)
+
     def reset(self, seat: Seat | str, rng: np.random.Generator, game: Game) -> None:
         self.check(game)
+        self.resolve_model(game)
         if self.particles is not None and (self.filter is None or self.filter.game != game):
             self.filter = ParticleFilter(game, self.particles, self.opponent_model)
         super().reset(seat, rng, game)
@@ -66,6 +101,7 @@ class BeliefBot(PolicyBot):
         return q_table(self.opponent_model, self.q)
 
     def prepare(self, game: Game) -> None:
+        self.resolve_model(game)
         self.Q  # noqa: B018 - builds the cached table
         tracker(self.opponent_model, game.blind_first)  # and the tracker's move tables
 
@@ -88,6 +124,10 @@ class BeliefBot(PolicyBot):
                 return (self.filter.start(self.rng, obs), *known)
             return (self.filter.update(node, self.rng, action, obs), *known)
         return (self.tracker.child(node, action, obs), *known)
+
+    def invariant(self, g: tuple[int, ...]) -> bool:
+        """Whether the bot's play is unchanged by the board symmetry ``g`` (its opponent model is)."""
+        return invariant(self.opponent_model, g)
 
     def info_image(self, state, g):
         node, own, seen = state

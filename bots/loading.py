@@ -18,6 +18,7 @@ from importlib.metadata import entry_points
 from pathlib import Path
 from typing import Any
 
+from bots.adversary import BestResponseBot
 from bots.base import Bot
 from bots.belief_bots import MaxBeliefBot, QMixBot
 from bots.optimal import OptimalBot
@@ -30,6 +31,7 @@ BUILTIN: dict[str, type[Bot]] = {
     "qmix": QMixBot,
     "maxbelief": MaxBeliefBot,
     "optimal": OptimalBot,
+    "bestresponse": BestResponseBot,
 }
 GROUP = "rbt_arena.bots"
 

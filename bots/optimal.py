@@ -43,6 +43,7 @@ class OptimalBot(BeliefBot):
 
     def prepare(self, game: Game) -> None:
         self.check(game)
+        self.resolve_model(game)
         solver_for(game, self.opponent_model)
 
     def reset(self, seat: Seat | str, rng: np.random.Generator, game: Game) -> None:

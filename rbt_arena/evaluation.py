@@ -97,15 +97,21 @@ class Evaluation:
 def check_evaluable(blind: Any, sighted: Any) -> None:
     """Raise :class:`~rbt_arena.errors.NotEvaluable` unless ``blind`` exposes its information-state
     policy and ``sighted`` its board policy."""
+    check_blind_evaluable(blind)
+    if not callable(getattr(sighted, "policy", None)) or sighted.policy("." * 9) is None:
+        raise NotEvaluable(f"bot {name_of(sighted)!r} cannot be evaluated exactly as the sighted seat: its "
+                           "policy(board) returns None")
+
+
+def check_blind_evaluable(blind: Any) -> None:
+    """Raise :class:`~rbt_arena.errors.NotEvaluable` unless ``blind``'s moves are an exact
+    function of its information state (see :mod:`rbt_arena.policies`)."""
     if not getattr(blind, "deterministic", True):
         raise NotEvaluable(f"bot {name_of(blind)!r} cannot be evaluated exactly: its belief is sampled, so its moves "
                            "are not a function of what it has seen; play it (rbt match) for a Monte Carlo estimate")
     if not all(callable(getattr(blind, m, None)) for m in ("info_start", "info_next", "info_policy")):
         raise NotEvaluable(f"bot {name_of(blind)!r} cannot be evaluated exactly: it does not expose its move "
                            "distribution (subclass bots.PolicyBot and implement blind_policy)")
-    if not callable(getattr(sighted, "policy", None)) or sighted.policy("." * 9) is None:
-        raise NotEvaluable(f"bot {name_of(sighted)!r} cannot be evaluated exactly as the sighted seat: its "
-                           "policy(board) returns None")
 
 
 class _Evaluator:
@@ -129,7 +135,9 @@ class _Evaluator:
         out = []
         for g in window_symmetries(self.game):
             perm = position_permutation(g)
-            if g != SYMMETRIES[0] and np.allclose(self.policy(perm[turns])[:, list(g)], pi, rtol=0, atol=1e-12):
+            if g == SYMMETRIES[0] or not getattr(self.blind, "invariant", lambda g: True)(g):
+                continue  # the identity, or a symmetry that the blind bot's own model breaks
+            if np.allclose(self.policy(perm[turns])[:, list(g)], pi, rtol=0, atol=1e-12):
                 out.append((g, perm))
         return out
 
@@ -244,4 +252,4 @@ def evaluate(blind: Any, sighted: Any, game: Game = Game(), symmetry: bool = Tru
     return Evaluation(blind_wins, sighted_wins, draw, blind_illegal, sighted_illegal, nodes=len(ev.memo))
 
 
-__all__ = ["COLUMNS", "Evaluation", "check_evaluable", "evaluate"]
+__all__ = ["COLUMNS", "Evaluation", "check_blind_evaluable", "check_evaluable", "evaluate"]

@@ -21,7 +21,7 @@ import numpy as np
 
 from rbt_arena.belief import Tracker, permuted
 from rbt_arena.game import Game
-from rbt_arena.opponents import canonical, policy_table
+from rbt_arena.opponents import canonical, invariant, policy_table
 from rbt_arena.positions import CHILD, GOES_ON, ILLEGAL, RESULT, WINS, window_symmetries
 
 
@@ -40,7 +40,7 @@ class Solver:
         self.q: dict[int, np.ndarray] = {}  # per tracker node
         # Per belief *up to symmetry*: the game, the window placements and the opponent models
         # are invariant under these board symmetries, so a belief and its images share values.
-        self.symmetries = window_symmetries(game)
+        self.symmetries = [g for g in window_symmetries(game) if invariant(self.opponent_model, g)]
         self.canonical_q: dict[tuple[bytes, bytes], np.ndarray] = {}
         self.loaded = False
         self.on_node = on_node

@@ -20,6 +20,7 @@ from rich.progress import (
     TimeElapsedColumn,
     TimeRemainingColumn,
 )
+from rich.table import Table
 
 from bots.loading import split_specs
 from rbt_arena.errors import InvalidGame
@@ -194,6 +195,70 @@ def _evaluate(args: argparse.Namespace) -> int:
     return 0
 
 
+# --- rbt exploit ---------------------------------------------------------------------------
+
+
+def _add_exploit(p: argparse.ArgumentParser) -> None:
+    p.add_argument("blind", help="a blind PolicyBot spec (qmix, maxbelief, optimal, random, minimax, yours)")
+    _game_options(p)
+    p.add_argument("--json", action="store_true", help="print the result as JSON (the rbt evaluate format)")
+
+
+def _exploit(args: argparse.Namespace) -> int:
+    from rbt_arena.adversary import best_response
+    from tournaments.match import load_for_seat
+
+    game = _game(args)
+    start = time.perf_counter()
+    blind = load_for_seat(args.blind, "blind", game)
+    response = best_response(blind, game)
+    result = response.evaluation()
+    seconds = time.perf_counter() - start
+    if args.json:
+        print(json.dumps({**result.to_dict(), "seconds": round(seconds, 3)}))
+        return 0
+    print(f"{args.blind} (blind) vs its best response (sighted), {game.describe()}: exact, "
+          f"{len(response.memo):,} sighted decision points, {seconds:.1f} s")
+    print(f"expected blind return {result.expected_return:+.6f}")
+    print(f"win {result.win:.6f}  draw {result.draw:.6f}  loss {result.loss:.6f}  illegal {result.illegal:.6f}")
+    return 0
+
+
+# --- rbt value -----------------------------------------------------------------------------
+
+
+def _add_value(p: argparse.ArgumentParser) -> None:
+    _game_options(p)
+    p.add_argument("--json", action="store_true", help="print the bracket and every row as one JSON object")
+
+
+def _value(args: argparse.Namespace) -> int:
+    from tournaments.value import bracket
+
+    game = _game(args)
+    start = time.perf_counter()
+    with Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(),
+                  console=_stderr(), transient=True) as progress:
+        task = progress.add_task("value", total=None)
+        result = bracket(game, lambda step: progress.update(task, description=step))
+    seconds = time.perf_counter() - start
+    if args.json:
+        print(json.dumps({**result.to_dict(), "seconds": round(seconds, 3)}))
+        return 0
+    console = _stdout(120)
+    table = Table(title=f"{game.describe()}: blind bots, exact expected return", title_justify="left")
+    for name in ("blind bot", "vs random", "vs minimax", "vs its best response"):
+        table.add_column(name, justify="left" if name == "blind bot" else "right")
+    for row in result.blind:
+        table.add_row(row.bot, f"{row.random:+.4f}", f"{row.minimax:+.4f}", f"{row.best_response:+.4f}")
+    console.print(table)
+    for col in result.sighted:
+        console.print(f"blind best response (optimal) against sighted {col.bot}: {col.blind_best_response:+.4f}")
+    console.print(f"game value: {result.lower:+.4f} <= V <= {result.upper:+.4f}  (lower: best response to "
+                  f"{result.lower_by}; upper: optimal against {result.upper_by}; {seconds:.1f} s)")
+    return 0
+
+
 # --- rbt solve -----------------------------------------------------------------------------
 
 
@@ -316,6 +381,8 @@ COMMANDS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None], Handle
     "tournament": ("round-robin tournament of bots (resumable)", _add_tournament, _tournament),
     "match": ("play one pairing and print a summary", _add_match, _match),
     "evaluate": ("exact evaluation of a blind bot against a sighted bot", _add_evaluate, _evaluate),
+    "exploit": ("exact value of a blind bot against the sighted seat that knows it", _add_exploit, _exploit),
+    "value": ("the game's value, bracketed by exact best responses", _add_value, _value),
     "reproduce": ("reproduce the paper's table and figures", _add_reproduce, _reproduce),
     "solve": ("solve the belief-MDP: the optimal blind value", _add_solve, _solve),
     "samples": ("how many particles does the Q-mixture need? (a study)", _add_samples, _samples),

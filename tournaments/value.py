@@ -1,0 +1,104 @@
+"""The game's value, bracketed by exact best responses of and to the built-in bots.
+
+For a window, V = max over blind policies of min over sighted policies of the blind seat's
+expected return (a finite two-player zero-sum game with imperfect information, so the max-min
+equals the min-max). Every blind policy's value against its best response is a lower bound; every
+sighted policy's value against the blind seat's best response (``optimal`` with that policy as
+its opponent model) is an upper bound:
+
+    lower = max over blind bots B of exploit(B)  ≤  V  ≤  min over sighted bots S of optimal-vs-S = upper
+
+    >>> b = bracket(Game(window=(3, 3)))
+    >>> b.lower, b.upper                        # the whole board in view: tic-tac-toe, a draw
+    (0.0, 0.0)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+
+import bots
+from bots.belief_bots import model_for
+from bots.optimal import solver_for
+from rbt_arena.adversary import best_response
+from rbt_arena.evaluation import evaluate
+from rbt_arena.game import Game, Seat
+from rbt_arena.streams import Rng
+
+BLIND = ("random", "minimax", "qmix", "qmix:q=minimax", "maxbelief", "maxbelief:ties=sample",
+         "optimal", "optimal:opponent_model=minimax")
+"""The built-in blind bots whose best responses give the lower bound."""
+SIGHTED = ("random", "minimax")
+"""The built-in sighted bots whose blind best responses give the upper bound."""
+
+
+@dataclass(frozen=True)
+class BlindRow:
+    """A blind bot's exact value against ``random``, ``minimax`` and its best response."""
+
+    bot: str
+    random: float
+    minimax: float
+    best_response: float
+
+
+@dataclass(frozen=True)
+class SightedRow:
+    """A sighted bot and the blind seat's best-response value against it (``optimal`` with the
+    bot as its opponent model)."""
+
+    bot: str
+    blind_best_response: float
+
+
+@dataclass(frozen=True)
+class Bracket:
+    """``lower ≤ V ≤ upper``, with the bots that gave each bound."""
+
+    window: str
+    lower: float
+    upper: float
+    lower_by: str
+    upper_by: str
+    blind: list[BlindRow] = field(default_factory=list)
+    sighted: list[SightedRow] = field(default_factory=list)
+    method: str = "best responses of and to the built-in bots"
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def blind_row(spec: str, game: Game) -> BlindRow:
+    """One blind bot's exact values (its best response is computed here)."""
+    values = [evaluate(bots.load(spec), bots.load(s), game).expected_return for s in ("random", "minimax")]
+    return BlindRow(spec, *values, best_response(bots.load(spec), game).evaluation().expected_return)
+
+
+def sighted_row(spec: str, game: Game) -> SightedRow:
+    """The blind seat's optimal value against one sighted bot."""
+    sighted = bots.load(spec)
+    sighted.reset(Seat.SIGHTED, Rng(0), game)
+    return SightedRow(spec, solver_for(game, model_for(sighted, game)).value())
+
+
+def bracket(game: Game, on_step: Callable[[str], None] | None = None,
+            blind: tuple[str, ...] = BLIND, sighted: tuple[str, ...] = SIGHTED) -> Bracket:
+    """The bracket of the game's value from the best responses of and to ``blind`` and ``sighted``."""
+    game.require_classic("the game's value")
+    rows, columns = [], []
+    for spec in blind:
+        if on_step:
+            on_step(f"best response to {spec}")
+        rows.append(blind_row(spec, game))
+    for spec in sighted:
+        if on_step:
+            on_step(f"blind best response to {spec}")
+        columns.append(sighted_row(spec, game))
+    low = max(rows, key=lambda r: r.best_response)
+    high = min(columns, key=lambda c: c.blind_best_response)
+    return Bracket(f"{game.window[0]}x{game.window[1]}", low.best_response, high.blind_best_response,
+                   low.bot, high.bot, rows, columns)
+
+
+__all__ = ["BLIND", "SIGHTED", "BlindRow", "Bracket", "SightedRow", "bracket"]
