@@ -119,14 +119,31 @@ def study(windows: Sequence[tuple[int, int]] = WINDOWS, ns: Sequence[int] = NS, 
     return [found[c] for c in cells]
 
 
-def answer(rows: list[dict[str, Any]], tolerance: float = 0.01) -> dict[str, dict[str, Any] | None]:
+def answer(rows: list[dict[str, Any]], tolerance: float = 0.01) -> dict[str, dict[str, dict[str, Any] | None]]:
     """Per window, the smallest ``n`` whose paired difference from exact ``qmix`` is within
-    ``tolerance`` with its whole 95 % interval (None: no n in the study is)."""
-    out: dict[str, dict[str, Any] | None] = {}
+    ``tolerance`` (``"n"``), and the smallest whose whole 95 % interval is (``"confident"``);
+    None where no n in the study is."""
+    out: dict[str, dict[str, dict[str, Any] | None]] = {}
     for window in dict.fromkeys(r["window"] for r in rows):
         mine = [r for r in rows if r["window"] == window]
-        out[window] = next((r for r in mine if abs(r["difference"]) + r["difference_ci95"] <= tolerance), None)
+        out[window] = {
+            "n": next((r for r in mine if abs(r["difference"]) <= tolerance), None),
+            "confident": next((r for r in mine if abs(r["difference"]) + r["difference_ci95"] <= tolerance), None),
+        }
     return out
+
+
+def answer_lines(rows: list[dict[str, Any]], tolerance: float = 0.01) -> list[str]:
+    """The answer per window, as ``rbt samples`` prints it."""
+    lines, largest = [], max(r["n"] for r in rows)
+    for window, found in answer(rows, tolerance).items():
+        first, sure = found["n"], found["confident"]
+        text = (f"window {window}: " + (f"n = {first['n']} is within {tolerance} of exact qmix "
+                f"({first['difference']:+.3f} ± {first['difference_ci95']:.3f}, paired, 95 % CI)"
+                if first else f"no n up to {largest} is within {tolerance} of exact qmix"))
+        text += (f"; with its whole CI: n = {sure['n']}" if sure else f"; with its whole CI: no n up to {largest}")
+        lines.append(text)
+    return lines
 
 
 def write(rows: list[dict[str, Any]], out: Path) -> list[Path]:

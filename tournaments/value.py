@@ -8,7 +8,7 @@ its opponent model) is an upper bound:
 
     lower = max over blind bots B of exploit(B)  ≤  V  ≤  min over sighted bots S of optimal-vs-S = upper
 
-    >>> b = bracket(Game(window=(3, 3)))
+    >>> b = bracket(Game(window=(3, 3)), blind=("minimax",), sighted=("minimax",))
     >>> b.lower, b.upper                        # the whole board in view: tic-tac-toe, a draw
     (0.0, 0.0)
 """

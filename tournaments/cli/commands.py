@@ -366,12 +366,8 @@ def _samples(args: argparse.Namespace) -> int:
                              lambda: progress.advance(bar))
     written = samples.write(rows, out)
     console = _stdout(140)
-    for window, row in samples.answer(rows).items():
-        if row is None:
-            console.print(f"window {window}: no n up to {max(ns)} is within 0.01 of exact qmix (paired, 95 % CI)")
-        else:
-            console.print(f"window {window}: n = {row['n']} is within 0.01 of exact qmix: "
-                          f"difference {row['difference']:+.4f} ± {row['difference_ci95']:.4f}")
+    for line in samples.answer_lines(rows):
+        console.print(line)
     err.print(f"done in {time.perf_counter() - start:.1f} s; wrote " + ", ".join(str(p) for p in written))
     return 0
 
