@@ -34,7 +34,7 @@ def placements(rows: int, cols: int) -> list[tuple[int, ...]]:
 def step(belief: dict[str, float], a: int) -> tuple[list[float], dict[str, float]]:
     """Blind move ``a`` then a uniform reply: [win, draw, loss, illegal] mass and the boards the
     game goes on from (unnormalised)."""
-    ends, after = [0.0, 0.0, 0.0, 0.0], {}
+    ends, after = [0.0, 0.0, 0.0, 0.0], dict[str, float]()
     for b, p in belief.items():
         if b[a] != ".":
             ends[3] += p

@@ -56,7 +56,7 @@ def main() -> None:
     exact = statistics.median(times["qmix"])
     print(f"window {args.window}, {args.games} games x {args.rounds} rounds, medians")
     print(f"{'qmix (exact)':32s} {exact:9.1f} µs/move")
-    for spec, n in zip(specs[1:], args.n):
+    for spec in specs[1:]:
         t = statistics.median(times[spec])
         print(f"{spec:32s} {t:9.1f} µs/move   {t / exact:6.1f}x exact")
     lo, hi = (statistics.median(times[f"qmix:belief=particles:n={n}"]) for n in (min(args.n), max(args.n)))

@@ -34,7 +34,7 @@ def brute_exploit(spec: str) -> float:
     def blind_turn(board: str, history: tuple) -> float:
         history += ((cells, board),)
         total = 0.0
-        for a, p in enumerate(blind.blind_policy(history)):
+        for a, p in enumerate(blind.blind_policy(history)):  # type: ignore[attr-defined]
             if p == 0:
                 continue
             if board[a] != ".":

@@ -62,7 +62,7 @@ class TournamentConfig:
         """What decides every game's result besides its bots and index: a store is for exactly
         one identity. The bots and the number of games are not part of it (a game's seed depends
         only on the tournament seed and its index), so a store can grow: more games, more bots."""
-        return {**self.game.to_dict(), "seed": self.seed, "move_timeout": self.move_timeout}
+        return store_identity(self.game, self.seed, self.move_timeout)
 
     @property
     def db_path(self) -> Path:
@@ -142,4 +142,10 @@ def load(path: str | None, overrides: dict[str, Any]) -> TournamentConfig:
     return replace(config, **settings)
 
 
-__all__ = ["ConfigError", "TournamentConfig", "load"]
+__all__ = ["ConfigError", "TournamentConfig", "load", "store_identity"]
+
+
+def store_identity(game: Game, seed: int, move_timeout: float | None) -> dict[str, Any]:
+    """The identity of a store (:class:`tournaments.store.Store`): what decides every game's result
+    besides its bots and index. Tournaments, ``rbt sprt`` and gauntlets share stores of one identity."""
+    return {**game.to_dict(), "seed": seed, "move_timeout": move_timeout}

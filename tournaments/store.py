@@ -316,6 +316,18 @@ class Store:
                 out.append(game)
         return out
 
+    def returns(self, blind: str, sighted: str, lo: int, hi: int) -> dict[int, int]:
+        """The blind seat's return of each stored game of a pairing with ``lo <= index < hi``."""
+        out = {}
+        with _reading(self.path, "reading results"):
+            cur = self.conn.execute("SELECT game_index, blind_return, id FROM games WHERE blind = ? AND sighted = ? "
+                                    "AND game_index >= ? AND game_index < ?", (blind, sighted, lo, hi))
+            for index, blind_return, game_id in cur:
+                if blind_return not in (-1, 0, 1):
+                    raise StoreError(f"{self.path} is damaged: game id {game_id} has blind_return {blind_return!r}")
+                out[index] = blind_return
+        return out
+
     def count(self) -> int:
         with _reading(self.path, "counting games"):
             return int(self.conn.execute("SELECT count(*) FROM games").fetchone()[0])

@@ -71,8 +71,8 @@ class Bracket:
 
 def blind_row(spec: str, game: Game) -> BlindRow:
     """One blind bot's exact values (its best response is computed here)."""
-    values = [evaluate(bots.load(spec), bots.load(s), game).expected_return for s in ("random", "minimax")]
-    return BlindRow(spec, *values, best_response(bots.load(spec), game).evaluation().expected_return)
+    random, minimax = (evaluate(bots.load(spec), bots.load(s), game).expected_return for s in ("random", "minimax"))
+    return BlindRow(spec, random, minimax, best_response(bots.load(spec), game).evaluation().expected_return)
 
 
 def sighted_row(spec: str, game: Game) -> SightedRow:

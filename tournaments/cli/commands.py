@@ -259,6 +259,80 @@ def _value(args: argparse.Namespace) -> int:
     return 0
 
 
+# --- rbt sprt ------------------------------------------------------------------------------
+
+
+def _add_sprt(p: argparse.ArgumentParser) -> None:
+    p.add_argument("new", help="the bot under test")
+    p.add_argument("base", help="the bot it is compared with")
+    p.add_argument("--seat", choices=["blind", "sighted"], default="blind", help="the seat NEW and BASE sit")
+    p.add_argument("--against", type=types.nonempty,
+                   help="opponents, comma separated, taken in turn pair by pair (default: random for --seat "
+                        "blind, qmix for --seat sighted)")
+    p.add_argument("--head-to-head", action="store_true",
+                   help="pair NEW against BASE with seats swapped instead (both must sit both seats)")
+    _game_options(p)
+    p.add_argument("--elo0", type=types.number, default=0.0, help="H0: normalized Elo at most this (default 0)")
+    p.add_argument("--elo1", type=types.number, default=5.0, help="H1: normalized Elo at least this (default 5)")
+    p.add_argument("--alpha", type=types.number, default=0.05, help="false-positive rate (default 0.05)")
+    p.add_argument("--beta", type=types.number, default=0.05, help="false-negative rate (default 0.05)")
+    p.add_argument("--max-pairs", type=types.positive, default=20000, help="stop after this many pairs (default 20000)")
+    p.add_argument("--seed", type=types.whole, default=0)
+    p.add_argument("--jobs", type=types.positive, help="worker processes (default: CPU count)")
+    p.add_argument("--db", type=types.nonempty, default="results/sprt.sqlite",
+                   help="SQLite store of the games (default results/sprt.sqlite); the test resumes from it")
+    _referee_options(p)
+    p.add_argument("--logs", type=types.nonempty, default="rbt-logs", help="directory for isolated bots' output")
+    p.add_argument("--json", action="store_true", help="print the final state as one JSON object")
+
+
+def _sprt(args: argparse.Namespace) -> int:
+    from bots.loading import BotLoadError
+    from rbt_arena.game import Seat
+    from tournaments import runner
+    from tournaments.config import store_identity
+    from tournaments.paired import PairPlan, exact_difference, run_sprt
+    from tournaments.players import Isolation, Referee
+    from tournaments.sprt import Sprt
+    from tournaments.store import Store
+    from tournaments.tournament import seats_of
+
+    sprt = Sprt(args.elo0, args.elo1, args.alpha, args.beta)
+    game = _game(args)
+    seat = Seat.parse(args.seat)
+    default = "random" if seat is Seat.BLIND else "qmix"
+    against = () if args.head_to_head else tuple(split_specs(args.against or default))
+    plan = PairPlan(args.new, args.base, seat, against, args.head_to_head)
+    referee = Referee(args.move_timeout, args.load_timeout, Isolation.parse(args.isolate), args.logs)
+    seats = seats_of(list(dict.fromkeys([args.new, args.base, *against])), game, referee)
+    for spec in (args.new, args.base):
+        needed = ("blind", "sighted") if args.head_to_head else (seat.value,)
+        for s in needed:
+            if s not in seats[spec]:
+                raise BotLoadError(f"bot {spec!r} cannot sit {s}; it plays {', '.join(seats[spec])}")
+    for spec in against:
+        if seat.other.value not in seats[spec]:
+            raise BotLoadError(f"opponent {spec!r} cannot sit {seat.other.value}; it plays {', '.join(seats[spec])}")
+    db = Path(args.db)
+    check_writable_dir(db.parent, "the store's directory")
+    store = Store.open(db, store_identity(game, args.seed, args.move_timeout))
+    out = sys.stderr if args.json else sys.stdout
+    try:
+        state = run_sprt(plan, sprt, game, args.seed, store, referee, args.jobs or runner.default_jobs(),
+                         args.max_pairs, lambda st: print(st.line(), file=out, flush=True))
+    finally:
+        store.close()
+    exact = exact_difference(plan, game)
+    if args.json:
+        print(json.dumps({**state.to_dict(), "exact_score_difference": exact}))
+        return 0
+    if exact is not None:
+        print(f"exact: score difference {exact:+.4f} per game (rbt evaluate; the expected return differs by "
+              f"{2 * exact:+.4f}): no games were needed")
+    print(f"games in {db}")
+    return 0
+
+
 # --- rbt solve -----------------------------------------------------------------------------
 
 
@@ -379,6 +453,7 @@ COMMANDS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None], Handle
     "evaluate": ("exact evaluation of a blind bot against a sighted bot", _add_evaluate, _evaluate),
     "exploit": ("exact value of a blind bot against the sighted seat that knows it", _add_exploit, _exploit),
     "value": ("the game's value, bracketed by exact best responses", _add_value, _value),
+    "sprt": ("is NEW better than BASE? a sequential test on paired games", _add_sprt, _sprt),
     "reproduce": ("reproduce the paper's table and figures", _add_reproduce, _reproduce),
     "solve": ("solve the belief-MDP: the optimal blind value", _add_solve, _solve),
     "samples": ("how many particles does the Q-mixture need? (a study)", _add_samples, _samples),
