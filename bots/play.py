@@ -127,12 +127,14 @@ def _env(game: Game) -> Any:
     return _ENVS[game]
 
 
-def play_game(blind: Bot, sighted: Bot, game: Game, seed: int, move_timeout: float | None = None) -> GameRecord:
+def play_game(blind: Bot, sighted: Bot, game: Game, seed: int, move_timeout: float | None = None,
+              streams: str | None = None) -> GameRecord:
     """Play one game. A bot that raises (anything: ``KeyboardInterrupt`` and ``SystemExit`` too,
     but for a real Ctrl-C, see :func:`note_ctrl_c`), returns a non-cell or runs out of time
     forfeits. ``move_timeout`` limits each ``reset`` and move of the bots that :func:`timed`
     names; an :class:`~bots.isolated.IsolatedBot` keeps its own clock. Each move's time is kept
-    in the record."""
+    in the record. Each bot draws from the stream of its spec and seat, or, with ``streams``, of
+    that name and its seat (so that two bots in one seat draw the same numbers: paired games)."""
     start = time.perf_counter()
     env = _env(game)
     env.reset(seed=seed)
@@ -144,7 +146,7 @@ def play_game(blind: Bot, sighted: Bot, game: Game, seed: int, move_timeout: flo
     try:
         for current, bot in players.items():
             call_with_timeout(bot.reset, clocks[current], interrupt, current,
-                              Rng(bot_key(seed, current.value, name_of(bot))), game)
+                              Rng(bot_key(seed, current.value, streams or name_of(bot))), game)
         while env.game_state.outcome is None:
             current = Seat.parse(env.agent_selection)
             bot = players[current]
@@ -228,10 +230,10 @@ def _fault(seat: Seat, exc: BaseException, move_timeout: float | None) -> str:
 # --- the fast runner ----------------------------------------------------------------------
 
 
-def play_games(blind: Bot, sighted: Bot, game: Game, seeds: Sequence[int], move_timeout: float | None = None
-               ) -> list[GameRecord]:
+def play_games(blind: Bot, sighted: Bot, game: Game, seeds: Sequence[int], move_timeout: float | None = None,
+               streams: str | None = None) -> list[GameRecord]:
     """Play one game per seed: the same records as ``[play_game(blind, sighted, game, s,
-    move_timeout) for s in seeds]`` (durations aside), many times faster when both bots are
+    move_timeout, streams) for s in seeds]`` (durations aside), many times faster when both bots are
     :class:`~bots.base.PolicyBot`\\ s that keep its ``act``.
 
         >>> import bots
@@ -248,14 +250,15 @@ def play_games(blind: Bot, sighted: Bot, game: Game, seeds: Sequence[int], move_
     seeds = list(seeds)
     seats = _Seat.of(blind, Seat.BLIND, game), _Seat.of(sighted, Seat.SIGHTED, game)
     if seats[0] is None or seats[1] is None or blind is sighted:
-        return [play_game(blind, sighted, game, s, move_timeout) for s in seeds]
+        return [play_game(blind, sighted, game, s, move_timeout, streams) for s in seeds]
     table = _Table(seats[0], seats[1], game, move_timeout)
+    keys = (streams or table.names[0], streams or table.names[1])
     if not seeds:
         return []
     turns = (game.geometry.cells + 1) // 2  # the most moves either seat makes
     spots = belows(chance_keys(seeds), len(game.placements), turns).tolist()
-    blind_u = uniforms(bot_keys(seeds, Seat.BLIND.value, table.names[0]), turns).tolist()
-    sighted_u = uniforms(bot_keys(seeds, Seat.SIGHTED.value, table.names[1]), turns).tolist()
+    blind_u = uniforms(bot_keys(seeds, Seat.BLIND.value, keys[0]), turns).tolist()
+    sighted_u = uniforms(bot_keys(seeds, Seat.SIGHTED.value, keys[1]), turns).tolist()
     with collector_paused():
         return [table.play(*args) for args in zip(seeds, spots, blind_u, sighted_u)]
 

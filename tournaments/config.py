@@ -52,11 +52,14 @@ class TournamentConfig:
     jobs: int | None = None
     db: str | None = None
     out: str | None = None
+    gauntlet: str | None = None
+    """A bot of ``bots`` that plays every other; the others do not meet each other."""
 
     def describe(self) -> dict[str, Any]:
         """The whole configuration that decides the tables (as written to ``results.json``)."""
-        return {"name": self.name, "bots": self.bots, **self.game.to_dict(), "games": self.games,
-                "seed": self.seed, "move_timeout": self.move_timeout}
+        out = {"name": self.name, "bots": self.bots, **self.game.to_dict(), "games": self.games,
+               "seed": self.seed, "move_timeout": self.move_timeout}
+        return out if self.gauntlet is None else {**out, "gauntlet": self.gauntlet}
 
     def identity(self) -> dict[str, Any]:
         """What decides every game's result besides its bots and index: a store is for exactly
@@ -75,7 +78,8 @@ class TournamentConfig:
 
 _TYPES: dict[str, Any] = {"name": str, "bots": list, "window": str, "rotate": bool, "blind_first": bool,
                           "board": str, "k": int, "games": int, "seed": int, "move_timeout": (int, float),
-                          "load_timeout": (int, float), "isolate": str, "jobs": int, "db": str, "out": str}
+                          "load_timeout": (int, float), "isolate": str, "jobs": int, "db": str, "out": str,
+                          "gauntlet": str}
 KEYS = tuple(_TYPES)
 
 
@@ -102,7 +106,7 @@ def _checked(key: str, value: Any, where: str) -> Any:
             value = Isolation.parse(value)
         except ValueError as exc:
             raise ConfigError(f"{where}: {exc}") from None
-    elif key in ("name", "db", "out") and not value.strip():
+    elif key in ("name", "db", "out", "gauntlet") and not value.strip():
         raise ConfigError(f"{where}: '{key}' must not be empty")
     return value
 
@@ -138,8 +142,14 @@ def load(path: str | None, overrides: dict[str, Any]) -> TournamentConfig:
         game = Game.make(**game_settings)
     except InvalidGame as exc:
         raise ConfigError(str(exc)) from None
-    config = TournamentConfig(name=name, game=game)
-    return replace(config, **settings)
+    config = replace(TournamentConfig(name=name, game=game), **settings)
+    if config.gauntlet is not None:
+        config.gauntlet = config.gauntlet.strip()
+        if config.gauntlet not in config.bots:  # the bot under test joins the field
+            config.bots = [config.gauntlet, *config.bots]
+        if len(config.bots) < 2:
+            raise ConfigError(f"a gauntlet needs other bots than {config.gauntlet!r} (give them with --bots)")
+    return config
 
 
 __all__ = ["ConfigError", "TournamentConfig", "load", "store_identity"]
@@ -147,5 +157,5 @@ __all__ = ["ConfigError", "TournamentConfig", "load", "store_identity"]
 
 def store_identity(game: Game, seed: int, move_timeout: float | None) -> dict[str, Any]:
     """The identity of a store (:class:`tournaments.store.Store`): what decides every game's result
-    besides its bots and index. Tournaments, ``rbt sprt`` and gauntlets share stores of one identity."""
+    besides its bots and index (``rbt sprt`` adds how its bots draw, see :mod:`tournaments.paired`)."""
     return {**game.to_dict(), "seed": seed, "move_timeout": move_timeout}

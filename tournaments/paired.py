@@ -1,9 +1,12 @@
 """Paired games and the SPRT that runs on them (``rbt sprt``).
 
 **How pairs are formed.** Pair ``i`` is two games with the same seed, ``game_seed(seed, i)``
-(:mod:`tournaments.schedule`): the same windows, and the same draws for a bot in the same seat
-(each bot's stream is keyed by the seed, its seat and its own spec). So the two games differ only
-where the two tested bots do, and their difference is measured with common random numbers.
+(:mod:`tournaments.schedule`): the same windows, and the same draws for whoever sits a seat.
+In a tournament each bot's stream is keyed by the seed, its seat and its own spec; in paired
+games it is keyed by the seed and the seat alone (:data:`PAIRED`), so NEW and BASE also break
+their ties with the same numbers. The two games differ only where the two tested bots do, and
+their difference is measured with common random numbers. (Games keyed so are not a tournament's
+games: they are kept in a store of their own identity, ``streams = "=paired"``.)
 
 - ``seat=blind``: NEW and BASE each sit blind against opponent ``against[i % len(against)]``.
 - ``seat=sighted``: NEW and BASE each sit sighted against that blind opponent.
@@ -11,12 +14,11 @@ where the two tested bots do, and their difference is measured with common rando
   (fastchess's colour swap; both bots must sit both seats).
 
 The pair's score for NEW is ``1 + score(NEW's game) − score(BASE's game)`` (or NEW's total
-score, head to head), a win 1, a draw ½, a loss, an illegal move or a forfeit 0. The games are
-ordinary games of a tournament store (same identity: game settings, seed, move clock), so a
-tournament on the same store reuses them. Pairs are played in batches of fixed index ranges
-(64, 128, 256, ... up to 1,024 pairs) and the test checks its bounds after every pair, in index
-order, so where it stops depends only on the results, never on interruptions: a stopped test
-run again reads its stored pairs and goes on where it was.
+score, head to head), a win 1, a draw ½, a loss, an illegal move or a forfeit 0. Pairs are
+played in batches of fixed index ranges (64, 128, 256, ... up to 1,024 pairs) and the test
+checks its bounds after every pair, in index order, so where it stops depends only on the
+results, never on interruptions: a stopped test run again reads its stored pairs and goes on
+where it was.
 
     >>> plan = PairPlan("qmix", "maxbelief", Seat.BLIND, ("random",))
     >>> plan.games(3)
@@ -38,6 +40,9 @@ from tournaments.sprt import Estimate, Sprt, estimate
 from tournaments.store import Store
 
 FIRST_BATCH, LARGEST_BATCH = 64, 1024
+PAIRED = "=paired"
+"""The stream name of paired games: every bot of a seat draws what the other bot of that seat
+draws in the other game of the pair (no spec can be spelled so)."""
 
 
 @dataclass(frozen=True)
@@ -155,6 +160,30 @@ def exact_difference(plan: PairPlan, game: Game) -> float | None:
     return sum(diffs) / len(diffs)
 
 
+def play_pairs(plan: PairPlan, game: Game, seed: int, indices: range, streams: str | None = PAIRED) -> list[int]:
+    """The pentanomial bins of pairs ``indices`` played here, in this process, with no store (the
+    same games as :func:`run_sprt` plays: for studies and tests of the statistics). With
+    ``streams=None`` each bot keeps its own draws, as in a tournament."""
+    import bots
+    from bots.play import play_games
+    from rbt_arena.streams import game_seed
+
+    k = 1 if plan.head_to_head else len(plan.against)
+    returns: dict[tuple[str, str], dict[int, int]] = {}
+    for j in range(k):
+        mine = [i for i in indices if i % k == j]
+        for blind, sighted in plan.games(j):
+            records = play_games(bots.load(blind), bots.load(sighted), game, [game_seed(seed, i) for i in mine],
+                                 streams=streams)
+            returns.setdefault((blind, sighted), {}).update(
+                (i, r.blind_return) for i, r in zip(mine, records))
+    out = []
+    for i in indices:
+        a, b = plan.games(i)
+        out.append(plan.pair_bin(returns[a][i], returns[b][i]))
+    return out
+
+
 def _missing(store: Store, blind: str, sighted: str, indices: range) -> list[range]:
     """The indices of ``indices`` (a range, maybe stepped) with no stored game, as runs."""
     stored = store.returns(blind, sighted, indices.start, indices.stop)
@@ -216,4 +245,4 @@ def _merge(pending: list[Games]) -> list[Games]:
     return list(by.values())
 
 
-__all__ = ["PairPlan", "SprtState", "batches", "exact_difference", "run_sprt"]
+__all__ = ["PAIRED", "PairPlan", "SprtState", "batches", "exact_difference", "play_pairs", "run_sprt"]

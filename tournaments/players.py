@@ -50,6 +50,9 @@ class Referee:
     load_timeout: float = LOAD_TIMEOUT
     isolate: Isolation = Isolation.EXTERNAL
     logs: str | None = None
+    streams: str | None = None
+    """The name every bot's draws are keyed by, with its seat (None: its own spec); see
+    :func:`bots.play.play_game`. ``rbt sprt`` gives the two bots of a pair the same draws."""
 
     def isolates(self, spec: str) -> bool:
         return self.isolate is Isolation.ALL or self.isolate is Isolation.EXTERNAL and not is_builtin(spec)

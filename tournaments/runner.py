@@ -54,7 +54,7 @@ def play_task(task: GameTask, game: Game, referee: Referee,
     if on_move is not None:
         blind, sighted = _Announced(blind, "blind", on_move), _Announced(sighted, "sighted", on_move)
     try:
-        return _row(task, play_game(blind, sighted, game, task.seed, referee.move_timeout))
+        return _row(task, play_game(blind, sighted, game, task.seed, referee.move_timeout, referee.streams))
     finally:
         made.close()
 
@@ -150,9 +150,9 @@ def _play_pairing(tasks: list[GameTask], game: Game, referee: Referee) -> list[d
     except Exception as exc:
         return [forfeit_row(t, "sighted", f"sighted bot could not be loaded: {exc}") for t in tasks]
     if fast_playable(blind) and fast_playable(sighted):
-        records = play_games(blind, sighted, game, [t.seed for t in tasks], referee.move_timeout)
+        records = play_games(blind, sighted, game, [t.seed for t in tasks], referee.move_timeout, referee.streams)
     else:
-        records = [play_game(blind, sighted, game, t.seed, referee.move_timeout) for t in tasks]
+        records = [play_game(blind, sighted, game, t.seed, referee.move_timeout, referee.streams) for t in tasks]
     return [_row(task, rec) for task, rec in zip(tasks, records)]
 
 
@@ -170,7 +170,7 @@ def _probe(task: GameTask, game: Game, referee: Referee) -> dict[str, Any]:
 
 def _plain(referee: Referee) -> dict[str, Any]:
     return {"move_timeout": referee.move_timeout, "load_timeout": referee.load_timeout,
-            "isolate": referee.isolate.value, "logs": referee.logs}
+            "isolate": referee.isolate.value, "logs": referee.logs, "streams": referee.streams}
 
 
 def _prepare(specs: set[str], game: Game, referee: Referee) -> dict[str, Hashable]:

@@ -24,7 +24,7 @@ likelihood under the most likely pentanomial distribution with t = t1 over that 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from rbt_arena.errors import InvalidValue
@@ -41,22 +41,23 @@ def _moments(p: Sequence[float]) -> tuple[float, float]:
     return mu, sum(q * (a - mu) ** 2 for a, q in zip(SCORES, p))
 
 
-def _root(f: Callable[[float], float], lo: float, hi: float) -> float:
-    """A zero of the increasing function ``f`` on (lo, hi), by bisection."""
-    for _ in range(200):
-        mid = (lo + hi) / 2
-        if f(mid) < 0:
-            lo = mid
+def _theta(terms: list[tuple[float, float]], lo: float, hi: float) -> float:
+    """The zero of g(θ) = Σ p̂ φ / (1 + θ φ) on (lo, hi), where g falls from +∞ to −∞: Newton's
+    method, kept inside a shrinking bracket (a bisection step whenever Newton would leave it)."""
+    theta = 0.0 if lo < 0 < hi else (lo + hi) / 2
+    for _ in range(100):
+        g = sum(q * f / (1 + theta * f) for q, f in terms)
+        if g > 0:
+            lo = theta
         else:
-            hi = mid
-        if hi - lo < 1e-12 * max(1.0, abs(mid)):
-            break
-    return (lo + hi) / 2
-
-
-def _falling(terms: list[tuple[float, float]]) -> Callable[[float], float]:
-    """θ ↦ −Σ p̂ φ / (1 + θ φ): increasing in θ, zero at the multiplier sought."""
-    return lambda x: -sum(q * f / (1 + x * f) for q, f in terms)
+            hi = theta
+        slope = -sum(q * f * f / (1 + theta * f) ** 2 for q, f in terms)
+        step = theta - g / slope if slope < 0 else (lo + hi) / 2
+        new = step if lo < step < hi else (lo + hi) / 2
+        if abs(new - theta) < 1e-14 * max(1.0, abs(theta)):
+            return new
+        theta = new
+    return theta
 
 
 def most_likely(observed: Sequence[float], t: float) -> list[float] | None:
@@ -80,7 +81,7 @@ def most_likely(observed: Sequence[float], t: float) -> list[float] | None:
         phi = [a - 0.5 - 0.5 * t * sigma * (1 + ((a - mu) / sigma) ** 2) for a in SCORES]
         lo, hi = -1 / max(phi), -1 / min(phi)
         # Σ p̂ φ/(1 + θφ) falls as θ grows: find its zero in the interval where every 1 + θφ > 0.
-        theta = _root(_falling(list(zip(observed, phi))), lo, hi)
+        theta = _theta(list(zip(observed, phi)), lo, hi)
         new = [q / (1 + theta * f) for q, f in zip(observed, phi)]
         total = sum(new)
         new = [q / total for q in new]

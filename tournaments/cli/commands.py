@@ -92,6 +92,8 @@ def _add_tournament(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", type=types.nonempty, help="directory for results.json, CSVs, report.md and plots")
     _referee_options(p, defaults=False)
     p.add_argument("--name", type=types.nonempty, help="tournament name (default: the config's, or 'default')")
+    p.add_argument("--gauntlet", type=types.nonempty, metavar="NEW",
+                   help="NEW plays every other bot in every seat it can take; the others do not meet each other")
 
 
 def _tournament(args: argparse.Namespace) -> int:
@@ -104,7 +106,7 @@ def _tournament(args: argparse.Namespace) -> int:
         "games": args.games, "window": args.window, "rotate": args.rotate,
         "blind_first": False if args.sighted_first else None, "board": args.board, "k": args.k, "seed": args.seed,
         "jobs": args.jobs, "db": args.db, "out": args.out, "move_timeout": args.move_timeout,
-        "load_timeout": args.load_timeout, "isolate": args.isolate, "name": args.name,
+        "load_timeout": args.load_timeout, "isolate": args.isolate, "name": args.name, "gauntlet": args.gauntlet,
     }
     cfg = config_mod.load(args.config, overrides)
     err = _stderr()
@@ -291,7 +293,7 @@ def _sprt(args: argparse.Namespace) -> int:
     from rbt_arena.game import Seat
     from tournaments import runner
     from tournaments.config import store_identity
-    from tournaments.paired import PairPlan, exact_difference, run_sprt
+    from tournaments.paired import PAIRED, PairPlan, exact_difference, run_sprt
     from tournaments.players import Isolation, Referee
     from tournaments.sprt import Sprt
     from tournaments.store import Store
@@ -303,7 +305,7 @@ def _sprt(args: argparse.Namespace) -> int:
     default = "random" if seat is Seat.BLIND else "qmix"
     against = () if args.head_to_head else tuple(split_specs(args.against or default))
     plan = PairPlan(args.new, args.base, seat, against, args.head_to_head)
-    referee = Referee(args.move_timeout, args.load_timeout, Isolation.parse(args.isolate), args.logs)
+    referee = Referee(args.move_timeout, args.load_timeout, Isolation.parse(args.isolate), args.logs, PAIRED)
     seats = seats_of(list(dict.fromkeys([args.new, args.base, *against])), game, referee)
     for spec in (args.new, args.base):
         needed = ("blind", "sighted") if args.head_to_head else (seat.value,)
@@ -315,7 +317,7 @@ def _sprt(args: argparse.Namespace) -> int:
             raise BotLoadError(f"opponent {spec!r} cannot sit {seat.other.value}; it plays {', '.join(seats[spec])}")
     db = Path(args.db)
     check_writable_dir(db.parent, "the store's directory")
-    store = Store.open(db, store_identity(game, args.seed, args.move_timeout))
+    store = Store.open(db, {**store_identity(game, args.seed, args.move_timeout), "streams": PAIRED})
     out = sys.stderr if args.json else sys.stdout
     try:
         state = run_sprt(plan, sprt, game, args.seed, store, referee, args.jobs or runner.default_jobs(),
