@@ -201,3 +201,11 @@ def test_a_gauntlet_plays_only_the_new_bot_s_games(tmp_path):
     assert pairs == {("minimax", "random"), ("random", "minimax"), ("qmix", "minimax")}
     assert results["config"]["gauntlet"] == "minimax"
     assert {s["bot"] for s in results["standings"]} == {"minimax", "random", "qmix"}
+
+
+def test_sighted_bots_are_tested_in_the_sighted_seat(tmp_path):
+    data = json.loads(rbt("sprt", "minimax", "random", "--seat", "sighted", "--window", "2x2", "--json", "--jobs", "1",
+                          cwd=tmp_path).stdout)
+    assert data["decision"] == "H1" and data["pairs"] < 300, data
+    # qmix (blind) scores +0.803 against random and −0.840 against minimax: minimax is ahead by 1.643/2 a game
+    assert data["exact_score_difference"] == pytest.approx((0.802862 + 0.839844) / 2, abs=1e-5)
