@@ -208,19 +208,28 @@ def pick_belief(games: list[dict[str, Any]], t: int = 2):
 
 
 def plot_belief(games: list[dict[str, Any]], path: Path) -> Path | None:
-    """A Fig. 1-style picture: the observations with their windows, then every board of the
-    belief with its probability; the true board is marked."""
+    """A Fig. 1-style picture of a multimodal belief of ``games`` (see :func:`belief_strip`)."""
     picked = pick_belief(games)
     if picked is None:
         return None
     history, true_board, belief = picked
+    title = f"belief after {2 * (len(history[0::2]) - 1)} plies (qmix vs random, window 2x2)"
+    return belief_strip(history, true_board, belief.as_dict(), path, title)
+
+
+def belief_strip(history: Any, true_board: str, belief: dict[str, float], path: Path, title: str,
+                 most: int = 16) -> Path:
+    """The observations of a blind ``history`` with their windows, then the belief's boards (its
+    ``most`` most probable) with their probabilities; the true board is marked."""
     plt = _pyplot()
     from matplotlib.patches import Rectangle
 
     observations = history[0::2]
-    boards = sorted(belief.as_dict().items(), key=lambda kv: (kv[1], kv[0]))
+    ranked = sorted(belief.items(), key=lambda kv: (-kv[1], kv[0]))[:most]
+    boards = sorted(ranked, key=lambda kv: (kv[1], kv[0]))
     n = len(observations) + len(boards)
-    fig, axes = plt.subplots(1, n, figsize=(1.45 * n, 2.1))
+    fig, axes = plt.subplots(1, n, figsize=(1.45 * n, 2.1), squeeze=False)
+    axes = axes[0]
 
     def draw(ax, text, title, window=()):
         ax.set_xlim(0, 3)
@@ -240,17 +249,18 @@ def plot_belief(games: list[dict[str, Any]], path: Path) -> Path | None:
                                    max(rows) - min(rows) + 0.9, fill=False, ec="grey", lw=2.5, alpha=0.8))
         ax.set_title(title, fontsize=8)
 
+    own = true_board  # the blind seat's own marks are known: take their letter from the true board
     for k, (cells, contents) in enumerate(observations):
         shown = ["."] * 9
         for c in history[1 : 2 * k : 2]:  # blind's own moves so far
-            shown[c] = "X"
+            shown[c] = own[c]
         for c, ch in zip(cells, contents):
             shown[c] = ch
         draw(axes[k], "".join(shown), f"o_{k}", cells)
     for j, (board, p) in enumerate(boards):
         label = f"{p:.3f}" + ("\n(true)" if board == true_board else "")
         draw(axes[len(observations) + j], board, label)
-    fig.suptitle(f"belief after {2 * (len(observations) - 1)} plies (qmix vs random, window 2x2)", fontsize=9)
+    fig.suptitle(title, fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=130)
     plt.close(fig)

@@ -183,6 +183,21 @@ class Store:
             raise
         return store
 
+    @classmethod
+    def read(cls, path: str | Path) -> Store:
+        """Open an existing store only to read it, whatever its tournament: nothing is written,
+        created or recovered (games a killed writer left in a ``-wal`` file are not seen until
+        the next writer folds them in)."""
+        path = Path(path)
+        if not path.is_file():
+            raise StoreError(f"no store at {path}" if not path.exists() else f"{path} is not a tournament store")
+        config = cls._identify(path, {})
+        try:
+            conn = _read_only(path)
+        except sqlite3.Error as exc:
+            raise StoreError(f"cannot open {path}: {exc}") from None
+        return cls(path, conn, config)
+
     def _validate(self) -> None:
         """Every stored outcome makes sense (one pass over the games, grouped): a hand-edited or
         damaged store is refused before anything is played into it."""
@@ -228,8 +243,8 @@ class Store:
                 Path(leftover).unlink(missing_ok=True)
 
     @staticmethod
-    def _identify(path: Path, config: dict[str, Any]) -> None:
-        """Check, without changing anything, that ``path`` is a store for ``config``."""
+    def _identify(path: Path, config: dict[str, Any]) -> dict[str, Any]:
+        """Check, without changing anything, that ``path`` is a store for ``config``; its settings."""
         with path.open("rb") as fh:
             if fh.read(16) != _HEADER:
                 raise StoreError(f"{path} is not an RBT Arena store (not an SQLite file); refusing to touch it")
@@ -257,6 +272,7 @@ class Store:
             diff = sorted(k for k in config if stored.get(k) != config.get(k))
             details = "; ".join(f"{k}: store has {stored.get(k)!r}, asked {config.get(k)!r}" for k in diff)
             raise StoreError(f"{path} holds a different tournament ({details}); use another --db or the same settings")
+        return stored
 
     # --- reading -------------------------------------------------------------------------
 

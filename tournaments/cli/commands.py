@@ -335,6 +335,132 @@ def _sprt(args: argparse.Namespace) -> int:
     return 0
 
 
+# --- rbt replay, rbt playback --------------------------------------------------------------
+
+
+def _game_choice(p: argparse.ArgumentParser) -> None:
+    p.add_argument("source", help="a tournament store (.sqlite) or a game-history file (.json)")
+    p.add_argument("--game", type=types.whole, metavar="ID", help="the game's id in the store")
+    p.add_argument("--pairing", type=types.nonempty, metavar="BLIND,SIGHTED", help="the game's bots ...")
+    p.add_argument("--index", type=types.whole, metavar="I", help="... and its index in that pairing")
+
+
+def _chosen(args: argparse.Namespace) -> Any:
+    from bots.loading import BotLoadError
+    from tournaments.replay import read
+
+    pairing = None
+    if args.pairing is not None:
+        specs = split_specs(args.pairing)
+        if len(specs) != 2:
+            raise BotLoadError(f"--pairing takes two bot specs, BLIND,SIGHTED; got {args.pairing!r}")
+        pairing = (specs[0], specs[1])
+    return read(args.source, args.game, pairing, args.index)
+
+
+def _add_replay(p: argparse.ArgumentParser) -> None:
+    _game_choice(p)
+    p.add_argument("--json", action="store_true", help="print the game in the game-history format")
+    p.add_argument("--png", type=types.nonempty, metavar="FILE", help="draw a Fig. 1-style belief strip")
+    p.add_argument("--ply", type=types.positive, help="the blind ply --png draws (default: the last)")
+
+
+def _replay(args: argparse.Namespace) -> int:
+    from tournaments.replay import belief_png, text
+
+    history = _chosen(args)
+    if args.png:
+        check_writable_dir(Path(args.png).resolve().parent, "the picture's")
+        print(f"wrote {belief_png(history, Path(args.png), args.ply)}", file=sys.stderr)
+    if args.json:
+        print(json.dumps(history.to_dict()))
+    elif not args.png:
+        print(text(history))
+    return 0
+
+
+def _add_playback(p: argparse.ArgumentParser) -> None:
+    _game_choice(p)
+    p.add_argument("--bot", type=types.nonempty, required=True, help="the bot to feed the game to")
+    p.add_argument("--seat", choices=["blind", "sighted"], default="blind", help="its seat (default blind)")
+
+
+def _playback(args: argparse.Namespace) -> int:
+    from rbt_arena.game import Seat
+    from tournaments.match import load_for_seat
+    from tournaments.replay import playback
+
+    history = _chosen(args)
+    seat = Seat.parse(args.seat)
+    bot = load_for_seat(args.bot, seat.value, history.game)
+    differences = playback(history, bot, seat)
+    recorded = history.blind if seat is Seat.BLIND else history.sighted
+    print(f"game {history.id if history.id is not None else '-'} ({history.blind} vs {history.sighted}), "
+          f"{args.bot} as {seat.value} (recorded: {recorded}): "
+          + (f"{len(differences)} ply(s) differ" if differences else "no ply differs"))
+    for d in differences:
+        print(f"  {d}")
+    return 1 if differences else 0
+
+
+# --- rbt play ------------------------------------------------------------------------------
+
+
+def _add_play(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--seat", choices=["blind", "sighted"], default="blind", help="your seat (default blind)")
+    p.add_argument("--vs", type=types.nonempty, default="random", help="the bot you play (default random)")
+    _game_options(p)
+    p.add_argument("--seed", type=types.whole,
+                   help="game seeds come from it as in a tournament (default: 0 with --db, else fresh)")
+    p.add_argument("--db", type=types.nonempty, help="store the game here, like any game (as bot 'human')")
+    p.add_argument("--move-timeout", type=types.seconds, default=5.0,
+                   help="the --move-timeout of the store's tournament (part of its identity; default 5)")
+
+
+def _play(args: argparse.Namespace) -> int:
+    from rbt_arena.game import Seat
+    from rbt_arena.streams import fresh_seed, game_seed
+    from tournaments.config import store_identity
+    from tournaments.human import HUMAN, play
+    from tournaments.match import load_for_seat
+    from tournaments.store import Store, insert
+
+    game = _game(args)
+    seat = Seat.parse(args.seat)
+    bot = load_for_seat(args.vs, seat.other.value, game)
+    store, index = None, 0
+    seed = args.seed if args.seed is not None else 0 if args.db else fresh_seed()
+    if args.db:
+        store = Store.open(args.db, store_identity(game, seed, args.move_timeout))
+        blind, sighted = (HUMAN, args.vs) if seat is Seat.BLIND else (args.vs, HUMAN)
+        index = store.missing(blind, sighted, 2**62)[0].start  # the first free index of this pairing
+    try:
+        def ask(prompt: str) -> str | None:
+            try:
+                return input(prompt)
+            except EOFError:
+                print()
+                return None
+
+        state = play(seat, bot, game, game_seed(seed, index), ask, print)
+        if state is None or store is None:
+            return 0
+        outcome = state.outcome
+        assert outcome is not None
+        insert(store.conn, [{"blind": blind, "sighted": sighted, "game_index": index, "seed": game_seed(seed, index),
+                             "moves": list(state.moves), "windows": [list(w) for w in state.windows],
+                             "reason": outcome.reason.value,
+                             "winner": None if outcome.winner is None else outcome.winner.value,
+                             "blind_return": outcome.blind_return, "error": None, "duration": 0.0}])
+        game_id = store.conn.execute("SELECT id FROM games WHERE blind = ? AND sighted = ? AND game_index = ?",
+                                     (blind, sighted, index)).fetchone()[0]
+        print(f"stored in {args.db} as game {game_id} (rbt replay {args.db} --game {game_id})")
+    finally:
+        if store is not None:
+            store.close()
+    return 0
+
+
 # --- rbt solve -----------------------------------------------------------------------------
 
 
@@ -456,6 +582,9 @@ COMMANDS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None], Handle
     "exploit": ("exact value of a blind bot against the sighted seat that knows it", _add_exploit, _exploit),
     "value": ("the game's value, bracketed by exact best responses", _add_value, _value),
     "sprt": ("is NEW better than BASE? a sequential test on paired games", _add_sprt, _sprt),
+    "replay": ("show a recorded game ply by ply, with the blind seat's exact belief", _add_replay, _replay),
+    "playback": ("feed a recorded game to a bot: where would it now play differently?", _add_playback, _playback),
+    "play": ("play a bot yourself, in the terminal", _add_play, _play),
     "reproduce": ("reproduce the paper's table and figures", _add_reproduce, _reproduce),
     "solve": ("solve the belief-MDP: the optimal blind value", _add_solve, _solve),
     "samples": ("how many particles does the Q-mixture need? (a study)", _add_samples, _samples),
