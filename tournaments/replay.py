@@ -281,15 +281,16 @@ class Difference:
 def playback(history: GameHistory, bot: Any, seat: Seat) -> list[Difference]:
     """Feed the recorded game to ``bot`` in ``seat``: at each of its turns it is asked for a move
     with exactly the observation it would have had, and the recorded move is played whatever it
-    answers. Its draws are those it would have had (its spec's stream, or the store's paired one)."""
-    from bots.play import name_of
+    answers. It draws the numbers the recorded bot drew (the stream of the recorded spec and seat,
+    or the store's paired one), so a new version of a bot is compared under the same luck."""
     from rbt_arena.environment import raw_env
     from rbt_arena.streams import Rng, bot_key
 
     game = history.game
     env = raw_env.for_game(game)
     env.reset(seed=history.seed)
-    bot.reset(seat, Rng(bot_key(history.seed, seat.value, history.streams or name_of(bot))), game)
+    recorded = history.blind if seat is Seat.BLIND else history.sighted
+    bot.reset(seat, Rng(bot_key(history.seed, seat.value, history.streams or recorded)), game)
     out = []
     for n, move in enumerate(history.moves):
         shown = [list(w) for w in env.game_state.windows]

@@ -143,9 +143,10 @@ def _markdown(header: list[str], rows: list[list[str]]) -> str:
     return "\n".join(lines)
 
 
-def write_outputs(results: dict[str, Any], out: Path) -> list[Path]:
-    """``results.json``, ``standings.csv``, ``crosstable.csv``, ``report.md`` and, with
-    matplotlib installed, ``crosstable.png``. Returns the paths written."""
+def write_outputs(results: dict[str, Any], out: Path, games: list[dict[str, Any]] | None = None) -> list[Path]:
+    """``results.json``, ``standings.csv``, ``crosstable.csv``, ``report.md``, with ``games``
+    (stored games, :meth:`tournaments.store.Store.games`) ``report.html`` and, with matplotlib
+    installed, ``crosstable.png``. Returns the paths written."""
     out.mkdir(parents=True, exist_ok=True)
     written = [out / "results.json", out / "standings.csv", out / "crosstable.csv", out / "report.md"]
     written[0].write_text(json.dumps(results, indent=2) + "\n")
@@ -169,6 +170,10 @@ def write_outputs(results: dict[str, Any], out: Path) -> list[Path]:
         + _markdown(STANDINGS_HEADER, standings_rows(results))
         + f"\n\nBlind-seat term: {adv['elo']:+.0f} ± {1.96 * adv['elo_se']:.0f} Elo.\n"
     )
+    if games is not None:
+        from tournaments import html
+
+        written.append(html.write(results, games, out / "report.html"))
     png = _heatmap(results, out / "crosstable.png")
     return written + ([png] if png else [])
 

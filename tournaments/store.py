@@ -316,7 +316,8 @@ class Store:
         out = []
         with _reading(self.path, "reading games"):
             columns = ", ".join(GAME_COLUMNS)
-            cur = self.conn.execute(f"SELECT id, {columns} FROM games ORDER BY blind, sighted, game_index")
+            limit = "" if per_pairing is None else f"WHERE game_index < {int(per_pairing)} "
+            cur = self.conn.execute(f"SELECT id, {columns} FROM games {limit}ORDER BY blind, sighted, game_index")
             for row in cur:
                 game = dict(zip(("id", *GAME_COLUMNS), row))
                 if wanted is not None and (game["blind"], game["sighted"]) not in wanted:

@@ -133,10 +133,24 @@ def _tournament(args: argparse.Namespace) -> int:
     if run.played:
         rate = run.played / max(run.seconds, 1e-9)
         err.print(f"played {run.played} games in {run.seconds:.1f} s ({rate:,.0f} games/s)")
-    written = report.write_outputs(run.results, cfg.out_dir)  # before the tables: a reader may go away
+    written = report.write_outputs(run.results, cfg.out_dir, _stored_games(cfg.db_path, run.results))
+    # (before the tables: a reader may go away)
     err.print("wrote " + ", ".join(str(p) for p in written))
     report.print_tables(run.results, _stdout(max(120, Console().width)))
     return 0
+
+
+def _stored_games(db: Path, results: dict[str, Any]) -> list[dict[str, Any]]:
+    """The games report.html holds: the first of each of the tournament's pairings."""
+    from tournaments.html import PER_PAIRING
+    from tournaments.store import Store
+
+    store = Store.read(db)
+    try:
+        return store.games([(p["blind"], p["sighted"]) for p in results["pairings"]],
+                           min(PER_PAIRING, results["config"]["games"]))
+    finally:
+        store.close()
 
 
 # --- rbt match -----------------------------------------------------------------------------

@@ -1,0 +1,97 @@
+"""report.html in a real browser: Debian's chromium driven by Playwright, no network."""
+
+from __future__ import annotations
+
+import json
+import shutil
+
+import pytest
+
+from tests.test_tournament import rbt
+from tournaments.replay import plies, read
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+playwright = pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
+if CHROMIUM is None:  # one clear line in the test report, never a silent pass
+    pytest.skip("browser tests: no chromium executable (apt-get install chromium)", allow_module_level=True)
+
+ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+        "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+
+
+@pytest.fixture(scope="module")
+def tournament(tmp_path_factory):
+    here = tmp_path_factory.mktemp("report")
+    rbt("tournament", "--bots", "qmix,random,minimax", "--games", "6", "--window", "2x2", "--db", "t.sqlite",
+        "--out", "out", "--jobs", "1", cwd=here)
+    return here
+
+
+@pytest.fixture(scope="module")
+def page(tournament):
+    with playwright.sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+        page = browser.new_page(viewport={"width": 1100, "height": 1300})
+        problems: list[str] = []
+        page.on("console", lambda m: problems.append(f"console {m.type}: {m.text}") if m.type in ("error", "warning")
+                else None)
+        page.on("pageerror", lambda e: problems.append(f"page error: {e}"))
+        page.route("**/*", lambda route: route.continue_() if route.request.url.startswith("file:")
+                   else (problems.append(f"fetched {route.request.url}"), route.abort()))
+        page.goto((tournament / "out" / "report.html").as_uri())
+        page.problems = problems  # type: ignore[attr-defined]
+        yield page
+        assert problems == []
+        browser.close()
+
+
+def test_the_tables_are_those_of_results_json(page, tournament):
+    results = json.loads((tournament / "out" / "results.json").read_text())
+    rows = page.locator("#standings tr").all_inner_texts()[1:]
+    shown = {r.split("\t")[1]: r.split("\t") for r in rows}
+    for s in results["standings"]:
+        cells = shown[s["bot"]]
+        assert [int(cells[i]) for i in (4, 5, 6, 7, 8, 9)] == \
+            [s["games"], s["wins"], s["draws"], s["losses"], s["illegal"], s["forfeits"]]
+        assert cells[2] == f"{s['elo']:.0f}"
+    for p in results["pairings"]:
+        cell = page.locator(f"#crosstable td.cell[data-blind='{p['blind']}'][data-sighted='{p['sighted']}']")
+        assert cell.inner_text().startswith(f"{p['blind_wins']}-{p['draws']}-{p['sighted_wins']}")
+
+
+def test_every_ply_of_several_games_shows_what_the_store_holds(page, tournament):
+    store = tournament / "t.sqlite"
+    checked = 0
+    for blind, sighted in [("qmix", "random"), ("qmix", "minimax"), ("random", "random"), ("minimax", "qmix")]:
+        cell = page.locator(f"#crosstable td.cell[data-blind='{blind}'][data-sighted='{sighted}'] button")
+        if not cell.count():
+            continue
+        cell.click()
+        buttons = page.locator("#games button.game")
+        assert buttons.count() == 6
+        for k in (0, 3, 5):
+            button = buttons.nth(k)
+            game_id = int(button.get_attribute("data-id") or -1)
+            button.click()
+            expected = plies(read(store, game_id=game_id))
+            page.keyboard.press("End")
+            assert page.locator("#ply-label").get_attribute("data-ply") == str(len(expected))
+            assert page.locator("#outcome").inner_text().startswith("result:")
+            page.keyboard.press("Home")
+            for ply in expected:
+                assert page.locator("#ply-label").get_attribute("data-ply") == str(ply.number)
+                board = "".join((page.locator(f"#board .sq[data-cell='{c}']").inner_text() or ".") for c in range(9))
+                assert board == ply.board
+                assert page.locator("#move").get_attribute("data-move") == str(ply.move)
+                if ply.belief:
+                    assert page.locator("#belief-size").get_attribute("data-size") == str(len(ply.belief))
+                    top = sorted(ply.belief.items(), key=lambda kv: (-round(kv[1], 9), kv[0]))[:5]
+                    shown = page.locator("#belief-top li").all()
+                    assert [li.get_attribute("data-board") for li in shown] == [b for b, _ in top]
+                    assert ply.board in ply.belief  # the true board is never ruled out
+                    knows = "".join(page.locator(f"#knows .sq[data-cell='{c}']").inner_text() for c in range(9))
+                    assert knows == ply.knows
+                page.keyboard.press("ArrowRight")
+                checked += 1
+    assert checked > 40
+    page.screenshot(path=str(tournament / "report.png"), full_page=True)
