@@ -39,7 +39,7 @@ def page(tournament):
         page.route("**/*", lambda route: route.continue_() if route.request.url.startswith("file:")
                    else (problems.append(f"fetched {route.request.url}"), route.abort()))
         page.goto((tournament / "out" / "report.html").as_uri())
-        page.problems = problems  # type: ignore[attr-defined]
+        page.problems = problems
         yield page
         assert problems == []
         browser.close()
