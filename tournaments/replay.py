@@ -229,7 +229,8 @@ def text(history: GameHistory, top: int = 5) -> str:
             lines.append("  " + "   ".join(row))
         if p.belief:
             ranked = sorted(p.belief.items(), key=lambda kv: (-kv[1], kv[0]))
-            lines.append(f"  belief: {len(p.belief)} boards (before this window {p.prior_size}); most probable: "
+            size = f"{len(p.belief)} board{'s' if len(p.belief) != 1 else ''}"
+            lines.append(f"  belief: {size} (before this window {p.prior_size}); most probable: "
                          + ", ".join(f"{b} {q:.3f}" for b, q in ranked[:top])
                          + ("" if p.board in p.belief else "  [true board missing!]"))
         lines.append(f"  plays {p.move} -> {p.result}")
