@@ -11,6 +11,7 @@ from typing import Any
 from bots.base import Bot, PolicyBot, sample, uniform_over
 from bots.belief_bots import MaxBeliefBot, QMixBot
 from bots.loading import BUILTIN, BotLoadError, available, load, seats_of
+from bots.observed import ObservationBot
 from bots.optimal import OptimalBot
 from bots.play import GameRecord, play_game, play_games
 from bots.simple import MinimaxBot, RandomBot
@@ -22,6 +23,7 @@ __all__ = [
     "GameRecord",
     "MaxBeliefBot",
     "MinimaxBot",
+    "ObservationBot",
     "OptimalBot",
     "PolicyBot",
     "QMixBot",

@@ -22,6 +22,7 @@ from bots.loading import load
 from bots.play import name_of
 from rbt_arena.environment import raw_env
 from rbt_arena.game import Game, Seat
+from rbt_arena.observation import check_mode
 from rbt_arena.streams import Rng, bot_key
 
 
@@ -50,17 +51,21 @@ class SingleAgentEnv(gymnasium.Env):
     """One seat of RBT as a ``gymnasium.Env``; the other seat is played by ``opponent``.
 
     The reward is the seat's final return (+1 win, 0 draw, −1 loss or illegal move), given on
-    the last step. ``env_kwargs`` go to :class:`rbt_arena.raw_env` (``window``, ``rotate``,
-    ``blind_first``, ``board``, ``k``, ``render_mode``). If the opponent raises, it forfeits: the
+    the last step. ``observation="history"`` gives the seat the history observation
+    (:mod:`rbt_arena.observation`: enough for optimal play; a flat vector), the default the planes.
+    ``env_kwargs`` go to :class:`rbt_arena.raw_env` (``window``, ``rotate``, ``blind_first``,
+    ``board``, ``k``, ``render_mode``). If the opponent raises, it forfeits: the
     error reaches the caller and the game is over (``reset()`` starts the next).
     """
 
     metadata = {"render_modes": raw_env.metadata["render_modes"], "render_fps": 2}
 
-    def __init__(self, seat: str = "blind", opponent: Any = "random", **env_kwargs: Any) -> None:
+    def __init__(self, seat: str = "blind", opponent: Any = "random", observation: str = "planes",
+                 **env_kwargs: Any) -> None:
         self.seat = Seat.parse(seat)
         self.other = self.seat.other
-        self.aec = raw_env(**env_kwargs)
+        self.observation_mode = check_mode(observation)
+        self.aec = raw_env(**env_kwargs)  # planes: what the opponent bot reads
         self.game: Game = self.aec.game
         self.opponent = _as_bot(opponent)
         seats = getattr(self.opponent, "seats", (self.other.value,))
@@ -71,7 +76,7 @@ class SingleAgentEnv(gymnasium.Env):
             if callable(getattr(self.opponent, hook, None)):
                 getattr(self.opponent, hook)(self.game)
         self.render_mode = self.aec.render_mode
-        self.observation_space = self.aec.observation_space(self.seat.agent)
+        self.observation_space = raw_env.for_game(self.game, observation=observation).observation_space(self.seat.agent)
         self.action_space = self.aec.action_space(self.seat.agent)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[dict, dict]:
@@ -80,7 +85,10 @@ class SingleAgentEnv(gymnasium.Env):
         seed = self.aec.game_seed
         self.opponent.reset(self.other, Rng(bot_key(seed, self.other.value, name_of(self.opponent))), self.game)
         self._play_opponent()
-        return self.aec.observe(self.seat.agent), dict(self.aec.infos[self.seat.agent])
+        return self._observe(), dict(self.aec.infos[self.seat.agent])
+
+    def _observe(self) -> dict[str, np.ndarray]:
+        return self.aec.observe_as(self.seat.agent, self.observation_mode)
 
     def _play_opponent(self) -> None:
         aec = self.aec
@@ -99,8 +107,7 @@ class SingleAgentEnv(gymnasium.Env):
         self._play_opponent()
         outcome = self.aec.game_state.outcome
         reward = 0.0 if outcome is None else float(outcome.returns(self.seat))
-        return (self.aec.observe(self.seat.agent), reward, outcome is not None, False,
-                dict(self.aec.infos[self.seat.agent]))
+        return self._observe(), reward, outcome is not None, False, dict(self.aec.infos[self.seat.agent])
 
     def action_masks(self) -> np.ndarray:
         """The seat's action mask as booleans (all False when the game is over)."""

@@ -11,13 +11,19 @@ start quickly.
 
 from __future__ import annotations
 
+import sys
 from typing import Any
 
 from rbt_arena.errors import RBTError
 from rbt_arena.game import AGENTS, SEATS, Game, Outcome, Reason, Seat, State
+from rbt_arena.registry import register_envs
 
 __version__ = "0.2.0"
-__all__ = ["AGENTS", "SEATS", "Game", "Outcome", "RBTError", "Reason", "Seat", "State", "env", "raw_env"]
+__all__ = ["AGENTS", "SEATS", "Game", "Outcome", "RBTError", "Reason", "Seat", "State", "env", "raw_env",
+           "register_envs"]
+
+if "gymnasium" in sys.modules or "pettingzoo" in sys.modules:  # an RL program: make the ids available
+    register_envs()
 
 
 def __getattr__(name: str) -> Any:

@@ -20,7 +20,8 @@ agent must keep a belief over the boards it cannot see. The rules, with examples
 **Arguments.** ``window="2x2"`` (``"RxC"`` or ``(rows, cols)``: every placement fully inside the
 board is equally likely; ``"0x0"`` shows nothing), ``rotate=False`` (also the ``cols x rows``
 placements), ``blind_first=True``, ``board="3x3"`` (3 to 6 rows and columns), ``k=3`` (marks in
-a row that win), ``render_mode=None`` (``"human"``, ``"ansi"`` or ``"rgb_array"``). Booleans
+a row that win), ``render_mode=None`` (``"human"``, ``"ansi"`` or ``"rgb_array"``),
+``observation="planes"`` (or ``"history"``, below). Booleans
 must be ``True`` or ``False``. See :class:`rbt_arena.game.Game`.
 
 **Observations.** ``blind_0`` has four planes: its own marks; the opponent marks in this turn's
@@ -29,6 +30,11 @@ observation, mask and infos depend only on its own moves and what its windows sh
 hidden cells. ``sighted_0`` has two planes: its own marks and the opponent's. The seats' shapes
 differ, so wrappers that stack all agents' observations (PettingZoo's SB3 action-masking
 tutorial wrapper, for one) do not apply; train one seat with :class:`bots.SingleAgentEnv`.
+
+**The history observation.** ``observation="history"`` gives each seat a flat int8 encoding of
+its whole history instead (:mod:`rbt_arena.observation`): distinct histories give distinct
+observations, so it is enough for optimal play, which the planes are not. The masks are the same.
+:func:`rbt_arena.observation.blind_observation` computes either mode from a blind history.
 
 **Action mask.** For the agent to move: the sighted seat's empty cells; for the blind seat,
 every cell that is neither its own mark nor an opponent mark it has been shown (unseen opponent
@@ -66,7 +72,10 @@ from pettingzoo.utils import wrappers
 
 from rbt_arena import render as _render
 from rbt_arena.errors import IllegalAction
-from rbt_arena.game import AGENTS, BLIND, SEATS, Game, State, mask_of
+from rbt_arena.game import AGENTS, BLIND, SEATS, Game, Seat, State, mask_of
+from rbt_arena.observation import blind_turns, check_mode
+from rbt_arena.observation import shape as obs_shape
+from rbt_arena.registry import register_envs
 from rbt_arena.streams import Stream, chance_key, fresh_seed, label, mix64, seed_word
 
 BLIND_AGENT, SIGHTED_AGENT = AGENTS
@@ -123,20 +132,21 @@ class raw_env(AECEnv):
     }
 
     def __init__(self, window: Any = "2x2", rotate: Any = False, blind_first: Any = True,
-                 render_mode: str | None = None, board: Any = "3x3", k: Any = 3) -> None:
+                 render_mode: str | None = None, board: Any = "3x3", k: Any = 3, observation: str = "planes") -> None:
         super().__init__()
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']}, got {render_mode!r}")
         self.game = Game.make(window, rotate, blind_first, board, k)
+        self.observation_mode = check_mode(observation)
         self.render_mode = render_mode
         self.possible_agents = list(AGENTS)
-        n, shape = self.game.geometry.cells, (self.game.rows, self.game.cols)
+        n = self.game.geometry.cells
         self.observation_spaces = {
-            agent: spaces.Dict({
-                "observation": spaces.Box(0, 1, shape=(*shape, planes), dtype=np.int8),
+            seat.agent: spaces.Dict({
+                "observation": spaces.Box(0, 1, shape=obs_shape(self.game, seat, observation), dtype=np.int8),
                 "action_mask": spaces.Box(0, 1, shape=(n,), dtype=np.int8),
             })
-            for agent, planes in ((BLIND_AGENT, 4), (SIGHTED_AGENT, 2))
+            for seat in SEATS
         }
         self.action_spaces = {agent: spaces.Discrete(n) for agent in self.possible_agents}
         self._state: State | None = None
@@ -145,9 +155,10 @@ class raw_env(AECEnv):
         self._masks: dict[tuple[int, ...], int] = {}  # window cells -> mask
 
     @classmethod
-    def for_game(cls, game: Game, render_mode: str | None = None) -> raw_env:
+    def for_game(cls, game: Game, render_mode: str | None = None, observation: str = "planes") -> raw_env:
         """The env of a :class:`~rbt_arena.game.Game`."""
-        return cls(game.window, game.rotate, game.blind_first, render_mode, (game.rows, game.cols), game.k)
+        return cls(game.window, game.rotate, game.blind_first, render_mode, (game.rows, game.cols), game.k,
+                   observation)
 
     def observation_space(self, agent: str) -> spaces.Space:
         return self.observation_spaces[agent]
@@ -175,6 +186,7 @@ class raw_env(AECEnv):
         self.infos: dict[str, dict[str, Any]] = {a: {} for a in self.agents}
         self.infos[BLIND_AGENT]["window"] = []
         self._state = State(self.game)
+        self._shown: list[int] = []  # the opponent marks each window showed (the history observation)
         self.agent_selection = self.game.first.agent
         self._sense()
 
@@ -196,6 +208,7 @@ class raw_env(AECEnv):
         state = self.game_state
         if state.is_chance():
             state.sense(self._chance.below(len(self.game.placements)))
+            self._shown.append(state.visible)
             self.infos[BLIND_AGENT] = {"window": list(state.window)}
 
     @property
@@ -209,19 +222,44 @@ class raw_env(AECEnv):
         return self.game_state.outcome
 
     def observe(self, agent: str) -> dict[str, np.ndarray]:
+        return self.observe_as(agent, self.observation_mode)
+
+    def observe_as(self, agent: str, mode: str) -> dict[str, np.ndarray]:
+        """``agent``'s observation in either mode, whatever the env's (the built-in bots read the
+        planes)."""
         state, n = self.game_state, self.game.geometry.cells
         seat = _SEAT_OF[agent]
+        if mode == "history":
+            return {"observation": self._history(seat), "action_mask": self._mask(seat)}
         if seat is BLIND:
             planes = _planes([state.blind, state.visible, self._window_mask(state.window), state.seen], n)
         else:
             planes = _planes([state.sighted, state.blind], n)
+        return {"observation": planes.T.reshape(self.game.rows, self.game.cols, -1), "action_mask": self._mask(seat)}
+
+    def _mask(self, seat: Seat) -> np.ndarray:
+        state, n = self.game_state, self.game.geometry.cells
         if state.to_move is not seat:
-            mask = self._zero_mask.copy()
-        elif n == 9:
-            mask = _PLANE[state.allowed(seat)].copy()  # one row: a view, then a copy
-        else:
-            mask = _planes([state.allowed(seat)], n)[0]
-        return {"observation": planes.T.reshape(self.game.rows, self.game.cols, -1), "action_mask": mask}
+            return self._zero_mask.copy()
+        if n == 9:
+            return _PLANE[state.allowed(seat)].copy()  # one row: a view, then a copy
+        return _planes([state.allowed(seat)], n)[0]
+
+    def _history(self, seat: Seat) -> np.ndarray:
+        """The history observation (:mod:`rbt_arena.observation`), from the game's own record."""
+        state, n = self.game_state, self.game.geometry.cells
+        if seat is BLIND:
+            out = np.zeros((blind_turns(self.game), 3, n), dtype=np.int8)
+            blind_moves = state.moves[(0 if self.game.blind_first else 1)::2]
+            for t, (cells, shown) in enumerate(zip(state.windows, self._shown)):
+                out[t, 0, list(cells)] = 1
+                out[t, 1] = _planes([shown], n)[0]
+                if t < len(blind_moves):
+                    out[t, 2, blind_moves[t]] = 1
+            return out.reshape(-1)
+        moves = np.zeros((n, n), dtype=np.int8)
+        moves[np.arange(len(state.moves)), state.moves] = 1
+        return moves.reshape(-1)
 
     def _window_mask(self, cells: tuple[int, ...]) -> int:
         found = self._masks.get(cells)
@@ -269,3 +307,6 @@ class raw_env(AECEnv):
 
     def close(self) -> None:
         pass
+
+
+register_envs()  # Gymnasium and PettingZoo are loaded now: the ids cost nothing more
