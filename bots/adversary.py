@@ -1,4 +1,4 @@
-"""``bestresponse:to=SPEC``: the sighted seat that knows the blind bot it plays.
+"""``bestresponse:to=<spec>``: the sighted seat that knows the blind bot it plays.
 
 It plays the exact best response (:mod:`rbt_arena.adversary`) to the blind bot named by ``to``
 (any blind :class:`bots.PolicyBot`; default ``qmix``). It sees what every sighted seat sees, the

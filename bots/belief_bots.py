@@ -40,7 +40,7 @@ _MODELS: dict[tuple[str, Game], str] = {}  # (sighted spec, game) -> registered 
 
 
 def model_bot(name: str) -> Any:
-    """The sighted bot of an opponent model ``bot:SPEC`` (None for the named models)."""
+    """The sighted bot of an opponent model ``bot:<spec>`` (None for the named models)."""
     if not (isinstance(name, str) and name.startswith("bot:")):
         return None
     from bots.loading import load  # a bot spec inside a bot spec
@@ -82,7 +82,7 @@ class BeliefBot(PolicyBot):
         game.require_classic(f"the {self.spec or type(self).__name__} bot (exact beliefs)")
 
     def resolve_model(self, game: Game) -> None:
-        """With ``opponent_model=bot:SPEC``: the sighted bot's table for ``game``, registered."""
+        """With ``opponent_model=bot:<spec>``: the sighted bot's table for ``game``, registered."""
         if self.model_bot is not None:
             self.opponent_model = model_for(self.model_bot, game)
 

@@ -198,13 +198,15 @@ def test_rbt_reproduce_writes_every_file(tmp_path):
 
 
 @pytest.mark.slow
-def test_rbt_reproduce_no_optimal_leaves_out_the_optimal_rows(tmp_path):
-    out = tmp_path / "rep"
-    proc = subprocess.run([sys.executable, "-m", "tournaments.cli", "reproduce", "--episodes", "10", "--no-optimal",
-                           "--out", str(out)], capture_output=True, text=True, timeout=900)
-    assert proc.returncode == 0, proc.stderr
-    assert "optimal" not in (out / "table.csv").read_text()
-    assert "optimal" not in proc.stdout
+def test_rbt_reproduce_no_optimal_leaves_out_the_optimal_rows(tmp_path, monkeypatch, capsys):
+    from tests.test_tournament import rbt_here
+
+    # In this process: the exact evaluations reuse the beliefs that earlier tests interned.
+    code, out, err = rbt_here("reproduce", "--episodes", "10", "--no-optimal", "--out", "rep", "--jobs", "1",
+                              cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
+    assert code == 0, err
+    assert "optimal" not in (tmp_path / "rep" / "table.csv").read_text()
+    assert "optimal" not in out
 
 
 class HistoryRandom(bots.PolicyBot):
