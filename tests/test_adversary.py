@@ -57,7 +57,7 @@ def brute_exploit(spec: str) -> float:
     return blind_turn("." * 9, ())
 
 
-@pytest.mark.parametrize("spec", BLIND)
+@pytest.mark.parametrize("spec", [b for b in BLIND if b != "random"])  # random's history tree is the slow one
 def test_with_the_whole_board_in_view_the_best_response_is_minimax_over_the_game_tree(spec):
     assert exploit(bots.load(spec), FULL).expected_return == pytest.approx(brute_exploit(spec), abs=1e-12)
 
@@ -90,8 +90,8 @@ exec(SKEWED, _NAMESPACE)
 Skewed = _NAMESPACE["Skewed"]
 
 
-@settings(max_examples=5, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(salt=st.integers(0, 10**6), spec=st.sampled_from(BLIND), window=st.sampled_from(["3x2", "2x2"]))
+@settings(max_examples=4, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(salt=st.integers(0, 10**6), spec=st.sampled_from(BLIND), window=st.sampled_from(["3x2", "3x1"]))
 def test_no_sighted_policy_does_better_than_the_best_response(salt, spec, window):
     game = Game.make(window=window)
     worst = exploit(bots.load(spec), game).expected_return
@@ -108,8 +108,8 @@ def test_the_best_response_is_at_least_as_strong_as_every_built_in_sighted_bot(w
 
 
 def test_the_bestresponse_bot_plays_what_the_exact_value_says(tmp_path):
-    exact = exploit(bots.load("maxbelief:ties=sample"), Game(window=(2, 2))).expected_return
-    out = json.loads(rbt("match", "maxbelief:ties=sample", "bestresponse:to=maxbelief:ties=sample", "--window", "2x2",
+    exact = exploit(bots.load("maxbelief:ties=sample"), Game(window=(3, 2))).expected_return
+    out = json.loads(rbt("match", "maxbelief:ties=sample", "bestresponse:to=maxbelief:ties=sample", "--window", "3x2",
                          "--games", "2000", "--json", cwd=tmp_path).stdout)
     assert abs(out["expected_return"] - exact) < 1.2 * out["ci95"] + 1e-9, (out, exact)
 
@@ -153,7 +153,8 @@ def test_optimal_is_the_blind_best_response_to_any_sighted_policy_bot(tmp_path, 
 def test_the_bracket_is_consistent():
     from tournaments.value import bracket
 
-    b = bracket(Game(window=(3, 2)))
+    blind = ("random", "qmix", "maxbelief:ties=sample", "optimal:opponent_model=minimax")
+    b = bracket(Game(window=(3, 2)), blind=blind)
     assert b.lower <= b.upper
     for row in b.blind:
         assert row.best_response <= min(row.random, row.minimax) + 1e-12

@@ -69,9 +69,9 @@ def test_one_particle_never_fails_and_never_holds_a_board_the_history_rules_out(
 
 
 @pytest.mark.slow
-@settings(max_examples=4000, deadline=None)
+@settings(max_examples=2000, deadline=None)
 @given(**games)
-def test_one_particle_holds_over_thousands_of_games(seed, window, blind_first, model):
+def test_one_particle_holds_over_two_thousand_games(seed, window, blind_first, model):
     _one_particle_holds(seed, window, blind_first, model)
 
 

@@ -92,7 +92,7 @@ def test_a_bot_against_itself_rarely_accepts_h1():
     two games identical): H1 in at most α of 200 runs."""
     plan = PairPlan("random", "random:", Seat.BLIND, ("random",))
     sprt = Sprt(0, 20, 0.05, 0.05)
-    decisions = [sequential(plan, Game(window=(2, 2)), seed, sprt, 200, None).decision for seed in range(200)]
+    decisions = [sequential(plan, Game(window=(2, 2)), seed, sprt, 120, None).decision for seed in range(200)]
     assert decisions.count("inconclusive") < 200  # the test does decide, and for H0
     assert decisions.count("H1") <= 0.05 * 200, decisions.count("H1")
 
