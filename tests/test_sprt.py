@@ -91,7 +91,7 @@ def test_a_bot_against_itself_rarely_accepts_h1():
     """The same bot under two spellings, each with its own draws (paired draws would make the
     two games identical): H1 in at most α of 200 runs."""
     plan = PairPlan("random", "random:", Seat.BLIND, ("random",))
-    sprt = Sprt(0, 20, 0.05, 0.05)
+    sprt = Sprt(0, 40, 0.05, 0.05)  # wide bounds, so that 120 pairs often decide
     decisions = [sequential(plan, Game(window=(2, 2)), seed, sprt, 120, None).decision for seed in range(200)]
     assert decisions.count("inconclusive") < 200  # the test does decide, and for H0
     assert decisions.count("H1") <= 0.05 * 200, decisions.count("H1")
