@@ -163,6 +163,15 @@ def test_the_bracket_is_consistent():
     assert bracket(FULL).lower == bracket(FULL).upper == pytest.approx(0.0, abs=1e-12)  # tic-tac-toe is a draw
 
 
+def test_at_3x2_the_bracket_closes_the_game_is_worth_0():
+    """optimal against a nearly perfect opponent model concedes nothing to the sighted seat that
+    knows it, and minimax concedes nothing to the blind seat's best response: V = 0 exactly."""
+    from tournaments.value import bracket
+
+    b = bracket(Game(window=(3, 2)), blind=("optimal:opponent_model=epsilon:0.01",), sighted=("minimax",))
+    assert b.lower == pytest.approx(0.0, abs=1e-12) and b.upper == pytest.approx(0.0, abs=1e-12)
+
+
 def test_rbt_exploit_prints_the_evaluate_format(tmp_path, monkeypatch, capsys):
     code, out, _ = rbt_here("exploit", "qmix", "--window", "3x2", "--json", cwd=tmp_path, monkeypatch=monkeypatch,
                             capsys=capsys)

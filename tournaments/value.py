@@ -27,7 +27,7 @@ from rbt_arena.game import Game, Seat
 from rbt_arena.streams import Rng
 
 BLIND = ("random", "minimax", "qmix", "qmix:q=minimax", "maxbelief", "maxbelief:ties=sample",
-         "optimal", "optimal:opponent_model=minimax")
+         "optimal", "optimal:opponent_model=minimax", "optimal:opponent_model=epsilon:0.01")
 """The built-in blind bots whose best responses give the lower bound."""
 SIGHTED = ("random", "minimax")
 """The built-in sighted bots whose blind best responses give the upper bound."""
