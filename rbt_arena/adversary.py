@@ -101,9 +101,10 @@ class SightedBestResponse:
 
     # --- the sighted decision --------------------------------------------------------------
 
-    def decide(self, board: int, d: Dist) -> tuple[list[float], int]:
-        """The outcome row per unit of probability at a sighted decision point, and its best cell."""
-        total = sum(d.values())
+    def decide(self, board: int, d: Dist, total: float | None = None) -> tuple[list[float], int]:
+        """The outcome row per unit of probability at a sighted decision point, and its best cell
+        (``total``: the distribution's mass, if the caller has it)."""
+        total = sum(d.values()) if total is None else total
         key = (board, frozenset((k, round(w / total, _DIGITS)) for k, w in d.items()))
         found = self.memo.get(key)
         if found is None:
@@ -124,8 +125,8 @@ class SightedBestResponse:
         return found
 
     def sighted_turn(self, board: int, d: Dist) -> list[float]:
-        unit, _ = self.decide(board, d)
         total = sum(d.values())
+        unit, _ = self.decide(board, d, total)
         return [v * total for v in unit]
 
     # --- the whole game, and walking it in play --------------------------------------------

@@ -18,7 +18,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from rbt_arena.game import Game, Seat, State
+from rbt_arena.game import Game, Seat, replay
 
 PER_PAIRING = 100
 """Games of each pairing the page holds (the first, by index)."""
@@ -36,23 +36,22 @@ def game_data(games: list[dict[str, Any]], game: Game) -> list[dict[str, Any]]:
     plies (on the 3x3 board)."""
     from rbt_arena.belief import tracker
     from rbt_arena.positions import POSITIONS, board_to_text
+    from tournaments.replay import deciding
 
     track = tracker("uniform", game.blind_first) if game.is_classic else None
     out = []
     for g in games:
         beliefs: dict[str, Any] = {}
         if track is not None:
-            state, windows = State(game), iter(g["windows"])
             try:
-                for n, move in enumerate(g["moves"]):
-                    if state.to_move is Seat.BLIND:
-                        state.sense(game.placements.index(tuple(next(windows))))
+                for state in replay(game, g["moves"], g["windows"]):
+                    if deciding(state):
                         belief = track.belief(state.blind_history())
                         boards = [(board_to_text(*POSITIONS[int(s)]), float(q)) for s, q in zip(belief.states, belief.probs)]
                         boards.sort(key=lambda bq: (-round(bq[1], 9), bq[0]))  # ties by the board's text
-                        beliefs[str(n + 1)] = {"size": len(belief), "top": [[b, round(q, 6)] for b, q in boards[:TOP]]}
-                    state.move(move)
-            except (ValueError, StopIteration):  # a forfeit mid-turn, say: no belief past it
+                        beliefs[str(len(state.moves) + 1)] = {"size": len(belief),
+                                                              "top": [[b, round(q, 6)] for b, q in boards[:TOP]]}
+            except ValueError:  # a record that stops mid-turn (a forfeit): no belief past it
                 pass
         out.append({"id": g["id"], "blind": g["blind"], "sighted": g["sighted"], "index": g["game_index"],
                     "seed": str(g["seed"]), "moves": g["moves"], "windows": g["windows"], "reason": g["reason"],

@@ -30,7 +30,7 @@ from typing import Any
 
 from rbt_arena.belief import Belief, advance, initial, observe
 from rbt_arena.errors import RBTError
-from rbt_arena.game import Game, Outcome, Seat, State
+from rbt_arena.game import Game, Outcome, Seat, State, replay
 from rbt_arena.render import grids
 from tournaments.store import Store, StoreError
 
@@ -138,12 +138,13 @@ def read(source: str | Path, game_id: int | None = None, pairing: tuple[str, str
          index: int | None = None) -> GameHistory:
     """A game from a store or a game-history file (told apart by their first bytes)."""
     path = Path(source)
-    try:
-        head = path.read_bytes()[:16] if path.is_file() else b""
-    except OSError as exc:
-        raise ReplayError(f"cannot read {path}: {exc.strerror or exc}") from None
     if not path.exists():
         raise ReplayError(f"no such store or game file: {path}")
+    try:
+        with path.open("rb") as fh:  # a store may be large: look at its first bytes only
+            head = fh.read(16)
+    except OSError as exc:
+        raise ReplayError(f"cannot read {path}: {exc.strerror or exc}") from None
     if head.lstrip().startswith(b"{"):
         return read_json(path)
     return read_store(path, game_id, pairing, index)
@@ -169,6 +170,11 @@ class Ply:
     """The belief's size before this window (after the last blind move and the reply)."""
     qmix: list[float] = field(default_factory=list)
     """The Q-mixture value of each cell under the belief."""
+
+
+def deciding(state: State) -> bool:
+    """Whether the blind seat is about to move in ``state``, its window shown."""
+    return state.to_move is Seat.BLIND and not state.needs_window and state.outcome is None
 
 
 def _result(state: State) -> str:
@@ -251,13 +257,8 @@ def belief_png(history: GameHistory, path: Path, ply: int | None = None) -> Path
     if chosen is None:
         raise ReplayError(f"ply {ply} is not a blind ply of this game; blind plies: "
                           + ", ".join(str(p.number) for p in blind))
-    state, windows = State(history.game), iter(history.windows)
-    for n, move in enumerate(history.moves):
-        if state.to_move is Seat.BLIND:
-            state.sense(history.game.placements.index(tuple(next(windows))))
-        if n == chosen.number - 1:
-            break
-        state.move(move)
+    state = next(s for s in replay(history.game, history.moves, history.windows)
+                 if deciding(s) and len(s.moves) == chosen.number - 1)
     title = f"before ply {chosen.number}: {history.blind} vs {history.sighted}, {history.game.describe()}"
     return belief_strip(state.blind_history(), chosen.board, chosen.belief, path, title)
 

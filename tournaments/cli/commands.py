@@ -206,9 +206,14 @@ def _evaluate(args: argparse.Namespace) -> int:
         return 0
     print(f"{args.blind} (blind) vs {args.sighted} (sighted), {game.describe()}: exact, "
           f"{result.nodes:,} information states (up to symmetry)")
+    _print_outcome(result)
+    return 0
+
+
+def _print_outcome(result: Any) -> None:
+    """An exact :class:`~rbt_arena.evaluation.Evaluation`, as ``rbt evaluate`` and ``rbt exploit`` print it."""
     print(f"expected blind return {result.expected_return:+.6f}")
     print(f"win {result.win:.6f}  draw {result.draw:.6f}  loss {result.loss:.6f}  illegal {result.illegal:.6f}")
-    return 0
 
 
 # --- rbt exploit ---------------------------------------------------------------------------
@@ -235,8 +240,7 @@ def _exploit(args: argparse.Namespace) -> int:
         return 0
     print(f"{args.blind} (blind) vs its best response (sighted), {game.describe()}: exact, "
           f"{len(response.memo):,} sighted decision points, {seconds:.1f} s")
-    print(f"expected blind return {result.expected_return:+.6f}")
-    print(f"win {result.win:.6f}  draw {result.draw:.6f}  loss {result.loss:.6f}  illegal {result.illegal:.6f}")
+    _print_outcome(result)
     return 0
 
 
