@@ -21,7 +21,9 @@ from typing import Any
 from bots.adversary import BestResponseBot
 from bots.base import Bot
 from bots.belief_bots import MaxBeliefBot, QMixBot
+from bots.openspiel_bot import OpenSpielBot
 from bots.optimal import OptimalBot
+from bots.ppo import PPOBot
 from bots.simple import MinimaxBot, RandomBot
 from rbt_arena.errors import RBTError
 
@@ -32,6 +34,8 @@ BUILTIN: dict[str, type[Bot]] = {
     "maxbelief": MaxBeliefBot,
     "optimal": OptimalBot,
     "bestresponse": BestResponseBot,
+    "ppo": PPOBot,
+    "openspiel": OpenSpielBot,
 }
 GROUP = "rbt_arena.bots"
 
@@ -242,6 +246,10 @@ def _resolve_spec(spec: str) -> tuple[type, tuple[tuple[str, Any], ...]]:
     cls = _resolve(name, spec)
     if not (inspect.isclass(cls) and issubclass(cls, Bot)):
         raise BotLoadError(f"{name!r} is not a bot: it must be a subclass of bots.Bot")
+    positional = getattr(cls, "positional", None)  # openspiel:ismcts:k=v is openspiel:bot=ismcts,k=v
+    first, colon, rest = param_text.partition(":")
+    if positional and first and "=" not in first:
+        param_text = f"{positional}={first}" + (f",{rest}" if colon else "")
     params = _parse_params(param_text, spec)
     allowed = {}
     if cls.__init__ is not object.__init__:  # whose signature inspect parses from text (~15 ms)

@@ -337,6 +337,9 @@ class Game:
     def new_state(self) -> State:
         return State(self)
 
+    def __deepcopy__(self, memo: dict) -> Game:
+        return self  # immutable (and its tables are shared): a copied state keeps its game
+
 
 class Geometry:
     """A board's cells and lines, shared by every game on it (see :func:`geometry`)."""
@@ -359,6 +362,9 @@ class Geometry:
             any(m & line == line for line in self.lines) for m in range(512))
         if self._has_line is not None:
             self.place = self._place_by_table  # type: ignore[method-assign]
+
+    def __deepcopy__(self, memo: dict) -> Geometry:
+        return self  # immutable tables
 
     def has_line(self, mask: int) -> bool:
         """Whether ``mask`` holds k in a row."""

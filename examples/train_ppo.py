@@ -1,0 +1,84 @@
+"""Train the blind seat with sb3-contrib's MaskablePPO, save the model, evaluate it exactly.
+
+    python examples/train_ppo.py --window 2x2 --steps 500000 --out ppo_blind_2x2.zip
+
+Trains on :class:`bots.SingleAgentEnv` (``observation="history"``: enough for optimal play)
+against ``--opponent`` (``random`` by default, the paper's setting), prints progress as it goes,
+saves the model, then prints the model's exact value against the opponent (``rbt evaluate``'s
+figures). The saved model plays as the bot ``ppo:model=PATH``. Needs ``pip install -e ".[rl]"``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import torch
+from sb3_contrib import MaskablePPO
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.env_util import make_vec_env
+
+import bots
+from bots.ppo import PPOBot
+from rbt_arena.evaluation import evaluate
+from rbt_arena.game import Game
+
+
+class Progress(BaseCallback):
+    """One line per rollout-batch of ``every`` steps: steps done, mean return, time."""
+
+    def __init__(self, total: int, every: int) -> None:
+        super().__init__()
+        self.total, self.every, self.next = total, every, every
+        self.start = time.perf_counter()
+
+    def _on_step(self) -> bool:
+        if self.num_timesteps >= self.next or self.num_timesteps >= self.total:
+            self.next += self.every
+            returns = [ep["r"] for ep in self.model.ep_info_buffer or ()]
+            mean = sum(returns) / len(returns) if returns else float("nan")
+            print(f"steps {self.num_timesteps:>9,}/{self.total:,}  mean return (last {len(returns)} games) "
+                  f"{mean:+.3f}  {time.perf_counter() - self.start:6.0f} s", flush=True)
+        return True
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--window", default="2x2", help="window size RxC (default 2x2)")
+    parser.add_argument("--opponent", default="random", help="sighted bot spec (default random)")
+    parser.add_argument("--steps", type=int, default=500_000, help="training steps (default 500,000)")
+    parser.add_argument("--envs", type=int, default=32, help="parallel envs in one process (default 32)")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--observation", default="history", choices=("history", "planes"))
+    parser.add_argument("--n-steps", type=int, default=256, help="rollout steps per env per update (default 256)")
+    parser.add_argument("--batch-size", type=int, default=1024, help="minibatch size (default 1024)")
+    parser.add_argument("--ent-coef", type=float, default=0.01, help="entropy bonus (default 0.01)")
+    parser.add_argument("--out", default=None, help="model file (default ppo_blind_<window>.zip)")
+    parser.add_argument("--no-evaluate", action="store_true", help="skip the exact evaluation at the end")
+    args = parser.parse_args(argv)
+    out = args.out or f"ppo_blind_{args.window}.zip"
+    torch.set_num_threads(1)
+
+    def make() -> bots.SingleAgentEnv:
+        return bots.SingleAgentEnv(seat="blind", opponent=args.opponent, window=args.window,
+                                   observation=args.observation)
+
+    env = make_vec_env(make, n_envs=args.envs, seed=args.seed)
+    n_steps = max(8, min(args.n_steps, args.steps // args.envs))  # shorter rollouts for a short run
+    model = MaskablePPO("MultiInputPolicy", env, n_steps=n_steps, batch_size=min(args.batch_size, n_steps * args.envs),
+                        ent_coef=args.ent_coef, seed=args.seed, device="cpu", verbose=0)
+    print(f"MaskablePPO, blind seat, window {args.window}, against {args.opponent}, {args.observation} "
+          f"observation: {args.steps:,} steps in {args.envs} envs", flush=True)
+    model.learn(total_timesteps=args.steps, callback=Progress(args.steps, max(args.steps // 20, n_steps * args.envs)))
+    model.save(out)
+    print(f"saved {out}  (play it as ppo:model={out})", flush=True)
+    if not args.no_evaluate:
+        start = time.perf_counter()
+        result = evaluate(PPOBot(model=out), bots.load(args.opponent), Game.make(window=args.window))
+        print(f"exact value against {args.opponent}: expected return {result.expected_return:+.4f}  "
+              f"(win {result.win:.4f}, draw {result.draw:.4f}, loss {result.loss:.4f}, illegal {result.illegal:.4f}; "
+              f"{time.perf_counter() - start:.0f} s)", flush=True)
+
+
+if __name__ == "__main__":
+    main()

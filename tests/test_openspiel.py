@@ -1,0 +1,200 @@
+"""RBT as an OpenSpiel game (``python_rbt``), its resampling, and OpenSpiel bots in the arena."""
+
+from __future__ import annotations
+
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pyspiel = pytest.importorskip("pyspiel")
+
+import bots  # noqa: E402
+import rbt_arena.openspiel  # noqa: E402, F401
+from bots.loading import BotLoadError  # noqa: E402
+from rbt_arena.belief import tracker  # noqa: E402
+from rbt_arena.game import Game, Seat  # noqa: E402
+from rbt_arena.positions import POSITIONS, board_to_text  # noqa: E402
+
+GOLDEN = Path(__file__).parent / "golden" / "python_rbt.txt"
+
+
+@pytest.mark.parametrize("params", [{}, {"window": "1x1"}, {"window": "3x2", "blind_first": False},
+                                    {"window": "2x1", "rotate": True}])
+def test_pyspiel_random_simulation_test_passes(params):
+    game = pyspiel.load_game("python_rbt", params)
+    pyspiel.random_sim_test(game, num_sims=30, serialize=True, verbose=False)
+
+
+def test_playthrough_matches_the_recorded_one():
+    from absl import flags
+    from open_spiel.python.algorithms import generate_playthrough
+
+    if not flags.FLAGS.is_parsed():
+        flags.FLAGS.mark_as_parsed()
+    recorded, now = generate_playthrough.replay(str(GOLDEN))
+    assert now == recorded
+
+
+def test_the_game_follows_rbt_arena_rules():
+    game = pyspiel.load_game("python_rbt", {"window": "2x2"})
+    state = game.new_initial_state()
+    assert state.is_chance_node() and state.chance_outcomes() == [(p, 0.25) for p in range(4)]
+    state.apply_action(0)  # window 0,1,3,4
+    assert state.current_player() == 0 and state.legal_actions() == list(range(9))
+    state.apply_action(4)
+    state.apply_action(0)  # the sighted seat takes the corner
+    state.apply_action(0)  # window 0,1,3,4 again: it shows the O
+    assert 0 not in state.legal_actions(0)  # the blind seat will not move onto what it has seen
+    state.apply_action(8)
+    state.apply_action(2)
+    state.apply_action(3)  # window 4,5,7,8: cell 2 unseen
+    state.apply_action(2)  # onto the unseen O: illegal, the blind seat loses
+    assert state.is_terminal() and state.returns() == [-1.0, 1.0]
+
+
+def _random_states(game, count, rng, player):
+    """States where ``player`` is to move, reached by uniform play."""
+    found = []
+    while len(found) < count:
+        state = game.new_initial_state()
+        while not state.is_terminal():
+            if state.is_chance_node():
+                outcomes = state.chance_outcomes()
+                state.apply_action(outcomes[rng.integers(len(outcomes))][0])
+                continue
+            if state.current_player() == player and rng.random() < 0.5:
+                found.append(state.clone())
+                break
+            actions = state.legal_actions()
+            state.apply_action(actions[rng.integers(len(actions))])
+    return found
+
+
+@pytest.mark.parametrize("player", [0, 1])
+@pytest.mark.parametrize("params", [{"window": "2x2"}, {"window": "1x1", "blind_first": False}])
+def test_resampled_states_share_the_players_information_state(player, params):
+    game = pyspiel.load_game("python_rbt", params)
+    rng = np.random.default_rng(3)
+    sampler = pyspiel.UniformProbabilitySampler(0.0, 1.0)
+    for state in _random_states(game, 40, rng, player):
+        for _ in range(5):
+            other = state.resample_from_infostate(player, sampler)
+            assert other.current_player() == state.current_player()
+            assert other.information_state_string(player) == state.information_state_string(player)
+            assert other.information_state_tensor(player) == state.information_state_tensor(player)
+            assert other.legal_actions() == state.legal_actions()
+            assert len(other.history()) == len(state.history())
+
+
+def _oracle(rbt_game, history):
+    """P(full sighted move order | blind history) under the uniform sighted model, by brute
+    force over the game tree: every sighted move is uniform over the empty cells."""
+    out: Counter = Counter()
+
+    def walk(state, t, weight, order):
+        # t: the blind turn to come; history[2t] is its window, history[2t+1] its move
+        if state.to_move.value == "sighted":
+            empty = rbt_game.geometry.cells_of(rbt_game.geometry.full & ~(state.blind | state.sighted))
+            for c in empty:
+                child = state.clone()
+                if child.move(c) is None:
+                    walk(child, t, weight / len(empty), order + (c,))
+            return
+        cells, contents = history[2 * t]
+        child = state.clone()
+        child.sense(rbt_game.placements.index(cells))
+        if child.window_contents() != contents:
+            return
+        if 2 * t + 1 == len(history):
+            out[order] += weight
+            return
+        if child.move(history[2 * t + 1]) is None:
+            walk(child, t + 1, weight, order)
+
+    walk(rbt_game.new_state(), 0, 1.0, ())
+    total = sum(out.values())
+    assert total > 0
+    return {k: v / total for k, v in out.items()}
+
+
+@pytest.mark.parametrize("window", ["2x2", "1x1"])
+def test_blind_resampling_draws_from_the_exact_posterior_over_histories(window):
+    game = pyspiel.load_game("python_rbt", {"window": window})
+    rng = np.random.default_rng(11)
+    sampler = pyspiel.UniformProbabilitySampler(0.0, 1.0)
+    checked = 0
+    for state in _random_states(game, 60, rng, 0):
+        history = state.state.blind_history()
+        if len(history) < 5:  # a third blind turn: several orders of two sighted marks
+            continue
+        exact = _oracle(state.state.game, history)
+        if len(exact) < 3:
+            continue
+        n = 3000
+        drawn = Counter()
+        for _ in range(n):
+            other = state.resample_from_infostate(0, sampler).state
+            drawn[tuple(other.moves[1::2])] += 1
+        assert set(drawn) <= set(exact)
+        chi2 = sum((drawn[k] - n * p) ** 2 / (n * p) for k, p in exact.items())
+        df = len(exact) - 1
+        assert chi2 < df + 5 * (2 * df) ** 0.5, (history, chi2, df)  # far in the tail of chi-square(df)
+        # and the boards' marginal is the project's exact belief
+        belief = tracker("uniform", True).belief(history)
+        boards = Counter()
+        for order, p in exact.items():
+            boards[frozenset(order)] += p
+        assert len(boards) == len(belief)
+        for s, p in zip(belief.states, belief.probs):
+            x, o = POSITIONS[s]
+            cells = frozenset(c for c, ch in enumerate(board_to_text(x, o)) if ch == "O")
+            assert boards[cells] == pytest.approx(p)
+        checked += 1
+        if checked == 3:
+            break
+    assert checked == 3
+
+
+def test_information_state_tensors_tell_apart_what_the_strings_do():
+    game = pyspiel.load_game("python_rbt", {"window": "2x2"})
+    rng = np.random.default_rng(5)
+    for player in (0, 1):
+        seen = {}
+        for state in _random_states(game, 400, rng, player):
+            key = tuple(state.information_state_tensor(player))
+            text = state.information_state_string(player)
+            assert seen.setdefault(key, text) == text
+
+
+def test_ismcts_plays_both_seats_in_arena_games_and_games_replay():
+    ismcts = "openspiel:ismcts:simulations=30"
+    one = bots.play_games(bots.load(ismcts), bots.load("random"), Game(window=(2, 2)), range(2, 6))
+    again = bots.play_games(bots.load(ismcts), bots.load("random"), Game(window=(2, 2)), range(2, 6))
+    assert [g.moves for g in one] == [g.moves for g in again]
+    assert all(g.outcome is not None and g.outcome.reason.value != "forfeit" for g in one)
+    other = bots.play_games(bots.load("qmix"), bots.load(ismcts), Game(window=(2, 2), blind_first=False),
+                            range(3))
+    assert all(g.outcome.reason.value != "forfeit" for g in other)
+    # the sighted IS-MCTS never moves onto a mark
+    assert all(g.outcome.reason.value != "illegal" or g.outcome.winner.value == "sighted" for g in other)
+
+
+def test_ismcts_beats_random_play():
+    games = bots.play_games(bots.load("openspiel:ismcts:simulations=200"), bots.load("random"),
+                            Game(window=(2, 2)), range(30))
+    mean = sum(g.outcome.returns(Seat.BLIND) for g in games) / len(games)
+    # random against random scores about +0.05 at 2x2; a working search far more
+    assert mean > 0.4
+
+
+def test_bad_openspiel_specs_are_one_line_errors(monkeypatch):
+    with pytest.raises(BotLoadError, match="unknown OpenSpiel bot 'mcts'; choose one of: ismcts, random"):
+        bots.load("openspiel:mcts")
+    with pytest.raises(BotLoadError, match="has no parameter 'sims'"):
+        bots.load("openspiel:ismcts:sims=3")
+    assert bots.load("openspiel:bot=random").name == "random"
+    monkeypatch.setitem(__import__("sys").modules, "pyspiel", None)
+    with pytest.raises(BotLoadError, match=r'needs open_spiel: pip install -e "\.\[openspiel\]"'):
+        bots.load("openspiel:random:simulations=5")

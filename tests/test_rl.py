@@ -1,0 +1,90 @@
+"""The Stable-Baselines3 path: train a MaskablePPO model, play it as ``ppo:model=PATH``, evaluate it exactly."""
+
+from __future__ import annotations
+
+import json
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("sb3_contrib")
+
+import bots  # noqa: E402
+from bots.loading import BotLoadError  # noqa: E402
+from rbt_arena.evaluation import evaluate  # noqa: E402
+from rbt_arena.game import Game, Seat  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def model(tmp_path_factory) -> tuple[Path, str]:
+    """A model trained for a few thousand steps by the example script, and what it printed."""
+    where = tmp_path_factory.mktemp("ppo")
+    out = subprocess.run([sys.executable, str(ROOT / "examples" / "train_ppo.py"), "--window", "3x2", "--steps", "2048",
+                          "--envs", "4", "--out", "model.zip"], cwd=where, capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr
+    return where / "model.zip", out.stdout
+
+
+def _rbt(*args: str, cwd: Path) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "tournaments.cli", *args], cwd=cwd, capture_output=True, text=True,
+                          timeout=600)
+
+
+@pytest.mark.slow
+def test_training_shows_progress_saves_the_model_and_prints_its_exact_value(model):
+    path, printed = model
+    assert path.is_file()
+    assert re.search(r"steps +2,048/2,048 +mean return", printed)
+    assert "saved model.zip  (play it as ppo:model=model.zip)" in printed
+    printed_value = float(re.search(r"exact value against random: expected return ([+-][0-9.]+)", printed).group(1))
+    value = evaluate(bots.load(f"ppo:model={path}"), bots.load("random"), Game(window=(3, 2))).expected_return
+    assert round(value, 4) == printed_value
+
+
+@pytest.mark.slow
+def test_the_saved_model_plays_matches_and_rbt_evaluate_evaluates_it(model):
+    path, _ = model
+    match = _rbt("match", f"ppo:model={path}", "random", "--games", "20", "--window", "3x2", "--json", cwd=path.parent)
+    assert match.returncode == 0, match.stderr
+    summary = json.loads(match.stdout)
+    assert summary["games"] == 20 and summary["forfeit"] == 0
+    assert summary["win"] + summary["draw"] + summary["loss"] + summary["illegal"] == 20
+    wrong_seat = _rbt("match", "random", f"ppo:model={path}", "--games", "2", cwd=path.parent)
+    assert wrong_seat.returncode == 2 and "cannot sit sighted; it plays blind" in wrong_seat.stderr
+    evaluated = _rbt("evaluate", f"ppo:model={path}", "random", "--window", "3x2", "--json", cwd=path.parent)
+    assert evaluated.returncode == 0, evaluated.stderr
+    exact = json.loads(evaluated.stdout)["expected_return"]
+    bot = bots.load(f"ppo:model={path}")
+    assert exact == pytest.approx(evaluate(bot, bots.load("random"), Game(window=(3, 2))).expected_return, abs=1e-12)
+
+
+@pytest.mark.slow
+def test_the_bot_plays_what_the_model_predicts(model):
+    path, _ = model
+    bot = bots.load(f"ppo:model={path}")
+    env = bots.SingleAgentEnv(seat="blind", opponent="random", window="3x2", observation="history")
+    for seed in range(20):
+        obs, info = env.reset(seed=seed)
+        bot.reset(Seat.BLIND, __import__("numpy").random.default_rng(seed), env.game)
+        done = False
+        while not done:
+            expected, _ = bot.model.predict(obs, action_masks=env.action_masks(), deterministic=True)
+            planes = env.aec.observe_as("blind_0", "planes")
+            assert bot.act(planes, env.aec.infos["blind_0"]) == int(expected)
+            obs, _, done, _, _ = env.step(int(expected))
+
+
+def test_bad_ppo_specs_are_one_line_errors(tmp_path):
+    with pytest.raises(BotLoadError, match="give the model file: ppo:model=PATH"):
+        bots.load("ppo")
+    with pytest.raises(BotLoadError, match="model file not found: 'nowhere.zip'"):
+        bots.load("ppo:model=nowhere.zip")
+    broken = tmp_path / "broken.zip"
+    broken.write_text("not a model")
+    with pytest.raises(BotLoadError, match="'broken.zip' is not a saved MaskablePPO model"):
+        bots.load(f"ppo:model={broken}")
