@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import doctest
 import importlib
+import importlib.util
 import pkgutil
 
 import pytest
@@ -18,6 +19,8 @@ def _with_examples() -> list[str]:
     names = sorted(info.name for pkg in (rbt_arena, bots, tournaments)
                    for info in pkgutil.walk_packages(pkg.__path__, f"{pkg.__name__}.")
                    if not info.name.endswith("__main__"))
+    if importlib.util.find_spec("pyspiel") is None:  # the openspiel extra is not installed
+        names.remove("rbt_arena.openspiel")
     finder = doctest.DocTestFinder()
     return [n for n in names if any(t.examples for t in finder.find(importlib.import_module(n)))]
 
@@ -47,5 +50,7 @@ def test_the_readme_python_examples_run(tmp_path, monkeypatch, capsys):
     assert len(blocks) >= 3
     monkeypatch.chdir(tmp_path)
     for block in blocks:
+        if "pyspiel" in block and importlib.util.find_spec("pyspiel") is None:
+            continue  # the openspiel extra is not installed
         exec(compile(block, "README.md", "exec"), {})
     assert capsys.readouterr().out.strip()
