@@ -1,6 +1,6 @@
 """Train the blind seat with sb3-contrib's MaskablePPO, save the model, evaluate it exactly.
 
-    python examples/train_ppo.py --window 2x2 --steps 500000 --out ppo_blind_2x2.zip
+    python examples/train_ppo.py --window 2x2 --steps 1000000 --out ppo_blind_2x2.zip
 
 Trains on :class:`bots.SingleAgentEnv` (``observation="history"``: enough for optimal play)
 against ``--opponent`` (``random`` by default, the paper's setting), prints progress as it goes,
@@ -46,12 +46,12 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--window", default="2x2", help="window size RxC (default 2x2)")
     parser.add_argument("--opponent", default="random", help="sighted bot spec (default random)")
-    parser.add_argument("--steps", type=int, default=500_000, help="training steps (default 500,000)")
+    parser.add_argument("--steps", type=int, default=1_000_000, help="training steps (default 1,000,000)")
     parser.add_argument("--envs", type=int, default=32, help="parallel envs in one process (default 32)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--observation", default="history", choices=("history", "planes"))
-    parser.add_argument("--n-steps", type=int, default=256, help="rollout steps per env per update (default 256)")
-    parser.add_argument("--batch-size", type=int, default=1024, help="minibatch size (default 1024)")
+    parser.add_argument("--n-steps", type=int, default=512, help="rollout steps per env per update (default 512)")
+    parser.add_argument("--batch-size", type=int, default=512, help="minibatch size (default 512)")
     parser.add_argument("--ent-coef", type=float, default=0.01, help="entropy bonus (default 0.01)")
     parser.add_argument("--out", default=None, help="model file (default ppo_blind_<window>.zip)")
     parser.add_argument("--no-evaluate", action="store_true", help="skip the exact evaluation at the end")

@@ -6,7 +6,9 @@
     games = 100
 
 Keys: ``name``, ``bots``, ``window``, ``rotate``, ``blind_first``, ``board``, ``k``, ``games``,
-``seed``, ``move_timeout``, ``load_timeout``, ``isolate``, ``jobs``, ``db``, ``out``.
+``seed``, ``move_timeout``, ``load_timeout``, ``isolate``, ``jobs``, ``db``, ``out``, ``gauntlet``,
+``backend`` (``"local"``, the default, or ``"ray"``) and ``address`` (a Ray cluster's, with
+``backend = "ray"``; without it a local Ray instance is started).
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ from tournaments.players import Isolation
 
 DEFAULT_BOTS = ("random", "minimax", "qmix", "maxbelief")
 GAME_KEYS = ("window", "rotate", "blind_first", "board", "k")
+BACKENDS = ("local", "ray")
 MAX_MOVE_TIMEOUT = 86400.0
 """The longest move time limit accepted: one day."""
 
@@ -54,6 +57,10 @@ class TournamentConfig:
     out: str | None = None
     gauntlet: str | None = None
     """A bot of ``bots`` that plays every other; the others do not meet each other."""
+    backend: str = "local"
+    """Who plays the games: ``"local"`` worker processes or ``"ray"`` tasks (the same games)."""
+    address: str | None = None
+    """The Ray cluster to join (``"auto"`` or ``HOST:PORT``); None starts a local Ray instance."""
 
     def describe(self) -> dict[str, Any]:
         """The whole configuration that decides the tables (as written to ``results.json``)."""
@@ -79,7 +86,7 @@ class TournamentConfig:
 _TYPES: dict[str, Any] = {"name": str, "bots": list, "window": str, "rotate": bool, "blind_first": bool,
                           "board": str, "k": int, "games": int, "seed": int, "move_timeout": (int, float),
                           "load_timeout": (int, float), "isolate": str, "jobs": int, "db": str, "out": str,
-                          "gauntlet": str}
+                          "gauntlet": str, "backend": str, "address": str}
 KEYS = tuple(_TYPES)
 
 
@@ -106,7 +113,9 @@ def _checked(key: str, value: Any, where: str) -> Any:
             value = Isolation.parse(value)
         except ValueError as exc:
             raise ConfigError(f"{where}: {exc}") from None
-    elif key in ("name", "db", "out", "gauntlet") and not value.strip():
+    elif key == "backend" and value not in BACKENDS:
+        raise ConfigError(f"{where}: 'backend' must be one of {', '.join(BACKENDS)}, got {value!r}")
+    elif key in ("name", "db", "out", "gauntlet", "address") and not value.strip():
         raise ConfigError(f"{where}: '{key}' must not be empty")
     return value
 
@@ -143,6 +152,8 @@ def load(path: str | None, overrides: dict[str, Any]) -> TournamentConfig:
     except InvalidGame as exc:
         raise ConfigError(str(exc)) from None
     config = replace(TournamentConfig(name=name, game=game), **settings)
+    if config.address is not None and config.backend != "ray":
+        raise ConfigError("an address is for the ray backend: add --backend ray (backend = \"ray\")")
     if config.gauntlet is not None:
         config.gauntlet = config.gauntlet.strip()
         if config.gauntlet not in config.bots:  # the bot under test joins the field

@@ -78,18 +78,29 @@ def run_tournament(config: TournamentConfig, on_start: Callable[[int, int, int],
     if not pairs:
         raise ConfigError(f"no pairing: bots {config.bots} include no blind-seat bot or no sighted-seat bot")
     store = Store.open(config.db_path, config.identity())
+    session = None
     try:
         pending = [schedule.Games(b, s, store.missing(b, s, config.games), config.seed) for b, s in pairs]
         to_play = sum(len(g) for g in pending)
         jobs = config.jobs or runner.default_jobs()
+        if config.backend == "ray" and to_play:
+            from tournaments.ray_backend import RaySession
+
+            session = RaySession(config.address, config.jobs)
+            jobs = session.cpus
         total = len(pairs) * config.games
         if on_start:
             on_start(total - to_play, to_play, jobs)
         start = time.perf_counter()
-        runner.run(pending, config.game, referee, jobs,
-                   (lambda keys: on_played(len(keys))) if on_played else (lambda keys: None), store=config.db_path)
+        done = (lambda keys: on_played(len(keys))) if on_played else (lambda keys: None)
+        if session is not None:
+            session.run(pending, config.game, referee, done, store=config.db_path)
+        else:
+            runner.run(pending, config.game, referee, jobs, done, store=config.db_path)
         seconds = time.perf_counter() - start
         results = report.summarize(store.tallies(pairs, config.games), pairs, config.describe())
     finally:
+        if session is not None:
+            session.close()
         store.close()
     return TournamentRun(results, total - to_play, to_play, jobs, seconds)

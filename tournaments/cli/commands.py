@@ -87,7 +87,12 @@ def _add_tournament(p: argparse.ArgumentParser) -> None:
     p.add_argument("--games", type=types.positive, help="games per ordered pairing (default 100)")
     _game_options(p, defaults=False)
     p.add_argument("--seed", type=types.whole, help="tournament seed (default 0)")
-    p.add_argument("--jobs", type=types.positive, help="worker processes (default: CPU count)")
+    p.add_argument("--jobs", type=types.positive, help="worker processes (default: CPU count; with --backend ray "
+                                                       "and no --address, the local Ray instance's CPUs)")
+    p.add_argument("--backend", choices=["local", "ray"], help="who plays the games: local worker processes "
+                   "(default) or a Ray cluster (the extra rbt-arena[ray]); the results are the same")
+    p.add_argument("--address", type=types.nonempty, help="with --backend ray: the Ray cluster to join, auto or "
+                   "HOST:PORT (default: start a local Ray instance)")
     p.add_argument("--db", type=types.nonempty, help="SQLite store (default results/<name>.sqlite)")
     p.add_argument("--out", type=types.nonempty, help="directory for results.json, CSVs, report.md and plots")
     _referee_options(p, defaults=False)
@@ -107,6 +112,7 @@ def _tournament(args: argparse.Namespace) -> int:
         "blind_first": False if args.sighted_first else None, "board": args.board, "k": args.k, "seed": args.seed,
         "jobs": args.jobs, "db": args.db, "out": args.out, "move_timeout": args.move_timeout,
         "load_timeout": args.load_timeout, "isolate": args.isolate, "name": args.name, "gauntlet": args.gauntlet,
+        "backend": args.backend, "address": args.address,
     }
     cfg = config_mod.load(args.config, overrides)
     err = _stderr()

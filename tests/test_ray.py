@@ -1,0 +1,185 @@
+"""``rbt tournament --backend ray``: the same results on a real local Ray cluster, faults, Ctrl-C, bad input."""
+
+from __future__ import annotations
+
+import json
+import os
+import select
+import signal
+import socket
+import sqlite3
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import pytest
+
+ray = pytest.importorskip("ray")
+
+from ray.cluster_utils import Cluster  # noqa: E402
+
+from tests.test_tournament import GATE, RBT, rbt  # noqa: E402
+from tournaments import config as config_mod  # noqa: E402
+from tournaments.ray_backend import MissingBotFile, RayError, RaySession, _play  # noqa: E402
+from tournaments.tournament import run_tournament  # noqa: E402
+
+pytestmark = pytest.mark.xdist_group("ray")  # one worker runs them all, on one cluster
+
+SLOW = '''
+import time
+from bots import RandomBot
+
+
+class Slow(RandomBot):
+    """``random`` that thinks for 2 ms a move (a busy wait: it costs CPU, as a search would)."""
+
+    def act(self, observation, info):
+        end = time.perf_counter() + 0.002
+        while time.perf_counter() < end:
+            pass
+        return super().act(observation, info)
+'''
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    """A local Ray cluster of one head node with 2 CPUs, shared by this module's tests."""
+    made = Cluster(initialize_head=True, head_node_args={"num_cpus": 2, "include_dashboard": False})
+    ray.init(address=made.address, log_to_driver=False, logging_level="ERROR")
+    yield made
+    ray.shutdown()
+    made.shutdown()
+
+
+def _config(tmp_path: Path, name: str, backend: str, **extra) -> config_mod.TournamentConfig:
+    settings = {"bots": ["qmix", "random", "minimax", "maxbelief:ties=sample"], "games": 60, "seed": 3,
+                "window": "2x2", "jobs": 2, "db": str(tmp_path / f"{name}.sqlite"), "out": str(tmp_path / name),
+                "backend": backend, **extra}
+    return config_mod.load(None, settings)
+
+
+def _tables(results: dict) -> tuple:
+    return results["pairings"], results["standings"]
+
+
+def test_the_ray_backend_gives_the_local_backends_results(cluster, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "slow.py").write_text(SLOW)
+    extra = {"bots": ["qmix", "random", "slow.py", "minimax"], "games": 40}
+    local = run_tournament(_config(tmp_path, "local", "local", **extra))
+    on_ray = run_tournament(_config(tmp_path, "ray", "ray", **extra))
+    assert on_ray.played == local.played > 0
+    assert _tables(on_ray.results) == _tables(local.results)
+    conn = sqlite3.connect(tmp_path / "ray.sqlite")
+    assert conn.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
+    # resuming on the other backend plays nothing and changes nothing
+    again = run_tournament(_config(tmp_path, "ray", "local", **extra))
+    assert again.played == 0 and _tables(again.results) == _tables(local.results)
+
+
+def test_a_node_removed_mid_tournament_loses_nothing_and_counts_nothing_twice(cluster, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "slow.py").write_text(SLOW)
+    extra = {"bots": ["slow.py", "random"], "games": 150}
+    node = cluster.add_node(num_cpus=2)
+    cluster.wait_for_nodes()
+    removed = []
+
+    def on_played(n: int) -> None:
+        if not removed:  # the first batch is in: take the second node away while it plays
+            cluster.remove_node(node, allow_graceful=False)
+            removed.append(n)
+
+    on_ray = run_tournament(_config(tmp_path, "faulty", "ray", **extra), on_played=on_played)
+    assert removed
+    local = run_tournament(_config(tmp_path, "clean", "local", **extra))
+    assert _tables(on_ray.results) == _tables(local.results)
+    conn = sqlite3.connect(tmp_path / "faulty.sqlite")
+    assert conn.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
+    assert conn.execute("SELECT count(*), count(DISTINCT blind || '|' || sighted || '|' || game_index) FROM games"
+                        ).fetchone() == (600, 600)  # four pairings (self-play included) of 150
+
+
+def test_a_bot_file_missing_on_a_node_is_named():
+    with pytest.raises(MissingBotFile, match="must exist at the same path on every node"):
+        _play("/nowhere/bot.py", "random", [0], [1], config_mod.TournamentConfig().game, None, ["/nowhere/bot.py"],
+              os.getcwd())
+
+
+def test_the_backend_is_a_config_key_and_an_address_needs_it(tmp_path):
+    path = tmp_path / "t.toml"
+    path.write_text('bots = ["qmix", "random"]\nbackend = "ray"\naddress = "auto"\n')
+    cfg = config_mod.load(str(path), {})
+    assert (cfg.backend, cfg.address) == ("ray", "auto")
+    path.write_text('backend = "spark"\n')
+    with pytest.raises(config_mod.ConfigError, match="'backend' must be one of local, ray, got 'spark'"):
+        config_mod.load(str(path), {})
+    with pytest.raises(config_mod.ConfigError, match="an address is for the ray backend"):
+        config_mod.load(None, {"address": "auto"})
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_an_unreachable_address_is_one_line_and_exit_2(tmp_path):
+    port = _free_port()  # nothing listens there
+    proc = rbt("tournament", "--backend", "ray", "--address", f"127.0.0.1:{port}", "--games", "2", cwd=tmp_path,
+               timeout=60, check=False)
+    assert proc.returncode == 2
+    assert proc.stderr.strip().splitlines() == [
+        f"rbt tournament: error: cannot reach the Ray cluster at 127.0.0.1:{port}: Connection refused"]
+    assert not (tmp_path / "results").exists() or not any((tmp_path / "results").glob("*/results.json"))
+
+
+def test_a_missing_extra_says_which_pip_line_adds_it(monkeypatch):
+    monkeypatch.setitem(sys.modules, "ray", None)
+    with pytest.raises(RayError, match=r'the ray backend needs Ray: pip install -e "\.\[ray\]"'):
+        RaySession(None, 1)
+
+
+def _processes_with(text: str) -> list[int]:
+    found = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit() and int(entry.name) != os.getpid():
+            try:
+                if text.encode() in (entry / "cmdline").read_bytes():
+                    found.append(int(entry.name))
+            except OSError:
+                pass
+    return found
+
+
+@pytest.mark.slow
+def test_ctrl_c_exits_130_leaves_no_ray_process_and_resume_completes(tmp_path):
+    (tmp_path / "gate.py").write_text(GATE)
+    fifo = tmp_path / "gate.fifo"
+    os.mkfifo(fifo)
+    reader = os.open(fifo, os.O_RDONLY | os.O_NONBLOCK)
+    ray_dir = tempfile.mkdtemp(prefix="rbt-ray-", dir="/tmp")  # short: Ray's sockets live under it
+    env = {**os.environ, "RBT_TEST_GATE": str(fifo), "RBT_TEST_GATE_AFTER": "50", "RAY_TMPDIR": ray_dir}
+    args = ["tournament", "--bots", "gate.py,random", "--games", "100", "--seed", "7", "--jobs", "2",
+            "--db", "stopped.sqlite", "--out", "stopped"]
+    proc = subprocess.Popen([*RBT, *args, "--backend", "ray"], cwd=tmp_path, env=env, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    ready, _, _ = select.select([reader], [], [], 180)  # a bot in a Ray worker writes its pid, then waits
+    assert ready, "no game reached the gate"
+    ray_processes = _processes_with(ray_dir)
+    assert ray_processes, "the Ray instance runs no process under its temporary directory"
+    watches = [os.pidfd_open(pid) for pid in ray_processes if Path(f"/proc/{pid}").exists()]
+    os.killpg(proc.pid, signal.SIGINT)  # Ctrl-C reaches the foreground process group
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130 and "rbt tournament: interrupted" in err, err
+    for watch in watches:  # a pidfd reads ready once its process has ended
+        gone, _, _ = select.select([watch], [], [], 60)
+        assert gone, "a Ray process this command started outlived it"
+        os.close(watch)
+    os.close(reader)
+    rbt(*args, "--backend", "local", cwd=tmp_path)  # resume
+    rbt(*args[:-4], "--db", "clean.sqlite", "--out", "clean", cwd=tmp_path)
+    assert json.loads((tmp_path / "stopped/results.json").read_text())["standings"] == \
+        json.loads((tmp_path / "clean/results.json").read_text())["standings"]
