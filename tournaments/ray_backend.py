@@ -27,7 +27,7 @@ import math
 import os
 import socket
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from typing import Any
 
 from rbt_arena.errors import RBTError
@@ -94,7 +94,7 @@ def _play(blind: str, sighted: str, indices: list[int], seeds: list[int], game: 
     return rows, time.perf_counter() - start
 
 
-def _files(specs: Sequence[str]) -> list[str]:
+def _files(specs: Iterable[str]) -> list[str]:
     """The bot files the specs name, as absolute paths."""
     from bots.loading import _split
 
