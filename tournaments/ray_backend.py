@@ -1,6 +1,6 @@
 """Play a tournament's missing games on a Ray cluster (``rbt tournament --backend ray``).
 
-    >>> session = RaySession(address=None, cpus=2)   # doctest: +SKIP  (a local Ray instance)
+    >>> session = RaySession(address=None, cpus=2)  # a local Ray instance  # doctest: +SKIP
     >>> session.run(pending, game, referee, on_done, store="results/x.sqlite")  # doctest: +SKIP
 
 The games are the local backend's: a game's result depends only on its seed, so results.json is
