@@ -18,6 +18,7 @@ from rbt_arena.evaluation import evaluate  # noqa: E402
 from rbt_arena.game import Game, Seat  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
+pytestmark = pytest.mark.xdist_group("rl")  # one worker trains the model they share
 
 
 @pytest.fixture(scope="module")
