@@ -27,12 +27,17 @@ from tournaments.tournament import run_tournament  # noqa: E402
 pytestmark = pytest.mark.xdist_group("ray")  # one worker runs them all, on one cluster
 
 SLOW = '''
-import time
+import os, time
 from bots import RandomBot
 
 
 class Slow(RandomBot):
-    """``random`` that thinks for 2 ms a move (a busy wait: it costs CPU, as a search would)."""
+    """``random`` that thinks for 2 ms a move (a busy wait: it costs CPU, as a search would).
+    Each one made says so in made.log, in the tournament's directory."""
+
+    def __init__(self):
+        with open("made.log", "a") as log:
+            log.write(f"{os.getpid()}\\n")
 
     def act(self, observation, info):
         end = time.perf_counter() + 0.002
@@ -68,8 +73,13 @@ def test_the_ray_backend_gives_the_local_backends_results(cluster, tmp_path, mon
     (tmp_path / "slow.py").write_text(SLOW)
     extra = {"bots": ["qmix", "random", "slow.py", "minimax"], "games": 40}
     local = run_tournament(_config(tmp_path, "local", "local", **extra))
+    (tmp_path / "made.log").unlink()
     on_ray = run_tournament(_config(tmp_path, "ray", "ray", **extra))
     assert on_ray.played == local.played > 0
+    # made once per process that plays it (each Ray worker's isolated bot, per seat), not per
+    # task: 480 of its games went out in many more tasks than that
+    made = (tmp_path / "made.log").read_text().split()
+    assert len(made) == len(set(made)) <= 1 + 2 * 2 * 3
     assert _tables(on_ray.results) == _tables(local.results)
     conn = sqlite3.connect(tmp_path / "ray.sqlite")
     assert conn.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
