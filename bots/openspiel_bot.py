@@ -12,7 +12,7 @@ bot is seeded from the bot's own stream of each game, so games replay. For anoth
 bot, subclass :class:`OpenSpielBot` and override :meth:`OpenSpielBot.make_bot`.
 
 This uses OpenSpiel's Python ISMCTSBot: in open_spiel 2.0.2 the C++ ``pyspiel.ISMCTSBot``
-crashes on a Python game. Needs ``pip install -e ".[openspiel]"``.
+crashes on any Python game's state (OpenSpiel's own ``python_kuhn_poker`` too). Needs ``pip install -e ".[openspiel]"``.
 """
 
 from __future__ import annotations
