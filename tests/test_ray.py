@@ -47,6 +47,35 @@ class Slow(RandomBot):
 '''
 
 
+FAULTY = '''
+import os
+from bots import RandomBot
+
+
+class Faulty(RandomBot):
+    """``random`` that raises in about one game in ten (the same games wherever they are played)."""
+
+    def act(self, observation, info):
+        if self.rng.random() < 0.03:
+            raise RuntimeError("deliberate failure")
+        return super().act(observation, info)
+
+
+class Killer(RandomBot):
+    """``random`` that ends its own process in the games whose seed is divisible by 7 (only
+    its first move there), as a crashing extension would."""
+
+    def reset(self, seat, rng, game):
+        super().reset(seat, rng, game)
+        self.doomed = int(rng.integers(7)) == 0
+
+    def act(self, observation, info):
+        if self.doomed:
+            os._exit(3)
+        return super().act(observation, info)
+'''
+
+
 @pytest.fixture(scope="module")
 def cluster():
     """A local Ray cluster of one head node with 2 CPUs, shared by this module's tests."""
@@ -71,7 +100,8 @@ def _tables(results: dict) -> tuple:
 def test_the_ray_backend_gives_the_local_backends_results(cluster, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "slow.py").write_text(SLOW)
-    extra = {"bots": ["qmix", "random", "slow.py", "minimax"], "games": 40}
+    (tmp_path / "faulty.py").write_text(FAULTY)
+    extra = {"bots": ["qmix", "random", "slow.py", "faulty.py:Faulty"], "games": 40}
     local = run_tournament(_config(tmp_path, "local", "local", **extra))
     (tmp_path / "made.log").unlink()
     on_ray = run_tournament(_config(tmp_path, "ray", "ray", **extra))
@@ -80,6 +110,8 @@ def test_the_ray_backend_gives_the_local_backends_results(cluster, tmp_path, mon
     # task: 480 of its games went out in many more tasks than that
     made = (tmp_path / "made.log").read_text().split()
     assert len(made) == len(set(made)) <= 1 + 2 * 2 * 3
+    forfeits = sum(p["forfeits"] for p in on_ray.results["pairings"])
+    assert forfeits > 0  # the faulty bot's, game by game the local backend's
     assert _tables(on_ray.results) == _tables(local.results)
     conn = sqlite3.connect(tmp_path / "ray.sqlite")
     assert conn.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
@@ -109,6 +141,17 @@ def test_a_node_removed_mid_tournament_loses_nothing_and_counts_nothing_twice(cl
     assert conn.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
     assert conn.execute("SELECT count(*), count(DISTINCT blind || '|' || sighted || '|' || game_index) FROM games"
                         ).fetchone() == (600, 600)  # four pairings (self-play included) of 150
+
+
+@pytest.mark.slow
+def test_a_bot_that_kills_its_ray_worker_forfeits_those_games_only(cluster, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "faulty.py").write_text(FAULTY)
+    extra = {"bots": ["faulty.py:Killer", "random"], "games": 12, "isolate": "none"}  # in the worker itself
+    on_ray = run_tournament(_config(tmp_path, "killed", "ray", **extra))
+    local = run_tournament(_config(tmp_path, "local", "local", **extra))
+    assert _tables(on_ray.results) == _tables(local.results)
+    assert sum(p["forfeits"] for p in on_ray.results["pairings"]) > 0
 
 
 def test_a_bot_file_missing_on_a_node_is_named():
