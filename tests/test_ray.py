@@ -14,6 +14,8 @@ import tempfile
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 ray = pytest.importorskip("ray")
 
@@ -21,7 +23,16 @@ from ray.cluster_utils import Cluster  # noqa: E402
 
 from tests.test_tournament import GATE, RBT, rbt  # noqa: E402
 from tournaments import config as config_mod  # noqa: E402
-from tournaments.ray_backend import MissingBotFile, RayError, RaySession, _play  # noqa: E402
+from tournaments.ray_backend import (  # noqa: E402
+    FLOOR,
+    MAX_GAMES,
+    TARGET,
+    MissingBotFile,
+    RayError,
+    RaySession,
+    _play,
+    task_size,
+)
 from tournaments.tournament import run_tournament  # noqa: E402
 
 pytestmark = pytest.mark.xdist_group("ray")  # one worker runs them all, on one cluster
@@ -152,6 +163,16 @@ def test_a_bot_that_kills_its_ray_worker_forfeits_those_games_only(cluster, tmp_
     local = run_tournament(_config(tmp_path, "local", "local", **extra))
     assert _tables(on_ray.results) == _tables(local.results)
     assert sum(p["forfeits"] for p in on_ray.results["pairings"]) > 0
+
+
+@settings(max_examples=300, deadline=None)
+@given(per_game=st.floats(1e-7, 30.0), left=st.integers(1, 10**9), cpus=st.integers(1, 512))
+def test_tasks_hold_at_least_ten_milliseconds_of_play_and_keep_every_cpu_busy(per_game, left, cpus):
+    n = task_size(per_game, left, cpus)
+    assert 1 <= n <= MAX_GAMES
+    assert n * per_game >= FLOOR or n == MAX_GAMES  # never a task too short to pay for itself
+    assert n * per_game < TARGET + per_game  # no longer than aimed at
+    assert n <= max(-(-left // (2 * cpus)), -(-FLOOR // per_game))  # the end is shared out
 
 
 def test_a_bot_file_missing_on_a_node_is_named():

@@ -94,6 +94,20 @@ def _play(blind: str, sighted: str, indices: list[int], seeds: list[int], game: 
     return rows, time.perf_counter() - start
 
 
+def task_size(per_game: float, games_left: int, cpus: int) -> int:
+    """Games in the next task of a pairing whose games cost ``per_game`` seconds, with
+    ``games_left`` games of the tournament not yet sent to ``cpus`` CPUs: about :data:`TARGET`
+    seconds of play, fewer toward the end (two tasks per CPU of what is left, so all stay busy),
+    never under :data:`FLOOR` seconds' worth, and from 1 to :data:`MAX_GAMES` games.
+
+        >>> task_size(0.001, 100_000, 2), task_size(0.001, 100, 2), task_size(1.0, 100, 2)
+        (200, 25, 1)
+    """
+    per_game = max(per_game, 1e-9)
+    n = min(math.ceil(TARGET / per_game), math.ceil(games_left / (2 * cpus)))
+    return max(1, min(MAX_GAMES, max(n, math.ceil(FLOOR / per_game))))
+
+
 def _files(specs: Iterable[str]) -> list[str]:
     """The bot files the specs name, as absolute paths."""
     from bots.loading import _split
@@ -155,11 +169,7 @@ class RaySession:
 
         def size(games: Games) -> int:
             per_game = cost.get((games.blind, games.sighted))
-            if per_game is None:
-                return FIRST
-            balanced = math.ceil(sum(len(g) for g in queue) / (2 * self.cpus))  # all CPUs busy to the end
-            n = min(math.ceil(TARGET / max(per_game, 1e-9)), balanced)
-            return max(1, min(MAX_GAMES, max(n, math.ceil(FLOOR / max(per_game, 1e-9)))))
+            return FIRST if per_game is None else task_size(per_game, sum(len(g) for g in queue), self.cpus)
 
         measuring: set[tuple[str, str]] = set()  # pairings whose first task is out
 
@@ -207,4 +217,4 @@ class RaySession:
                     pass
 
 
-__all__ = ["FIRST", "FLOOR", "INSTALL", "TARGET", "RayError", "RaySession"]
+__all__ = ["FIRST", "FLOOR", "INSTALL", "TARGET", "RayError", "RaySession", "task_size"]
