@@ -26,8 +26,10 @@ from __future__ import annotations
 import math
 import os
 import socket
+import sys
 import time
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from contextlib import contextmanager
 from typing import Any
 
 from rbt_arena.errors import RBTError
@@ -120,6 +122,20 @@ def _files(specs: Iterable[str]) -> list[str]:
     return found
 
 
+@contextmanager
+def _quiet_stderr() -> Iterator[None]:
+    """Send what this process writes to file descriptor 2 (Ray's C++ logging too) nowhere."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with open(os.devnull, "w") as sink:
+        os.dup2(sink.fileno(), 2)
+        try:
+            yield
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+
+
 class RaySession:
     """A connection to Ray for one tournament: a local instance of ``cpus`` CPUs (``address``
     None), or the cluster at ``address`` (``auto`` or ``HOST:PORT``). If Ray is already
@@ -131,15 +147,15 @@ class RaySession:
         if self.owned:
             if address not in (None, "auto"):
                 _reachable(address)
-            if address is not None:  # fail in seconds, in one line, where something else listens
+            if address is not None:  # fail in seconds where something else listens at the address
                 os.environ.setdefault("RAY_gcs_server_port_wait_time_s", str(int(CONNECT_TIMEOUT)))
-                os.environ.setdefault("RAY_BACKEND_LOG_LEVEL", "error")
             try:
-                if address is None:
-                    ray.init(num_cpus=cpus or os.cpu_count() or 1, include_dashboard=False, log_to_driver=False,
-                             logging_level="ERROR")
-                else:
-                    ray.init(address=address, log_to_driver=False, logging_level="ERROR")
+                with _quiet_stderr():  # Ray's own start-up and retry lines: ours is the one line
+                    if address is None:
+                        ray.init(num_cpus=cpus or os.cpu_count() or 1, include_dashboard=False, log_to_driver=False,
+                                 logging_level="ERROR")
+                    else:
+                        ray.init(address=address, log_to_driver=False, logging_level="ERROR")
             except (ConnectionError, RuntimeError, ValueError) as exc:
                 raise RayError(f"cannot join the Ray cluster at {address}: {exc}") from None
         self.cpus = max(1, int(ray.cluster_resources().get("CPU", 1)))
