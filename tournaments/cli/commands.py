@@ -121,8 +121,8 @@ def _tournament(args: argparse.Namespace) -> int:
     state: dict[str, Any] = {}
 
     def on_start(stored: int, to_play: int, jobs: int) -> None:
-        err.print(f"store {cfg.db_path}: {stored} of {stored + to_play} games stored, "
-                  f"{to_play} to play with {jobs} worker(s)")
+        who = f"with {jobs} worker(s)" if cfg.backend == "local" else f"on {jobs} Ray CPU(s)"
+        err.print(f"store {cfg.db_path}: {stored} of {stored + to_play} games stored, {to_play} to play {who}")
         if to_play:
             progress.start()
             state.update(bar=progress.add_task("games", total=to_play, rate=""), start=time.perf_counter(), done=0)
