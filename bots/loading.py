@@ -212,6 +212,16 @@ def check_spec(spec: str) -> None:
                        "or package.module:Class, or path/to/file.py[:Class]")
 
 
+def bot_file(spec: str) -> str | None:
+    """The bot file a spec names (``my_bot.py:Cls:k=v`` names ``my_bot.py``), or None.
+
+        >>> bot_file("my_bot.py:Cls:k=v"), bot_file("qmix")
+        ('my_bot.py', None)
+    """
+    path = _split(spec.strip())[0].partition(":")[0]
+    return path if path.endswith(".py") else None
+
+
 def is_builtin(spec: str) -> bool:
     """Whether ``spec`` names a built-in bot (``qmix:q=minimax`` is; ``my_bot.py`` is not)."""
     return _split(spec.strip())[0] in BUILTIN

@@ -97,8 +97,8 @@ class OpenSpielBot(Bot):
             other = game.mark(Seat.BLIND)
             known = set(self.moves)
             self.moves += [c for c, ch in enumerate(board) if ch == other and c not in known]  # one new mark at most
-            moves, windows = draw_windows(game, self.moves, sum(1 for i in range(len(self.moves))
-                                                                if (i % 2 == 0) == game.blind_first), draw)
+            blind_moves = len(self.moves[0 if game.blind_first else 1::2])  # each came after its window
+            moves, windows = draw_windows(game, self.moves, blind_moves, draw)
         return self.os_game.replay(moves, windows)
 
     def act(self, observation: dict, info: dict) -> int:

@@ -211,6 +211,8 @@ class Game:
     placements: tuple[tuple[int, ...], ...] = field(init=False, repr=False, compare=False)
     """Every placement of the window, each as a sorted tuple of cells, in drawing order."""
     placement_masks: tuple[int, ...] = field(init=False, repr=False, compare=False)
+    placement_numbers: dict[tuple[int, ...], int] = field(init=False, repr=False, compare=False)
+    """The number of each placement's cells (the first, where rotation repeats one)."""
     """The mask of each placement."""
     seat_marks: tuple[str, str] = field(init=False, repr=False, compare=False)
     """The blind seat's mark and the sighted seat's: ``("X", "O")`` when the blind seat moves first."""
@@ -239,6 +241,7 @@ class Game:
         places = _placements(self.rows, self.cols, window, self.rotate)
         object.__setattr__(self, "placements", places)
         object.__setattr__(self, "placement_masks", tuple(mask_of(p) for p in places))
+        object.__setattr__(self, "placement_numbers", {cells: i for i, cells in reversed(list(enumerate(places)))})
         object.__setattr__(self, "seat_marks", ("X", "O") if self.blind_first else ("O", "X"))
 
     # --- text forms ----------------------------------------------------------------------
@@ -635,7 +638,7 @@ def replay(game: Game, moves: Sequence[int], windows: Sequence[Sequence[int]]) -
 
 def _steps(state: State, tokens: Iterable[str]) -> Iterator[None]:
     """Apply history tokens to ``state`` one by one (see :meth:`State.to_text`)."""
-    index = {cells: i for i, cells in reversed(list(enumerate(state.game.placements)))}
+    index = state.game.placement_numbers
     for token in tokens:
         if token.startswith("w"):
             cells = () if token == "w-" else tuple(_cell(t, token) for t in token[1:].split(","))

@@ -43,9 +43,14 @@ import pyspiel
 from rbt_arena.belief import History, advance, initial, tracker
 from rbt_arena.game import Game, Seat
 from rbt_arena.observation import blind_observation, blind_turns, sighted_observation
-from rbt_arena.positions import INDEX, POSITIONS
+from rbt_arena.positions import CHILD, GOES_ON, POSITIONS, RESULT
 
 BLIND, SIGHTED = 0, 1
+
+
+def _seat(player: int) -> Seat:
+    return Seat.BLIND if player == BLIND else Seat.SIGHTED
+
 DEFAULTS = {"window": "2x2", "rotate": False, "blind_first": True}
 
 _GAME_TYPE = pyspiel.GameType(
@@ -90,7 +95,7 @@ class RBTGame(pyspiel.Game):
         (as :meth:`rbt_arena.game.State.replay`), reached by applying OpenSpiel actions, so that
         its ``history()`` is the true one."""
         state = self.new_initial_state()
-        index = {cells: i for i, cells in reversed(list(enumerate(self.rbt.placements)))}
+        index = self.rbt.placement_numbers
         pending_moves, pending_windows = iter(moves), iter(windows)
         while not state.is_terminal():
             if state.is_chance_node():
@@ -131,8 +136,7 @@ class RBTState(pyspiel.State):
         return BLIND if state.to_move is Seat.BLIND else SIGHTED
 
     def _legal_actions(self, player: int) -> list[int]:
-        seat = Seat.BLIND if player == BLIND else Seat.SIGHTED
-        return self.rbt.geometry.cells_of(self.state.allowed(seat))
+        return self.rbt.geometry.cells_of(self.state.allowed(_seat(player)))
 
     def chance_outcomes(self) -> list[tuple[int, float]]:
         return self.state.chance_outcomes()
@@ -146,7 +150,7 @@ class RBTState(pyspiel.State):
     def _action_to_string(self, player: int, action: int) -> str:
         if player == pyspiel.PlayerId.CHANCE:
             return "window " + ",".join(map(str, self.rbt.placements[action]))
-        mark = self.rbt.mark(Seat.BLIND if player == BLIND else Seat.SIGHTED)
+        mark = self.rbt.mark(_seat(player))
         return f"{mark.lower()}({action // self.rbt.cols},{action % self.rbt.cols})"
 
     def is_terminal(self) -> bool:
@@ -199,14 +203,9 @@ def board_belief(game: Game, history: History, sighted_to_move: bool) -> tuple[l
         return belief.states.tolist(), belief.probs.tolist()
     before = tracker("uniform", game.blind_first).belief(history[:-1])
     action = history[-1]
-    if sighted_to_move:  # the blind move is made, the reply is not: the move was legal
-        states, probs = [], []
-        for s, p in zip(before.states.tolist(), before.probs.tolist()):
-            x, o = POSITIONS[s]
-            if not (x | o) >> action & 1:
-                states.append(INDEX[(x | 1 << action, o) if game.blind_first else (x, o | 1 << action)])
-                probs.append(p)
-        return states, probs
+    if sighted_to_move:  # the blind move is made and the game goes on; the reply is not made
+        goes_on = RESULT[before.states, action] == GOES_ON
+        return CHILD[before.states[goes_on], action].tolist(), before.probs[goes_on].tolist()
     after = advance(before, action)  # and the reply, which did not end the game
     return after.states.tolist(), after.probs.tolist()
 

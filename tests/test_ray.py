@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-import json
 import os
 import select
 import signal
 import socket
 import sqlite3
-import subprocess
 import sys
 import tempfile
 from pathlib import Path
@@ -21,7 +19,7 @@ ray = pytest.importorskip("ray")
 
 from ray.cluster_utils import Cluster  # noqa: E402
 
-from tests.test_tournament import GATE, RBT, rbt  # noqa: E402
+from tests.test_tournament import _clean_run, _start_gated, rbt  # noqa: E402
 from tournaments import config as config_mod  # noqa: E402
 from tournaments.ray_backend import (  # noqa: E402
     FLOOR,
@@ -229,31 +227,18 @@ def _processes_with(text: str) -> list[int]:
 
 @pytest.mark.slow
 def test_ctrl_c_exits_130_leaves_no_ray_process_and_resume_completes(tmp_path):
-    (tmp_path / "gate.py").write_text(GATE)
-    fifo = tmp_path / "gate.fifo"
-    os.mkfifo(fifo)
-    reader = os.open(fifo, os.O_RDONLY | os.O_NONBLOCK)
     ray_dir = tempfile.mkdtemp(prefix="rbt-ray-", dir="/tmp")  # short: Ray's sockets live under it
-    env = {**os.environ, "RBT_TEST_GATE": str(fifo), "RBT_TEST_GATE_AFTER": "50", "RAY_TMPDIR": ray_dir}
-    args = ["tournament", "--bots", "gate.py,random", "--games", "100", "--seed", "7", "--jobs", "2",
-            "--db", "stopped.sqlite", "--out", "stopped"]
-    proc = subprocess.Popen([*RBT, *args, "--backend", "ray"], cwd=tmp_path, env=env, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.PIPE, text=True, start_new_session=True,
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    ready, _, _ = select.select([reader], [], [], 180)  # a bot in a Ray worker writes its pid, then waits
-    assert ready, "no game reached the gate"
+    proc, group = _start_gated(tmp_path, 50, "stopped", ("--backend", "ray"), {"RAY_TMPDIR": ray_dir})
     ray_processes = _processes_with(ray_dir)
     assert ray_processes, "the Ray instance runs no process under its temporary directory"
     watches = [os.pidfd_open(pid) for pid in ray_processes if Path(f"/proc/{pid}").exists()]
-    os.killpg(proc.pid, signal.SIGINT)  # Ctrl-C reaches the foreground process group
+    os.killpg(group, signal.SIGINT)  # Ctrl-C reaches the foreground process group
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130 and "rbt tournament: interrupted" in err, err
     for watch in watches:  # a pidfd reads ready once its process has ended
         gone, _, _ = select.select([watch], [], [], 60)
         assert gone, "a Ray process this command started outlived it"
         os.close(watch)
-    os.close(reader)
-    rbt(*args, "--backend", "local", cwd=tmp_path)  # resume
-    rbt(*args[:-4], "--db", "clean.sqlite", "--out", "clean", cwd=tmp_path)
-    assert json.loads((tmp_path / "stopped/results.json").read_text())["standings"] == \
-        json.loads((tmp_path / "clean/results.json").read_text())["standings"]
+    rbt("tournament", "--bots", "gate.py,random", "--games", "400", "--seed", "7", "--jobs", "2",
+        "--db", "stopped.sqlite", "--out", "stopped", cwd=tmp_path)  # resumed on the local backend
+    assert (tmp_path / "stopped/results.json").read_text() == _clean_run(tmp_path)

@@ -124,19 +124,21 @@ class Gate(RandomBot):
 """
 
 
-def _start_gated(tmp_path: Path, after: int, name: str) -> tuple[subprocess.Popen, int]:
-    """``rbt tournament`` of the gate bot and random, stopped (for good) in each worker at its
-    ``after``-th gate move; returns once a worker says it has stopped there."""
+def _start_gated(tmp_path: Path, after: int, name: str, extra: tuple[str, ...] = (),
+                 env: dict[str, str] | None = None) -> tuple[subprocess.Popen, int]:
+    """``rbt tournament`` of the gate bot and random (``extra`` flags added, ``env`` variables
+    set), stopped (for good) in each worker at its ``after``-th gate move; returns once a worker
+    says it has stopped there."""
     (tmp_path / "gate.py").write_text(GATE)
     fifo = tmp_path / f"{name}.fifo"
     os.mkfifo(fifo)
     reader = os.open(fifo, os.O_RDONLY | os.O_NONBLOCK)
-    env = {**os.environ, "RBT_TEST_GATE": str(fifo), "RBT_TEST_GATE_AFTER": str(after)}
+    env = {**os.environ, **(env or {}), "RBT_TEST_GATE": str(fifo), "RBT_TEST_GATE_AFTER": str(after)}
     proc = subprocess.Popen([*RBT, "tournament", "--bots", "gate.py,random", "--games", "400", "--seed", "7",
-                             "--jobs", "2", "--db", f"{name}.sqlite", "--out", name], cwd=tmp_path, env=env,
+                             "--jobs", "2", "--db", f"{name}.sqlite", "--out", name, *extra], cwd=tmp_path, env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True,
                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    ready, _, _ = select.select([reader], [], [], 120)  # a worker writes its pid, then waits
+    ready, _, _ = select.select([reader], [], [], 180)  # a worker writes its pid, then waits
     assert ready, "no worker reached the gate"
     os.close(reader)
     return proc, int(proc.pid)

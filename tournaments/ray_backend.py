@@ -32,6 +32,7 @@ from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from typing import Any
 
+from bots.loading import bot_file
 from rbt_arena.errors import RBTError
 from rbt_arena.game import Game
 from tournaments import runner
@@ -112,14 +113,7 @@ def task_size(per_game: float, games_left: int, cpus: int) -> int:
 
 def _files(specs: Iterable[str]) -> list[str]:
     """The bot files the specs name, as absolute paths."""
-    from bots.loading import _split
-
-    found = []
-    for spec in specs:
-        path = _split(spec.strip())[0].partition(":")[0]
-        if path.endswith(".py"):
-            found.append(os.path.abspath(path))
-    return found
+    return [os.path.abspath(path) for path in map(bot_file, specs) if path is not None]
 
 
 @contextmanager
@@ -221,10 +215,10 @@ class RaySession:
                     if not alone:
                         singles += chunk
                         continue
-                    rows, seconds = [runner._probe(chunk[0], game, referee)], FLOOR
+                    rows, seconds = [runner.probe(chunk[0], game, referee)], FLOOR
                 cost[key] = seconds / len(chunk)
                 measuring.discard(key)
-                on_done(runner._stored(store, rows))
+                on_done(runner.store_rows(store, rows))
         finally:
             for ref in running:
                 try:

@@ -98,13 +98,13 @@ def play_chunk(chunk: Sequence[GameTask], game: Game, referee: Referee, store: s
         rows: list[dict[str, Any]] = []
         for _, group in groupby(chunk, key=attrgetter("blind", "sighted")):
             rows += _play_pairing(list(group), game, referee)
-        return _stored(store, rows)
+        return store_rows(store, rows)
 
 
 _CONNECTIONS: dict[tuple[int, str], Any] = {}
 
 
-def _stored(path: str | None, rows: list[dict[str, Any]]) -> list[Any]:
+def store_rows(path: str | None, rows: list[dict[str, Any]]) -> list[Any]:
     """``rows`` as they are without a store; else added to the store at ``path`` (on this
     process's own connection), and their keys."""
     if path is None:
@@ -156,7 +156,7 @@ def _play_pairing(tasks: list[GameTask], game: Game, referee: Referee) -> list[d
     return [_row(task, rec) for task, rec in zip(tasks, records)]
 
 
-def _probe(task: GameTask, game: Game, referee: Referee) -> dict[str, Any]:
+def probe(task: GameTask, game: Game, referee: Referee) -> dict[str, Any]:
     """Replay a game that crashes its worker in a child process, to blame the right seat."""
     payload = json.dumps({"task": asdict(task), "game": game.to_dict(), "referee": _plain(referee)})
     proc = subprocess.run([sys.executable, "-m", "tournaments.probe"], input=payload,
@@ -455,7 +455,7 @@ def _lost(w: _Worker, work: _Work, crashes: dict[GameTask, int], game: Game, ref
         for task in reversed(chunk):
             crashes[task] = crashes.get(task, 0) + 1
             if crashes[task] > MAX_CRASHES:
-                on_done(_stored(store, [_probe(task, game, referee)]))
+                on_done(store_rows(store, [probe(task, game, referee)]))
             else:
                 work.put_back([task], alone=True)
     _wait_for([w.stop()])
