@@ -5,9 +5,12 @@ From a belief β the optimal value is
     V(β) = max_a  Σ_s β(s) [immediate outcome of a in s]
                  + Σ_(window, contents) P(window, contents | β, a) · V(β')
 
-with the sighted seat playing the opponent model. The belief is a sufficient statistic, so the
-solver memoises on the interned belief nodes of :class:`rbt_arena.belief.Tracker`. The game is
-finite (at most five blind turns), so the recursion is the exact solution.
+with the sighted seat playing the opponent model. The game is finite (at most five blind turns),
+so this is the exact solution. The solver computes it for every reachable belief at once, one
+blind turn at a time with whole-array operations (:mod:`rbt_arena.layers`), and keeps the action
+values per belief up to the board's symmetries. A belief met later (a tracker node in play) is
+looked up by its canonical key; one not in the table is solved by memoised recursion on the
+interned belief nodes of :class:`rbt_arena.belief.Tracker`, the reference implementation.
 
     >>> round(Solver(Game(window=(3, 2))).value(), 4)
     0.9831
@@ -19,7 +22,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from rbt_arena.belief import Tracker, permuted
+from rbt_arena import layers
+from rbt_arena.belief import Tracker
 from rbt_arena.game import Game
 from rbt_arena.opponents import canonical, invariant, policy_table
 from rbt_arena.positions import CHILD, GOES_ON, ILLEGAL, RESULT, WINS, window_symmetries
@@ -40,15 +44,15 @@ class Solver:
         self.q: dict[int, np.ndarray] = {}  # per tracker node
         # Per belief *up to symmetry*: the game, the window placements and the opponent models
         # are invariant under these board symmetries, so a belief and its images share values.
-        self.symmetries = [g for g in window_symmetries(game) if invariant(self.opponent_model, g)]
+        self.symmetries = tuple(g for g in window_symmetries(game) if invariant(self.opponent_model, g))
         self.canonical_q: dict[tuple[bytes, bytes], np.ndarray] = {}
         self.loaded = False
         self.on_node = on_node
 
     def _canonical(self, node: int) -> tuple[tuple[bytes, bytes], np.ndarray]:
-        """The belief's canonical fingerprint and the cell map into its canonical frame."""
+        """The belief's canonical key and the cell map into its canonical frame."""
         belief = self.tracker.beliefs[node]
-        key, g = min(((permuted(belief, g).fingerprint, g) for g in self.symmetries), key=lambda kg: kg[0])
+        key, g = layers.key_of(belief.states, belief.probs, self.symmetries)
         return key, np.array(g)
 
     def values(self, node: int) -> np.ndarray:
@@ -79,27 +83,41 @@ class Solver:
     @property
     def cache_meta(self) -> str:
         g = self.game
-        return f"optimal v2 window={g.window} rotate={g.rotate} model={self.opponent_model} blind_first={g.blind_first}"
+        return f"optimal v3 window={g.window} rotate={g.rotate} model={self.opponent_model} blind_first={g.blind_first}"
 
     def table(self) -> dict[str, np.ndarray]:
-        """Every solved canonical belief and its action values, as arrays."""
+        """Every solved canonical belief and its action values, as arrays (probabilities rounded
+        to 12 decimals, as integers: see :func:`rbt_arena.layers.canonical_key`)."""
         keys = sorted(self.canonical_q)
         states = [np.frombuffer(k[0], dtype=np.int32) for k in keys]
-        probs = [np.frombuffer(k[1], dtype=np.float64) for k in keys]
+        rounded = [np.frombuffer(k[1], dtype=np.int64) for k in keys]
         return {
             "offsets": np.concatenate([[0], np.cumsum([len(s) for s in states])]).astype(np.int64),
             "states": np.concatenate(states).astype(np.int32),
-            "probs": np.concatenate(probs),
+            "rounded": np.concatenate(rounded).astype(np.int64),
             "q": np.array([self.canonical_q[k] for k in keys]),
         }
 
     def preload(self, arrays: dict[str, np.ndarray]) -> None:
         """Take action values solved earlier (see :meth:`table`)."""
-        off, states, probs = arrays["offsets"], arrays["states"], arrays["probs"]
+        off, states, rounded = arrays["offsets"], arrays["states"], arrays["rounded"]
         for i, q in enumerate(arrays["q"]):
             lo, hi = off[i], off[i + 1]
-            self.canonical_q[(states[lo:hi].tobytes(), probs[lo:hi].tobytes())] = q
+            self.canonical_q[(states[lo:hi].tobytes(), rounded[lo:hi].tobytes())] = q
         self.loaded = True
+
+    def solve_layers(self) -> None:
+        """Solve every reachable belief at once, layer by layer (:mod:`rbt_arena.layers`)."""
+        built = layers.build(self.game, self.opponent_model, self.symmetries)
+        for step, q in zip(built.steps, built.values()):
+            beliefs = step.beliefs
+            off, states = beliefs.offsets.tolist(), beliefs.states
+            rounded = np.rint(beliefs.probs * layers.SCALE).astype(np.int64)
+            for i, row in enumerate(q):
+                lo, hi = off[i], off[i + 1]
+                self.canonical_q.setdefault((states[lo:hi].tobytes(), rounded[lo:hi].tobytes()), row)
+            if self.on_node:
+                self.on_node(len(self.canonical_q))
 
     def solve(self, use_cache: bool = True) -> float:
         """Solve every reachable belief (loading or filling the disk cache); the game's value."""
@@ -151,5 +169,13 @@ class Solver:
         return total / len(self.placements)
 
     def value(self) -> float:
-        """The optimal expected return of the whole game for the blind seat."""
+        """The optimal expected return of the whole game for the blind seat (solving every
+        belief first, unless some are known)."""
+        if not self.canonical_q:
+            self.solve_layers()
+        return self._after_window(-1, None)
+
+    def recursive_value(self) -> float:
+        """The value by memoised recursion from the first window, without the layered engine:
+        the reference that :meth:`solve_layers` is tested against (and much slower)."""
         return self._after_window(-1, None)

@@ -1,0 +1,276 @@
+"""Every belief of the blind seat, one turn (layer) at a time, as flat arrays: the exact engine
+behind :class:`rbt_arena.solver.Solver`.
+
+Layer t holds each distinct belief the blind seat can hold before its t-th move, up to the board
+symmetries of the game, in canonical form (see :func:`canonical_key`). :func:`build` expands a
+layer into the next with whole-array operations, for all beliefs and all nine moves at once:
+play the move in every state, spread each state by the opponent model's reply, split by every
+window placement and its contents, normalise, canonicalise and merge equal beliefs. It keeps
+what a backward pass needs: each move's immediate outcome and its children with their
+probabilities.
+
+    >>> from rbt_arena.game import Game
+    >>> [len(step.beliefs) for step in build(Game(window=(3, 2))).steps]
+    [1, 27, 315, 585, 74]
+
+Beliefs are merged by a 64-bit hash of their canonical image and then compared entry by entry,
+so a hash collision cannot merge two different beliefs (the layer is then merged exactly, by
+its entries).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cache
+
+import numpy as np
+
+from rbt_arena.game import Game
+from rbt_arena.opponents import policy_table
+from rbt_arena.positions import (
+    CELLS,
+    CHILD,
+    GOES_ON,
+    ILLEGAL,
+    N_POSITIONS,
+    RESULT,
+    WINDOW_CODE,
+    WINS,
+    position_permutation,
+)
+
+SCALE = 1e12
+"""Probabilities are compared rounded to 12 decimals (``rint(p * SCALE)``), as everywhere."""
+
+
+@dataclass(frozen=True, eq=False)
+class Beliefs:
+    """Beliefs as flat arrays: belief i is ``states[offsets[i]:offsets[i + 1]]`` (sorted) with
+    ``probs`` over the same slice."""
+
+    offsets: np.ndarray
+    states: np.ndarray
+    probs: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.offsets) - 1
+
+    @property
+    def owner(self) -> np.ndarray:
+        """The belief of every entry."""
+        return np.repeat(np.arange(len(self)), np.diff(self.offsets))
+
+
+@dataclass(frozen=True, eq=False)
+class Step:
+    """A layer and its moves: ``immediate[i, a]`` is the expected outcome of move a from belief
+    i that the game ends with before the next window (blind win +1, illegal −1, the sighted
+    reply winning −1); ``playable[i, a]`` says that a is empty in some state. Move a from belief
+    i goes on to belief ``child[k]`` of the next layer with probability ``weight[k]`` where
+    ``source[k] == 9 * i + a`` (sorted)."""
+
+    beliefs: Beliefs
+    immediate: np.ndarray
+    playable: np.ndarray
+    source: np.ndarray
+    child: np.ndarray
+    weight: np.ndarray
+
+
+# --- canonical forms ------------------------------------------------------------------------
+
+
+def _mix(x: np.ndarray) -> np.ndarray:
+    """splitmix64's finaliser: a well-spread 64-bit hash of each entry."""
+    with np.errstate(over="ignore"):
+        z = x.astype(np.uint64) + np.uint64(0x9E3779B97F4A7C15)
+        z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+        z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+        return z ^ (z >> np.uint64(31))
+
+
+@cache
+def permutations(symmetries: tuple[tuple[int, ...], ...]) -> np.ndarray:
+    """``perms[k, s]``: position s with its cells moved by ``symmetries[k]``."""
+    return np.array([position_permutation(g) for g in symmetries], dtype=np.int32)
+
+
+def canonical(beliefs: Beliefs, symmetries: tuple[tuple[int, ...], ...]) -> tuple[Beliefs, np.ndarray, np.ndarray]:
+    """Each belief's canonical image: its image under the symmetry whose image hashes lowest.
+    Returns the images (same order), the index into ``symmetries`` chosen per belief, and the
+    images' hashes. The hash of a belief is the wrapping sum of its entries' hashes, so it does
+    not depend on the order of the entries."""
+    n, owner = len(beliefs), beliefs.owner
+    rounded = np.rint(beliefs.probs * SCALE).astype(np.int64)
+    perms = permutations(symmetries)
+    starts = beliefs.offsets[:-1]
+    hashes = np.empty((len(symmetries), n), dtype=np.uint64)
+    for k in range(len(symmetries)):
+        entry = _mix((perms[k][beliefs.states].astype(np.int64) << 40) | rounded)
+        hashes[k] = np.add.reduceat(entry, starts) if n else entry[:0]
+    chosen = hashes.argmin(axis=0)
+    moved = perms[chosen[owner], beliefs.states]
+    order = np.lexsort((moved, owner))
+    images = Beliefs(beliefs.offsets, moved[order], beliefs.probs[order])
+    return images, chosen, hashes[chosen, np.arange(n)]
+
+
+def merge(beliefs: Beliefs, hashes: np.ndarray) -> tuple[Beliefs, np.ndarray]:
+    """The distinct beliefs among ``beliefs`` (images in canonical form with their ``hashes``),
+    and the index of each belief among them."""
+    _, first, inverse = np.unique(hashes, return_index=True, return_inverse=True)
+    inverse = inverse.reshape(-1)
+    rep = first[inverse]
+    if not _equal_to(beliefs, rep):  # a hash collision: merge by the entries themselves
+        index: dict[tuple[bytes, bytes], int] = {}
+        keys = [canonical_key(*_slice(beliefs, i)) for i in range(len(beliefs))]
+        rep = np.array([index.setdefault(key, i) for i, key in enumerate(keys)], dtype=np.int64)
+        first, inverse = np.unique(rep, return_inverse=True)
+        inverse = inverse.reshape(-1)
+    lengths = np.diff(beliefs.offsets)[first]
+    offsets = np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64)
+    take = np.repeat(beliefs.offsets[first] - offsets[:-1], lengths) + np.arange(offsets[-1])
+    return Beliefs(offsets, beliefs.states[take], beliefs.probs[take]), inverse
+
+
+def _equal_to(beliefs: Beliefs, rep: np.ndarray) -> bool:
+    """Whether every belief i has the same entries (probabilities rounded) as belief rep[i]."""
+    lengths = np.diff(beliefs.offsets)
+    if not np.array_equal(lengths, lengths[rep]):
+        return False
+    owner = beliefs.owner
+    mine = np.arange(len(beliefs.states))
+    theirs = beliefs.offsets[rep][owner] + (mine - beliefs.offsets[owner])
+    rounded = np.rint(beliefs.probs * SCALE)
+    return bool(np.array_equal(beliefs.states[mine], beliefs.states[theirs])
+                and np.array_equal(rounded[mine], rounded[theirs]))
+
+
+def _slice(beliefs: Beliefs, i: int) -> tuple[np.ndarray, np.ndarray]:
+    lo, hi = beliefs.offsets[i], beliefs.offsets[i + 1]
+    return beliefs.states[lo:hi], beliefs.probs[lo:hi]
+
+
+def canonical_key(states: np.ndarray, probs: np.ndarray) -> tuple[bytes, bytes]:
+    """The key of a belief already in canonical form: its states and rounded probabilities."""
+    return (np.asarray(states, dtype=np.int32).tobytes(),
+            np.rint(np.asarray(probs) * SCALE).astype(np.int64).tobytes())
+
+
+def key_of(states: np.ndarray, probs: np.ndarray,
+           symmetries: tuple[tuple[int, ...], ...]) -> tuple[tuple[bytes, bytes], tuple[int, ...]]:
+    """The canonical key of one belief and the symmetry that takes it to its canonical image."""
+    one = Beliefs(np.array([0, len(states)], dtype=np.int64), np.asarray(states, dtype=np.int32),
+                  np.asarray(probs, dtype=np.float64))
+    images, chosen, _ = canonical(one, symmetries)
+    return canonical_key(images.states, images.probs), symmetries[int(chosen[0])]
+
+
+# --- one layer to the next ------------------------------------------------------------------
+
+
+@cache
+def _codes(cells: tuple[int, ...]) -> np.ndarray:
+    """What the window ``cells`` shows on every position, as one integer."""
+    return CELLS[:, list(cells)] @ WINDOW_CODE[: len(cells)]
+
+
+def split(source: np.ndarray, states: np.ndarray, weights: np.ndarray, game: Game,
+          symmetries: tuple[tuple[int, ...], ...]) -> tuple[Beliefs, np.ndarray, np.ndarray, np.ndarray]:
+    """Draw a window placement and show its contents: the distinct beliefs (canonical) that the
+    unnormalised beliefs ``(source, states, weights)`` (sorted by source, then state) split into,
+    and for each piece its source, its belief and its probability (mass over placements)."""
+    placements = game.placements
+    n_places = len(placements)
+    codes = np.stack([_codes(cells)[states] for cells in placements])  # (placements, entries)
+    entries = len(states)
+    place = np.repeat(np.arange(n_places), entries)
+    src = np.tile(source, n_places)
+    code = codes.reshape(-1)
+    order = np.lexsort((code, place, src))  # stable: states stay sorted within a piece
+    src, place, code = src[order], place[order], code[order]
+    row = np.tile(np.arange(entries), n_places)[order]
+    new = np.ones(len(order), dtype=bool)
+    new[1:] = (src[1:] != src[:-1]) | (place[1:] != place[:-1]) | (code[1:] != code[:-1])
+    piece = np.cumsum(new) - 1
+    starts = np.flatnonzero(new)
+    mass = np.bincount(piece, weights=weights[row])
+    pieces = Beliefs(np.append(starts, len(order)).astype(np.int64), states[row], weights[row] / mass[piece])
+    images, _, hashes = canonical(pieces, symmetries)
+    distinct, which = merge(images, hashes)
+    return distinct, src[starts], which, mass / n_places
+
+
+def expand(beliefs: Beliefs, pi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Every move from every belief, then the opponent's reply: ``immediate`` and ``playable``
+    (see :class:`Step`), and the unnormalised beliefs the game goes on in, as ``(source,
+    states, weights)`` sorted by source (``9 * belief + move``) and state."""
+    n = len(beliefs)
+    owner, states, probs = beliefs.owner, beliefs.states, beliefs.probs
+    result = RESULT[states]  # (entries, 9)
+    slot = owner[:, None] * 9 + np.arange(9)
+    score = np.where(result == WINS, 1.0, np.where(result == ILLEGAL, -1.0, 0.0)) * probs[:, None]
+    immediate = np.bincount(slot.reshape(-1), weights=score.reshape(-1), minlength=9 * n).reshape(n, 9)
+    playable = np.bincount(slot.reshape(-1), weights=(result != ILLEGAL).reshape(-1), minlength=9 * n)
+    e, a = np.nonzero(result == GOES_ON)
+    after = CHILD[states[e], a]
+    reply_pi = pi[after] * probs[e, None]
+    reply_result = RESULT[after]
+    lost = np.where((reply_result == WINS) & (reply_pi > 0), reply_pi, 0.0).sum(axis=1)
+    immediate -= np.bincount(slot[e, a], weights=lost, minlength=9 * n).reshape(n, 9)
+    k, c = np.nonzero((reply_result == GOES_ON) & (reply_pi > 0))
+    source = slot[e, a][k]
+    key = source.astype(np.int64) * N_POSITIONS + CHILD[after[k], c]
+    unique, inverse = np.unique(key, return_inverse=True)
+    weights = np.bincount(inverse.reshape(-1), weights=reply_pi[k, c])
+    states_after = (unique % N_POSITIONS).astype(np.int32)
+    return immediate, playable.reshape(n, 9) > 0, unique // N_POSITIONS, states_after, weights
+
+
+@dataclass(frozen=True, eq=False)
+class Layers:
+    """Every layer of a game's beliefs, first to last, each with its moves; the opening window
+    leads to belief ``opening_child[k]`` of the first layer with probability ``opening_weight[k]``."""
+
+    steps: list[Step]
+    opening_child: np.ndarray
+    opening_weight: np.ndarray
+
+    def values(self) -> list[np.ndarray]:
+        """The optimal action values of every belief of every layer (−1 for a move onto a cell
+        occupied in every state), by one backward pass."""
+        out: list[np.ndarray] = [np.empty((0, 9))] * len(self.steps)
+        following = np.zeros(0)
+        for t in range(len(self.steps) - 1, -1, -1):
+            step = self.steps[t]
+            n = len(step.beliefs)
+            ahead = np.bincount(step.source, weights=step.weight * following[step.child], minlength=9 * n)
+            q = np.where(step.playable.reshape(-1), step.immediate.reshape(-1) + ahead, -1.0).reshape(n, 9)
+            out[t] = q
+            following = q.max(axis=1)
+        return out
+
+    def value(self, q: list[np.ndarray]) -> float:
+        """The game's value for the blind seat, given the action values ``q`` of :meth:`values`."""
+        return float(self.opening_weight @ q[0].max(axis=1)[self.opening_child]) if self.steps else 0.0
+
+
+def build(game: Game, opponent_model: str = "uniform",
+          symmetries: tuple[tuple[int, ...], ...] | None = None) -> Layers:
+    """The layers of the blind seat's beliefs in ``game`` against ``opponent_model``, merged up
+    to ``symmetries`` (default: every board symmetry that keeps the window placements)."""
+    from rbt_arena.belief import initial
+    from rbt_arena.positions import window_symmetries
+
+    symmetries = window_symmetries(game) if symmetries is None else symmetries
+    pi = policy_table(opponent_model)
+    start = initial(opponent_model, game.blind_first)
+    beliefs, _, first, weight = split(np.zeros(len(start.states), dtype=np.int64), start.states, start.probs,
+                                      game, symmetries)
+    steps = []
+    while len(beliefs):
+        immediate, playable, source, states, weights = expand(beliefs, pi)
+        following, src, child, share = split(source, states, weights, game, symmetries)
+        steps.append(Step(beliefs, immediate, playable, src, child, share))
+        beliefs = following
+    return Layers(steps, first, weight)

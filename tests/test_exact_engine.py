@@ -1,0 +1,87 @@
+"""The layered exact engine (rbt_arena.layers) against the memoised recursion it replaced, and
+against the direct baseline of benchmarks/direct.py (an implementation that shares no code)."""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import bots
+from bots.belief_bots import model_for
+from rbt_arena import layers
+from rbt_arena.game import Game
+from rbt_arena.solver import Solver
+
+_spec = importlib.util.spec_from_file_location("direct", Path(__file__).parents[1] / "benchmarks" / "direct.py")
+assert _spec and _spec.loader
+direct = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(direct)
+
+SETTINGS = [
+    ((3, 2), "uniform", True, False),
+    ((3, 2), "minimax", False, False),
+    ((3, 2), "epsilon:0.3", True, False),
+    ((3, 2), "uniform", True, True),
+    ((3, 3), "uniform", True, False),
+    ((3, 1), "uniform", False, False),
+]
+
+
+def _recursive(game: Game, model: str) -> Solver:
+    solver = Solver(game, model)
+    solver.recursive_value()
+    return solver
+
+
+@pytest.mark.parametrize("window, model, blind_first, rotate", SETTINGS)
+def test_every_belief_and_action_value_equals_the_recursion(window, model, blind_first, rotate):
+    game = Game(window, rotate=rotate, blind_first=blind_first)
+    fast, slow = Solver(game, model), _recursive(game, model)
+    assert fast.solve(use_cache=False) == pytest.approx(slow.recursive_value(), abs=1e-12)
+    assert fast.canonical_q.keys() == slow.canonical_q.keys()
+    for key, q in slow.canonical_q.items():
+        np.testing.assert_allclose(fast.canonical_q[key], q, rtol=0, atol=1e-12)
+
+
+def test_a_sighted_bot_as_the_model_matches_the_recursion():
+    game = Game((3, 2))
+    model = model_for(bots.load("minimax"), game)  # a registered table model
+    fast, slow = Solver(game, model), _recursive(game, model)
+    assert fast.solve(use_cache=False) == pytest.approx(slow.recursive_value(), abs=1e-12)
+    assert fast.canonical_q.keys() == slow.canonical_q.keys()
+
+
+@pytest.mark.parametrize("window", [(2, 2), (3, 1), (3, 2)], ids=lambda w: f"{w[0]}x{w[1]}")
+def test_the_value_equals_the_direct_implementation(window):
+    assert Solver(Game(window)).solve(use_cache=False) == pytest.approx(
+        direct.solve(direct.placements(*window)), abs=1e-12)
+
+
+def test_layers_hold_each_belief_once_up_to_symmetry():
+    built, symmetries = layers.build(Game((2, 2))), Solver(Game((2, 2))).symmetries
+    seen = set()
+    for step in built.steps:
+        for i in range(len(step.beliefs)):
+            lo, hi = step.beliefs.offsets[i], step.beliefs.offsets[i + 1]
+            key, _ = layers.key_of(step.beliefs.states[lo:hi], step.beliefs.probs[lo:hi], symmetries)
+            assert key not in seen
+            seen.add(key)
+        assert np.allclose(np.add.reduceat(step.beliefs.probs, step.beliefs.offsets[:-1]), 1.0)
+    assert built.opening_weight.sum() == pytest.approx(1.0)
+
+
+def test_a_hash_collision_never_merges_different_beliefs(monkeypatch):
+    """With a 4-bit hash almost every pair of beliefs collides; the engine must notice and merge
+    them by their entries, so the value and the number of distinct beliefs stay right."""
+    game = Game((3, 2))
+    exact = Solver(game)
+    value = exact.solve(use_cache=False)
+    real = layers._mix
+    monkeypatch.setattr(layers, "_mix", lambda x: real(x) & np.uint64(0xF))
+    colliding = Solver(game)
+    assert colliding.solve(use_cache=False) == pytest.approx(value, abs=1e-12)
+    # Ties between a belief's images may pick a different representative, never merge two beliefs.
+    assert colliding.beliefs_solved >= exact.beliefs_solved
