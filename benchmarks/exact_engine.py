@@ -94,11 +94,10 @@ def main() -> None:
             for work in WORK:
                 for window in windows:
                     cache = work_dir / f"cache-{r}-{work.replace(' ', '_')}-{window}"
-                    sides = [("direct", lambda: direct(work, window, work_dir)),
-                             ("ours", lambda: ours(work, window, work_dir, cache))]
                     values = {}
-                    for name, run in sides if r % 2 == 0 else sides[::-1]:
-                        seconds, values[name] = run()
+                    for name in ("direct", "ours") if r % 2 == 0 else ("ours", "direct"):
+                        seconds, values[name] = (direct(work, window, work_dir) if name == "direct"
+                                                 else ours(work, window, work_dir, cache))
                         times.setdefault((name, work, window), []).append(seconds)
                     same[(work, window)] = abs(values["direct"] - values["ours"]) < 5e-7  # ours prints 6+ digits
             print(f"round {r + 1} of {args.rounds} done", file=sys.stderr)
@@ -109,9 +108,9 @@ def main() -> None:
                 base, mine = times[("direct", work, window)], times[("ours", work, window)]
                 print(_ratio_line(f"{work} {window}", base, mine,
                                   "same value" if same[(work, window)] else "VALUES DIFFER"))
-            totals = [[sum(times[(name, work, w)][r] for w in windows) for r in range(args.rounds)]
-                      for name in ("direct", "ours")]
-            print(_ratio_line(f"{work}, the {len(windows)} windows together", *totals))
+            base_total, ours_total = ([sum(times[(name, work, w)][r] for w in windows) for r in range(args.rounds)]
+                                      for name in ("direct", "ours"))
+            print(_ratio_line(f"{work}, the {len(windows)} windows together", base_total, ours_total))
         if args.reproduce:
             base_root = work_dir / "baseline"
             subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(base_root), args.reproduce],

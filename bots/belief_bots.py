@@ -153,6 +153,11 @@ class BeliefBot(PolicyBot):
     def blind_policy(self, history: History) -> np.ndarray:
         return self.info_policy(self.info_of(history))
 
+    def belief_policy(self, states: np.ndarray, probs: np.ndarray, allowed: np.ndarray) -> np.ndarray:
+        """The move distribution at the exact belief ``(states, probs)`` when ``allowed`` are the
+        cells not known to be occupied (what :mod:`rbt_arena.layered_evaluation` asks)."""
+        return self.decide(states, probs, allowed)
+
     def decide(self, states: np.ndarray, probs: np.ndarray, allowed: np.ndarray) -> np.ndarray:
         raise NotImplementedError
 

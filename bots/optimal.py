@@ -53,3 +53,6 @@ class OptimalBot(BeliefBot):
 
     def decide_node(self, node: int, allowed: np.ndarray) -> np.ndarray:
         return uniform_over(maximisers(self.solver.values(node), allowed))
+
+    def belief_policy(self, states: np.ndarray, probs: np.ndarray, allowed: np.ndarray) -> np.ndarray:
+        return uniform_over(maximisers(self.solver.belief_values(states, probs), allowed))

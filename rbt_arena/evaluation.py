@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from rbt_arena import layered_evaluation
 from rbt_arena.belief import group_by_window
 from rbt_arena.errors import NotEvaluable
 from rbt_arena.game import Game, Outcome, Seat
@@ -232,17 +233,29 @@ class _Evaluator:
         return rows[0]
 
 
-def evaluate(blind: Any, sighted: Any, game: Game = Game(), symmetry: bool = True) -> Evaluation:
+def evaluate(blind: Any, sighted: Any, game: Game = Game(), symmetry: bool = True,
+             layered: bool = True) -> Evaluation:
     """Exact outcome probabilities of ``blind`` against ``sighted`` (see :mod:`rbt_arena.policies`).
 
     Both are reset for ``game`` first (``reset(seat, rng, game)``, if they have it).
-    ``symmetry=False`` evaluates every information state on its own (same result, slower)."""
+    ``symmetry=False`` evaluates every information state on its own (same result, slower). A
+    belief bot is evaluated a blind turn at a time (:mod:`rbt_arena.layered_evaluation`) where
+    that applies; ``layered=False`` walks its information states one by one instead (the
+    reference, slower)."""
     game.require_classic("exact evaluation")
     check_evaluable(blind, sighted)
     for player, seat in ((blind, Seat.BLIND), (sighted, Seat.SIGHTED)):
         if callable(getattr(player, "reset", None)):
             player.reset(seat, Rng(0), game)
     ev = _Evaluator(blind, sighted, game, symmetry)
+    if layered and layered_evaluation.applies(blind):
+        symmetries = (SYMMETRIES[0], *(g for g, _ in ev.symmetries))
+        try:
+            totals, nodes = layered_evaluation.evaluate_layered(blind, ev.policy, game, symmetries)
+            bw, sw, dr, bi, si = (float(v) for v in totals)
+            return Evaluation(bw, sw, dr, bi, si, nodes=nodes)
+        except layered_evaluation.NotLayered:
+            pass  # walk the information states instead
     try:
         row = ev.run()
     except NotImplementedError:

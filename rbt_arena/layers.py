@@ -175,11 +175,27 @@ def _codes(cells: tuple[int, ...]) -> np.ndarray:
     return CELLS[:, list(cells)] @ WINDOW_CODE[: len(cells)]
 
 
+@dataclass(frozen=True, eq=False)
+class Pieces:
+    """What a window does to unnormalised beliefs: piece k (sorted by source, placement, code)
+    comes from ``source[k]``, shows contents ``code[k]`` (see ``WINDOW_CODE``) through placement
+    ``placement[k]``, has probability ``weight[k]`` (placements included) and is belief
+    ``child[k]`` of ``beliefs`` after the board symmetry ``symmetry[k]`` (an index into the
+    symmetries it was merged under)."""
+
+    beliefs: Beliefs
+    source: np.ndarray
+    placement: np.ndarray
+    code: np.ndarray
+    symmetry: np.ndarray
+    child: np.ndarray
+    weight: np.ndarray
+
+
 def split(source: np.ndarray, states: np.ndarray, weights: np.ndarray, game: Game,
-          symmetries: tuple[tuple[int, ...], ...]) -> tuple[Beliefs, np.ndarray, np.ndarray, np.ndarray]:
+          symmetries: tuple[tuple[int, ...], ...]) -> Pieces:
     """Draw a window placement and show its contents: the distinct beliefs (canonical) that the
-    unnormalised beliefs ``(source, states, weights)`` (sorted by source, then state) split into,
-    and for each piece its source, its belief and its probability (mass over placements)."""
+    unnormalised beliefs ``(source, states, weights)`` (sorted by source, then state) split into."""
     placements = game.placements
     n_places = len(placements)
     codes = np.stack([_codes(cells)[states] for cells in placements])  # (placements, entries)
@@ -196,9 +212,9 @@ def split(source: np.ndarray, states: np.ndarray, weights: np.ndarray, game: Gam
     starts = np.flatnonzero(new)
     mass = np.bincount(piece, weights=weights[row])
     pieces = Beliefs(np.append(starts, len(order)).astype(np.int64), states[row], weights[row] / mass[piece])
-    images, _, hashes = canonical(pieces, symmetries)
+    images, chosen, hashes = canonical(pieces, symmetries)
     distinct, which = merge(images, hashes)
-    return distinct, src[starts], which, mass / n_places
+    return Pieces(distinct, src[starts], place[starts], code[starts], chosen, which, mass / n_places)
 
 
 def expand(beliefs: Beliefs, pi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -265,12 +281,11 @@ def build(game: Game, opponent_model: str = "uniform",
     symmetries = window_symmetries(game) if symmetries is None else symmetries
     pi = policy_table(opponent_model)
     start = initial(opponent_model, game.blind_first)
-    beliefs, _, first, weight = split(np.zeros(len(start.states), dtype=np.int64), start.states, start.probs,
-                                      game, symmetries)
-    steps = []
+    opening = split(np.zeros(len(start.states), dtype=np.int64), start.states, start.probs, game, symmetries)
+    steps, beliefs = [], opening.beliefs
     while len(beliefs):
         immediate, playable, source, states, weights = expand(beliefs, pi)
-        following, src, child, share = split(source, states, weights, game, symmetries)
-        steps.append(Step(beliefs, immediate, playable, src, child, share))
-        beliefs = following
-    return Layers(steps, first, weight)
+        pieces = split(source, states, weights, game, symmetries)
+        steps.append(Step(beliefs, immediate, playable, pieces.source, pieces.child, pieces.weight))
+        beliefs = pieces.beliefs
+    return Layers(steps, opening.child, opening.weight)

@@ -23,7 +23,7 @@ from collections.abc import Callable
 import numpy as np
 
 from rbt_arena import layers
-from rbt_arena.belief import Tracker
+from rbt_arena.belief import Belief, Tracker
 from rbt_arena.game import Game
 from rbt_arena.opponents import canonical, invariant, policy_table
 from rbt_arena.positions import CHILD, GOES_ON, ILLEGAL, RESULT, WINS, window_symmetries
@@ -71,6 +71,14 @@ class Solver:
                 found = canon[cells]
             self.q[node] = found
         return found
+
+    def belief_values(self, states: np.ndarray, probs: np.ndarray) -> np.ndarray:
+        """:meth:`values` of the belief ``(states, probs)``, given as arrays."""
+        key, g = layers.key_of(states, probs, self.symmetries)
+        canon = self.canonical_q.get(key)
+        if canon is not None:
+            return canon[np.array(g)]
+        return self.values(self.tracker.intern(Belief(np.asarray(states, dtype=np.int32), np.asarray(probs))))
 
     # --- the disk cache: one table per (window, rotate, model, move order) ------------------
 

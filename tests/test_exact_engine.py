@@ -10,9 +10,12 @@ import numpy as np
 import pytest
 
 import bots
-from bots.belief_bots import model_for
-from rbt_arena import layers
+from bots.belief_bots import QMixBot, model_for
+from rbt_arena import layered_evaluation, layers
+from rbt_arena.errors import BadPolicy
+from rbt_arena.evaluation import _Evaluator, evaluate
 from rbt_arena.game import Game
+from rbt_arena.positions import SYMMETRIES
 from rbt_arena.solver import Solver
 
 _spec = importlib.util.spec_from_file_location("direct", Path(__file__).parents[1] / "benchmarks" / "direct.py")
@@ -85,3 +88,63 @@ def test_a_hash_collision_never_merges_different_beliefs(monkeypatch):
     assert colliding.solve(use_cache=False) == pytest.approx(value, abs=1e-12)
     # Ties between a belief's images may pick a different representative, never merge two beliefs.
     assert colliding.beliefs_solved >= exact.beliefs_solved
+
+
+# --- the layered evaluation (rbt_arena.layered_evaluation) against the information-state walk ---
+
+class LowestCell(QMixBot):
+    """A user's belief bot that breaks the board's symmetry: the lowest allowed cell among the
+    Q-mixture's best moves (not ``symmetric``, so nothing is merged)."""
+
+    symmetric = False
+
+    def decide(self, states, probs, allowed):
+        probs_out = np.zeros(9)
+        probs_out[int(np.flatnonzero(super().decide(states, probs, allowed))[0])] = 1.0
+        return probs_out
+
+
+EVALUATIONS = [
+    ("qmix", "random", Game((2, 2))),
+    ("maxbelief", "minimax", Game((2, 2))),
+    ("maxbelief:ties=sample", "random", Game((3, 1))),
+    ("optimal", "random", Game((3, 2))),
+    ("optimal:opponent_model=minimax", "minimax", Game((2, 1))),
+    ("qmix:opponent_model=epsilon:0.2", "random", Game((3, 2))),
+    ("qmix", "random", Game((2, 2), blind_first=False)),
+    ("maxbelief:ties=sample", "minimax", Game((2, 1), rotate=True)),
+    ("qmix:opponent_model=bot:minimax", "minimax", Game((3, 2))),
+    ("qmix:opponent_model=minimax", "random", Game((3, 2))),  # leaves the model's support: walked instead
+]
+
+
+@pytest.mark.parametrize("blind, sighted, game", EVALUATIONS, ids=lambda x: str(x))
+def test_the_layered_evaluation_equals_the_walk(blind, sighted, game):
+    fast = evaluate(bots.load(blind), bots.load(sighted), game)
+    slow = evaluate(bots.load(blind), bots.load(sighted), game, layered=False)
+    np.testing.assert_allclose(fast.row, slow.row, rtol=0, atol=1e-12)
+
+
+def test_a_users_asymmetric_belief_bot_is_evaluated_exactly():
+    game = Game((2, 2))
+    fast = evaluate(LowestCell(), bots.load("random"), game)
+    slow = evaluate(LowestCell(), bots.load("random"), game, layered=False)
+    np.testing.assert_allclose(fast.row, slow.row, rtol=0, atol=1e-12)
+    assert fast.expected_return != pytest.approx(evaluate(bots.load("qmix"), bots.load("random"), game).expected_return)
+
+
+def test_a_model_the_sighted_bot_leaves_is_noticed():
+    blind = bots.load("qmix:opponent_model=minimax")
+    ev = _Evaluator(blind, bots.load("random"), Game((3, 2)))
+    blind.reset("blind", np.random.default_rng(0), Game((3, 2)))
+    with pytest.raises(layered_evaluation.NotLayered):
+        layered_evaluation.evaluate_layered(blind, ev.policy, Game((3, 2)), (SYMMETRIES[0],))
+
+
+def test_a_bad_distribution_from_a_belief_bot_names_the_bot_and_the_belief():
+    class Broken(QMixBot):
+        def decide(self, states, probs, allowed):
+            return np.full(9, 0.2)
+
+    with pytest.raises(BadPolicy, match=r"sums to .*the belief \{"):
+        evaluate(Broken(), bots.load("random"), Game((3, 2)))
