@@ -9,9 +9,10 @@ import numpy as np
 from bots.base import Bot, PolicyBot, allowed_cells, known_image, next_known, uniform_over
 from rbt_arena.belief import History, tracker
 from rbt_arena.game import Game, Seat
+from rbt_arena.layers import Beliefs
 from rbt_arena.opponents import canonical, invariant, register, sighted_table
 from rbt_arena.particles import ParticleFilter
-from rbt_arena.qvalues import check_q, maximisers, mixture_values, most_probable, q_table
+from rbt_arena.qvalues import check_q, maximisers, mixture_values, most_probable, q_table, uniform_over_maximisers
 from rbt_arena.streams import Rng
 
 _DECISIONS: dict[tuple, np.ndarray] = {}  # (bot key, information state) -> move distribution
@@ -158,6 +159,18 @@ class BeliefBot(PolicyBot):
         cells not known to be occupied (what :mod:`rbt_arena.layered_evaluation` asks)."""
         return self.decide(states, probs, allowed)
 
+    def belief_policies(self, beliefs: Beliefs, allowed: np.ndarray) -> np.ndarray:
+        """:meth:`belief_policy` of every belief of ``beliefs`` (one row each) with its row of
+        ``allowed``. The built-in bots compute all rows at once; a subclass that overrides
+        :meth:`decide` or :meth:`belief_policy` is asked belief by belief."""
+        off, states, probs = beliefs.offsets, beliefs.states, beliefs.probs
+        return np.array([self.belief_policy(states[off[i]:off[i + 1]], probs[off[i]:off[i + 1]], allowed[i])
+                         for i in range(len(beliefs))]).reshape(len(beliefs), 9)
+
+    def _own_rules(self, cls: type) -> bool:
+        """Whether this bot decides by ``cls``'s own rule (no subclass changed it)."""
+        return type(self).decide is cls.decide and type(self).belief_policy is BeliefBot.belief_policy  # type: ignore[attr-defined]
+
     def decide(self, states: np.ndarray, probs: np.ndarray, allowed: np.ndarray) -> np.ndarray:
         raise NotImplementedError
 
@@ -170,6 +183,12 @@ class QMixBot(BeliefBot):
 
     def decide(self, states, probs, allowed):
         return uniform_over(maximisers(mixture_values(states, probs, self.Q), allowed))
+
+    def belief_policies(self, beliefs: Beliefs, allowed: np.ndarray) -> np.ndarray:
+        if not self._own_rules(QMixBot) or not len(beliefs):
+            return super().belief_policies(beliefs, allowed)
+        mixed = np.add.reduceat(beliefs.probs[:, None] * self.Q[beliefs.states], beliefs.offsets[:-1], axis=0)
+        return uniform_over_maximisers(mixed, allowed)
 
 
 class MaxBeliefBot(BeliefBot):
@@ -197,5 +216,18 @@ class MaxBeliefBot(BeliefBot):
         if self.ties == "average":
             return uniform_over(maximisers(self.Q[top].mean(axis=0), allowed))
         return np.mean([uniform_over(maximisers(self.Q[s], allowed)) for s in top], axis=0)
+
+    def belief_policies(self, beliefs: Beliefs, allowed: np.ndarray) -> np.ndarray:
+        if not self._own_rules(MaxBeliefBot) or not len(beliefs):
+            return super().belief_policies(beliefs, allowed)
+        owner, starts = beliefs.owner, beliefs.offsets[:-1]
+        high = np.maximum.reduceat(beliefs.probs, starts)
+        top = beliefs.probs >= high[owner] - 1e-9  # S_max, entry by entry
+        count = np.add.reduceat(top.astype(np.float64), starts)[:, None]
+        if self.ties == "average":
+            mean = np.add.reduceat(np.where(top[:, None], self.Q[beliefs.states], 0.0), starts, axis=0) / count
+            return uniform_over_maximisers(mean, allowed)
+        greedy = uniform_over_maximisers(self.Q[beliefs.states], allowed[owner])
+        return np.add.reduceat(np.where(top[:, None], greedy, 0.0), starts, axis=0) / count
 
 

@@ -14,7 +14,6 @@ import importlib.util
 import inspect
 import sys
 from functools import cache, lru_cache
-from importlib.metadata import entry_points
 from pathlib import Path
 from typing import Any
 
@@ -46,6 +45,8 @@ class BotLoadError(RBTError, ValueError):
 
 @lru_cache(maxsize=1)
 def _plugins() -> dict[str, Any]:
+    from importlib.metadata import entry_points  # 30 ms: only when a name is not built in
+
     return {ep.name: ep for ep in entry_points(group=GROUP)}
 
 

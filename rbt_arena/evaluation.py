@@ -8,12 +8,15 @@ policy, and the blind player's tie-breaks), so the numbers are exact, not sample
     >>> round(ev.expected_return, 6)
     0.802862
 
-The evaluator walks the blind player's information states (:mod:`rbt_arena.policies`). From an
+A belief bot (one that decides from its exact belief) is evaluated a blind turn at a time on flat
+arrays (:mod:`rbt_arena.layered_evaluation`). Any other blind player, or a belief bot whose
+opponent model the sighted bot leaves, is evaluated by walking its information states
+(:mod:`rbt_arena.policies`), the reference implementation. From an
 information state the outcome is linear in the distribution over true boards, so it memoises
 one outcome row per (information state, true board). When the blind player declares itself
 ``symmetric`` and the sighted policy is unchanged by a board symmetry that also keeps the window
-placements (checked at every position), an information state and its mirror images share one
-memo entry.
+placements (checked at every position, unless the sighted bot's class declares itself
+``symmetric`` too), an information state and its mirror images share one memo entry.
 """
 
 from __future__ import annotations
@@ -127,18 +130,21 @@ class _Evaluator:
         self.rep: dict[Any, tuple[Any, np.ndarray | None]] = {}  # state -> (representative, board map)
 
     def _symmetries(self) -> list[tuple[tuple[int, ...], np.ndarray]]:
-        """The non-trivial board symmetries under which the whole game is unchanged."""
+        """The non-trivial board symmetries under which the whole game is unchanged. A sighted
+        bot whose class declares itself ``symmetric`` is trusted (the built-in ones); any other
+        is checked at every position where it moves."""
         if not type(self.blind).__dict__.get("symmetric", False):
             return []
+        checked = not type(self.sighted).__dict__.get("symmetric", False)
         sighted_parity = 1 if self.game.blind_first else 0
         turns = np.flatnonzero((OUTCOME == ONGOING) & (DEPTH % 2 == sighted_parity))
-        pi = self.policy(turns)
+        pi = self.policy(turns) if checked else None
         out = []
         for g in window_symmetries(self.game):
             perm = position_permutation(g)
             if g == SYMMETRIES[0] or not getattr(self.blind, "invariant", lambda g: True)(g):
                 continue  # the identity, or a symmetry that the blind bot's own model breaks
-            if np.allclose(self.policy(perm[turns])[:, list(g)], pi, rtol=0, atol=1e-12):
+            if pi is None or np.allclose(self.policy(perm[turns])[:, list(g)], pi, rtol=0, atol=1e-12):
                 out.append((g, perm))
         return out
 
@@ -158,10 +164,11 @@ class _Evaluator:
 
     def policy(self, positions: np.ndarray) -> np.ndarray:
         """The sighted policy at ``positions`` (asked of the player once per position)."""
-        for s in positions[~self.known[positions]]:
-            board = board_to_text(*POSITIONS[s])
-            self.pi[s] = check_distribution(self.sighted.policy(board), 9, name_of(self.sighted), board)
-            self.known[s] = True
+        for s in positions[~self.known[positions]].tolist():
+            if not self.known[s]:  # positions may repeat
+                board = board_to_text(*POSITIONS[s])
+                self.pi[s] = check_distribution(self.sighted.policy(board), 9, name_of(self.sighted), board)
+                self.known[s] = True
         return self.pi[positions]
 
     def blind_moves(self, state: Any) -> np.ndarray:

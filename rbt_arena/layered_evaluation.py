@@ -30,7 +30,7 @@ from rbt_arena import layers
 from rbt_arena.belief import initial
 from rbt_arena.game import Game
 from rbt_arena.opponents import policy_table
-from rbt_arena.policies import check_distribution, name_of
+from rbt_arena.policies import TOLERANCE, check_distribution, name_of
 from rbt_arena.positions import (
     CELLS,
     CHILD,
@@ -112,6 +112,26 @@ class _Router:
         return node_keys, entry // N_POSITIONS, (entry % N_POSITIONS).astype(np.int32), total
 
 
+def _moves(blind: Any, beliefs: layers.Beliefs, belief: np.ndarray, allowed: np.ndarray) -> np.ndarray:
+    """The blind bot's move distribution at each node (belief ``belief[i]``, ``allowed[i]``),
+    checked like every move distribution."""
+    lengths = np.diff(beliefs.offsets)[belief]
+    offsets = np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64)
+    take = np.repeat(beliefs.offsets[belief] - offsets[:-1], lengths) + np.arange(offsets[-1])
+    nodes = layers.Beliefs(offsets, beliefs.states[take], beliefs.probs[take])
+    ask = getattr(blind, "belief_policies", None)
+    if ask is not None:
+        moves = np.asarray(ask(nodes, allowed), dtype=np.float64)
+        if (moves.shape == (len(belief), 9) and np.isfinite(moves).all() and (moves >= 0).all()
+                and (np.abs(moves.sum(axis=1) - 1.0) <= TOLERANCE).all()):
+            return moves
+    moves = np.empty((len(belief), 9))  # ask belief by belief, so that an error names the belief
+    for i in range(len(belief)):
+        s, p = nodes.states[offsets[i]:offsets[i + 1]], nodes.probs[offsets[i]:offsets[i + 1]]
+        moves[i] = check_distribution(blind.belief_policy(s, p, allowed[i]), 9, name_of(blind), _Where(s, p))
+    return moves
+
+
 def evaluate_layered(blind: Any, policy: Callable[[np.ndarray], np.ndarray], game: Game,
                      symmetries: tuple[tuple[int, ...], ...]) -> tuple[np.ndarray, int]:
     """The outcome row (the columns of :data:`rbt_arena.evaluation.COLUMNS`) of ``blind``
@@ -122,7 +142,6 @@ def evaluate_layered(blind: Any, policy: Callable[[np.ndarray], np.ndarray], gam
     pi = policy_table(model)
     own_marks = X_MASK if game.blind_first else O_MASK
     router = _Router(game, symmetries)
-    who = name_of(blind)
     totals = np.zeros(5)
     start = initial(model, game.blind_first)
     if game.blind_first:
@@ -140,16 +159,13 @@ def evaluate_layered(blind: Any, policy: Callable[[np.ndarray], np.ndarray], gam
     while len(nodes):
         count += len(nodes)
         belief, seen = nodes // 512, nodes % 512
-        off, states, probs = beliefs.offsets, beliefs.states, beliefs.probs
-        moves = np.empty((len(nodes), 9))
-        for i, (b, known) in enumerate(zip(belief.tolist(), (own_marks[states[off[belief]]] | seen).tolist())):
-            s, p = states[off[b]:off[b + 1]], probs[off[b]:off[b + 1]]
-            moves[i] = check_distribution(blind.belief_policy(s, p, _ALLOWED[known]), 9, who, _Where(s, p))
+        moves = _moves(blind, beliefs, belief, _ALLOWED[own_marks[beliefs.states[beliefs.offsets[belief]]] | seen])
         # The beliefs after the (belief, move) pairs that some node plays, under the model.
         node_of, move = np.nonzero(moves > 0)
-        played = np.unique(belief[node_of] * 9 + move)
+        played = np.zeros(9 * len(beliefs), dtype=bool)
+        played[belief[node_of] * 9 + move] = True
         _, _, source, after_states, weights = layers.expand(beliefs, pi)
-        keep = np.isin(source, played)
+        keep = played[source]
         pieces = layers.split(source[keep], after_states[keep], weights[keep], game, symmetries)
         # The true boards: the bot's move, then the sighted bot's reply.
         w = e_mass[:, None] * moves[e_node]

@@ -173,8 +173,10 @@ def mask_permutation(g: tuple[int, ...]) -> tuple[int, ...]:
 @cache
 def position_permutation(g: tuple[int, ...]) -> np.ndarray:
     """``perm[i]``: the position number of position ``i`` with its cells moved by ``g``."""
-    moved = mask_permutation(g)
-    perm = np.array([INDEX[(moved[x], moved[o])] for x, o in POSITIONS], dtype=np.int32)
+    moved = np.array(mask_permutation(g), dtype=np.int64)
+    by_masks = np.full(512 * 512, -1, dtype=np.int32)
+    by_masks[_X * 512 + _O] = np.arange(N_POSITIONS, dtype=np.int32)
+    perm = by_masks[moved[_X] * 512 + moved[_O]]
     perm.flags.writeable = False
     return perm
 

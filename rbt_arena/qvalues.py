@@ -77,6 +77,14 @@ def maximisers(values: np.ndarray, allowed: np.ndarray | None = None) -> np.ndar
     return np.array([i for i, v in enumerate(numbers) if v >= top], dtype=np.intp)
 
 
+def uniform_over_maximisers(values: np.ndarray, allowed: np.ndarray) -> np.ndarray:
+    """Row by row, the uniform distribution over :func:`maximisers` of ``values`` among the
+    ``allowed`` cells (both ``(n, 9)``)."""
+    masked = np.where(allowed, values, -np.inf)
+    top = masked >= masked.max(axis=1, keepdims=True) - 1e-9
+    return top / top.sum(axis=1, keepdims=True)
+
+
 def mixture_values(states: np.ndarray, probs: np.ndarray, Q: np.ndarray) -> np.ndarray:
     """The paper's Q-tilde: expected Q over the belief, one value per cell."""
     return probs @ Q[states]

@@ -148,3 +148,11 @@ def test_a_bad_distribution_from_a_belief_bot_names_the_bot_and_the_belief():
 
     with pytest.raises(BadPolicy, match=r"sums to .*the belief \{"):
         evaluate(Broken(), bots.load("random"), Game((3, 2)))
+
+
+def test_position_permutation_moves_every_position_by_its_masks():
+    from rbt_arena.positions import INDEX, POSITIONS, mask_permutation, position_permutation
+
+    for g in SYMMETRIES:
+        moved = mask_permutation(g)
+        assert position_permutation(g).tolist() == [INDEX[(moved[x], moved[o])] for x, o in POSITIONS]

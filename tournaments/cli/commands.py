@@ -8,19 +8,7 @@ import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
-
-from rich.console import Console
-from rich.progress import (
-    BarColumn,
-    MofNCompleteColumn,
-    Progress,
-    SpinnerColumn,
-    TextColumn,
-    TimeElapsedColumn,
-    TimeRemainingColumn,
-)
-from rich.table import Table
+from typing import TYPE_CHECKING, Any
 
 from bots.loading import split_specs
 from rbt_arena.errors import InvalidGame
@@ -29,21 +17,28 @@ from tournaments.cli import args as types
 from tournaments.config import ConfigError
 from tournaments.paths import check_writable_dir
 
+if TYPE_CHECKING:
+    from rich.console import Console
+
+# rich is imported by the commands that draw with it: a command starts in less time without it.
+
 
 def _stderr() -> Console:
+    from rich.console import Console
+
     return Console(stderr=True, soft_wrap=True)
 
 
-class _Stdout(Console):
+def _stdout(width: int | None = None) -> Console:
     """The tables' console: a reader that goes away (``rbt ... | head``) raises BrokenPipeError,
     which the command line ends quietly (rich would exit with status 1)."""
+    from rich.console import Console
 
-    def on_broken_pipe(self) -> None:
-        raise BrokenPipeError
+    class Stdout(Console):
+        def on_broken_pipe(self) -> None:
+            raise BrokenPipeError
 
-
-def _stdout(width: int | None = None) -> Console:
-    return _Stdout(file=sys.stdout, width=width)
+    return Stdout(file=sys.stdout, width=width)
 
 
 def _game_options(p: argparse.ArgumentParser, defaults: bool = True) -> None:
@@ -102,6 +97,9 @@ def _add_tournament(p: argparse.ArgumentParser) -> None:
 
 
 def _tournament(args: argparse.Namespace) -> int:
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
     from tournaments import config as config_mod
     from tournaments import report
     from tournaments.tournament import run_tournament
@@ -259,6 +257,9 @@ def _add_value(p: argparse.ArgumentParser) -> None:
 
 
 def _value(args: argparse.Namespace) -> int:
+    from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+    from rich.table import Table
+
     from tournaments.value import bracket
 
     game = _game(args)
@@ -495,6 +496,8 @@ def _add_solve(p: argparse.ArgumentParser) -> None:
 
 
 def _solve(args: argparse.Namespace) -> int:
+    from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+
     from rbt_arena.belief import tracker
     from rbt_arena.cache import cache_dir
     from rbt_arena.opponents import canonical
@@ -530,6 +533,15 @@ def _add_reproduce(p: argparse.ArgumentParser) -> None:
 
 
 def _reproduce(args: argparse.Namespace) -> int:
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
     from tournaments import reproduce, runner
 
     out = Path(args.out)
@@ -575,6 +587,15 @@ def _add_samples(p: argparse.ArgumentParser) -> None:
 
 
 def _samples(args: argparse.Namespace) -> int:
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
     from tournaments import runner, samples
 
     out = Path(args.out)
