@@ -104,7 +104,7 @@ class BeliefBot(PolicyBot):
     def prepare(self, game: Game) -> None:
         self.resolve_model(game)
         self.Q  # noqa: B018 - builds the cached table
-        tracker(self.opponent_model, game.blind_first)  # and the tracker's move tables
+        tracker(self.opponent_model, game.blind_first)  # and the tracker (its move lists are made on first use)
 
     def cache_group(self) -> tuple:
         return ("belief tracker", self.opponent_model)  # the one of rbt_arena.belief.tracker()

@@ -128,18 +128,22 @@ class _Moves:
     game goes on from, with the model's probability of that reply (computed when first asked)."""
 
     def __init__(self, opponent_model: str) -> None:
-        self.pi = policy_table(opponent_model).tolist()
-        self.child, self.ongoing = CHILD.tolist(), (OUTCOME == ONGOING).tolist()
+        self.opponent_model = opponent_model
         self.found: dict[int, list[tuple[int, float]]] = {}
+
+    @cached_property
+    def _lists(self) -> tuple[list, list, list]:
+        """The tables as lists, made on first use (a tracker that is never asked costs nothing)."""
+        return policy_table(self.opponent_model).tolist(), CHILD.tolist(), (OUTCOME == ONGOING).tolist()
 
     def replies(self, state: int, action: int) -> list[tuple[int, float]]:
         key = state * 9 + action
         found = self.found.get(key)
         if found is None:
-            after = self.child[state][action]
-            found = self.found[key] = [] if after < 0 or not self.ongoing[after] else [
-                (reply, w) for reply, w in zip(self.child[after], self.pi[after])
-                if reply >= 0 and w > 0 and self.ongoing[reply]
+            pi, child, ongoing = self._lists
+            after = child[state][action]
+            found = self.found[key] = [] if after < 0 or not ongoing[after] else [
+                (reply, w) for reply, w in zip(child[after], pi[after]) if reply >= 0 and w > 0 and ongoing[reply]
             ]
         return found
 

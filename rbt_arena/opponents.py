@@ -12,7 +12,6 @@ Any sighted policy becomes a model too: :func:`register` takes its table (see
 
 from __future__ import annotations
 
-import hashlib
 from collections.abc import Callable
 from functools import cache
 
@@ -95,6 +94,8 @@ def register(table: np.ndarray) -> str:
     """Make ``table`` (rows: positions, columns: cells) an opponent model; returns its name."""
     table = np.array(table, dtype=np.float64)
     table.flags.writeable = False
+    import hashlib
+
     name = "table:" + hashlib.sha256(table.tobytes()).hexdigest()[:16]
     _REGISTERED.setdefault(name, table)
     return name

@@ -171,12 +171,18 @@ def mask_permutation(g: tuple[int, ...]) -> tuple[int, ...]:
 
 
 @cache
+def _by_masks() -> np.ndarray:
+    """``INDEX`` as an array over ``x_mask * 512 + o_mask`` (−1: not a legal position)."""
+    table = np.full(512 * 512, -1, dtype=np.int32)
+    table[_X * 512 + _O] = np.arange(N_POSITIONS, dtype=np.int32)
+    return table
+
+
+@cache
 def position_permutation(g: tuple[int, ...]) -> np.ndarray:
     """``perm[i]``: the position number of position ``i`` with its cells moved by ``g``."""
     moved = np.array(mask_permutation(g), dtype=np.int64)
-    by_masks = np.full(512 * 512, -1, dtype=np.int32)
-    by_masks[_X * 512 + _O] = np.arange(N_POSITIONS, dtype=np.int32)
-    perm = by_masks[moved[_X] * 512 + moved[_O]]
+    perm = _by_masks()[moved[_X] * 512 + moved[_O]]
     perm.flags.writeable = False
     return perm
 

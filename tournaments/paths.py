@@ -4,7 +4,6 @@ without writing anything: a directory that does not exist yet is made only when 
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 
 from rbt_arena.errors import RBTError
@@ -25,6 +24,8 @@ def check_writable_dir(directory: Path, what: str) -> None:
     if not existing.is_dir():
         raise PathError(f"{what} {directory} is a file, not a directory" if existing == directory
                         else f"cannot create {what} directory {directory}: {existing} is a file")
+    import tempfile
+
     try:  # os.access says yes to root; a file made and removed says what the file system allows
         fd, probe = tempfile.mkstemp(dir=existing, prefix=".rbt-write-check-")
         os.close(fd)

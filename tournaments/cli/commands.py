@@ -14,7 +14,6 @@ from bots.loading import split_specs
 from rbt_arena.errors import InvalidGame
 from rbt_arena.game import Game
 from tournaments.cli import args as types
-from tournaments.config import ConfigError
 from tournaments.paths import check_writable_dir
 
 if TYPE_CHECKING:
@@ -58,6 +57,8 @@ def _game(args: argparse.Namespace) -> Game:
     try:
         return Game.make(args.window, args.rotate, not args.sighted_first, args.board, args.k)
     except InvalidGame as exc:
+        from tournaments.config import ConfigError
+
         raise ConfigError(str(exc)) from None
 
 
