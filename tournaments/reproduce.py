@@ -23,7 +23,7 @@ from tournaments.stats import mean_ci
 
 WINDOWS = [(1, 1), (2, 1), (2, 2), (3, 1), (3, 2)]
 POLICIES = ["qmix", "maxbelief", "maxbelief:ties=sample"]
-BEYOND = ["optimal"]  # the Bayes-optimal blind bot (off with --no-optimal; solves ≈ 35 s the first time)
+BEYOND = ["optimal"]  # the Bayes-optimal blind bot (off with --no-optimal; solves in ≈ 3 s the first time)
 OPPONENT = "random"
 # The paper's Table (average returns ± 95 % CI over 1000 episodes): Q-mixture, alternative policy.
 PAPER = {
