@@ -59,6 +59,7 @@ class SightedBestResponse:
         self.texts = _texts()
         self.memo: dict[tuple, tuple[list[float], int]] = {}  # (board, normalised d) -> (row per unit, cell)
         self.moves: dict[Any, list[tuple[int, float]]] = {}  # information state -> [(cell, p > 0)]
+        self.children: dict[tuple, list[Any]] = {}  # (state, last move, board) -> state after each placement
         self._evaluation: Evaluation | None = None
 
     # --- the blind policy ------------------------------------------------------------------
@@ -72,12 +73,17 @@ class SightedBestResponse:
 
     def sensed(self, board: int, d: Dist) -> Dist:
         """The blind seat's information states after a window is drawn on ``board`` (not yet moved)."""
-        text, out = self.texts[board], dict[Any, float]()
-        info_next = self.blind.info_next
+        out = dict[Any, float]()
         for (state, last), w in d.items():
             w *= self.share
-            for cells in self.placements:
-                child = info_next(state, last, (cells, "".join([text[c] for c in cells])))
+            key = (state, last, board)
+            children = self.children.get(key)
+            if children is None:  # the same step recurs at many decision points: info_next is pure
+                text = self.texts[board]
+                children = self.children[key] = [
+                    self.blind.info_next(state, last, (cells, "".join([text[c] for c in cells])))
+                    for cells in self.placements]
+            for child in children:
                 out[child] = out.get(child, 0.0) + w
         return out  # keyed by the state alone: its next move is drawn below
 
