@@ -29,7 +29,7 @@ SETTINGS = [
     ((3, 2), "epsilon:0.3", True, False),
     ((3, 2), "uniform", True, True),
     ((3, 3), "uniform", True, False),
-    ((3, 1), "uniform", False, False),
+    pytest.param((3, 1), "uniform", False, False, marks=pytest.mark.slow),
 ]
 
 
@@ -57,7 +57,9 @@ def test_a_sighted_bot_as_the_model_matches_the_recursion():
     assert fast.canonical_q.keys() == slow.canonical_q.keys()
 
 
-@pytest.mark.parametrize("window", [(2, 2), (3, 1), (3, 2)], ids=lambda w: f"{w[0]}x{w[1]}")
+@pytest.mark.parametrize("window", [pytest.param((2, 2), marks=pytest.mark.slow),
+                                    pytest.param((3, 1), marks=pytest.mark.slow), (3, 2)],
+                         ids=lambda w: f"{w[0]}x{w[1]}")
 def test_the_value_equals_the_direct_implementation(window):
     assert Solver(Game(window)).solve(use_cache=False) == pytest.approx(
         direct.solve(direct.placements(*window)), abs=1e-12)
