@@ -67,7 +67,7 @@ class BestResponseBot(Bot):
         blind_policy_bot(self.to).check(game)
 
     def prepare(self, game: Game) -> None:
-        best_response_to(self.to, game).evaluation()  # the whole tree, before workers fork
+        best_response_to(self.to, game).evaluation(layered=False)  # every decision, before workers fork
 
     def reset(self, seat: Seat | str, rng: np.random.Generator, game: Game) -> None:
         super().reset(seat, rng, game)

@@ -37,7 +37,7 @@ import numpy as np
 from rbt_arena.belief import History, Observation
 from rbt_arena.game import SEATS, Game, Seat
 from rbt_arena.policies import checked_cdf
-from rbt_arena.positions import INDEX, board_from_text, mask_permutation
+from rbt_arena.positions import ALLOWED, INDEX, board_from_text, mask_permutation
 from rbt_arena.streams import M64, Rng, Stream
 
 
@@ -232,11 +232,7 @@ def next_known(own: int, seen: int, action: int | None, obs: Observation, game: 
 
 def allowed_cells(own: int, seen: int) -> np.ndarray:
     """The cells of the 3x3 board not known to be occupied, as a boolean 9-vector (read-only)."""
-    return _ALLOWED[own | seen]
-
-
-_ALLOWED = (np.arange(512)[:, None] >> np.arange(9) & 1) == 0  # per mask of known-occupied cells
-_ALLOWED.flags.writeable = False
+    return ALLOWED[own | seen]
 
 
 def known_image(own: int, seen: int, g: tuple[int, ...]) -> tuple[int, int]:

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from rbt_arena import layered_evaluation
 from rbt_arena.errors import NotEvaluable
 from rbt_arena.evaluation import Evaluation, check_blind_evaluable
 from rbt_arena.game import Game, Seat
@@ -155,9 +156,21 @@ class SightedBestResponse:
         """The best response's cell at a decision point (``d`` non-empty)."""
         return self.decide(board, d)[1]
 
-    def evaluation(self) -> Evaluation:
-        """The blind seat's exact outcome against its best response."""
-        if self._evaluation is None:
+    def evaluation(self, layered: bool = True) -> Evaluation:
+        """The blind seat's exact outcome against its best response. For a belief bot it is
+        computed a blind turn at a time (:mod:`rbt_arena.layered_best_response`, the same decision
+        points and values); ``layered=False`` recurses over decision points instead (the
+        reference), which also fills the memo that :meth:`move` plays from."""
+        if self._evaluation is None and layered and layered_evaluation.applies(self.blind):
+            from rbt_arena.layered_best_response import LayeredBestResponse
+
+            try:
+                row, points = LayeredBestResponse(self.blind, self.game).run()
+                bw, sw, dr, bi, si = (float(v) for v in row)
+                self._evaluation = Evaluation(bw, sw, dr, bi, si, nodes=points)
+            except layered_evaluation.NotLayered:
+                pass  # the recursion below
+        if self._evaluation is None or (not layered and not self.memo):
             d = self.start()
             bw, sw, dr, bi, si = self.blind_turn(0, d) if self.game.blind_first else self.sighted_turn(0, d)
             self._evaluation = Evaluation(bw, sw, dr, bi, si, nodes=len(self.memo))

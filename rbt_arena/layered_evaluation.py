@@ -32,6 +32,7 @@ from rbt_arena.game import Game
 from rbt_arena.opponents import policy_table
 from rbt_arena.policies import TOLERANCE, check_distribution, name_of
 from rbt_arena.positions import (
+    ALLOWED,
     CELLS,
     CHILD,
     DRAWS,
@@ -49,7 +50,6 @@ from rbt_arena.positions import (
 )
 
 _BW, _SW, _DR, _BI, _SI = range(5)  # the columns of rbt_arena.evaluation
-_ALLOWED = (np.arange(512)[:, None] >> np.arange(9) & 1) == 0  # per mask of known-occupied cells
 
 
 class NotLayered(Exception):
@@ -159,7 +159,7 @@ def evaluate_layered(blind: Any, policy: Callable[[np.ndarray], np.ndarray], gam
     while len(nodes):
         count += len(nodes)
         belief, seen = nodes // 512, nodes % 512
-        moves = _moves(blind, beliefs, belief, _ALLOWED[own_marks[beliefs.states[beliefs.offsets[belief]]] | seen])
+        moves = _moves(blind, beliefs, belief, ALLOWED[own_marks[beliefs.states[beliefs.offsets[belief]]] | seen])
         # The beliefs after the (belief, move) pairs that some node plays, under the model.
         node_of, move = np.nonzero(moves > 0)
         played = np.zeros(9 * len(beliefs), dtype=bool)

@@ -125,7 +125,9 @@ RESULT = _RESULT
 WINS, DRAWS, ILLEGAL); ILLEGAL throughout the rows of finished positions."""
 EMPTY_CELLS = CELLS == EMPTY
 """``EMPTY_CELLS[i]``: boolean mask of the empty cells of position ``i``."""
-for _table in (X_MASK, O_MASK, OUTCOME, DEPTH, MOVER, CELLS, CHILD, RESULT, EMPTY_CELLS):
+ALLOWED = (np.arange(512)[:, None] >> np.arange(9) & 1) == 0
+"""``ALLOWED[mask]``: the cells outside the 9-bit ``mask`` (a blind seat's known-occupied cells)."""
+for _table in (X_MASK, O_MASK, OUTCOME, DEPTH, MOVER, CELLS, CHILD, RESULT, EMPTY_CELLS, ALLOWED):
     _table.flags.writeable = False
 
 

@@ -158,3 +158,35 @@ def test_position_permutation_moves_every_position_by_its_masks():
     for g in SYMMETRIES:
         moved = mask_permutation(g)
         assert position_permutation(g).tolist() == [INDEX[(moved[x], moved[o])] for x, o in POSITIONS]
+
+
+# --- the layered best response (rbt_arena.layered_best_response) against the recursion ---------
+
+BEST_RESPONSES = [
+    ("qmix", Game((2, 2))),
+    ("maxbelief:ties=sample", Game((3, 2))),
+    ("maxbelief", Game((2, 1))),
+    ("optimal", Game((3, 1))),
+    ("qmix", Game((2, 2), blind_first=False)),
+    ("qmix:opponent_model=epsilon:0.2", Game((3, 2), rotate=True)),
+    ("optimal:opponent_model=minimax", Game((3, 2))),  # leaves the model's support: recursion
+]
+
+
+@pytest.mark.parametrize("blind, game", BEST_RESPONSES, ids=lambda x: str(x))
+def test_the_layered_best_response_equals_the_recursion(blind, game):
+    from rbt_arena.adversary import best_response
+
+    fast = best_response(bots.load(blind), game).evaluation()
+    slow = best_response(bots.load(blind), game).evaluation(layered=False)
+    np.testing.assert_allclose(fast.row, slow.row, rtol=0, atol=1e-12)
+    assert fast.nodes == slow.nodes  # the same decision points, merged the same way
+
+
+def test_a_users_belief_bot_gets_the_same_best_response_either_way():
+    from rbt_arena.adversary import best_response
+
+    fast = best_response(LowestCell(), Game((3, 2))).evaluation()
+    slow = best_response(LowestCell(), Game((3, 2))).evaluation(layered=False)
+    np.testing.assert_allclose(fast.row, slow.row, rtol=0, atol=1e-12)
+    assert fast.nodes == slow.nodes

@@ -1,0 +1,235 @@
+"""The sighted seat's exact best response to a belief bot, one blind turn at a time on flat
+arrays: the fast path of :meth:`rbt_arena.adversary.SightedBestResponse.evaluation`.
+
+The best response is the one of :mod:`rbt_arena.adversary`, computed differently. A sighted
+decision point is the board, the blind seat's last move and the distribution over the blind
+bot's nodes (belief and cells seen to hold the sighted mark, as in
+:mod:`rbt_arena.layered_evaluation`), normalised and rounded to 12 decimals as the recursion keys
+its memo. The forward pass builds every decision point of every sighted turn, merging equal
+ones (by a hash, then entry by entry); the backward pass takes each point's best cell with the
+recursion's rule (the lowest cell unless a later one is better by more than 1e-12). So both give
+the same decision points and the same values.
+
+It applies to the bots :func:`rbt_arena.layered_evaluation.applies` accepts, as long as every
+board the best response leads to stays inside the bot's belief (else :class:`NotLayered`, and
+the recursion runs instead).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from rbt_arena import layers
+from rbt_arena.belief import initial
+from rbt_arena.game import Game
+from rbt_arena.layered_evaluation import NotLayered, _moves, _Router
+from rbt_arena.opponents import policy_table
+from rbt_arena.positions import ALLOWED, CHILD, DRAWS, GOES_ON, ILLEGAL, O_MASK, RESULT, SYMMETRIES, WINS, X_MASK
+
+_BW, _SW, _DR, _BI, _SI = range(5)
+_IDENTITY = (SYMMETRIES[0],)
+
+
+class _Turns:
+    """What one blind turn holds: its beliefs and nodes, the points where the blind seat is to
+    move (after a window), and the sighted decision points that its moves lead to."""
+
+    def __init__(self) -> None:
+        self.item_rows: np.ndarray = np.zeros((0, 5))  # per blind-turn point: outcome row ending before a sighted turn
+        self.cand_item: np.ndarray = np.zeros(0, dtype=np.int64)  # per (point, blind move) going on: its point ...
+        self.cand_dp: np.ndarray = np.zeros(0, dtype=np.int64)  # ... its decision point ...
+        self.cand_mass: np.ndarray = np.zeros(0)  # ... and its probability
+        self.dp_board: np.ndarray = np.zeros(0, dtype=np.int64)
+        self.dp_move: np.ndarray = np.zeros(0, dtype=np.int64)
+        self.dp_offsets: np.ndarray = np.zeros(1, dtype=np.int64)
+        self.dp_node: np.ndarray = np.zeros(0, dtype=np.int64)
+        self.dp_weight: np.ndarray = np.zeros(0)
+        # per (decision point, sighted cell): the next turn's point (−1: the game ended), or the row
+        self.next_item: np.ndarray = np.zeros((0, 9), dtype=np.int64)
+
+
+class LayeredBestResponse:
+    """The blind bot's exact outcome against the sighted best response to it."""
+
+    def __init__(self, blind: Any, game: Game) -> None:
+        self.blind, self.game = blind, game
+        self.pi = policy_table(blind.opponent_model)
+        self.own_marks = X_MASK if game.blind_first else O_MASK
+        self.router = _Router(game, _IDENTITY)
+        self.n_places = len(game.placements)
+        self.decision_points = 0
+
+    def _window(self, pieces: layers.Pieces, item: np.ndarray, board: np.ndarray, source: np.ndarray,
+                seen: np.ndarray, weight: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Entries ``(item, source belief*9+move, seen, weight)`` through the next window, on each
+        item's ``board``: the node keys of the next turn (sorted) and its entries ``(item, node,
+        weight)`` sorted by item and node."""
+        r, n_places = self.router, self.n_places
+        piece_keys = (pieces.source * n_places + pieces.placement) * r.n_codes + pieces.code
+        dense = None  # piece by key in one look-up, when the key range is small enough
+        if len(piece_keys) and piece_keys[-1] < 50_000_000:
+            dense = np.full(piece_keys[-1] + 1, -1, dtype=np.int64)
+            dense[piece_keys] = np.arange(len(piece_keys))
+        keys = []
+        for p in range(n_places):
+            code = r.codes[p][board[item]]
+            want = (source * n_places + p) * r.n_codes + code
+            if dense is not None:
+                k = dense[np.minimum(want, len(dense) - 1)]
+                found = bool((k >= 0).all()) and np.array_equal(piece_keys[k], want)
+            else:
+                k = np.searchsorted(piece_keys, want)
+                found = not k.size or (k.max() < len(piece_keys) and np.array_equal(piece_keys[k], want))
+            if not found:
+                raise NotLayered("a board left the support of the belief")
+            keys.append(pieces.child[k].astype(np.int64) * 512 + (seen | r.seen[p][code]))
+        # One sort merges equal (item, node) pairs; a smaller one numbers the nodes.
+        pair, inverse = np.unique(np.tile(item, n_places) << 32 | np.concatenate(keys), return_inverse=True)
+        total = np.bincount(inverse.reshape(-1), weights=np.tile(weight, n_places)) / n_places
+        node_keys, node = np.unique(pair & 0xFFFFFFFF, return_inverse=True)
+        return node_keys, pair >> 32, node.reshape(-1), total
+
+    def _blind_moves(self, turn: _Turns, item_board: np.ndarray, item: np.ndarray, node: np.ndarray,
+                     weight: np.ndarray, moves: np.ndarray) -> None:
+        """The blind seat's moves at its points: the rows of the games they end, and the sighted
+        decision points of the rest (merged)."""
+        n_items = len(item_board)
+        w = weight[:, None] * moves[node]
+        e, a = np.nonzero(w > 0)
+        w, owner = w[e, a], item[e]
+        result = RESULT[item_board[owner], a]
+        rows = np.zeros((n_items, 5))
+        for column, code in ((_BI, ILLEGAL), (_BW, WINS), (_DR, DRAWS)):
+            rows[:, column] = np.bincount(owner, weights=np.where(result == code, w, 0.0), minlength=n_items)
+        turn.item_rows = rows
+        live = result == GOES_ON
+        owner, a, w, node_of = owner[live], a[live], w[live], node[e[live]]
+        cand = owner * 9 + a
+        order = np.lexsort((node_of, cand))
+        cand, node_of, w = cand[order], node_of[order], w[order]
+        new = np.ones(len(cand), dtype=bool)
+        new[1:] = cand[1:] != cand[:-1]
+        starts = np.flatnonzero(new)
+        seg = np.cumsum(new) - 1
+        mass = np.bincount(seg, weights=w)
+        unit = w / mass[seg]
+        cand_item, cand_move = cand[starts] // 9, cand[starts] % 9
+        board_after = CHILD[item_board[cand_item], cand_move].astype(np.int64)
+        # A decision point is (board, last move, normalised distribution): one pseudo-entry keys the
+        # first two, so equal points are found like equal beliefs.
+        lengths = np.diff(np.append(starts, len(cand))) + 1
+        offsets = np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64)
+        head = offsets[:-1]
+        states = np.empty(offsets[-1], dtype=np.int64)
+        probs = np.zeros(offsets[-1])
+        body = np.ones(offsets[-1], dtype=bool)
+        body[head] = False
+        states[head] = -1 - (board_after * 9 + cand_move)
+        states[body], probs[body] = node_of, unit
+        points = layers.Beliefs(offsets, states, probs)
+        rounded = np.rint(probs * layers.SCALE).astype(np.int64)
+        entry_hashes = layers._mix((states << 40) | (rounded & ((1 << 40) - 1)))
+        hashes = np.add.reduceat(entry_hashes, head) if len(head) else np.zeros(0, dtype=np.uint64)
+        distinct, which = layers.merge(points, hashes)
+        turn.cand_item, turn.cand_dp, turn.cand_mass = cand_item, which, mass
+        first = distinct.offsets[:-1]
+        key = -1 - distinct.states[first]
+        turn.dp_board, turn.dp_move = key // 9, key % 9
+        keep = np.ones(len(distinct.states), dtype=bool)
+        keep[first] = False
+        turn.dp_offsets = distinct.offsets - np.arange(len(distinct) + 1)
+        turn.dp_node, turn.dp_weight = distinct.states[keep], distinct.probs[keep]
+        self.decision_points += len(distinct)
+
+    def _sighted_moves(self, turn: _Turns, node_belief: np.ndarray | None,
+                       node_seen: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
+                                                               np.ndarray]:
+        """Every cell the sighted seat may play at each decision point: the next turn's points
+        (their boards) and their entries ``(point, source, seen, weight)`` before the window."""
+        n_dp = len(turn.dp_board)
+        result = RESULT[turn.dp_board]  # (dp, 9)
+        turn.next_item = np.full((n_dp, 9), -1, dtype=np.int64)
+        dp, c = np.nonzero(result == GOES_ON)
+        turn.next_item[dp, c] = np.arange(len(dp))
+        item_board = CHILD[turn.dp_board[dp], c].astype(np.int64)
+        lengths = np.diff(turn.dp_offsets)[dp]
+        take = np.repeat(turn.dp_offsets[dp] - np.concatenate([[0], np.cumsum(lengths)[:-1]]), lengths) + \
+            np.arange(lengths.sum())
+        item = np.repeat(np.arange(len(dp)), lengths)
+        node, weight = turn.dp_node[take], turn.dp_weight[take]
+        if node_belief is None or node_seen is None:  # the opening: the start belief, nothing seen
+            source, seen = np.zeros(len(node), dtype=np.int64), np.zeros(len(node), dtype=np.int64)
+        else:
+            source = node_belief[node] * 9 + turn.dp_move[dp][item]
+            seen = node_seen[node]
+        return item_board, item, source, seen, weight
+
+    def run(self) -> tuple[np.ndarray, int]:
+        """The blind seat's outcome row against the best response, and the decision points."""
+        game, start = self.game, initial(self.blind.opponent_model, self.game.blind_first)
+        pieces = layers.split(np.zeros(len(start.states), dtype=np.int64), start.states, start.probs, game, _IDENTITY)
+        opening: _Turns | None = None
+        if game.blind_first:
+            item_board = np.zeros(1, dtype=np.int64)
+            entries = (np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64),
+                       np.ones(1))
+        else:  # the sighted seat's opening move is a decision point of its own
+            opening = _Turns()
+            opening.dp_board, opening.dp_move = np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64)
+            opening.dp_offsets, opening.dp_node = np.array([0, 1]), np.zeros(1, dtype=np.int64)
+            opening.dp_weight = np.ones(1)
+            self.decision_points += 1
+            item_board, *rest = self._sighted_moves(opening, None, None)
+            entries = tuple(rest)  # type: ignore[assignment]
+        turns: list[_Turns] = []
+        while len(item_board):
+            node_keys, item, node, weight = self._window(pieces, entries[0], item_board, *entries[1:])
+            beliefs = pieces.beliefs
+            node_belief, node_seen = node_keys // 512, node_keys % 512
+            moves = _moves(self.blind, beliefs, node_belief,
+                           ALLOWED[self.own_marks[beliefs.states[beliefs.offsets[node_belief]]] | node_seen])
+            turn = _Turns()
+            self._blind_moves(turn, item_board, item, node, weight, moves)
+            turns.append(turn)
+            if not len(turn.dp_board):
+                break
+            # The beliefs after the moves that some decision point follows, for the next windows.
+            played = np.zeros(9 * len(beliefs), dtype=bool)
+            dp_of = np.repeat(np.arange(len(turn.dp_board)), np.diff(turn.dp_offsets))
+            played[node_belief[turn.dp_node] * 9 + turn.dp_move[dp_of]] = True
+            _, _, source, after_states, after_weights = layers.expand(beliefs, self.pi)
+            keep = played[source]
+            pieces = layers.split(source[keep], after_states[keep], after_weights[keep], game, _IDENTITY)
+            item_board, *rest = self._sighted_moves(turn, node_belief, node_seen)
+            entries = tuple(rest)  # type: ignore[assignment]
+        # Backward: a decision point's row is its best cell's; a point's row adds its moves' rows.
+        following = np.zeros((0, 5))
+        for turn in reversed(turns):
+            dp_rows = self._decide(turn, following)
+            item_rows = turn.item_rows.copy()
+            np.add.at(item_rows, turn.cand_item, turn.cand_mass[:, None] * dp_rows[turn.cand_dp])
+            following = item_rows
+        if opening is not None:
+            return self._decide(opening, following)[0], self.decision_points
+        return following[0], self.decision_points
+
+    @staticmethod
+    def _decide(turn: _Turns, following: np.ndarray) -> np.ndarray:
+        """Each decision point's outcome row under its best cell (the recursion's tie rule)."""
+        n_dp = len(turn.dp_board)
+        result = RESULT[turn.dp_board]
+        best_score, best = np.full(n_dp, -2.0), np.zeros((n_dp, 5))
+        for c in range(9):
+            row = np.zeros((n_dp, 5))
+            row[result[:, c] == WINS, _SW] = 1.0
+            row[result[:, c] == DRAWS, _DR] = 1.0
+            going = turn.next_item[:, c] >= 0
+            row[going] = following[turn.next_item[going, c]]
+            score = row[:, _SW] + row[:, _BI] - row[:, _BW] - row[:, _SI]
+            better = (result[:, c] != ILLEGAL) & (score > best_score + 1e-12)
+            best_score = np.where(better, score, best_score)
+            best[better] = row[better]
+        return best
+
