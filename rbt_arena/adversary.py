@@ -12,7 +12,8 @@ best response maximises its expected return from there, knowing the blind policy
 The blind policy is any :class:`~rbt_arena.policies.BlindPolicy` (``info_start``/``info_next``/
 ``info_policy``, e.g. every :class:`bots.PolicyBot`). Decision points are memoised on the board
 and the *normalised* distribution (the best move does not depend on how likely the position
-was), so moves that transpose share work.
+was), so moves that transpose share work. For a belief bot, :meth:`SightedBestResponse.evaluation`
+computes the same decision points a turn at a time (:mod:`rbt_arena.layered_best_response`).
 
     >>> import bots
     >>> ev = exploit(bots.load("qmix"), Game(window=(2, 2)))  # against the sighted seat that knows it
