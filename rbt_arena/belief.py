@@ -23,6 +23,7 @@ import numpy as np
 
 from rbt_arena.errors import ImpossibleObservation, InvalidValue
 from rbt_arena.game import MARKS
+from rbt_arena.layers import window_codes
 from rbt_arena.opponents import canonical, policy_table
 from rbt_arena.positions import (
     CELLS,
@@ -30,7 +31,6 @@ from rbt_arena.positions import (
     ONGOING,
     OUTCOME,
     POSITIONS,
-    WINDOW_CODE,
     board_to_text,
     code_texts,
     position_permutation,
@@ -171,8 +171,8 @@ def observe(belief: Belief, cells: Sequence[int], contents: str) -> Belief:
 
 @cache
 def _window_codes(cells: tuple[int, ...]) -> list[int]:
-    """What the window ``cells`` shows on every position, as one integer (see ``WINDOW_CODE``)."""
-    return (CELLS[:, list(cells)] @ WINDOW_CODE[: len(cells)]).tolist()
+    """:func:`rbt_arena.layers.window_codes` as a list (for the loops over a few states here)."""
+    return window_codes(cells).tolist()
 
 
 def group_by_window(states: Sequence[int] | np.ndarray, cells: tuple[int, ...]) -> dict[str, list[int]]:

@@ -24,7 +24,7 @@ import numpy as np
 from rbt_arena import layers
 from rbt_arena.belief import initial
 from rbt_arena.game import Game
-from rbt_arena.layered_evaluation import NotLayered, _moves, _Router
+from rbt_arena.layered_evaluation import NotLayered, Router, node_moves
 from rbt_arena.opponents import policy_table
 from rbt_arena.positions import ALLOWED, CHILD, DRAWS, GOES_ON, ILLEGAL, O_MASK, RESULT, SYMMETRIES, WINS, X_MASK
 
@@ -57,7 +57,7 @@ class LayeredBestResponse:
         self.blind, self.game = blind, game
         self.pi = policy_table(blind.opponent_model)
         self.own_marks = X_MASK if game.blind_first else O_MASK
-        self.router = _Router(game, _IDENTITY)
+        self.router = Router(game, _IDENTITY)
         self.n_places = len(game.placements)
         self.decision_points = 0
 
@@ -154,10 +154,8 @@ class LayeredBestResponse:
         dp, c = np.nonzero(result == GOES_ON)
         turn.next_item[dp, c] = np.arange(len(dp))
         item_board = CHILD[turn.dp_board[dp], c].astype(np.int64)
-        lengths = np.diff(turn.dp_offsets)[dp]
-        take = np.repeat(turn.dp_offsets[dp] - np.concatenate([[0], np.cumsum(lengths)[:-1]]), lengths) + \
-            np.arange(lengths.sum())
-        item = np.repeat(np.arange(len(dp)), lengths)
+        item_offsets, take = layers.gather(turn.dp_offsets, dp)
+        item = np.repeat(np.arange(len(dp)), np.diff(item_offsets))
         node, weight = turn.dp_node[take], turn.dp_weight[take]
         if node_belief is None or node_seen is None:  # the opening: the start belief, nothing seen
             source, seen = np.zeros(len(node), dtype=np.int64), np.zeros(len(node), dtype=np.int64)
@@ -188,7 +186,7 @@ class LayeredBestResponse:
             node_keys, item, node, weight = self._window(pieces, entries[0], item_board, *entries[1:])
             beliefs = pieces.beliefs
             node_belief, node_seen = node_keys // 512, node_keys % 512
-            moves = _moves(self.blind, beliefs, node_belief,
+            moves = node_moves(self.blind, beliefs, node_belief,
                            ALLOWED[self.own_marks[beliefs.states[beliefs.offsets[node_belief]]] | node_seen])
             turn = _Turns()
             self._blind_moves(turn, item_board, item, node, weight, moves)

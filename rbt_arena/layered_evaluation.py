@@ -33,7 +33,6 @@ from rbt_arena.opponents import policy_table
 from rbt_arena.policies import TOLERANCE, check_distribution, name_of
 from rbt_arena.positions import (
     ALLOWED,
-    CELLS,
     CHILD,
     DRAWS,
     GOES_ON,
@@ -41,7 +40,6 @@ from rbt_arena.positions import (
     N_POSITIONS,
     O_MASK,
     RESULT,
-    WINDOW_CODE,
     WINS,
     X_MASK,
     O,
@@ -73,7 +71,7 @@ class _Where:
         return f"the belief {Belief(self.states, self.probs).as_dict()}"
 
 
-class _Router:
+class Router:
     """Sends true boards through a window into the next layer's nodes."""
 
     def __init__(self, game: Game, symmetries: tuple[tuple[int, ...], ...]) -> None:
@@ -81,7 +79,7 @@ class _Router:
         self.placements = game.placements
         size = len(self.placements[0])
         self.n_codes = 3**size
-        self.codes = [CELLS[:, list(cells)] @ WINDOW_CODE[:size] for cells in self.placements]
+        self.codes = [layers.window_codes(cells) for cells in self.placements]
         sighted = O if game.blind_first else X
         digits = np.arange(self.n_codes)[:, None] // 3 ** np.arange(size) % 3 == sighted
         self.seen = [(digits * (1 << np.array(cells))).sum(axis=1) for cells in self.placements]
@@ -112,13 +110,11 @@ class _Router:
         return node_keys, entry // N_POSITIONS, (entry % N_POSITIONS).astype(np.int32), total
 
 
-def _moves(blind: Any, beliefs: layers.Beliefs, belief: np.ndarray, allowed: np.ndarray) -> np.ndarray:
+def node_moves(blind: Any, beliefs: layers.Beliefs, belief: np.ndarray, allowed: np.ndarray) -> np.ndarray:
     """The blind bot's move distribution at each node (belief ``belief[i]``, ``allowed[i]``),
     checked like every move distribution."""
-    lengths = np.diff(beliefs.offsets)[belief]
-    offsets = np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64)
-    take = np.repeat(beliefs.offsets[belief] - offsets[:-1], lengths) + np.arange(offsets[-1])
-    nodes = layers.Beliefs(offsets, beliefs.states[take], beliefs.probs[take])
+    nodes = beliefs.select(belief)
+    offsets = nodes.offsets
     ask = getattr(blind, "belief_policies", None)
     if ask is not None:
         moves = np.asarray(ask(nodes, allowed), dtype=np.float64)
@@ -141,7 +137,7 @@ def evaluate_layered(blind: Any, policy: Callable[[np.ndarray], np.ndarray], gam
     model = blind.opponent_model
     pi = policy_table(model)
     own_marks = X_MASK if game.blind_first else O_MASK
-    router = _Router(game, symmetries)
+    router = Router(game, symmetries)
     totals = np.zeros(5)
     start = initial(model, game.blind_first)
     if game.blind_first:
@@ -159,7 +155,7 @@ def evaluate_layered(blind: Any, policy: Callable[[np.ndarray], np.ndarray], gam
     while len(nodes):
         count += len(nodes)
         belief, seen = nodes // 512, nodes % 512
-        moves = _moves(blind, beliefs, belief, ALLOWED[own_marks[beliefs.states[beliefs.offsets[belief]]] | seen])
+        moves = node_moves(blind, beliefs, belief, ALLOWED[own_marks[beliefs.states[beliefs.offsets[belief]]] | seen])
         # The beliefs after the (belief, move) pairs that some node plays, under the model.
         node_of, move = np.nonzero(moves > 0)
         played = np.zeros(9 * len(beliefs), dtype=bool)

@@ -60,6 +60,19 @@ class Beliefs:
         """The belief of every entry."""
         return np.repeat(np.arange(len(self)), np.diff(self.offsets))
 
+    def select(self, rows: np.ndarray) -> Beliefs:
+        """The beliefs ``rows`` (in that order, repeats allowed)."""
+        offsets, take = gather(self.offsets, rows)
+        return Beliefs(offsets, self.states[take], self.probs[take])
+
+
+def gather(offsets: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For segments ``rows`` of a flat array cut at ``offsets``: the offsets of those segments put
+    end to end, and the index of each of their entries in the flat array."""
+    lengths = np.diff(offsets)[rows]
+    out = np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64)
+    return out, np.repeat(offsets[rows] - out[:-1], lengths) + np.arange(out[-1])
+
 
 @dataclass(frozen=True, eq=False)
 class Step:
@@ -123,14 +136,14 @@ def merge(beliefs: Beliefs, hashes: np.ndarray) -> tuple[Beliefs, np.ndarray]:
     rep = first[inverse]
     if not _equal_to(beliefs, rep):  # a hash collision: merge by the entries themselves
         index: dict[tuple[bytes, bytes], int] = {}
-        keys = [canonical_key(*_slice(beliefs, i)) for i in range(len(beliefs))]
+        rounded = np.rint(beliefs.probs * SCALE).astype(np.int64)
+        off, states = beliefs.offsets, beliefs.states.astype(np.int64)
+        keys = [(states[off[i]:off[i + 1]].tobytes(), rounded[off[i]:off[i + 1]].tobytes())
+                for i in range(len(beliefs))]
         rep = np.array([index.setdefault(key, i) for i, key in enumerate(keys)], dtype=np.int64)
         first, inverse = np.unique(rep, return_inverse=True)
         inverse = inverse.reshape(-1)
-    lengths = np.diff(beliefs.offsets)[first]
-    offsets = np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64)
-    take = np.repeat(beliefs.offsets[first] - offsets[:-1], lengths) + np.arange(offsets[-1])
-    return Beliefs(offsets, beliefs.states[take], beliefs.probs[take]), inverse
+    return beliefs.select(first), inverse
 
 
 def _equal_to(beliefs: Beliefs, rep: np.ndarray) -> bool:
@@ -144,11 +157,6 @@ def _equal_to(beliefs: Beliefs, rep: np.ndarray) -> bool:
     rounded = np.rint(beliefs.probs * SCALE)
     return bool(np.array_equal(beliefs.states[mine], beliefs.states[theirs])
                 and np.array_equal(rounded[mine], rounded[theirs]))
-
-
-def _slice(beliefs: Beliefs, i: int) -> tuple[np.ndarray, np.ndarray]:
-    lo, hi = beliefs.offsets[i], beliefs.offsets[i + 1]
-    return beliefs.states[lo:hi], beliefs.probs[lo:hi]
 
 
 def canonical_key(states: np.ndarray, probs: np.ndarray) -> tuple[bytes, bytes]:
@@ -170,9 +178,11 @@ def key_of(states: np.ndarray, probs: np.ndarray,
 
 
 @cache
-def _codes(cells: tuple[int, ...]) -> np.ndarray:
-    """What the window ``cells`` shows on every position, as one integer."""
-    return CELLS[:, list(cells)] @ WINDOW_CODE[: len(cells)]
+def window_codes(cells: tuple[int, ...]) -> np.ndarray:
+    """What the window ``cells`` shows on every position, as one integer (see ``WINDOW_CODE``)."""
+    codes = CELLS[:, list(cells)] @ WINDOW_CODE[: len(cells)]
+    codes.flags.writeable = False
+    return codes
 
 
 @dataclass(frozen=True, eq=False)
@@ -198,7 +208,7 @@ def split(source: np.ndarray, states: np.ndarray, weights: np.ndarray, game: Gam
     unnormalised beliefs ``(source, states, weights)`` (sorted by source, then state) split into."""
     placements = game.placements
     n_places = len(placements)
-    codes = np.stack([_codes(cells)[states] for cells in placements])  # (placements, entries)
+    codes = np.stack([window_codes(cells)[states] for cells in placements])  # (placements, entries)
     entries = len(states)
     place = np.repeat(np.arange(n_places), entries)
     src = np.tile(source, n_places)
