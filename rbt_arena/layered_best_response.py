@@ -33,12 +33,12 @@ _IDENTITY = (SYMMETRIES[0],)
 
 
 class _Turns:
-    """What one blind turn holds: its beliefs and nodes, the points where the blind seat is to
-    move (after a window), and the sighted decision points that its moves lead to."""
+    """One blind turn: its *points* (a board and a distribution over the blind bot's nodes, the
+    blind seat to move after a window) and the sighted decision points its moves lead to."""
 
     def __init__(self) -> None:
-        self.item_rows: np.ndarray = np.zeros((0, 5))  # per blind-turn point: outcome row ending before a sighted turn
-        self.cand_item: np.ndarray = np.zeros(0, dtype=np.int64)  # per (point, blind move) going on: its point ...
+        self.point_rows: np.ndarray = np.zeros((0, 5))  # per point: the outcomes that end the game at once
+        self.cand_point: np.ndarray = np.zeros(0, dtype=np.int64)  # per (point, blind move) going on: its point ...
         self.cand_dp: np.ndarray = np.zeros(0, dtype=np.int64)  # ... its decision point ...
         self.cand_mass: np.ndarray = np.zeros(0)  # ... and its probability
         self.dp_board: np.ndarray = np.zeros(0, dtype=np.int64)
@@ -46,8 +46,8 @@ class _Turns:
         self.dp_offsets: np.ndarray = np.zeros(1, dtype=np.int64)
         self.dp_node: np.ndarray = np.zeros(0, dtype=np.int64)
         self.dp_weight: np.ndarray = np.zeros(0)
-        # per (decision point, sighted cell): the next turn's point (−1: the game ended), or the row
-        self.next_item: np.ndarray = np.zeros((0, 9), dtype=np.int64)
+        # per (decision point, sighted cell): the next turn's point (−1: the game ends or the cell is taken)
+        self.next_point: np.ndarray = np.zeros((0, 9), dtype=np.int64)
 
 
 class LayeredBestResponse:
@@ -61,11 +61,11 @@ class LayeredBestResponse:
         self.n_places = len(game.placements)
         self.decision_points = 0
 
-    def _window(self, pieces: layers.Pieces, item: np.ndarray, board: np.ndarray, source: np.ndarray,
+    def _window(self, pieces: layers.Pieces, point: np.ndarray, board: np.ndarray, source: np.ndarray,
                 seen: np.ndarray, weight: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Entries ``(item, source belief*9+move, seen, weight)`` through the next window, on each
-        item's ``board``: the node keys of the next turn (sorted) and its entries ``(item, node,
-        weight)`` sorted by item and node."""
+        """Entries ``(point, source belief*9+move, seen, weight)`` through the next window, on each
+        point's ``board``: the node keys of the next turn (sorted) and its entries ``(point, node,
+        weight)`` sorted by point and node."""
         r, n_places = self.router, self.n_places
         piece_keys = (pieces.source * n_places + pieces.placement) * r.n_codes + pieces.code
         dense = None  # piece by key in one look-up, when the key range is small enough
@@ -74,7 +74,7 @@ class LayeredBestResponse:
             dense[piece_keys] = np.arange(len(piece_keys))
         keys = []
         for p in range(n_places):
-            code = r.codes[p][board[item]]
+            code = r.codes[p][board[point]]
             want = (source * n_places + p) * r.n_codes + code
             if dense is not None:
                 k = dense[np.minimum(want, len(dense) - 1)]
@@ -85,25 +85,25 @@ class LayeredBestResponse:
             if not found:
                 raise NotLayered("a board left the support of the belief")
             keys.append(pieces.child[k].astype(np.int64) * 512 + (seen | r.seen[p][code]))
-        # One sort merges equal (item, node) pairs; a smaller one numbers the nodes.
-        pair, inverse = np.unique(np.tile(item, n_places) << 32 | np.concatenate(keys), return_inverse=True)
+        # One sort merges equal (point, node) pairs; a smaller one numbers the nodes.
+        pair, inverse = np.unique(np.tile(point, n_places) << 32 | np.concatenate(keys), return_inverse=True)
         total = np.bincount(inverse.reshape(-1), weights=np.tile(weight, n_places)) / n_places
         node_keys, node = np.unique(pair & 0xFFFFFFFF, return_inverse=True)
         return node_keys, pair >> 32, node.reshape(-1), total
 
-    def _blind_moves(self, turn: _Turns, item_board: np.ndarray, item: np.ndarray, node: np.ndarray,
+    def _blind_moves(self, turn: _Turns, point_board: np.ndarray, point: np.ndarray, node: np.ndarray,
                      weight: np.ndarray, moves: np.ndarray) -> None:
         """The blind seat's moves at its points: the rows of the games they end, and the sighted
         decision points of the rest (merged)."""
-        n_items = len(item_board)
+        n_points = len(point_board)
         w = weight[:, None] * moves[node]
         e, a = np.nonzero(w > 0)
-        w, owner = w[e, a], item[e]
-        result = RESULT[item_board[owner], a]
-        rows = np.zeros((n_items, 5))
+        w, owner = w[e, a], point[e]
+        result = RESULT[point_board[owner], a]
+        rows = np.zeros((n_points, 5))
         for column, code in ((_BI, ILLEGAL), (_BW, WINS), (_DR, DRAWS)):
-            rows[:, column] = np.bincount(owner, weights=np.where(result == code, w, 0.0), minlength=n_items)
-        turn.item_rows = rows
+            rows[:, column] = np.bincount(owner, weights=np.where(result == code, w, 0.0), minlength=n_points)
+        turn.point_rows = rows
         live = result == GOES_ON
         owner, a, w, node_of = owner[live], a[live], w[live], node[e[live]]
         cand = owner * 9 + a
@@ -115,8 +115,8 @@ class LayeredBestResponse:
         seg = np.cumsum(new) - 1
         mass = np.bincount(seg, weights=w)
         unit = w / mass[seg]
-        cand_item, cand_move = cand[starts] // 9, cand[starts] % 9
-        board_after = CHILD[item_board[cand_item], cand_move].astype(np.int64)
+        cand_point, cand_move = cand[starts] // 9, cand[starts] % 9
+        board_after = CHILD[point_board[cand_point], cand_move].astype(np.int64)
         # A decision point is (board, last move, normalised distribution): one pseudo-entry keys the
         # first two, so equal points are found like equal beliefs.
         lengths = np.diff(np.append(starts, len(cand))) + 1
@@ -133,7 +133,7 @@ class LayeredBestResponse:
         entry_hashes = layers._mix((states << 40) | (rounded & ((1 << 40) - 1)))
         hashes = np.add.reduceat(entry_hashes, head) if len(head) else np.zeros(0, dtype=np.uint64)
         distinct, which = layers.merge(points, hashes)
-        turn.cand_item, turn.cand_dp, turn.cand_mass = cand_item, which, mass
+        turn.cand_point, turn.cand_dp, turn.cand_mass = cand_point, which, mass
         first = distinct.offsets[:-1]
         key = -1 - distinct.states[first]
         turn.dp_board, turn.dp_move = key // 9, key % 9
@@ -150,19 +150,19 @@ class LayeredBestResponse:
         (their boards) and their entries ``(point, source, seen, weight)`` before the window."""
         n_dp = len(turn.dp_board)
         result = RESULT[turn.dp_board]  # (dp, 9)
-        turn.next_item = np.full((n_dp, 9), -1, dtype=np.int64)
+        turn.next_point = np.full((n_dp, 9), -1, dtype=np.int64)
         dp, c = np.nonzero(result == GOES_ON)
-        turn.next_item[dp, c] = np.arange(len(dp))
-        item_board = CHILD[turn.dp_board[dp], c].astype(np.int64)
-        item_offsets, take = layers.gather(turn.dp_offsets, dp)
-        item = np.repeat(np.arange(len(dp)), np.diff(item_offsets))
+        turn.next_point[dp, c] = np.arange(len(dp))
+        point_board = CHILD[turn.dp_board[dp], c].astype(np.int64)
+        point_offsets, take = layers.gather(turn.dp_offsets, dp)
+        point = np.repeat(np.arange(len(dp)), np.diff(point_offsets))
         node, weight = turn.dp_node[take], turn.dp_weight[take]
         if node_belief is None or node_seen is None:  # the opening: the start belief, nothing seen
             source, seen = np.zeros(len(node), dtype=np.int64), np.zeros(len(node), dtype=np.int64)
         else:
-            source = node_belief[node] * 9 + turn.dp_move[dp][item]
+            source = node_belief[node] * 9 + turn.dp_move[dp][point]
             seen = node_seen[node]
-        return item_board, item, source, seen, weight
+        return point_board, point, source, seen, weight
 
     def run(self) -> tuple[np.ndarray, int]:
         """The blind seat's outcome row against the best response, and the decision points."""
@@ -170,7 +170,7 @@ class LayeredBestResponse:
         pieces = layers.split(np.zeros(len(start.states), dtype=np.int64), start.states, start.probs, game, _IDENTITY)
         opening: _Turns | None = None
         if game.blind_first:
-            item_board = np.zeros(1, dtype=np.int64)
+            point_board = np.zeros(1, dtype=np.int64)
             entries = (np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64),
                        np.ones(1))
         else:  # the sighted seat's opening move is a decision point of its own
@@ -179,17 +179,17 @@ class LayeredBestResponse:
             opening.dp_offsets, opening.dp_node = np.array([0, 1]), np.zeros(1, dtype=np.int64)
             opening.dp_weight = np.ones(1)
             self.decision_points += 1
-            item_board, *rest = self._sighted_moves(opening, None, None)
+            point_board, *rest = self._sighted_moves(opening, None, None)
             entries = tuple(rest)  # type: ignore[assignment]
         turns: list[_Turns] = []
-        while len(item_board):
-            node_keys, item, node, weight = self._window(pieces, entries[0], item_board, *entries[1:])
+        while len(point_board):
+            node_keys, point, node, weight = self._window(pieces, entries[0], point_board, *entries[1:])
             beliefs = pieces.beliefs
             node_belief, node_seen = node_keys // 512, node_keys % 512
             moves = node_moves(self.blind, beliefs, node_belief,
                            ALLOWED[self.own_marks[beliefs.states[beliefs.offsets[node_belief]]] | node_seen])
             turn = _Turns()
-            self._blind_moves(turn, item_board, item, node, weight, moves)
+            self._blind_moves(turn, point_board, point, node, weight, moves)
             turns.append(turn)
             if not len(turn.dp_board):
                 break
@@ -200,15 +200,15 @@ class LayeredBestResponse:
             _, _, source, after_states, after_weights = layers.expand(beliefs, self.pi)
             keep = played[source]
             pieces = layers.split(source[keep], after_states[keep], after_weights[keep], game, _IDENTITY)
-            item_board, *rest = self._sighted_moves(turn, node_belief, node_seen)
+            point_board, *rest = self._sighted_moves(turn, node_belief, node_seen)
             entries = tuple(rest)  # type: ignore[assignment]
         # Backward: a decision point's row is its best cell's; a point's row adds its moves' rows.
         following = np.zeros((0, 5))
         for turn in reversed(turns):
             dp_rows = self._decide(turn, following)
-            item_rows = turn.item_rows.copy()
-            np.add.at(item_rows, turn.cand_item, turn.cand_mass[:, None] * dp_rows[turn.cand_dp])
-            following = item_rows
+            point_rows = turn.point_rows.copy()
+            np.add.at(point_rows, turn.cand_point, turn.cand_mass[:, None] * dp_rows[turn.cand_dp])
+            following = point_rows
         if opening is not None:
             return self._decide(opening, following)[0], self.decision_points
         return following[0], self.decision_points
@@ -223,8 +223,8 @@ class LayeredBestResponse:
             row = np.zeros((n_dp, 5))
             row[result[:, c] == WINS, _SW] = 1.0
             row[result[:, c] == DRAWS, _DR] = 1.0
-            going = turn.next_item[:, c] >= 0
-            row[going] = following[turn.next_item[going, c]]
+            going = turn.next_point[:, c] >= 0
+            row[going] = following[turn.next_point[going, c]]
             score = row[:, _SW] + row[:, _BI] - row[:, _BW] - row[:, _SI]
             better = (result[:, c] != ILLEGAL) & (score > best_score + 1e-12)
             best_score = np.where(better, score, best_score)
