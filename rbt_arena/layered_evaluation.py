@@ -82,7 +82,7 @@ class Router:
         self.codes = [layers.window_codes(cells) for cells in self.placements]
         sighted = O if game.blind_first else X
         digits = np.arange(self.n_codes)[:, None] // 3 ** np.arange(size) % 3 == sighted
-        self.seen = [(digits * (1 << np.array(cells))).sum(axis=1) for cells in self.placements]
+        self.seen = [(digits * (1 << np.array(cells, dtype=np.int64))).sum(axis=1) for cells in self.placements]
         self.perms = layers.permutations(symmetries)
         self.mask_perms = np.array([mask_permutation(g) for g in symmetries], dtype=np.int64)
 

@@ -29,6 +29,7 @@ SETTINGS = [
     ((3, 2), "epsilon:0.3", True, False),
     ((3, 2), "uniform", True, True),
     ((3, 3), "uniform", True, False),
+    ((0, 0), "uniform", True, False),  # no window at all
     pytest.param((3, 1), "uniform", False, False, marks=pytest.mark.slow),
 ]
 
@@ -117,6 +118,7 @@ EVALUATIONS = [
     ("maxbelief:ties=sample", "minimax", Game((2, 1), rotate=True)),
     ("qmix:opponent_model=bot:minimax", "minimax", Game((3, 2))),
     ("qmix:opponent_model=minimax", "random", Game((3, 2))),  # leaves the model's support: walked instead
+    ("qmix", "random", Game((0, 0))),  # no window at all
 ]
 
 
@@ -170,6 +172,7 @@ BEST_RESPONSES = [
     ("qmix", Game((2, 2), blind_first=False)),
     ("qmix:opponent_model=epsilon:0.2", Game((3, 2), rotate=True)),
     ("optimal:opponent_model=minimax", Game((3, 2))),  # leaves the model's support: recursion
+    ("maxbelief", Game((0, 0))),  # no window at all
 ]
 
 
