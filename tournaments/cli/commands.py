@@ -511,7 +511,7 @@ def _solve(args: argparse.Namespace) -> int:
                   console=_stderr(), transient=True) as progress:
         task = progress.add_task("solve", total=None)
         solver = Solver(game, model, tracker=tracker(model, game.blind_first),
-                        on_node=lambda n: progress.update(task, completed=n) if n % 200 == 0 else None)
+                        on_node=lambda n: progress.update(task, completed=n))  # per layer solved
         value = solver.solve(use_cache=not args.no_cache)
     source = "from the cache" if solver.loaded else "solved"
     print(f"{game.describe()}, opponent model {model}: optimal blind value {value:+.6f}")
