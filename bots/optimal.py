@@ -16,7 +16,8 @@ from bots.base import uniform_over
 from bots.belief_bots import BeliefBot
 from rbt_arena.belief import tracker
 from rbt_arena.game import Game, Seat
-from rbt_arena.qvalues import maximisers
+from rbt_arena.layers import Beliefs
+from rbt_arena.qvalues import maximisers, uniform_over_maximisers
 from rbt_arena.solver import Solver
 
 _SOLVERS: dict[tuple, Solver] = {}
@@ -56,3 +57,8 @@ class OptimalBot(BeliefBot):
 
     def belief_policy(self, states: np.ndarray, probs: np.ndarray, allowed: np.ndarray) -> np.ndarray:
         return uniform_over(maximisers(self.solver.belief_values(states, probs), allowed))
+
+    def belief_policies(self, beliefs: Beliefs, allowed: np.ndarray) -> np.ndarray:
+        if type(self).belief_policy is not OptimalBot.belief_policy or not len(beliefs):
+            return super().belief_policies(beliefs, allowed)
+        return uniform_over_maximisers(self.solver.beliefs_values(beliefs), allowed)

@@ -80,6 +80,26 @@ class Solver:
             return canon[np.array(g)]
         return self.values(self.tracker.intern(Belief(np.asarray(states, dtype=np.int32), np.asarray(probs))))
 
+    def beliefs_values(self, beliefs: layers.Beliefs) -> np.ndarray:
+        """:meth:`belief_values` of every belief of ``beliefs`` (one row each), canonicalised
+        all at once."""
+        images, chosen, _ = layers.canonical(beliefs, self.symmetries)
+        off, states = images.offsets.tolist(), images.states.astype(np.int32)
+        rounded = np.rint(images.probs * layers.SCALE).astype(np.int64)
+        rows, missing = np.zeros((len(beliefs), 9)), []
+        for i in range(len(beliefs)):
+            canon = self.canonical_q.get((states[off[i]:off[i + 1]].tobytes(), rounded[off[i]:off[i + 1]].tobytes()))
+            if canon is None:
+                missing.append(i)
+            else:
+                rows[i] = canon
+        # Move a of a belief is move g[a] of its canonical image.
+        out = np.take_along_axis(rows, np.array(self.symmetries)[chosen], axis=1)
+        for i in missing:  # not in the table: solved by the recursion
+            lo, hi = beliefs.offsets[i], beliefs.offsets[i + 1]
+            out[i] = self.belief_values(beliefs.states[lo:hi], beliefs.probs[lo:hi])
+        return out
+
     # --- the disk cache: one table per (window, rotate, model, move order) ------------------
 
     @property

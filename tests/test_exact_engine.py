@@ -169,6 +169,7 @@ BEST_RESPONSES = [
     ("maxbelief:ties=sample", Game((3, 2))),
     ("maxbelief", Game((2, 1))),
     ("optimal", Game((3, 1))),
+    ("optimal:opponent_model=epsilon:0.01", Game((2, 2))),
     ("qmix", Game((2, 2), blind_first=False)),
     ("qmix:opponent_model=epsilon:0.2", Game((3, 2), rotate=True)),
     ("optimal:opponent_model=minimax", Game((3, 2))),  # leaves the model's support: recursion
@@ -193,3 +194,14 @@ def test_a_users_belief_bot_gets_the_same_best_response_either_way():
     slow = best_response(LowestCell(), Game((3, 2))).evaluation(layered=False)
     np.testing.assert_allclose(fast.row, slow.row, rtol=0, atol=1e-12)
     assert fast.nodes == slow.nodes
+
+
+def test_the_values_of_a_whole_layer_are_each_beliefs_values_solved_or_not():
+    game = Game((3, 2))
+    beliefs = layers.build(game).steps[2].beliefs
+    solved, fresh = Solver(game), Solver(game)  # fresh has no table: each belief goes to the recursion
+    solved.solve(use_cache=False)
+    one_by_one = np.array([solved.belief_values(beliefs.states[lo:hi], beliefs.probs[lo:hi])
+                           for lo, hi in zip(beliefs.offsets[:-1], beliefs.offsets[1:])])
+    np.testing.assert_allclose(solved.beliefs_values(beliefs), one_by_one, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(fresh.beliefs_values(beliefs), one_by_one, rtol=0, atol=1e-12)
