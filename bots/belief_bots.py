@@ -167,9 +167,9 @@ class BeliefBot(PolicyBot):
         return np.array([self.belief_policy(states[off[i]:off[i + 1]], probs[off[i]:off[i + 1]], allowed[i])
                          for i in range(len(beliefs))]).reshape(len(beliefs), 9)
 
-    def _own_rules(self, cls: type) -> bool:
+    def _own_rules(self, cls: type[BeliefBot]) -> bool:
         """Whether this bot decides by ``cls``'s own rule (no subclass changed it)."""
-        return type(self).decide is cls.decide and type(self).belief_policy is BeliefBot.belief_policy  # type: ignore[attr-defined]
+        return type(self).decide is cls.decide and type(self).belief_policy is BeliefBot.belief_policy
 
     def decide(self, states: np.ndarray, probs: np.ndarray, allowed: np.ndarray) -> np.ndarray:
         raise NotImplementedError
