@@ -255,21 +255,24 @@ def evaluate(blind: Any, sighted: Any, game: Game = Game(), symmetry: bool = Tru
         if callable(getattr(player, "reset", None)):
             player.reset(seat, Rng(0), game)
     ev = _Evaluator(blind, sighted, game, symmetry)
-    if layered and layered_evaluation.applies(blind):
-        symmetries = (SYMMETRIES[0], *(g for g, _ in ev.symmetries))
-        try:
-            totals, nodes = layered_evaluation.evaluate_layered(blind, ev.policy, game, symmetries)
-            bw, sw, dr, bi, si = (float(v) for v in totals)
-            return Evaluation(bw, sw, dr, bi, si, nodes=nodes)
-        except layered_evaluation.NotLayered:
-            pass  # walk the information states instead
     try:
-        row = ev.run()
+        row, nodes = _run(ev, layered)
     except NotImplementedError:
         raise NotEvaluable(f"bot {name_of(blind)!r} cannot be evaluated exactly: it does not expose its move "
                            "distribution (subclass bots.PolicyBot and implement blind_policy)") from None
     blind_wins, sighted_wins, draw, blind_illegal, sighted_illegal = (float(v) for v in row)
-    return Evaluation(blind_wins, sighted_wins, draw, blind_illegal, sighted_illegal, nodes=len(ev.memo))
+    return Evaluation(blind_wins, sighted_wins, draw, blind_illegal, sighted_illegal, nodes=nodes)
 
+
+def _run(ev: _Evaluator, layered: bool) -> tuple[np.ndarray, int]:
+    """The outcome row and the number of nodes: a turn at a time where that applies, else by the walk."""
+    if layered and layered_evaluation.applies(ev.blind):
+        symmetries = (SYMMETRIES[0], *(g for g, _ in ev.symmetries))
+        try:
+            return layered_evaluation.evaluate_layered(ev.blind, ev.policy, ev.game, symmetries)
+        except layered_evaluation.NotLayered:
+            pass  # walk the information states instead
+    row = ev.run()
+    return row, len(ev.memo)
 
 __all__ = ["COLUMNS", "Evaluation", "check_blind_evaluable", "check_evaluable", "evaluate"]

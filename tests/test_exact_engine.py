@@ -205,3 +205,18 @@ def test_the_values_of_a_whole_layer_are_each_beliefs_values_solved_or_not():
                            for lo, hi in zip(beliefs.offsets[:-1], beliefs.offsets[1:])])
     np.testing.assert_allclose(solved.beliefs_values(beliefs), one_by_one, rtol=0, atol=1e-12)
     np.testing.assert_allclose(fresh.beliefs_values(beliefs), one_by_one, rtol=0, atol=1e-12)
+
+
+def test_a_belief_bot_without_a_decision_rule_is_not_evaluable_either_way():
+    from bots.belief_bots import BeliefBot
+    from rbt_arena.adversary import exploit
+    from rbt_arena.errors import NotEvaluable
+
+    class NoDecide(BeliefBot):
+        pass
+
+    for layered in (True, False):
+        with pytest.raises(NotEvaluable, match="does not expose its move distribution"):
+            evaluate(NoDecide(), bots.load("random"), Game((3, 2)), layered=layered)
+    with pytest.raises(NotEvaluable, match="does not expose its move distribution"):
+        exploit(NoDecide(), Game((3, 2)))
