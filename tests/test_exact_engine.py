@@ -18,10 +18,17 @@ from rbt_arena.game import Game
 from rbt_arena.positions import SYMMETRIES
 from rbt_arena.solver import Solver
 
-_spec = importlib.util.spec_from_file_location("direct", Path(__file__).parents[1] / "benchmarks" / "direct.py")
-assert _spec and _spec.loader
-direct = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(direct)
+
+def _benchmark(name: str):
+    """A script of benchmarks/ as a module (it is not a package)."""
+    spec = importlib.util.spec_from_file_location(name, Path(__file__).parents[1] / "benchmarks" / f"{name}.py")
+    assert spec and spec.loader
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+direct = _benchmark("direct")
 
 SETTINGS = [
     ((3, 2), "uniform", True, False),
@@ -220,3 +227,12 @@ def test_a_belief_bot_without_a_decision_rule_is_not_evaluable_either_way():
             evaluate(NoDecide(), bots.load("random"), Game((3, 2)), layered=layered)
     with pytest.raises(NotEvaluable, match="does not expose its move distribution"):
         exploit(NoDecide(), Game((3, 2)))
+
+
+def test_the_game_size_count_knows_tic_tac_toe():
+    """benchmarks/game_size.py's counts (quoted in docs/performance.md): with the whole board in
+    view the tree is tic-tac-toe's, 255,168 games."""
+    module = _benchmark("game_size")
+    assert module.counts(Game((3, 3)))[0] == 255_168
+    leaves, blind_nodes, _ = module.counts(Game((3, 2)))
+    assert (leaves, blind_nodes) == (9_105_120, 4_906_658)
