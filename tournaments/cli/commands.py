@@ -18,6 +18,7 @@ from tournaments.paths import check_writable_dir
 
 if TYPE_CHECKING:
     from rich.console import Console
+    from rich.progress import Progress
 
 # rich is imported by the commands that draw with it: a command starts in less time without it.
 
@@ -26,6 +27,28 @@ def _stderr() -> Console:
     from rich.console import Console
 
     return Console(stderr=True, soft_wrap=True)
+
+
+def _spinner(text: str, console: Console) -> Progress:
+    """A transient spinner showing ``text`` (fields of the task in braces) and the time so far."""
+    from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+
+    return Progress(SpinnerColumn(), TextColumn(text), TimeElapsedColumn(), console=console, transient=True)
+
+
+def _bar(label: str, console: Console) -> Progress:
+    """A transient progress bar: ``label``, done of total, time so far and time left."""
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
+    return Progress(TextColumn(label), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(), TimeRemainingColumn(),
+                    console=console, transient=True)
 
 
 def _stdout(width: int | None = None) -> Console:
@@ -258,15 +281,13 @@ def _add_value(p: argparse.ArgumentParser) -> None:
 
 
 def _value(args: argparse.Namespace) -> int:
-    from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
     from rich.table import Table
 
     from tournaments.value import bracket
 
     game = _game(args)
     start = time.perf_counter()
-    with Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(),
-                  console=_stderr(), transient=True) as progress:
+    with _spinner("{task.description}", _stderr()) as progress:
         task = progress.add_task("value", total=None)
         result = bracket(game, lambda step: progress.update(task, description=step))
     seconds = time.perf_counter() - start
@@ -497,8 +518,6 @@ def _add_solve(p: argparse.ArgumentParser) -> None:
 
 
 def _solve(args: argparse.Namespace) -> int:
-    from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
-
     from rbt_arena.belief import tracker
     from rbt_arena.cache import cache_dir
     from rbt_arena.opponents import canonical
@@ -507,8 +526,7 @@ def _solve(args: argparse.Namespace) -> int:
     game = _game(args)
     model = canonical(args.opponent_model)
     start = time.perf_counter()
-    with Progress(SpinnerColumn(), TextColumn("solving: {task.completed:,} beliefs"), TimeElapsedColumn(),
-                  console=_stderr(), transient=True) as progress:
+    with _spinner("solving: {task.completed:,} beliefs", _stderr()) as progress:
         task = progress.add_task("solve", total=None)
         solver = Solver(game, model, tracker=tracker(model, game.blind_first),
                         on_node=lambda n: progress.update(task, completed=n))  # per layer solved
@@ -534,15 +552,6 @@ def _add_reproduce(p: argparse.ArgumentParser) -> None:
 
 
 def _reproduce(args: argparse.Namespace) -> int:
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        TextColumn,
-        TimeElapsedColumn,
-        TimeRemainingColumn,
-    )
-
     from tournaments import reproduce, runner
 
     out = Path(args.out)
@@ -555,8 +564,7 @@ def _reproduce(args: argparse.Namespace) -> int:
     jobs = args.jobs or runner.default_jobs()
     start = time.perf_counter()
     policies = reproduce.POLICIES + ([] if args.no_optimal else reproduce.BEYOND)
-    with Progress(TextColumn("reproduce"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                  TimeRemainingColumn(), console=err, transient=True) as progress:
+    with _bar("reproduce", err) as progress:
         bar = progress.add_task("reproduce", total=reproduce.steps(args.episodes, policies))
         rows, games = reproduce.run_experiments(args.episodes, args.seed, args.rotate, jobs, policies,
                                                 lambda n: progress.advance(bar, n))
@@ -588,15 +596,6 @@ def _add_samples(p: argparse.ArgumentParser) -> None:
 
 
 def _samples(args: argparse.Namespace) -> int:
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        TextColumn,
-        TimeElapsedColumn,
-        TimeRemainingColumn,
-    )
-
     from tournaments import runner, samples
 
     out = Path(args.out)
@@ -607,8 +606,7 @@ def _samples(args: argparse.Namespace) -> int:
     ns = sorted(set(args.n or samples.NS))
     err = _stderr()
     start = time.perf_counter()
-    with Progress(TextColumn("samples"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                  TimeRemainingColumn(), console=err, transient=True) as progress:
+    with _bar("samples", err) as progress:
         bar = progress.add_task("samples", total=len(windows) * len(ns))
         rows = samples.study(windows, ns, args.episodes, args.seed, args.jobs or runner.default_jobs(),
                              lambda: progress.advance(bar))
