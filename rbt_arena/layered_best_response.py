@@ -24,9 +24,9 @@ import numpy as np
 from rbt_arena import layers
 from rbt_arena.belief import initial
 from rbt_arena.game import Game
-from rbt_arena.layered_evaluation import NotLayered, Router, node_moves
+from rbt_arena.layered_evaluation import Router, node_moves
 from rbt_arena.opponents import policy_table
-from rbt_arena.positions import ALLOWED, CHILD, DRAWS, GOES_ON, ILLEGAL, O_MASK, RESULT, SYMMETRIES, WINS, X_MASK
+from rbt_arena.positions import CHILD, DRAWS, GOES_ON, ILLEGAL, O_MASK, RESULT, SYMMETRIES, WINS, X_MASK
 
 _BW, _SW, _DR, _BI, _SI = range(5)
 _IDENTITY = (SYMMETRIES[0],)
@@ -67,23 +67,10 @@ class LayeredBestResponse:
         point's ``board``: the node keys of the next turn (sorted) and its entries ``(point, node,
         weight)`` sorted by point and node."""
         r, n_places = self.router, self.n_places
-        piece_keys = (pieces.source * n_places + pieces.placement) * r.n_codes + pieces.code
-        dense = None  # piece by key in one look-up, when the key range is small enough
-        if len(piece_keys) and piece_keys[-1] < 50_000_000:
-            dense = np.full(piece_keys[-1] + 1, -1, dtype=np.int64)
-            dense[piece_keys] = np.arange(len(piece_keys))
         keys = []
         for p in range(n_places):
             code = r.codes[p][board[point]]
-            want = (source * n_places + p) * r.n_codes + code
-            if dense is not None:
-                k = dense[np.minimum(want, len(dense) - 1)]
-                found = bool((k >= 0).all()) and np.array_equal(piece_keys[k], want)
-            else:
-                k = np.searchsorted(piece_keys, want)
-                found = not k.size or (k.max() < len(piece_keys) and np.array_equal(piece_keys[k], want))
-            if not found:
-                raise NotLayered("a board left the support of the belief")
+            k = r.find(pieces, source, p, code)
             keys.append(pieces.child[k].astype(np.int64) * 512 + (seen | r.seen[p][code]))
         # One sort merges equal (point, node) pairs; a smaller one numbers the nodes.
         pair, inverse = np.unique(np.tile(point, n_places) << 32 | np.concatenate(keys), return_inverse=True)
@@ -186,8 +173,7 @@ class LayeredBestResponse:
             node_keys, point, node, weight = self._window(pieces, entries[0], point_board, *entries[1:])
             beliefs = pieces.beliefs
             node_belief, node_seen = node_keys // 512, node_keys % 512
-            moves = node_moves(self.blind, beliefs, node_belief,
-                           ALLOWED[self.own_marks[beliefs.states[beliefs.offsets[node_belief]]] | node_seen])
+            moves = node_moves(self.blind, beliefs, node_keys, self.own_marks)
             turn = _Turns()
             self._blind_moves(turn, point_board, point, node, weight, moves)
             turns.append(turn)
@@ -197,9 +183,7 @@ class LayeredBestResponse:
             played = np.zeros(9 * len(beliefs), dtype=bool)
             dp_of = np.repeat(np.arange(len(turn.dp_board)), np.diff(turn.dp_offsets))
             played[node_belief[turn.dp_node] * 9 + turn.dp_move[dp_of]] = True
-            _, _, source, after_states, after_weights = layers.expand(beliefs, self.pi)
-            keep = played[source]
-            pieces = layers.split(source[keep], after_states[keep], after_weights[keep], game, _IDENTITY)
+            pieces = layers.after_moves(beliefs, self.pi, played, game, _IDENTITY)
             point_board, *rest = self._sighted_moves(turn, node_belief, node_seen)
             entries = tuple(rest)  # type: ignore[assignment]
         # Backward: a decision point's row is its best cell's; a point's row adds its moves' rows.

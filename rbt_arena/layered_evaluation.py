@@ -78,13 +78,20 @@ class Router:
         self.game, self.symmetries = game, symmetries
         self.placements = game.placements
         size = len(self.placements[0])
-        self.n_codes = 3**size
         self.codes = [layers.window_codes(cells) for cells in self.placements]
         sighted = O if game.blind_first else X
-        digits = np.arange(self.n_codes)[:, None] // 3 ** np.arange(size) % 3 == sighted
+        digits = np.arange(3**size)[:, None] // 3 ** np.arange(size) % 3 == sighted
         self.seen = [(digits * (1 << np.array(cells, dtype=np.int64))).sum(axis=1) for cells in self.placements]
         self.perms = layers.permutations(symmetries)
         self.mask_perms = np.array([mask_permutation(g) for g in symmetries], dtype=np.int64)
+
+    @staticmethod
+    def find(pieces: layers.Pieces, source: np.ndarray, placement: int, code: np.ndarray) -> np.ndarray:
+        """The piece each board falls into (:class:`NotLayered` if a board is outside them all)."""
+        k = pieces.find(source, placement, code)
+        if k is None:
+            raise NotLayered("a board left the support of the belief")
+        return k
 
     def route(self, pieces: layers.Pieces, source: np.ndarray, seen: np.ndarray, boards: np.ndarray,
               mass: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -92,14 +99,10 @@ class Router:
         belief, the cells seen so far and their probability) reach through the next window, and
         the boards' distribution over them as ``(node, board, mass)``."""
         n_places = len(self.placements)
-        piece_keys = (pieces.source * n_places + pieces.placement) * self.n_codes + pieces.code
         keys, placed = [], []
         for p in range(n_places):
             code = self.codes[p][boards]
-            want = (source * n_places + p) * self.n_codes + code
-            k = np.searchsorted(piece_keys, want)
-            if k.size and (k.max() >= len(piece_keys) or not np.array_equal(piece_keys[k], want)):
-                raise NotLayered("a true board left the support of the belief")
+            k = self.find(pieces, source, p, code)
             g = pieces.symmetry[k]
             keys.append(pieces.child[k].astype(np.int64) * 512 + self.mask_perms[g, seen | self.seen[p][code]])
             placed.append(self.perms[g, boards])
@@ -110,9 +113,12 @@ class Router:
         return node_keys, entry // N_POSITIONS, (entry % N_POSITIONS).astype(np.int32), total
 
 
-def node_moves(blind: Any, beliefs: layers.Beliefs, belief: np.ndarray, allowed: np.ndarray) -> np.ndarray:
-    """The blind bot's move distribution at each node (belief ``belief[i]``, ``allowed[i]``),
-    checked like every move distribution."""
+def node_moves(blind: Any, beliefs: layers.Beliefs, node_keys: np.ndarray, own_marks: np.ndarray) -> np.ndarray:
+    """The blind bot's move distribution at each node (``belief * 512 + seen``; the bot's own
+    marks are those of any board of the belief, read from ``own_marks``), checked like every
+    move distribution."""
+    belief, seen = node_keys // 512, node_keys % 512
+    allowed = ALLOWED[own_marks[beliefs.states[beliefs.offsets[belief]]] | seen]
     nodes = beliefs.select(belief)
     offsets = nodes.offsets
     ask = getattr(blind, "belief_policies", None)
@@ -155,14 +161,12 @@ def evaluate_layered(blind: Any, policy: Callable[[np.ndarray], np.ndarray], gam
     while len(nodes):
         count += len(nodes)
         belief, seen = nodes // 512, nodes % 512
-        moves = node_moves(blind, beliefs, belief, ALLOWED[own_marks[beliefs.states[beliefs.offsets[belief]]] | seen])
+        moves = node_moves(blind, beliefs, nodes, own_marks)
         # The beliefs after the (belief, move) pairs that some node plays, under the model.
         node_of, move = np.nonzero(moves > 0)
         played = np.zeros(9 * len(beliefs), dtype=bool)
         played[belief[node_of] * 9 + move] = True
-        _, _, source, after_states, weights = layers.expand(beliefs, pi)
-        keep = played[source]
-        pieces = layers.split(source[keep], after_states[keep], weights[keep], game, symmetries)
+        pieces = layers.after_moves(beliefs, pi, played, game, symmetries)
         # The true boards: the bot's move, then the sighted bot's reply.
         w = e_mass[:, None] * moves[e_node]
         e, a = np.nonzero(w > 0)

@@ -21,7 +21,7 @@ its entries).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, cached_property
 
 import numpy as np
 
@@ -136,11 +136,7 @@ def merge(beliefs: Beliefs, hashes: np.ndarray) -> tuple[Beliefs, np.ndarray]:
     rep = first[inverse]
     if not _equal_to(beliefs, rep):  # a hash collision: merge by the entries themselves
         index: dict[tuple[bytes, bytes], int] = {}
-        rounded = np.rint(beliefs.probs * SCALE).astype(np.int64)
-        off, states = beliefs.offsets, beliefs.states.astype(np.int64)
-        keys = [(states[off[i]:off[i + 1]].tobytes(), rounded[off[i]:off[i + 1]].tobytes())
-                for i in range(len(beliefs))]
-        rep = np.array([index.setdefault(key, i) for i, key in enumerate(keys)], dtype=np.int64)
+        rep = np.array([index.setdefault(key, i) for i, key in enumerate(keys(beliefs))], dtype=np.int64)
         first, inverse = np.unique(rep, return_inverse=True)
         inverse = inverse.reshape(-1)
     return beliefs.select(first), inverse
@@ -157,6 +153,14 @@ def _equal_to(beliefs: Beliefs, rep: np.ndarray) -> bool:
     rounded = np.rint(beliefs.probs * SCALE)
     return bool(np.array_equal(beliefs.states[mine], beliefs.states[theirs])
                 and np.array_equal(rounded[mine], rounded[theirs]))
+
+
+def keys(beliefs: Beliefs) -> list[tuple[bytes, bytes]]:
+    """Each belief's key: its states (as stored) and its probabilities rounded, as bytes. For
+    beliefs in canonical form with int32 states, these are :func:`canonical_key`'s."""
+    rounded = np.rint(beliefs.probs * SCALE).astype(np.int64)
+    off, states = beliefs.offsets.tolist(), beliefs.states
+    return [(states[off[i]:off[i + 1]].tobytes(), rounded[off[i]:off[i + 1]].tobytes()) for i in range(len(beliefs))]
 
 
 def canonical_key(states: np.ndarray, probs: np.ndarray) -> tuple[bytes, bytes]:
@@ -200,6 +204,29 @@ class Pieces:
     symmetry: np.ndarray
     child: np.ndarray
     weight: np.ndarray
+    n_places: int
+    n_codes: int
+
+    @cached_property
+    def _index(self) -> tuple[np.ndarray, np.ndarray | None]:
+        """The pieces' keys (sorted), and an array from key to piece when the keys are few enough."""
+        keys = (self.source * self.n_places + self.placement) * self.n_codes + self.code
+        dense = None
+        if len(keys) and keys[-1] < 50_000_000:
+            dense = np.full(keys[-1] + 1, -1, dtype=np.int64)
+            dense[keys] = np.arange(len(keys))
+        return keys, dense
+
+    def find(self, source: np.ndarray, placement: int, code: np.ndarray) -> np.ndarray | None:
+        """The piece of each (source, placement, contents code), or None if one has none."""
+        keys, dense = self._index
+        want = (source * self.n_places + placement) * self.n_codes + code
+        if dense is not None:
+            k = dense[np.minimum(want, len(dense) - 1)]
+            return k if (k >= 0).all() and np.array_equal(keys[k], want) else None
+        k = np.searchsorted(keys, want)
+        ok = not k.size or (k.max() < len(keys) and np.array_equal(keys[k], want))
+        return k if ok else None
 
 
 def split(source: np.ndarray, states: np.ndarray, weights: np.ndarray, game: Game,
@@ -224,13 +251,16 @@ def split(source: np.ndarray, states: np.ndarray, weights: np.ndarray, game: Gam
     pieces = Beliefs(np.append(starts, len(order)).astype(np.int64), states[row], weights[row] / mass[piece])
     images, chosen, hashes = canonical(pieces, symmetries)
     distinct, which = merge(images, hashes)
-    return Pieces(distinct, src[starts], place[starts], code[starts], chosen, which, mass / n_places)
+    return Pieces(distinct, src[starts], place[starts], code[starts], chosen, which, mass / n_places, n_places,
+                  3 ** len(placements[0]))
 
 
-def expand(beliefs: Beliefs, pi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def expand(beliefs: Beliefs, pi: np.ndarray,
+           played: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Every move from every belief, then the opponent's reply: ``immediate`` and ``playable``
     (see :class:`Step`), and the unnormalised beliefs the game goes on in, as ``(source,
-    states, weights)`` sorted by source (``9 * belief + move``) and state."""
+    states, weights)`` sorted by source (``9 * belief + move``) and state. With ``played`` (a
+    flag per source), only those moves are followed past the move itself."""
     n = len(beliefs)
     owner, states, probs = beliefs.owner, beliefs.states, beliefs.probs
     result = RESULT[states]  # (entries, 9)
@@ -239,6 +269,9 @@ def expand(beliefs: Beliefs, pi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np
     immediate = np.bincount(slot.reshape(-1), weights=score.reshape(-1), minlength=9 * n).reshape(n, 9)
     playable = np.bincount(slot.reshape(-1), weights=(result != ILLEGAL).reshape(-1), minlength=9 * n)
     e, a = np.nonzero(result == GOES_ON)
+    if played is not None:
+        keep = played[slot[e, a]]
+        e, a = e[keep], a[keep]
     after = CHILD[states[e], a]
     reply_pi = pi[after] * probs[e, None]
     reply_result = RESULT[after]
@@ -251,6 +284,14 @@ def expand(beliefs: Beliefs, pi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np
     weights = np.bincount(inverse.reshape(-1), weights=reply_pi[k, c])
     states_after = (unique % N_POSITIONS).astype(np.int32)
     return immediate, playable.reshape(n, 9) > 0, unique // N_POSITIONS, states_after, weights
+
+
+def after_moves(beliefs: Beliefs, pi: np.ndarray, played: np.ndarray, game: Game,
+                symmetries: tuple[tuple[int, ...], ...]) -> Pieces:
+    """The pieces the next window splits the beliefs into after the moves flagged in ``played``
+    (one flag per ``9 * belief + move``) and the opponent model's replies."""
+    _, _, source, states, weights = expand(beliefs, pi, played)
+    return split(source, states, weights, game, symmetries)
 
 
 @dataclass(frozen=True, eq=False)

@@ -84,11 +84,9 @@ class Solver:
         """:meth:`belief_values` of every belief of ``beliefs`` (one row each), canonicalised
         all at once."""
         images, chosen, _ = layers.canonical(beliefs, self.symmetries)
-        off, states = images.offsets.tolist(), images.states.astype(np.int32)
-        rounded = np.rint(images.probs * layers.SCALE).astype(np.int64)
         rows, missing = np.zeros((len(beliefs), 9)), []
-        for i in range(len(beliefs)):
-            canon = self.canonical_q.get((states[off[i]:off[i + 1]].tobytes(), rounded[off[i]:off[i + 1]].tobytes()))
+        for i, key in enumerate(layers.keys(images)):
+            canon = self.canonical_q.get(key)
             if canon is None:
                 missing.append(i)
             else:
@@ -138,12 +136,8 @@ class Solver:
         """Solve every reachable belief at once, layer by layer (:mod:`rbt_arena.layers`)."""
         built = layers.build(self.game, self.opponent_model, self.symmetries)
         for step, q in zip(built.steps, built.values()):
-            beliefs = step.beliefs
-            off, states = beliefs.offsets.tolist(), beliefs.states
-            rounded = np.rint(beliefs.probs * layers.SCALE).astype(np.int64)
-            for i, row in enumerate(q):
-                lo, hi = off[i], off[i + 1]
-                self.canonical_q.setdefault((states[lo:hi].tobytes(), rounded[lo:hi].tobytes()), row)
+            for key, row in zip(layers.keys(step.beliefs), q):
+                self.canonical_q.setdefault(key, row)
             if self.on_node:
                 self.on_node(len(self.canonical_q))
 
