@@ -205,3 +205,9 @@ def test_the_best_response_needs_no_reset_by_the_caller():
     blind = bots.load("minimax")
     assert best_response(blind, Game(window=(3, 1))).evaluation().expected_return == pytest.approx(
         exploit(bots.load("minimax"), Game(window=(3, 1))).expected_return)
+
+
+def test_rbt_exploit_counts_the_decision_points_it_solved(tmp_path, monkeypatch, capsys):
+    code, out, _ = rbt_here("exploit", "qmix", "--window", "2x2", cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
+    points = best_response(bots.load("qmix"), Game(window=(2, 2))).evaluation(layered=False).nodes
+    assert code == 0 and f"exact, {points:,} sighted decision points" in out

@@ -267,7 +267,7 @@ def _exploit(args: argparse.Namespace) -> int:
         print(json.dumps({**result.to_dict(), "seconds": round(seconds, 3)}))
         return 0
     print(f"{args.blind} (blind) vs its best response (sighted), {game.describe()}: exact, "
-          f"{len(response.memo):,} sighted decision points, {seconds:.1f} s")
+          f"{result.nodes:,} sighted decision points, {seconds:.1f} s")
     _print_outcome(result)
     return 0
 
