@@ -220,11 +220,16 @@ class RaySession:
                 measuring.discard(key)
                 on_done(runner.store_rows(store, rows))
         finally:
-            for ref in running:
-                try:
-                    ray.cancel(ref, force=True)
-                except Exception:  # already finished or gone
-                    pass
+            # Tasks still out are stopped by ``close``: a local instance ends, and a cluster kills
+            # the workers of a driver that disconnects. Only a caller's own Ray instance (this
+            # session does not own it) outlives us, so only there are they cancelled, one by one:
+            # Ray 2.x can abort the driver when a cancel races a reply, as it did on Ctrl-C.
+            if not self.owned:
+                for ref in running:
+                    try:
+                        ray.cancel(ref, force=True)
+                    except Exception:  # already finished or gone
+                        pass
 
 
 __all__ = ["FIRST", "FLOOR", "INSTALL", "TARGET", "RayError", "RaySession", "task_size"]
