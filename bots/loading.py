@@ -20,6 +20,7 @@ from typing import Any
 from bots.adversary import BestResponseBot
 from bots.base import Bot
 from bots.belief_bots import MaxBeliefBot, QMixBot
+from bots.equilibrium import EquilibriumBot
 from bots.openspiel_bot import OpenSpielBot
 from bots.optimal import OptimalBot
 from bots.ppo import PPOBot
@@ -33,6 +34,7 @@ BUILTIN: dict[str, type[Bot]] = {
     "maxbelief": MaxBeliefBot,
     "optimal": OptimalBot,
     "bestresponse": BestResponseBot,
+    "equilibrium": EquilibriumBot,
     "ppo": PPOBot,
     "openspiel": OpenSpielBot,
 }

@@ -227,12 +227,3 @@ def test_a_belief_bot_without_a_decision_rule_is_not_evaluable_either_way():
             evaluate(NoDecide(), bots.load("random"), Game((3, 2)), layered=layered)
     with pytest.raises(NotEvaluable, match="does not expose its move distribution"):
         exploit(NoDecide(), Game((3, 2)))
-
-
-def test_the_game_size_count_knows_tic_tac_toe():
-    """benchmarks/game_size.py's counts (quoted in docs/performance.md): with the whole board in
-    view the tree is tic-tac-toe's, 255,168 games."""
-    module = _benchmark("game_size")
-    assert module.counts(Game((3, 3)))[0] == 255_168
-    leaves, blind_nodes, _ = module.counts(Game((3, 2)))
-    assert (leaves, blind_nodes) == (9_105_120, 4_906_658)

@@ -1,0 +1,150 @@
+"""The sequence-form game tree and the equilibrium solver, against the engines that share no code
+with them: exact evaluation, the sighted best response, and the optimal solver."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import bots
+from bots.optimal import solver_for
+from rbt_arena.adversary import exploit
+from rbt_arena.equilibrium import (
+    behaviour,
+    best_response_value,
+    constraints,
+    equilibrium_for,
+    realization,
+    sighted_behaviour,
+    solve,
+)
+from rbt_arena.errors import NotEvaluable, UnsupportedGame
+from rbt_arena.evaluation import evaluate
+from rbt_arena.game import Game
+from rbt_arena.game_tree import GameTree, size
+from rbt_arena.opponents import policy_table
+from tests.test_tournament import rbt
+
+pytest.importorskip("scipy")
+
+GAMES = [Game((3, 3)), Game((3, 3), blind_first=False), Game((0, 0))]
+
+
+def _uniform(player):
+    return behaviour(player, np.ones(player.n_sequences))
+
+
+def _value(tree: GameTree, x: np.ndarray, y: np.ndarray) -> float:
+    return float(realization(tree.blind, x) @ tree.payoff() @ realization(tree.sighted, y))
+
+
+def test_the_tree_size_is_tic_tac_toe_with_the_whole_board_in_view():
+    """The counts quoted in docs/performance.md; with the whole board in view the tree is
+    tic-tac-toe's, 255,168 games, and the built tree has as many leaves as were counted."""
+    assert size(Game((3, 3)))[0] == 255_168
+    assert size(Game((3, 2)))[:2] == (9_105_120, 4_906_658)
+    for game in GAMES:
+        tree = GameTree.build(game)
+        assert tree.n_leaves == size(game)[0]
+
+
+@pytest.mark.parametrize("game", GAMES, ids=["3x3", "3x3 sighted first", "0x0"])
+def test_uniform_plans_are_realization_plans_and_give_random_against_random(game):
+    tree = GameTree.build(game)
+    for player in (tree.blind, tree.sighted):
+        plan = realization(player, _uniform(player))
+        e = np.zeros(player.n_infosets + 1)
+        e[0] = 1
+        assert np.allclose(constraints(player) @ plan, e, atol=1e-12)
+        assert np.allclose(behaviour(player, plan), _uniform(player), atol=1e-12)
+    expected = evaluate(bots.load("random"), bots.load("random"), game).expected_return
+    assert _value(tree, _uniform(tree.blind), _uniform(tree.sighted)) == pytest.approx(expected, abs=1e-12)
+
+
+def _check_best_responses(game: Game) -> None:
+    """Both backward inductions against the project's other exact engines: the sighted best
+    response to ``random`` (rbt_arena.adversary) and the optimal solver against board-based models."""
+    tree = GameTree.build(game)
+    uniform_blind = realization(tree.blind, _uniform(tree.blind))
+    assert best_response_value(tree, blind_plan=uniform_blind) == pytest.approx(
+        exploit(bots.load("random"), game).expected_return, abs=1e-12)
+    for model in ("uniform", "minimax", "epsilon:0.3"):
+        plan = realization(tree.sighted, sighted_behaviour(tree, policy_table(model)))
+        optimal = solver_for(game, model).value()
+        assert best_response_value(tree, sighted_plan=plan) == pytest.approx(optimal, abs=1e-9), model
+
+
+@pytest.mark.parametrize("game", GAMES, ids=["3x3", "3x3 sighted first", "0x0"])
+def test_best_responses_in_the_tree_agree_with_the_other_engines(game):
+    _check_best_responses(game)
+
+
+def test_best_response_needs_exactly_one_plan():
+    tree = GameTree.build(Game((3, 3)))
+    with pytest.raises(ValueError, match="exactly one"):
+        best_response_value(tree)
+
+
+@pytest.mark.parametrize("game", GAMES[:2], ids=["3x3", "3x3 sighted first"])
+def test_the_whole_board_in_view_is_a_draw_and_certified(game):
+    eq = solve(game)
+    assert eq.lower == pytest.approx(0.0, abs=1e-9) and eq.upper == pytest.approx(0.0, abs=1e-9)
+    assert eq.exploitability <= 1e-9
+
+
+def test_a_tree_over_the_limit_is_refused_before_it_is_built():
+    with pytest.raises(NotEvaluable, match=r"9,105,120 terminal histories, over the equilibrium solver's 1,000,000"):
+        GameTree.build(Game((3, 2)), max_leaves=1_000_000)
+    with pytest.raises(UnsupportedGame, match="3x3 board with k=3"):
+        GameTree.build(Game.make(board="4x4", window="2x2"))
+
+
+@pytest.mark.slow
+def test_the_value_of_the_3x2_window_with_the_sighted_seat_first():
+    """The equilibrium solver's one new value (docs/reproduction.md): V = -1/4, where the
+    built-in bots' best responses only bracket it in [-0.5, -0.1059]."""
+    game = Game((3, 2), blind_first=False)
+    _check_best_responses(game)
+    eq = solve(game)
+    assert eq.lower == pytest.approx(-0.25, abs=1e-7) and eq.upper == pytest.approx(-0.25, abs=1e-7)
+    assert eq.exploitability <= 1e-6
+
+
+@pytest.mark.parametrize("game", GAMES[:2], ids=["3x3", "3x3 sighted first"])
+def test_the_blind_equilibrium_bot_is_worth_the_certified_lower_bound_to_the_best_response(game):
+    """The sighted best response of ``rbt exploit`` (rbt_arena.adversary: another engine) to the
+    blind ``equilibrium`` bot finds exactly the lower bound the solver certified."""
+    eq = equilibrium_for(game)
+    assert exploit(bots.load("equilibrium"), game).expected_return == pytest.approx(eq.lower, abs=1e-9)
+    for sighted in ("random", "minimax"):
+        assert evaluate(bots.load("equilibrium"), bots.load(sighted), game).expected_return >= eq.lower - 1e-9
+
+
+def test_the_equilibrium_is_solved_once_and_read_back_from_the_cache(monkeypatch):
+    import rbt_arena.equilibrium as module
+
+    game = Game((3, 3))
+    first = equilibrium_for(game)
+    monkeypatch.setattr(module, "_SOLVED", {})
+    monkeypatch.setattr(module, "solve", lambda *a: pytest.fail("solved again instead of read from the cache"))
+    again = equilibrium_for(game)
+    assert np.array_equal(again.blind, first.blind) and np.array_equal(again.sighted, first.sighted)
+    assert (again.lower, again.upper) == (first.lower, first.upper)
+
+
+def test_equilibrium_bots_play_each_other_and_the_sighted_one_tracks_the_moves():
+    """Both seats in real games: the sighted bot finds its information set from the board alone
+    at every turn (it would raise otherwise), and with the whole board in view no one loses."""
+    game = Game((3, 3))
+    records = bots.play_games(bots.load("equilibrium"), bots.load("equilibrium"), game, range(20))
+    assert [(r.error, r.winner) for r in records] == [(None, None)] * 20
+    records = bots.play_games(bots.load("random"), bots.load("equilibrium"), game, range(20))
+    assert all(r.error is None and r.winner != "blind" for r in records)
+
+
+def test_the_equilibrium_bot_refuses_a_game_too_large_in_one_line(tmp_path):
+    proc = rbt("match", "equilibrium", "random", "--window", "2x2", "--games", "1", cwd=tmp_path, check=False)
+    assert proc.returncode == 2
+    assert proc.stderr.strip().splitlines() == [
+        "rbt match: error: the equilibrium bot cannot play window 2x2: its game tree has 350,804,992 terminal "
+        "histories, over the 5,000,000 the solver holds"], proc.stderr
