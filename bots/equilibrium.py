@@ -24,15 +24,10 @@ from typing import Any
 import numpy as np
 
 from bots.base import PolicyBot, board_of, marks_in, position
-from rbt_arena.equilibrium import Equilibrium, equilibrium_for
+from rbt_arena.equilibrium import Equilibrium, equilibrium_for, unfit
 from rbt_arena.errors import UnsupportedGame
 from rbt_arena.game import Game, Seat
-from rbt_arena.game_tree import size
 from rbt_arena.positions import CHILD, POSITIONS
-
-MAX_LEAVES = 5_000_000
-"""The largest game tree the bot solves (the 3x2 window, sighted first, has 4,706,262 leaves: 110 s
-and 5 GB)."""
 
 
 class EquilibriumBot(PolicyBot):
@@ -42,10 +37,9 @@ class EquilibriumBot(PolicyBot):
 
     def check(self, game: Game) -> None:
         game.require_classic("the equilibrium bot")
-        leaves = size(game)[0]
-        if leaves > MAX_LEAVES:
-            raise UnsupportedGame(f"the equilibrium bot cannot play {game.describe()}: its game tree has {leaves:,} "
-                             f"terminal histories, over the {MAX_LEAVES:,} the solver holds")
+        why = unfit(game)
+        if why is not None:
+            raise UnsupportedGame(f"the equilibrium bot cannot play {game.describe()}: {why}")
 
     def prepare(self, game: Game) -> None:
         self.check(game)

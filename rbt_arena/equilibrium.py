@@ -24,15 +24,25 @@ and ``upper - lower`` is the pair's exploitability, whatever the solver's tolera
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
 
 from rbt_arena.errors import NotEvaluable
 from rbt_arena.game import Game
-from rbt_arena.game_tree import MAX_LEAVES, GameTree, Player
+from rbt_arena.game_tree import MAX_LEAVES, GameTree, size
+from rbt_arena.plans import behaviour, best_response_value, constraints, realization
 
 INSTALL = 'pip install -e ".[equilibrium]"'
+FITS = 5_000_000
+"""The most terminal histories the LP solves in about 10 minutes and 8 GB on 2 cores (measured:
+4,706,262 at the 3x2 window, sighted first, take 110–145 s and 5.1 GB; 9,105,120 at 3x2, blind
+first, 470 s and 11.1 GB)."""
+CFR_FITS = 35_000_000
+"""The most terminal histories :func:`solve_cfr` takes: CFR+ needs the tree and a few arrays over
+the sequences, 3.8 GB at its peak for the 31,241,826 of the 3x1 window, sighted first."""
 METHOD = "highs-ipm"
 """scipy's linprog method: the interior-point method, twice as fast as dual simplex on the 0x0 window (45 s
 vs 89 s) and 107 s on the 3x2 window, sighted first."""
@@ -42,7 +52,7 @@ vs 89 s) and 107 s on the 3x2 window, sighted first."""
 class Equilibrium:
     """Both seats' strategies as behaviour probabilities per sequence (``blind[s]`` is the
     probability of sequence ``s``'s action at its information set), with the certified bracket
-    ``lower <= V <= upper`` and the seconds the solve took."""
+    ``lower <= V <= upper``, the seconds the solve took and how it was solved."""
 
     tree: GameTree
     blind: np.ndarray
@@ -50,6 +60,7 @@ class Equilibrium:
     lower: float
     upper: float
     seconds: float
+    method: str = "sequence-form LP"
 
     @property
     def exploitability(self) -> float:
@@ -57,68 +68,14 @@ class Equilibrium:
         return self.upper - self.lower
 
 
-def constraints(player: Player):  # -> scipy.sparse.csr_array
-    """``E`` of the sequence form: ``E @ x = e`` says ``x`` is a realization plan of ``player``."""
-    from scipy import sparse
-
-    n = player.n_infosets
-    rows = np.concatenate([[0], np.arange(1, n + 1), np.repeat(np.arange(1, n + 1), np.diff(player.first))])
-    cols = np.concatenate([[0], player.parent, np.arange(1, player.n_sequences)])
-    vals = np.concatenate([[1.0], -np.ones(n), np.ones(player.n_sequences - 1)])
-    return sparse.csr_array((vals, (rows, cols)), shape=(n + 1, player.n_sequences))
-
-
-def behaviour(player: Player, plan: np.ndarray) -> np.ndarray:
-    """A realization plan as probabilities per sequence (uniform where the seat never arrives).
-    Entry 0 (the empty sequence) is 1."""
-    plan = np.maximum(plan, 0.0)
-    per_set = np.repeat(np.arange(player.n_infosets), np.diff(player.first))
-    total = np.add.reduceat(plan[1:], player.first[:-1] - 1) if player.n_infosets else np.zeros(0)
-    width = np.diff(player.first)
-    probs = np.where(total[per_set] > 0, plan[1:] / np.where(total > 0, total, 1.0)[per_set], 1.0 / width[per_set])
-    return np.concatenate([[1.0], probs])
-
-
-def realization(player: Player, probs: np.ndarray) -> np.ndarray:
-    """Behaviour probabilities per sequence as a realization plan (the product along each path)."""
-    plan = np.ones(player.n_sequences)
-    per_set = np.repeat(np.arange(player.n_infosets), np.diff(player.first))
-    for depth in range(int(player.depth.max()) + 1 if player.n_infosets else 0):
-        at = np.flatnonzero(player.depth[per_set] == depth) + 1  # sequences whose set is at this depth
-        plan[at] = plan[player.parent[per_set[at - 1]]] * probs[at]
-    return plan
-
-
-def sighted_behaviour(tree: GameTree, table: np.ndarray) -> np.ndarray:
-    """A board-based sighted policy (``table[position, cell]``, see
-    :func:`rbt_arena.opponents.policy_table`) as behaviour probabilities per sighted sequence."""
-    sighted = tree.sighted
-    per_set = np.repeat(np.arange(sighted.n_infosets), np.diff(sighted.first))
-    return np.concatenate([[1.0], table[sighted.position[per_set], sighted.action]])
-
-
-def best_response_value(tree: GameTree, blind_plan: np.ndarray | None = None,
-                        sighted_plan: np.ndarray | None = None) -> float:
-    """The blind seat's expected return when exactly one seat's realization plan is given and the
-    other seat best-responds to it, by backward induction over that other seat's sequences."""
-    if (blind_plan is None) == (sighted_plan is None):
-        raise ValueError("give exactly one seat's plan")
-    responder = tree.sighted if blind_plan is not None else tree.blind
-    if blind_plan is not None:
-        weight, at, into = blind_plan[tree.leaf_blind], tree.leaf_sighted, tree.sighted.n_sequences
-    else:
-        weight, at, into = sighted_plan[tree.leaf_sighted], tree.leaf_blind, tree.blind.n_sequences  # type: ignore[index]
-    value = np.bincount(at, weights=weight * tree.leaf_value, minlength=into)
-    pick = np.minimum.reduceat if blind_plan is not None else np.maximum.reduceat
-    for depth in range(int(responder.depth.max()), -1, -1) if responder.n_infosets else ():
-        sets = np.flatnonzero(responder.depth == depth)
-        # an information set's sequences are contiguous: one reduceat over its slice of values
-        starts, ends = responder.first[sets], responder.first[sets + 1]
-        slices = np.concatenate([np.arange(s, e) for s, e in zip(starts, ends)]) if len(sets) else np.zeros(0, int)
-        local = np.concatenate([[0], np.cumsum(ends - starts)[:-1]])
-        best = pick(value[slices], local)
-        np.add.at(value, responder.parent[sets], best)
-    return float(value[0])
+@cache
+def unfit(game: Game, cfr: bool = False) -> str | None:
+    """Why ``game``'s tree is too large for the LP (for CFR+ if ``cfr``); None if it fits."""
+    game.require_classic("the equilibrium solver")
+    leaves, limit = size(game)[0], CFR_FITS if cfr else FITS
+    if leaves <= limit:
+        return None
+    return f"its game tree has {leaves:,} terminal histories, over the {limit:,} {'CFR+' if cfr else 'the LP'} holds"
 
 
 _SOLVED: dict[Game, Equilibrium] = {}
@@ -142,7 +99,8 @@ def equilibrium_for(game: Game, use_cache: bool = True) -> Equilibrium:
         tree = GameTree.build(game)
         if len(arrays["blind"]) == tree.blind.n_sequences and len(arrays["sighted"]) == tree.sighted.n_sequences:
             lower, upper = (float(v) for v in arrays["bracket"])
-            found = Equilibrium(tree, arrays["blind"], arrays["sighted"], lower, upper, time.perf_counter() - start)
+            found = Equilibrium(tree, arrays["blind"], arrays["sighted"], lower, upper, time.perf_counter() - start,
+                                "sequence-form LP, from the cache")
     if found is None:
         if use_cache:
             cache.check_writable()  # before the work, not after it
@@ -184,5 +142,19 @@ def solve(game: Game, max_leaves: int = MAX_LEAVES) -> Equilibrium:
     return Equilibrium(tree, x, y, lower, upper, time.perf_counter() - start)
 
 
-__all__ = ["INSTALL", "METHOD", "Equilibrium", "behaviour", "best_response_value", "constraints", "equilibrium_for",
-           "realization", "sighted_behaviour", "solve"]
+def solve_cfr(game: Game, seconds: float, target: float = 1e-3,
+              on_check: Callable[[int, float, float], None] | None = None) -> Equilibrium:
+    """CFR+ (:mod:`rbt_arena.cfr`) on ``game``'s tree for at most about ``seconds`` (or until the
+    exploitability is at most ``target``), certified like the LP; for trees up to
+    :data:`CFR_FITS` terminal histories, which need no scipy."""
+    from rbt_arena.cfr import cfr_plus
+
+    start = time.perf_counter()
+    tree = GameTree.build(game, CFR_FITS)
+    left = max(0.0, seconds - (time.perf_counter() - start))
+    run = cfr_plus(tree, target=target, max_seconds=left, on_check=on_check)
+    return Equilibrium(tree, behaviour(tree.blind, run.blind_plan), behaviour(tree.sighted, run.sighted_plan),
+                       run.lower, run.upper, time.perf_counter() - start, f"CFR+, {run.iterations:,} iterations")
+
+
+__all__ = ["CFR_FITS", "FITS", "INSTALL", "METHOD", "Equilibrium", "equilibrium_for", "solve", "solve_cfr", "unfit"]

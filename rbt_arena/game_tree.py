@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import sys
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, cached_property
 
 import numpy as np
 
@@ -73,6 +73,28 @@ class Player:
     @property
     def n_sequences(self) -> int:
         return len(self.action) + 1
+
+    @cached_property
+    def blocks(self) -> list[tuple[int, int, int, int]]:
+        """Per depth: (first set, end set, first sequence, end sequence). The sets of a depth are
+        numbered together (one turn of the builder), and so are their sequences."""
+        found = []
+        for d in range(int(self.depth.max()) + 1 if self.n_infosets else 0):
+            sets = np.flatnonzero(self.depth == d)
+            lo, hi = int(sets[0]), int(sets[-1]) + 1
+            assert hi - lo == len(sets), "the sets of a depth are numbered together"
+            found.append((lo, hi, int(self.first[lo]), int(self.first[hi])))
+        return found
+
+    def add_to_parents(self, i: int, value: np.ndarray, per_set: np.ndarray) -> None:
+        """``value[parent of set] += per_set`` for the sets of depth block ``i``: their parents are
+        the sequences of block ``i - 1`` (the empty sequence for block 0), so one bincount."""
+        lo, hi = self.blocks[i][:2]
+        if i == 0:
+            value[0] += per_set.sum()
+            return
+        s, e = self.blocks[i - 1][2:]
+        value[s:e] += np.bincount(self.parent[lo:hi] - s, weights=per_set, minlength=e - s)
 
     def sequence(self, infoset: int, action: int) -> int:
         """The sequence of ``action`` at ``infoset`` (-1 if it is not one of its actions)."""

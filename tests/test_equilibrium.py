@@ -3,27 +3,24 @@ with them: exact evaluation, the sighted best response, and the optimal solver."
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
 import bots
 from bots.optimal import solver_for
 from rbt_arena.adversary import exploit
-from rbt_arena.equilibrium import (
-    behaviour,
-    best_response_value,
-    constraints,
-    equilibrium_for,
-    realization,
-    sighted_behaviour,
-    solve,
-)
+from rbt_arena.cfr import cfr_plus
+from rbt_arena.equilibrium import equilibrium_for, solve
 from rbt_arena.errors import NotEvaluable, UnsupportedGame
 from rbt_arena.evaluation import evaluate
 from rbt_arena.game import Game
 from rbt_arena.game_tree import GameTree, size
 from rbt_arena.opponents import policy_table
-from tests.test_tournament import rbt
+from rbt_arena.plans import behaviour, best_response_value, constraints, realization, sighted_behaviour
+from tests.test_tournament import rbt, rbt_here
+from tournaments.value import bracket
 
 pytest.importorskip("scipy")
 
@@ -101,13 +98,48 @@ def test_a_tree_over_the_limit_is_refused_before_it_is_built():
 
 @pytest.mark.slow
 def test_the_value_of_the_3x2_window_with_the_sighted_seat_first():
-    """The equilibrium solver's one new value (docs/reproduction.md): V = -1/4, where the
-    built-in bots' best responses only bracket it in [-0.5, -0.1059]."""
+    """The equilibrium solver's new value (docs/reproduction.md): V = -1/4, where the built-in
+    bots' best responses only bracket it in [-0.5, -0.1059]. One test, so that one worker holds
+    the 5 GB solve."""
     game = Game((3, 2), blind_first=False)
     _check_best_responses(game)
-    eq = solve(game)
-    assert eq.lower == pytest.approx(-0.25, abs=1e-7) and eq.upper == pytest.approx(-0.25, abs=1e-7)
-    assert eq.exploitability <= 1e-6
+    b = bracket(game)
+    assert b.equilibrium is not None and b.equilibrium.exploitability <= 1e-6
+    assert b.lower == pytest.approx(-0.25, abs=1e-7) and b.upper == pytest.approx(-0.25, abs=1e-7)
+    assert (b.lower_by, b.upper_by) == ("the equilibrium's blind strategy", "the equilibrium's sighted strategy")
+    bots_lower = max(row.best_response for row in b.blind)
+    bots_upper = min(col.blind_best_response for col in b.sighted)
+    assert bots_lower == pytest.approx(-0.5) and bots_upper == pytest.approx(-0.105946, abs=1e-6)
+    assert bots_lower <= b.equilibrium.lower <= b.equilibrium.upper <= bots_upper
+
+
+@pytest.mark.slow
+def test_the_value_of_the_blind_seat_that_sees_nothing():
+    """The 0x0 window (no window at all): V = -97/113, certified; the blind equilibrium bot's
+    best response, computed by rbt exploit's code, finds the same lower bound."""
+    game = Game((0, 0))
+    eq = equilibrium_for(game)
+    assert eq.lower == pytest.approx(-97 / 113, abs=1e-7) and eq.exploitability <= 1e-6
+    assert exploit(bots.load("equilibrium"), game).expected_return == pytest.approx(eq.lower, abs=1e-9)
+
+
+def test_rbt_value_reports_the_equilibrium_where_the_tree_fits(tmp_path, monkeypatch, capsys):
+    code, out, _ = rbt_here("value", "--window", "3x3", "--json", cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
+    data = json.loads(out)
+    eq = equilibrium_for(Game((3, 3)))
+    assert code == 0 and data["equilibrium"]["lower"] == eq.lower and data["equilibrium"]["upper"] == eq.upper
+    assert data["equilibrium"]["exploitability"] == eq.exploitability and data["equilibrium_note"] == ""
+    assert data["lower"] == data["upper"] == 0.0 and data["method"].endswith("then the sequence-form equilibrium")
+
+
+def test_where_the_tree_does_not_fit_the_bracket_says_why():
+    b = bracket(Game((2, 2)), blind=("minimax",), sighted=("minimax",))
+    assert b.equilibrium is None
+    assert b.equilibrium_note == ("no equilibrium: its game tree has 350,804,992 terminal histories, over the "
+                                  "35,000,000 CFR+ holds")
+    b = bracket(Game((3, 1), blind_first=False), blind=("minimax",), sighted=("minimax",))
+    assert b.equilibrium_note == ("no equilibrium: its game tree has 31,241,826 terminal histories, over the "
+                                  "5,000,000 the LP holds; --cfr SECONDS runs CFR+ on it (up to 35,000,000)")
 
 
 @pytest.mark.parametrize("game", GAMES[:2], ids=["3x3", "3x3 sighted first"])
@@ -147,4 +179,38 @@ def test_the_equilibrium_bot_refuses_a_game_too_large_in_one_line(tmp_path):
     assert proc.returncode == 2
     assert proc.stderr.strip().splitlines() == [
         "rbt match: error: the equilibrium bot cannot play window 2x2: its game tree has 350,804,992 terminal "
-        "histories, over the 5,000,000 the solver holds"], proc.stderr
+        "histories, over the 5,000,000 the LP holds"], proc.stderr
+
+
+def test_cfr_plus_brackets_the_lp_value_and_certifies_its_gap():
+    """CFR+ on the 0x0 window (the blind seat sees nothing, V = -97/113 by the LP): its average
+    strategies' certified bounds hold the LP's value, and it stops once they are 0.01 apart."""
+    tree = GameTree.build(Game((0, 0)))
+    run = cfr_plus(tree, target=1e-2, check_every=25)
+    assert run.lower <= -97 / 113 <= run.upper and run.upper - run.lower <= 1e-2
+    assert run.lower == pytest.approx(best_response_value(tree, blind_plan=run.blind_plan), abs=1e-12)
+    for player, plan in ((tree.blind, run.blind_plan), (tree.sighted, run.sighted_plan)):
+        e = np.zeros(player.n_infosets + 1)
+        e[0] = 1
+        assert np.allclose(constraints(player) @ plan, e, atol=1e-9)  # the averages are realization plans
+
+
+def test_rbt_value_runs_cfr_plus_where_the_lp_does_not_fit(tmp_path, monkeypatch, capsys):
+    """With the LP's limit lowered below the 3x3 window's tree, ``--cfr`` takes over and its
+    certified bounds tighten nothing the bots had not (V = 0), but bracket it."""
+    import rbt_arena.equilibrium as module
+
+    monkeypatch.setattr(module, "FITS", 100_000)
+    module.unfit.cache_clear()
+    try:
+        code, out, _ = rbt_here("value", "--window", "3x3", "--cfr", "60", "--json", cwd=tmp_path,
+                                monkeypatch=monkeypatch, capsys=capsys)
+        data = json.loads(out)
+        assert code == 0 and data["equilibrium"]["method"].startswith("CFR+, ")
+        assert data["equilibrium"]["lower"] <= 0.0 <= data["equilibrium"]["upper"]
+        assert data["equilibrium"]["exploitability"] <= 1e-3 and data["lower"] == data["upper"] == 0.0
+        code, out, _ = rbt_here("value", "--window", "3x3", "--json", cwd=tmp_path, monkeypatch=monkeypatch,
+                                capsys=capsys)
+        assert json.loads(out)["equilibrium_note"].endswith("--cfr SECONDS runs CFR+ on it (up to 35,000,000)")
+    finally:
+        module.unfit.cache_clear()

@@ -8,6 +8,10 @@ its opponent model) is an upper bound:
 
     lower = max over blind bots B of exploit(B)  ≤  V  ≤  min over sighted bots S of optimal-vs-S = upper
 
+Where the game tree fits the equilibrium solver (:mod:`rbt_arena.equilibrium`: up to
+:data:`~rbt_arena.equilibrium.FITS` terminal histories), the bracket is then tightened by the
+sequence-form LP's strategies, each certified by the exact best response to it.
+
     >>> b = bracket(Game(window=(3, 3)), blind=("minimax",), sighted=("minimax",))
     >>> b.lower, b.upper                        # the whole board in view: tic-tac-toe, a draw
     (0.0, 0.0)
@@ -16,14 +20,17 @@ its opponent model) is an upper bound:
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 import bots
 from bots.belief_bots import model_for
 from bots.optimal import solver_for
 from rbt_arena.adversary import best_response
+from rbt_arena.equilibrium import CFR_FITS, equilibrium_for, solve_cfr, unfit
+from rbt_arena.errors import NotEvaluable
 from rbt_arena.evaluation import evaluate
 from rbt_arena.game import Game, Seat
+from rbt_arena.game_tree import size
 from rbt_arena.streams import Rng
 
 BLIND = ("random", "minimax", "qmix", "qmix:q=minimax", "maxbelief", "maxbelief:ties=sample",
@@ -53,6 +60,18 @@ class SightedRow:
 
 
 @dataclass(frozen=True)
+class EquilibriumRow:
+    """The equilibrium solver's certified bounds (the value of each seat's strategy against the
+    other seat's best response to it), their difference, the solve's seconds and its method."""
+
+    lower: float
+    upper: float
+    exploitability: float
+    seconds: float
+    method: str
+
+
+@dataclass(frozen=True)
 class Bracket:
     """``lower ≤ V ≤ upper``, with the bots that gave each bound."""
 
@@ -64,6 +83,9 @@ class Bracket:
     blind: list[BlindRow] = field(default_factory=list)
     sighted: list[SightedRow] = field(default_factory=list)
     method: str = "best responses of and to the built-in bots"
+    equilibrium: EquilibriumRow | None = None
+    equilibrium_note: str = ""
+    """Why there is no equilibrium row (the tree is too large, scipy is missing)."""
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -83,8 +105,10 @@ def sighted_row(spec: str, game: Game) -> SightedRow:
 
 
 def bracket(game: Game, on_step: Callable[[str], None] | None = None,
-            blind: tuple[str, ...] = BLIND, sighted: tuple[str, ...] = SIGHTED) -> Bracket:
-    """The bracket of the game's value from the best responses of and to ``blind`` and ``sighted``."""
+            blind: tuple[str, ...] = BLIND, sighted: tuple[str, ...] = SIGHTED, equilibrium: bool = True,
+            cfr_seconds: float | None = None) -> Bracket:
+    """The bracket of the game's value from the best responses of and to ``blind`` and ``sighted``,
+    tightened by the equilibrium (if ``equilibrium``; see :func:`tightened`)."""
     game.require_classic("the game's value")
     rows, columns = [], []
     for spec in blind:
@@ -97,8 +121,42 @@ def bracket(game: Game, on_step: Callable[[str], None] | None = None,
         columns.append(sighted_row(spec, game))
     low = max(rows, key=lambda r: r.best_response)
     high = min(columns, key=lambda c: c.blind_best_response)
-    return Bracket(f"{game.window[0]}x{game.window[1]}", low.best_response, high.blind_best_response,
-                   low.bot, high.bot, rows, columns)
+    found = Bracket(f"{game.window[0]}x{game.window[1]}", low.best_response, high.blind_best_response,
+                    f"best response to {low.bot}", f"optimal against {high.bot}", rows, columns)
+    return tightened(found, game, on_step, cfr_seconds) if equilibrium else found
 
 
-__all__ = ["BLIND", "SIGHTED", "BlindRow", "Bracket", "SightedRow", "bracket"]
+def tightened(found: Bracket, game: Game, on_step: Callable[[str], None] | None = None,
+              cfr_seconds: float | None = None) -> Bracket:
+    """``found`` tightened by the game's equilibrium: the LP where the tree fits it; else, given
+    ``cfr_seconds``, CFR+ for that long where the tree fits CFR+."""
+    leaves = size(game)[0]
+    why = unfit(game)
+    try:
+        if why is None:
+            if on_step:
+                on_step(f"the equilibrium: the LP on {leaves:,} terminal histories")
+            eq = equilibrium_for(game)
+        elif unfit(game, cfr=True) is not None:
+            why = unfit(game, cfr=True)
+        elif cfr_seconds is None:
+            why += f"; --cfr SECONDS runs CFR+ on it (up to {CFR_FITS:,})"
+        else:
+            if on_step:
+                on_step(f"the equilibrium: CFR+ on {leaves:,} terminal histories for {cfr_seconds:g} s")
+            eq, why = solve_cfr(game, cfr_seconds), None
+    except NotEvaluable as exc:  # scipy is missing
+        why = str(exc)
+    if why is not None:
+        return replace(found, equilibrium_note=f"no equilibrium: {why}")
+    row = EquilibriumRow(eq.lower, eq.upper, eq.exploitability, round(eq.seconds, 3), eq.method)
+    # a bound the bots already reached keeps their name
+    lower, lower_by = (eq.lower, "the equilibrium's blind strategy") if eq.lower > found.lower + 1e-12 else \
+        (found.lower, found.lower_by)
+    upper, upper_by = (eq.upper, "the equilibrium's sighted strategy") if eq.upper < found.upper - 1e-12 else \
+        (found.upper, found.upper_by)
+    return replace(found, lower=lower, upper=upper, lower_by=lower_by, upper_by=upper_by, equilibrium=row,
+                   method=found.method + ", then the sequence-form equilibrium")
+
+
+__all__ = ["BLIND", "SIGHTED", "BlindRow", "Bracket", "EquilibriumRow", "SightedRow", "bracket", "tightened"]

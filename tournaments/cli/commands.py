@@ -278,6 +278,8 @@ def _exploit(args: argparse.Namespace) -> int:
 def _add_value(p: argparse.ArgumentParser) -> None:
     _game_options(p)
     p.add_argument("--json", action="store_true", help="print the bracket and every row as one JSON object")
+    p.add_argument("--cfr", type=types.seconds, metavar="SECONDS",
+                   help="where the game tree is too large for the LP but fits CFR+, run CFR+ for about this long")
 
 
 def _value(args: argparse.Namespace) -> int:
@@ -289,7 +291,7 @@ def _value(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     with _spinner("{task.description}", _stderr()) as progress:
         task = progress.add_task("value", total=None)
-        result = bracket(game, lambda step: progress.update(task, description=step))
+        result = bracket(game, lambda step: progress.update(task, description=step), cfr_seconds=args.cfr)
     seconds = time.perf_counter() - start
     if args.json:
         print(json.dumps({**result.to_dict(), "seconds": round(seconds, 3)}))
@@ -303,8 +305,14 @@ def _value(args: argparse.Namespace) -> int:
     console.print(table)
     for col in result.sighted:
         console.print(f"blind best response (optimal) against sighted {col.bot}: {col.blind_best_response:+.4f}")
-    console.print(f"game value: {result.lower:+.4f} <= V <= {result.upper:+.4f}  (lower: best response to "
-                  f"{result.lower_by}; upper: optimal against {result.upper_by}; {seconds:.1f} s)")
+    eq = result.equilibrium
+    if eq is None:
+        console.print(result.equilibrium_note)
+    else:
+        console.print(f"equilibrium ({eq.method}, certified by both best responses): {eq.lower:+.4f} <= V <= "
+                      f"{eq.upper:+.4f}, exploitability {eq.exploitability:.2g}, {eq.seconds:.1f} s")
+    console.print(f"game value: {result.lower:+.4f} <= V <= {result.upper:+.4f}  (lower: {result.lower_by}; "
+                  f"upper: {result.upper_by}; {seconds:.1f} s)")
     return 0
 
 
@@ -624,7 +632,7 @@ COMMANDS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None], Handle
     "match": ("play one pairing and print a summary", _add_match, _match),
     "evaluate": ("exact evaluation of a blind bot against a sighted bot", _add_evaluate, _evaluate),
     "exploit": ("exact value of a blind bot against the sighted seat that knows it", _add_exploit, _exploit),
-    "value": ("the game's value, bracketed by exact best responses", _add_value, _value),
+    "value": ("the game's value: exact best responses, then the equilibrium where it fits", _add_value, _value),
     "sprt": ("is NEW better than BASE? a sequential test on paired games", _add_sprt, _sprt),
     "replay": ("show a recorded game ply by ply, with the blind seat's exact belief", _add_replay, _replay),
     "playback": ("feed a recorded game to a bot: where would it now play differently?", _add_playback, _playback),
