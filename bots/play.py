@@ -204,6 +204,12 @@ def note_ctrl_c() -> None:
     _NOTING.set()
 
 
+def ctrl_c_pressed() -> bool:
+    """Whether a real Ctrl-C has come since :func:`note_ctrl_c` (its ``KeyboardInterrupt`` can be
+    lost: raised inside a finalizer that a garbage collection runs, Python only prints it)."""
+    return _CTRL_C.is_set()
+
+
 def _bot_fault(exc: BaseException) -> bool:
     """Whether ``exc``, raised while a bot was called, is the bot's fault (else: stop)."""
     if isinstance(exc, KeyboardInterrupt):

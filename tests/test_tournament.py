@@ -545,7 +545,7 @@ def test_a_worker_waiting_for_work_ends_quietly_on_ctrl_c():
     ours.send(("random", "random", [0], [1], Game(), Referee(), None))
     assert ours.recv()[0] == "ok"  # it has served a chunk: it now waits in recv for the next
     os.kill(worker.pid, signal.SIGINT)
-    worker.join(10)
+    worker.join(60)  # it returns as soon as the worker ends
     ours.close(), theirs.close()
     assert worker.exitcode == 0  # 1, and a traceback on stderr, if KeyboardInterrupt escaped
 

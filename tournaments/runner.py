@@ -30,7 +30,16 @@ from typing import Any
 
 import bots
 from bots.host import die_with_parent
-from bots.play import STORED, GameRecord, collector_paused, fast_playable, note_ctrl_c, play_game, play_games
+from bots.play import (
+    STORED,
+    GameRecord,
+    collector_paused,
+    ctrl_c_pressed,
+    fast_playable,
+    note_ctrl_c,
+    play_game,
+    play_games,
+)
 from rbt_arena.game import Game, Outcome, Seat
 from tournaments.players import Players, Referee
 from tournaments.schedule import Games, GameTask
@@ -349,7 +358,7 @@ def _serve(conn: Any, inherited: list[Any], parent: int | None = None) -> None:
     for other in inherited:
         other.close()
     try:
-        while True:
+        while not ctrl_c_pressed():  # a Ctrl-C whose KeyboardInterrupt a finalizer swallowed
             try:
                 blind, sighted, indices, seeds, game, referee, store = conn.recv()
             except (EOFError, OSError):
