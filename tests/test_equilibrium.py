@@ -156,6 +156,7 @@ def test_the_equilibrium_is_solved_once_and_read_back_from_the_cache(monkeypatch
     import rbt_arena.equilibrium as module
 
     game = Game((3, 3))
+    monkeypatch.setattr(module, "_SOLVED", {})  # solved here, or read from this run's cache
     first = equilibrium_for(game)
     monkeypatch.setattr(module, "_SOLVED", {})
     monkeypatch.setattr(module, "solve", lambda *a: pytest.fail("solved again instead of read from the cache"))
