@@ -50,22 +50,20 @@ class _Seat:
         self.player = player
         self.regret = np.zeros(player.n_sequences)
         self.average = np.zeros(player.n_sequences)
-
-    def strategy(self) -> np.ndarray:
-        """Regret matching: each set's positive regrets, normalised (uniform where none)."""
-        return behaviour(self.player, self.regret)
+        self.probs = behaviour(player, self.regret)  # regret matching: uniform at first
 
     def update(self, leaf_values: np.ndarray) -> np.ndarray:
         """Add this iteration's regrets, given each sequence's counterfactual value from the leaves
         right below it, and return the new strategy's realization plan."""
-        player, probs, value = self.player, self.strategy(), leaf_values
+        player, probs, value = self.player, self.probs, leaf_values
         for i in range(len(player.blocks) - 1, -1, -1):  # the deepest sets first
             lo, hi, s, e = player.blocks[i]
             expected = np.add.reduceat(probs[s:e] * value[s:e], player.first[lo:hi] - s)
             regret = self.regret[s:e] + value[s:e] - expected[player.infoset[s - 1:e - 1] - lo]
             self.regret[s:e] = np.maximum(regret, 0.0)  # CFR+: regrets never go below 0
             player.add_to_parents(i, value, expected)
-        return realization(player, self.strategy())
+        self.probs = behaviour(player, self.regret)  # regret matching: positive regrets, normalised
+        return realization(player, self.probs)
 
 
 def cfr_plus(tree: GameTree, target: float = 1e-3, check_every: int = 25, max_iterations: int = 100_000,
@@ -76,7 +74,7 @@ def cfr_plus(tree: GameTree, target: float = 1e-3, check_every: int = 25, max_it
     start = time.perf_counter()
     blind, sighted = _Seat(tree.blind), _Seat(tree.sighted)
     lb, ls, value = tree.leaf_blind, tree.leaf_sighted, tree.leaf_value
-    sighted_plan = realization(tree.sighted, sighted.strategy())
+    sighted_plan = realization(tree.sighted, sighted.probs)
     lower, upper, t = -np.inf, np.inf, 0
     while t < max_iterations:  # alternating updates: the sighted seat answers the blind seat's new plan
         t += 1

@@ -75,6 +75,11 @@ class Player:
         return len(self.action) + 1
 
     @cached_property
+    def width(self) -> np.ndarray:
+        """The number of actions (sequences) of each information set."""
+        return np.diff(self.first)
+
+    @cached_property
     def blocks(self) -> list[tuple[int, int, int, int]]:
         """Per depth: (first set, end set, first sequence, end sequence). The sets of a depth are
         numbered together (one turn of the builder), and so are their sequences."""

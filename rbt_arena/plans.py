@@ -37,10 +37,11 @@ def behaviour(player: Player, weights: np.ndarray) -> np.ndarray:
     to behaviour probabilities, uniform where they are all zero (a set the seat never reaches)."""
     positive = np.maximum(weights[1:], 0.0)
     total = np.add.reduceat(positive, player.first[:-1] - 1) if player.n_infosets else np.zeros(0)
-    of = player.infoset
-    width = np.diff(player.first)
-    probs = np.where(total[of] > 0, positive / np.where(total > 0, total, 1.0)[of], 1.0 / width[of])
-    return np.concatenate([[1.0], probs])
+    empty = total <= 0
+    if empty.any():  # weight 1 on each of their sequences: uniform
+        total[empty] = player.width[empty]
+        positive[np.repeat(empty, player.width)] = 1.0
+    return np.concatenate([[1.0], positive / np.repeat(total, player.width)])  # repeat: quicker than a gather
 
 
 def realization(player: Player, probs: np.ndarray) -> np.ndarray:
