@@ -10,11 +10,13 @@ the solution's certified exploitability (``rbt value`` prints both bounds).
     >>> import bots
     >>> bot = bots.load("equilibrium")
 
-It plays the games whose tree the solver holds (``rbt value`` says which: the 3x3 and 0x0
-windows, the 3x2 window with the sighted seat first). The first use of a game solves it
-(5–110 s) and keeps the strategies in the solver cache. The blind seat can be evaluated exactly
-(``rbt evaluate``, ``rbt exploit``); the sighted seat plays by move sequence, not by board, so it
-has no board policy for the exact engines.
+It plays the games whose tree the solvers hold (``rbt value`` says which): the LP's exact
+equilibrium up to 5 million terminal histories (the 3x3 and 0x0 windows, the 3x2 window with the
+sighted seat first), CFR+'s up to 35 million (the 3x1 window, sighted first: exploitability
+below 1e-3). The first use of a game solves it (5 s to 8 minutes) and keeps the strategies in
+the solver cache. The blind seat can be evaluated exactly (``rbt evaluate``, ``rbt exploit``);
+the sighted seat plays by move sequence, not by board, so it has no board policy for the exact
+engines.
 """
 
 from __future__ import annotations
@@ -37,7 +39,7 @@ class EquilibriumBot(PolicyBot):
 
     def check(self, game: Game) -> None:
         game.require_classic("the equilibrium bot")
-        why = unfit(game)
+        why = unfit(game, cfr=True)
         if why is not None:
             raise UnsupportedGame(f"the equilibrium bot cannot play {game.describe()}: {why}")
 

@@ -79,15 +79,25 @@ def unfit(game: Game, cfr: bool = False) -> str | None:
 
 
 _SOLVED: dict[Game, Equilibrium] = {}
-_CACHE_META = "equilibrium v1"
+_CACHE_META = "equilibrium v2"
+
+
+CFR_SECONDS = 600.0
+"""How long :func:`equilibrium_for` runs CFR+ on a tree too large for the LP (at most; it stops at
+an exploitability of 1e-3: 460 s at the 3x1 window, sighted first)."""
 
 
 def equilibrium_for(game: Game, use_cache: bool = True) -> Equilibrium:
-    """The process's equilibrium of ``game``: solved once, and kept in the solver's disk cache
-    (:mod:`rbt_arena.cache`) so that later processes only rebuild the tree (0.3–3 s)."""
+    """The process's equilibrium of ``game``: the LP's where the tree fits it, else CFR+'s for up
+    to :data:`CFR_SECONDS` (:class:`NotEvaluable` if the tree fits neither). Solved once, and kept
+    in the solver's disk cache (:mod:`rbt_arena.cache`), so later processes only rebuild the tree
+    (0.3–14 s)."""
     found = _SOLVED.get(game)
     if found is not None:
         return found
+    why = unfit(game, cfr=True)
+    if why is not None:
+        raise NotEvaluable(f"no equilibrium of {game.describe()}: {why}")
     from rbt_arena import cache
 
     name = (f"equilibrium-{game.window[0]}x{game.window[1]}{'-rotate' if game.rotate else ''}"
@@ -100,13 +110,13 @@ def equilibrium_for(game: Game, use_cache: bool = True) -> Equilibrium:
         if len(arrays["blind"]) == tree.blind.n_sequences and len(arrays["sighted"]) == tree.sighted.n_sequences:
             lower, upper = (float(v) for v in arrays["bracket"])
             found = Equilibrium(tree, arrays["blind"], arrays["sighted"], lower, upper, time.perf_counter() - start,
-                                "sequence-form LP, from the cache")
+                                f"{arrays['method']}, from the cache")
     if found is None:
         if use_cache:
             cache.check_writable()  # before the work, not after it
-        found = solve(game)
+        found = solve(game) if unfit(game) is None else solve_cfr(game, CFR_SECONDS)
         if use_cache:
-            cache.save(name, meta, {"blind": found.blind, "sighted": found.sighted,
+            cache.save(name, meta, {"blind": found.blind, "sighted": found.sighted, "method": np.array(found.method),
                                     "bracket": np.array([found.lower, found.upper])})
     _SOLVED[game] = found
     return found
@@ -157,4 +167,5 @@ def solve_cfr(game: Game, seconds: float, target: float = 1e-3,
                        run.lower, run.upper, time.perf_counter() - start, f"CFR+, {run.iterations:,} iterations")
 
 
-__all__ = ["CFR_FITS", "FITS", "INSTALL", "METHOD", "Equilibrium", "equilibrium_for", "solve", "solve_cfr", "unfit"]
+__all__ = ["CFR_FITS", "CFR_SECONDS", "FITS", "INSTALL", "METHOD", "Equilibrium", "equilibrium_for", "solve",
+           "solve_cfr", "unfit"]

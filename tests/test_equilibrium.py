@@ -82,7 +82,8 @@ def test_best_response_needs_exactly_one_plan():
         best_response_value(tree)
 
 
-@pytest.mark.parametrize("game", GAMES[:2], ids=["3x3", "3x3 sighted first"])
+@pytest.mark.parametrize("game", [GAMES[0], pytest.param(GAMES[1], marks=pytest.mark.slow)],
+                         ids=["3x3", "3x3 sighted first"])
 def test_the_whole_board_in_view_is_a_draw_and_certified(game):
     eq = solve(game)
     assert eq.lower == pytest.approx(0.0, abs=1e-9) and eq.upper == pytest.approx(0.0, abs=1e-9)
@@ -142,7 +143,8 @@ def test_where_the_tree_does_not_fit_the_bracket_says_why():
                                   "5,000,000 the LP holds; --cfr SECONDS runs CFR+ on it (up to 35,000,000)")
 
 
-@pytest.mark.parametrize("game", GAMES[:2], ids=["3x3", "3x3 sighted first"])
+@pytest.mark.parametrize("game", [GAMES[0], pytest.param(GAMES[1], marks=pytest.mark.slow)],
+                         ids=["3x3", "3x3 sighted first"])
 def test_the_blind_equilibrium_bot_is_worth_the_certified_lower_bound_to_the_best_response(game):
     """The sighted best response of ``rbt exploit`` (rbt_arena.adversary: another engine) to the
     blind ``equilibrium`` bot finds exactly the lower bound the solver certified."""
@@ -180,7 +182,7 @@ def test_the_equilibrium_bot_refuses_a_game_too_large_in_one_line(tmp_path):
     assert proc.returncode == 2
     assert proc.stderr.strip().splitlines() == [
         "rbt match: error: the equilibrium bot cannot play window 2x2: its game tree has 350,804,992 terminal "
-        "histories, over the 5,000,000 the LP holds"], proc.stderr
+        "histories, over the 35,000,000 CFR+ holds"], proc.stderr
 
 
 def test_cfr_plus_brackets_the_lp_value_and_certifies_its_gap():
@@ -196,6 +198,7 @@ def test_cfr_plus_brackets_the_lp_value_and_certifies_its_gap():
         assert np.allclose(constraints(player) @ plan, e, atol=1e-9)  # the averages are realization plans
 
 
+@pytest.mark.slow
 def test_rbt_value_runs_cfr_plus_where_the_lp_does_not_fit(tmp_path, monkeypatch, capsys):
     """With the LP's limit lowered below the 3x3 window's tree, ``--cfr`` takes over and its
     certified bounds tighten nothing the bots had not (V = 0), but bracket it."""
@@ -213,5 +216,25 @@ def test_rbt_value_runs_cfr_plus_where_the_lp_does_not_fit(tmp_path, monkeypatch
         code, out, _ = rbt_here("value", "--window", "3x3", "--json", cwd=tmp_path, monkeypatch=monkeypatch,
                                 capsys=capsys)
         assert json.loads(out)["equilibrium_note"].endswith("--cfr SECONDS runs CFR+ on it (up to 35,000,000)")
+    finally:
+        module.unfit.cache_clear()
+
+
+@pytest.mark.slow
+def test_the_equilibrium_bot_plays_cfr_plus_where_the_lp_does_not_fit(monkeypatch):
+    """With the LP's limit lowered below the 3x3 window's tree, the bot's equilibrium is CFR+'s
+    (stopped at an exploitability of 1e-3), cached with its method like the LP's."""
+    import rbt_arena.equilibrium as module
+
+    monkeypatch.setattr(module, "FITS", 100_000)
+    monkeypatch.setattr(module, "_SOLVED", {})
+    module.unfit.cache_clear()
+    game = Game((3, 3), blind_first=False)
+    try:
+        eq = equilibrium_for(game, use_cache=False)
+        assert eq.method.startswith("CFR+, ") and eq.exploitability <= 1e-3 and eq.lower <= 0.0 <= eq.upper
+        assert exploit(bots.load("equilibrium"), game).expected_return == pytest.approx(eq.lower, abs=1e-9)
+        records = bots.play_games(bots.load("random"), bots.load("equilibrium"), game, range(10))
+        assert all(r.error is None for r in records)
     finally:
         module.unfit.cache_clear()
