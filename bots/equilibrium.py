@@ -21,15 +21,17 @@ engines.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from bots.base import PolicyBot, board_of, marks_in, position
-from rbt_arena.equilibrium import Equilibrium, equilibrium_for, unfit
 from rbt_arena.errors import UnsupportedGame
 from rbt_arena.game import Game, Seat
 from rbt_arena.positions import CHILD, POSITIONS
+
+if TYPE_CHECKING:
+    from rbt_arena.equilibrium import Equilibrium
 
 
 class EquilibriumBot(PolicyBot):
@@ -38,16 +40,22 @@ class EquilibriumBot(PolicyBot):
     seats = ("blind", "sighted")
 
     def check(self, game: Game) -> None:
+        from rbt_arena.equilibrium import unfit  # the solvers load with the bot's first game
+
         game.require_classic("the equilibrium bot")
         why = unfit(game, cfr=True)
         if why is not None:
             raise UnsupportedGame(f"the equilibrium bot cannot play {game.describe()}: {why}")
 
     def prepare(self, game: Game) -> None:
+        from rbt_arena.equilibrium import equilibrium_for
+
         self.check(game)
         equilibrium_for(game)  # solved (or read from the cache) before workers fork
 
     def reset(self, seat: Seat | str, rng: np.random.Generator, game: Game) -> None:
+        from rbt_arena.equilibrium import equilibrium_for
+
         self.check(game)
         self.eq: Equilibrium = equilibrium_for(game)
         super().reset(seat, rng, game)

@@ -1,8 +1,8 @@
 """The full game tree of RBT in sequence form: what an equilibrium solver works on.
 
 Every history is followed: each window placement the chance player draws, each move of the blind
-seat onto a cell it does not know to be occupied (a move onto its own mark or onto an ``O`` it has
-seen loses at once, so it is dominated), each move of the sighted seat onto an empty cell. A
+seat onto a cell it does not know to be occupied (a move onto its own mark or onto a sighted mark
+it has seen loses at once, so it is dominated), each move of the sighted seat onto an empty cell. A
 player's *sequence* is the list of its (information set, action) pairs along a history; the tree
 is stored as those sequences and one payoff entry per terminal history:
 
@@ -47,7 +47,7 @@ from rbt_arena.positions import (
 )
 
 MAX_LEAVES = 40_000_000
-"""The largest tree :meth:`GameTree.build` makes (about 8 GB at its peak, for an LP)."""
+"""The largest tree :meth:`GameTree.build` makes (31 million leaves take 3.8 GB at the peak)."""
 
 
 @dataclass(frozen=True)
@@ -130,8 +130,9 @@ class GameTree:
 
     @classmethod
     def build(cls, game: Game, max_leaves: int = MAX_LEAVES) -> GameTree:
-        """The tree of ``game`` (a 3x3 board, three in a row); :class:`NotEvaluable` if it is not
-        such a game or has more than ``max_leaves`` terminal histories."""
+        """The tree of ``game``: :class:`~rbt_arena.errors.UnsupportedGame` unless the board is
+        3x3 with k=3, :class:`NotEvaluable` if it has more than ``max_leaves`` terminal histories
+        (counted first, by :func:`size`)."""
         game.require_classic("the equilibrium solver")
         leaves = size(game)[0]
         if leaves > max_leaves:

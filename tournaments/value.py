@@ -8,9 +8,11 @@ its opponent model) is an upper bound:
 
     lower = max over blind bots B of exploit(B)  ≤  V  ≤  min over sighted bots S of optimal-vs-S = upper
 
-Where the game tree fits the equilibrium solver (:mod:`rbt_arena.equilibrium`: up to
-:data:`~rbt_arena.equilibrium.FITS` terminal histories), the bracket is then tightened by the
-sequence-form LP's strategies, each certified by the exact best response to it.
+Where the game tree fits an equilibrium solver (:mod:`rbt_arena.equilibrium`: the sequence-form
+LP up to :data:`~rbt_arena.equilibrium.FITS` terminal histories; CFR+, given ``cfr_seconds``, up to
+:data:`~rbt_arena.equilibrium.CFR_FITS`), the bracket is then tightened by the equilibrium's
+strategies, each certified by the exact best response to it. A bound names what gave it
+(``lower_by``, ``upper_by``).
 
     >>> b = bracket(Game(window=(3, 3)), blind=("minimax",), sighted=("minimax",))
     >>> b.lower, b.upper                        # the whole board in view: tic-tac-toe, a draw
