@@ -107,7 +107,7 @@ def test_the_value_of_the_3x2_window_with_the_sighted_seat_first():
     b = bracket(game)
     assert b.equilibrium is not None and b.equilibrium.exploitability <= 1e-6
     assert b.lower == pytest.approx(-0.25, abs=1e-7) and b.upper == pytest.approx(-0.25, abs=1e-7)
-    assert (b.lower_by, b.upper_by) == ("the equilibrium's blind strategy", "the equilibrium's sighted strategy")
+    assert (b.lower_by, b.upper_by) == ("equilibrium (blind)", "equilibrium (sighted)")
     bots_lower = max(row.best_response for row in b.blind)
     bots_upper = min(col.blind_best_response for col in b.sighted)
     assert bots_lower == pytest.approx(-0.5) and bots_upper == pytest.approx(-0.105946, abs=1e-6)

@@ -153,9 +153,9 @@ def tightened(found: Bracket, game: Game, on_step: Callable[[str], None] | None 
         return replace(found, equilibrium_note=f"no equilibrium: {why}")
     row = EquilibriumRow(eq.lower, eq.upper, eq.exploitability, round(eq.seconds, 3), eq.method)
     # a bound the bots already reached keeps their name
-    lower, lower_by = (eq.lower, "the equilibrium's blind strategy") if eq.lower > found.lower + 1e-12 else \
+    lower, lower_by = (eq.lower, "equilibrium (blind)") if eq.lower > found.lower + 1e-12 else \
         (found.lower, found.lower_by)
-    upper, upper_by = (eq.upper, "the equilibrium's sighted strategy") if eq.upper < found.upper - 1e-12 else \
+    upper, upper_by = (eq.upper, "equilibrium (sighted)") if eq.upper < found.upper - 1e-12 else \
         (found.upper, found.upper_by)
     return replace(found, lower=lower, upper=upper, lower_by=lower_by, upper_by=upper_by, equilibrium=row,
                    method=found.method + ", then the sequence-form equilibrium")

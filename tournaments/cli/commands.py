@@ -309,8 +309,8 @@ def _value(args: argparse.Namespace) -> int:
     if eq is None:
         console.print(result.equilibrium_note)
     else:
-        console.print(f"equilibrium ({eq.method}, certified by both best responses): {eq.lower:+.4f} <= V <= "
-                      f"{eq.upper:+.4f}, exploitability {eq.exploitability:.2g}, {eq.seconds:.1f} s")
+        console.print(f"equilibrium ({eq.method}; certified): {eq.lower:+.4f} <= V <= {eq.upper:+.4f}, "
+                      f"exploitability {eq.exploitability:.2g}, {eq.seconds:.1f} s")
     console.print(f"game value: {result.lower:+.4f} <= V <= {result.upper:+.4f}  (lower: {result.lower_by}; "
                   f"upper: {result.upper_by}; {seconds:.1f} s)")
     return 0
