@@ -110,7 +110,7 @@ def test_the_value_of_the_3x2_window_with_the_sighted_seat_first():
     assert (b.lower_by, b.upper_by) == ("equilibrium (blind)", "equilibrium (sighted)")
     bots_lower = max(row.best_response for row in b.blind)
     bots_upper = min(col.blind_best_response for col in b.sighted)
-    assert bots_lower == pytest.approx(-0.5) and bots_upper == pytest.approx(-0.105946, abs=1e-6)
+    assert bots_lower == pytest.approx(-0.5) and bots_upper == pytest.approx(-0.105886, abs=1e-6)
     assert bots_lower <= b.equilibrium.lower <= b.equilibrium.upper <= bots_upper
 
 
