@@ -164,6 +164,7 @@ def _find(keys: np.ndarray, key: int) -> int:
     return at if at < len(keys) and keys[at] == key else -1
 
 
+@cache  # the bots' checks and rbt value ask for it often; 0.2-1 s a game
 def size(game: Game) -> tuple[int, int, int]:
     """``(terminal histories, blind decision nodes, sighted decision nodes)`` of ``game``'s tree,
     counted without building it (a memoised recursion on the position and the cells the blind seat

@@ -7,6 +7,8 @@ import json
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import bots
 from bots.optimal import solver_for
@@ -238,3 +240,26 @@ def test_the_equilibrium_bot_plays_cfr_plus_where_the_lp_does_not_fit(monkeypatc
         assert all(r.error is None for r in records)
     finally:
         module.unfit.cache_clear()
+
+
+@settings(max_examples=8, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), sighted_first=st.booleans())
+def test_the_blind_best_response_to_any_board_policy_is_the_optimal_solvers(seed, sighted_first):
+    """For a random sighted policy (a table over positions, registered as an opponent model), the
+    tree's backward induction gives the optimal solver's value: two engines that share no code."""
+    from rbt_arena.opponents import register
+    from rbt_arena.positions import EMPTY_CELLS
+    from rbt_arena.solver import Solver
+
+    game = Game((3, 3), blind_first=not sighted_first)
+    weights = np.random.default_rng(seed).random((len(EMPTY_CELLS), 9)) ** 4 * EMPTY_CELLS
+    sums = weights.sum(axis=1, keepdims=True)
+    table = np.divide(weights, sums, out=np.zeros_like(weights), where=sums > 0)
+    tree = _TREES.setdefault(game, GameTree.build(game))
+    plan = realization(tree.sighted, sighted_behaviour(tree, table))
+    solver = Solver(game, register(table))
+    solver.solve(use_cache=False)
+    assert best_response_value(tree, sighted_plan=plan) == pytest.approx(solver.value(), abs=1e-9)
+
+
+_TREES: dict[Game, GameTree] = {}
