@@ -101,19 +101,16 @@ def test_a_tree_over_the_limit_is_refused_before_it_is_built():
 
 @pytest.mark.slow
 def test_the_value_of_the_3x2_window_with_the_sighted_seat_first():
-    """The equilibrium solver's new value (docs/reproduction.md): V = -1/4, where the built-in
-    bots' best responses only bracket it in [-0.5, -0.1059]. One test, so that one worker holds
-    the 5 GB solve."""
+    """The equilibrium's new value (docs/reproduction.md; ``rbt value --window 3x2 --sighted-first``
+    solves the LP to V = -1/4 in 2-3 minutes): CFR+ brackets -1/4 within 0.01 in a fraction of
+    that, inside the built-in bots' bracket [-0.5, -0.1059]."""
     game = Game((3, 2), blind_first=False)
     _check_best_responses(game)
-    b = bracket(game)
-    assert b.equilibrium is not None and b.equilibrium.exploitability <= 1e-6
-    assert b.lower == pytest.approx(-0.25, abs=1e-7) and b.upper == pytest.approx(-0.25, abs=1e-7)
-    assert (b.lower_by, b.upper_by) == ("equilibrium (blind)", "equilibrium (sighted)")
-    bots_lower = max(row.best_response for row in b.blind)
-    bots_upper = min(col.blind_best_response for col in b.sighted)
-    assert bots_lower == pytest.approx(-0.5) and bots_upper == pytest.approx(-0.105886, abs=1e-6)
-    assert bots_lower <= b.equilibrium.lower <= b.equilibrium.upper <= bots_upper
+    run = cfr_plus(GameTree.build(game), target=1e-2)
+    assert run.lower <= -0.25 <= run.upper and run.upper - run.lower <= 1e-2
+    b = bracket(game, blind=("optimal:opponent_model=minimax",), sighted=("minimax",), equilibrium=False)
+    assert b.lower == pytest.approx(-0.5) and b.upper == pytest.approx(-0.105886, abs=1e-6)
+    assert b.lower <= run.lower <= run.upper <= b.upper
 
 
 @pytest.mark.slow
@@ -263,3 +260,12 @@ def test_the_blind_best_response_to_any_board_policy_is_the_optimal_solvers(seed
 
 
 _TREES: dict[Game, GameTree] = {}
+
+
+def test_a_bound_the_equilibrium_tightens_is_named_for_it():
+    from tournaments.value import Bracket, tightened
+
+    wide = Bracket("3x3", -1.0, 0.0, "best response to random", "optimal against minimax")
+    b = tightened(wide, Game((3, 3)))
+    assert (b.lower, b.lower_by) == (pytest.approx(0.0, abs=1e-9), "equilibrium (blind)")
+    assert (b.upper, b.upper_by) == (0.0, "optimal against minimax")  # reached already: keeps its name
