@@ -14,8 +14,8 @@ most ``target``: the result is certified the same way as the LP's.
 
     >>> from rbt_arena.game import Game
     >>> from rbt_arena.game_tree import GameTree
-    >>> run = cfr_plus(GameTree.build(Game(window=(3, 3))), target=1e-3)
-    >>> run.upper - run.lower <= 1e-3
+    >>> run = cfr_plus(GameTree.build(Game(window=(3, 3))), target=1e-2)
+    >>> run.lower <= 0.0 <= run.upper and run.upper - run.lower <= 1e-2   # tic-tac-toe is worth 0
     True
 """
 

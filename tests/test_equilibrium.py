@@ -14,7 +14,7 @@ import bots
 from bots.optimal import solver_for
 from rbt_arena.adversary import exploit
 from rbt_arena.cfr import cfr_plus
-from rbt_arena.equilibrium import equilibrium_for, solve
+from rbt_arena.equilibrium import equilibrium_for
 from rbt_arena.errors import NotEvaluable, UnsupportedGame
 from rbt_arena.evaluation import evaluate
 from rbt_arena.game import Game
@@ -87,7 +87,7 @@ def test_best_response_needs_exactly_one_plan():
 @pytest.mark.parametrize("game", [GAMES[0], pytest.param(GAMES[1], marks=pytest.mark.slow)],
                          ids=["3x3", "3x3 sighted first"])
 def test_the_whole_board_in_view_is_a_draw_and_certified(game):
-    eq = solve(game)
+    eq = equilibrium_for(game)  # the LP (solve), kept in this run's cache for the tests after it
     assert eq.lower == pytest.approx(0.0, abs=1e-9) and eq.upper == pytest.approx(0.0, abs=1e-9)
     assert eq.exploitability <= 1e-9
 
