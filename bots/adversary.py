@@ -23,7 +23,7 @@ from rbt_arena.errors import NotEvaluable
 from rbt_arena.evaluation import check_blind_evaluable
 from rbt_arena.game import Game, Seat
 from rbt_arena.opponents import policy_table
-from rbt_arena.positions import CHILD, POSITIONS
+from rbt_arena.positions import CHILD, changed_cell
 
 _RESPONSES: dict[tuple[str, Game], SightedBestResponse] = {}
 
@@ -78,9 +78,7 @@ class BestResponseBot(Bot):
     def act(self, observation: dict, info: dict) -> int:
         board = position(board_of(observation, self.game))
         if self.belief is not None and board != self.after:  # the blind seat moved in between
-            x, o = POSITIONS[board]
-            ax, ao = POSITIONS[self.after]
-            cell = ((x ^ ax) | (o ^ ao)).bit_length() - 1
+            cell = changed_cell(self.after, board)
             self.belief = self.response.after_blind_move(self.after, self.belief, cell) or None
         if self.belief is None:  # off the model's tree: a blind bot other than ``to``
             cell = sample(policy_table("minimax")[board], self.rng)

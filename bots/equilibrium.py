@@ -28,7 +28,7 @@ import numpy as np
 from bots.base import PolicyBot, board_of, marks_in, position
 from rbt_arena.errors import UnsupportedGame
 from rbt_arena.game import Game, Seat
-from rbt_arena.positions import CHILD, POSITIONS
+from rbt_arena.positions import CHILD, changed_cell
 
 if TYPE_CHECKING:
     from rbt_arena.equilibrium import Equilibrium
@@ -87,10 +87,7 @@ class EquilibriumBot(PolicyBot):
         if self.seat is Seat.BLIND:
             return super().act(observation, info)
         board = position(board_of(observation, self.game))
-        moved = None
-        if board != self.after:  # the blind seat moved since
-            (x, o), (ax, ao) = POSITIONS[board], POSITIONS[self.after]
-            moved = ((x ^ ax) | (o ^ ao)).bit_length() - 1
+        moved = None if board == self.after else changed_cell(self.after, board)  # the blind seat's move since
         tree = self.eq.tree
         infoset = tree.sighted_infoset(self.sequence, moved)
         cell = self._draw(self._spread(tree.sighted, self.eq.sighted, infoset), board)

@@ -214,6 +214,7 @@ def size(game: Game) -> tuple[int, int, int]:
         sys.setrecursionlimit(limit)
 
 
+@cache  # the equilibrium bot asks at every window
 def _groups(game: Game) -> tuple[list[tuple[int, ...]], np.ndarray, np.ndarray]:
     """The distinct placements' cells, each one's cell mask and its chance probability."""
     cells: list[tuple[int, ...]] = []
@@ -225,6 +226,7 @@ def _groups(game: Game) -> tuple[list[tuple[int, ...]], np.ndarray, np.ndarray]:
             cells.append(tuple(place))
             weight.append(1)
     masks = np.array([sum(1 << c for c in place) for place in cells], dtype=np.int64)
+    masks.flags.writeable = False
     return cells, masks, np.array(weight) / len(game.placements)
 
 
@@ -240,7 +242,6 @@ class _Builder:
     def __init__(self, game: Game) -> None:
         self.game = game
         self.cells, self.masks, self.weights = _groups(game)
-        self.blind_marks = X_MASK if game.mark(Seat.BLIND) == "X" else O_MASK
         self.sighted_marks = O_MASK if game.mark(Seat.BLIND) == "X" else X_MASK
         self.seqs: dict[Seat, list[tuple[np.ndarray, np.ndarray]]] = {Seat.BLIND: [], Seat.SIGHTED: []}
         self.sets: dict[Seat, list[tuple[np.ndarray, ...]]] = {Seat.BLIND: [], Seat.SIGHTED: []}

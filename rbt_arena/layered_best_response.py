@@ -116,10 +116,7 @@ class LayeredBestResponse:
         states[head] = -1 - (board_after * 9 + cand_move)
         states[body], probs[body] = node_of, unit
         points = layers.Beliefs(offsets, states, probs)
-        rounded = np.rint(probs * layers.SCALE).astype(np.int64)
-        entry_hashes = layers._mix((states << 40) | (rounded & ((1 << 40) - 1)))
-        hashes = np.add.reduceat(entry_hashes, head) if len(head) else np.zeros(0, dtype=np.uint64)
-        distinct, which = layers.merge(points, hashes)
+        distinct, which = layers.merge(points, layers.hashes(points))
         turn.cand_point, turn.cand_dp, turn.cand_mass = cand_point, which, mass
         first = distinct.offsets[:-1]
         key = -1 - distinct.states[first]

@@ -102,6 +102,16 @@ def _mix(x: np.ndarray) -> np.ndarray:
         return z ^ (z >> np.uint64(31))
 
 
+def hashes(beliefs: Beliefs, states: np.ndarray | None = None) -> np.ndarray:
+    """Each belief's hash: the wrapping sum of its entries' hashes (state, probability rounded to
+    :data:`SCALE`), so it does not depend on the order of the entries. ``states`` (same layout)
+    replaces the stored states: the hash of an image."""
+    rounded = np.rint(beliefs.probs * SCALE).astype(np.int64) & ((1 << 40) - 1)
+    states = beliefs.states if states is None else states
+    entry = _mix((states.astype(np.int64) << 40) | rounded)
+    return np.add.reduceat(entry, beliefs.offsets[:-1]) if len(beliefs) else entry[:0]
+
+
 @cache
 def permutations(symmetries: tuple[tuple[int, ...], ...]) -> np.ndarray:
     """``perms[k, s]``: position s with its cells moved by ``symmetries[k]``."""
@@ -114,18 +124,14 @@ def canonical(beliefs: Beliefs, symmetries: tuple[tuple[int, ...], ...]) -> tupl
     images' hashes. The hash of a belief is the wrapping sum of its entries' hashes, so it does
     not depend on the order of the entries."""
     n, owner = len(beliefs), beliefs.owner
-    rounded = np.rint(beliefs.probs * SCALE).astype(np.int64)
     perms = permutations(symmetries)
-    starts = beliefs.offsets[:-1]
-    hashes = np.empty((len(symmetries), n), dtype=np.uint64)
-    for k in range(len(symmetries)):
-        entry = _mix((perms[k][beliefs.states].astype(np.int64) << 40) | rounded)
-        hashes[k] = np.add.reduceat(entry, starts) if n else entry[:0]
-    chosen = hashes.argmin(axis=0)
+    by_symmetry = np.array([hashes(beliefs, perms[k][beliefs.states]) for k in range(len(symmetries))],
+                           dtype=np.uint64).reshape(len(symmetries), n)
+    chosen = by_symmetry.argmin(axis=0)
     moved = perms[chosen[owner], beliefs.states]
     order = np.lexsort((moved, owner))
     images = Beliefs(beliefs.offsets, moved[order], beliefs.probs[order])
-    return images, chosen, hashes[chosen, np.arange(n)]
+    return images, chosen, by_symmetry[chosen, np.arange(n)]
 
 
 def merge(beliefs: Beliefs, hashes: np.ndarray) -> tuple[Beliefs, np.ndarray]:

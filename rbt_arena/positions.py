@@ -156,6 +156,17 @@ def code_texts(n: int) -> tuple[str, ...]:
 # --- symmetries ------------------------------------------------------------------------------
 
 
+def changed_cell(before: int, after: int) -> int:
+    """The cell that is empty in position ``before`` and marked in ``after`` (one move later):
+    how a sighted bot learns the blind seat's move from the board.
+
+        >>> changed_cell(0, INDEX[board_from_text("....X....")])
+        4
+    """
+    (x, o), (bx, bo) = POSITIONS[after], POSITIONS[before]
+    return ((x ^ bx) | (o ^ bo)).bit_length() - 1
+
+
 def _dihedral() -> tuple[tuple[int, ...], ...]:
     maps = [lambda r, c: (r, c), lambda r, c: (c, 2 - r), lambda r, c: (2 - r, 2 - c), lambda r, c: (2 - c, r),
             lambda r, c: (r, 2 - c), lambda r, c: (2 - r, c), lambda r, c: (c, r), lambda r, c: (2 - c, 2 - r)]

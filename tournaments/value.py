@@ -28,7 +28,7 @@ import bots
 from bots.belief_bots import model_for
 from bots.optimal import solver_for
 from rbt_arena.adversary import best_response
-from rbt_arena.equilibrium import CFR_FITS, equilibrium_for, solve_cfr, unfit
+from rbt_arena.equilibrium import CFR_FITS, Equilibrium, equilibrium_for, solve_cfr, unfit
 from rbt_arena.errors import NotEvaluable
 from rbt_arena.evaluation import evaluate
 from rbt_arena.game import Game, Seat
@@ -128,29 +128,34 @@ def bracket(game: Game, on_step: Callable[[str], None] | None = None,
     return tightened(found, game, on_step, cfr_seconds) if equilibrium else found
 
 
+def _equilibrium(game: Game, on_step: Callable[[str], None] | None, cfr_seconds: float | None) -> Equilibrium | str:
+    """The game's equilibrium (the LP's; CFR+'s for ``cfr_seconds`` where only CFR+ fits), or why
+    there is none."""
+    leaves = size(game)[0]
+    try:
+        if unfit(game) is None:
+            if on_step:
+                on_step(f"the equilibrium: the LP on {leaves:,} terminal histories")
+            return equilibrium_for(game)
+        why = unfit(game, cfr=True)
+        if why is not None:
+            return why
+        if cfr_seconds is None:
+            return f"{unfit(game)}; --cfr SECONDS runs CFR+ on it (up to {CFR_FITS:,})"
+        if on_step:
+            on_step(f"the equilibrium: CFR+ on {leaves:,} terminal histories for {cfr_seconds:g} s")
+        return solve_cfr(game, cfr_seconds)
+    except NotEvaluable as exc:  # scipy is missing
+        return str(exc)
+
+
 def tightened(found: Bracket, game: Game, on_step: Callable[[str], None] | None = None,
               cfr_seconds: float | None = None) -> Bracket:
     """``found`` tightened by the game's equilibrium: the LP where the tree fits it; else, given
     ``cfr_seconds``, CFR+ for that long where the tree fits CFR+."""
-    leaves = size(game)[0]
-    why = unfit(game)
-    try:
-        if why is None:
-            if on_step:
-                on_step(f"the equilibrium: the LP on {leaves:,} terminal histories")
-            eq = equilibrium_for(game)
-        elif unfit(game, cfr=True) is not None:
-            why = unfit(game, cfr=True)
-        elif cfr_seconds is None:
-            why += f"; --cfr SECONDS runs CFR+ on it (up to {CFR_FITS:,})"
-        else:
-            if on_step:
-                on_step(f"the equilibrium: CFR+ on {leaves:,} terminal histories for {cfr_seconds:g} s")
-            eq, why = solve_cfr(game, cfr_seconds), None
-    except NotEvaluable as exc:  # scipy is missing
-        why = str(exc)
-    if why is not None:
-        return replace(found, equilibrium_note=f"no equilibrium: {why}")
+    eq = _equilibrium(game, on_step, cfr_seconds)
+    if isinstance(eq, str):
+        return replace(found, equilibrium_note=f"no equilibrium: {eq}")
     row = EquilibriumRow(eq.lower, eq.upper, eq.exploitability, round(eq.seconds, 3), eq.method)
     # a bound the bots already reached keeps their name
     lower, lower_by = (eq.lower, "equilibrium (blind)") if eq.lower > found.lower + 1e-12 else \
