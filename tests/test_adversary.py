@@ -90,6 +90,7 @@ exec(SKEWED, _NAMESPACE)
 Skewed = _NAMESPACE["Skewed"]
 
 
+@pytest.mark.slow  # 30 s: the recursion on bots the layered engine does not take
 @settings(max_examples=4, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(salt=st.integers(0, 10**6), spec=st.sampled_from(BLIND), window=st.sampled_from(["3x2", "3x1"]))
 def test_no_sighted_policy_does_better_than_the_best_response(salt, spec, window):

@@ -181,6 +181,7 @@ def test_ismcts_plays_both_seats_in_arena_games_and_games_replay():
     assert all(g.outcome.reason.value != "illegal" or g.outcome.winner.value == "sighted" for g in other)
 
 
+@pytest.mark.slow  # 14 s of searches
 def test_ismcts_beats_random_play():
     games = bots.play_games(bots.load("openspiel:ismcts:simulations=200"), bots.load("random"),
                             Game(window=(2, 2)), range(30))

@@ -129,6 +129,7 @@ def test_the_ray_backend_gives_the_local_backends_results(cluster, tmp_path, mon
     assert again.played == 0 and _tables(again.results) == _tables(local.results)
 
 
+@pytest.mark.slow  # 18 s; the fast tier keeps the Ray backend's equality with the local one
 def test_a_node_removed_mid_tournament_loses_nothing_and_counts_nothing_twice(cluster, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "slow.py").write_text(SLOW)
