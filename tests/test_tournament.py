@@ -571,3 +571,34 @@ def test_random_plays_a_tournament_on_a_bigger_board_and_belief_bots_refuse_it(t
     code, _, err = rbt_here("tournament", "--bots", "qmix,random", "--board", "4x4", "--db", "x.sqlite",
                             cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
     assert code == 2 and "the qmix bot (exact beliefs) supports only the 3x3 board with k=3" in err
+
+
+def test_a_referee_round_trips_through_its_dict_and_bad_ones_are_refused():
+    from tournaments.players import Isolation, Referee
+
+    for referee in (Referee(), Referee(None, 3.0, Isolation.NONE, "logs", "paired")):
+        assert Referee.from_dict(json.loads(json.dumps(referee.to_dict()))) == referee
+    good = Referee().to_dict()
+    for bad, message in (({**good, "clock": 1}, "exactly the keys"), ({**good, "move_timeout": "5"}, "timeouts"),
+                         ({**good, "isolate": "some"}, "isolate must be one of"), ({**good, "logs": 3}, "logs")):
+        with pytest.raises(ValueError, match=message):
+            Referee.from_dict(bad)
+
+
+def test_the_crash_probe_replays_a_game_in_its_own_process_and_blames_the_seat(tmp_path, monkeypatch):
+    """A game that kills its worker is replayed by ``python -m tournaments.probe``, which reads
+    the referee from JSON: the seat that took the process down forfeits, and a game that does
+    not crash comes back as its row."""
+    from tournaments import runner
+    from tournaments.players import Isolation, Referee
+    from tournaments.schedule import GameTask
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "faulty.py").write_text(FAULTY)
+    referee = Referee(None, isolate=Isolation.NONE)
+    row = runner.probe(GameTask("faulty.py:Crasher", "random", 0, 7), Game(), referee)
+    assert row["reason"] == "forfeit" and row["winner"] == "sighted"
+    assert row["error"] == "blind bot crashed its worker process (exit status 3)"
+    calm = runner.probe(GameTask("qmix", "random", 0, 7), Game(), referee)
+    assert calm == {**runner.play_task(GameTask("qmix", "random", 0, 7), Game(), referee),
+                    "duration": calm["duration"], "move_times": calm["move_times"]}

@@ -57,6 +57,32 @@ class Referee:
     def isolates(self, spec: str) -> bool:
         return self.isolate is Isolation.ALL or self.isolate is Isolation.EXTERNAL and not is_builtin(spec)
 
+    def to_dict(self) -> dict[str, Any]:
+        """The referee as JSON-ready values (see :meth:`from_dict`).
+
+            >>> Referee.from_dict(Referee(move_timeout=2.0).to_dict()) == Referee(move_timeout=2.0)
+            True
+        """
+        return {"move_timeout": self.move_timeout, "load_timeout": self.load_timeout,
+                "isolate": self.isolate.value, "logs": self.logs, "streams": self.streams}
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Referee:
+        """The referee of a :meth:`to_dict` mapping; an unknown or missing key is an error."""
+        fields = ("move_timeout", "load_timeout", "isolate", "logs", "streams")
+        if set(data) != set(fields):
+            raise InvalidValue(f"a referee has exactly the keys {', '.join(fields)}; got {', '.join(sorted(data))}")
+        timeouts = [data["move_timeout"], data["load_timeout"]]
+        if any(t is not None and (isinstance(t, bool) or not isinstance(t, (int, float))) for t in timeouts) \
+                or data["load_timeout"] is None:
+            raise InvalidValue(f"a referee's timeouts are numbers of seconds, got {timeouts}")
+        for key in ("logs", "streams"):
+            if data[key] is not None and not isinstance(data[key], str):
+                raise InvalidValue(f"a referee's {key} is a string or null, got {data[key]!r}")
+        move = data["move_timeout"]
+        return cls(None if move is None else float(move), float(data["load_timeout"]),
+                   Isolation.parse(data["isolate"]), data["logs"], data["streams"])
+
 
 class Players:
     """One process's bots: ``get(spec, seat)`` makes a bot the first time and returns it after."""

@@ -7,15 +7,14 @@ import json
 import sys
 
 from rbt_arena.game import Game
-from tournaments.players import Isolation, Referee
+from tournaments.players import Referee
 from tournaments.runner import play_task
 from tournaments.schedule import GameTask
 
 
 def main() -> None:
     payload = json.loads(sys.stdin.read())
-    referee = dict(payload["referee"], isolate=Isolation(payload["referee"]["isolate"]))
-    row = play_task(GameTask(**payload["task"]), Game.from_dict(payload["game"]), Referee(**referee),
+    row = play_task(GameTask(**payload["task"]), Game.from_dict(payload["game"]), Referee.from_dict(payload["referee"]),
                     on_move=lambda seat: print(seat, flush=True))
     print(json.dumps(row), flush=True)
 

@@ -167,7 +167,7 @@ def _play_pairing(tasks: list[GameTask], game: Game, referee: Referee) -> list[d
 
 def probe(task: GameTask, game: Game, referee: Referee) -> dict[str, Any]:
     """Replay a game that crashes its worker in a child process, to blame the right seat."""
-    payload = json.dumps({"task": asdict(task), "game": game.to_dict(), "referee": _plain(referee)})
+    payload = json.dumps({"task": asdict(task), "game": game.to_dict(), "referee": referee.to_dict()})
     proc = subprocess.run([sys.executable, "-m", "tournaments.probe"], input=payload,
                           capture_output=True, text=True)
     lines = proc.stdout.splitlines()
@@ -175,11 +175,6 @@ def probe(task: GameTask, game: Game, referee: Referee) -> dict[str, Any]:
         return json.loads(lines[-1])  # it did not crash this time
     seat = lines[-1] if lines and lines[-1] in ("blind", "sighted") else "blind"
     return forfeit_row(task, seat, f"{seat} bot crashed its worker process (exit status {proc.returncode})")
-
-
-def _plain(referee: Referee) -> dict[str, Any]:
-    return {"move_timeout": referee.move_timeout, "load_timeout": referee.load_timeout,
-            "isolate": referee.isolate.value, "logs": referee.logs, "streams": referee.streams}
 
 
 def _prepare(specs: set[str], game: Game, referee: Referee) -> dict[str, Hashable]:
