@@ -9,7 +9,7 @@ bot's information states); an evaluation walks the blind bot's information state
 fixed sighted policy. The ratio says how many evaluations a best response costs.
 
 ``--recursion`` times, in fresh processes, the layered best response of a belief bot
-(``rbt_arena.layered_best_response``) beside the recursion over decision points that it
+(``rbt_arena.exact.layered_best_response``) beside the recursion over decision points that it
 replaced for ``rbt exploit`` and ``rbt value`` (``evaluation(layered=False)``), alternating, and
 checks that both give the same value (to 1e-12; the sums run in another order) and the same
 decision points.
@@ -34,8 +34,8 @@ def seconds(*args: str) -> float:
 
 _ONE = """
 import sys, time, bots
-from rbt_arena.adversary import best_response
-from rbt_arena.game import Game, parse_size
+from rbt_arena.exact.best_response import best_response
+from rbt_arena.rules.game import Game, parse_size
 start = time.perf_counter()
 ev = best_response(bots.load(sys.argv[1]), Game(parse_size(sys.argv[2]))).evaluation(layered=sys.argv[3] == "1")
 print(time.perf_counter() - start, repr(ev.expected_return), ev.nodes)

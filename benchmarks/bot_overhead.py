@@ -14,8 +14,8 @@ import time
 
 import bots
 import rbt_arena
-from rbt_arena.game import Game, parse_size
-from rbt_arena.streams import Rng, bot_key
+from rbt_arena.rules.game import Game, parse_size
+from rbt_arena.rules.streams import Rng, bot_key
 
 
 def games_per_second(blind_spec: str, games: int, window: tuple[int, int]) -> float:

@@ -4,7 +4,7 @@ exploitability, each in a fresh process (time and peak memory), alternating roun
     python benchmarks/equilibrium.py [--games 3x3,0x0,3x2s] [--rounds 3] [--target 1e-3]
 
 A game is a window, ``s`` for the sighted seat first. Each solve builds the tree and certifies its
-result by both best responses (``rbt_arena.plans``); the LP's bracket is exact (its gap is
+result by both best responses (``rbt_arena.equilibrium.plans``); the LP's bracket is exact (its gap is
 rounding), CFR+'s is at most ``--target`` wide. The ratio is CFR+'s time over the LP's.
 """
 
@@ -17,10 +17,10 @@ import sys
 
 _ONE = """
 import resource, sys, time
-from rbt_arena.cfr import cfr_plus
-from rbt_arena.equilibrium import solve
-from rbt_arena.game import Game, parse_size
-from rbt_arena.game_tree import GameTree
+from rbt_arena.equilibrium.cfr import cfr_plus
+from rbt_arena.equilibrium.solve import solve
+from rbt_arena.rules.game import Game, parse_size
+from rbt_arena.equilibrium.sequence_form import GameTree
 text, how, target = sys.argv[1], sys.argv[2], float(sys.argv[3])
 game = Game(parse_size(text.rstrip("s")), blind_first=not text.endswith("s"))
 start = time.perf_counter()

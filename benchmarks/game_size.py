@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import argparse
 
-from rbt_arena.game import Game, parse_size
-from rbt_arena.game_tree import size
+from rbt_arena.equilibrium.sequence_form import size
+from rbt_arena.rules.game import Game, parse_size
 
 
 def main() -> None:

@@ -16,9 +16,9 @@ import statistics
 import time
 
 import bots
-from bots.isolated import IsolatedBot
+from bots.isolation.isolated import IsolatedBot
 from bots.play import play_game
-from rbt_arena.game import Game
+from rbt_arena.rules.game import Game
 
 
 def per_move(bot: bots.Bot, games: int, first_seed: int) -> tuple[float, float]:

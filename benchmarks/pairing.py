@@ -17,9 +17,9 @@ import statistics
 
 from bots import load
 from bots.play import play_games
-from rbt_arena.game import Game, Seat, parse_size
-from rbt_arena.streams import game_seed
-from tournaments.paired import PairPlan, play_pairs
+from rbt_arena.rules.game import Game, Seat, parse_size
+from rbt_arena.rules.streams import game_seed
+from tournaments.running.paired import PairPlan, play_pairs
 
 PAIRS = [("qmix", "maxbelief"), ("qmix", "optimal"), ("qmix", "qmix:q=minimax"),
          ("qmix", "maxbelief:ties=sample"), ("minimax", "random")]

@@ -17,7 +17,7 @@ import time
 
 import bots
 from bots.play import play_game
-from rbt_arena.game import Game, parse_size
+from rbt_arena.rules.game import Game, parse_size
 
 
 def us_per_move(spec: str, game: Game, games: int, first_seed: int) -> float:

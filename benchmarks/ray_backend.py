@@ -10,7 +10,7 @@ Two workloads, each a tournament into a fresh store in a temporary directory:
 - *the built-in bots*: the default tournament's four (about 20 µs a game), where the scheduling
   of any task costs more than its games.
 
-The local side is ``--jobs 2`` (``tournaments.runner``); the Ray side is a local Ray instance of
+The local side is ``--jobs 2`` (``tournaments.running.runner``); the Ray side is a local Ray instance of
 2 CPUs, started once before the rounds (its start-up is printed apart: a cluster is started once
 and serves many tournaments). The clock is the library call's (playing and storing, worker and
 bot start-up included). The sides alternate within each round; medians over the rounds and the
@@ -27,7 +27,7 @@ import time
 from pathlib import Path
 
 from tournaments.config import TournamentConfig
-from tournaments.ray_backend import RaySession
+from tournaments.running.ray_backend import RaySession
 from tournaments.tournament import run_tournament
 
 SLOW = '''

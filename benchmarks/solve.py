@@ -11,8 +11,8 @@ from __future__ import annotations
 import argparse
 import time
 
-from rbt_arena.game import Game, parse_size
-from rbt_arena.solver import Solver
+from rbt_arena.exact.belief_mdp import Solver
+from rbt_arena.rules.game import Game, parse_size
 
 
 def main() -> None:

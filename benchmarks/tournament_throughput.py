@@ -36,7 +36,7 @@ from pathlib import Path
 
 import bots
 from bots.play import play_games
-from rbt_arena.game import Game
+from rbt_arena.rules.game import Game
 from tournaments.config import TournamentConfig
 from tournaments.tournament import run_tournament
 

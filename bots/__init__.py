@@ -8,13 +8,13 @@ See :mod:`bots.base` for the interface and README "Write your own bot" for a com
 
 from typing import Any
 
+from bots.adapters.observed import ObservationBot
 from bots.base import Bot, PolicyBot, sample, uniform_over
-from bots.belief_bots import MaxBeliefBot, QMixBot
+from bots.builtin.belief_bots import MaxBeliefBot, QMixBot
+from bots.builtin.optimal import OptimalBot
+from bots.builtin.simple import MinimaxBot, RandomBot
 from bots.loading import BUILTIN, BotLoadError, available, load, seats_of
-from bots.observed import ObservationBot
-from bots.optimal import OptimalBot
 from bots.play import GameRecord, play_game, play_games
-from bots.simple import MinimaxBot, RandomBot
 
 __all__ = [
     "BUILTIN",

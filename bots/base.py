@@ -7,17 +7,17 @@ A bot's life, and what it may know at each moment (the runner calls these; a bot
 env):
 
 1. ``__init__(**params)``: once, from its spec's parameters (``qmix:opponent_model=minimax``).
-2. ``check(game)``: before games of a :class:`~rbt_arena.game.Game` are played; raise
+2. ``check(game)``: before games of a :class:`~rbt_arena.rules.game.Game` are played; raise
    :class:`~rbt_arena.errors.UnsupportedGame` if the bot cannot play that board or window.
 3. ``prepare(game)``: once per process before games of ``game``; build tables here (tournaments
    call it before their workers start, so the workers share them).
-4. ``reset(seat, rng, game)``: before each game. ``seat`` is a :class:`~rbt_arena.game.Seat`,
-   ``rng`` a seeded :class:`numpy.random.Generator` (an :class:`~rbt_arena.streams.Rng`: the
+4. ``reset(seat, rng, game)``: before each game. ``seat`` is a :class:`~rbt_arena.rules.game.Seat`,
+   ``rng`` a seeded :class:`numpy.random.Generator` (an :class:`~rbt_arena.rules.streams.Rng`: the
    bot's only source of randomness), ``game`` the public settings.
 5. ``act(observation, info)``: each time the bot is to move, with exactly what its PettingZoo
    agent sees then: the observation dict (``"observation"`` planes and ``"action_mask"``) and its
    infos (the blind seat's ``info["window"]`` lists the cells shown this turn). Return a cell.
-6. ``game_over(outcome, record)``: after each game, with its :class:`~rbt_arena.game.Outcome` and
+6. ``game_over(outcome, record)``: after each game, with its :class:`~rbt_arena.rules.game.Outcome` and
    its record (moves, windows, seed, both bots); a bot that learns across games learns here. What
    it raises is ignored: the game's result stands.
 
@@ -34,11 +34,11 @@ from typing import Any
 
 import numpy as np
 
-from rbt_arena.belief import History, Observation
-from rbt_arena.game import SEATS, Game, Seat
+from rbt_arena.belief.exact import History, Observation
 from rbt_arena.policies import checked_cdf
-from rbt_arena.positions import ALLOWED, INDEX, board_from_text, mask_permutation
-from rbt_arena.streams import M64, Rng, Stream
+from rbt_arena.rules.game import SEATS, Game, Seat
+from rbt_arena.rules.positions import ALLOWED, INDEX, board_from_text, mask_permutation
+from rbt_arena.rules.streams import M64, Rng, Stream
 
 
 class Bot:
@@ -142,9 +142,9 @@ class PolicyBot(Bot):
     """A bot whose move is drawn from an explicit distribution, so it can be evaluated exactly.
 
     Blind subclasses implement ``blind_policy(history)``: probabilities over the cells given the
-    blind history ``(obs_0, a_0, ..., obs_k)`` (see :mod:`rbt_arena.belief`). Sighted subclasses
+    blind history ``(obs_0, a_0, ..., obs_k)`` (see :mod:`rbt_arena.belief.exact`). Sighted subclasses
     implement ``policy(board)``. ``act`` draws the ``t``-th move of a game with the ``t``-th
-    uniform of the bot's stream (``rng.stream``, :mod:`rbt_arena.streams`); distributions are
+    uniform of the bot's stream (``rng.stream``, :mod:`rbt_arena.rules.streams`); distributions are
     checked (non-negative, finite, summing to 1), and a bad one is an error that names the bot.
 
     Exact evaluation and the optimal solver walk the bot's *information states*: by default the

@@ -17,27 +17,22 @@ from functools import cache, lru_cache
 from pathlib import Path
 from typing import Any
 
-from bots.adversary import BestResponseBot
 from bots.base import Bot
-from bots.belief_bots import MaxBeliefBot, QMixBot
-from bots.equilibrium import EquilibriumBot
-from bots.openspiel_bot import OpenSpielBot
-from bots.optimal import OptimalBot
-from bots.ppo import PPOBot
-from bots.simple import MinimaxBot, RandomBot
 from rbt_arena.errors import RBTError
 
-BUILTIN: dict[str, type[Bot]] = {
-    "random": RandomBot,
-    "minimax": MinimaxBot,
-    "qmix": QMixBot,
-    "maxbelief": MaxBeliefBot,
-    "optimal": OptimalBot,
-    "bestresponse": BestResponseBot,
-    "equilibrium": EquilibriumBot,
-    "ppo": PPOBot,
-    "openspiel": OpenSpielBot,
+BUILTIN: dict[str, str] = {
+    "random": "bots.builtin.simple:RandomBot",
+    "minimax": "bots.builtin.simple:MinimaxBot",
+    "qmix": "bots.builtin.belief_bots:QMixBot",
+    "maxbelief": "bots.builtin.belief_bots:MaxBeliefBot",
+    "optimal": "bots.builtin.optimal:OptimalBot",
+    "bestresponse": "bots.builtin.best_response:BestResponseBot",
+    "equilibrium": "bots.builtin.equilibrium:EquilibriumBot",
+    "ppo": "bots.adapters.ppo:PPOBot",
+    "openspiel": "bots.adapters.openspiel:OpenSpielBot",
 }
+"""Each built-in bot's name and its class (``module:Class``, imported when first loaded: a bot
+that is never used costs nothing, and bot modules may load nested specs without a cycle)."""
 GROUP = "rbt_arena.bots"
 
 
@@ -122,9 +117,28 @@ def _attr(module: Any, name: str, spec: str) -> Any:
         raise BotLoadError(f"{module.__name__!r} has no attribute {name!r} (in spec {spec!r})") from None
 
 
+def builtin_class(name: str) -> type[Bot]:
+    """The class of the built-in bot ``name``.
+
+        >>> builtin_class("qmix").__name__
+        'QMixBot'
+    """
+    module, _, cls = BUILTIN[name].partition(":")
+    return getattr(importlib.import_module(module), cls)
+
+
+def is_builtin_bot(bot: Any) -> bool:
+    """Whether ``bot`` is an instance of a built-in bot's own class (not of a subclass)."""
+    cls = type(bot)
+    return f"{cls.__module__}:{cls.__qualname__}" in _BUILTIN_CLASSES
+
+
+_BUILTIN_CLASSES = frozenset(BUILTIN.values())
+
+
 def _resolve(name: str, spec: str) -> type:
     if name in BUILTIN:
-        return BUILTIN[name]
+        return builtin_class(name)
     plugins = _plugins()
     if name in plugins:
         try:

@@ -8,7 +8,7 @@ tournaments and Monte Carlo experiments.
 
 :func:`play_game` drives :class:`rbt_arena.raw_env` with game seed ``seed``: the same windows as
 ``env.reset(seed=seed)``, and each bot reset with its own stream of that seed
-(:mod:`rbt_arena.streams`). :func:`play_games` is the fast runner: a batch of seeds, the same
+(:mod:`rbt_arena.rules.streams`). :func:`play_games` is the fast runner: a batch of seeds, the same
 records as ``play_game``.
 """
 
@@ -25,10 +25,10 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from bots.base import Bot, PolicyBot
-from bots.faults import BotCrashed, BotFailed, MoveTimeout
-from rbt_arena.game import BLIND, SIGHTED, Game, Outcome, Reason, Seat, State
+from bots.isolation.faults import BotCrashed, BotFailed, MoveTimeout
 from rbt_arena.policies import checked_cdf
-from rbt_arena.streams import Rng, belows, bot_key, bot_keys, chance_keys, uniforms
+from rbt_arena.rules.game import BLIND, SIGHTED, Game, Outcome, Reason, Seat, State
+from rbt_arena.rules.streams import Rng, belows, bot_key, bot_keys, chance_keys, uniforms
 
 __all__ = ["GameRecord", "Reason", "fast_playable", "name_of", "play_game", "play_games"]
 
@@ -121,7 +121,7 @@ _ENVS: dict[Game, Any] = {}
 def _env(game: Game) -> Any:
     """This process's raw env of ``game`` (PettingZoo loads on first use: the fast runner needs none)."""
     if game not in _ENVS:
-        from rbt_arena.environment import raw_env
+        from rbt_arena.envs.aec import raw_env
 
         _ENVS[game] = raw_env.for_game(game)
     return _ENVS[game]
@@ -132,7 +132,7 @@ def play_game(blind: Bot, sighted: Bot, game: Game, seed: int, move_timeout: flo
     """Play one game. A bot that raises (anything: ``KeyboardInterrupt`` and ``SystemExit`` too,
     but for a real Ctrl-C, see :func:`note_ctrl_c`), returns a non-cell or runs out of time
     forfeits. ``move_timeout`` limits each ``reset`` and move of the bots that :func:`timed`
-    names; an :class:`~bots.isolated.IsolatedBot` keeps its own clock. Each move's time is kept
+    names; an :class:`~bots.isolation.isolated.IsolatedBot` keeps its own clock. Each move's time is kept
     in the record. Each bot draws from the stream of its spec and seat, or, with ``streams``, of
     that name and its seat (so that two bots in one seat draw the same numbers: paired games)."""
     start = time.perf_counter()
@@ -181,10 +181,10 @@ def timed(bot: Bot) -> bool:
     """Whether the runners time a bot's calls with an alarm: every bot in this process but the
     built-in ones (trusted and exact: they give the same results on any machine). An isolated bot
     keeps its own clock."""
-    from bots.isolated import IsolatedBot
-    from bots.loading import BUILTIN
+    from bots.isolation.isolated import IsolatedBot
+    from bots.loading import is_builtin_bot
 
-    return not isinstance(bot, IsolatedBot) and type(bot) not in BUILTIN.values()
+    return not isinstance(bot, IsolatedBot) and not is_builtin_bot(bot)
 
 
 _CTRL_C = threading.Event()
@@ -218,7 +218,7 @@ def _bot_fault(exc: BaseException) -> bool:
 
 
 def _checked(who: str, move: Any, cells: int) -> int:
-    from rbt_arena.environment import check_action
+    from rbt_arena.envs.aec import check_action
 
     return check_action(who, move, cells)
 
@@ -250,7 +250,7 @@ def play_games(blind: Bot, sighted: Bot, game: Game, seeds: Sequence[int], move_
     Such games are played on the game model directly: the bots' information states and move
     distributions are memoized per bot (``info_next``, ``info_policy`` and ``policy`` must be
     pure functions, as exact evaluation already assumes) and the moves drawn from the bots'
-    streams, computed for the whole batch at once (:mod:`rbt_arena.streams`). Any other bot is
+    streams, computed for the whole batch at once (:mod:`rbt_arena.rules.streams`). Any other bot is
     played by :func:`play_game`.
     """
     seeds = list(seeds)

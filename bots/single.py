@@ -20,10 +20,10 @@ import numpy as np
 from bots.base import Bot
 from bots.loading import load
 from bots.play import name_of
-from rbt_arena.environment import raw_env
-from rbt_arena.game import Game, Seat
-from rbt_arena.observation import check_mode
-from rbt_arena.streams import Rng, bot_key
+from rbt_arena.envs.aec import raw_env
+from rbt_arena.envs.observation import check_mode
+from rbt_arena.rules.game import Game, Seat
+from rbt_arena.rules.streams import Rng, bot_key
 
 
 class _CallableBot(Bot):
@@ -52,7 +52,7 @@ class SingleAgentEnv(gymnasium.Env):
 
     The reward is the seat's final return (+1 win, 0 draw, −1 loss or illegal move), given on
     the last step. ``observation="history"`` gives the seat the history observation
-    (:mod:`rbt_arena.observation`: enough for optimal play; a flat vector), the default the planes.
+    (:mod:`rbt_arena.envs.observation`: enough for optimal play; a flat vector), the default the planes.
     ``env_kwargs`` go to :class:`rbt_arena.raw_env` (``window``, ``rotate``, ``blind_first``,
     ``board``, ``k``, ``render_mode``). If the opponent raises, it forfeits: the
     error reaches the caller and the game is over (``reset()`` starts the next).

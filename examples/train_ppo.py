@@ -19,9 +19,9 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.env_util import make_vec_env
 
 import bots
-from bots.ppo import PPOBot
-from rbt_arena.evaluation import evaluate
-from rbt_arena.game import Game
+from bots.adapters.ppo import PPOBot
+from rbt_arena.exact.evaluation import evaluate
+from rbt_arena.rules.game import Game
 
 
 class Progress(BaseCallback):

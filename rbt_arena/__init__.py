@@ -3,7 +3,7 @@
     >>> import rbt_arena
     >>> env = rbt_arena.env(window="2x2")
 
-:mod:`rbt_arena.game` holds the rules (``docs/rules.md`` explains them); :mod:`rbt_arena.environment` is
+:mod:`rbt_arena.rules.game` holds the rules (``docs/rules.md`` explains them); :mod:`rbt_arena.envs.aec` is
 the PettingZoo environment. Beliefs, Q-values, the solver and exact evaluation are in their own
 modules; the env (and PettingZoo with it) loads on first use, so commands that do not need it
 start quickly.
@@ -14,9 +14,9 @@ from __future__ import annotations
 import sys
 from typing import Any
 
+from rbt_arena.envs.registry import register_envs
 from rbt_arena.errors import RBTError
-from rbt_arena.game import AGENTS, SEATS, Game, Outcome, Reason, Seat, State
-from rbt_arena.registry import register_envs
+from rbt_arena.rules.game import AGENTS, SEATS, Game, Outcome, Reason, Seat, State
 
 __version__ = "0.2.0"
 __all__ = ["AGENTS", "SEATS", "Game", "Outcome", "RBTError", "Reason", "Seat", "State", "env", "raw_env",
@@ -28,7 +28,7 @@ if "gymnasium" in sys.modules or "pettingzoo" in sys.modules:  # an RL program: 
 
 def __getattr__(name: str) -> Any:
     if name in ("env", "raw_env"):
-        from rbt_arena import environment as module
+        from rbt_arena.envs import aec as module
 
         return getattr(module, name)
     raise AttributeError(f"module 'rbt_arena' has no attribute {name!r}")

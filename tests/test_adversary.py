@@ -11,10 +11,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import bots
-from rbt_arena.adversary import best_response, exploit
-from rbt_arena.evaluation import evaluate
-from rbt_arena.game import Game
-from rbt_arena.streams import Rng
+from rbt_arena.exact.best_response import best_response, exploit
+from rbt_arena.exact.evaluation import evaluate
+from rbt_arena.rules.game import Game
+from rbt_arena.rules.streams import Rng
 from tests.brute import won
 from tests.test_tournament import rbt, rbt_here
 
@@ -142,8 +142,8 @@ def test_optimal_is_the_blind_best_response_to_any_sighted_policy_bot(tmp_path, 
     sighted = bots.load(path)
     optimal = bots.load(f"optimal:opponent_model=bot:{path}")
     best = evaluate(optimal, sighted, game).expected_return
-    from bots.belief_bots import model_for
-    from bots.optimal import solver_for
+    from bots.builtin.belief_bots import model_for
+    from bots.builtin.optimal import solver_for
 
     assert solver_for(game, model_for(bots.load(path), game)).value() == pytest.approx(best, abs=1e-12)
     for spec in BLIND:
@@ -152,7 +152,7 @@ def test_optimal_is_the_blind_best_response_to_any_sighted_policy_bot(tmp_path, 
 
 @pytest.mark.slow
 def test_the_bracket_is_consistent():
-    from tournaments.value import bracket
+    from tournaments.studies.value import bracket
 
     blind = ("random", "qmix", "maxbelief:ties=sample", "optimal:opponent_model=minimax")
     b = bracket(Game(window=(3, 2)), blind=blind)
@@ -167,7 +167,7 @@ def test_the_bracket_is_consistent():
 def test_at_3x2_the_bracket_closes_the_game_is_worth_0():
     """optimal against a nearly perfect opponent model concedes nothing to the sighted seat that
     knows it, and minimax concedes nothing to the blind seat's best response: V = 0 exactly."""
-    from tournaments.value import bracket
+    from tournaments.studies.value import bracket
 
     b = bracket(Game(window=(3, 2)), blind=("optimal:opponent_model=epsilon:0.01",), sighted=("minimax",))
     assert b.lower == pytest.approx(0.0, abs=1e-12) and b.upper == pytest.approx(0.0, abs=1e-12)

@@ -9,9 +9,10 @@ from hypothesis import strategies as st
 
 import bots
 from bots.base import allowed_cells, uniform_over
-from rbt_arena.belief import Belief, Tracker, _sum, permuted, posterior
-from rbt_arena.opponents import policy_table
-from rbt_arena.positions import (
+from rbt_arena.belief.exact import Belief, Tracker, _sum, permuted, posterior
+from rbt_arena.fully_observable.opponents import policy_table
+from rbt_arena.fully_observable.qvalues import maximisers, q_table
+from rbt_arena.rules.positions import (
     CELLS,
     CHILD,
     INDEX,
@@ -23,8 +24,7 @@ from rbt_arena.positions import (
     placements,
     position_permutation,
 )
-from rbt_arena.qvalues import maximisers, q_table
-from rbt_arena.streams import Rng
+from rbt_arena.rules.streams import Rng
 from tests.brute import brute_q as _brute_q
 
 

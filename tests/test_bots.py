@@ -17,11 +17,11 @@ from hypothesis import strategies as st
 import bots
 import rbt_arena
 from bots.play import play_game, play_games
-from rbt_arena.game import Game, geometry, parse_size
-from rbt_arena.positions import INDEX, board_from_text
-from rbt_arena.qvalues import maximisers, q_table
-from rbt_arena.streams import Rng, bot_key
-from tournaments.schedule import game_seed
+from rbt_arena.fully_observable.qvalues import maximisers, q_table
+from rbt_arena.rules.game import Game, geometry, parse_size
+from rbt_arena.rules.positions import INDEX, board_from_text
+from rbt_arena.rules.streams import Rng, bot_key
+from tournaments.running.schedule import game_seed
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -79,7 +79,7 @@ def test_minimax_scores_every_board_as_the_recursive_search_does():
     """The retrograde table against the definition, searched recursively, on all 19,171 boards
     (disjoint masks, not full), legal positions or not."""
 
-    from rbt_arena import minimax
+    from rbt_arena.fully_observable import minimax
 
     board = geometry(3, 3, 3)
     FULL, IS_LINE = board.full, [board.has_line(m) for m in range(512)]
@@ -221,7 +221,7 @@ def test_play_games_batches_and_repeats_give_the_same_games():
     assert same_records(whole, pieces)
 
 
-class Picky(bots.simple.KnownBoardBot):
+class Picky(bots.builtin.simple.KnownBoardBot):
     """Random play, with a fault on some boards (the centre taken, the corner 0 free, three or
     more marks): raises, or takes too long."""
 
@@ -297,7 +297,7 @@ def test_play_games_plays_a_users_history_policy_bot_exactly(pair):
         assert same_records(fast, [play_game(load(pair[0]), load(pair[1]), game, s) for s in range(40)])
 
 
-class Dicey(bots.simple.KnownBoardBot):
+class Dicey(bots.builtin.simple.KnownBoardBot):
     symmetric = False
 
     def info_policy(self, state):

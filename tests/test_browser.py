@@ -8,7 +8,8 @@ import shutil
 import pytest
 
 from tests.test_tournament import rbt
-from tournaments.replay import plies, read
+from tournaments.reports.replay import plies
+from tournaments.storage.history import read
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 playwright = pytest.importorskip("playwright.sync_api", reason="playwright is not installed")

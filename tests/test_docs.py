@@ -20,7 +20,7 @@ def _with_examples() -> list[str]:
                    for info in pkgutil.walk_packages(pkg.__path__, f"{pkg.__name__}.")
                    if not info.name.endswith("__main__"))
     if importlib.util.find_spec("pyspiel") is None:  # the openspiel extra is not installed
-        names.remove("rbt_arena.openspiel")
+        names.remove("rbt_arena.integrations.openspiel")
     finder = doctest.DocTestFinder()
     return [n for n in names if any(t.examples for t in finder.find(importlib.import_module(n)))]
 

@@ -13,10 +13,10 @@ from pettingzoo.test import api_test
 
 import bots
 import rbt_arena
-from bots.observed import ObservationBot
-from rbt_arena.evaluation import evaluate
-from rbt_arena.game import Game, Seat
-from rbt_arena.observation import blind_observation, sighted_observation
+from bots.adapters.observed import ObservationBot
+from rbt_arena.envs.observation import blind_observation, sighted_observation
+from rbt_arena.exact.evaluation import evaluate
+from rbt_arena.rules.game import Game, Seat
 
 
 @pytest.mark.parametrize("seat, opponent", [("blind", "random"), ("sighted", "qmix")])

@@ -12,9 +12,9 @@ from hypothesis import strategies as st
 from pettingzoo.test import api_test, render_test, seed_test
 
 import rbt_arena
-from rbt_arena.environment import BLIND_AGENT as BLIND
-from rbt_arena.environment import SIGHTED_AGENT as SIGHTED
-from rbt_arena.game import Outcome
+from rbt_arena.envs.aec import BLIND_AGENT as BLIND
+from rbt_arena.envs.aec import SIGHTED_AGENT as SIGHTED
+from rbt_arena.rules.game import Outcome
 
 PAPER_WINDOWS = ["1x1", "2x1", "2x2", "3x1", "3x2"]
 CONFIGS = [

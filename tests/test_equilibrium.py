@@ -11,18 +11,18 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import bots
-from bots.optimal import solver_for
-from rbt_arena.adversary import exploit
-from rbt_arena.cfr import cfr_plus
-from rbt_arena.equilibrium import equilibrium_for
+from bots.builtin.optimal import solver_for
+from rbt_arena.equilibrium.cfr import cfr_plus
+from rbt_arena.equilibrium.plans import behaviour, best_response_value, constraints, realization, sighted_behaviour
+from rbt_arena.equilibrium.sequence_form import GameTree, size
+from rbt_arena.equilibrium.solve import equilibrium_for
 from rbt_arena.errors import NotEvaluable, UnsupportedGame
-from rbt_arena.evaluation import evaluate
-from rbt_arena.game import Game
-from rbt_arena.game_tree import GameTree, size
-from rbt_arena.opponents import policy_table
-from rbt_arena.plans import behaviour, best_response_value, constraints, realization, sighted_behaviour
+from rbt_arena.exact.best_response import exploit
+from rbt_arena.exact.evaluation import evaluate
+from rbt_arena.fully_observable.opponents import policy_table
+from rbt_arena.rules.game import Game
 from tests.test_tournament import rbt, rbt_here
-from tournaments.value import bracket
+from tournaments.studies.value import bracket
 
 pytest.importorskip("scipy")
 
@@ -62,7 +62,7 @@ def test_uniform_plans_are_realization_plans_and_give_random_against_random(game
 
 def _check_best_responses(game: Game) -> None:
     """Both backward inductions against the project's other exact engines: the sighted best
-    response to ``random`` (rbt_arena.adversary) and the optimal solver against board-based models."""
+    response to ``random`` (rbt_arena.exact.best_response) and the optimal solver against board-based models."""
     tree = GameTree.build(game)
     uniform_blind = realization(tree.blind, _uniform(tree.blind))
     assert best_response_value(tree, blind_plan=uniform_blind) == pytest.approx(
@@ -145,7 +145,7 @@ def test_where_the_tree_does_not_fit_the_bracket_says_why():
 @pytest.mark.parametrize("game", [GAMES[0], pytest.param(GAMES[1], marks=pytest.mark.slow)],
                          ids=["3x3", "3x3 sighted first"])
 def test_the_blind_equilibrium_bot_is_worth_the_certified_lower_bound_to_the_best_response(game):
-    """The sighted best response of ``rbt exploit`` (rbt_arena.adversary: another engine) to the
+    """The sighted best response of ``rbt exploit`` (rbt_arena.exact.best_response: another engine) to the
     blind ``equilibrium`` bot finds exactly the lower bound the solver certified."""
     eq = equilibrium_for(game)
     assert exploit(bots.load("equilibrium"), game).expected_return == pytest.approx(eq.lower, abs=1e-9)
@@ -154,7 +154,7 @@ def test_the_blind_equilibrium_bot_is_worth_the_certified_lower_bound_to_the_bes
 
 
 def test_the_equilibrium_is_solved_once_and_read_back_from_the_cache(monkeypatch):
-    import rbt_arena.equilibrium as module
+    import rbt_arena.equilibrium.solve as module
 
     game = Game((3, 3))
     monkeypatch.setattr(module, "_SOLVED", {})  # solved here, or read from this run's cache
@@ -201,7 +201,7 @@ def test_cfr_plus_brackets_the_lp_value_and_certifies_its_gap():
 def test_rbt_value_runs_cfr_plus_where_the_lp_does_not_fit(tmp_path, monkeypatch, capsys):
     """With the LP's limit lowered below the 3x3 window's tree, ``--cfr`` takes over and its
     certified bounds tighten nothing the bots had not (V = 0), but bracket it."""
-    import rbt_arena.equilibrium as module
+    import rbt_arena.equilibrium.solve as module
 
     monkeypatch.setattr(module, "FITS", 100_000)
     module.unfit.cache_clear()
@@ -223,7 +223,7 @@ def test_rbt_value_runs_cfr_plus_where_the_lp_does_not_fit(tmp_path, monkeypatch
 def test_the_equilibrium_bot_plays_cfr_plus_where_the_lp_does_not_fit(monkeypatch):
     """With the LP's limit lowered below the 3x3 window's tree, the bot's equilibrium is CFR+'s
     (stopped at an exploitability of 1e-3), cached with its method like the LP's."""
-    import rbt_arena.equilibrium as module
+    import rbt_arena.equilibrium.solve as module
 
     monkeypatch.setattr(module, "FITS", 100_000)
     monkeypatch.setattr(module, "_SOLVED", {})
@@ -244,9 +244,9 @@ def test_the_equilibrium_bot_plays_cfr_plus_where_the_lp_does_not_fit(monkeypatc
 def test_the_blind_best_response_to_any_board_policy_is_the_optimal_solvers(seed, sighted_first):
     """For a random sighted policy (a table over positions, registered as an opponent model), the
     tree's backward induction gives the optimal solver's value: two engines that share no code."""
-    from rbt_arena.opponents import register
-    from rbt_arena.positions import EMPTY_CELLS
-    from rbt_arena.solver import Solver
+    from rbt_arena.exact.belief_mdp import Solver
+    from rbt_arena.fully_observable.opponents import register
+    from rbt_arena.rules.positions import EMPTY_CELLS
 
     game = Game((3, 3), blind_first=not sighted_first)
     weights = np.random.default_rng(seed).random((len(EMPTY_CELLS), 9)) ** 4 * EMPTY_CELLS
@@ -263,7 +263,7 @@ _TREES: dict[Game, GameTree] = {}
 
 
 def test_a_bound_the_equilibrium_tightens_is_named_for_it():
-    from tournaments.value import Bracket, tightened
+    from tournaments.studies.value import Bracket, tightened
 
     wide = Bracket("3x3", -1.0, 0.0, "best response to random", "optimal against minimax")
     b = tightened(wide, Game((3, 3)))

@@ -11,11 +11,11 @@ import pytest
 
 import bots
 from rbt_arena.errors import NotEvaluable
-from rbt_arena.evaluation import evaluate
-from rbt_arena.game import Game
+from rbt_arena.exact.evaluation import evaluate
+from rbt_arena.rules.game import Game
 from tests.brute import brute_v
-from tournaments.experiments import blind_histories, monte_carlo
-from tournaments.stats import mean_ci
+from tournaments.statistics.stats import mean_ci
+from tournaments.studies.experiments import blind_histories, monte_carlo
 
 PAPER_WINDOWS = [(1, 1), (2, 1), (2, 2), (3, 1), (3, 2)]
 

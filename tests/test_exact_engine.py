@@ -1,4 +1,4 @@
-"""The layered exact engine (rbt_arena.layers) against the memoised recursion it replaced, and
+"""The layered exact engine (rbt_arena.belief.layers) against the memoised recursion it replaced, and
 against the direct baseline of benchmarks/direct.py (an implementation that shares no code)."""
 
 from __future__ import annotations
@@ -10,13 +10,14 @@ import numpy as np
 import pytest
 
 import bots
-from bots.belief_bots import QMixBot, model_for
-from rbt_arena import layered_evaluation, layers
+from bots.builtin.belief_bots import QMixBot, model_for
+from rbt_arena.belief import layers
 from rbt_arena.errors import BadPolicy
-from rbt_arena.evaluation import _Evaluator, evaluate
-from rbt_arena.game import Game
-from rbt_arena.positions import SYMMETRIES
-from rbt_arena.solver import Solver
+from rbt_arena.exact import layered_evaluation
+from rbt_arena.exact.belief_mdp import Solver
+from rbt_arena.exact.evaluation import _Evaluator, evaluate
+from rbt_arena.rules.game import Game
+from rbt_arena.rules.positions import SYMMETRIES
 
 
 def _benchmark(name: str):
@@ -100,7 +101,7 @@ def test_a_hash_collision_never_merges_different_beliefs(monkeypatch):
     assert colliding.beliefs_solved >= exact.beliefs_solved
 
 
-# --- the layered evaluation (rbt_arena.layered_evaluation) against the information-state walk ---
+# --- the layered evaluation (rbt_arena.exact.layered_evaluation) against the information-state walk ---
 
 class LowestCell(QMixBot):
     """A user's belief bot that breaks the board's symmetry: the lowest allowed cell among the
@@ -162,14 +163,14 @@ def test_a_bad_distribution_from_a_belief_bot_names_the_bot_and_the_belief():
 
 
 def test_position_permutation_moves_every_position_by_its_masks():
-    from rbt_arena.positions import INDEX, POSITIONS, mask_permutation, position_permutation
+    from rbt_arena.rules.positions import INDEX, POSITIONS, mask_permutation, position_permutation
 
     for g in SYMMETRIES:
         moved = mask_permutation(g)
         assert position_permutation(g).tolist() == [INDEX[(moved[x], moved[o])] for x, o in POSITIONS]
 
 
-# --- the layered best response (rbt_arena.layered_best_response) against the recursion ---------
+# --- the layered best response (rbt_arena.exact.layered_best_response) against the recursion ---------
 
 BEST_RESPONSES = [
     ("qmix", Game((2, 2))),
@@ -186,7 +187,7 @@ BEST_RESPONSES = [
 
 @pytest.mark.parametrize("blind, game", BEST_RESPONSES, ids=lambda x: str(x))
 def test_the_layered_best_response_equals_the_recursion(blind, game):
-    from rbt_arena.adversary import best_response
+    from rbt_arena.exact.best_response import best_response
 
     fast = best_response(bots.load(blind), game).evaluation()
     slow = best_response(bots.load(blind), game).evaluation(layered=False)
@@ -195,7 +196,7 @@ def test_the_layered_best_response_equals_the_recursion(blind, game):
 
 
 def test_a_users_belief_bot_gets_the_same_best_response_either_way():
-    from rbt_arena.adversary import best_response
+    from rbt_arena.exact.best_response import best_response
 
     fast = best_response(LowestCell(), Game((3, 2))).evaluation()
     slow = best_response(LowestCell(), Game((3, 2))).evaluation(layered=False)
@@ -215,9 +216,9 @@ def test_the_values_of_a_whole_layer_are_each_beliefs_values_solved_or_not():
 
 
 def test_a_belief_bot_without_a_decision_rule_is_not_evaluable_either_way():
-    from bots.belief_bots import BeliefBot
-    from rbt_arena.adversary import exploit
+    from bots.builtin.belief_bots import BeliefBot
     from rbt_arena.errors import NotEvaluable
+    from rbt_arena.exact.best_response import exploit
 
     class NoDecide(BeliefBot):
         pass

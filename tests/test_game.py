@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from rbt_arena.errors import IllegalAction, InvalidGame
-from rbt_arena.game import Game, Outcome, Reason, Seat, State, blind_history, geometry, replay
+from rbt_arena.rules.game import Game, Outcome, Reason, Seat, State, blind_history, geometry, replay
 
 
 def brute_lines(rows: int, cols: int, k: int) -> set[frozenset[int]]:
@@ -182,7 +182,7 @@ def test_the_paper_example_as_a_state():
 @settings(max_examples=200, deadline=None)
 @given(st.sampled_from(GEOMETRIES), st.data())
 def test_the_vectorised_rule_is_the_rule(geo, data):
-    from rbt_arena.game import MOVE_RESULTS
+    from rbt_arena.rules.game import MOVE_RESULTS
 
     game = Game(rows=geo[0], cols=geo[1], k=geo[2])
     n = game.geometry.cells
@@ -201,8 +201,8 @@ def test_the_vectorised_rule_is_the_rule(geo, data):
 def test_the_position_tables_are_a_plain_search_with_the_rule():
     """A breadth-first search that plays Game.place one move at a time finds the same positions,
     in the same order, with the same children and results."""
-    from rbt_arena import positions as P
-    from rbt_arena.game import MOVE_RESULTS
+    from rbt_arena.rules import positions as P
+    from rbt_arena.rules.game import MOVE_RESULTS
 
     game = Game()
     index, boards, child, result = {(0, 0): 0}, [(0, 0)], [], []

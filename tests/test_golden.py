@@ -14,10 +14,10 @@ from pathlib import Path
 import pytest
 
 import bots
-from rbt_arena.evaluation import evaluate
-from rbt_arena.game import Game
-from rbt_arena.qvalues import q_table
-from rbt_arena.solver import Solver
+from rbt_arena.exact.belief_mdp import Solver
+from rbt_arena.exact.evaluation import evaluate
+from rbt_arena.fully_observable.qvalues import q_table
+from rbt_arena.rules.game import Game
 
 GOLDEN = json.loads((Path(__file__).parent / "golden" / "exact.json").read_text())
 HEAVY = set((Path(__file__).parent / "golden" / "heavy.txt").read_text().split())
@@ -66,7 +66,7 @@ def test_the_q_tables_are_what_they_were_byte_for_byte():
 def test_the_position_tables_are_what_they_were_byte_for_byte():
     import numpy as np
 
-    from rbt_arena import positions as P
+    from rbt_arena.rules import positions as P
 
     digest = hashlib.sha256()
     for name in ["X_MASK", "O_MASK", "OUTCOME", "DEPTH", "MOVER", "CELLS", "CHILD", "EMPTY_CELLS"]:

@@ -328,7 +328,7 @@ def test_a_hand_edited_store_is_an_error_that_names_what_is_wrong(tmp_path, monk
 
 def test_moves_edited_by_hand_leave_the_tables_right_and_replays_refuse_them(tmp_path):
     from tests.test_tournament import _run
-    from tournaments.store import Store, StoreError
+    from tournaments.storage.store import Store, StoreError
 
     _run(tmp_path, "moves", bots=["random"], games=3, jobs=1)
     conn = sqlite3.connect(tmp_path / "moves.sqlite")

@@ -11,11 +11,11 @@ import pytest
 pyspiel = pytest.importorskip("pyspiel")
 
 import bots  # noqa: E402
-import rbt_arena.openspiel  # noqa: E402, F401
+import rbt_arena.integrations.openspiel  # noqa: E402, F401
 from bots.loading import BotLoadError  # noqa: E402
-from rbt_arena.belief import tracker  # noqa: E402
-from rbt_arena.game import Game, Seat  # noqa: E402
-from rbt_arena.positions import POSITIONS, board_to_text  # noqa: E402
+from rbt_arena.belief.exact import tracker  # noqa: E402
+from rbt_arena.rules.game import Game, Seat  # noqa: E402
+from rbt_arena.rules.positions import POSITIONS, board_to_text  # noqa: E402
 
 GOLDEN = Path(__file__).parent / "golden" / "python_rbt.txt"
 

@@ -11,11 +11,11 @@ import pytest
 
 import bots
 from rbt_arena import cache
-from rbt_arena.belief import Belief, tracker
-from rbt_arena.evaluation import evaluate
-from rbt_arena.game import Game
-from rbt_arena.positions import INDEX, board_from_text
-from rbt_arena.solver import Solver
+from rbt_arena.belief.exact import Belief, tracker
+from rbt_arena.exact.belief_mdp import Solver
+from rbt_arena.exact.evaluation import evaluate
+from rbt_arena.rules.game import Game
+from rbt_arena.rules.positions import INDEX, board_from_text
 from tests.brute import brute_v
 
 
@@ -93,7 +93,7 @@ def test_two_processes_solving_at_once_leave_a_valid_cache(tmp_path, monkeypatch
 
 
 def test_paper_policy_names_for_the_optimal_row():
-    from tournaments.reproduce import paper_value
+    from tournaments.studies.reproduce import paper_value
 
     assert paper_value("2x2", "optimal") == ("n/a", "n/a")
     assert paper_value("2x2", "qmix") == (0.532, 0.06)

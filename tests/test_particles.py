@@ -13,14 +13,14 @@ from hypothesis import strategies as st
 
 import bots
 from bots.play import play_game
-from rbt_arena.belief import tracker
+from rbt_arena.belief.exact import tracker
+from rbt_arena.belief.particles import ParticleFilter, total_variation
 from rbt_arena.errors import NotEvaluable
-from rbt_arena.evaluation import evaluate
-from rbt_arena.game import Game, Seat, replay
-from rbt_arena.particles import ParticleFilter, total_variation
-from rbt_arena.streams import game_seed
+from rbt_arena.exact.evaluation import evaluate
+from rbt_arena.rules.game import Game, Seat, replay
+from rbt_arena.rules.streams import game_seed
 from tests.test_tournament import _run, rbt_here
-from tournaments.stats import mean_ci
+from tournaments.statistics.stats import mean_ci
 
 
 def _beliefs(game: Game, n: int, moves: list[int], windows: list[list[int]], rng_seed: int, model: str = "uniform"):

@@ -21,7 +21,7 @@ from ray.cluster_utils import Cluster  # noqa: E402
 
 from tests.test_tournament import _clean_run, _start_gated, rbt  # noqa: E402
 from tournaments import config as config_mod  # noqa: E402
-from tournaments.ray_backend import (  # noqa: E402
+from tournaments.running.ray_backend import (  # noqa: E402
     FLOOR,
     MAX_GAMES,
     TARGET,

@@ -8,10 +8,11 @@ from pathlib import Path
 import pexpect
 import pytest
 
-from rbt_arena.belief import posterior
+from rbt_arena.belief.exact import posterior
 from tests.test_tournament import RBT, rbt, rbt_here
-from tournaments.replay import GameHistory, plies, read
-from tournaments.store import Store
+from tournaments.reports.replay import plies
+from tournaments.storage.history import GameHistory, read
+from tournaments.storage.store import Store
 
 BOTS = "random,minimax,qmix,maxbelief:ties=sample,optimal"
 
@@ -83,7 +84,7 @@ def test_playback_of_a_paired_store_uses_its_streams(tmp_path, monkeypatch, caps
 
 def test_playback_reports_where_a_changed_bot_plays_otherwise(store, tmp_path, monkeypatch, capsys):
     (tmp_path / "changed.py").write_text(
-        "from bots.simple import MinimaxBot\n\n"
+        "from bots.builtin.simple import MinimaxBot\n\n"
         "class Changed(MinimaxBot):\n"
         "    def act(self, observation, info):\n"
         "        cell = super().act(observation, info)\n"

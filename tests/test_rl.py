@@ -14,8 +14,8 @@ pytest.importorskip("sb3_contrib")
 
 import bots  # noqa: E402
 from bots.loading import BotLoadError  # noqa: E402
-from rbt_arena.evaluation import evaluate  # noqa: E402
-from rbt_arena.game import Game, Seat  # noqa: E402
+from rbt_arena.exact.evaluation import evaluate  # noqa: E402
+from rbt_arena.rules.game import Game, Seat  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 pytestmark = pytest.mark.xdist_group("rl")  # one worker trains the model they share

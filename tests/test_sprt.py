@@ -15,10 +15,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from rbt_arena.game import Game, Seat
+from rbt_arena.rules.game import Game, Seat
 from tests.test_tournament import RBT, rbt, rbt_here
-from tournaments.paired import PairPlan, SprtState, play_pairs
-from tournaments.sprt import SCORES, Sprt, estimate, most_likely
+from tournaments.running.paired import PairPlan, SprtState, play_pairs
+from tournaments.statistics.sprt import SCORES, Sprt, estimate, most_likely
 
 counts = st.lists(st.integers(0, 400), min_size=5, max_size=5).filter(lambda c: sum(c) > 0)
 
@@ -121,7 +121,7 @@ def test_paired_games_measure_a_difference_more_precisely_than_independent_ones(
     paired = np.array(play_pairs(plan, game, 0, range(n))) / 2 - 1  # score difference of each pair
     from bots import load
     from bots.play import play_games
-    from rbt_arena.streams import game_seed
+    from rbt_arena.rules.streams import game_seed
 
     def scores(spec, seed):
         records = play_games(load(spec), load("random"), game, [game_seed(seed, i) for i in range(n)])

@@ -11,8 +11,8 @@ from hypothesis import strategies as st
 import bots
 import rbt_arena
 from bots.play import play_game, play_games
-from rbt_arena.game import Game, Seat
-from rbt_arena.streams import (
+from rbt_arena.rules.game import Game, Seat
+from rbt_arena.rules.streams import (
     M64,
     Stream,
     belows,
@@ -83,7 +83,7 @@ def test_same_seed_same_game_in_every_engine(game):
         env = rbt_arena.raw_env.for_game(game)
         env.reset(seed=seed)
         sighted = bots.load("random")
-        from rbt_arena.streams import Rng
+        from rbt_arena.rules.streams import Rng
 
         sighted.reset(Seat.SIGHTED, Rng(bot_key(seed, "sighted", "random")), game)
         done = False

@@ -17,9 +17,9 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from rbt_arena.game import Game
-from tournaments.schedule import game_seed, pairings
-from tournaments.stats import fit_elo, mean_ci, wilson
+from rbt_arena.rules.game import Game
+from tournaments.running.schedule import game_seed, pairings
+from tournaments.statistics.stats import fit_elo, mean_ci, wilson
 
 ROOT = Path(__file__).resolve().parents[1]
 RBT = [sys.executable, "-m", "tournaments.cli"]
@@ -238,14 +238,14 @@ def test_faulty_bots_forfeit_and_the_rest_finish(tmp_path):
 
 def _pending(counts: dict) -> tuple[list, dict]:
     """Games of each pairing (seed = index), and the same as plain task lists to compare with."""
-    from tournaments.schedule import Games, GameTask
+    from tournaments.running.schedule import Games, GameTask
 
     pending = [Games(b, s, [range(n)], seed_of=lambda i: i) for (b, s), n in counts.items()]
     return pending, {(b, s): [GameTask(b, s, i, i) for i in range(n)] for (b, s), n in counts.items()}
 
 
 def test_workers_keep_to_a_pairing_then_its_cache_group_then_take_what_nobody_plays():
-    from tournaments.runner import _Work
+    from tournaments.running.runner import _Work
 
     pending, games = _pending({("a1", "x"): 4, ("b", "x"): 2, ("a2", "x"): 3, ("a1", "y"): 2, ("c", "x"): 1})
     work = _Work(pending, size=1, groups={"a1": "A", "a2": "A"})  # a1 and a2 share their caches
@@ -271,14 +271,14 @@ def test_workers_keep_to_a_pairing_then_its_cache_group_then_take_what_nobody_pl
 
 
 def test_bots_that_share_a_belief_tracker_are_one_cache_group(tmp_path, monkeypatch):
-    from tournaments.runner import _prepare
+    from tournaments.running.runner import _prepare
 
     monkeypatch.chdir(tmp_path)
     Path("odd.py").write_text("from bots import Bot\n\nclass Odd(Bot):\n"
                               "    def cache_group(self):\n        return []\n")
     specs = {"qmix", "maxbelief:ties=sample", "qmix:opponent_model=minimax", "random", "minimax", "no-such-bot",
              "odd.py:Odd"}
-    from tournaments.players import Referee
+    from tournaments.running.players import Referee
 
     groups = _prepare(specs, Game(), Referee())
     assert groups["qmix"] == groups["maxbelief:ties=sample"]
@@ -287,7 +287,7 @@ def test_bots_that_share_a_belief_tracker_are_one_cache_group(tmp_path, monkeypa
 
 
 def test_chunks_get_smaller_toward_the_end_and_every_game_is_taken_once():
-    from tournaments.runner import _Work
+    from tournaments.running.runner import _Work
 
     pending, games = _pending({("a", "x"): 700, ("b", "x"): 300})
     work = _Work(pending, size=256, workers=2)
@@ -309,7 +309,7 @@ def test_chunks_get_smaller_toward_the_end_and_every_game_is_taken_once():
        st.integers(1, 40), st.integers(1, 3), st.dictionaries(st.sampled_from("abcd"), st.sampled_from("GH")),
        st.lists(st.booleans(), max_size=40))
 def test_every_game_is_handed_out_until_played_once_whatever_the_workers_do(pairings, size, workers, groups, deaths):
-    from tournaments.runner import _Work
+    from tournaments.running.runner import _Work
 
     pending, games = _pending({(b, s): n for b, s, n in pairings})
     work = _Work(pending, size, workers, groups)
@@ -344,15 +344,15 @@ def test_every_game_is_handed_out_until_played_once_whatever_the_workers_do(pair
 def test_workers_play_chunks_as_they_play_single_games(tmp_path, monkeypatch):
     """A chunk mixes fast pairings (one play_games call, bots kept by the worker) with bots that
     are played game by game; its rows are those of the games played one at a time."""
-    from tournaments import runner
-    from tournaments.schedule import GameTask
+    from tournaments.running import runner
+    from tournaments.running.schedule import GameTask
 
     monkeypatch.chdir(tmp_path)
     (tmp_path / "faulty.py").write_text(FAULTY)
     pairs = [("qmix", "random"), ("faulty.py:Raises", "random"), ("random", "minimax"), ("nobody", "random"),
              ("maxbelief", "minimax"), ("qmix", "random")]
     chunk = [GameTask(b, s, i, game_seed(5, i)) for b, s in pairs for i in range(25)]
-    from tournaments.players import Isolation, Referee
+    from tournaments.running.players import Isolation, Referee
 
     # In-process (isolation has tests of its own): a chunk and single games must agree.
     for game, referee in ((Game(), Referee(None, isolate=Isolation.NONE)),
@@ -491,15 +491,15 @@ def test_readme_shows_the_real_output_of_the_default_tournament(tmp_path):
 
 
 def test_workers_exit_when_a_run_ends_and_an_error_in_one_is_raised_in_the_parent(tmp_path):
-    from tournaments import runner, schedule
-    from tournaments.store import Store
+    from tournaments.running import runner, schedule
+    from tournaments.storage.store import Store
 
     def no_worker_left():
         for worker in multiprocessing.active_children():
             worker.join(timeout=10)  # let go: it exits once its pipe closes
             assert not worker.is_alive()
 
-    from tournaments.players import Referee
+    from tournaments.running.players import Referee
 
     pending = lambda: [schedule.Games("random", "random", [range(40)], 0)]  # noqa: E731
     store = Store.open(tmp_path / "ok.sqlite", {"seed": 0})
@@ -514,7 +514,7 @@ def test_workers_exit_when_a_run_ends_and_an_error_in_one_is_raised_in_the_paren
 
 @given(st.lists(st.one_of(st.integers(-2, 10**6), st.lists(st.integers(0, 8), max_size=9), st.booleans()), max_size=12))
 def test_moves_and_windows_are_stored_as_json_dumps_writes_them(cells):
-    from tournaments.store import _json_cells
+    from tournaments.storage.store import _json_cells
 
     assert _json_cells(cells) == json.dumps(cells)
 
@@ -529,7 +529,7 @@ def test_a_reader_that_goes_away_stops_rbt_quietly(tmp_path):
 
 
 def _serve_with_ctrl_c(conn, inherited):
-    from tournaments.runner import _serve
+    from tournaments.running.runner import _serve
 
     signal.signal(signal.SIGINT, signal.default_int_handler)  # pytest may run with SIGINT ignored
     _serve(conn, inherited)
@@ -540,7 +540,7 @@ def test_a_worker_waiting_for_work_ends_quietly_on_ctrl_c():
     ours, theirs = ctx.Pipe()
     worker = ctx.Process(target=_serve_with_ctrl_c, args=(theirs, [ours]))
     worker.start()
-    from tournaments.players import Referee
+    from tournaments.running.players import Referee
 
     ours.send(("random", "random", [0], [1], Game(), Referee(), None))
     assert ours.recv()[0] == "ok"  # it has served a chunk: it now waits in recv for the next
@@ -574,7 +574,7 @@ def test_random_plays_a_tournament_on_a_bigger_board_and_belief_bots_refuse_it(t
 
 
 def test_a_referee_round_trips_through_its_dict_and_bad_ones_are_refused():
-    from tournaments.players import Isolation, Referee
+    from tournaments.running.players import Isolation, Referee
 
     for referee in (Referee(), Referee(None, 3.0, Isolation.NONE, "logs", "paired")):
         assert Referee.from_dict(json.loads(json.dumps(referee.to_dict()))) == referee
@@ -586,12 +586,12 @@ def test_a_referee_round_trips_through_its_dict_and_bad_ones_are_refused():
 
 
 def test_the_crash_probe_replays_a_game_in_its_own_process_and_blames_the_seat(tmp_path, monkeypatch):
-    """A game that kills its worker is replayed by ``python -m tournaments.probe``, which reads
+    """A game that kills its worker is replayed by ``python -m tournaments.running.probe``, which reads
     the referee from JSON: the seat that took the process down forfeits, and a game that does
     not crash comes back as its row."""
-    from tournaments import runner
-    from tournaments.players import Isolation, Referee
-    from tournaments.schedule import GameTask
+    from tournaments.running import runner
+    from tournaments.running.players import Isolation, Referee
+    from tournaments.running.schedule import GameTask
 
     monkeypatch.chdir(tmp_path)
     (tmp_path / "faulty.py").write_text(FAULTY)

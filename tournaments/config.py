@@ -24,10 +24,10 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-from bots.isolated import LOAD_TIMEOUT
+from bots.isolation.isolated import LOAD_TIMEOUT
 from rbt_arena.errors import InvalidGame, RBTError
-from rbt_arena.game import Game
-from tournaments.players import Isolation
+from rbt_arena.rules.game import Game
+from tournaments.running.players import Isolation
 
 DEFAULT_BOTS = ("random", "minimax", "qmix", "maxbelief")
 GAME_KEYS = ("window", "rotate", "blind_first", "board", "k")
@@ -167,6 +167,6 @@ __all__ = ["ConfigError", "TournamentConfig", "load", "store_identity"]
 
 
 def store_identity(game: Game, seed: int, move_timeout: float | None) -> dict[str, Any]:
-    """The identity of a store (:class:`tournaments.store.Store`): what decides every game's result
-    besides its bots and index (``rbt sprt`` adds how its bots draw, see :mod:`tournaments.paired`)."""
+    """The identity of a store (:class:`tournaments.storage.store.Store`): what decides every game's result
+    besides its bots and index (``rbt sprt`` adds how its bots draw, see :mod:`tournaments.running.paired`)."""
     return {**game.to_dict(), "seed": seed, "move_timeout": move_timeout}

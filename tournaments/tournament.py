@@ -16,12 +16,13 @@ from typing import Any
 from bots import BotLoadError
 from bots.loading import check_spec
 from rbt_arena.errors import RBTError
-from rbt_arena.game import Game
-from tournaments import report, runner, schedule
+from rbt_arena.rules.game import Game
 from tournaments.config import ConfigError, TournamentConfig
-from tournaments.paths import check_writable_dir
-from tournaments.players import Players, Referee
-from tournaments.store import Store
+from tournaments.reports import tables
+from tournaments.running import runner, schedule
+from tournaments.running.players import Players, Referee
+from tournaments.storage.paths import check_writable_dir
+from tournaments.storage.store import Store
 
 
 @dataclass(frozen=True)
@@ -84,7 +85,7 @@ def run_tournament(config: TournamentConfig, on_start: Callable[[int, int, int],
         to_play = sum(len(g) for g in pending)
         jobs = config.jobs or runner.default_jobs()
         if config.backend == "ray" and to_play:
-            from tournaments.ray_backend import RaySession
+            from tournaments.running.ray_backend import RaySession
 
             session = RaySession(config.address, config.jobs)
             jobs = session.cpus
@@ -98,7 +99,7 @@ def run_tournament(config: TournamentConfig, on_start: Callable[[int, int, int],
         else:
             runner.run(pending, config.game, referee, jobs, done, store=config.db_path)
         seconds = time.perf_counter() - start
-        results = report.summarize(store.tallies(pairs, config.games), pairs, config.describe())
+        results = tables.summarize(store.tallies(pairs, config.games), pairs, config.describe())
     finally:
         if session is not None:
             session.close()

@@ -7,7 +7,7 @@ import math
 from typing import NoReturn
 
 from rbt_arena.errors import InvalidGame
-from rbt_arena.game import parse_size
+from rbt_arena.rules.game import parse_size
 
 VALUE_OPTIONS = ("--window", "--board", "--seed")
 """Options whose value may start with '-' (``--window -1x2`` is a bad window, not a flag)."""

@@ -12,9 +12,9 @@ from typing import TYPE_CHECKING, Any
 
 from bots.loading import split_specs
 from rbt_arena.errors import InvalidGame
-from rbt_arena.game import Game
+from rbt_arena.rules.game import Game
 from tournaments.cli import args as types
-from tournaments.paths import check_writable_dir
+from tournaments.storage.paths import check_writable_dir
 
 if TYPE_CHECKING:
     from rich.console import Console
@@ -125,7 +125,7 @@ def _tournament(args: argparse.Namespace) -> int:
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
     from tournaments import config as config_mod
-    from tournaments import report
+    from tournaments.reports import report, tables
     from tournaments.tournament import run_tournament
 
     overrides = {
@@ -164,14 +164,14 @@ def _tournament(args: argparse.Namespace) -> int:
     written = report.write_outputs(run.results, cfg.out_dir, _stored_games(cfg.db_path, run.results))
     # (before the tables: a reader may go away)
     err.print("wrote " + ", ".join(str(p) for p in written))
-    report.print_tables(run.results, _stdout(max(120, Console().width)))
+    tables.print_tables(run.results, _stdout(max(120, Console().width)))
     return 0
 
 
 def _stored_games(db: Path, results: dict[str, Any]) -> list[dict[str, Any]]:
     """The games report.html holds: the first of each of the tournament's pairings."""
-    from tournaments.html import PER_PAIRING
-    from tournaments.store import Store
+    from tournaments.reports.html import PER_PAIRING
+    from tournaments.storage.store import Store
 
     store = Store.read(db)
     try:
@@ -196,8 +196,8 @@ def _add_match(p: argparse.ArgumentParser) -> None:
 
 
 def _match(args: argparse.Namespace) -> int:
-    from tournaments.match import match
-    from tournaments.players import Isolation, Referee
+    from tournaments.running.match import match
+    from tournaments.running.players import Isolation, Referee
 
     game = _game(args)
     referee = Referee(args.move_timeout, args.load_timeout, Isolation.parse(args.isolate), args.logs)
@@ -223,8 +223,8 @@ def _add_evaluate(p: argparse.ArgumentParser) -> None:
 
 
 def _evaluate(args: argparse.Namespace) -> int:
-    from rbt_arena.evaluation import evaluate
-    from tournaments.match import load_for_seat
+    from rbt_arena.exact.evaluation import evaluate
+    from tournaments.running.match import load_for_seat
 
     game = _game(args)
     blind, sighted = load_for_seat(args.blind, "blind", game), load_for_seat(args.sighted, "sighted", game)
@@ -239,7 +239,7 @@ def _evaluate(args: argparse.Namespace) -> int:
 
 
 def _print_outcome(result: Any) -> None:
-    """An exact :class:`~rbt_arena.evaluation.Evaluation`, as ``rbt evaluate`` and ``rbt exploit`` print it."""
+    """An exact :class:`~rbt_arena.exact.evaluation.Evaluation`, as ``rbt evaluate`` and ``rbt exploit`` print it."""
     print(f"expected blind return {result.expected_return:+.6f}")
     print(f"win {result.win:.6f}  draw {result.draw:.6f}  loss {result.loss:.6f}  illegal {result.illegal:.6f}")
 
@@ -254,8 +254,8 @@ def _add_exploit(p: argparse.ArgumentParser) -> None:
 
 
 def _exploit(args: argparse.Namespace) -> int:
-    from rbt_arena.adversary import best_response
-    from tournaments.match import load_for_seat
+    from rbt_arena.exact.best_response import best_response
+    from tournaments.running.match import load_for_seat
 
     game = _game(args)
     start = time.perf_counter()
@@ -285,7 +285,7 @@ def _add_value(p: argparse.ArgumentParser) -> None:
 def _value(args: argparse.Namespace) -> int:
     from rich.table import Table
 
-    from tournaments.value import bracket
+    from tournaments.studies.value import bracket
 
     game = _game(args)
     start = time.perf_counter()
@@ -345,13 +345,13 @@ def _add_sprt(p: argparse.ArgumentParser) -> None:
 
 def _sprt(args: argparse.Namespace) -> int:
     from bots.loading import BotLoadError
-    from rbt_arena.game import Seat
-    from tournaments import runner
+    from rbt_arena.rules.game import Seat
     from tournaments.config import store_identity
-    from tournaments.paired import PAIRED, PairPlan, exact_difference, run_sprt
-    from tournaments.players import Isolation, Referee
-    from tournaments.sprt import Sprt
-    from tournaments.store import Store
+    from tournaments.running import runner
+    from tournaments.running.paired import PAIRED, PairPlan, exact_difference, run_sprt
+    from tournaments.running.players import Isolation, Referee
+    from tournaments.statistics.sprt import Sprt
+    from tournaments.storage.store import Store
     from tournaments.tournament import seats_of
 
     sprt = Sprt(args.elo0, args.elo1, args.alpha, args.beta)
@@ -402,7 +402,7 @@ def _game_choice(p: argparse.ArgumentParser) -> None:
 
 def _chosen(args: argparse.Namespace) -> Any:
     from bots.loading import BotLoadError
-    from tournaments.replay import read
+    from tournaments.storage.history import read
 
     pairing = None
     if args.pairing is not None:
@@ -421,7 +421,7 @@ def _add_replay(p: argparse.ArgumentParser) -> None:
 
 
 def _replay(args: argparse.Namespace) -> int:
-    from tournaments.replay import belief_png, text
+    from tournaments.reports.replay import belief_png, text
 
     history = _chosen(args)
     if args.png:
@@ -441,9 +441,9 @@ def _add_playback(p: argparse.ArgumentParser) -> None:
 
 
 def _playback(args: argparse.Namespace) -> int:
-    from rbt_arena.game import Seat
-    from tournaments.match import load_for_seat
-    from tournaments.replay import playback
+    from rbt_arena.rules.game import Seat
+    from tournaments.running.match import load_for_seat
+    from tournaments.running.playback import playback
 
     history = _chosen(args)
     seat = Seat.parse(args.seat)
@@ -473,12 +473,12 @@ def _add_play(p: argparse.ArgumentParser) -> None:
 
 
 def _play(args: argparse.Namespace) -> int:
-    from rbt_arena.game import Seat
-    from rbt_arena.streams import fresh_seed, game_seed
+    from rbt_arena.rules.game import Seat
+    from rbt_arena.rules.streams import fresh_seed, game_seed
     from tournaments.config import store_identity
-    from tournaments.human import HUMAN, play
-    from tournaments.match import load_for_seat
-    from tournaments.store import Store, insert
+    from tournaments.running.human import HUMAN, play
+    from tournaments.running.match import load_for_seat
+    from tournaments.storage.store import Store, insert
 
     game = _game(args)
     seat = Seat.parse(args.seat)
@@ -526,10 +526,10 @@ def _add_solve(p: argparse.ArgumentParser) -> None:
 
 
 def _solve(args: argparse.Namespace) -> int:
-    from rbt_arena.belief import tracker
+    from rbt_arena.belief.exact import tracker
     from rbt_arena.cache import cache_dir
-    from rbt_arena.opponents import canonical
-    from rbt_arena.solver import Solver
+    from rbt_arena.exact.belief_mdp import Solver
+    from rbt_arena.fully_observable.opponents import canonical
 
     game = _game(args)
     model = canonical(args.opponent_model)
@@ -560,7 +560,8 @@ def _add_reproduce(p: argparse.ArgumentParser) -> None:
 
 
 def _reproduce(args: argparse.Namespace) -> int:
-    from tournaments import reproduce, runner
+    from tournaments.running import runner
+    from tournaments.studies import reproduce
 
     out = Path(args.out)
     check_writable_dir(out, "the output")  # before minutes of work
@@ -604,7 +605,8 @@ def _add_samples(p: argparse.ArgumentParser) -> None:
 
 
 def _samples(args: argparse.Namespace) -> int:
-    from tournaments import runner, samples
+    from tournaments.running import runner
+    from tournaments.studies import samples
 
     out = Path(args.out)
     check_writable_dir(out, "the output")

@@ -1,0 +1,104 @@
+"""``equilibrium``: both seats' optimal strategies, from the sequence-form solver.
+
+In the blind seat it plays the blind half of the game's equilibrium (:mod:`rbt_arena.equilibrium.solve`)
+at its information set: its own moves and every window it saw. In the sighted seat it plays the
+sighted half at the sequence of all moves so far (it learns the blind seat's moves from how the
+board changed; it never sees a window). Whatever the opponent does, the blind ``equilibrium``
+expects at least the game's value V, and the sighted one holds any blind bot to at most V, up to
+the solution's certified exploitability (``rbt value`` prints both bounds).
+
+    >>> import bots
+    >>> bot = bots.load("equilibrium")
+
+It plays the games whose tree the solvers hold (``rbt value`` says which): the LP's exact
+equilibrium up to 5 million terminal histories (the 3x3 and 0x0 windows, the 3x2 window with the
+sighted seat first), CFR+'s up to 35 million (the 3x1 window, sighted first: exploitability
+below 1e-3). The first use of a game solves it (5 s to 8 minutes) and keeps the strategies in
+the solver cache. The blind seat can be evaluated exactly (``rbt evaluate``, ``rbt exploit``);
+the sighted seat plays by move sequence, not by board, so it has no board policy for the exact
+engines.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from bots.base import PolicyBot, board_of, marks_in, position
+from rbt_arena.errors import UnsupportedGame
+from rbt_arena.rules.game import Game, Seat
+from rbt_arena.rules.positions import CHILD, changed_cell
+
+if TYPE_CHECKING:
+    from rbt_arena.equilibrium.solve import Equilibrium
+
+
+class EquilibriumBot(PolicyBot):
+    """The game's equilibrium strategy, in either seat."""
+
+    seats = ("blind", "sighted")
+
+    def check(self, game: Game) -> None:
+        from rbt_arena.equilibrium.solve import unfit  # the solvers load with the bot's first game
+
+        game.require_classic("the equilibrium bot")
+        why = unfit(game, cfr=True)
+        if why is not None:
+            raise UnsupportedGame(f"the equilibrium bot cannot play {game.describe()}: {why}")
+
+    def prepare(self, game: Game) -> None:
+        from rbt_arena.equilibrium.solve import equilibrium_for
+
+        self.check(game)
+        equilibrium_for(game)  # solved (or read from the cache) before workers fork
+
+    def reset(self, seat: Seat | str, rng: np.random.Generator, game: Game) -> None:
+        from rbt_arena.equilibrium.solve import equilibrium_for
+
+        self.check(game)
+        self.eq: Equilibrium = equilibrium_for(game)
+        super().reset(seat, rng, game)
+        self.sequence = 0  # the sighted seat's last sequence (0: the empty one)
+        self.after = 0  # the position after the sighted seat's last move (the empty board first)
+
+    # --- blind: the information state is the tree's information set --------------------------
+
+    def info_start(self) -> Any:
+        return -1  # before the first window: no information set yet
+
+    def info_next(self, state: Any, action: int | None, obs: Any) -> Any:
+        tree = self.eq.tree
+        sequence = 0 if action is None else tree.blind.sequence(state, action)
+        found = tree.blind_infoset(sequence, obs[0], marks_in(obs, self.game.mark(Seat.SIGHTED)))
+        if found < 0:
+            raise RuntimeError(f"equilibrium: no information set after move {action} and window {obs}")
+        return found
+
+    def info_policy(self, state: Any) -> np.ndarray:
+        return self._spread(self.eq.tree.blind, self.eq.blind, state)
+
+    def blind_policy(self, history: Any) -> np.ndarray:
+        return self.info_policy(self.info_of(history))
+
+    # --- sighted: the information set is the sequence of moves ---------------------------------
+
+    def act(self, observation: dict, info: dict) -> int:
+        if self.seat is Seat.BLIND:
+            return super().act(observation, info)
+        board = position(board_of(observation, self.game))
+        moved = None if board == self.after else changed_cell(self.after, board)  # the blind seat's move since
+        tree = self.eq.tree
+        infoset = tree.sighted_infoset(self.sequence, moved)
+        cell = self._draw(self._spread(tree.sighted, self.eq.sighted, infoset), board)
+        self.sequence = tree.sighted.sequence(infoset, cell)
+        self.after = int(CHILD[board, cell])
+        return cell
+
+    @staticmethod
+    def _spread(player: Any, probs: np.ndarray, infoset: int) -> np.ndarray:
+        """The behaviour probabilities of ``infoset``'s sequences as a distribution over the cells."""
+        lo, hi = int(player.first[infoset]), int(player.first[infoset + 1])
+        cells = np.zeros(9)
+        cells[player.action[lo - 1:hi - 1]] = probs[lo:hi]
+        return cells / cells.sum()

@@ -1,0 +1,64 @@
+"""``optimal``: the Bayes-optimal blind bot for an opponent model (beyond the paper).
+
+At every turn it takes a move that maximises the exact expected final return under its belief,
+assuming it keeps playing optimally — the solution of the belief-MDP (:mod:`rbt_arena.exact.belief_mdp`).
+Ties are broken uniformly with the bot's generator. Solved tables are cached on disk.
+
+    >>> import bots
+    >>> bot = bots.load("optimal:opponent_model=uniform")
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from bots.base import uniform_over
+from bots.builtin.belief_bots import BeliefBot
+from rbt_arena.belief.exact import tracker
+from rbt_arena.belief.layers import Beliefs
+from rbt_arena.exact.belief_mdp import Solver
+from rbt_arena.fully_observable.qvalues import maximisers, uniform_over_maximisers
+from rbt_arena.rules.game import Game, Seat
+
+_SOLVERS: dict[tuple, Solver] = {}
+
+
+def solver_for(game: Game, opponent_model: str, on_node=None) -> Solver:
+    """The process's solver for a game and model, solved (from the disk cache when valid)."""
+    key = (game, opponent_model)
+    found = _SOLVERS.get(key)
+    if found is None:
+        found = Solver(game, opponent_model, tracker=tracker(opponent_model, game.blind_first), on_node=on_node)
+        found.solve()
+        _SOLVERS[key] = found
+    return found
+
+
+class OptimalBot(BeliefBot):
+    """Optimal blind play against ``opponent_model`` (default ``uniform``)."""
+
+    symmetric = True
+
+    def __init__(self, opponent_model: str = "uniform") -> None:
+        super().__init__(opponent_model)
+
+    def prepare(self, game: Game) -> None:
+        self.check(game)
+        self.resolve_model(game)
+        solver_for(game, self.opponent_model)
+
+    def reset(self, seat: Seat | str, rng: np.random.Generator, game: Game) -> None:
+        super().reset(seat, rng, game)
+        self.solver = solver_for(game, self.opponent_model)
+        self._key += (game,)
+
+    def decide_node(self, node: int, allowed: np.ndarray) -> np.ndarray:
+        return uniform_over(maximisers(self.solver.values(node), allowed))
+
+    def belief_policy(self, states: np.ndarray, probs: np.ndarray, allowed: np.ndarray) -> np.ndarray:
+        return uniform_over(maximisers(self.solver.belief_values(states, probs), allowed))
+
+    def belief_policies(self, beliefs: Beliefs, allowed: np.ndarray) -> np.ndarray:
+        if type(self).belief_policy is not OptimalBot.belief_policy or not len(beliefs):
+            return super().belief_policies(beliefs, allowed)
+        return uniform_over_maximisers(self.solver.beliefs_values(beliefs), allowed)

@@ -1,0 +1,171 @@
+"""The game's equilibrium: both seats' optimal strategies and the value V, from the sequence form.
+
+RBT is a finite two-player zero-sum game with perfect recall, so its value V and a pair of
+optimal (equilibrium) strategies are the solution of one linear program over realization plans
+(Koller, Megiddo and von Stengel): the blind seat maximises ``min over sighted y of x @ A @ y``,
+
+    maximise q[0]  subject to  F.T @ q <= A.T @ x,  E @ x = e,  x >= 0,
+
+and the sighted seat's plan is that program's dual. :func:`solve` builds the tree
+(:class:`~rbt_arena.equilibrium.sequence_form.GameTree`), solves the program with HiGHS (scipy; ``pip install -e
+".[equilibrium]"``) and *certifies* the result: it computes each seat's exact best response to the
+other's strategy by backward induction over the tree, so
+
+    lower = the blind strategy's value against its best response  <=  V  <=  upper = the
+            sighted strategy's value against its best response,
+
+and ``upper - lower`` is the pair's exploitability, whatever the solver's tolerances were.
+
+    >>> eq = solve(Game(window=(3, 3)))            # the whole board in view: tic-tac-toe
+    >>> eq.lower, eq.upper
+    (0.0, 0.0)
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import cache
+
+import numpy as np
+
+from rbt_arena.equilibrium.plans import behaviour, best_response_value, constraints, realization
+from rbt_arena.equilibrium.sequence_form import MAX_LEAVES, GameTree, size
+from rbt_arena.errors import NotEvaluable
+from rbt_arena.rules.game import Game
+
+INSTALL = 'pip install -e ".[equilibrium]"'
+FITS = 5_000_000
+"""The most terminal histories the LP solves in about 10 minutes and 8 GB on 2 cores (measured:
+4,706,262 at the 3x2 window, sighted first, take 110–145 s and 5.1 GB; 9,105,120 at 3x2, blind
+first, 470 s and 11.1 GB)."""
+CFR_FITS = 35_000_000
+"""The most terminal histories :func:`solve_cfr` takes: CFR+ needs the tree and a few arrays over
+the sequences, 3.8 GB at its peak for the 31,241,826 of the 3x1 window, sighted first."""
+METHOD = "highs-ipm"
+"""scipy's linprog method: the interior-point method, twice as fast as dual simplex on the 0x0 window (45 s
+vs 89 s) and 107 s on the 3x2 window, sighted first."""
+
+
+@dataclass(frozen=True)
+class Equilibrium:
+    """Both seats' strategies as behaviour probabilities per sequence (``blind[s]`` is the
+    probability of sequence ``s``'s action at its information set), with the certified bracket
+    ``lower <= V <= upper``, the seconds the solve took and how it was solved."""
+
+    tree: GameTree
+    blind: np.ndarray
+    sighted: np.ndarray
+    lower: float
+    upper: float
+    seconds: float
+    method: str = "sequence-form LP"
+
+    @property
+    def exploitability(self) -> float:
+        """``upper - lower``: what the two best responses gain over the pair, together."""
+        return self.upper - self.lower
+
+
+@cache
+def unfit(game: Game, cfr: bool = False) -> str | None:
+    """Why ``game``'s tree is too large for the LP (for CFR+ if ``cfr``); None if it fits."""
+    game.require_classic("the equilibrium solver")
+    leaves, limit = size(game)[0], CFR_FITS if cfr else FITS
+    if leaves <= limit:
+        return None
+    return f"its game tree has {leaves:,} terminal histories, over the {limit:,} {'CFR+' if cfr else 'the LP'} holds"
+
+
+_SOLVED: dict[Game, Equilibrium] = {}
+_CACHE_META = "equilibrium v2"
+
+
+CFR_SECONDS = 600.0
+"""How long :func:`equilibrium_for` runs CFR+ on a tree too large for the LP (at most; it stops at
+an exploitability of 1e-3: 460 s at the 3x1 window, sighted first)."""
+
+
+def equilibrium_for(game: Game, use_cache: bool = True) -> Equilibrium:
+    """The process's equilibrium of ``game``: the LP's where the tree fits it, else CFR+'s for up
+    to :data:`CFR_SECONDS` (:class:`NotEvaluable` if the tree fits neither). Solved once, and kept
+    in the solver's disk cache (:mod:`rbt_arena.cache`), so later processes only rebuild the tree
+    (0.3–14 s)."""
+    found = _SOLVED.get(game)
+    if found is not None:
+        return found
+    why = unfit(game, cfr=True)
+    if why is not None:
+        raise NotEvaluable(f"no equilibrium of {game.describe()}: {why}")
+    from rbt_arena import cache
+
+    name = (f"equilibrium-{game.window[0]}x{game.window[1]}{'-rotate' if game.rotate else ''}"
+            f"-{'blind' if game.blind_first else 'sighted'}first.npz")
+    meta = f"{_CACHE_META} {game.to_text()}"
+    arrays = cache.load(name, meta) if use_cache else None
+    if arrays is not None:
+        start = time.perf_counter()
+        tree = GameTree.build(game)
+        if len(arrays["blind"]) == tree.blind.n_sequences and len(arrays["sighted"]) == tree.sighted.n_sequences:
+            lower, upper = (float(v) for v in arrays["bracket"])
+            found = Equilibrium(tree, arrays["blind"], arrays["sighted"], lower, upper, time.perf_counter() - start,
+                                f"{arrays['method']}, from the cache")
+    if found is None:
+        if use_cache:
+            cache.check_writable()  # before the work, not after it
+        found = solve(game) if unfit(game) is None else solve_cfr(game, CFR_SECONDS)
+        if use_cache:
+            cache.save(name, meta, {"blind": found.blind, "sighted": found.sighted, "method": np.array(found.method),
+                                    "bracket": np.array([found.lower, found.upper])})
+    _SOLVED[game] = found
+    return found
+
+
+def solve(game: Game, max_leaves: int = MAX_LEAVES) -> Equilibrium:
+    """Solve ``game``'s sequence-form program and certify it (see the module docstring).
+    :class:`NotEvaluable` if the tree is too large or scipy is missing."""
+    try:
+        from scipy import sparse
+        from scipy.optimize import linprog
+    except ImportError:
+        raise NotEvaluable(f"the equilibrium solver needs scipy: {INSTALL}") from None
+    start = time.perf_counter()
+    tree = GameTree.build(game, max_leaves)
+    blind, sighted = tree.blind, tree.sighted
+    E, F = constraints(blind), constraints(sighted)
+    nb, nq = blind.n_sequences, F.shape[0]
+    objective = np.zeros(nb + nq)
+    objective[nb] = -1.0  # linprog minimises: -q[0]
+    upper_rows = sparse.hstack([-tree.payoff().T, F.T], format="csr")
+    equal_rows = sparse.hstack([E, sparse.csr_array((E.shape[0], nq))], format="csr")
+    e = np.zeros(E.shape[0])
+    e[0] = 1.0
+    result = linprog(objective, A_ub=upper_rows, b_ub=np.zeros(upper_rows.shape[0]), A_eq=equal_rows, b_eq=e,
+                     bounds=[(0, None)] * nb + [(None, None)] * nq, method=METHOD)
+    if result.status != 0:
+        raise NotEvaluable(f"the equilibrium solver failed on {game.describe()}: {result.message}")
+    x = behaviour(blind, result.x[:nb])
+    y = behaviour(sighted, -result.ineqlin.marginals)  # the dual of F.T q <= A.T x is the sighted plan
+    lower = best_response_value(tree, blind_plan=realization(blind, x))
+    upper = best_response_value(tree, sighted_plan=realization(sighted, y))
+    return Equilibrium(tree, x, y, lower, upper, time.perf_counter() - start)
+
+
+def solve_cfr(game: Game, seconds: float, target: float = 1e-3,
+              on_check: Callable[[int, float, float], None] | None = None) -> Equilibrium:
+    """CFR+ (:mod:`rbt_arena.equilibrium.cfr`) on ``game``'s tree for at most about ``seconds`` (or until the
+    exploitability is at most ``target``), certified like the LP; for trees up to
+    :data:`CFR_FITS` terminal histories, which need no scipy."""
+    from rbt_arena.equilibrium.cfr import cfr_plus
+
+    start = time.perf_counter()
+    tree = GameTree.build(game, CFR_FITS)
+    left = max(0.0, seconds - (time.perf_counter() - start))
+    run = cfr_plus(tree, target=target, max_seconds=left, on_check=on_check)
+    return Equilibrium(tree, behaviour(tree.blind, run.blind_plan), behaviour(tree.sighted, run.sighted_plan),
+                       run.lower, run.upper, time.perf_counter() - start, f"CFR+, {run.iterations:,} iterations")
+
+
+__all__ = ["CFR_FITS", "CFR_SECONDS", "FITS", "INSTALL", "METHOD", "Equilibrium", "equilibrium_for", "solve",
+           "solve_cfr", "unfit"]

@@ -1,0 +1,278 @@
+"""Exact evaluation: the outcome distribution of a blind policy against a sighted policy.
+
+Every chance outcome is enumerated (window placements, the sighted seat's moves under its
+policy, and the blind player's tie-breaks), so the numbers are exact, not sampled.
+
+    >>> import bots
+    >>> ev = evaluate(bots.load("qmix"), bots.load("random"), Game(window=(2, 2)))
+    >>> round(ev.expected_return, 6)
+    0.802862
+
+A belief bot (one that decides from its exact belief) is evaluated a blind turn at a time on flat
+arrays (:mod:`rbt_arena.exact.layered_evaluation`). Any other blind player, or a belief bot whose
+opponent model the sighted bot leaves, is evaluated by walking its information states
+(:mod:`rbt_arena.policies`), the reference implementation. From an
+information state the outcome is linear in the distribution over true boards, so it memoises
+one outcome row per (information state, true board). When the blind player declares itself
+``symmetric`` and the sighted policy is unchanged by a board symmetry that also keeps the window
+placements (checked at every position, unless the sighted bot's class declares itself
+``symmetric`` too), an information state and its mirror images share one memo entry.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from rbt_arena.belief.exact import group_by_window
+from rbt_arena.errors import NotEvaluable
+from rbt_arena.exact import layered_evaluation
+from rbt_arena.policies import check_distribution, name_of
+from rbt_arena.rules.game import Game, Outcome, Seat
+from rbt_arena.rules.positions import (
+    CHILD,
+    DEPTH,
+    DRAWS,
+    GOES_ON,
+    ILLEGAL,
+    N_POSITIONS,
+    ONGOING,
+    OUTCOME,
+    POSITIONS,
+    RESULT,
+    SYMMETRIES,
+    WINS,
+    board_to_text,
+    position_permutation,
+    window_symmetries,
+)
+from rbt_arena.rules.streams import Rng
+
+COLUMNS = (Outcome.BLIND_WINS, Outcome.SIGHTED_WINS, Outcome.DRAW, Outcome.BLIND_ILLEGAL, Outcome.SIGHTED_ILLEGAL)
+"""The outcomes of exact play (no forfeits), in the order of the evaluator's rows."""
+_BW, _SW, _DR, _BI, _SI = range(5)
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """Exact outcome probabilities; ``win``, ``draw``, ``loss`` and ``illegal`` are the blind
+    seat's view (a sighted illegal move is a blind win, ``illegal`` is the blind seat's own)."""
+
+    blind_wins: float
+    sighted_wins: float
+    draw: float
+    blind_illegal: float
+    sighted_illegal: float
+    nodes: int = 0
+    """Information states evaluated (up to symmetry)."""
+
+    @property
+    def win(self) -> float:
+        return self.blind_wins + self.sighted_illegal
+
+    @property
+    def loss(self) -> float:
+        return self.sighted_wins
+
+    @property
+    def illegal(self) -> float:
+        return self.blind_illegal
+
+    @property
+    def expected_return(self) -> float:
+        return self.win - self.loss - self.illegal
+
+    def probability(self, outcome: Outcome) -> float:
+        """The probability of one outcome (0 for forfeits)."""
+        return dict(zip(COLUMNS, self.row)).get(outcome, 0.0)
+
+    @property
+    def row(self) -> tuple[float, ...]:
+        return self.blind_wins, self.sighted_wins, self.draw, self.blind_illegal, self.sighted_illegal
+
+    def to_dict(self) -> dict[str, float]:
+        """The documented JSON form (``rbt evaluate --json``)."""
+        return {"expected_return": self.expected_return, "win": self.win, "draw": self.draw,
+                "loss": self.loss, "illegal": self.illegal}
+
+
+def check_evaluable(blind: Any, sighted: Any) -> None:
+    """Raise :class:`~rbt_arena.errors.NotEvaluable` unless ``blind`` exposes its information-state
+    policy and ``sighted`` its board policy."""
+    check_blind_evaluable(blind)
+    if not callable(getattr(sighted, "policy", None)) or sighted.policy("." * 9) is None:
+        raise NotEvaluable(f"bot {name_of(sighted)!r} cannot be evaluated exactly as the sighted seat: its "
+                           "policy(board) returns None")
+
+
+def check_blind_evaluable(blind: Any) -> None:
+    """Raise :class:`~rbt_arena.errors.NotEvaluable` unless ``blind``'s moves are an exact
+    function of its information state (see :mod:`rbt_arena.policies`)."""
+    if not getattr(blind, "deterministic", True):
+        raise NotEvaluable(f"bot {name_of(blind)!r} cannot be evaluated exactly: its belief is sampled, so its moves "
+                           "are not a function of what it has seen; play it (rbt match) for a Monte Carlo estimate")
+    if not all(callable(getattr(blind, m, None)) for m in ("info_start", "info_next", "info_policy")):
+        raise NotEvaluable(f"bot {name_of(blind)!r} cannot be evaluated exactly: it does not expose its move "
+                           "distribution (subclass bots.PolicyBot and implement blind_policy)")
+
+
+class _Evaluator:
+    def __init__(self, blind: Any, sighted: Any, game: Game, symmetry: bool = True) -> None:
+        self.blind, self.sighted, self.game = blind, sighted, game
+        self.placements = game.placements
+        self.pi = np.zeros((N_POSITIONS, 9))
+        self.known = np.zeros(N_POSITIONS, dtype=bool)
+        self.memo: dict[Any, dict[int, np.ndarray]] = {}  # representative state -> board -> row
+        self.moves: dict[Any, np.ndarray] = {}  # information state -> checked distribution
+        self.symmetries = self._symmetries() if symmetry else []
+        self.rep: dict[Any, tuple[Any, np.ndarray | None]] = {}  # state -> (representative, board map)
+
+    def _symmetries(self) -> list[tuple[tuple[int, ...], np.ndarray]]:
+        """The non-trivial board symmetries under which the whole game is unchanged. A sighted
+        bot whose class declares itself ``symmetric`` is trusted (the built-in ones); any other
+        is checked at every position where it moves."""
+        if not type(self.blind).__dict__.get("symmetric", False):
+            return []
+        checked = not type(self.sighted).__dict__.get("symmetric", False)
+        sighted_parity = 1 if self.game.blind_first else 0
+        turns = np.flatnonzero((OUTCOME == ONGOING) & (DEPTH % 2 == sighted_parity))
+        pi = self.policy(turns) if checked else None
+        out = []
+        for g in window_symmetries(self.game):
+            perm = position_permutation(g)
+            if g == SYMMETRIES[0] or not getattr(self.blind, "invariant", lambda g: True)(g):
+                continue  # the identity, or a symmetry that the blind bot's own model breaks
+            if pi is None or np.allclose(self.policy(perm[turns])[:, list(g)], pi, rtol=0, atol=1e-12):
+                out.append((g, perm))
+        return out
+
+    def representative(self, state: Any) -> tuple[Any, np.ndarray | None]:
+        """The memoised state that ``state`` is a mirror image of, and the map of boards into it
+        (None: ``state`` is its own representative)."""
+        found = self.rep.get(state)
+        if found is None:
+            found = (state, None)
+            for g, perm in self.symmetries:  # a group: if an image is memoised, it is found here
+                image = self.blind.info_image(state, g)
+                if image in self.memo:
+                    found = (image, perm)
+                    break
+            self.rep[state] = found
+        return found
+
+    def policy(self, positions: np.ndarray) -> np.ndarray:
+        """The sighted policy at ``positions`` (asked of the player once per position)."""
+        for s in positions[~self.known[positions]].tolist():
+            if not self.known[s]:  # positions may repeat
+                board = board_to_text(*POSITIONS[s])
+                self.pi[s] = check_distribution(self.sighted.policy(board), 9, name_of(self.sighted), board)
+                self.known[s] = True
+        return self.pi[positions]
+
+    def blind_moves(self, state: Any) -> np.ndarray:
+        found = self.moves.get(state)
+        if found is None:
+            found = self.moves[state] = check_distribution(self.blind.info_policy(state), 9, name_of(self.blind), state)
+        return found
+
+    def node(self, state: Any, states: np.ndarray) -> np.ndarray:
+        """Outcome probabilities (one row per true board in ``states``) from a blind turn in
+        information state ``state``. The outcome is linear in the distribution over true boards,
+        so values are memoised per (information state, board)."""
+        state, perm = self.representative(state)
+        if perm is not None:
+            states = perm[states]
+        table = self.memo.get(state)
+        if table is None:
+            table = self.memo[state] = {}
+        keys = states.tolist()
+        missing = [s for s in keys if s not in table]
+        if missing:
+            for s, row in zip(missing, self.expand(state, np.array(missing, dtype=np.int32))):
+                table[s] = row
+        return np.array([table[s] for s in keys])
+
+    def expand(self, state: Any, states: np.ndarray) -> np.ndarray:
+        out = np.zeros((len(states), 5))
+        moves = self.blind_moves(state)
+        for a in np.flatnonzero(moves):
+            p = moves[a]
+            result = RESULT[states, a]
+            out[result == ILLEGAL, _BI] += p
+            out[result == WINS, _BW] += p
+            out[result == DRAWS, _DR] += p
+            live = np.flatnonzero(result == GOES_ON)
+            if live.size:
+                out[live] += p * self.reply(state, int(a), CHILD[states[live], a])
+        return out
+
+    def reply(self, state: Any, action: int | None, states: np.ndarray) -> np.ndarray:
+        """Rows per board in ``states``, the sighted seat to move, then the next window."""
+        pi = self.policy(states)
+        result = RESULT[states]
+        out = np.zeros((len(states), 5))
+        played = pi > 0
+        out[:, _SI] = np.where(played & (result == ILLEGAL), pi, 0).sum(axis=1)
+        out[:, _DR] = np.where(played & (result == DRAWS), pi, 0).sum(axis=1)
+        out[:, _SW] = np.where(played & (result == WINS), pi, 0).sum(axis=1)
+        rows, cols = np.nonzero(played & (result == GOES_ON))
+        if rows.size:
+            nxt, inverse = np.unique(CHILD[states][rows, cols], return_inverse=True)
+            values = self.sense(state, action, nxt.astype(np.int32))
+            np.add.at(out, rows, pi[rows, cols, None] * values[inverse.reshape(-1)])
+        return out
+
+    def sense(self, state: Any, action: int | None, states: np.ndarray) -> np.ndarray:
+        """Rows per board: a window placement is drawn, then the blind seat moves."""
+        out = np.zeros((len(states), 5))
+        share = 1.0 / len(self.placements)
+        for cells in self.placements:
+            for contents, members in group_by_window(states, cells).items():
+                child = self.blind.info_next(state, action, (cells, contents))
+                out[members] += share * self.node(child, states[members])
+        return out
+
+    def run(self) -> np.ndarray:
+        start, board = self.blind.info_start(), np.zeros(1, dtype=np.int32)
+        rows = self.sense(start, None, board) if self.game.blind_first else self.reply(start, None, board)
+        return rows[0]
+
+
+def evaluate(blind: Any, sighted: Any, game: Game = Game(), symmetry: bool = True,
+             layered: bool = True) -> Evaluation:
+    """Exact outcome probabilities of ``blind`` against ``sighted`` (see :mod:`rbt_arena.policies`).
+
+    Both are reset for ``game`` first (``reset(seat, rng, game)``, if they have it).
+    ``symmetry=False`` evaluates every information state on its own (same result, slower). A
+    belief bot is evaluated a blind turn at a time (:mod:`rbt_arena.exact.layered_evaluation`) where
+    that applies; ``layered=False`` walks its information states one by one instead (the
+    reference, slower)."""
+    game.require_classic("exact evaluation")
+    check_evaluable(blind, sighted)
+    for player, seat in ((blind, Seat.BLIND), (sighted, Seat.SIGHTED)):
+        if callable(getattr(player, "reset", None)):
+            player.reset(seat, Rng(0), game)
+    ev = _Evaluator(blind, sighted, game, symmetry)
+    try:
+        row, nodes = _run(ev, layered)
+    except NotImplementedError:
+        raise NotEvaluable(f"bot {name_of(blind)!r} cannot be evaluated exactly: it does not expose its move "
+                           "distribution (subclass bots.PolicyBot and implement blind_policy)") from None
+    blind_wins, sighted_wins, draw, blind_illegal, sighted_illegal = (float(v) for v in row)
+    return Evaluation(blind_wins, sighted_wins, draw, blind_illegal, sighted_illegal, nodes=nodes)
+
+
+def _run(ev: _Evaluator, layered: bool) -> tuple[np.ndarray, int]:
+    """The outcome row and the number of nodes: a turn at a time where that applies, else by the walk."""
+    if layered and layered_evaluation.applies(ev.blind):
+        symmetries = (SYMMETRIES[0], *(g for g, _ in ev.symmetries))
+        try:
+            return layered_evaluation.evaluate_layered(ev.blind, ev.policy, ev.game, symmetries)
+        except layered_evaluation.NotLayered:
+            pass  # walk the information states instead
+    row = ev.run()
+    return row, len(ev.memo)
+
+__all__ = ["COLUMNS", "Evaluation", "check_blind_evaluable", "check_evaluable", "evaluate"]

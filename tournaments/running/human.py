@@ -1,0 +1,99 @@
+"""A person plays a bot (``rbt play``): the board as that seat sees it, a cell typed in.
+
+The blind seat is shown this turn's window on the board and what it knows (``?`` where it knows
+nothing), never the true board nor where the sighted seat played; the sighted seat sees the
+whole board and the blind seat's last move. A cell is ``0``–``8`` (row by row) or ``row,col``
+(from 0). ``q`` or the end of input (Ctrl-D) abandons the game.
+
+    >>> parse_cell("1,2", Game())
+    (5, None)
+    >>> parse_cell("9", Game())[1]
+    'no cell 9 on the 3x3 board: type 0-8 or row,col'
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+from rbt_arena.envs.render import grids, status
+from rbt_arena.rules.game import Game, Seat, State
+from rbt_arena.rules.streams import Rng, bot_key
+
+HUMAN = "human"
+"""The name a person's seat has in records and stores."""
+
+
+def parse_cell(text: str, game: Game) -> tuple[int | None, str | None]:
+    """``(cell, None)`` for a valid cell, else ``(None, one line saying what is wrong)``."""
+    rows, cols, last = game.rows, game.cols, game.geometry.cells - 1
+    hint = f"type 0-{last} or row,col"
+    text = text.strip()
+    try:
+        if "," in text:
+            r, c = (int(part) for part in text.split(","))
+            if not (0 <= r < rows and 0 <= c < cols):
+                return None, f"no row,col {r},{c} on the {rows}x{cols} board: {hint}"
+            return r * cols + c, None
+        cell = int(text)
+    except ValueError:
+        return None, f"not a cell: {text!r}; {hint}"
+    if not 0 <= cell <= last:
+        return None, f"no cell {cell} on the {rows}x{cols} board: {hint}"
+    return cell, None
+
+
+def view(state: State, seat: Seat) -> str:
+    """What ``seat`` sees now, as text (with the cell numbers beside it)."""
+    game = state.game
+    cols = game.cols
+    board, window, knows = grids(state)
+    panels = (("window", window), ("you know", knows)) if seat is Seat.BLIND else (("board", board),)
+    numbers = "".join(str(c % 10) for c in range(game.geometry.cells))
+    lines = ["   ".join(name.ljust(2 * cols - 1) for name, _ in panels) + "   cells"]
+    for r in range(game.rows):
+        row = [" ".join(g[cols * r: cols * r + cols]) for _, g in panels]
+        lines.append("   ".join([*row, " ".join(numbers[cols * r: cols * r + cols])]))
+    return "\n".join(lines)
+
+
+def play(seat: Seat, bot: Any, game: Game, seed: int, ask: Callable[[str], str | None],
+         say: Callable[[str], None]) -> State | None:
+    """Play one game of a person (``ask`` returns a line, None at the end of input) in ``seat``
+    against ``bot`` with game seed ``seed``. The finished state, or None if the person quit."""
+    from bots.play import name_of
+    from rbt_arena.envs.aec import raw_env
+
+    env = raw_env.for_game(game)
+    env.reset(seed=seed)
+    other = seat.other
+    bot.reset(other, Rng(bot_key(seed, other.value, name_of(bot))), game)
+    you = f"you ({seat.value}, {game.mark(seat)})"
+    say(f"{you} against {name_of(bot)} ({other.value}, {game.mark(other)}), {game.describe()}")
+    while env.game_state.outcome is None:
+        state = env.game_state
+        if Seat.parse(env.agent_selection) is other:
+            move = bot.act(env.observe(other.agent), dict(env.infos[other.agent]))
+            env.step(move)
+            say(f"{name_of(bot)} has moved" if seat is Seat.BLIND else f"{name_of(bot)} played {move}")
+            continue
+        say(view(state, seat))
+        while True:
+            text = ask("your move (a cell, or q to quit): ")
+            if text is None or text.strip().lower() in ("q", "quit"):
+                say("game abandoned")
+                return None
+            cell, why = parse_cell(text, game)
+            if cell is not None:
+                break
+            say(why or "")
+        env.step(cell)
+    state = env.game_state
+    board, _, _ = grids(state)
+    cols = game.cols
+    say("\n".join(" ".join(board[cols * r: cols * r + cols]) for r in range(game.rows)))
+    say(f"result: {status(state).removeprefix('game over: ')}")
+    return state
+
+
+__all__ = ["HUMAN", "parse_cell", "play", "view"]

@@ -1,0 +1,89 @@
+"""One pairing played in this process (bots given by file, module or entry point isolated in
+their own): ``rbt match BLIND SIGHTED``.
+
+    >>> result = match("qmix", "random", Game(), games=200)
+    >>> result.games == result.win + result.draw + result.loss + result.illegal + result.forfeit
+    True
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass
+from typing import Any
+
+import bots
+from bots.loading import check_spec
+from bots.play import play_games
+from rbt_arena.errors import RBTError
+from rbt_arena.rules.game import Game, Outcome
+from tournaments.running.players import Players, Referee
+from tournaments.running.schedule import game_seed
+from tournaments.statistics.stats import mean_ci
+
+
+def load_for_seat(spec: str, seat: str, game: Game | None = None) -> bots.Bot:
+    """Load ``spec`` in this process, check it can sit ``seat`` (and play ``game``), or raise a
+    clear error."""
+    bot = bots.load(spec)
+    if seat not in bot.seats:
+        raise bots.BotLoadError(f"bot {spec!r} cannot sit {seat}; it plays {', '.join(bot.seats) or 'no seat'}")
+    if game is not None:
+        bot.check(game)
+    return bot
+
+
+def _seated(players: Players, spec: str, seat: str, game: Game) -> bots.Bot:
+    check_spec(spec)
+    try:
+        bot = players.prepared(spec, seat, game)
+    except RBTError:
+        raise
+    except Exception as exc:  # a bot process that died or hung while loading, say
+        raise bots.BotLoadError(f"bot {spec!r} failed to load: {exc}") from None
+    if seat not in bot.seats:
+        raise bots.BotLoadError(f"bot {spec!r} cannot sit {seat}; it plays {', '.join(bot.seats) or 'no seat'}")
+    return bot
+
+
+@dataclass(frozen=True)
+class MatchResult:
+    """The blind seat's results over the games of a match, counted as ``rbt evaluate`` counts
+    probabilities: ``win`` (any blind win, a sighted illegal move or forfeit included),
+    ``draw``, ``loss`` (the sighted seat's k in a row), ``illegal`` and ``forfeit`` (the blind
+    seat's own). ``expected_return`` is the mean blind return, ``ci95`` its 95 % half-width."""
+
+    blind: str
+    sighted: str
+    games: int
+    win: int
+    draw: int
+    loss: int
+    illegal: int
+    forfeit: int
+    expected_return: float
+    ci95: float
+
+    def to_dict(self) -> dict[str, Any]:
+        """The documented JSON form (``rbt match --json``)."""
+        return {"expected_return": self.expected_return, "ci95": self.ci95, "win": self.win, "draw": self.draw,
+                "loss": self.loss, "illegal": self.illegal, "forfeit": self.forfeit, "games": self.games}
+
+
+def match(blind_spec: str, sighted_spec: str, game: Game, games: int = 100, seed: int = 0,
+          referee: Referee | None = None) -> MatchResult:
+    """Play ``games`` games of one pairing (game ``i`` has the seed ``game_seed(seed, i)``)."""
+    players = Players(referee or Referee())
+    try:
+        blind = _seated(players, blind_spec, "blind", game)
+        sighted = _seated(players, sighted_spec, "sighted", game)
+        seeds = [game_seed(seed, i) for i in range(games)]
+        records = play_games(blind, sighted, game, seeds, players.referee.move_timeout)
+    finally:
+        players.close()
+    mean, half = mean_ci([r.blind_return for r in records])
+    count = Counter(r.outcome for r in records)
+    return MatchResult(blind_spec, sighted_spec, games,
+                       count[Outcome.BLIND_WINS] + count[Outcome.SIGHTED_ILLEGAL] + count[Outcome.SIGHTED_FORFEITS],
+                       count[Outcome.DRAW], count[Outcome.SIGHTED_WINS], count[Outcome.BLIND_ILLEGAL],
+                       count[Outcome.BLIND_FORFEITS], mean, half)

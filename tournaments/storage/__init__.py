@@ -1,0 +1,6 @@
+"""Where games are kept: the SQLite store, game-history files, and checks on paths.
+
+- :mod:`tournaments.storage.store`: the store, one row per game, committed as it finishes;
+- :mod:`tournaments.storage.history`: one recorded game, from a store or its JSON file;
+- :mod:`tournaments.storage.paths`: checks on what a command will write, before it starts.
+"""

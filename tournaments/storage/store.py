@@ -1,0 +1,353 @@
+"""The tournament store: one SQLite file (WAL), one row per game, committed as it finishes.
+
+    >>> store = Store.open("results/demo.sqlite", {"window": "2x2", "seed": 0})
+    >>> store.missing("qmix", "random", 100)
+    [range(0, 100)]
+
+A store is for one identity (``TournamentConfig.identity``: the game and what else decides
+every result); opening it with another is refused. A file that is not a store, or a store of
+another format version, is refused **without being touched**: it is looked at through SQLite's
+read-only mode, so nothing is recovered, checkpointed or created beside it. A new store is built
+in a temporary file beside the target and linked into place, so two commands creating the same
+store at once make one, which both then use. A damaged file or a row that does not make sense
+(hand-edited, say) is an error that names it, never a traceback or a wrong table. Each game has
+an id (``rbt replay STORE --game ID``) and its key (blind, sighted, game index).
+
+Format versions: 1 (RBT Arena 0.1, whose games were seeded by numpy generators); 2 (0.2: the
+project's own streams, so the games of a seed differ; game ids; move times). A store of another
+version is refused, never mixed with new games.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sqlite3
+import stat
+import tempfile
+import urllib.parse
+from collections.abc import Iterable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+from rbt_arena.errors import RBTError
+from rbt_arena.rules.game import Outcome
+from tournaments.storage.paths import check_writable_dir
+
+FORMAT = "rbt-arena-store"
+VERSION = 2
+_HEADER = b"SQLite format 3\x00"
+
+_SCHEMA = """
+CREATE TABLE tournament (
+    id INTEGER PRIMARY KEY CHECK (id = 1),
+    format TEXT NOT NULL,
+    version INTEGER NOT NULL,
+    config TEXT NOT NULL,
+    created TEXT NOT NULL DEFAULT (datetime('now'))
+);
+CREATE TABLE games (
+    id INTEGER PRIMARY KEY,
+    blind TEXT NOT NULL,
+    sighted TEXT NOT NULL,
+    game_index INTEGER NOT NULL,
+    seed INTEGER NOT NULL,
+    moves TEXT NOT NULL,
+    windows TEXT NOT NULL,
+    reason TEXT NOT NULL,
+    winner TEXT,
+    blind_return INTEGER NOT NULL,
+    error TEXT,
+    duration REAL NOT NULL,
+    move_times TEXT,
+    finished TEXT NOT NULL DEFAULT (datetime('now')),
+    UNIQUE (blind, sighted, game_index)
+);
+"""
+
+GAME_COLUMNS = ("blind", "sighted", "game_index", "seed", "moves", "windows", "reason", "winner",
+                "blind_return", "error", "duration", "move_times")
+
+
+class StoreError(RBTError):
+    """The file cannot be used as this tournament's store; the message says why."""
+
+
+def connect(path: str | Path) -> sqlite3.Connection:
+    """A connection to a store's file that waits for other writers (autocommit, WAL)."""
+    conn = sqlite3.connect(path, timeout=30, isolation_level=None)
+    conn.execute("PRAGMA synchronous=NORMAL")  # WAL: durable at checkpoints, never corrupt
+    return conn
+
+
+def insert(conn: sqlite3.Connection, records: Iterable[dict[str, Any]]) -> None:
+    """Add finished games in one transaction; a game already present is left as it is. Worker
+    processes call this on their own connection to the store that :meth:`Store.open` checked."""
+    rows = [
+        (r["blind"], r["sighted"], r["game_index"], r["seed"], _json_cells(r["moves"]),
+         _json_cells(r["windows"]), r["reason"], r["winner"], r["blind_return"], r["error"], r["duration"],
+         None if r.get("move_times") is None else json.dumps([round(t, 6) for t in r["move_times"]]))
+        for r in records
+    ]
+    with conn:
+        conn.execute("BEGIN")
+        conn.executemany(
+            f"INSERT OR IGNORE INTO games ({', '.join(GAME_COLUMNS)}) VALUES ({', '.join('?' * len(GAME_COLUMNS))})",
+            rows,
+        )
+
+
+_CELL_LIST_CHARS = frozenset("0123456789[], ")
+
+
+def _json_cells(cells: list) -> str:
+    """``json.dumps`` of a list (of lists) of cells. ``str()`` writes a list of Python ints
+    exactly as ``json.dumps`` does, three times quicker; anything else (a numpy int, a bool)
+    shows other characters and goes through ``json.dumps``."""
+    text = str(cells)
+    return text if _CELL_LIST_CHARS.issuperset(text) else json.dumps(cells)
+
+
+def _canonical(config: dict[str, Any]) -> str:
+    return json.dumps(config, sort_keys=True, separators=(",", ":"))
+
+
+def _read_only(path: Path) -> sqlite3.Connection:
+    """A connection that reads the file alone: it cannot change it, and it does not look at, lock
+    or create the -wal and -shm files beside it (SQLite's immutable mode). A store's identity is
+    in its main file from the moment it exists (it is built, checkpointed and linked into place)
+    and never changes after, so this is enough to tell a store and its tournament."""
+    uri = f"file:{urllib.parse.quote(str(path.resolve()))}?mode=ro&immutable=1"
+    return sqlite3.connect(uri, uri=True, timeout=30)
+
+
+@contextmanager
+def _reading(path: Path, what: str) -> Iterator[None]:
+    """SQLite's errors while reading a store, as one line that names the file."""
+    try:
+        yield
+    except sqlite3.DatabaseError as exc:
+        raise StoreError(f"{path} cannot be read as a store ({exc}) while {what}; it may be damaged") from None
+
+
+def _outcome(path: Path, reason: Any, winner: Any, blind_return: Any, example: int) -> Outcome:
+    """The outcome a stored row names, or :class:`StoreError` naming the row."""
+    try:
+        outcome = Outcome.of(reason, winner)
+    except ValueError:
+        raise StoreError(f"{path} is damaged: game id {example} ends with reason {reason!r} and winner "
+                         f"{winner!r}, which is no outcome") from None
+    if blind_return != outcome.blind_return:
+        raise StoreError(f"{path} is damaged: game id {example} has blind_return {blind_return!r}, but its "
+                         f"outcome ({reason}, {winner}) gives {outcome.blind_return}")
+    return outcome
+
+
+class Store:
+    """A tournament's games in SQLite. Use :meth:`open`."""
+
+    def __init__(self, path: Path, conn: sqlite3.Connection, config: dict[str, Any]) -> None:
+        self.path, self.conn, self.config = path, conn, config
+
+    @classmethod
+    def open(cls, path: str | Path, config: dict[str, Any]) -> Store:
+        """Open (or create) the store at ``path`` for a tournament with ``config``."""
+        path = Path(path)
+        if path.exists():
+            kind = path.stat().st_mode
+            if stat.S_ISDIR(kind):
+                raise StoreError(f"{path} is a directory, not a tournament store")
+            if not stat.S_ISREG(kind):
+                raise StoreError(f"{path} is not a regular file (a device or a pipe?), not a tournament store")
+        if not path.exists() or path.stat().st_size == 0:
+            cls._create(path, config)
+        cls._identify(path, config)
+        try:  # opened for appending, nothing written: what the file system allows (root included)
+            with path.open("ab"):
+                pass
+        except OSError as exc:
+            raise StoreError(f"{path} is this tournament's store but cannot be written: "
+                             f"{exc.strerror or exc}") from None
+        check_writable_dir(path.parent, "the store's")  # SQLite writes its -wal and -shm beside it
+        try:
+            conn = connect(path)
+            conn.execute("PRAGMA journal_mode=WAL")
+        except sqlite3.Error as exc:
+            raise StoreError(f"cannot open {path}: {exc}") from None
+        store = cls(path, conn, config)
+        try:
+            store._validate()
+        except BaseException:
+            conn.close()
+            raise
+        return store
+
+    @classmethod
+    def read(cls, path: str | Path) -> Store:
+        """Open an existing store only to read it, whatever its tournament: nothing is written,
+        created or recovered (games a killed writer left in a ``-wal`` file are not seen until
+        the next writer folds them in)."""
+        path = Path(path)
+        if not path.is_file():
+            raise StoreError(f"no store at {path}" if not path.exists() else f"{path} is not a tournament store")
+        config = cls._identify(path, {})
+        try:
+            conn = _read_only(path)
+        except sqlite3.Error as exc:
+            raise StoreError(f"cannot open {path}: {exc}") from None
+        return cls(path, conn, config)
+
+    def _validate(self) -> None:
+        """Every stored outcome makes sense (one pass over the games, grouped): a hand-edited or
+        damaged store is refused before anything is played into it."""
+        with _reading(self.path, "checking its games"):
+            rows = self.conn.execute("SELECT reason, winner, blind_return, min(id) FROM games "
+                                     "GROUP BY reason, winner, blind_return").fetchall()
+        for reason, winner, blind_return, example in rows:
+            _outcome(self.path, reason, winner, blind_return, example)
+
+    @staticmethod
+    def _create(path: Path, config: dict[str, Any]) -> None:
+        """Build a new store in a temporary file beside ``path`` and link it into place (if
+        another command made ``path`` meanwhile, it is left as it is and checked as usual)."""
+        check_writable_dir(path.parent, "the store's")
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise StoreError(f"cannot create the store's directory {path.parent}: {exc.strerror or exc}") from None
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".new")
+        os.close(fd)
+        try:
+            conn = sqlite3.connect(tmp, isolation_level=None)
+            try:
+                conn.execute("PRAGMA journal_mode=WAL")
+                conn.executescript("BEGIN;" + _SCHEMA + "COMMIT;")
+                conn.execute("INSERT INTO tournament (id, format, version, config) VALUES (1, ?, ?, ?)",
+                             (FORMAT, VERSION, _canonical(config)))
+            finally:
+                conn.close()  # the last connection: SQLite checkpoints the WAL into the file
+            if path.exists():  # an empty file: nothing to keep
+                os.replace(tmp, path)
+            else:
+                try:
+                    os.link(tmp, path)  # atomic, and never over a store another command just made
+                except FileExistsError:
+                    pass
+        except sqlite3.Error as exc:
+            raise StoreError(f"cannot create the store {path}: {exc}") from None
+        except OSError as exc:
+            raise StoreError(f"cannot create the store {path}: {exc.strerror or exc}") from None
+        finally:
+            for leftover in (tmp, f"{tmp}-wal", f"{tmp}-shm"):
+                Path(leftover).unlink(missing_ok=True)
+
+    @staticmethod
+    def _identify(path: Path, config: dict[str, Any]) -> dict[str, Any]:
+        """Check, without changing anything, that ``path`` is a store for ``config``; its settings."""
+        with path.open("rb") as fh:
+            if fh.read(16) != _HEADER:
+                raise StoreError(f"{path} is not an RBT Arena store (not an SQLite file); refusing to touch it")
+        try:
+            conn = _read_only(path)
+            try:
+                row = conn.execute("SELECT format, version, config FROM tournament WHERE id = 1").fetchone()
+            finally:
+                conn.close()
+        except sqlite3.DatabaseError:
+            row = None
+        if row is None or row[0] != FORMAT:
+            raise StoreError(f"{path} is an SQLite file but not an RBT Arena store; refusing to touch it")
+        if row[1] != VERSION:
+            old = " (RBT Arena 0.1, whose games were seeded differently)" if row[1] == 1 else ""
+            raise StoreError(f"{path} is a store of format version {row[1]}{old}; this rbt reads version "
+                             f"{VERSION}: use another --db for new games")
+        try:
+            stored = json.loads(row[2])
+            if not isinstance(stored, dict):
+                raise ValueError
+        except (TypeError, ValueError):
+            raise StoreError(f"{path} is damaged: its tournament settings are not readable ({row[2]!r:.60})") from None
+        if {k: stored.get(k) for k in config} != json.loads(_canonical(config)):
+            diff = sorted(k for k in config if stored.get(k) != config.get(k))
+            details = "; ".join(f"{k}: store has {stored.get(k)!r}, asked {config.get(k)!r}" for k in diff)
+            raise StoreError(f"{path} holds a different tournament ({details}); use another --db or the same settings")
+        return stored
+
+    # --- reading -------------------------------------------------------------------------
+
+    def missing(self, blind: str, sighted: str, games: int) -> list[range]:
+        """The game indices below ``games`` that the store has no game for, as ranges in order
+        (read as a stream: constant memory, whatever the number of games)."""
+        out, expected = [], 0
+        with _reading(self.path, "looking for missing games"):
+            cur = self.conn.execute("SELECT game_index FROM games WHERE blind = ? AND sighted = ? AND game_index < ? "
+                                    "ORDER BY game_index", (blind, sighted, games))
+            for (index,) in cur:
+                if index > expected:
+                    out.append(range(expected, index))
+                expected = index + 1
+        if expected < games:
+            out.append(range(expected, games))
+        return out
+
+    def tallies(self, pairs: Iterable[tuple[str, str]], per_pairing: int) -> dict[tuple[str, str], dict[Outcome, int]]:
+        """How many of each pairing's first ``per_pairing`` games ended in each outcome (every
+        stored value is checked: a row that makes no sense is an error naming it)."""
+        wanted = set(pairs)
+        out: dict[tuple[str, str], dict[Outcome, int]] = {p: {} for p in wanted}
+        with _reading(self.path, "counting results"):
+            rows = self.conn.execute(
+                "SELECT blind, sighted, reason, winner, blind_return, count(*), min(id) FROM games "
+                "WHERE game_index < ? GROUP BY blind, sighted, reason, winner, blind_return", (per_pairing,))
+            for blind, sighted, reason, winner, blind_return, n, example in rows:
+                if (blind, sighted) not in wanted:
+                    continue
+                outcome = _outcome(self.path, reason, winner, blind_return, example)
+                counts = out[(blind, sighted)]
+                counts[outcome] = counts.get(outcome, 0) + n
+        return out
+
+    def games(self, pairs: Iterable[tuple[str, str]] | None = None,
+              per_pairing: int | None = None) -> list[dict[str, Any]]:
+        """The stored games, in (blind, sighted, index) order, with moves and windows decoded:
+        all of them, or those of ``pairs`` with an index below ``per_pairing``."""
+        wanted = None if pairs is None else set(pairs)
+        out = []
+        with _reading(self.path, "reading games"):
+            columns = ", ".join(GAME_COLUMNS)
+            limit = "" if per_pairing is None else f"WHERE game_index < {int(per_pairing)} "
+            cur = self.conn.execute(f"SELECT id, {columns} FROM games {limit}ORDER BY blind, sighted, game_index")
+            for row in cur:
+                game = dict(zip(("id", *GAME_COLUMNS), row))
+                if wanted is not None and (game["blind"], game["sighted"]) not in wanted:
+                    continue
+                if per_pairing is not None and game["game_index"] >= per_pairing:
+                    continue
+                try:
+                    game["moves"], game["windows"] = json.loads(game["moves"]), json.loads(game["windows"])
+                    game["move_times"] = None if game["move_times"] is None else json.loads(game["move_times"])
+                except (TypeError, ValueError):
+                    raise StoreError(f"{self.path} is damaged: game id {game['id']} has unreadable moves or "
+                                     "windows") from None
+                out.append(game)
+        return out
+
+    def returns(self, blind: str, sighted: str, lo: int, hi: int) -> dict[int, int]:
+        """The blind seat's return of each stored game of a pairing with ``lo <= index < hi``."""
+        out = {}
+        with _reading(self.path, "reading results"):
+            cur = self.conn.execute("SELECT game_index, blind_return, id FROM games WHERE blind = ? AND sighted = ? "
+                                    "AND game_index >= ? AND game_index < ?", (blind, sighted, lo, hi))
+            for index, blind_return, game_id in cur:
+                if blind_return not in (-1, 0, 1):
+                    raise StoreError(f"{self.path} is damaged: game id {game_id} has blind_return {blind_return!r}")
+                out[index] = blind_return
+        return out
+
+    def count(self) -> int:
+        with _reading(self.path, "counting games"):
+            return int(self.conn.execute("SELECT count(*) FROM games").fetchone()[0])
+
+    def close(self) -> None:
+        self.conn.close()

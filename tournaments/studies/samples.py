@@ -1,0 +1,202 @@
+"""How many samples does the Q-mixture need? The particle study behind ``rbt samples``.
+
+For each window and each number of particles ``n`` (1, 2, 4, ..., 1024), ``qmix`` with a
+particle belief (``qmix:belief=particles:n=N``) plays ``episodes`` games against ``random``, and
+exact ``qmix`` plays the same games: the same windows, the same sighted draws and the same
+tie-breaking draws (the particle bot is given exact qmix's streams), so their difference is
+measured on pairs. At each blind turn of the particle bot's games the study also computes the
+exact posterior of that history, and records the total-variation distance to the particle
+belief, whether the particle bot's move is one exact ``qmix`` would never make there, and the
+time the move took.
+
+    >>> rows = study([(2, 2)], [4], episodes=20, seed=0)
+    >>> rows[0]["n"], rows[0]["episodes"]
+    (4, 20)
+"""
+
+from __future__ import annotations
+
+import csv
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+import bots
+from bots.builtin.belief_bots import QMixBot
+from bots.play import play_game, play_games
+from rbt_arena.belief.exact import tracker
+from rbt_arena.belief.particles import total_variation
+from rbt_arena.exact.evaluation import evaluate
+from rbt_arena.rules.game import Game, size_text
+from rbt_arena.rules.streams import game_seed
+from tournaments.reports.figures import pyplot
+from tournaments.statistics.stats import mean_ci
+
+WINDOWS = [(1, 1), (2, 1), (2, 2), (3, 1), (3, 2)]
+NS = [2**k for k in range(11)]
+COLUMNS = ["window", "n", "episodes", "return", "return_ci95", "exact_qmix", "difference", "difference_ci95",
+           "tv_mean", "tv_by_ply", "disagree", "regenerations_per_game", "us_per_move"]
+
+
+class _Watched(QMixBot):
+    """``qmix`` with a particle belief that records, at each of its moves, how far its belief is
+    from the exact posterior and whether exact ``qmix`` could make that move."""
+
+    def __init__(self, n: int) -> None:
+        super().__init__(belief=f"particles:n={n}")
+        self.exact = QMixBot()
+        self.tv: list[float] = []
+        self.disagree: list[bool] = []
+        self.times: list[float] = []
+
+    def reset(self, seat: Any, rng: Any, game: Game) -> None:
+        super().reset(seat, rng, game)
+        self.exact.reset(seat, rng, game)
+        self.truth = tracker("uniform", game.blind_first)
+
+    def act(self, observation: dict, info: dict) -> int:
+        start = time.perf_counter()
+        cell = super().act(observation, info)
+        self.times.append(time.perf_counter() - start)
+        seen = self.history[:-1]
+        exact = self.truth.belief(seen)
+        belief = self.info[0]  # type: ignore[index]
+        self.tv.append(total_variation(belief.distribution(), (exact.states, exact.probs)))
+        self.disagree.append(bool(self.exact.blind_policy(seen)[cell] == 0))
+        return cell
+
+
+def study_cell(window: tuple[int, int], n: int, episodes: int, seed: int) -> dict[str, Any]:
+    """One (window, n) cell of the study (run in a worker process)."""
+    game = Game(window)
+    seeds = [game_seed(seed, i) for i in range(episodes)]
+    exact_records = play_games(bots.load("qmix"), bots.load("random"), game, seeds)
+    watched = _Watched(n)
+    watched.spec = "qmix"  # exact qmix's streams: the same tie-breaking draws, game by game
+    sighted = bots.load("random")
+    returns: list[int] = []
+    by_ply: dict[int, list[float]] = {}
+    regenerations: list[int] = []
+    for s in seeds:
+        start = len(watched.tv)
+        returns.append(play_game(watched, sighted, game, s).blind_return)
+        for ply, tv in enumerate(watched.tv[start:]):
+            by_ply.setdefault(ply, []).append(tv)
+        regenerations.append(watched.info[0].regenerations)  # type: ignore[index]
+    exact_returns = [r.blind_return for r in exact_records]
+    mean, half = mean_ci(returns)
+    diff, diff_half = mean_ci([a - b for a, b in zip(returns, exact_returns)])
+    return {"window": size_text(window), "n": n, "episodes": episodes, "return": mean, "return_ci95": half,
+            "exact_qmix": evaluate(bots.load("qmix"), bots.load("random"), game).expected_return,
+            "difference": diff, "difference_ci95": diff_half, "tv_mean": float(np.mean(watched.tv)),
+            "tv_by_ply": [float(np.mean(by_ply[p])) for p in sorted(by_ply)],
+            "disagree": float(np.mean(watched.disagree)), "regenerations_per_game": float(np.mean(regenerations)),
+            "us_per_move": 1e6 * float(np.mean(watched.times))}
+
+
+def study(windows: Sequence[tuple[int, int]] = WINDOWS, ns: Sequence[int] = NS, episodes: int = 1000, seed: int = 0,
+          jobs: int = 1, on_done: Callable[[], None] | None = None) -> list[dict[str, Any]]:
+    """Every (window, n) cell, largest work first over ``jobs`` processes; rows in (window, n) order."""
+    cells = [(w, n) for w in windows for n in ns]
+    if jobs <= 1:
+        rows = []
+        for w, n in cells:
+            rows.append(study_cell(w, n, episodes, seed))
+            if on_done:
+                on_done()
+        return rows
+    found: dict[tuple[tuple[int, int], int], dict[str, Any]] = {}
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        futures = {pool.submit(study_cell, w, n, episodes, seed): (w, n)
+                   for w, n in sorted(cells, key=lambda c: -c[1])}
+        for future, cell in futures.items():
+            found[cell] = future.result()
+            if on_done:
+                on_done()
+    return [found[c] for c in cells]
+
+
+def answer(rows: list[dict[str, Any]], tolerance: float = 0.01) -> dict[str, dict[str, dict[str, Any] | None]]:
+    """Per window, the smallest ``n`` whose paired difference from exact ``qmix`` is within
+    ``tolerance`` (``"n"``), and the smallest whose whole 95 % interval is (``"confident"``);
+    None where no n in the study is."""
+    out: dict[str, dict[str, dict[str, Any] | None]] = {}
+    for window in dict.fromkeys(r["window"] for r in rows):
+        mine = [r for r in rows if r["window"] == window]
+        out[window] = {
+            "n": next((r for r in mine if abs(r["difference"]) <= tolerance), None),
+            "confident": next((r for r in mine if abs(r["difference"]) + r["difference_ci95"] <= tolerance), None),
+        }
+    return out
+
+
+def answer_lines(rows: list[dict[str, Any]], tolerance: float = 0.01) -> list[str]:
+    """The answer per window, as ``rbt samples`` prints it."""
+    lines, largest = [], max(r["n"] for r in rows)
+    for window, found in answer(rows, tolerance).items():
+        first, sure = found["n"], found["confident"]
+        text = (f"window {window}: " + (f"n = {first['n']} is within {tolerance} of exact qmix "
+                f"({first['difference']:+.3f} ± {first['difference_ci95']:.3f}, paired, 95 % CI)"
+                if first else f"no n up to {largest} is within {tolerance} of exact qmix"))
+        text += (f"; with its whole CI: n = {sure['n']}" if sure else f"; with its whole CI: no n up to {largest}")
+        lines.append(text)
+    return lines
+
+
+def write(rows: list[dict[str, Any]], out: Path) -> list[Path]:
+    """``samples.csv``, ``samples.md`` and, with matplotlib, ``samples_return.png`` and ``samples_tv.png``."""
+    out.mkdir(parents=True, exist_ok=True)
+    csv_path, md_path = out / "samples.csv", out / "samples.md"
+    with csv_path.open("w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=COLUMNS)
+        writer.writeheader()
+        for r in rows:
+            writer.writerow({k: (" ".join(f"{v:.4f}" for v in r[k]) if k == "tv_by_ply" else
+                                 f"{r[k]:.6g}" if isinstance(r[k], float) else r[k]) for k in COLUMNS})
+    lines = ["| window | n | return (95% CI) | exact qmix | particle − exact (paired) | TV | disagree | "
+             "regenerations / game | µs / move |", "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['window']} | {r['n']} | {r['return']:+.3f} ± {r['return_ci95']:.3f} | "
+                     f"{r['exact_qmix']:+.3f} | {r['difference']:+.3f} ± {r['difference_ci95']:.3f} | "
+                     f"{r['tv_mean']:.3f} | {r['disagree']:.3f} | {r['regenerations_per_game']:.2f} | "
+                     f"{r['us_per_move']:.0f} |")
+    md_path.write_text("\n".join(lines) + "\n")
+    written = [csv_path, md_path]
+    try:
+        written += _plots(rows, out)
+    except ImportError:
+        pass
+    return written
+
+
+def _plots(rows: list[dict[str, Any]], out: Path) -> list[Path]:
+    plt = pyplot()
+    paths = []
+    for name, key, label in (("samples_return.png", "return", "mean return against random"),
+                             ("samples_tv.png", "tv_mean", "TV distance to the exact posterior")):
+        fig, ax = plt.subplots(figsize=(7, 4.5))
+        for window in dict.fromkeys(r["window"] for r in rows):
+            mine = [r for r in rows if r["window"] == window]
+            ns = [r["n"] for r in mine]
+            if key == "return":
+                line = ax.errorbar(ns, [r["return"] for r in mine], yerr=[r["return_ci95"] for r in mine], fmt="o-",
+                                   capsize=3, label=window)
+                ax.axhline(mine[0]["exact_qmix"], color=line[0].get_color(), ls="--", lw=1)
+            else:
+                ax.plot(ns, [r["tv_mean"] for r in mine], "o-", label=window)
+        ax.set_xscale("log", base=2)
+        ax.set_xlabel("particles n")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+        ax.legend(title="window", fontsize=8)
+        if key == "return":
+            ax.set_title("qmix with n particles (points) and exact qmix (dashed)", fontsize=9)
+        fig.tight_layout()
+        fig.savefig(out / name, dpi=130)
+        plt.close(fig)
+        paths.append(out / name)
+    return paths

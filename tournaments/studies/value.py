@@ -1,0 +1,169 @@
+"""The game's value, bracketed by exact best responses of and to the built-in bots.
+
+For a window, V = max over blind policies of min over sighted policies of the blind seat's
+expected return (a finite two-player zero-sum game with imperfect information, so the max-min
+equals the min-max). Every blind policy's value against its best response is a lower bound; every
+sighted policy's value against the blind seat's best response (``optimal`` with that policy as
+its opponent model) is an upper bound:
+
+    lower = max over blind bots B of exploit(B)  ≤  V  ≤  min over sighted bots S of optimal-vs-S = upper
+
+Where the game tree fits an equilibrium solver (:mod:`rbt_arena.equilibrium.solve`: the sequence-form
+LP up to :data:`~rbt_arena.equilibrium.solve.FITS` terminal histories; CFR+, given ``cfr_seconds``, up to
+:data:`~rbt_arena.equilibrium.solve.CFR_FITS`), the bracket is then tightened by the equilibrium's
+strategies, each certified by the exact best response to it. A bound names what gave it
+(``lower_by``, ``upper_by``).
+
+    >>> b = bracket(Game(window=(3, 3)), blind=("minimax",), sighted=("minimax",))
+    >>> b.lower, b.upper                        # the whole board in view: tic-tac-toe, a draw
+    (0.0, 0.0)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field, replace
+
+import bots
+from bots.builtin.belief_bots import model_for
+from bots.builtin.optimal import solver_for
+from rbt_arena.equilibrium.sequence_form import size
+from rbt_arena.equilibrium.solve import CFR_FITS, Equilibrium, equilibrium_for, solve_cfr, unfit
+from rbt_arena.errors import NotEvaluable
+from rbt_arena.exact.best_response import best_response
+from rbt_arena.exact.evaluation import evaluate
+from rbt_arena.rules.game import Game, Seat
+from rbt_arena.rules.streams import Rng
+
+BLIND = ("random", "minimax", "qmix", "qmix:q=minimax", "maxbelief", "maxbelief:ties=sample",
+         "optimal", "optimal:opponent_model=minimax", "optimal:opponent_model=epsilon:0.01")
+"""The built-in blind bots whose best responses give the lower bound."""
+SIGHTED = ("random", "minimax")
+"""The built-in sighted bots whose blind best responses give the upper bound."""
+
+
+@dataclass(frozen=True)
+class BlindRow:
+    """A blind bot's exact value against ``random``, ``minimax`` and its best response."""
+
+    bot: str
+    random: float
+    minimax: float
+    best_response: float
+
+
+@dataclass(frozen=True)
+class SightedRow:
+    """A sighted bot and the blind seat's best-response value against it (``optimal`` with the
+    bot as its opponent model)."""
+
+    bot: str
+    blind_best_response: float
+
+
+@dataclass(frozen=True)
+class EquilibriumRow:
+    """The equilibrium solver's certified bounds (the value of each seat's strategy against the
+    other seat's best response to it), their difference, the solve's seconds and its method."""
+
+    lower: float
+    upper: float
+    exploitability: float
+    seconds: float
+    method: str
+
+
+@dataclass(frozen=True)
+class Bracket:
+    """``lower ≤ V ≤ upper``, with the bots that gave each bound."""
+
+    window: str
+    lower: float
+    upper: float
+    lower_by: str
+    upper_by: str
+    blind: list[BlindRow] = field(default_factory=list)
+    sighted: list[SightedRow] = field(default_factory=list)
+    method: str = "best responses of and to the built-in bots"
+    equilibrium: EquilibriumRow | None = None
+    equilibrium_note: str = ""
+    """Why there is no equilibrium row (the tree is too large, scipy is missing)."""
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def blind_row(spec: str, game: Game) -> BlindRow:
+    """One blind bot's exact values (its best response is computed here)."""
+    random, minimax = (evaluate(bots.load(spec), bots.load(s), game).expected_return for s in ("random", "minimax"))
+    return BlindRow(spec, random, minimax, best_response(bots.load(spec), game).evaluation().expected_return)
+
+
+def sighted_row(spec: str, game: Game) -> SightedRow:
+    """The blind seat's optimal value against one sighted bot."""
+    sighted = bots.load(spec)
+    sighted.reset(Seat.SIGHTED, Rng(0), game)
+    return SightedRow(spec, solver_for(game, model_for(sighted, game)).value())
+
+
+def bracket(game: Game, on_step: Callable[[str], None] | None = None,
+            blind: tuple[str, ...] = BLIND, sighted: tuple[str, ...] = SIGHTED, equilibrium: bool = True,
+            cfr_seconds: float | None = None) -> Bracket:
+    """The bracket of the game's value from the best responses of and to ``blind`` and ``sighted``,
+    tightened by the equilibrium (if ``equilibrium``; see :func:`tightened`)."""
+    game.require_classic("the game's value")
+    rows, columns = [], []
+    for spec in blind:
+        if on_step:
+            on_step(f"best response to {spec}")
+        rows.append(blind_row(spec, game))
+    for spec in sighted:
+        if on_step:
+            on_step(f"blind best response to {spec}")
+        columns.append(sighted_row(spec, game))
+    low = max(rows, key=lambda r: r.best_response)
+    high = min(columns, key=lambda c: c.blind_best_response)
+    found = Bracket(f"{game.window[0]}x{game.window[1]}", low.best_response, high.blind_best_response,
+                    f"best response to {low.bot}", f"optimal against {high.bot}", rows, columns)
+    return tightened(found, game, on_step, cfr_seconds) if equilibrium else found
+
+
+def _equilibrium(game: Game, on_step: Callable[[str], None] | None, cfr_seconds: float | None) -> Equilibrium | str:
+    """The game's equilibrium (the LP's; CFR+'s for ``cfr_seconds`` where only CFR+ fits), or why
+    there is none."""
+    leaves = size(game)[0]
+    try:
+        if unfit(game) is None:
+            if on_step:
+                on_step(f"the equilibrium: the LP on {leaves:,} terminal histories")
+            return equilibrium_for(game)
+        why = unfit(game, cfr=True)
+        if why is not None:
+            return why
+        if cfr_seconds is None:
+            return f"{unfit(game)}; --cfr SECONDS runs CFR+ on it (up to {CFR_FITS:,})"
+        if on_step:
+            on_step(f"the equilibrium: CFR+ on {leaves:,} terminal histories for {cfr_seconds:g} s")
+        return solve_cfr(game, cfr_seconds)
+    except NotEvaluable as exc:  # scipy is missing
+        return str(exc)
+
+
+def tightened(found: Bracket, game: Game, on_step: Callable[[str], None] | None = None,
+              cfr_seconds: float | None = None) -> Bracket:
+    """``found`` tightened by the game's equilibrium: the LP where the tree fits it; else, given
+    ``cfr_seconds``, CFR+ for that long where the tree fits CFR+."""
+    eq = _equilibrium(game, on_step, cfr_seconds)
+    if isinstance(eq, str):
+        return replace(found, equilibrium_note=f"no equilibrium: {eq}")
+    row = EquilibriumRow(eq.lower, eq.upper, eq.exploitability, round(eq.seconds, 3), eq.method)
+    # a bound the bots already reached keeps their name
+    lower, lower_by = (eq.lower, "equilibrium (blind)") if eq.lower > found.lower + 1e-12 else \
+        (found.lower, found.lower_by)
+    upper, upper_by = (eq.upper, "equilibrium (sighted)") if eq.upper < found.upper - 1e-12 else \
+        (found.upper, found.upper_by)
+    return replace(found, lower=lower, upper=upper, lower_by=lower_by, upper_by=upper_by, equilibrium=row,
+                   method=found.method + ", then the sequence-form equilibrium")
+
+
+__all__ = ["BLIND", "SIGHTED", "BlindRow", "Bracket", "EquilibriumRow", "SightedRow", "bracket", "tightened"]
