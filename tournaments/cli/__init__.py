@@ -16,20 +16,27 @@ from collections.abc import Sequence
 from bots.play import note_ctrl_c
 from rbt_arena.errors import RBTError
 from tournaments.cli import args as _args
-from tournaments.cli import commands
+from tournaments.cli import exact, play, recorded, studies
+
+ORDER = ("tournament", "match", "evaluate", "exploit", "value", "sprt", "replay", "playback", "play", "reproduce",
+         "solve", "samples")
+COMMANDS: dict[str, _args.Command] = {
+    name: group.COMMANDS[name] for name in ORDER for group in (play, exact, recorded, studies) if name in group.COMMANDS
+}
+"""Every command, in the order ``rbt --help`` lists them."""
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = _args.Parser(prog="rbt", description="Reconnaissance Blind TicTacToe arena.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_args.Parser)
-    for name, (summary, add, _) in commands.COMMANDS.items():
+    for name, (summary, add, _) in COMMANDS.items():
         add(sub.add_parser(name, help=summary, description=summary))
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(_args.join_dash_values(list(sys.argv[1:] if argv is None else argv)))
-    handler = commands.COMMANDS[args.command][2]
+    handler = COMMANDS[args.command][2]
     if threading.current_thread() is threading.main_thread():
         note_ctrl_c()  # a bot's own KeyboardInterrupt forfeits its game; a real Ctrl-C stops the command
     try:

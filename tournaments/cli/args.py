@@ -1,13 +1,18 @@
-"""Argument types shared by the commands: each turns bad text into one clear line (exit 2)."""
+"""Argument types and option groups shared by the commands: each type turns bad text into one
+clear line (exit 2)."""
 
 from __future__ import annotations
 
 import argparse
 import math
+from collections.abc import Callable
 from typing import NoReturn
 
 from rbt_arena.errors import InvalidGame
-from rbt_arena.rules.game import parse_size
+from rbt_arena.rules.game import Game, parse_size
+
+Command = tuple[str, Callable[[argparse.ArgumentParser], None], Callable[[argparse.Namespace], int]]
+"""A command: its one-line summary, the function that adds its arguments, its handler (exit status)."""
 
 VALUE_OPTIONS = ("--window", "--board", "--seed")
 """Options whose value may start with '-' (``--window -1x2`` is a bad window, not a flag)."""
@@ -79,3 +84,38 @@ def nonempty(text: str) -> str:
     if not text.strip():
         raise argparse.ArgumentTypeError("must not be empty")
     return text
+
+
+# --- option groups ---------------------------------------------------------------------------
+
+
+def game_options(p: argparse.ArgumentParser, defaults: bool = True) -> None:
+    """``--window``, ``--rotate``, ``--sighted-first``, ``--board``, ``--k``."""
+    p.add_argument("--window", type=size, default=(2, 2) if defaults else None,
+                   help="sensing window RxC (default 2x2)")
+    p.add_argument("--rotate", action="store_true", default=False if defaults else None,
+                   help="also draw the rotated (cols x rows) window placements")
+    p.add_argument("--sighted-first", action="store_true", default=False if defaults else None,
+                   help="the sighted seat moves first (and plays X)")
+    p.add_argument("--board", type=size, default=(3, 3) if defaults else None,
+                   help="board RxC, 3 to 6 each (default 3x3)")
+    p.add_argument("--k", type=whole, default=3 if defaults else None, help="marks in a row that win (default 3)")
+
+
+def game_of(args: argparse.Namespace) -> Game:
+    try:
+        return Game.make(args.window, args.rotate, not args.sighted_first, args.board, args.k)
+    except InvalidGame as exc:
+        from tournaments.config import ConfigError
+
+        raise ConfigError(str(exc)) from None
+
+
+def referee_options(p: argparse.ArgumentParser, defaults: bool = True) -> None:
+    """``--move-timeout``, ``--load-timeout``, ``--isolate``."""
+    p.add_argument("--move-timeout", type=seconds, default=5.0 if defaults else None,
+                   help="seconds per move (and reset) before forfeit (default 5)")
+    p.add_argument("--load-timeout", type=seconds, default=60.0 if defaults else None,
+                   help="seconds an isolated bot may take to start and load (default 60)")
+    p.add_argument("--isolate", choices=["all", "external", "none"], default="external" if defaults else None,
+                   help="which bots run in processes of their own (default external: all but the built-in bots)")

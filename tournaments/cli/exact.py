@@ -1,0 +1,156 @@
+"""The exact commands: ``evaluate``, ``exploit``, ``value`` and ``solve`` (no game is played)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from typing import Any
+
+from tournaments.cli import args as types
+from tournaments.cli.args import Command, game_of, game_options
+from tournaments.cli.console import spinner, stderr, stdout
+
+# --- rbt evaluate ------------------------------------------------------------------------
+
+
+def _add_evaluate(p: argparse.ArgumentParser) -> None:
+    p.add_argument("blind")
+    p.add_argument("sighted")
+    game_options(p)
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+
+
+def _evaluate(args: argparse.Namespace) -> int:
+    from rbt_arena.exact.evaluation import evaluate
+    from tournaments.running.match import load_for_seat
+
+    game = game_of(args)
+    blind, sighted = load_for_seat(args.blind, "blind", game), load_for_seat(args.sighted, "sighted", game)
+    result = evaluate(blind, sighted, game)
+    if args.json:
+        print(json.dumps(result.to_dict()))
+        return 0
+    print(f"{args.blind} (blind) vs {args.sighted} (sighted), {game.describe()}: exact, "
+          f"{result.nodes:,} information states (up to symmetry)")
+    _print_outcome(result)
+    return 0
+
+
+def _print_outcome(result: Any) -> None:
+    """An exact :class:`~rbt_arena.exact.evaluation.Evaluation`, as ``rbt evaluate`` and ``rbt exploit`` print it."""
+    print(f"expected blind return {result.expected_return:+.6f}")
+    print(f"win {result.win:.6f}  draw {result.draw:.6f}  loss {result.loss:.6f}  illegal {result.illegal:.6f}")
+
+
+
+# --- rbt exploit -------------------------------------------------------------------------
+
+
+def _add_exploit(p: argparse.ArgumentParser) -> None:
+    p.add_argument("blind", help="a blind PolicyBot spec (qmix, maxbelief, optimal, random, minimax, yours)")
+    game_options(p)
+    p.add_argument("--json", action="store_true", help="print the result as JSON (the rbt evaluate format)")
+
+
+def _exploit(args: argparse.Namespace) -> int:
+    from rbt_arena.exact.best_response import best_response
+    from tournaments.running.match import load_for_seat
+
+    game = game_of(args)
+    start = time.perf_counter()
+    blind = load_for_seat(args.blind, "blind", game)
+    response = best_response(blind, game)
+    result = response.evaluation()
+    seconds = time.perf_counter() - start
+    if args.json:
+        print(json.dumps({**result.to_dict(), "seconds": round(seconds, 3)}))
+        return 0
+    print(f"{args.blind} (blind) vs its best response (sighted), {game.describe()}: exact, "
+          f"{result.nodes:,} sighted decision points, {seconds:.1f} s")
+    _print_outcome(result)
+    return 0
+
+
+
+# --- rbt value ---------------------------------------------------------------------------
+
+
+def _add_value(p: argparse.ArgumentParser) -> None:
+    game_options(p)
+    p.add_argument("--json", action="store_true", help="print the bracket and every row as one JSON object")
+    p.add_argument("--cfr", type=types.seconds, metavar="SECONDS",
+                   help="where the game tree is too large for the LP but fits CFR+, run CFR+ for about this long")
+
+
+def _value(args: argparse.Namespace) -> int:
+    from rich.table import Table
+
+    from tournaments.studies.value import bracket
+
+    game = game_of(args)
+    start = time.perf_counter()
+    with spinner("{task.description}", stderr()) as progress:
+        task = progress.add_task("value", total=None)
+        result = bracket(game, lambda step: progress.update(task, description=step), cfr_seconds=args.cfr)
+    seconds = time.perf_counter() - start
+    if args.json:
+        print(json.dumps({**result.to_dict(), "seconds": round(seconds, 3)}))
+        return 0
+    console = stdout(120)
+    table = Table(title=f"{game.describe()}: blind bots, exact expected return", title_justify="left")
+    for name in ("blind bot", "vs random", "vs minimax", "vs its best response"):
+        table.add_column(name, justify="left" if name == "blind bot" else "right")
+    for row in result.blind:
+        table.add_row(row.bot, f"{row.random:+.4f}", f"{row.minimax:+.4f}", f"{row.best_response:+.4f}")
+    console.print(table)
+    for col in result.sighted:
+        console.print(f"blind best response (optimal) against sighted {col.bot}: {col.blind_best_response:+.4f}")
+    eq = result.equilibrium
+    if eq is None:
+        console.print(result.equilibrium_note)
+    else:
+        console.print(f"equilibrium ({eq.method}; certified): {eq.lower:+.4f} <= V <= {eq.upper:+.4f}, "
+                      f"exploitability {eq.exploitability:.2g}, {eq.seconds:.1f} s")
+    console.print(f"game value: {result.lower:+.4f} <= V <= {result.upper:+.4f}  (lower: {result.lower_by}; "
+                  f"upper: {result.upper_by}; {seconds:.1f} s)")
+    return 0
+
+
+
+# --- rbt solve ---------------------------------------------------------------------------
+
+
+def _add_solve(p: argparse.ArgumentParser) -> None:
+    game_options(p)
+    p.add_argument("--opponent-model", default="uniform", help="uniform, minimax or epsilon:<e>")
+    p.add_argument("--no-cache", action="store_true", help="solve afresh; neither read nor write the cache")
+
+
+def _solve(args: argparse.Namespace) -> int:
+    from rbt_arena.belief.exact import tracker
+    from rbt_arena.cache import cache_dir
+    from rbt_arena.exact.belief_mdp import Solver
+    from rbt_arena.fully_observable.opponents import canonical
+
+    game = game_of(args)
+    model = canonical(args.opponent_model)
+    start = time.perf_counter()
+    with spinner("solving: {task.completed:,} beliefs", stderr()) as progress:
+        task = progress.add_task("solve", total=None)
+        solver = Solver(game, model, tracker=tracker(model, game.blind_first),
+                        on_node=lambda n: progress.update(task, completed=n))  # per layer solved
+        value = solver.solve(use_cache=not args.no_cache)
+    source = "from the cache" if solver.loaded else "solved"
+    print(f"{game.describe()}, opponent model {model}: optimal blind value {value:+.6f}")
+    print(f"{solver.beliefs_solved:,} distinct beliefs (up to symmetry), {source} in "
+          f"{time.perf_counter() - start:.1f} s (cache: {cache_dir()})")
+    return 0
+
+
+COMMANDS: dict[str, Command] = {
+    "evaluate": ("exact evaluation of a blind bot against a sighted bot", _add_evaluate, _evaluate),
+    "exploit": ("exact value of a blind bot against the sighted seat that knows it", _add_exploit, _exploit),
+    "value": ("the game's value: exact best responses, then the equilibrium where it fits", _add_value, _value),
+    "solve": ("solve the belief-MDP: the optimal blind value", _add_solve, _solve),
+}
