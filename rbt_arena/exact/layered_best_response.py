@@ -11,8 +11,8 @@ recursion's rule (the lowest cell unless a later one is better by more than 1e-1
 the same decision points and the same values.
 
 It applies to the bots :func:`rbt_arena.exact.layered_evaluation.applies` accepts, as long as every
-board the best response leads to stays inside the bot's belief (else :class:`NotLayered`, and
-the recursion runs instead).
+board the best response leads to stays inside the bot's belief (else
+:class:`~rbt_arena.exact.layered_evaluation.NotLayered`, and the recursion runs instead).
 """
 
 from __future__ import annotations

@@ -397,8 +397,8 @@ def run(
 ) -> None:
     """Play the ``pending`` games of each pairing with ``jobs`` worker processes; ``on_done``
     receives each batch of finished games: their rows, or, with ``store`` (the path of a store
-    already opened with :meth:`Store.open`), their keys once the workers have stored them — so
-    the parent does no per-game work and the workers scale."""
+    already opened with :meth:`~tournaments.storage.store.Store.open`), their keys once the
+    workers have stored them — so the parent does no per-game work and the workers scale."""
     total = sum(len(g) for g in pending)
     if not total:
         return

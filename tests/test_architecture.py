@@ -1,0 +1,158 @@
+"""The house's rules, checked on the code: rooms that import downward only, no import cycles, a
+small top level, docs whose references resolve, and no file that points outside the repository."""
+
+from __future__ import annotations
+
+import ast
+import importlib
+import importlib.util
+import inspect
+import pkgutil
+import re
+import subprocess
+import sys
+from pathlib import Path
+from types import ModuleType
+
+import pytest
+
+import bots
+import rbt_arena
+import tournaments
+
+ROOT = Path(__file__).resolve().parents[1]
+_spec = importlib.util.spec_from_file_location("import_graph", ROOT / "docs" / "import_graph.py")
+assert _spec is not None and _spec.loader is not None
+graph_tool = importlib.util.module_from_spec(_spec)
+sys.modules["import_graph"] = graph_tool
+_spec.loader.exec_module(graph_tool)
+
+GRAPH = graph_tool.module_graph()
+
+
+def test_no_module_takes_part_in_an_import_cycle():
+    """Imports inside functions count: one that only dodges a cycle at import time is still a cycle."""
+    assert graph_tool.cycles(GRAPH) == []
+
+
+def test_every_module_is_in_a_room_and_imports_point_down():
+    for module in GRAPH:
+        graph_tool.room(module)  # raises for a module in no room
+    assert graph_tool.upward(GRAPH) == []
+
+
+def test_the_layer_check_sees_an_import_that_points_up():
+    """The checker itself: a rules module that imported the exact engines would be refused."""
+    bad = {**GRAPH, "rbt_arena.rules.game": GRAPH["rbt_arena.rules.game"] | {"rbt_arena.exact.evaluation"}}
+    assert graph_tool.upward(bad) == [
+        "rbt_arena.rules.game (rbt_arena.rules) imports rbt_arena.exact.evaluation (rbt_arena.exact)"]
+    looped = {**GRAPH, "rbt_arena.rules.positions": GRAPH["rbt_arena.rules.positions"] | {"rbt_arena.rules.streams"},
+              "rbt_arena.rules.streams": {"rbt_arena.rules.positions"}}
+    assert any("rbt_arena.rules.streams" in c for c in graph_tool.cycles(looped))
+
+
+def test_the_top_level_of_rbt_arena_is_small():
+    top = [p.name for p in (ROOT / "rbt_arena").glob("*.py")]
+    assert len(top) <= 10, top
+
+
+def test_the_picture_in_docs_architecture_is_the_code_s():
+    doc = (ROOT / "docs" / "architecture.md").read_text()
+    start, end = doc.index(graph_tool.BEGIN) + len(graph_tool.BEGIN), doc.index(graph_tool.END)
+    assert doc[start:end].strip() == graph_tool.mermaid(GRAPH), "run: python docs/import_graph.py --write"
+
+
+def test_every_package_is_typed():
+    for package in ("rbt_arena", "bots", "tournaments"):
+        assert (ROOT / package / "py.typed").is_file()
+
+
+# --- cross-references --------------------------------------------------------------------
+
+ROLE = re.compile(r":(?:mod|func|class|meth|data|attr|exc|obj):`~?([^`<]+?)`")
+OURS = ("rbt_arena", "bots", "tournaments")
+
+
+def _resolves(name: str, scopes: list[object]) -> bool:
+    """Whether a dotted name is an importable module or an attribute of one (absolute names), or an
+    attribute of one of ``scopes`` (names relative to the module or its classes)."""
+    name = name.strip().removesuffix("()")
+    parts = name.split(".")
+    if parts[0] in OURS or parts[0] in ("numpy", "gymnasium", "pettingzoo"):
+        for i in range(len(parts), 0, -1):
+            try:
+                obj: object = importlib.import_module(".".join(parts[:i]))
+            except ImportError:
+                continue
+            return _has(obj, parts[i:])
+        return False
+    return any(_has(scope, parts) for scope in scopes)
+
+
+def _has(obj: object, path: list[str]) -> bool:
+    for i, part in enumerate(path):
+        fields = getattr(obj, "__dataclass_fields__", {})
+        if not hasattr(obj, part):
+            return i == len(path) - 1 and (part in fields or part in getattr(obj, "__annotations__", {}))
+        obj = getattr(obj, part)
+    return True
+
+
+def _our_modules() -> list[ModuleType]:
+    names = [info.name for pkg in (rbt_arena, bots, tournaments)
+             for info in pkgutil.walk_packages(pkg.__path__, f"{pkg.__name__}.") if not info.name.endswith("__main__")]
+    if importlib.util.find_spec("pyspiel") is None:  # the openspiel extra is not installed
+        names = [n for n in names if not n.endswith("openspiel")]
+    return [importlib.import_module(n) for n in [p.__name__ for p in (rbt_arena, bots, tournaments)] + names]
+
+
+def test_every_cross_reference_in_a_docstring_resolves():
+    unresolved = []
+    for module in _our_modules():
+        classes = [c for _, c in inspect.getmembers(module, inspect.isclass)]
+        for node in ast.walk(ast.parse(inspect.getsource(module))):
+            if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)):
+                doc = ast.get_docstring(node, clean=False)
+            elif isinstance(node, ast.Expr) and isinstance(node.value, ast.Constant):  # attribute docstrings
+                doc = node.value.value if isinstance(node.value.value, str) else None
+            else:
+                continue
+            for target in ROLE.findall(doc or ""):
+                if not _resolves(target, [module, *classes]):
+                    unresolved.append(f"{module.__name__}: {target}")
+    assert unresolved == []
+
+
+def test_the_reference_checker_sees_a_name_that_does_not_exist():
+    assert _resolves("rbt_arena.rules.game.State.move", [])
+    assert _resolves("rbt_arena.rules.game.Game.placements", [])  # a dataclass field
+    assert _resolves("rbt_arena.rules", [])  # a package is a module
+    assert not _resolves("rbt_arena.rules.State", [])
+    assert not _resolves("rbt_arena.belief.no_such_module", [])
+
+
+def _tracked(*suffixes: str) -> list[Path]:
+    names = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
+    return [ROOT / n for n in names if n.endswith(suffixes) and (ROOT / n).is_file()]
+
+
+NAMED = re.compile(r"`((?:rbt_arena|bots|tournaments)(?:\.[A-Za-z_]\w*)+)(?:\([^`]*\))?`")
+PATH = re.compile(r"(?<![\w/.-])((?:rbt_arena|bots|tournaments|docs|benchmarks|tests|examples|configs|models)"
+                  r"/[\w/.-]*\w)")
+NOT_MODULES = {"rbt_arena.bots"}  # the entry-point group of plugin bots
+
+
+@pytest.mark.parametrize("doc", _tracked(".md"), ids=lambda p: str(p.relative_to(ROOT)))
+def test_every_module_and_file_a_document_names_exists(doc):
+    text = doc.read_text()
+    missing = [name for name in NAMED.findall(text) if name not in NOT_MODULES and not _resolves(name, [])]
+    missing += [path for path in PATH.findall(text) if "-v0" not in path and not (ROOT / path).exists()]
+    assert missing == []
+
+
+def test_no_file_points_outside_the_repository():
+    # The patterns in pieces, so that this file does not match them itself.
+    outside = re.compile("|".join([r"\.\./" + "shared", "/" + "work/", r"\.\./" + "paper"]))
+    found = [str(p.relative_to(ROOT)) for p in _tracked(".py", ".md", ".toml", ".yaml", ".txt", ".json", "run")
+             if outside.search(p.read_text(errors="replace"))]
+    assert found == []
