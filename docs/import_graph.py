@@ -25,8 +25,8 @@ PACKAGES = ("rbt_arena", "bots", "tournaments")
 LAYERS: dict[str, list[tuple[str, ...]]] = {
     "rbt_arena": [
         ("rbt_arena.errors",),
-        ("rbt_arena.policies", "rbt_arena.cache"),
-        ("rbt_arena.rules",),
+        ("rbt_arena.cache", "rbt_arena.rules"),
+        ("rbt_arena.policies",),
         ("rbt_arena.fully_observable", "rbt_arena.envs"),
         ("rbt_arena.belief", "rbt_arena.equilibrium"),
         ("rbt_arena.exact",),
@@ -188,7 +188,7 @@ def mermaid(graph: dict[str, set[str]]) -> str:
             for entry in layer:
                 if entry in reduced:
                     count = sum(1 for m in graph if room(m) == entry)
-                    label = f"{package}/__init__" if entry == package else entry.removeprefix(package + ".")
+                    label = f"{package}/__init__.py" if entry == package else entry.removeprefix(package + ".")
                     lines.append(f"    {node[entry]}[\"{label}\"]" if count == 1 else
                                  f"    {node[entry]}[\"{label}/ ({count} modules)\"]")
         lines.append("  end")

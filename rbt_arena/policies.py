@@ -5,10 +5,16 @@ A *blind policy* walks its information states: ``info_start()`` before the first
 the window ``obs = (cells, contents)`` that follows, and ``info_policy(state)``, the probability
 of each cell. A *sighted policy* gives ``policy(board)`` for a full text board. Both must be pure
 functions of their arguments. :class:`bots.PolicyBot` implements both; any object with these
-methods will do.
+methods will do. A *belief policy* is a blind policy that decides from its exact belief; the
+layered engines evaluate it a blind turn at a time.
 
     >>> check_distribution([0.5, 0.5] + [0.0] * 7, 9, "my bot", "the empty board")
     array([0.5, 0.5, 0. , 0. , 0. , 0. , 0. , 0. , 0. ])
+
+Before an engine asks a player anything, it resets it with :func:`reset_for_engine`: the seat,
+the game, and the fixed generator ``Rng(0)`` (an engine draws nothing: it sums over the moves).
+A player that cannot be evaluated is refused with :class:`~rbt_arena.errors.NotEvaluable`, by
+:func:`as_blind_policy` and :func:`as_sighted_policy` or by :func:`distribution_missing`.
 """
 
 from __future__ import annotations
@@ -20,7 +26,9 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from rbt_arena.errors import BadPolicy
+from rbt_arena.errors import BadPolicy, NotEvaluable
+from rbt_arena.rules.game import Game, Seat
+from rbt_arena.rules.streams import Rng
 
 TOLERANCE = 1e-9
 """How far from 1 a move distribution may sum."""
@@ -37,11 +45,64 @@ class BlindPolicy(Protocol):
     def info_policy(self, state: Any) -> np.ndarray: ...
 
 
+class SymmetricBlindPolicy(BlindPolicy, Protocol):
+    """A blind policy that plays the same under the board's symmetries (``symmetric`` set in its
+    class) and maps its information states by one (see :attr:`bots.base.PolicyBot.symmetric`)."""
+
+    def info_image(self, state: Any, g: tuple[int, ...]) -> Hashable: ...
+
+
 @runtime_checkable
 class SightedPolicy(Protocol):
     """A sighted player whose move distribution depends on the board (None: it has none)."""
 
     def policy(self, board: str) -> np.ndarray | None: ...
+
+
+@runtime_checkable
+class BeliefPolicy(BlindPolicy, Protocol):
+    """A blind player whose moves are a function of its exact belief under its opponent model and
+    of the cells it knows to be occupied (every :class:`bots.builtin.belief_bots.BeliefBot`)."""
+
+    opponent_model: str
+
+    def belief_policy(self, states: np.ndarray, probs: np.ndarray, allowed: np.ndarray) -> np.ndarray: ...
+
+
+def reset_for_engine(player: object, seat: Seat, game: Game) -> None:
+    """Reset ``player`` (if it has ``reset``) for ``seat`` in ``game`` as the exact engines do:
+    with the fixed generator ``Rng(0)``, since an engine asks for distributions, never for draws."""
+    reset = getattr(player, "reset", None)
+    if callable(reset):
+        reset(seat, Rng(0), game)
+
+
+def distribution_missing(player: object) -> NotEvaluable:
+    """The error for a blind player that does not expose its move distribution."""
+    return NotEvaluable(f"bot {name_of(player)!r} cannot be evaluated exactly: it does not expose its move "
+                        "distribution (subclass bots.PolicyBot and implement blind_policy)")
+
+
+def as_blind_policy(player: object) -> BlindPolicy:
+    """``player`` as a :class:`BlindPolicy`, or :class:`~rbt_arena.errors.NotEvaluable` if its
+    moves are not an exact function of its information state (a sampled belief, no
+    ``info_policy``)."""
+    if not getattr(player, "deterministic", True):
+        raise NotEvaluable(f"bot {name_of(player)!r} cannot be evaluated exactly: its belief is sampled, so its "
+                           "moves are not a function of what it has seen; play it (rbt match) for a Monte Carlo "
+                           "estimate")
+    if not isinstance(player, BlindPolicy):
+        raise distribution_missing(player)
+    return player
+
+
+def as_sighted_policy(player: object) -> SightedPolicy:
+    """``player`` as a :class:`SightedPolicy` whose ``policy(board)`` gives distributions, or
+    :class:`~rbt_arena.errors.NotEvaluable`."""
+    if not isinstance(player, SightedPolicy) or player.policy("." * 9) is None:
+        raise NotEvaluable(f"bot {name_of(player)!r} cannot be evaluated exactly as the sighted seat: its "
+                           "policy(board) returns None")
+    return player
 
 
 def check_distribution(probs: Any, cells: int, who: str, where: Any) -> np.ndarray:
@@ -79,6 +140,6 @@ def checked_cdf(probs: Any, cells: int, who: str, where: Any) -> list[float]:
     return cdf
 
 
-def name_of(player: Any) -> str:
+def name_of(player: object) -> str:
     """How messages name a player: its spec if it has one, else its class."""
     return getattr(player, "spec", "") or type(player).__name__

@@ -20,6 +20,7 @@ from rbt_arena.errors import NotEvaluable, UnsupportedGame
 from rbt_arena.exact.best_response import exploit
 from rbt_arena.exact.evaluation import evaluate
 from rbt_arena.fully_observable.opponents import policy_table
+from rbt_arena.policies import as_blind_policy
 from rbt_arena.rules.game import Game
 from tests.test_tournament import rbt, rbt_here
 from tournaments.studies.value import bracket
@@ -66,7 +67,7 @@ def _check_best_responses(game: Game) -> None:
     tree = GameTree.build(game)
     uniform_blind = realization(tree.blind, _uniform(tree.blind))
     assert best_response_value(tree, blind_plan=uniform_blind) == pytest.approx(
-        exploit(bots.load("random"), game).expected_return, abs=1e-12)
+        exploit(as_blind_policy(bots.load("random")), game).expected_return, abs=1e-12)
     for model in ("uniform", "minimax", "epsilon:0.3"):
         plan = realization(tree.sighted, sighted_behaviour(tree, policy_table(model)))
         optimal = solver_for(game, model).value()

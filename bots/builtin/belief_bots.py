@@ -20,8 +20,8 @@ from rbt_arena.fully_observable.qvalues import (
     q_table,
     uniform_over_maximisers,
 )
+from rbt_arena.policies import reset_for_engine
 from rbt_arena.rules.game import Game, Seat
-from rbt_arena.rules.streams import Rng
 
 _DECISIONS: dict[tuple, np.ndarray] = {}  # (bot key, information state) -> move distribution
 
@@ -63,7 +63,7 @@ def model_for(bot: Any, game: Game) -> str:
     key = (bot.spec, game)
     found = _MODELS.get(key)
     if found is None:
-        bot.reset(Seat.SIGHTED, Rng(0), game)
+        reset_for_engine(bot, Seat.SIGHTED, game)
         found = _MODELS[key] = register(sighted_table(bot.policy, game, bot.spec))
     return found
 

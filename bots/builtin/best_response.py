@@ -21,8 +21,8 @@ from bots.base import Bot, board_of, position, sample
 from bots.loading import load
 from rbt_arena.errors import NotEvaluable
 from rbt_arena.exact.best_response import Dist, SightedBestResponse, best_response
-from rbt_arena.exact.evaluation import check_blind_evaluable
 from rbt_arena.fully_observable.opponents import policy_table
+from rbt_arena.policies import as_blind_policy
 from rbt_arena.rules.game import Game, Seat
 from rbt_arena.rules.positions import CHILD, changed_cell
 
@@ -35,7 +35,7 @@ def blind_policy_bot(spec: str) -> Bot:
     if "blind" not in bot.seats:
         raise ValueError(f"{spec!r} cannot sit the blind seat (it plays {', '.join(bot.seats)})")
     try:
-        check_blind_evaluable(bot)
+        as_blind_policy(bot)
     except NotEvaluable as exc:
         raise ValueError(str(exc)) from None
     return bot
@@ -48,7 +48,7 @@ def best_response_to(spec: str, game: Game) -> SightedBestResponse:
     if found is None:
         blind = blind_policy_bot(spec)
         blind.check(game)
-        found = _RESPONSES[key] = best_response(blind, game)
+        found = _RESPONSES[key] = best_response(as_blind_policy(blind), game)
     return found
 
 

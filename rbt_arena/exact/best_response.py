@@ -25,15 +25,20 @@ from __future__ import annotations
 
 from typing import Any
 
-from rbt_arena.errors import NotEvaluable
 from rbt_arena.exact import layered_evaluation
-from rbt_arena.exact.evaluation import Evaluation, check_blind_evaluable
-from rbt_arena.policies import check_distribution, name_of
+from rbt_arena.exact.evaluation import Evaluation
+from rbt_arena.exact.outcomes import BLIND_ILLEGAL, BLIND_WINS, DRAW, SIGHTED_ILLEGAL, SIGHTED_WINS
+from rbt_arena.policies import (
+    BlindPolicy,
+    as_blind_policy,
+    check_distribution,
+    distribution_missing,
+    name_of,
+    reset_for_engine,
+)
 from rbt_arena.rules.game import Game, Seat
 from rbt_arena.rules.positions import CHILD, GOES_ON, ILLEGAL, POSITIONS, RESULT, WINS, board_to_text
-from rbt_arena.rules.streams import Rng
 
-_BW, _SW, _DR, _BI, _SI = range(5)
 _RESULT = RESULT.tolist()
 _CHILD = CHILD.tolist()
 _DIGITS = 12
@@ -53,7 +58,7 @@ class SightedBestResponse:
     :meth:`evaluation` is the blind seat's exact outcome against it; :meth:`move` the best cell
     at a decision point, which a bot reaches by :meth:`start` and :meth:`after_blind_move`."""
 
-    def __init__(self, blind: Any, game: Game) -> None:
+    def __init__(self, blind: BlindPolicy, game: Game) -> None:
         game.require_classic("the exact best response")
         self.blind, self.game = blind, game
         self.placements = game.placements
@@ -100,7 +105,7 @@ class SightedBestResponse:
                     part = split.setdefault(a, {})
                     part[(state, a)] = part.get((state, a), 0.0) + w * p
                 else:
-                    row[_BI if result == ILLEGAL else _BW if result == WINS else _DR] += w * p
+                    row[BLIND_ILLEGAL if result == ILLEGAL else BLIND_WINS if result == WINS else DRAW] += w * p
         for a, part in split.items():
             sub = self.sighted_turn(_CHILD[board][a], part)
             for i in range(5):
@@ -126,7 +131,7 @@ class SightedBestResponse:
                     row = self.blind_turn(_CHILD[board][c], unit)
                 else:
                     row = [0.0, 1.0, 0.0, 0.0, 0.0] if result == WINS else [0.0, 0.0, 1.0, 0.0, 0.0]
-                score = row[_SW] + row[_BI] - row[_BW] - row[_SI]
+                score = row[SIGHTED_WINS] + row[BLIND_ILLEGAL] - row[BLIND_WINS] - row[SIGHTED_ILLEGAL]
                 if score > best_score + 1e-12:  # ties: the lowest cell
                     best_score, best_row, best_cell = score, row, c
             found = self.memo[key] = (best_row, best_cell)
@@ -178,22 +183,20 @@ class SightedBestResponse:
         return self._evaluation
 
 
-def best_response(blind: Any, game: Game = Game()) -> SightedBestResponse:
+def best_response(blind: BlindPolicy, game: Game = Game()) -> SightedBestResponse:
     """The sighted best response to ``blind`` in ``game`` (``blind`` is reset for it first)."""
     game.require_classic("the exact best response")
-    check_blind_evaluable(blind)
-    if callable(getattr(blind, "reset", None)):
-        blind.reset(Seat.BLIND, Rng(0), game)
-    return SightedBestResponse(blind, game)
+    policy = as_blind_policy(blind)
+    reset_for_engine(policy, Seat.BLIND, game)
+    return SightedBestResponse(policy, game)
 
 
-def exploit(blind: Any, game: Game = Game()) -> Evaluation:
+def exploit(blind: BlindPolicy, game: Game = Game()) -> Evaluation:
     """The blind seat's exact outcome against the sighted seat's best response to it."""
     try:
         return best_response(blind, game).evaluation()
     except NotImplementedError:
-        raise NotEvaluable(f"bot {name_of(blind)!r} cannot be evaluated exactly: it does not expose its move "
-                           "distribution (subclass bots.PolicyBot and implement blind_policy)") from None
+        raise distribution_missing(blind) from None
 
 
 __all__ = ["SightedBestResponse", "best_response", "exploit"]

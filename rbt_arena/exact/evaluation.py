@@ -22,14 +22,24 @@ placements (checked at every position, unless the sighted bot's class declares i
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
 from rbt_arena.belief.exact import group_by_window
-from rbt_arena.errors import NotEvaluable
 from rbt_arena.exact import layered_evaluation
-from rbt_arena.policies import check_distribution, name_of
+from rbt_arena.exact.outcomes import BLIND_ILLEGAL, BLIND_WINS, COLUMNS, DRAW, SIGHTED_ILLEGAL, SIGHTED_WINS
+from rbt_arena.policies import (
+    BlindPolicy,
+    SightedPolicy,
+    SymmetricBlindPolicy,
+    as_blind_policy,
+    as_sighted_policy,
+    check_distribution,
+    distribution_missing,
+    name_of,
+    reset_for_engine,
+)
 from rbt_arena.rules.game import Game, Outcome, Seat
 from rbt_arena.rules.positions import (
     CHILD,
@@ -48,11 +58,6 @@ from rbt_arena.rules.positions import (
     position_permutation,
     window_symmetries,
 )
-from rbt_arena.rules.streams import Rng
-
-COLUMNS = (Outcome.BLIND_WINS, Outcome.SIGHTED_WINS, Outcome.DRAW, Outcome.BLIND_ILLEGAL, Outcome.SIGHTED_ILLEGAL)
-"""The outcomes of exact play (no forfeits), in the order of the evaluator's rows."""
-_BW, _SW, _DR, _BI, _SI = range(5)
 
 
 @dataclass(frozen=True)
@@ -98,28 +103,8 @@ class Evaluation:
                 "loss": self.loss, "illegal": self.illegal}
 
 
-def check_evaluable(blind: Any, sighted: Any) -> None:
-    """Raise :class:`~rbt_arena.errors.NotEvaluable` unless ``blind`` exposes its information-state
-    policy and ``sighted`` its board policy."""
-    check_blind_evaluable(blind)
-    if not callable(getattr(sighted, "policy", None)) or sighted.policy("." * 9) is None:
-        raise NotEvaluable(f"bot {name_of(sighted)!r} cannot be evaluated exactly as the sighted seat: its "
-                           "policy(board) returns None")
-
-
-def check_blind_evaluable(blind: Any) -> None:
-    """Raise :class:`~rbt_arena.errors.NotEvaluable` unless ``blind``'s moves are an exact
-    function of its information state (see :mod:`rbt_arena.policies`)."""
-    if not getattr(blind, "deterministic", True):
-        raise NotEvaluable(f"bot {name_of(blind)!r} cannot be evaluated exactly: its belief is sampled, so its moves "
-                           "are not a function of what it has seen; play it (rbt match) for a Monte Carlo estimate")
-    if not all(callable(getattr(blind, m, None)) for m in ("info_start", "info_next", "info_policy")):
-        raise NotEvaluable(f"bot {name_of(blind)!r} cannot be evaluated exactly: it does not expose its move "
-                           "distribution (subclass bots.PolicyBot and implement blind_policy)")
-
-
 class _Evaluator:
-    def __init__(self, blind: Any, sighted: Any, game: Game, symmetry: bool = True) -> None:
+    def __init__(self, blind: BlindPolicy, sighted: SightedPolicy, game: Game, symmetry: bool = True) -> None:
         self.blind, self.sighted, self.game = blind, sighted, game
         self.placements = game.placements
         self.pi = np.zeros((N_POSITIONS, 9))
@@ -155,7 +140,7 @@ class _Evaluator:
         if found is None:
             found = (state, None)
             for g, perm in self.symmetries:  # a group: if an image is memoised, it is found here
-                image = self.blind.info_image(state, g)
+                image = cast(SymmetricBlindPolicy, self.blind).info_image(state, g)
                 if image in self.memo:
                     found = (image, perm)
                     break
@@ -200,9 +185,9 @@ class _Evaluator:
         for a in np.flatnonzero(moves):
             p = moves[a]
             result = RESULT[states, a]
-            out[result == ILLEGAL, _BI] += p
-            out[result == WINS, _BW] += p
-            out[result == DRAWS, _DR] += p
+            out[result == ILLEGAL, BLIND_ILLEGAL] += p
+            out[result == WINS, BLIND_WINS] += p
+            out[result == DRAWS, DRAW] += p
             live = np.flatnonzero(result == GOES_ON)
             if live.size:
                 out[live] += p * self.reply(state, int(a), CHILD[states[live], a])
@@ -214,9 +199,9 @@ class _Evaluator:
         result = RESULT[states]
         out = np.zeros((len(states), 5))
         played = pi > 0
-        out[:, _SI] = np.where(played & (result == ILLEGAL), pi, 0).sum(axis=1)
-        out[:, _DR] = np.where(played & (result == DRAWS), pi, 0).sum(axis=1)
-        out[:, _SW] = np.where(played & (result == WINS), pi, 0).sum(axis=1)
+        out[:, SIGHTED_ILLEGAL] = np.where(played & (result == ILLEGAL), pi, 0).sum(axis=1)
+        out[:, DRAW] = np.where(played & (result == DRAWS), pi, 0).sum(axis=1)
+        out[:, SIGHTED_WINS] = np.where(played & (result == WINS), pi, 0).sum(axis=1)
         rows, cols = np.nonzero(played & (result == GOES_ON))
         if rows.size:
             nxt, inverse = np.unique(CHILD[states][rows, cols], return_inverse=True)
@@ -240,7 +225,7 @@ class _Evaluator:
         return rows[0]
 
 
-def evaluate(blind: Any, sighted: Any, game: Game = Game(), symmetry: bool = True,
+def evaluate(blind: BlindPolicy, sighted: SightedPolicy, game: Game = Game(), symmetry: bool = True,
              layered: bool = True) -> Evaluation:
     """Exact outcome probabilities of ``blind`` against ``sighted`` (see :mod:`rbt_arena.policies`).
 
@@ -250,16 +235,14 @@ def evaluate(blind: Any, sighted: Any, game: Game = Game(), symmetry: bool = Tru
     that applies; ``layered=False`` walks its information states one by one instead (the
     reference, slower)."""
     game.require_classic("exact evaluation")
-    check_evaluable(blind, sighted)
-    for player, seat in ((blind, Seat.BLIND), (sighted, Seat.SIGHTED)):
-        if callable(getattr(player, "reset", None)):
-            player.reset(seat, Rng(0), game)
+    blind, sighted = as_blind_policy(blind), as_sighted_policy(sighted)
+    reset_for_engine(blind, Seat.BLIND, game)
+    reset_for_engine(sighted, Seat.SIGHTED, game)
     ev = _Evaluator(blind, sighted, game, symmetry)
     try:
         row, nodes = _run(ev, layered)
     except NotImplementedError:
-        raise NotEvaluable(f"bot {name_of(blind)!r} cannot be evaluated exactly: it does not expose its move "
-                           "distribution (subclass bots.PolicyBot and implement blind_policy)") from None
+        raise distribution_missing(blind) from None
     blind_wins, sighted_wins, draw, blind_illegal, sighted_illegal = (float(v) for v in row)
     return Evaluation(blind_wins, sighted_wins, draw, blind_illegal, sighted_illegal, nodes=nodes)
 
@@ -275,4 +258,4 @@ def _run(ev: _Evaluator, layered: bool) -> tuple[np.ndarray, int]:
     row = ev.run()
     return row, len(ev.memo)
 
-__all__ = ["COLUMNS", "Evaluation", "check_blind_evaluable", "check_evaluable", "evaluate"]
+__all__ = ["COLUMNS", "Evaluation", "evaluate"]

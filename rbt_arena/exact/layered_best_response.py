@@ -17,18 +17,17 @@ board the best response leads to stays inside the bot's belief (else
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 
 from rbt_arena.belief import layers
 from rbt_arena.belief.exact import initial
 from rbt_arena.exact.layered_evaluation import Router, node_moves
+from rbt_arena.exact.outcomes import BLIND_ILLEGAL, BLIND_WINS, DRAW, SIGHTED_ILLEGAL, SIGHTED_WINS
 from rbt_arena.fully_observable.opponents import policy_table
+from rbt_arena.policies import BeliefPolicy
 from rbt_arena.rules.game import Game
 from rbt_arena.rules.positions import CHILD, DRAWS, GOES_ON, ILLEGAL, O_MASK, RESULT, SYMMETRIES, WINS, X_MASK
 
-_BW, _SW, _DR, _BI, _SI = range(5)
 _IDENTITY = (SYMMETRIES[0],)
 
 
@@ -53,7 +52,7 @@ class _Turns:
 class LayeredBestResponse:
     """The blind bot's exact outcome against the sighted best response to it."""
 
-    def __init__(self, blind: Any, game: Game) -> None:
+    def __init__(self, blind: BeliefPolicy, game: Game) -> None:
         self.blind, self.game = blind, game
         self.pi = policy_table(blind.opponent_model)
         self.own_marks = X_MASK if game.blind_first else O_MASK
@@ -88,7 +87,7 @@ class LayeredBestResponse:
         w, owner = w[e, a], point[e]
         result = RESULT[point_board[owner], a]
         rows = np.zeros((n_points, 5))
-        for column, code in ((_BI, ILLEGAL), (_BW, WINS), (_DR, DRAWS)):
+        for column, code in ((BLIND_ILLEGAL, ILLEGAL), (BLIND_WINS, WINS), (DRAW, DRAWS)):
             rows[:, column] = np.bincount(owner, weights=np.where(result == code, w, 0.0), minlength=n_points)
         turn.point_rows = rows
         live = result == GOES_ON
@@ -202,11 +201,11 @@ class LayeredBestResponse:
         best_score, best = np.full(n_dp, -2.0), np.zeros((n_dp, 5))
         for c in range(9):
             row = np.zeros((n_dp, 5))
-            row[result[:, c] == WINS, _SW] = 1.0
-            row[result[:, c] == DRAWS, _DR] = 1.0
+            row[result[:, c] == WINS, SIGHTED_WINS] = 1.0
+            row[result[:, c] == DRAWS, DRAW] = 1.0
             going = turn.next_point[:, c] >= 0
             row[going] = following[turn.next_point[going, c]]
-            score = row[:, _SW] + row[:, _BI] - row[:, _BW] - row[:, _SI]
+            score = row[:, SIGHTED_WINS] + row[:, BLIND_ILLEGAL] - row[:, BLIND_WINS] - row[:, SIGHTED_ILLEGAL]
             better = (result[:, c] != ILLEGAL) & (score > best_score + 1e-12)
             best_score = np.where(better, score, best_score)
             best[better] = row[better]

@@ -22,14 +22,15 @@ and :func:`~rbt_arena.exact.evaluation.evaluate` walks the information states on
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
+from typing import TypeGuard
 
 import numpy as np
 
 from rbt_arena.belief import layers
 from rbt_arena.belief.exact import initial
+from rbt_arena.exact.outcomes import BLIND_ILLEGAL, BLIND_WINS, DRAW, SIGHTED_ILLEGAL, SIGHTED_WINS
 from rbt_arena.fully_observable.opponents import policy_table
-from rbt_arena.policies import TOLERANCE, check_distribution, name_of
+from rbt_arena.policies import TOLERANCE, BeliefPolicy, check_distribution, name_of
 from rbt_arena.rules.game import Game
 from rbt_arena.rules.positions import (
     ALLOWED,
@@ -48,14 +49,12 @@ from rbt_arena.rules.positions import (
     window_codes,
 )
 
-_BW, _SW, _DR, _BI, _SI = range(5)  # the columns of rbt_arena.exact.evaluation
-
 
 class NotLayered(Exception):
     """The layered path does not apply to this pair of bots (see the module's docstring)."""
 
 
-def applies(blind: Any) -> bool:
+def applies(blind: object) -> TypeGuard[BeliefPolicy]:
     """Whether ``blind`` exposes what the layered path needs."""
     return callable(getattr(blind, "belief_policy", None)) and isinstance(getattr(blind, "opponent_model", None), str)
 
@@ -114,7 +113,8 @@ class Router:
         return node_keys, entry // N_POSITIONS, (entry % N_POSITIONS).astype(np.int32), total
 
 
-def node_moves(blind: Any, beliefs: layers.Beliefs, node_keys: np.ndarray, own_marks: np.ndarray) -> np.ndarray:
+def node_moves(blind: BeliefPolicy, beliefs: layers.Beliefs, node_keys: np.ndarray,
+               own_marks: np.ndarray) -> np.ndarray:
     """The blind bot's move distribution at each node (``belief * 512 + seen``; the bot's own
     marks are those of any board of the belief, read from ``own_marks``), checked like every
     move distribution."""
@@ -135,9 +135,9 @@ def node_moves(blind: Any, beliefs: layers.Beliefs, node_keys: np.ndarray, own_m
     return moves
 
 
-def evaluate_layered(blind: Any, policy: Callable[[np.ndarray], np.ndarray], game: Game,
+def evaluate_layered(blind: BeliefPolicy, policy: Callable[[np.ndarray], np.ndarray], game: Game,
                      symmetries: tuple[tuple[int, ...], ...]) -> tuple[np.ndarray, int]:
-    """The outcome row (the columns of :data:`rbt_arena.exact.evaluation.COLUMNS`) of ``blind``
+    """The outcome row (the columns of :data:`rbt_arena.exact.outcomes.COLUMNS`) of ``blind``
     against the sighted policy ``policy(positions) -> rows`` in ``game``, and the number of
     nodes; ``symmetries`` (the identity first) are those under which the whole game is
     unchanged."""
@@ -172,17 +172,17 @@ def evaluate_layered(blind: Any, policy: Callable[[np.ndarray], np.ndarray], gam
         w = e_mass[:, None] * moves[e_node]
         e, a = np.nonzero(w > 0)
         result, w = RESULT[e_board[e], a], w[e, a]
-        totals[_BI] += w[result == ILLEGAL].sum()
-        totals[_BW] += w[result == WINS].sum()
-        totals[_DR] += w[result == DRAWS].sum()
+        totals[BLIND_ILLEGAL] += w[result == ILLEGAL].sum()
+        totals[BLIND_WINS] += w[result == WINS].sum()
+        totals[DRAW] += w[result == DRAWS].sum()
         live = result == GOES_ON
         e, a, w = e[live], a[live], w[live]
         after = CHILD[e_board[e], a]
         reply = policy(after) * w[:, None]
         reply_result = RESULT[after]
-        totals[_SI] += reply[(reply_result == ILLEGAL) & (reply > 0)].sum()
-        totals[_SW] += reply[(reply_result == WINS) & (reply > 0)].sum()
-        totals[_DR] += reply[(reply_result == DRAWS) & (reply > 0)].sum()
+        totals[SIGHTED_ILLEGAL] += reply[(reply_result == ILLEGAL) & (reply > 0)].sum()
+        totals[SIGHTED_WINS] += reply[(reply_result == WINS) & (reply > 0)].sum()
+        totals[DRAW] += reply[(reply_result == DRAWS) & (reply > 0)].sum()
         k, c = np.nonzero((reply_result == GOES_ON) & (reply > 0))
         if (pi[after[k], c] <= 0).any():
             raise NotLayered("the sighted bot made a move the opponent model rules out")

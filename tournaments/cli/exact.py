@@ -7,6 +7,7 @@ import json
 import time
 from typing import Any
 
+from rbt_arena.policies import as_blind_policy
 from tournaments.cli import args as types
 from tournaments.cli.args import Command, game_of, game_options
 from tournaments.cli.console import spinner, stderr, stdout
@@ -27,7 +28,7 @@ def _evaluate(args: argparse.Namespace) -> int:
 
     game = game_of(args)
     blind, sighted = load_for_seat(args.blind, "blind", game), load_for_seat(args.sighted, "sighted", game)
-    result = evaluate(blind, sighted, game)
+    result = evaluate(as_blind_policy(blind), sighted, game)
     if args.json:
         print(json.dumps(result.to_dict()))
         return 0
@@ -60,7 +61,7 @@ def _exploit(args: argparse.Namespace) -> int:
     game = game_of(args)
     start = time.perf_counter()
     blind = load_for_seat(args.blind, "blind", game)
-    response = best_response(blind, game)
+    response = best_response(as_blind_policy(blind), game)
     result = response.evaluation()
     seconds = time.perf_counter() - start
     if args.json:

@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from rbt_arena.errors import InvalidValue
+from rbt_arena.policies import as_blind_policy
 from rbt_arena.rules.game import Game, Seat
 from tournaments.running import runner
 from tournaments.running.players import Referee
@@ -143,7 +144,7 @@ def exact_difference(plan: PairPlan, game: Game) -> float | None:
     from rbt_arena.exact.evaluation import evaluate
 
     def value(blind: str, sighted: str) -> float:
-        return evaluate(bots.load(blind), bots.load(sighted), game).expected_return
+        return evaluate(as_blind_policy(bots.load(blind)), bots.load(sighted), game).expected_return
 
     try:
         diffs = []

@@ -17,6 +17,7 @@ from rich.table import Table
 
 import bots
 from rbt_arena.exact.evaluation import evaluate
+from rbt_arena.policies import as_blind_policy
 from rbt_arena.rules.game import Game, size_text
 from tournaments.reports.figures import belief_strip, pyplot
 from tournaments.statistics.stats import mean_ci
@@ -53,7 +54,7 @@ def _paper_text(r: dict[str, Any]) -> str:
 
 def exact_value(policy: str, game: Game) -> dict[str, float]:
     """The exact evaluation of ``policy`` against the sighted opponent (run in a worker)."""
-    return evaluate(bots.load(policy), bots.load(OPPONENT), game).to_dict()
+    return evaluate(as_blind_policy(bots.load(policy)), bots.load(OPPONENT), game).to_dict()
 
 
 def _solve(policy: str, game: Game) -> None:

@@ -31,6 +31,7 @@ from bots.play import play_game, play_games
 from rbt_arena.belief.exact import tracker
 from rbt_arena.belief.particles import total_variation
 from rbt_arena.exact.evaluation import evaluate
+from rbt_arena.policies import as_blind_policy
 from rbt_arena.rules.game import Game, size_text
 from rbt_arena.rules.streams import game_seed
 from tournaments.reports.figures import pyplot
@@ -91,7 +92,7 @@ def study_cell(window: tuple[int, int], n: int, episodes: int, seed: int) -> dic
     mean, half = mean_ci(returns)
     diff, diff_half = mean_ci([a - b for a, b in zip(returns, exact_returns)])
     return {"window": size_text(window), "n": n, "episodes": episodes, "return": mean, "return_ci95": half,
-            "exact_qmix": evaluate(bots.load("qmix"), bots.load("random"), game).expected_return,
+            "exact_qmix": evaluate(as_blind_policy(bots.load("qmix")), bots.load("random"), game).expected_return,
             "difference": diff, "difference_ci95": diff_half, "tv_mean": float(np.mean(watched.tv)),
             "tv_by_ply": [float(np.mean(by_ply[p])) for p in sorted(by_ply)],
             "disagree": float(np.mean(watched.disagree)), "regenerations_per_game": float(np.mean(regenerations)),

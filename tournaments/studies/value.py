@@ -32,8 +32,8 @@ from rbt_arena.equilibrium.solve import CFR_FITS, Equilibrium, equilibrium_for, 
 from rbt_arena.errors import NotEvaluable
 from rbt_arena.exact.best_response import best_response
 from rbt_arena.exact.evaluation import evaluate
+from rbt_arena.policies import BlindPolicy, as_blind_policy, reset_for_engine
 from rbt_arena.rules.game import Game, Seat
-from rbt_arena.rules.streams import Rng
 
 BLIND = ("random", "minimax", "qmix", "qmix:q=minimax", "maxbelief", "maxbelief:ties=sample",
          "optimal", "optimal:opponent_model=minimax", "optimal:opponent_model=epsilon:0.01")
@@ -95,14 +95,17 @@ class Bracket:
 
 def blind_row(spec: str, game: Game) -> BlindRow:
     """One blind bot's exact values (its best response is computed here)."""
-    random, minimax = (evaluate(bots.load(spec), bots.load(s), game).expected_return for s in ("random", "minimax"))
-    return BlindRow(spec, random, minimax, best_response(bots.load(spec), game).evaluation().expected_return)
+    def blind() -> BlindPolicy:
+        return as_blind_policy(bots.load(spec))
+
+    random, minimax = (evaluate(blind(), bots.load(s), game).expected_return for s in ("random", "minimax"))
+    return BlindRow(spec, random, minimax, best_response(blind(), game).evaluation().expected_return)
 
 
 def sighted_row(spec: str, game: Game) -> SightedRow:
     """The blind seat's optimal value against one sighted bot."""
     sighted = bots.load(spec)
-    sighted.reset(Seat.SIGHTED, Rng(0), game)
+    reset_for_engine(sighted, Seat.SIGHTED, game)
     return SightedRow(spec, solver_for(game, model_for(sighted, game)).value())
 
 
