@@ -13,11 +13,12 @@ import importlib
 import importlib.util
 import inspect
 import sys
-from functools import cache, lru_cache
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
 from bots.base import Bot
+from rbt_arena import memo
 from rbt_arena.errors import RBTError
 
 BUILTIN: dict[str, str] = {
@@ -266,7 +267,7 @@ def split_specs(text: str) -> list[str]:
     return specs
 
 
-@cache
+@memo.function("bot specs")
 def _resolve_spec(spec: str) -> tuple[type, tuple[tuple[str, Any], ...]]:
     """The class and converted parameters of a spec (cached: tournaments load bots per game)."""
     name, param_text = _split(spec)

@@ -26,6 +26,7 @@ from typing import Any
 
 from bots.base import Bot, PolicyBot
 from bots.isolation.faults import BotCrashed, BotFailed, MoveTimeout
+from rbt_arena import memo
 from rbt_arena.policies import checked_cdf
 from rbt_arena.rules.game import BLIND, SIGHTED, Game, Outcome, Reason, Seat, State
 from rbt_arena.rules.streams import Rng, belows, bot_key, bot_keys, chance_keys, uniforms
@@ -115,7 +116,7 @@ def call_with_timeout(fn: Callable[..., Any], timeout: float | None, interrupt: 
     return result
 
 
-_ENVS: dict[Game, Any] = {}
+_ENVS: dict[Game, Any] = memo.table("runner envs")
 
 
 def _env(game: Game) -> Any:

@@ -24,7 +24,7 @@ PACKAGES = ("rbt_arena", "bots", "tournaments")
 # package's list; a package may import from the packages before it.
 LAYERS: dict[str, list[tuple[str, ...]]] = {
     "rbt_arena": [
-        ("rbt_arena.errors",),
+        ("rbt_arena.errors", "rbt_arena.memo"),
         ("rbt_arena.cache", "rbt_arena.rules"),
         ("rbt_arena.policies",),
         ("rbt_arena.fully_observable", "rbt_arena.envs"),

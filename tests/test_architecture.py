@@ -156,3 +156,52 @@ def test_no_file_points_outside_the_repository():
     found = [str(p.relative_to(ROOT)) for p in _tracked(".py", ".md", ".toml", ".yaml", ".txt", ".json", "run")
              if outside.search(p.read_text(errors="replace"))]
     assert found == []
+
+
+# --- the process's memos -----------------------------------------------------------------
+
+NOT_MEMOS = {
+    "tournaments.running.runner._PARENT_ENDS": "the pipes to live workers: state, not a memo",
+    "rbt_arena.memo._CLEARERS": "the registry of memos itself",
+}
+
+
+def test_every_module_level_container_that_grows_is_a_registered_memo():
+    """A module-level dict or set that starts empty only grows: it must be made by rbt_arena.memo,
+    so that memo.clear() forgets it."""
+    found = []
+    for module in _our_modules():
+        for node in ast.parse(inspect.getsource(module)).body:
+            value = node.value if isinstance(node, (ast.Assign, ast.AnnAssign)) else None
+            target = node.targets[0] if isinstance(node, ast.Assign) else getattr(node, "target", None)
+            empty = (isinstance(value, ast.Dict) and not value.keys) or (
+                isinstance(value, ast.Call) and isinstance(value.func, ast.Name) and value.func.id in ("dict", "set")
+                and not value.args)
+            if empty and isinstance(target, ast.Name) and f"{module.__name__}.{target.id}" not in NOT_MEMOS:
+                found.append(f"{module.__name__}.{target.id}")
+    assert found == []
+
+
+def test_clearing_the_memos_forgets_everything_and_changes_no_result(tmp_path, monkeypatch):
+    import bots
+    from rbt_arena import memo
+    from rbt_arena.exact.evaluation import evaluate
+    from rbt_arena.fully_observable.qvalues import q_table
+    from rbt_arena.rules.game import Game
+
+    monkeypatch.setenv("RBT_CACHE_DIR", str(tmp_path))
+    game = Game(window=(3, 2))
+
+    def results() -> tuple:
+        exact = evaluate(bots.load("qmix:opponent_model=bot:minimax"), bots.load("random"), game).expected_return
+        played = [r.moves for r in bots.play_games(bots.load("optimal"), bots.load("minimax"), game, range(20))]
+        return exact, played
+
+    before = results()
+    assert q_table.cache_info().currsize > 0
+    memo.clear()
+    assert q_table.cache_info().currsize == 0
+    from bots.builtin import belief_bots, optimal
+    assert not belief_bots._DECISIONS and not optimal._SOLVERS and not belief_bots._MODELS
+    assert results() == before
+    assert {"belief trackers", "optimal solvers", "worker bots", "opponent models"} <= set(memo.names())

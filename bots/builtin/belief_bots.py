@@ -8,6 +8,7 @@ import numpy as np
 
 from bots.base import Bot, PolicyBot, allowed_cells, known_image, next_known, uniform_over
 from bots.loading import load
+from rbt_arena import memo
 from rbt_arena.belief.exact import History, tracker
 from rbt_arena.belief.layers import Beliefs
 from rbt_arena.belief.particles import ParticleFilter
@@ -23,7 +24,8 @@ from rbt_arena.fully_observable.qvalues import (
 from rbt_arena.policies import reset_for_engine
 from rbt_arena.rules.game import Game, Seat
 
-_DECISIONS: dict[tuple, np.ndarray] = {}  # (bot key, information state) -> move distribution
+# (bot key, information state) -> move distribution
+_DECISIONS: dict[tuple, np.ndarray] = memo.table("belief bot decisions")
 
 
 def _belief_kind(text: str) -> tuple[str, int | None]:
@@ -45,7 +47,8 @@ def _belief_kind(text: str) -> tuple[str, int | None]:
     raise ValueError(f"unknown belief {text!r}; choose exact or particles[:n=N]")
 
 
-_MODELS: dict[tuple[str, Game], str] = {}  # (sighted spec, game) -> registered model name
+# (sighted spec, game) -> registered model name
+_MODELS: dict[tuple[str, Game], str] = memo.table("bot opponent models")
 
 
 def model_bot(name: str) -> Any:

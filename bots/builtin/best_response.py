@@ -19,6 +19,7 @@ import numpy as np
 
 from bots.base import Bot, board_of, position, sample
 from bots.loading import load
+from rbt_arena import memo
 from rbt_arena.errors import NotEvaluable
 from rbt_arena.exact.best_response import Dist, SightedBestResponse, best_response
 from rbt_arena.fully_observable.opponents import policy_table
@@ -26,7 +27,7 @@ from rbt_arena.policies import as_blind_policy
 from rbt_arena.rules.game import Game, Seat
 from rbt_arena.rules.positions import CHILD, changed_cell
 
-_RESPONSES: dict[tuple[str, Game], SightedBestResponse] = {}
+_RESPONSES: dict[tuple[str, Game], SightedBestResponse] = memo.table("best responses")
 
 
 def blind_policy_bot(spec: str) -> Bot:

@@ -14,13 +14,14 @@ import numpy as np
 
 from bots.base import uniform_over
 from bots.builtin.belief_bots import BeliefBot
+from rbt_arena import memo
 from rbt_arena.belief.exact import tracker
 from rbt_arena.belief.layers import Beliefs
 from rbt_arena.exact.belief_mdp import Solver
 from rbt_arena.fully_observable.qvalues import maximisers, uniform_over_maximisers
 from rbt_arena.rules.game import Game, Seat
 
-_SOLVERS: dict[tuple, Solver] = {}
+_SOLVERS: dict[tuple, Solver] = memo.table("optimal solvers")
 
 
 def solver_for(game: Game, opponent_model: str, on_node=None) -> Solver:

@@ -21,6 +21,7 @@ from functools import cache, cached_property
 
 import numpy as np
 
+from rbt_arena import memo
 from rbt_arena.errors import ImpossibleObservation, InvalidValue
 from rbt_arena.fully_observable.opponents import canonical, policy_table
 from rbt_arena.rules.game import MARKS
@@ -148,7 +149,7 @@ class _Moves:
         return found
 
 
-@cache
+@memo.function("belief transitions")
 def _moves(opponent_model: str) -> _Moves:
     return _Moves(opponent_model)
 
@@ -384,7 +385,7 @@ class Tracker:
         return self.beliefs[self.node(history)]
 
 
-_TRACKERS: dict[tuple[str, bool], Tracker] = {}
+_TRACKERS: dict[tuple[str, bool], Tracker] = memo.table("belief trackers")
 
 
 def tracker(opponent_model: str, blind_first: bool) -> Tracker:

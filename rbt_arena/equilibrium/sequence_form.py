@@ -29,6 +29,7 @@ from functools import cache, cached_property
 
 import numpy as np
 
+from rbt_arena import memo
 from rbt_arena.errors import NotEvaluable
 from rbt_arena.rules.game import Game, Seat
 from rbt_arena.rules.positions import (
@@ -164,7 +165,7 @@ def _find(keys: np.ndarray, key: int) -> int:
     return at if at < len(keys) and keys[at] == key else -1
 
 
-@cache  # the bots' checks and rbt value ask for it often; 0.2-1 s a game
+@memo.function("game tree sizes")  # the bots' checks and rbt value ask for it often; 0.2-1 s a game
 def size(game: Game) -> tuple[int, int, int]:
     """``(terminal histories, blind decision nodes, sighted decision nodes)`` of ``game``'s tree,
     counted without building it (a memoised recursion on the position and the cells the blind seat
@@ -214,7 +215,7 @@ def size(game: Game) -> tuple[int, int, int]:
         sys.setrecursionlimit(limit)
 
 
-@cache  # the equilibrium bot asks at every window
+@memo.function("placement groups")  # the equilibrium bot asks at every window
 def _groups(game: Game) -> tuple[list[tuple[int, ...]], np.ndarray, np.ndarray]:
     """The distinct placements' cells, each one's cell mask and its chance probability."""
     cells: list[tuple[int, ...]] = []

@@ -26,10 +26,10 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from functools import cache
 
 import numpy as np
 
+from rbt_arena import memo
 from rbt_arena.equilibrium.plans import behaviour, best_response_value, constraints, realization
 from rbt_arena.equilibrium.sequence_form import MAX_LEAVES, GameTree, size
 from rbt_arena.errors import NotEvaluable
@@ -68,7 +68,7 @@ class Equilibrium:
         return self.upper - self.lower
 
 
-@cache
+@memo.function("equilibrium fits")
 def unfit(game: Game, cfr: bool = False) -> str | None:
     """Why ``game``'s tree is too large for the LP (for CFR+ if ``cfr``); None if it fits."""
     game.require_classic("the equilibrium solver")
@@ -78,7 +78,7 @@ def unfit(game: Game, cfr: bool = False) -> str | None:
     return f"its game tree has {leaves:,} terminal histories, over the {limit:,} {'CFR+' if cfr else 'the LP'} holds"
 
 
-_SOLVED: dict[Game, Equilibrium] = {}
+_SOLVED: dict[Game, Equilibrium] = memo.table("equilibria")
 _CACHE_META = "equilibrium v2"
 
 

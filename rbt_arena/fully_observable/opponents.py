@@ -13,10 +13,10 @@ Any sighted policy becomes a model too: :func:`register` takes its table (see
 from __future__ import annotations
 
 from collections.abc import Callable
-from functools import cache
 
 import numpy as np
 
+from rbt_arena import memo
 from rbt_arena.errors import InvalidValue
 from rbt_arena.fully_observable import minimax
 from rbt_arena.policies import check_distribution
@@ -36,7 +36,7 @@ from rbt_arena.rules.positions import (
 )
 
 MODELS = ("uniform", "minimax", "epsilon:<e>")
-_REGISTERED: dict[str, np.ndarray] = {}  # table:<digest> -> table
+_REGISTERED: dict[str, np.ndarray] = memo.table("opponent models")  # table:<digest> -> table
 
 
 def canonical(name: str) -> str:
@@ -56,7 +56,7 @@ def canonical(name: str) -> str:
     )
 
 
-@cache
+@memo.function("opponent model tables")
 def policy_table(name: str) -> np.ndarray:
     """``table[i, c]``: probability that the mover of position ``i`` plays ``c`` (rows of finished
     positions are zero). Read-only."""

@@ -13,10 +13,10 @@ mover playing the blind role, so one table serves both move orders.
 from __future__ import annotations
 
 import math
-from functools import cache
 
 import numpy as np
 
+from rbt_arena import memo
 from rbt_arena.errors import InvalidValue
 from rbt_arena.fully_observable.opponents import canonical, policy_table
 from rbt_arena.rules.positions import CHILD, DEPTH, GOES_ON, ILLEGAL, N_POSITIONS, ONGOING, OUTCOME, RESULT
@@ -30,7 +30,7 @@ def check_q(q: str) -> str:
     return q
 
 
-@cache
+@memo.function("Q tables")
 def q_table(opponent_model: str = "uniform", q: str = "expectimax") -> np.ndarray:
     """``Q[i, a]`` for the mover of position ``i`` (read-only; rows of finished positions are 0).
 

@@ -40,6 +40,7 @@ from bots.play import (
     play_game,
     play_games,
 )
+from rbt_arena import memo
 from rbt_arena.rules.game import Game, Outcome, Seat
 from tournaments.running.players import Players, Referee
 from tournaments.running.schedule import Games, GameTask
@@ -110,7 +111,14 @@ def play_chunk(chunk: Sequence[GameTask], game: Game, referee: Referee, store: s
         return store_rows(store, rows)
 
 
-_CONNECTIONS: dict[tuple[int, str], Any] = {}
+def _close_own(found: dict) -> None:
+    """Close what this process opened (keys start with its pid); what a fork inherited is only dropped."""
+    for (pid, *_), item in found.items():
+        if pid == os.getpid():
+            item.close()
+
+
+_CONNECTIONS: dict[tuple[int, str], Any] = memo.table("store connections", _close_own)
 
 
 def store_rows(path: str | None, rows: list[dict[str, Any]]) -> list[Any]:
@@ -125,8 +133,8 @@ def store_rows(path: str | None, rows: list[dict[str, Any]]) -> list[Any]:
     return [(r["blind"], r["sighted"], r["game_index"]) for r in rows]
 
 
-_PLAYERS: dict[tuple[int, Referee], Players] = {}
-_READY: set[tuple[int, str, str, Game]] = set()
+_PLAYERS: dict[tuple[int, Referee], Players] = memo.table("worker bots", _close_own)
+_READY: dict[tuple[int, str, str, Game], bool] = memo.table("worker bots prepared")
 
 
 def players(referee: Referee) -> Players:
@@ -143,7 +151,7 @@ def _player(spec: str, seat: str, game: Game, referee: Referee) -> Any:
     key = (os.getpid(), spec, seat, game)
     if key not in _READY:
         made.prepared(spec, seat, game)
-        _READY.add(key)
+        _READY[key] = True
     return made.get(spec, seat)
 
 
