@@ -18,7 +18,7 @@ from rbt_arena.envs.registry import register_envs
 from rbt_arena.errors import RBTError
 from rbt_arena.rules.game import AGENTS, SEATS, Game, Outcome, Reason, Seat, State
 
-__version__ = "0.2.0"
+__version__ = "0.3.0.dev0"
 __all__ = ["AGENTS", "SEATS", "Game", "Outcome", "RBTError", "Reason", "Seat", "State", "env", "raw_env",
            "register_envs"]
 

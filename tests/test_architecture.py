@@ -152,10 +152,17 @@ def test_every_module_and_file_a_document_names_exists(doc):
 
 def test_no_file_points_outside_the_repository():
     # The patterns in pieces, so that this file does not match them itself.
-    outside = re.compile("|".join([r"\.\./" + "shared", "/" + "work/", r"\.\./" + "paper"]))
+    spec = "SP" + "EC"
+    outside = re.compile("|".join([r"\.\./" + "shared", "/" + "work/", r"\.\./" + "paper", rf"\b{spec}\b"]))
     found = [str(p.relative_to(ROOT)) for p in _tracked(".py", ".md", ".toml", ".yaml", ".txt", ".json", "run")
              if outside.search(p.read_text(errors="replace"))]
     assert found == []
+
+
+def test_every_relative_link_in_the_docs_exists():
+    for doc in _tracked(".md"):
+        for target in re.findall(r"\]\(([^)#:]+)\)", doc.read_text()):
+            assert (doc.parent / target).exists(), f"{doc.name} links to a missing {target}"
 
 
 # --- the process's memos -----------------------------------------------------------------
@@ -205,3 +212,12 @@ def test_clearing_the_memos_forgets_everything_and_changes_no_result(tmp_path, m
     assert not belief_bots._DECISIONS and not optimal._SOLVERS and not belief_bots._MODELS
     assert results() == before
     assert {"belief trackers", "optimal solvers", "worker bots", "opponent models"} <= set(memo.names())
+
+
+def test_the_version_is_written_in_one_place():
+    import importlib.metadata
+
+    assert importlib.metadata.version("rbt-arena") == rbt_arena.__version__
+    assert "version =" not in (ROOT / "pyproject.toml").read_text().split("[tool.setuptools.dynamic]")[0]
+    out = subprocess.run([sys.executable, "-m", "tournaments.cli", "--version"], capture_output=True, text=True)
+    assert out.stdout.strip() == f"rbt-arena {rbt_arena.__version__}"

@@ -14,6 +14,7 @@ import threading
 from collections.abc import Sequence
 
 from bots.play import note_ctrl_c
+from rbt_arena import __version__
 from rbt_arena.errors import RBTError
 from tournaments.cli import args as _args
 from tournaments.cli import exact, play, recorded, studies
@@ -28,6 +29,7 @@ COMMANDS: dict[str, _args.Command] = {
 
 def build_parser() -> argparse.ArgumentParser:
     parser = _args.Parser(prog="rbt", description="Reconnaissance Blind TicTacToe arena.")
+    parser.add_argument("--version", action="version", version=f"rbt-arena {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_args.Parser)
     for name, (summary, add, _) in COMMANDS.items():
         add(sub.add_parser(name, help=summary, description=summary))
