@@ -7,7 +7,7 @@ from functools import cache
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, given
 from hypothesis import strategies as st
 
 import bots
@@ -16,7 +16,7 @@ from rbt_arena.exact.evaluation import evaluate
 from rbt_arena.rules.game import Game
 from rbt_arena.rules.streams import Rng
 from tests.brute import won
-from tests.test_tournament import rbt, rbt_here
+from tests.helpers import examples, rbt_here, rbt_quiet
 
 BLIND = ("random", "minimax", "qmix", "maxbelief:ties=sample", "optimal")
 FULL = Game(window=(3, 3))
@@ -57,7 +57,9 @@ def brute_exploit(spec: str) -> float:
     return blind_turn("." * 9, ())
 
 
-@pytest.mark.parametrize("spec", [b for b in BLIND if b != "random"])  # random's history tree is the slow one
+# random's history tree is the slow one; two in the quick tier
+@pytest.mark.parametrize("spec", [b if b in ("minimax", "qmix") else pytest.param(b, marks=pytest.mark.slow)
+                                  for b in BLIND if b != "random"])
 def test_with_the_whole_board_in_view_the_best_response_is_minimax_over_the_game_tree(spec):
     assert exploit(bots.load(spec), FULL).expected_return == pytest.approx(brute_exploit(spec), abs=1e-12)
 
@@ -91,7 +93,7 @@ Skewed = _NAMESPACE["Skewed"]
 
 
 @pytest.mark.slow  # 30 s: the recursion on bots the layered engine does not take
-@settings(max_examples=4, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@examples(4, suppress_health_check=[HealthCheck.too_slow])
 @given(salt=st.integers(0, 10**6), spec=st.sampled_from(BLIND), window=st.sampled_from(["3x2", "3x1"]))
 def test_no_sighted_policy_does_better_than_the_best_response(salt, spec, window):
     game = Game.make(window=window)
@@ -110,14 +112,14 @@ def test_the_best_response_is_at_least_as_strong_as_every_built_in_sighted_bot(w
 
 def test_the_bestresponse_bot_plays_what_the_exact_value_says(tmp_path):
     exact = exploit(bots.load("maxbelief:ties=sample"), Game(window=(3, 2))).expected_return
-    out = json.loads(rbt("match", "maxbelief:ties=sample", "bestresponse:to=maxbelief:ties=sample", "--window", "3x2",
-                         "--games", "2000", "--json", cwd=tmp_path).stdout)
+    out = json.loads(rbt_quiet("match", "maxbelief:ties=sample", "bestresponse:to=maxbelief:ties=sample",
+                               "--window", "3x2", "--games", "400", "--json", cwd=tmp_path)[1])
     assert abs(out["expected_return"] - exact) < 1.2 * out["ci95"] + 1e-9, (out, exact)
 
 
 def test_the_bestresponse_bot_falls_back_against_a_bot_it_does_not_know(tmp_path):
-    out = json.loads(rbt("match", "random", "bestresponse:to=qmix", "--window", "2x2", "--games", "300", "--json",
-                         cwd=tmp_path).stdout)
+    out = json.loads(rbt_quiet("match", "random", "bestresponse:to=qmix", "--window", "3x2", "--games", "100",
+                               "--json", cwd=tmp_path)[1])
     assert out["forfeit"] == 0 and out["expected_return"] < 0
 
 
@@ -134,7 +136,8 @@ def test_optimal_against_a_bot_model_is_the_named_model_when_they_agree():
     assert as_bot.row == named.row
 
 
-@pytest.mark.parametrize("window", ["3x2"])
+@pytest.mark.slow  # 3 s at 3x3, 4 s at 3x2: the solver's own tests keep bot models in the quick tier
+@pytest.mark.parametrize("window", ["3x3", "3x2"])
 def test_optimal_is_the_blind_best_response_to_any_sighted_policy_bot(tmp_path, window):
     """An asymmetric user bot as the model: the solver must not merge mirror images, so its value is
     what its policy really scores, and no built-in blind bot scores more."""

@@ -142,7 +142,8 @@ PATH = re.compile(r"(?<![\w/.-])((?:rbt_arena|bots|tournaments|docs|benchmarks|t
 NOT_MODULES = {"rbt_arena.bots"}  # the entry-point group of plugin bots
 
 
-@pytest.mark.parametrize("doc", _tracked(".md"), ids=lambda p: str(p.relative_to(ROOT)))
+@pytest.mark.parametrize("doc", [p for p in _tracked(".md") if p.name != "CHANGELOG.md"],  # it names old paths
+                         ids=lambda p: str(p.relative_to(ROOT)))
 def test_every_module_and_file_a_document_names_exists(doc):
     text = doc.read_text()
     missing = [name for name in NAMED.findall(text) if name not in NOT_MODULES and not _resolves(name, [])]
@@ -194,13 +195,15 @@ def test_clearing_the_memos_forgets_everything_and_changes_no_result(tmp_path, m
     from rbt_arena import memo
     from rbt_arena.exact.evaluation import evaluate
     from rbt_arena.fully_observable.qvalues import q_table
+    from rbt_arena.policies import as_blind_policy
     from rbt_arena.rules.game import Game
 
     monkeypatch.setenv("RBT_CACHE_DIR", str(tmp_path))
-    game = Game(window=(3, 2))
+    game = Game(window=(3, 3))
 
     def results() -> tuple:
-        exact = evaluate(bots.load("qmix:opponent_model=bot:minimax"), bots.load("random"), game).expected_return
+        blind = as_blind_policy(bots.load("qmix:opponent_model=bot:minimax"))
+        exact = evaluate(blind, bots.load("random"), game).expected_return
         played = [r.moves for r in bots.play_games(bots.load("optimal"), bots.load("minimax"), game, range(20))]
         return exact, played
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 
 import bots
@@ -26,6 +26,7 @@ from rbt_arena.rules.positions import (
 )
 from rbt_arena.rules.streams import Rng
 from tests.brute import brute_q as _brute_q
+from tests.helpers import examples
 
 
 def test_there_are_5478_positions():
@@ -102,7 +103,7 @@ def test_minimax_q_is_adversarial_and_never_above_expectimax():
 MODELS = ["uniform", "minimax", "epsilon:0.3"]
 
 
-@settings(max_examples=300, deadline=None)
+@examples(300)
 @given(
     model=st.sampled_from(MODELS),
     window=st.sampled_from(["1x1", "2x1", "2x2", "3x1", "3x2"]),
@@ -154,7 +155,7 @@ def _advance_by_arrays(belief, action, model):
     return states, np.bincount(inverse, weights=weights[live])
 
 
-@settings(max_examples=60, deadline=None)
+@examples(60)
 @given(
     model=st.sampled_from(MODELS),
     window=st.sampled_from([(1, 1), (2, 1), (2, 2), (3, 1), (3, 2)]),

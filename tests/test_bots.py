@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 
 import bots
@@ -21,6 +21,7 @@ from rbt_arena.fully_observable.qvalues import maximisers, q_table
 from rbt_arena.rules.game import Game, geometry, parse_size
 from rbt_arena.rules.positions import INDEX, board_from_text
 from rbt_arena.rules.streams import Rng, bot_key
+from tests.helpers import examples
 from tournaments.running.schedule import game_seed
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -66,7 +67,7 @@ def test_every_bot_plays_1000_games_in_each_seat(spec, tmp_path):
             assert rec.error is None
 
 
-@settings(max_examples=400, deadline=None)
+@examples(400)
 @given(seed=st.integers(0, 2**40), window=st.sampled_from(["0x0", "1x1", "2x2", "3x3"]), blind_first=st.booleans())
 def test_minimax_never_loses_tic_tac_toe(seed, window, blind_first):
     game = Game(parse_size(window), False, blind_first)
@@ -252,12 +253,12 @@ class Picky(bots.builtin.simple.KnownBoardBot):
 def test_play_games_forfeits_as_play_game_does(fault, seat):
     picky, other = Picky(fault), bots.load("random")
     pair = (picky, other) if seat == "blind" else (other, picky)
-    seeds = list(range(12 if fault == "sleep" else 200))
-    fast = play_games(*pair, Game((2, 2)), seeds, move_timeout=0.1)
-    slow = [play_game(*pair, Game((2, 2)), s, move_timeout=0.1) for s in seeds]
+    seeds = list(range(8 if fault == "sleep" else 200))
+    fast = play_games(*pair, Game((2, 2)), seeds, move_timeout=0.05)
+    slow = [play_game(*pair, Game((2, 2)), s, move_timeout=0.05) for s in seeds]
     assert same_records(fast, slow)
     assert any(r.reason == "forfeit" for r in fast) and any(r.reason != "forfeit" for r in fast)
-    text = "ValueError: no idea" if fault == "raise" else "time limit of 0.1 s"
+    text = "ValueError: no idea" if fault == "raise" else "time limit of 0.05 s"
     assert all(text in r.error and r.winner != seat for r in fast if r.reason == "forfeit")
 
 

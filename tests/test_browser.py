@@ -7,7 +7,7 @@ import shutil
 
 import pytest
 
-from tests.test_tournament import rbt
+from tests.helpers import rbt
 from tournaments.reports.replay import plies
 from tournaments.storage.history import read
 

@@ -25,10 +25,17 @@ def _with_examples() -> list[str]:
     return [n for n in names if any(t.examples for t in finder.find(importlib.import_module(n)))]
 
 
-@pytest.mark.parametrize("name", _with_examples())
+HEAVY = {
+    "rbt_arena.equilibrium.solve": "solves the sequence-form LP of the 3x3 window (4-5 s)",
+    "tournaments.studies.value": "brackets the 3x3 window's value, the LP included (4 s)",
+}
+"""Modules whose examples run in the slow tier only, and why (the rest run in both tiers)."""
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.slow) if n in HEAVY else n
+                                  for n in _with_examples()])
 def test_docstring_examples(name, tmp_path, monkeypatch):
-    monkeypatch.chdir(tmp_path)  # examples that write files write them here
-    monkeypatch.setenv("RBT_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.chdir(tmp_path)  # examples that write files write them here (solved tables: the run's cache)
     result = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS)
     assert result.failed == 0
 

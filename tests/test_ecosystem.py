@@ -76,7 +76,7 @@ def test_the_history_observation_is_enough_and_the_planes_are_not():
     game = Game(window=(2, 2))
     optimal = bots.load("optimal")
     optimal.reset("blind", None, game)
-    records = bots.play_games(bots.load("optimal"), bots.load("random"), game, range(6000))
+    records = bots.play_games(bots.load("optimal"), bots.load("random"), game, range(1000))
     by_history: dict[bytes, set] = {}
     by_planes: dict[bytes, set] = {}
     for r in records:

@@ -7,7 +7,7 @@ import pickle
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 from pettingzoo.test import api_test, render_test, seed_test
 
@@ -15,6 +15,7 @@ import rbt_arena
 from rbt_arena.envs.aec import BLIND_AGENT as BLIND
 from rbt_arena.envs.aec import SIGHTED_AGENT as SIGHTED
 from rbt_arena.rules.game import Outcome
+from tests.helpers import examples
 
 PAPER_WINDOWS = ["1x1", "2x1", "2x2", "3x1", "3x2"]
 CONFIGS = [
@@ -152,7 +153,7 @@ game_cfg = st.fixed_dictionaries(
 
 
 @pytest.mark.slow
-@settings(max_examples=1500, deadline=None)
+@examples(1500)
 @given(cfg=game_cfg, seed=st.integers(0, 2**32 - 1), moves=st.lists(st.integers(0, 8), min_size=18, max_size=18))
 def test_random_games_keep_the_invariants(cfg, seed, moves):
     env = rbt_arena.env(**cfg)
@@ -207,7 +208,7 @@ def _blind_view(cfg, seed, sighted_moves, blind_moves):
 
 
 @pytest.mark.slow
-@settings(max_examples=800, deadline=None)
+@examples(800)
 @given(
     cfg=game_cfg,
     seed=st.integers(0, 2**32 - 1),

@@ -7,7 +7,7 @@ import json
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 
 import bots
@@ -22,10 +22,11 @@ from rbt_arena.exact.evaluation import evaluate
 from rbt_arena.fully_observable.opponents import policy_table
 from rbt_arena.policies import as_blind_policy
 from rbt_arena.rules.game import Game
-from tests.test_tournament import rbt, rbt_here
-from tournaments.studies.value import bracket
+from tests.helpers import examples, rbt_here, rbt_quiet
+from tournaments.studies.value import Bracket, bracket, tightened
 
 pytest.importorskip("scipy")
+pytestmark = pytest.mark.xdist_group("equilibrium")  # one worker: the 3x3 LP is solved once per run
 
 GAMES = [Game((3, 3)), Game((3, 3), blind_first=False), Game((0, 0))]
 
@@ -74,7 +75,8 @@ def _check_best_responses(game: Game) -> None:
         assert best_response_value(tree, sighted_plan=plan) == pytest.approx(optimal, abs=1e-9), model
 
 
-@pytest.mark.parametrize("game", GAMES, ids=["3x3", "3x3 sighted first", "0x0"])
+@pytest.mark.parametrize("game", [GAMES[0], *(pytest.param(g, marks=pytest.mark.slow) for g in GAMES[1:])],
+                         ids=["3x3", "3x3 sighted first", "0x0"])
 def test_best_responses_in_the_tree_agree_with_the_other_engines(game):
     _check_best_responses(game)
 
@@ -124,6 +126,7 @@ def test_the_value_of_the_blind_seat_that_sees_nothing():
     assert exploit(bots.load("equilibrium"), game).expected_return == pytest.approx(eq.lower, abs=1e-9)
 
 
+@pytest.mark.slow  # 3 s: nine best responses beside the LP; the quick tier checks the note and the LP
 def test_rbt_value_reports_the_equilibrium_where_the_tree_fits(tmp_path, monkeypatch, capsys):
     code, out, _ = rbt_here("value", "--window", "3x3", "--json", cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
     data = json.loads(out)
@@ -134,11 +137,12 @@ def test_rbt_value_reports_the_equilibrium_where_the_tree_fits(tmp_path, monkeyp
 
 
 def test_where_the_tree_does_not_fit_the_bracket_says_why():
-    b = bracket(Game((2, 2)), blind=("minimax",), sighted=("minimax",))
-    assert b.equilibrium is None
+    bots_only = Bracket("", -1.0, 1.0, "best response to minimax", "optimal against minimax")
+    b = tightened(bots_only, Game((2, 2)))
+    assert b.equilibrium is None and (b.lower, b.upper) == (-1.0, 1.0)
     assert b.equilibrium_note == ("no equilibrium: its game tree has 350,804,992 terminal histories, over the "
                                   "35,000,000 CFR+ holds")
-    b = bracket(Game((3, 1), blind_first=False), blind=("minimax",), sighted=("minimax",))
+    b = tightened(bots_only, Game((3, 1), blind_first=False))
     assert b.equilibrium_note == ("no equilibrium: its game tree has 31,241,826 terminal histories, over the "
                                   "5,000,000 the LP holds; --cfr SECONDS runs CFR+ on it (up to 35,000,000)")
 
@@ -178,13 +182,15 @@ def test_equilibrium_bots_play_each_other_and_the_sighted_one_tracks_the_moves()
 
 
 def test_the_equilibrium_bot_refuses_a_game_too_large_in_one_line(tmp_path):
-    proc = rbt("match", "equilibrium", "random", "--window", "2x2", "--games", "1", cwd=tmp_path, check=False)
-    assert proc.returncode == 2
-    assert proc.stderr.strip().splitlines() == [
+    code, _, err = rbt_quiet("match", "equilibrium", "random", "--window", "2x2", "--games", "1", cwd=tmp_path,
+                             check=False)
+    assert code == 2
+    assert err.strip().splitlines() == [
         "rbt match: error: the equilibrium bot cannot play window 2x2: its game tree has 350,804,992 terminal "
-        "histories, over the 35,000,000 CFR+ holds"], proc.stderr
+        "histories, over the 35,000,000 CFR+ holds"], err
 
 
+@pytest.mark.slow  # 4 s; the quick tier runs CFR+ on the 3x3 window (rbt_arena.equilibrium.cfr's example)
 def test_cfr_plus_brackets_the_lp_value_and_certifies_its_gap():
     """CFR+ on the 0x0 window (the blind seat sees nothing, V = -97/113 by the LP): its average
     strategies' certified bounds hold the LP's value, and it stops once they are 0.01 apart."""
@@ -240,7 +246,7 @@ def test_the_equilibrium_bot_plays_cfr_plus_where_the_lp_does_not_fit(monkeypatc
         module.unfit.cache_clear()
 
 
-@settings(max_examples=8, deadline=None)
+@examples(8)
 @given(seed=st.integers(0, 2**32 - 1), sighted_first=st.booleans())
 def test_the_blind_best_response_to_any_board_policy_is_the_optimal_solvers(seed, sighted_first):
     """For a random sighted policy (a table over positions, registered as an opponent model), the

@@ -199,7 +199,7 @@ def test_rbt_reproduce_writes_every_file(tmp_path):
 
 @pytest.mark.slow
 def test_rbt_reproduce_no_optimal_leaves_out_the_optimal_rows(tmp_path, monkeypatch, capsys):
-    from tests.test_tournament import rbt_here
+    from tests.helpers import rbt_here
 
     # In this process: the exact evaluations reuse the beliefs that earlier tests interned.
     code, out, err = rbt_here("reproduce", "--episodes", "10", "--no-optimal", "--out", "rep", "--jobs", "1",

@@ -31,11 +31,13 @@ def _benchmark(name: str):
 
 direct = _benchmark("direct")
 
+# The quick tier keeps a case of each path (opponent model, move order, window); the slow tier
+# adds the costlier ones (1-2 s each).
 SETTINGS = [
     ((3, 2), "uniform", True, False),
     ((3, 2), "minimax", False, False),
-    ((3, 2), "epsilon:0.3", True, False),
-    ((3, 2), "uniform", True, True),
+    pytest.param((3, 2), "epsilon:0.3", True, False, marks=pytest.mark.slow),
+    pytest.param((3, 2), "uniform", True, True, marks=pytest.mark.slow),
     ((3, 3), "uniform", True, False),
     ((0, 0), "uniform", True, False),  # no window at all
     pytest.param((3, 1), "uniform", False, False, marks=pytest.mark.slow),
@@ -118,14 +120,14 @@ class LowestCell(QMixBot):
 EVALUATIONS = [
     ("qmix", "random", Game((2, 2))),
     ("maxbelief", "minimax", Game((2, 2))),
-    ("maxbelief:ties=sample", "random", Game((3, 1))),
+    pytest.param("maxbelief:ties=sample", "random", Game((3, 1)), marks=pytest.mark.slow),
     ("optimal", "random", Game((3, 2))),
-    ("optimal:opponent_model=minimax", "minimax", Game((2, 1))),
+    pytest.param("optimal:opponent_model=minimax", "minimax", Game((2, 1)), marks=pytest.mark.slow),
     ("qmix:opponent_model=epsilon:0.2", "random", Game((3, 2))),
     ("qmix", "random", Game((2, 2), blind_first=False)),
-    ("maxbelief:ties=sample", "minimax", Game((2, 1), rotate=True)),
+    pytest.param("maxbelief:ties=sample", "minimax", Game((2, 1), rotate=True), marks=pytest.mark.slow),
     ("qmix:opponent_model=bot:minimax", "minimax", Game((3, 2))),
-    ("qmix:opponent_model=minimax", "random", Game((3, 2))),  # leaves the model's support: walked instead
+    pytest.param("qmix:opponent_model=minimax", "random", Game((3, 2)), marks=pytest.mark.slow),  # walked instead
     ("qmix", "random", Game((0, 0))),  # no window at all
 ]
 
@@ -175,12 +177,12 @@ def test_position_permutation_moves_every_position_by_its_masks():
 BEST_RESPONSES = [
     ("qmix", Game((2, 2))),
     ("maxbelief:ties=sample", Game((3, 2))),
-    ("maxbelief", Game((2, 1))),
+    pytest.param("maxbelief", Game((2, 1)), marks=pytest.mark.slow),
     ("optimal", Game((3, 1))),
-    ("optimal:opponent_model=epsilon:0.01", Game((2, 2))),
-    ("qmix", Game((2, 2), blind_first=False)),
-    ("qmix:opponent_model=epsilon:0.2", Game((3, 2), rotate=True)),
-    ("optimal:opponent_model=minimax", Game((3, 2))),  # leaves the model's support: recursion
+    pytest.param("optimal:opponent_model=epsilon:0.01", Game((2, 2)), marks=pytest.mark.slow),
+    pytest.param("qmix", Game((2, 2), blind_first=False), marks=pytest.mark.slow),
+    pytest.param("qmix:opponent_model=epsilon:0.2", Game((3, 2), rotate=True), marks=pytest.mark.slow),
+    pytest.param("optimal:opponent_model=minimax", Game((3, 2)), marks=pytest.mark.slow),  # leaves the model's support
     ("maxbelief", Game((0, 0))),  # no window at all
 ]
 

@@ -4,11 +4,12 @@ steps and text forms, seats and outcomes."""
 from __future__ import annotations
 
 import pytest
-from hypothesis import given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 
 from rbt_arena.errors import IllegalAction, InvalidGame
 from rbt_arena.rules.game import Game, Outcome, Reason, Seat, State, blind_history, geometry, replay
+from tests.helpers import examples
 
 
 def brute_lines(rows: int, cols: int, k: int) -> set[frozenset[int]]:
@@ -46,7 +47,7 @@ def test_lines_are_every_k_in_a_row(rows, cols, k):
     assert len(lines) == len(geometry(rows, cols, k).lines)
 
 
-@settings(max_examples=400, deadline=None)
+@examples(400)
 @given(st.sampled_from(GEOMETRIES), st.data())
 def test_a_move_wins_draws_or_loses_as_the_oracle_says(geo, data):
     rows, cols, k = geo
@@ -106,7 +107,7 @@ game_strategy = st.builds(
     st.booleans(), st.booleans())
 
 
-@settings(max_examples=300, deadline=None)
+@examples(300)
 @given(game_strategy, st.data())
 def test_the_text_forms_round_trip(game, data):
     assert Game.from_text(game.to_text()) == game == Game.from_dict(game.to_dict())
@@ -125,7 +126,7 @@ def test_the_text_forms_round_trip(game, data):
         assert states[-1].to_text() == state.to_text()
 
 
-@settings(max_examples=300, deadline=None)
+@examples(300)
 @given(game_strategy, st.data())
 def test_the_blind_history_is_what_its_windows_showed(game, data):
     state = _random_game(game, data)
@@ -179,7 +180,7 @@ def test_the_paper_example_as_a_state():
     assert state.allowed(Seat.SIGHTED) == 0b110101101
 
 
-@settings(max_examples=200, deadline=None)
+@examples(200)
 @given(st.sampled_from(GEOMETRIES), st.data())
 def test_the_vectorised_rule_is_the_rule(geo, data):
     from rbt_arena.rules.game import MOVE_RESULTS

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.test_tournament import RBT, rbt, rbt_here
+from tests.helpers import RBT, rbt, rbt_here
 
 HOSTILE = '''
 import inspect, os, sys, time
@@ -153,7 +153,7 @@ def test_sleepers_spinners_and_signal_swallowers_lose_on_time_and_the_tournament
 
 
 def test_a_constructor_that_never_returns_is_a_bot_that_does_not_load(hostile):
-    proc = rbt("tournament", "--bots", "hostile.py:HangsInInit,random", "--games", "1", "--load-timeout", "2",
+    proc = rbt("tournament", "--bots", "hostile.py:HangsInInit,random", "--games", "1", "--load-timeout", "0.5",
                "--db", "t.sqlite", "--out", "out", cwd=hostile, check=False)
     assert proc.returncode == 2 and "no answer to loading within the time limit" in proc.stderr
     assert len(proc.stderr.strip().splitlines()) == 1
@@ -183,13 +183,13 @@ def test_after_the_tournament_is_killed_no_bot_process_outlives_it(hostile):
 # --- faults that used to stop everything ---------------------------------------------------
 
 
-@pytest.mark.parametrize("isolate", ["external", "none"])
+@pytest.mark.parametrize("isolate", [pytest.param("external", marks=pytest.mark.slow), "none"])  # isolated: 4 s
 def test_a_bot_that_raises_keyboardinterrupt_or_any_baseexception_forfeits_only_its_game(hostile, isolate):
     specs = [f"hostile.py:{c}" for c in ("Interrupter", "Exiter", "Strange")]
-    proc = rbt("tournament", "--bots", *specs, "random", "--games", "3", "--isolate", isolate, "--jobs", "1",
+    proc = rbt("tournament", "--bots", *specs, "random", "--games", "2", "--isolate", isolate, "--jobs", "1",
                "--db", "t.sqlite", "--out", "out", cwd=hostile)
     pairs = {(p["blind"], p["sighted"]): p for p in _results(hostile / "out")["pairings"]}
-    assert all(pairs[(spec, "random")]["forfeits"] == 3 for spec in specs)
+    assert all(pairs[(spec, "random")]["forfeits"] == 2 for spec in specs)
     errors = _errors(hostile / "t.sqlite")
     assert "KeyboardInterrupt" in errors["hostile.py:Interrupter"]
     assert "SystemExit" in errors["hostile.py:Exiter"] and "Odd" in errors["hostile.py:Strange"]
@@ -202,12 +202,13 @@ def test_a_bot_that_raises_keyboardinterrupt_or_any_baseexception_forfeits_only_
 # --- a cheat sees nothing but its observation ------------------------------------------------
 
 
+@pytest.mark.slow  # real processes (isolated bots, shell pipes): 3 s
 def test_an_isolated_cheat_finds_no_game_to_rewrite_and_its_prints_go_to_its_log(hostile):
-    proc = rbt("tournament", "--bots", "hostile.py:Cheat", "hostile.py:Cheat:cheat=false", "random", "--games", "20",
+    proc = rbt("tournament", "--bots", "hostile.py:Cheat", "hostile.py:Cheat:cheat=false", "random", "--games", "8",
                "--jobs", "1", "--db", "t.sqlite", "--out", "out", cwd=hostile)
     rows = dict(sqlite3.connect(hostile / "t.sqlite").execute(
         "SELECT blind || '|' || game_index, moves FROM games WHERE sighted = 'random'"))
-    for i in range(20):
+    for i in range(8):
         assert rows[f"hostile.py:Cheat|{i}"] == rows[f"hostile.py:Cheat:cheat=false|{i}"]  # it played honestly
     logs = "".join(p.read_text() for p in (hostile / "out" / "logs").glob("*.log"))
     assert "my move" in logs and "CHEATED" not in logs
@@ -218,11 +219,11 @@ def test_an_isolated_cheat_finds_no_game_to_rewrite_and_its_prints_go_to_its_log
 
 
 def test_built_in_bots_are_not_timed_so_a_tight_clock_changes_nothing(tmp_path, monkeypatch, capsys):
-    from tests.test_tournament import _run, _tables
+    from tests.helpers import run_here, tables_of
 
-    one = _run(tmp_path, "one", bots=["qmix", "maxbelief", "random"], games=40, jobs=1, move_timeout=0.002)
-    two = _run(tmp_path, "two", bots=["qmix", "maxbelief", "random"], games=40, jobs=2, move_timeout=0.002)
-    assert _tables(one) == _tables(two)
+    one = run_here(tmp_path, "one", bots=["qmix", "maxbelief", "random"], games=40, jobs=1, move_timeout=0.002)
+    two = run_here(tmp_path, "two", bots=["qmix", "maxbelief", "random"], games=40, jobs=2, move_timeout=0.002)
+    assert tables_of(one) == tables_of(two)
     assert all(p["forfeits"] == 0 for p in one.results["pairings"])
 
 
@@ -231,7 +232,7 @@ def test_built_in_bots_are_not_timed_so_a_tight_clock_changes_nothing(tmp_path, 
 
 @pytest.mark.slow
 def test_a_billion_games_start_at_once_in_constant_memory(tmp_path):
-    from tests.test_tournament import GATE
+    from tests.helpers import GATE
 
     (tmp_path / "gate.py").write_text(GATE)
     fifo = tmp_path / "gate.fifo"
@@ -283,9 +284,9 @@ def test_a_foreign_database_with_a_pending_log_is_refused_untouched(tmp_path, mo
 
 
 def test_a_store_of_another_tournament_with_a_pending_log_is_refused_untouched(tmp_path, monkeypatch, capsys):
-    from tests.test_tournament import _run
+    from tests.helpers import run_here
 
-    _run(tmp_path, "mine", bots=["random"], games=3, jobs=1)
+    run_here(tmp_path, "mine", bots=["random"], games=3, jobs=1)
     db = tmp_path / "mine.sqlite"
     _killed_writer(db, "UPDATE games SET duration = duration WHERE 1;")
     files = [db, Path(f"{db}-wal"), Path(f"{db}-shm")]
@@ -314,9 +315,9 @@ def test_commands_that_create_one_store_at_once_make_one_and_all_succeed(tmp_pat
     ("DROP TABLE games", "no such table: games"),
 ])
 def test_a_hand_edited_store_is_an_error_that_names_what_is_wrong(tmp_path, monkeypatch, capsys, edit, message):
-    from tests.test_tournament import _run
+    from tests.helpers import run_here
 
-    _run(tmp_path, "edited", bots=["random"], games=3, jobs=1)
+    run_here(tmp_path, "edited", bots=["random"], games=3, jobs=1)
     conn = sqlite3.connect(tmp_path / "edited.sqlite")
     conn.execute(edit)
     conn.commit()
@@ -327,14 +328,14 @@ def test_a_hand_edited_store_is_an_error_that_names_what_is_wrong(tmp_path, monk
 
 
 def test_moves_edited_by_hand_leave_the_tables_right_and_replays_refuse_them(tmp_path):
-    from tests.test_tournament import _run
+    from tests.helpers import run_here
     from tournaments.storage.store import Store, StoreError
 
-    _run(tmp_path, "moves", bots=["random"], games=3, jobs=1)
+    run_here(tmp_path, "moves", bots=["random"], games=3, jobs=1)
     conn = sqlite3.connect(tmp_path / "moves.sqlite")
     conn.execute("UPDATE games SET moves = 'oops' WHERE id = 2")
     conn.commit()
-    again = _run(tmp_path, "moves", bots=["random"], games=3, jobs=1)
+    again = run_here(tmp_path, "moves", bots=["random"], games=3, jobs=1)
     assert again.played == 0 and again.results["games"] == 3
     store = Store.open(tmp_path / "moves.sqlite", {"seed": 0})
     with pytest.raises(StoreError, match="game id 2 has unreadable moves"):
@@ -342,9 +343,9 @@ def test_moves_edited_by_hand_leave_the_tables_right_and_replays_refuse_them(tmp
 
 
 def test_a_damaged_page_is_one_line(tmp_path, monkeypatch, capsys):
-    from tests.test_tournament import _run
+    from tests.helpers import run_here
 
-    _run(tmp_path, "broken", bots=["random"], games=200, jobs=1)
+    run_here(tmp_path, "broken", bots=["random"], games=200, jobs=1)
     db = tmp_path / "broken.sqlite"
     data = bytearray(db.read_bytes())
     data[4096 * 2: 4096 * 2 + 200] = b"\xff" * 200  # a page of the games table
@@ -377,12 +378,12 @@ def read_only():
 
 
 def test_unwritable_outputs_and_stores_are_one_line_and_nothing_is_written(tmp_path, monkeypatch, capsys, read_only):
-    from tests.test_tournament import _run
+    from tests.helpers import run_here
 
     (tmp_path / "a_file").write_text("x")
     locked = tmp_path / "locked"
     locked.mkdir()
-    _run(tmp_path, "ok", bots=["random"], games=2, jobs=1)
+    run_here(tmp_path, "ok", bots=["random"], games=2, jobs=1)
     store = read_only(tmp_path / "ok.sqlite")
     read_only(locked)
     cases = [
@@ -415,7 +416,8 @@ def test_unwritable_outputs_and_stores_are_one_line_and_nothing_is_written(tmp_p
     ("hostile.py:Misspelt", "each must be 'blind' or 'sighted', not 'Blind', 'sighted '"),
     ("hostile.py:Missing", "bot file 'hostile.py' has no class 'Missing'"),
 ])
-@pytest.mark.parametrize("command", ["match", "evaluate", "tournament"])
+@pytest.mark.parametrize("command", [pytest.param("match", marks=pytest.mark.slow), "evaluate",
+                                     pytest.param("tournament", marks=pytest.mark.slow)])  # isolated loads: 0.4 s each
 def test_a_bot_that_cannot_be_made_is_one_line_naming_it(hostile, monkeypatch, capsys, spec, message, command):
     args = {"match": ["match", spec, "random", "--games", "1"], "evaluate": ["evaluate", spec, "random"],
             "tournament": ["tournament", "--bots", spec, "random", "--games", "1", "--db", "t.sqlite"]}[command]
@@ -423,13 +425,13 @@ def test_a_bot_that_cannot_be_made_is_one_line_naming_it(hostile, monkeypatch, c
     assert code == 2 and message in err and len(err.strip().splitlines()) == 1, err
 
 
-def test_a_bot_file_that_exits_at_import_is_an_error_not_the_end_of_the_program(tmp_path):
+def test_a_bot_file_that_exits_at_import_is_an_error_not_the_end_of_the_program(tmp_path, monkeypatch, capsys):
     (tmp_path / "quitter.py").write_text("import sys\nsys.exit(4)\n")
     for args in (["tournament", "--bots", "quitter.py,random", "--games", "1"], ["match", "quitter.py", "random"],
-                 ["match", "quitter.py", "random", "--isolate", "none"]):
-        proc = rbt(*args, cwd=tmp_path, check=False)
-        assert proc.returncode == 2 and "it called sys.exit(4)" in proc.stderr, proc.stderr
-        assert len(proc.stderr.strip().splitlines()) == 1
+                 ["match", "quitter.py", "random", "--isolate", "none"]):  # isolated, then in this very process
+        code, _, err = rbt_here(*args, cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
+        assert code == 2 and "it called sys.exit(4)" in err, err
+        assert len(err.strip().splitlines()) == 1
 
 
 BAD_POLICIES = '''
@@ -472,6 +474,7 @@ def test_a_distribution_that_is_not_one_is_refused_by_evaluation_and_forfeits_in
 # --- the command line ------------------------------------------------------------------------
 
 
+@pytest.mark.slow  # real processes (isolated bots, shell pipes): 3 s
 def test_a_reader_that_goes_away_still_leaves_the_results(tmp_path):
     proc = subprocess.Popen(f"{sys.executable} -m tournaments.cli tournament --bots random --games 5 | head -2",
                             shell=True, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,

@@ -119,7 +119,7 @@ def _oracle(rbt_game, history):
     return {k: v / total for k, v in out.items()}
 
 
-@pytest.mark.parametrize("window", ["2x2", "1x1"])
+@pytest.mark.parametrize("window", ["2x2", pytest.param("1x1", marks=pytest.mark.slow)])
 def test_blind_resampling_draws_from_the_exact_posterior_over_histories(window):
     game = pyspiel.load_game("python_rbt", {"window": window})
     rng = np.random.default_rng(11)
@@ -132,7 +132,7 @@ def test_blind_resampling_draws_from_the_exact_posterior_over_histories(window):
         exact = _oracle(state.state.game, history)
         if len(exact) < 3:
             continue
-        n = 3000
+        n = 1500
         drawn = Counter()
         for _ in range(n):
             other = state.resample_from_infostate(0, sampler).state

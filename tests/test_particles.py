@@ -8,7 +8,7 @@ import sqlite3
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 
 import bots
@@ -19,7 +19,7 @@ from rbt_arena.errors import NotEvaluable
 from rbt_arena.exact.evaluation import evaluate
 from rbt_arena.rules.game import Game, Seat, replay
 from rbt_arena.rules.streams import game_seed
-from tests.test_tournament import _run, rbt_here
+from tests.helpers import examples, rbt_here, run_here
 from tournaments.statistics.stats import mean_ci
 
 
@@ -62,14 +62,14 @@ def _one_particle_holds(seed: int, window: tuple[int, int], blind_first: bool, m
         assert len(belief.boards) == 1 and f.consistent(belief).all()
 
 
-@settings(max_examples=300, deadline=None)
+@examples(300)
 @given(**games)
 def test_one_particle_never_fails_and_never_holds_a_board_the_history_rules_out(seed, window, blind_first, model):
     _one_particle_holds(seed, window, blind_first, model)
 
 
 @pytest.mark.slow
-@settings(max_examples=2000, deadline=None)
+@examples(2000)
 @given(**games)
 def test_one_particle_holds_over_two_thousand_games(seed, window, blind_first, model):
     _one_particle_holds(seed, window, blind_first, model)
@@ -77,8 +77,8 @@ def test_one_particle_holds_over_two_thousand_games(seed, window, blind_first, m
 
 def test_a_particle_bot_plays_the_same_games_for_the_same_seeds_in_one_or_two_workers(tmp_path):
     options = {"bots": ["qmix:belief=particles:n=8", "random"], "games": 40}
-    one = _run(tmp_path, "one", jobs=1, **options)
-    two = _run(tmp_path, "two", jobs=2, **options)
+    one = run_here(tmp_path, "one", jobs=1, **options)
+    two = run_here(tmp_path, "two", jobs=2, **options)
     rows = lambda db: sqlite3.connect(tmp_path / db).execute(  # noqa: E731
         "SELECT blind, sighted, game_index, moves, windows, reason FROM games ORDER BY 1, 2, 3").fetchall()
     assert rows("one.sqlite") == rows("two.sqlite") and one.played == two.played == 80

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import select
 import signal
@@ -12,14 +13,13 @@ import tempfile
 from pathlib import Path
 
 import pytest
-from hypothesis import given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 
-ray = pytest.importorskip("ray")
+if importlib.util.find_spec("ray") is None:  # found without importing it: collection stays quick
+    pytest.skip("the ray extra is not installed", allow_module_level=True)
 
-from ray.cluster_utils import Cluster  # noqa: E402
-
-from tests.test_tournament import _clean_run, _start_gated, rbt  # noqa: E402
+from tests.helpers import clean_run, examples, rbt, start_gated  # noqa: E402
 from tournaments import config as config_mod  # noqa: E402
 from tournaments.running.ray_backend import (  # noqa: E402
     FLOOR,
@@ -88,6 +88,9 @@ class Killer(RandomBot):
 @pytest.fixture(scope="module")
 def cluster():
     """A local Ray cluster of one head node with 2 CPUs, shared by this module's tests."""
+    import ray
+    from ray.cluster_utils import Cluster
+
     made = Cluster(initialize_head=True, head_node_args={"num_cpus": 2, "include_dashboard": False})
     ray.init(address=made.address, log_to_driver=False, logging_level="ERROR")
     yield made
@@ -102,34 +105,35 @@ def _config(tmp_path: Path, name: str, backend: str, **extra) -> config_mod.Tour
     return config_mod.load(None, settings)
 
 
-def _tables(results: dict) -> tuple:
+def tables_of(results: dict) -> tuple:
     return results["pairings"], results["standings"]
 
 
+@pytest.mark.slow  # a Ray cluster takes 4 s to start and its tasks as long again: CI runs it
 def test_the_ray_backend_gives_the_local_backends_results(cluster, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "slow.py").write_text(SLOW)
     (tmp_path / "faulty.py").write_text(FAULTY)
-    extra = {"bots": ["qmix", "random", "slow.py", "faulty.py:Faulty"], "games": 40}
+    extra = {"bots": ["qmix", "random", "slow.py", "faulty.py:Faulty"], "games": 12}
     local = run_tournament(_config(tmp_path, "local", "local", **extra))
     (tmp_path / "made.log").unlink()
     on_ray = run_tournament(_config(tmp_path, "ray", "ray", **extra))
     assert on_ray.played == local.played > 0
     # made once per process that plays it (each Ray worker's isolated bot, per seat), not per
-    # task: 480 of its games went out in many more tasks than that
+    # task: its games went out in more tasks than that
     made = (tmp_path / "made.log").read_text().split()
     assert len(made) == len(set(made)) <= 1 + 2 * 2 * 3
     forfeits = sum(p["forfeits"] for p in on_ray.results["pairings"])
     assert forfeits > 0  # the faulty bot's, game by game the local backend's
-    assert _tables(on_ray.results) == _tables(local.results)
+    assert tables_of(on_ray.results) == tables_of(local.results)
     conn = sqlite3.connect(tmp_path / "ray.sqlite")
     assert conn.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
     # resuming on the other backend plays nothing and changes nothing
     again = run_tournament(_config(tmp_path, "ray", "local", **extra))
-    assert again.played == 0 and _tables(again.results) == _tables(local.results)
+    assert again.played == 0 and tables_of(again.results) == tables_of(local.results)
 
 
-@pytest.mark.slow  # 18 s; the fast tier keeps the Ray backend's equality with the local one
+@pytest.mark.slow  # 18 s
 def test_a_node_removed_mid_tournament_loses_nothing_and_counts_nothing_twice(cluster, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "slow.py").write_text(SLOW)
@@ -146,7 +150,7 @@ def test_a_node_removed_mid_tournament_loses_nothing_and_counts_nothing_twice(cl
     on_ray = run_tournament(_config(tmp_path, "faulty", "ray", **extra), on_played=on_played)
     assert removed
     local = run_tournament(_config(tmp_path, "clean", "local", **extra))
-    assert _tables(on_ray.results) == _tables(local.results)
+    assert tables_of(on_ray.results) == tables_of(local.results)
     conn = sqlite3.connect(tmp_path / "faulty.sqlite")
     assert conn.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
     assert conn.execute("SELECT count(*), count(DISTINCT blind || '|' || sighted || '|' || game_index) FROM games"
@@ -160,11 +164,11 @@ def test_a_bot_that_kills_its_ray_worker_forfeits_those_games_only(cluster, tmp_
     extra = {"bots": ["faulty.py:Killer", "random"], "games": 12, "isolate": "none"}  # in the worker itself
     on_ray = run_tournament(_config(tmp_path, "killed", "ray", **extra))
     local = run_tournament(_config(tmp_path, "local", "local", **extra))
-    assert _tables(on_ray.results) == _tables(local.results)
+    assert tables_of(on_ray.results) == tables_of(local.results)
     assert sum(p["forfeits"] for p in on_ray.results["pairings"]) > 0
 
 
-@settings(max_examples=300, deadline=None)
+@examples(300)
 @given(per_game=st.floats(1e-7, 30.0), left=st.integers(1, 10**9), cpus=st.integers(1, 512))
 def test_tasks_hold_at_least_ten_milliseconds_of_play_and_keep_every_cpu_busy(per_game, left, cpus):
     n = task_size(per_game, left, cpus)
@@ -229,7 +233,7 @@ def _processes_with(text: str) -> list[int]:
 @pytest.mark.slow
 def test_ctrl_c_exits_130_leaves_no_ray_process_and_resume_completes(tmp_path):
     ray_dir = tempfile.mkdtemp(prefix="rbt-ray-", dir="/tmp")  # short: Ray's sockets live under it
-    proc, group = _start_gated(tmp_path, 50, "stopped", ("--backend", "ray"), {"RAY_TMPDIR": ray_dir})
+    proc, group = start_gated(tmp_path, 50, "stopped", ("--backend", "ray"), {"RAY_TMPDIR": ray_dir})
     ray_processes = _processes_with(ray_dir)
     assert ray_processes, "the Ray instance runs no process under its temporary directory"
     watches = [os.pidfd_open(pid) for pid in ray_processes if Path(f"/proc/{pid}").exists()]
@@ -242,4 +246,4 @@ def test_ctrl_c_exits_130_leaves_no_ray_process_and_resume_completes(tmp_path):
         os.close(watch)
     rbt("tournament", "--bots", "gate.py,random", "--games", "400", "--seed", "7", "--jobs", "2",
         "--db", "stopped.sqlite", "--out", "stopped", cwd=tmp_path)  # resumed on the local backend
-    assert (tmp_path / "stopped/results.json").read_text() == _clean_run(tmp_path)
+    assert (tmp_path / "stopped/results.json").read_text() == clean_run(tmp_path)

@@ -9,7 +9,7 @@ import pexpect
 import pytest
 
 from rbt_arena.belief.exact import posterior
-from tests.test_tournament import RBT, rbt, rbt_here
+from tests.helpers import RBT, rbt, rbt_here, rbt_quiet
 from tournaments.reports.replay import plies
 from tournaments.storage.history import GameHistory, read
 from tournaments.storage.store import Store
@@ -20,8 +20,8 @@ BOTS = "random,minimax,qmix,maxbelief:ties=sample,optimal"
 @pytest.fixture(scope="module")
 def store(tmp_path_factory) -> Path:
     here = tmp_path_factory.mktemp("store")
-    rbt("tournament", "--bots", BOTS, "--games", "8", "--window", "2x2", "--db", "t.sqlite", "--out", "out",
-        "--jobs", "2", cwd=here)
+    rbt_quiet("tournament", "--bots", BOTS, "--games", "8", "--window", "2x2", "--db", "t.sqlite", "--out", "out",
+              "--jobs", "2", cwd=here)
     return here / "t.sqlite"
 
 
@@ -51,16 +51,20 @@ def test_the_belief_at_every_ply_holds_the_true_board_and_is_the_exact_posterior
     assert checked > 300
 
 
-def test_replay_text_json_and_png(store, tmp_path):
-    out = rbt("replay", str(store), "--pairing", "qmix,random", "--index", "2", cwd=tmp_path).stdout
+def test_replay_text_json_and_png(store, tmp_path, monkeypatch, capsys):
+    def replay(*args: str) -> str:
+        code, out, err = rbt_here("replay", *args, cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
+        assert code == 0, err
+        return out
+
+    out = replay(str(store), "--pairing", "qmix,random", "--index", "2")
     assert "ply 1: blind (X), window at" in out and "belief:" in out and "Q-mixture" in out
-    data = json.loads(rbt("replay", str(store), "--pairing", "qmix,random", "--index", "2", "--json",
-                          cwd=tmp_path).stdout)
+    data = json.loads(replay(str(store), "--pairing", "qmix,random", "--index", "2", "--json"))
     assert data["format"] == "rbt-arena-game" and data["blind"] == "qmix" and data["index"] == 2
     (tmp_path / "g.json").write_text(json.dumps(data))
-    assert rbt("replay", "g.json", cwd=tmp_path).stdout == out  # the file form replays the same
+    assert replay("g.json") == out  # the file form replays the same
     assert GameHistory.from_dict(data).to_dict() == data
-    rbt("replay", "g.json", "--png", "b.png", cwd=tmp_path)
+    replay("g.json", "--png", "b.png")
     assert (tmp_path / "b.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
@@ -74,7 +78,7 @@ def test_playback_with_the_bot_that_played_finds_no_difference(store, tmp_path, 
 
 
 def test_playback_of_a_paired_store_uses_its_streams(tmp_path, monkeypatch, capsys):
-    rbt("sprt", "maxbelief:ties=sample", "maxbelief", "--max-pairs", "64", "--db", "s.sqlite", cwd=tmp_path)
+    rbt_quiet("sprt", "maxbelief:ties=sample", "maxbelief", "--max-pairs", "64", "--db", "s.sqlite", cwd=tmp_path)
     for game_id in range(1, 40):
         history = read(tmp_path / "s.sqlite", game_id=game_id)
         code, out, _ = rbt_here("playback", "s.sqlite", "--game", str(game_id), "--bot", history.blind,
@@ -143,7 +147,7 @@ def test_a_person_plays_with_bad_input_and_the_game_is_stored(tmp_path):
     assert history.blind == "human" and history.sighted == "random" and history.moves[0] == 4
 
 
-@pytest.mark.parametrize("quit_with", ["q", "EOF"])
+@pytest.mark.parametrize("quit_with", ["q", pytest.param("EOF", marks=pytest.mark.slow)])
 def test_a_person_can_quit_cleanly(tmp_path, quit_with):
     child = spawn("play", "--seat", "sighted", "--vs", "qmix", "--db", "h.sqlite", cwd=tmp_path)
     child.expect("qmix played")

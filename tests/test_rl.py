@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import re
 import subprocess
@@ -10,7 +11,8 @@ from pathlib import Path
 
 import pytest
 
-pytest.importorskip("sb3_contrib")
+if importlib.util.find_spec("sb3_contrib") is None:  # found without importing torch: collection stays quick
+    pytest.skip("the rl extra is not installed", allow_module_level=True)
 
 import bots  # noqa: E402
 from bots.loading import BotLoadError  # noqa: E402
@@ -80,6 +82,7 @@ def test_the_bot_plays_what_the_model_predicts(model):
             obs, _, done, _, _ = env.step(int(expected))
 
 
+@pytest.mark.slow  # 2 s: the checks import torch
 def test_bad_ppo_specs_are_one_line_errors(tmp_path):
     with pytest.raises(BotLoadError, match="give the model file: ppo:model=PATH"):
         bots.load("ppo")

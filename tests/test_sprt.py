@@ -12,11 +12,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 
 from rbt_arena.rules.game import Game, Seat
-from tests.test_tournament import RBT, rbt, rbt_here
+from tests.helpers import RBT, examples, rbt, rbt_here, rbt_quiet
 from tournaments.running.paired import PairPlan, SprtState, play_pairs
 from tournaments.statistics.sprt import SCORES, Sprt, estimate, most_likely
 
@@ -32,7 +32,7 @@ def loglik(observed, p):
     return sum(q * math.log(x) for q, x in zip(observed, p))
 
 
-@settings(max_examples=60, deadline=None)
+@examples(60)
 @given(c=counts, t=st.floats(-0.3, 0.3), seed=st.integers(0, 2**32 - 1))
 def test_the_most_likely_distribution_meets_the_constraint_and_beats_every_other_that_does(c, t, seed):
     observed = [max(x, 1e-3) for x in c]
@@ -98,8 +98,8 @@ def test_a_bot_against_itself_rarely_accepts_h1():
 
 
 def test_a_clearly_better_bot_is_accepted_quickly(tmp_path):
-    out = rbt("sprt", "qmix", "maxbelief:ties=sample", "--window", "2x2", "--json", "--jobs", "1", cwd=tmp_path)
-    data = json.loads(out.stdout)
+    data = json.loads(rbt_quiet("sprt", "qmix", "maxbelief:ties=sample", "--window", "2x2", "--json", "--jobs", "1",
+                                cwd=tmp_path)[1])
     assert data["decision"] == "H1" and data["pairs"] < 1000, data
     assert set(data) >= {"decision", "llr", "lower", "upper", "pairs", "penta", "elo", "elo_ci95", "los"}
     assert data["exact_score_difference"] == pytest.approx(0.1534, abs=1e-4)  # (0.803 − 0.496) / 2
@@ -108,8 +108,8 @@ def test_a_clearly_better_bot_is_accepted_quickly(tmp_path):
 
 
 def test_pairs_stored_by_the_command_are_the_pairs_played_here(tmp_path):
-    data = json.loads(rbt("sprt", "qmix", "maxbelief", "--window", "3x2", "--max-pairs", "100", "--json",
-                          "--jobs", "2", cwd=tmp_path).stdout)
+    data = json.loads(rbt_quiet("sprt", "qmix", "maxbelief", "--window", "3x2", "--max-pairs", "100", "--json",
+                                "--jobs", "2", cwd=tmp_path)[1])
     plan = PairPlan("qmix", "maxbelief", Seat.BLIND, ("random",))
     bins = play_pairs(plan, Game(window=(3, 2)), 0, range(data["pairs"]))
     assert [bins.count(k) for k in range(5)] == data["penta"]
@@ -131,6 +131,7 @@ def test_paired_games_measure_a_difference_more_precisely_than_independent_ones(
     assert paired.std() < 0.7 * unpaired.std()
 
 
+@pytest.mark.slow  # 3 s: a real sprt process, killed
 def test_a_killed_test_resumes_to_the_same_decision_and_stored_pairs(tmp_path):
     args = ["sprt", "qmix", "maxbelief", "--window", "2x2", "--elo1", "10", "--max-pairs", "700", "--json",
             "--jobs", "1"]
@@ -170,6 +171,14 @@ def test_bad_sprt_bounds_are_one_line_and_leave_the_store_alone(tmp_path, monkey
     assert not (tmp_path / "results").exists()
 
 
+@pytest.fixture(scope="module")
+def a_store(tmp_path_factory) -> Path:
+    """A store written by the real command (copied by each test that must leave one alone)."""
+    where = tmp_path_factory.mktemp("store")
+    rbt_quiet("tournament", "--bots", "random", "--games", "3", "--db", "kept.sqlite", "--out", "o", cwd=where)
+    return where / "kept.sqlite"
+
+
 @pytest.mark.parametrize("bots_, message", [
     (["bestresponse", "qmix"], "cannot sit blind"),
     (["nobody", "qmix"], "unknown bot 'nobody'"),
@@ -177,9 +186,10 @@ def test_bad_sprt_bounds_are_one_line_and_leave_the_store_alone(tmp_path, monkey
     (["qmix", "maxbelief", "--head-to-head"], "cannot sit sighted"),
     (["qmix", "qmix"], "the same spec"),
 ])
-def test_bad_sprt_bots_are_one_line_and_leave_the_store_alone(tmp_path, monkeypatch, capsys, bots_, message):
+def test_bad_sprt_bots_are_one_line_and_leave_the_store_alone(tmp_path, monkeypatch, capsys, bots_, message,
+                                                              a_store):
     db = tmp_path / "kept.sqlite"
-    rbt("tournament", "--bots", "random", "--games", "3", "--db", str(db), "--out", str(tmp_path / "o"), cwd=tmp_path)
+    db.write_bytes(a_store.read_bytes())
     before = db.read_bytes()
     code, _, err = rbt_here("sprt", *bots_, "--db", str(db), cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
     assert code == 2 and message in err and len(err.strip().splitlines()) == 1, err
@@ -194,8 +204,8 @@ def test_head_to_head_pairs_swap_the_seats():
 
 
 def test_a_gauntlet_plays_only_the_new_bot_s_games(tmp_path):
-    rbt("tournament", "--gauntlet", "minimax", "--bots", "random,qmix", "--games", "10", "--db", "g.sqlite",
-        "--out", "g", cwd=tmp_path)
+    rbt_quiet("tournament", "--gauntlet", "minimax", "--bots", "random,qmix", "--games", "10", "--db", "g.sqlite",
+              "--out", "g", cwd=tmp_path)
     results = json.loads((tmp_path / "g" / "results.json").read_text())
     pairs = {(p["blind"], p["sighted"]) for p in results["pairings"]}
     assert pairs == {("minimax", "random"), ("random", "minimax"), ("qmix", "minimax")}
@@ -204,8 +214,8 @@ def test_a_gauntlet_plays_only_the_new_bot_s_games(tmp_path):
 
 
 def test_sighted_bots_are_tested_in_the_sighted_seat(tmp_path):
-    data = json.loads(rbt("sprt", "minimax", "random", "--seat", "sighted", "--window", "2x2", "--json", "--jobs", "1",
-                          cwd=tmp_path).stdout)
+    data = json.loads(rbt_quiet("sprt", "minimax", "random", "--seat", "sighted", "--window", "2x2", "--json",
+                                "--jobs", "1", cwd=tmp_path)[1])
     assert data["decision"] == "H1" and data["pairs"] < 300, data
     # qmix (blind) scores +0.803 against random and −0.840 against minimax: minimax is ahead by 1.643/2 a game
     assert data["exact_score_difference"] == pytest.approx((0.802862 + 0.839844) / 2, abs=1e-5)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 
 import bots
@@ -25,6 +25,7 @@ from rbt_arena.rules.streams import (
     uniforms,
     words,
 )
+from tests.helpers import examples
 
 
 def test_the_formulas_give_these_numbers():
@@ -41,7 +42,7 @@ def test_the_formulas_give_these_numbers():
 seed_values = st.one_of(st.integers(0, 2**64 - 1), st.integers(-2**80, 2**80))
 
 
-@settings(max_examples=200, deadline=None)
+@examples(200)
 @given(st.lists(seed_values, min_size=1, max_size=20), st.integers(1, 300))
 def test_a_batch_draws_what_one_game_draws(seeds, n):
     count = 6

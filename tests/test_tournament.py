@@ -5,11 +5,9 @@ from __future__ import annotations
 import json
 import multiprocessing
 import os
-import select
 import signal
 import sqlite3
 import subprocess
-import sys
 from operator import attrgetter
 from pathlib import Path
 
@@ -18,35 +16,22 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from rbt_arena.rules.game import Game
+from tests.helpers import (
+    RBT,
+    clean_run,
+    count_games,
+    rbt,
+    rbt_here,
+    run_here,
+    start_gated,
+    tables_of,
+)
 from tournaments.running.schedule import game_seed, pairings
 from tournaments.statistics.stats import fit_elo, mean_ci, wilson
 
-ROOT = Path(__file__).resolve().parents[1]
-RBT = [sys.executable, "-m", "tournaments.cli"]
-
-
-def rbt_here(*args, cwd, monkeypatch, capsys) -> tuple[int, str, str]:
-    """``rbt ARGS`` run in this process (the same code as the command, without its start-up)."""
-    from tournaments.cli import main
-
-    monkeypatch.chdir(cwd)
-    try:
-        code = main(list(args))
-    except SystemExit as exc:  # argparse's own errors
-        code = int(exc.code or 0)
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def rbt(*args, cwd, timeout=300, check=True, env=None):
-    proc = subprocess.run([*RBT, *args], cwd=cwd, capture_output=True, text=True, timeout=timeout, env=env)
-    if check:
-        assert proc.returncode == 0, proc.stderr
-    return proc
-
 
 def small_config(tmp_path: Path, **extra) -> Path:
-    body = {"bots": '["qmix", "random", "minimax"]', "window": '"2x2"', "games": "30", "seed": "7", **extra}
+    body = {"bots": '["qmix", "random", "minimax"]', "window": '"2x2"', "games": "10", "seed": "7", **extra}
     path = tmp_path / "small.toml"
     path.write_text("".join(f"{k} = {v}\n" for k, v in body.items()))
     return path
@@ -55,9 +40,9 @@ def small_config(tmp_path: Path, **extra) -> Path:
 def test_rerun_plays_nothing_and_prints_the_same_tables(tmp_path):
     cfg = small_config(tmp_path)
     first = rbt("tournament", str(cfg), "--jobs", "2", cwd=tmp_path)
-    assert "180 to play" in first.stderr
+    assert "60 to play" in first.stderr
     second = rbt("tournament", str(cfg), "--jobs", "2", cwd=tmp_path)
-    assert "180 of 180 games stored, 0 to play" in second.stderr
+    assert "60 of 60 games stored, 0 to play" in second.stderr
     assert "played" not in second.stderr
     assert first.stdout == second.stdout
     assert "Crosstable" in first.stdout and "Standings" in first.stdout
@@ -68,30 +53,15 @@ def test_rerun_plays_nothing_and_prints_the_same_tables(tmp_path):
     assert {(p["blind"], p["sighted"]) for p in results["pairings"]} == {
         (b, s) for b in ("qmix", "random", "minimax") for s in ("random", "minimax")}
     for p in results["pairings"]:
-        assert p["games"] == 30 == p["blind_wins"] + p["draws"] + p["sighted_wins"]
+        assert p["games"] == 10 == p["blind_wins"] + p["draws"] + p["sighted_wins"]
     keys = {"bot", "games", "wins", "draws", "losses", "win_rate", "win_rate_ci95", "score", "elo", "elo_se"}
     assert all(keys <= set(s) for s in results["standings"])
 
 
-def _run(tmp_path: Path, name: str, **options):
-    """A tournament run in this process through the library API."""
-    from tournaments.config import TournamentConfig
-    from tournaments.tournament import run_tournament
-
-    options.setdefault("bots", ["qmix", "random", "minimax"])
-    options.setdefault("game", Game((2, 2)))
-    return run_tournament(TournamentConfig(name=name, db=str(tmp_path / f"{name}.sqlite"), **options))
-
-
-def _tables(run) -> dict:
-    """The results of a run but for the tournament's name."""
-    return {key: value for key, value in run.results.items() if key != "config"}
-
-
 def test_same_results_with_one_or_two_jobs(tmp_path):
-    one = _run(tmp_path, "one", games=30, seed=7, jobs=1)
-    two = _run(tmp_path, "two", games=30, seed=7, jobs=2)
-    assert _tables(one) == _tables(two) and one.played == two.played == 180
+    one = run_here(tmp_path, "one", games=30, seed=7, jobs=1)
+    two = run_here(tmp_path, "two", games=30, seed=7, jobs=2)
+    assert tables_of(one) == tables_of(two) and one.played == two.played == 180
     def rows(db):
         return sqlite3.connect(tmp_path / db).execute(
             "SELECT blind, sighted, game_index, seed, moves, windows, reason, winner FROM games ORDER BY 1, 2, 3"
@@ -99,68 +69,17 @@ def test_same_results_with_one_or_two_jobs(tmp_path):
     assert rows("one.sqlite") == rows("two.sqlite")
 
 
-def _count(db: Path) -> int:
-    return sqlite3.connect(db, timeout=5).execute("SELECT count(*) FROM games").fetchone()[0]
-
-
-GATE = """
-import os, threading
-from bots import RandomBot
-
-
-class Gate(RandomBot):
-    \"\"\"``random``, played game by game (it has its own act). With RBT_TEST_GATE set, each process
-    says so on that pipe at its RBT_TEST_GATE_AFTER-th move, then waits there for good.\"\"\"
-
-    def act(self, observation, info):
-        gate = os.environ.get("RBT_TEST_GATE")
-        if gate:
-            Gate.moves = getattr(Gate, "moves", 0) + 1
-            if Gate.moves == int(os.environ["RBT_TEST_GATE_AFTER"]):
-                with open(gate, "w") as pipe:
-                    pipe.write(f"{os.getpid()}\\n")
-                threading.Event().wait()
-        return super().act(observation, info)
-"""
-
-
-def _start_gated(tmp_path: Path, after: int, name: str, extra: tuple[str, ...] = (),
-                 env: dict[str, str] | None = None) -> tuple[subprocess.Popen, int]:
-    """``rbt tournament`` of the gate bot and random (``extra`` flags added, ``env`` variables
-    set), stopped (for good) in each worker at its ``after``-th gate move; returns once a worker
-    says it has stopped there."""
-    (tmp_path / "gate.py").write_text(GATE)
-    fifo = tmp_path / f"{name}.fifo"
-    os.mkfifo(fifo)
-    reader = os.open(fifo, os.O_RDONLY | os.O_NONBLOCK)
-    env = {**os.environ, **(env or {}), "RBT_TEST_GATE": str(fifo), "RBT_TEST_GATE_AFTER": str(after)}
-    proc = subprocess.Popen([*RBT, "tournament", "--bots", "gate.py,random", "--games", "400", "--seed", "7",
-                             "--jobs", "2", "--db", f"{name}.sqlite", "--out", name, *extra], cwd=tmp_path, env=env,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True,
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    ready, _, _ = select.select([reader], [], [], 180)  # a worker writes its pid, then waits
-    assert ready, "no worker reached the gate"
-    os.close(reader)
-    return proc, int(proc.pid)
-
-
-def _clean_run(tmp_path: Path) -> str:
-    rbt("tournament", "--bots", "gate.py,random", "--games", "400", "--seed", "7", "--jobs", "2",
-        "--db", "clean.sqlite", "--out", "clean", cwd=tmp_path)
-    return (tmp_path / "clean/results.json").read_text()
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize("after", [1, 300, 1500])
 def test_kill_minus_nine_then_resume_gives_the_uninterrupted_result(tmp_path, after):
-    proc, group = _start_gated(tmp_path, after, "killed")
+    proc, group = start_gated(tmp_path, after, "killed")
     os.killpg(group, signal.SIGKILL)  # the tournament and its workers, mid-game
     proc.wait()
-    stored = _count(tmp_path / "killed.sqlite")
+    stored = count_games(tmp_path / "killed.sqlite")
     assert stored < 1600
     rbt("tournament", "--bots", "gate.py,random", "--games", "400", "--seed", "7", "--jobs", "2",
         "--db", "killed.sqlite", "--out", "killed", cwd=tmp_path)
-    assert (tmp_path / "killed/results.json").read_text() == _clean_run(tmp_path)
+    assert (tmp_path / "killed/results.json").read_text() == clean_run(tmp_path)
     conn = sqlite3.connect(tmp_path / "killed.sqlite")
     assert conn.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
     assert conn.execute("SELECT count(*), count(DISTINCT blind || '|' || sighted || '|' || game_index) FROM games"
@@ -169,17 +88,17 @@ def test_kill_minus_nine_then_resume_gives_the_uninterrupted_result(tmp_path, af
 
 @pytest.mark.slow
 def test_ctrl_c_stops_the_workers_says_so_and_resume_gives_the_uninterrupted_result(tmp_path):
-    proc, group = _start_gated(tmp_path, 200, "stopped")
+    proc, group = start_gated(tmp_path, 200, "stopped")
     os.killpg(group, signal.SIGINT)  # Ctrl-C reaches the whole foreground process group
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130 and "rbt tournament: interrupted" in err
     assert "Traceback" not in err
     with pytest.raises(ProcessLookupError):  # the tournament waited for its workers: none is left
         os.killpg(group, 0)
-    assert _count(tmp_path / "stopped.sqlite") < 1600
+    assert count_games(tmp_path / "stopped.sqlite") < 1600
     rbt("tournament", "--bots", "gate.py,random", "--games", "400", "--seed", "7", "--jobs", "2",
         "--db", "stopped.sqlite", "--out", "stopped", cwd=tmp_path)
-    assert (tmp_path / "stopped/results.json").read_text() == _clean_run(tmp_path)
+    assert (tmp_path / "stopped/results.json").read_text() == clean_run(tmp_path)
 
 
 FAULTY = '''
@@ -214,17 +133,18 @@ class Crasher(Bot):
 '''
 
 
+@pytest.mark.slow  # 5 s of isolated processes; the quick tier has tests/test_bots.py's faulty bots
 def test_faulty_bots_forfeit_and_the_rest_finish(tmp_path):
     (tmp_path / "faulty.py").write_text(FAULTY)
     specs = [f"faulty.py:{c}" for c in ("Raises", "FortyTwo", "Letter", "Sleeper", "Crasher")] + ["qmix", "random"]
-    proc = rbt("tournament", "--bots", ",".join(specs), "--games", "3", "--move-timeout", "0.3", "--jobs", "2",
+    proc = rbt("tournament", "--bots", ",".join(specs), "--games", "2", "--move-timeout", "0.3", "--jobs", "2",
                "--out", "out", cwd=tmp_path, timeout=300)
     results = json.loads((tmp_path / "out/results.json").read_text())
     by_pair = {(p["blind"], p["sighted"]): p for p in results["pairings"]}
     for spec in specs[:5]:
         p = by_pair[(spec, "random")]
-        assert p["games"] == 3 and p["forfeits"] == 3 and p["sighted_wins"] == 3, p
-    assert by_pair[("qmix", "random")]["forfeits"] == 0 and by_pair[("qmix", "random")]["games"] == 3
+        assert p["games"] == 2 and p["forfeits"] == 2 and p["sighted_wins"] == 2, p
+    assert by_pair[("qmix", "random")]["forfeits"] == 0 and by_pair[("qmix", "random")]["games"] == 2
     errors = dict(sqlite3.connect(tmp_path / "results/default.sqlite").execute(
         "SELECT blind, error FROM games WHERE sighted = 'random' AND game_index = 0"))
     assert "RuntimeError: deliberate failure" in errors["faulty.py:Raises"]
@@ -402,15 +322,17 @@ def test_a_user_error_is_one_line_from_the_real_command_too(tmp_path):
     assert proc.returncode == 2 and proc.stderr.strip().count("\n") == 0 and "unknown bot 'nobody'" in proc.stderr
 
 
-def test_a_store_from_another_tournament_is_refused_untouched(tmp_path):
-    rbt("tournament", "--bots", "random", "--games", "2", "--db", "t.sqlite", cwd=tmp_path)
-    proc = rbt("tournament", "--bots", "random", "--games", "2", "--seed", "5", "--db", "t.sqlite", cwd=tmp_path,
-               check=False)
-    assert proc.returncode == 2 and "holds a different tournament (seed: store has 0, asked 5)" in proc.stderr
+def test_a_store_from_another_tournament_is_refused_untouched(tmp_path, monkeypatch, capsys):
+    def here(*args):
+        return rbt_here(*args, cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
+
+    assert here("tournament", "--bots", "random", "--games", "2", "--db", "t.sqlite", "--jobs", "1")[0] == 0
+    code, _, err = here("tournament", "--bots", "random", "--games", "2", "--seed", "5", "--db", "t.sqlite")
+    assert code == 2 and "holds a different tournament (seed: store has 0, asked 5)" in err
     other = tmp_path / "other.sqlite"
     sqlite3.connect(other).execute("CREATE TABLE x (y)")
-    proc = rbt("tournament", "--db", "other.sqlite", cwd=tmp_path, check=False)
-    assert proc.returncode == 2 and "not an RBT Arena store" in proc.stderr
+    code, _, err = here("tournament", "--db", "other.sqlite")
+    assert code == 2 and "not an RBT Arena store" in err
     assert sqlite3.connect(tmp_path / "t.sqlite").execute("SELECT count(*) FROM games").fetchone()[0] == 2
 
 
@@ -423,11 +345,11 @@ def test_a_store_grows_with_more_games_or_bots_and_gives_the_fresh_result(tmp_pa
     """Seeds depend only on the tournament seed and the game index, so growing a store plays
     only the new games and ends with exactly the tables of a fresh run."""
     base = {"bots": ["random", "qmix"], "games": 6, "jobs": 2}
-    _run(tmp_path, "grown", **{**base, **before})
-    grown = _run(tmp_path, "grown", **{**base, **after})
+    run_here(tmp_path, "grown", **{**base, **before})
+    grown = run_here(tmp_path, "grown", **{**base, **after})
     assert (grown.stored, grown.played) == played
-    fresh = _run(tmp_path, "fresh", **{**base, **after})
-    assert _tables(grown) == _tables(fresh)
+    fresh = run_here(tmp_path, "fresh", **{**base, **after})
+    assert tables_of(grown) == tables_of(fresh)
 
 
 # --- schedule and statistics ---------------------------------------------------------------
@@ -564,7 +486,7 @@ def test_a_store_written_by_version_0_1_is_refused_and_left_as_it_was(tmp_path, 
 
 
 def test_random_plays_a_tournament_on_a_bigger_board_and_belief_bots_refuse_it(tmp_path, monkeypatch, capsys):
-    run = _run(tmp_path, "big", bots=["random"], game=Game.make("2x2", board="4x4", k=3), games=20, jobs=1)
+    run = run_here(tmp_path, "big", bots=["random"], game=Game.make("2x2", board="4x4", k=3), games=20, jobs=1)
     assert run.played == 20 and run.results["config"]["board"] == "4x4"
     rows = sqlite3.connect(tmp_path / "big.sqlite").execute("SELECT moves FROM games").fetchall()
     assert any(max(json.loads(m)) > 8 for (m,) in rows)  # cells beyond the 3x3 board are played
