@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import pexpect
@@ -10,7 +11,7 @@ import pytest
 
 from rbt_arena.belief.exact import posterior
 from tests.helpers import RBT, rbt, rbt_here, rbt_quiet
-from tournaments.reports.replay import plies
+from tournaments.reports.replay import plies, text
 from tournaments.storage.history import GameHistory, read
 from tournaments.storage.store import Store
 
@@ -168,3 +169,16 @@ def test_a_person_can_quit_cleanly(tmp_path, quit_with):
 def test_rbt_play_refuses_a_bot_that_cannot_sit_the_other_seat(tmp_path):
     proc = rbt("play", "--seat", "blind", "--vs", "qmix", cwd=tmp_path, check=False)
     assert proc.returncode == 2 and "cannot sit sighted" in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("board", ["4x4", "6x5"])
+def test_a_replay_s_column_labels_start_where_their_grids_do(tmp_path, board):
+    from rbt_arena.rules.game import Game
+    from tests.helpers import run_here
+
+    run_here(tmp_path, "big", bots=["random"], game=Game.make("2x2", board=board), games=1, jobs=1)
+    lines = text(read(tmp_path / "big.sqlite", game_id=1)).splitlines()
+    header = next(i for i, line in enumerate(lines) if line.lstrip().startswith("board"))
+    grid = lines[header + 1]
+    starts = [2] + [m.end() for m in re.finditer("   ", grid)]
+    assert [lines[header].index(label) for label in ("board", "window", "knows")] == starts[:3]

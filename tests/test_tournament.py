@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import multiprocessing
 import os
+import re
 import signal
 import sqlite3
 import subprocess
@@ -18,6 +19,7 @@ from hypothesis import strategies as st
 from rbt_arena.rules.game import Game
 from tests.helpers import (
     RBT,
+    ROOT,
     clean_run,
     count_games,
     rbt,
@@ -47,7 +49,12 @@ def test_rerun_plays_nothing_and_prints_the_same_tables(tmp_path):
     assert first.stdout == second.stdout
     assert "Crosstable" in first.stdout and "Standings" in first.stdout
     out = tmp_path / "results" / "small"
-    for name in ("results.json", "standings.csv", "crosstable.csv", "report.md", "crosstable.png"):
+    readme = (ROOT / "README.md").read_text()
+    listed = re.search(r"writes `results/default/` \(([^)]*)\)", readme.replace("\n", " ")).group(1)
+    names = re.findall(r"`([^`]+)`", listed)  # the files the Quick start says a tournament writes
+    assert {"results.json", "report.html", "crosstable.png"} <= set(names)
+    assert sorted(p.name for p in out.iterdir() if p.is_file()) == sorted(names)
+    for name in names:
         assert (out / name).stat().st_size > 0
     results = json.loads((out / "results.json").read_text())
     assert {(p["blind"], p["sighted"]) for p in results["pairings"]} == {
@@ -485,14 +492,15 @@ def test_a_store_written_by_version_0_1_is_refused_and_left_as_it_was(tmp_path, 
     assert old.read_bytes() == before
 
 
-def test_random_plays_a_tournament_on_a_bigger_board_and_belief_bots_refuse_it(tmp_path, monkeypatch, capsys):
+def test_random_plays_a_tournament_on_a_bigger_board_and_the_refusals_are_one_line(tmp_path, monkeypatch, capsys):
     run = run_here(tmp_path, "big", bots=["random"], game=Game.make("2x2", board="4x4", k=3), games=20, jobs=1)
     assert run.played == 20 and run.results["config"]["board"] == "4x4"
     rows = sqlite3.connect(tmp_path / "big.sqlite").execute("SELECT moves FROM games").fetchall()
     assert any(max(json.loads(m)) > 8 for (m,) in rows)  # cells beyond the 3x3 board are played
-    code, _, err = rbt_here("tournament", "--bots", "qmix,random", "--board", "4x4", "--db", "x.sqlite",
-                            cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
-    assert code == 2 and "the qmix bot (exact beliefs) supports only the 3x3 board with k=3" in err
+    code, _, err = rbt_here("tournament", "--bots", "optimal,random,bestresponse", "--board", "4x4",
+                            "--db", "x.sqlite", cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
+    assert code == 2 and len(err.strip().splitlines()) == 1  # every refusal at once, in one line
+    assert "2 of 3 bots cannot play window 2x2, board 4x4 k=3: optimal (" in err and "; bestresponse (" in err
 
 
 def test_a_referee_round_trips_through_its_dict_and_bad_ones_are_refused():
@@ -524,3 +532,38 @@ def test_the_crash_probe_replays_a_game_in_its_own_process_and_blames_the_seat(t
     calm = runner.probe(GameTask("qmix", "random", 0, 7), Game(), referee)
     assert calm == {**runner.play_task(GameTask("qmix", "random", 0, 7), Game(), referee),
                     "duration": calm["duration"], "move_times": calm["move_times"]}
+
+
+def test_every_option_of_every_command_says_what_it_does_and_its_default():
+    import argparse
+
+    from tournaments.cli import build_parser
+
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    missing = []
+    for name, parser in sub.choices.items():
+        for action in parser._actions:
+            if not action.option_strings or isinstance(action, argparse._HelpAction):
+                continue
+            shown = action.default not in (None, False, argparse.SUPPRESS)
+            if not action.help or (shown and "default" not in action.help):
+                missing.append(f"rbt {name} {action.option_strings[0]}")
+    assert missing == []
+
+
+def test_rbt_match_leaves_no_log_directory_and_names_logs_plainly(tmp_path, monkeypatch, capsys):
+    """Isolated bots' output goes under results/, in files whose names do not start with a dot
+    (a bot given as ../bot.py), and nothing is made for built-in bots."""
+    here = tmp_path / "here"
+    here.mkdir()
+    (tmp_path / "noisy.py").write_text("from bots import RandomBot\n\nclass Noisy(RandomBot):\n"
+                                       "    def act(self, observation, info):\n"
+                                       "        print('thinking')\n        return super().act(observation, info)\n")
+    assert rbt_here("match", "random", "random", "--games", "2", cwd=here, monkeypatch=monkeypatch,
+                    capsys=capsys)[0] == 0
+    assert list(here.iterdir()) == []
+    assert rbt_here("match", "../noisy.py", "random", "--games", "2", cwd=here, monkeypatch=monkeypatch,
+                    capsys=capsys)[0] == 0
+    logs = list((here / "results" / "logs").iterdir())
+    assert [p.name.split(".")[0] for p in logs] == ["noisy"] and "thinking" in logs[0].read_text()
+    assert [p.name for p in here.iterdir()] == ["results"]

@@ -15,7 +15,7 @@ from typing import Any
 
 from bots import BotLoadError
 from bots.loading import check_spec
-from rbt_arena.errors import RBTError
+from rbt_arena.errors import RBTError, UnsupportedGame
 from rbt_arena.rules.game import Game
 from tournaments.config import ConfigError, TournamentConfig
 from tournaments.reports import tables
@@ -41,13 +41,16 @@ def seats_of(specs: list[str], game: Game, referee: Referee) -> dict[str, tuple[
     """Make every bot once, before any game, so that a bad spec or a bot that cannot play the
     game is reported up front: the seats each can sit. An isolated bot is loaded in a process of
     its own (the tournament's process never runs its code)."""
-    seats = {}
+    seats, refused = {}, []
     players = Players(replace(referee, logs=None))  # a bot that fails here says why in the error itself
     try:
         for spec in specs:
             check_spec(spec)
             try:
                 bot = players.prepared(spec, "any", game)
+            except UnsupportedGame as exc:  # named with every other bot that cannot play this game
+                refused.append(f"{spec} ({exc})")
+                continue
             except RBTError:
                 raise
             except Exception as exc:
@@ -57,6 +60,9 @@ def seats_of(specs: list[str], game: Game, referee: Referee) -> dict[str, tuple[
                 raise BotLoadError(f"bot {spec!r} can sit no seat")
     finally:
         players.close()
+    if refused:
+        raise UnsupportedGame(f"{len(refused)} of {len(specs)} bots cannot play {game.describe()}: "
+                              + "; ".join(refused))
     return seats
 
 

@@ -41,8 +41,13 @@ _ERRORS: dict[str, type[Exception]] = {"BotLoadError: ": BotLoadError, "Unsuppor
 
 def log_name(spec: str, seat: str) -> str:
     """A file name for a bot's log: its spec with everything but letters, digits, ``.`` and ``-``
-    made ``_``."""
-    return f"{re.sub(r'[^A-Za-z0-9.-]+', '_', spec).strip('_')[:80] or 'bot'}.{seat}.{os.getpid()}.log"
+    made ``_``, never starting with a dot (``../bot.py`` would make a hidden file).
+
+        >>> log_name("../bots/mine.py:Mine", "blind").startswith("bots_mine.py_Mine.blind.")
+        True
+    """
+    name = re.sub(r"[^A-Za-z0-9.-]+", "_", spec).lstrip("._").rstrip("_")
+    return f"{name[:80] or 'bot'}.{seat}.{os.getpid()}.log"
 
 
 class IsolatedBot(Bot):

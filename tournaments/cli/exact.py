@@ -124,7 +124,7 @@ def _value(args: argparse.Namespace) -> int:
 
 def _add_solve(p: argparse.ArgumentParser) -> None:
     game_options(p)
-    p.add_argument("--opponent-model", default="uniform", help="uniform, minimax or epsilon:<e>")
+    p.add_argument("--opponent-model", default="uniform", help="uniform, minimax or epsilon:<e> (default uniform)")
     p.add_argument("--no-cache", action="store_true", help="solve afresh; neither read nor write the cache")
 
 

@@ -15,6 +15,10 @@ from tournaments.cli.args import Command, game_of, game_options, referee_options
 from tournaments.cli.console import stderr, stdout
 from tournaments.storage.paths import check_writable_dir
 
+LOGS = "results/logs"
+"""Where ``rbt match`` and ``rbt sprt`` put isolated bots' output (``rbt tournament``: ``<out>/logs``)."""
+
+
 # --- rbt tournament ----------------------------------------------------------------------
 
 
@@ -108,11 +112,13 @@ def _stored_games(db: Path, results: dict[str, Any]) -> list[dict[str, Any]]:
 def _add_match(p: argparse.ArgumentParser) -> None:
     p.add_argument("blind", help="bot spec for the blind seat")
     p.add_argument("sighted", help="bot spec for the sighted seat")
-    p.add_argument("--games", type=types.positive, default=100)
+    p.add_argument("--games", type=types.positive, default=100, help="games to play (default 100)")
     game_options(p)
-    p.add_argument("--seed", type=types.whole, default=0)
+    p.add_argument("--seed", type=types.whole, default=0,
+                   help="game i is played on seed game_seed(SEED, i), as in a tournament (default 0)")
     referee_options(p)
-    p.add_argument("--logs", type=types.nonempty, default="rbt-logs", help="directory for isolated bots' output")
+    p.add_argument("--logs", type=types.nonempty, default=LOGS,
+                   help=f"directory for isolated bots' output (default {LOGS}; made only if a bot runs isolated)")
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
 
 
@@ -140,7 +146,8 @@ def _match(args: argparse.Namespace) -> int:
 def _add_sprt(p: argparse.ArgumentParser) -> None:
     p.add_argument("new", help="the bot under test")
     p.add_argument("base", help="the bot it is compared with")
-    p.add_argument("--seat", choices=["blind", "sighted"], default="blind", help="the seat NEW and BASE sit")
+    p.add_argument("--seat", choices=["blind", "sighted"], default="blind",
+                   help="the seat NEW and BASE sit (default blind)")
     p.add_argument("--against", type=types.nonempty,
                    help="opponents, comma separated, taken in turn pair by pair (default: random for --seat "
                         "blind, qmix for --seat sighted)")
@@ -152,12 +159,14 @@ def _add_sprt(p: argparse.ArgumentParser) -> None:
     p.add_argument("--alpha", type=types.number, default=0.05, help="false-positive rate (default 0.05)")
     p.add_argument("--beta", type=types.number, default=0.05, help="false-negative rate (default 0.05)")
     p.add_argument("--max-pairs", type=types.positive, default=20000, help="stop after this many pairs (default 20000)")
-    p.add_argument("--seed", type=types.whole, default=0)
+    p.add_argument("--seed", type=types.whole, default=0,
+                   help="game i is played on seed game_seed(SEED, i), as in a tournament (default 0)")
     p.add_argument("--jobs", type=types.positive, help="worker processes (default: CPU count)")
     p.add_argument("--db", type=types.nonempty, default="results/sprt.sqlite",
                    help="SQLite store of the games (default results/sprt.sqlite); the test resumes from it")
     referee_options(p)
-    p.add_argument("--logs", type=types.nonempty, default="rbt-logs", help="directory for isolated bots' output")
+    p.add_argument("--logs", type=types.nonempty, default=LOGS,
+                   help=f"directory for isolated bots' output (default {LOGS}; made only if a bot runs isolated)")
     p.add_argument("--json", action="store_true", help="print the final state as one JSON object")
 
 

@@ -16,10 +16,12 @@ from tournaments.storage.paths import check_writable_dir
 
 
 def _add_reproduce(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--episodes", type=types.positive, default=1000)
-    p.add_argument("--seed", type=types.whole, default=0)
-    p.add_argument("--out", type=types.nonempty, default="results/reproduce")
-    p.add_argument("--rotate", action="store_true")
+    p.add_argument("--episodes", type=types.positive, default=1000,
+                   help="Monte Carlo games per window and policy (default 1000, as the paper)")
+    p.add_argument("--seed", type=types.whole, default=0, help="episode i has seed game_seed(SEED, i) (default 0)")
+    p.add_argument("--out", type=types.nonempty, default="results/reproduce",
+                   help="directory for the table and figures (default results/reproduce)")
+    p.add_argument("--rotate", action="store_true", help="also draw the rotated window placements")
     p.add_argument("--jobs", type=types.positive, help="worker processes (default: CPU count)")
     p.add_argument("--no-optimal", action="store_true",
                    help="leave out the optimal bot's rows (the paper's policies only; skips the solves)")
@@ -66,8 +68,9 @@ def _add_samples(p: argparse.ArgumentParser) -> None:
     p.add_argument("--n", type=types.positive, action="append",
                    help="a number of particles (repeat for more; default 1, 2, 4, ..., 1024)")
     p.add_argument("--episodes", type=types.positive, default=1000, help="games per window and n (default 1000)")
-    p.add_argument("--seed", type=types.whole, default=0)
-    p.add_argument("--out", type=types.nonempty, default="results/samples")
+    p.add_argument("--seed", type=types.whole, default=0, help="episode i has seed game_seed(SEED, i) (default 0)")
+    p.add_argument("--out", type=types.nonempty, default="results/samples",
+                   help="directory for samples.csv, samples.md and the plots (default results/samples)")
     p.add_argument("--jobs", type=types.positive, help="worker processes (default: CPU count)")
 
 

@@ -98,7 +98,7 @@ def text(history: GameHistory, top: int = 5) -> str:
             continue
         lines.append(f"ply {p.number}: {who}, window at {','.join(map(str, p.window))} shows {p.contents!r}")
         shown = "".join(p.board[c] if c in p.window else "#" for c in range(len(p.board)))
-        lines.append("  board   window  knows" + ("   Q-mixture" if p.qmix else ""))
+        lines.append(_header(["board", "window", "knows"] + (["Q-mixture"] if p.qmix else []), 2 * cols - 1))
         for r in range(g.rows):
             row = [" ".join(grid[cols * r: cols * r + cols]) for grid in (p.board, shown, p.knows)]
             if p.qmix:
@@ -114,6 +114,14 @@ def text(history: GameHistory, top: int = 5) -> str:
     if history.error:
         lines.append(f"error: {history.error}")
     return "\n".join(lines)
+
+
+def _header(labels: list[str], width: int) -> str:
+    """Column labels, each starting where its grid does (grids ``width`` wide, 3 spaces apart)."""
+    line = " "
+    for i, label in enumerate(labels):
+        line = line.ljust(2 + i * (width + 3) - 1) + " " + label
+    return line
 
 
 def belief_png(history: GameHistory, path: Path, ply: int | None = None) -> Path:
