@@ -128,7 +128,7 @@ def builtin_class(name: str) -> type[Bot]:
     return getattr(importlib.import_module(module), cls)
 
 
-def is_builtin_bot(bot: Any) -> bool:
+def is_builtin_bot(bot: object) -> bool:
     """Whether ``bot`` is an instance of a built-in bot's own class (not of a subclass)."""
     cls = type(bot)
     return f"{cls.__module__}:{cls.__qualname__}" in _BUILTIN_CLASSES

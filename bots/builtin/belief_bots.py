@@ -61,7 +61,7 @@ def model_bot(name: str) -> Any:
     return bot
 
 
-def model_for(bot: Any, game: Game) -> str:
+def model_for(bot: Bot, game: Game) -> str:
     """The registered opponent model of a sighted bot in ``game`` (its table built once)."""
     key = (bot.spec, game)
     found = _MODELS.get(key)

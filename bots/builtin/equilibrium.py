@@ -31,6 +31,7 @@ from rbt_arena.rules.game import Game, Seat
 from rbt_arena.rules.positions import CHILD, changed_cell
 
 if TYPE_CHECKING:
+    from rbt_arena.equilibrium.sequence_form import Player
     from rbt_arena.equilibrium.solve import Equilibrium
 
 
@@ -96,7 +97,7 @@ class EquilibriumBot(PolicyBot):
         return cell
 
     @staticmethod
-    def _spread(player: Any, probs: np.ndarray, infoset: int) -> np.ndarray:
+    def _spread(player: Player, probs: np.ndarray, infoset: int) -> np.ndarray:
         """The behaviour probabilities of ``infoset``'s sequences as a distribution over the cells."""
         lo, hi = int(player.first[infoset]), int(player.first[infoset + 1])
         cells = np.zeros(9)

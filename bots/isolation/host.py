@@ -13,7 +13,10 @@ import json
 import os
 import sys
 import traceback
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from bots.base import Bot
 
 
 def die_with_parent(parent: int) -> None:
@@ -50,7 +53,7 @@ class Host:
     """One bot, driven by requests."""
 
     def __init__(self) -> None:
-        self.bot: Any = None
+        self.bot: Bot | None = None
         self.game: Any = None
 
     def handle(self, request: dict[str, Any]) -> dict[str, Any]:

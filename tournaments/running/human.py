@@ -14,8 +14,8 @@ whole board and the blind seat's last move. A cell is ``0``–``8`` (row by row)
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
 
+from bots.base import Bot
 from rbt_arena.envs.render import grids, status
 from rbt_arena.rules.game import Game, Seat, State
 from rbt_arena.rules.streams import Rng, bot_key
@@ -57,7 +57,7 @@ def view(state: State, seat: Seat) -> str:
     return "\n".join(lines)
 
 
-def play(seat: Seat, bot: Any, game: Game, seed: int, ask: Callable[[str], str | None],
+def play(seat: Seat, bot: Bot, game: Game, seed: int, ask: Callable[[str], str | None],
          say: Callable[[str], None]) -> State | None:
     """Play one game of a person (``ask`` returns a line, None at the end of input) in ``seat``
     against ``bot`` with game seed ``seed``. The finished state, or None if the person quit."""

@@ -7,8 +7,8 @@ the draws the recorded bot had; then the recorded move is played, whatever it an
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
+from bots.base import Bot
 from rbt_arena.envs.aec import raw_env
 from rbt_arena.rules.game import Seat
 from rbt_arena.rules.streams import Rng, bot_key
@@ -29,7 +29,7 @@ class Difference:
         return f"ply {self.ply}: recorded {self.recorded}, now {now}"
 
 
-def playback(history: GameHistory, bot: Any, seat: Seat) -> list[Difference]:
+def playback(history: GameHistory, bot: Bot, seat: Seat) -> list[Difference]:
     """Feed the recorded game to ``bot`` in ``seat``: at each of its turns it is asked for a move
     with exactly the observation it would have had, and the recorded move is played whatever it
     answers. It draws the numbers the recorded bot drew (the stream of the recorded spec and seat,

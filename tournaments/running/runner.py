@@ -88,7 +88,7 @@ def forfeit_row(task: GameTask, seat: str, error: str) -> dict[str, Any]:
 class _Announced(bots.Bot):
     """Wraps a bot to report each move before it is asked for (used by the crash probe)."""
 
-    def __init__(self, bot: Any, seat: str, on_move: Callable[[str], None]) -> None:
+    def __init__(self, bot: bots.Bot, seat: str, on_move: Callable[[str], None]) -> None:
         self.bot, self.seat_name, self.on_move = bot, seat, on_move
         self.spec, self.seats = bot.spec, bot.seats
 
