@@ -22,15 +22,13 @@ from collections.abc import Callable
 from functools import cache
 from typing import Any, TypeVar
 
-_CLEARERS: dict[str, Callable[[], None]] = {}  # the registry itself: never cleared
+_CLEARERS: dict[str, list[Callable[[], None]]] = {}  # the registry itself: never cleared
 F = TypeVar("F", bound=Callable[..., Any])
 
 
 def table(name: str, on_clear: Callable[[dict], None] | None = None) -> dict:
     """A new memo dict registered as ``name``; ``on_clear`` runs on its contents before it is
     emptied (to close what it holds)."""
-    if name in _CLEARERS:
-        raise ValueError(f"a memo named {name!r} exists already")
     memo: dict = {}
 
     def forget() -> None:
@@ -38,17 +36,15 @@ def table(name: str, on_clear: Callable[[dict], None] | None = None) -> dict:
             on_clear(memo)
         memo.clear()
 
-    _CLEARERS[name] = forget
+    _CLEARERS.setdefault(name, []).append(forget)  # a module imported twice (doctest) registers twice
     return memo
 
 
 def function(name: str) -> Callable[[F], F]:
     """A decorator: the function memoised (``functools.cache``) and registered as ``name``."""
     def wrap(fn: F) -> F:
-        if name in _CLEARERS:
-            raise ValueError(f"a memo named {name!r} exists already")
         cached = cache(fn)
-        _CLEARERS[name] = cached.cache_clear
+        _CLEARERS.setdefault(name, []).append(cached.cache_clear)
         return cached  # type: ignore[return-value]
 
     return wrap
@@ -56,8 +52,9 @@ def function(name: str) -> Callable[[F], F]:
 
 def clear() -> None:
     """Empty every memo of this process."""
-    for forget in list(_CLEARERS.values()):
-        forget()
+    for forgets in list(_CLEARERS.values()):
+        for forget in forgets:
+            forget()
 
 
 def names() -> list[str]:

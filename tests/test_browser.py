@@ -7,7 +7,7 @@ import shutil
 
 import pytest
 
-from tests.helpers import rbt
+from tests.helpers import rbt_quiet
 from tournaments.reports.replay import plies
 from tournaments.storage.history import read
 
@@ -23,8 +23,8 @@ ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-f
 @pytest.fixture(scope="module")
 def tournament(tmp_path_factory):
     here = tmp_path_factory.mktemp("report")
-    rbt("tournament", "--bots", "qmix,random,minimax", "--games", "6", "--window", "2x2", "--db", "t.sqlite",
-        "--out", "out", "--jobs", "1", cwd=here)
+    rbt_quiet("tournament", "--bots", "qmix,random,minimax", "--games", "6", "--window", "2x2", "--db", "t.sqlite",
+              "--out", "out", "--jobs", "1", cwd=here)
     return here
 
 
@@ -60,6 +60,7 @@ def test_the_tables_are_those_of_results_json(page, tournament):
         assert cell.inner_text().startswith(f"{p['blind_wins']}-{p['draws']}-{p['sighted_wins']}")
 
 
+@pytest.mark.slow  # 6 s of clicks; the quick tier checks the tables
 def test_every_ply_of_several_games_shows_what_the_store_holds(page, tournament):
     store = tournament / "t.sqlite"
     checked = 0

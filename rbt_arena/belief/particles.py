@@ -1,7 +1,7 @@
-"""A sampled (particle) belief of the blind seat, for bots that cannot or will not track the exact
-one: ``n`` full boards with weights, updated only from what the blind seat observes, through an
-opponent model. Every random number comes from the generator it is given, so a seeded bot plays
-the same games.
+"""A sampled (particle) belief of the blind seat, on any board, for bots that cannot or will not
+track the exact one: ``n`` boards with weights, updated only from what the blind seat observes,
+through an opponent model. Every random number comes from the generator it is given, so a seeded
+bot plays the same games.
 
     >>> import numpy as np
     >>> from rbt_arena.rules.game import Game
@@ -10,6 +10,8 @@ the same games.
     >>> b = f.update(b, np.random.default_rng(2), 4, ((1, 2, 4, 5), "..X."))
     >>> round(float(b.weights.sum()), 12), len(b.boards) == 64
     (1.0, True)
+
+A particle is the sighted seat's marks, one ``int64`` mask: the blind seat knows its own.
 
 **The update.** Each particle plays the blind move; the ones where it was illegal or ended the
 game are dropped (the game went on). Each survivor draws the sighted reply from the opponent
@@ -20,8 +22,8 @@ its weight is 0 or 1, and depletion is the normal case, not an accident.
 **Regeneration.** When fewer than ``n`` particles survive, the missing ones are drawn afresh from
 the whole history: the sighted seat's moves are sampled ply by ply from the opponent model,
 restricted to the moves every window seen says were possible (a cell a later window shows empty
-or the blind seat plays later cannot hold an O yet; an O that the next window shows must be there
-by then; no move may end the game), and each such particle is weighted by the model's
+or the blind seat plays later cannot hold a sighted mark yet; one that the next window shows must
+be there by then; no move may end the game), and each such particle is weighted by the model's
 probability of its moves over the sampler's (sequential importance sampling). A sample that runs
 into a dead end is drawn again; if ``100 n`` tries find none, a depth-first search finds one (the
 true history always exists). So a particle is never inconsistent with what the blind seat saw.
@@ -31,37 +33,33 @@ particles are drawn under the uniform model, as the exact belief falls back to i
 **Resampling.** Survivors and regenerated particles are two weighted samples of the same
 posterior; they are mixed in proportion to their numbers and resampled (systematically) to ``n``
 particles of equal weight.
+
+On the 3x3 board the opponent model is read from its table (:mod:`rbt_arena.fully_observable.opponents`,
+any model, ``bot:<spec>`` ones too), and the filter draws the same numbers as RBT Arena 0.2's,
+which kept 3x3 position numbers; beyond, the models are those of
+:mod:`rbt_arena.fully_observable.engine`.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import cache
 from typing import Any
 
 import numpy as np
 
+from rbt_arena.fully_observable.engine import engine_for
 from rbt_arena.fully_observable.opponents import canonical, policy_table
-from rbt_arena.rules.game import Game
-from rbt_arena.rules.positions import CELLS, CHILD, GOES_ON, RESULT, WINDOW_CODE, O, X, code_texts
+from rbt_arena.rules.game import DRAW_CODE, GOES_ON_CODE, ILLEGAL_CODE, WIN_CODE, Game, Seat
+from rbt_arena.rules.kernels import board_arrays
+from rbt_arena.rules.positions import INDEX
 
 Observation = tuple[tuple[int, ...], str]
 
 
-@cache
-def _codes(n: int) -> dict[str, int]:
-    return {text: code for code, text in enumerate(code_texts(n))}
-
-
-def _code(cells: tuple[int, ...], contents: str) -> int:
-    """A window's contents as the integer ``WINDOW_CODE`` gives it."""
-    return _codes(len(cells))[contents]
-
-
 @dataclass(frozen=True)
 class ParticleBelief:
-    """``n`` boards (position numbers) with weights summing to 1, the history they agree with,
-    and how often this game's filter had to regenerate particles."""
+    """``n`` particles (sighted masks) with weights summing to 1, the blind seat's marks ``own``,
+    the history they agree with, and how often this game's filter had to regenerate particles."""
 
     boards: np.ndarray
     weights: np.ndarray
@@ -69,11 +67,46 @@ class ParticleBelief:
     regenerations: int = 0
     regenerated: int = 0
     """Particles drawn afresh so far this game (the number of updates that needed it is ``regenerations``)."""
+    own: int = 0
+    game: Game | None = field(default=None, compare=False)
+
+    def masks(self) -> tuple[np.ndarray, np.ndarray]:
+        """Distinct sighted masks (sorted) and their total weights."""
+        masks, inverse = np.unique(self.boards, return_inverse=True)
+        return masks, np.bincount(inverse.reshape(-1), weights=self.weights)
 
     def distribution(self) -> tuple[np.ndarray, np.ndarray]:
-        """Distinct boards (sorted) and their total weights."""
-        states, inverse = np.unique(self.boards, return_inverse=True)
+        """On the 3x3 board: distinct boards as position numbers (sorted, as
+        :class:`rbt_arena.belief.exact.Belief` holds them) and their total weights."""
+        if self.game is None or not self.game.is_classic:
+            raise ValueError("position numbers are the 3x3 board's: use masks() on other boards")
+        states, inverse = np.unique(_positions(self.game, self.own, self.boards), return_inverse=True)
         return states.astype(np.int32), np.bincount(inverse.reshape(-1), weights=self.weights)
+
+
+def _positions(game: Game, own: int, sighted: np.ndarray) -> np.ndarray:
+    """The 3x3 position number of each board."""
+    if game.blind_first:
+        return np.array([INDEX[(own, s)] for s in sighted.tolist()], dtype=np.int64)
+    return np.array([INDEX[(s, own)] for s in sighted.tolist()], dtype=np.int64)
+
+
+def _results(mover: np.ndarray, other: np.ndarray, arrays: Any, cells: np.ndarray | None = None) -> np.ndarray:
+    """What the mover playing each cell (every cell, or ``cells[i]`` for board i) does: the codes of
+    :data:`~rbt_arena.rules.game.MOVE_RESULTS`, as :meth:`~rbt_arena.rules.game.Geometry.place_many` gives them."""
+    n = arrays.cells
+    mover, other = mover.astype(np.int64), other.astype(np.int64)
+    if cells is None:
+        mover, other = mover[:, None], other[:, None]
+        cells = np.arange(n)[None, :]
+    bit = np.left_shift(np.int64(1), cells.astype(np.int64))
+    occupied = ((mover | other) & bit) != 0
+    after = mover | bit
+    won = np.zeros(np.broadcast(after, other).shape, dtype=bool)
+    for line in arrays.lines.tolist():
+        won |= (after & line) == line
+    full = (after | other) == arrays.full
+    return np.where(occupied, ILLEGAL_CODE, np.where(won, WIN_CODE, np.where(full, DRAW_CODE, GOES_ON_CODE)))
 
 
 @dataclass
@@ -83,16 +116,29 @@ class ParticleFilter:
     game: Game
     n: int = 64
     opponent_model: str = "uniform"
-    _pi: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        self.game.require_classic("the particle belief")
         if not isinstance(self.n, int) or isinstance(self.n, bool) or self.n < 1:
             raise ValueError(f"a particle belief needs n >= 1 particles, got {self.n!r}")
         self.opponent_model = canonical(self.opponent_model)
-        self._pi = policy_table(self.opponent_model)
-        self._blind_mark = X if self.game.blind_first else O
-        self._sighted_mark = O if self.game.blind_first else X
+        if not self.game.is_classic:
+            self._engine = engine_for(self.game.geometry, self.opponent_model)
+            self._uniform_engine = engine_for(self.game.geometry, "uniform")
+        self._arrays = board_arrays(self.game.geometry)
+        self._cells = self.game.geometry.cells
+        self._sighted_mark = self.game.mark(Seat.SIGHTED)
+        self._blind_mark = self.game.mark(Seat.BLIND)
+
+    # --- the opponent model --------------------------------------------------------------
+
+    def _pi(self, model: str, own: int, sighted: np.ndarray) -> np.ndarray:
+        """The model's reply distribution at each board (the sighted seat to move)."""
+        if self.game.is_classic:
+            if not len(sighted):
+                return np.zeros((0, 9))
+            return policy_table(model)[_positions(self.game, own, sighted)]
+        engine = self._engine if model == self.opponent_model else self._uniform_engine
+        return engine.model_rows(sighted, np.full(len(sighted), own, dtype=np.int64))
 
     # --- the two steps -------------------------------------------------------------------
 
@@ -100,37 +146,46 @@ class ParticleFilter:
         """The belief at the blind seat's first turn, after its first window ``obs``."""
         boards = np.zeros(self.n, dtype=np.int64)
         if not self.game.blind_first:
-            boards, alive = self._replies(rng, boards, self._pi)
+            boards, alive = self._replies(rng, 0, boards, self.opponent_model)
             boards = boards[alive]
-        return self._settle(rng, boards, (obs,), obs, regenerations=0, regenerated=0)
+        return self._settle(rng, 0, boards, (obs,), obs, regenerations=0, regenerated=0)
 
     def update(self, belief: ParticleBelief, rng: np.random.Generator, action: int,
                obs: Observation) -> ParticleBelief:
         """The belief after the blind seat's ``action``, the sighted reply and the window ``obs``."""
         boards = belief.boards
-        moved = RESULT[boards, action] == GOES_ON
-        after = CHILD[boards[moved], action]
-        replies, alive = self._replies(rng, after, self._pi)
-        return self._settle(rng, replies[alive], belief.history + (action, obs), obs,
+        moved = _results(np.full(len(boards), belief.own), boards, self._arrays,
+                         np.full(len(boards), action)) == GOES_ON_CODE
+        own = belief.own | 1 << action
+        replies, alive = self._replies(rng, own, boards[moved], self.opponent_model)
+        return self._settle(rng, own, replies[alive], belief.history + (action, obs), obs,
                             belief.regenerations, belief.regenerated)
 
     # --- inside --------------------------------------------------------------------------
 
-    def _replies(self, rng: np.random.Generator, boards: np.ndarray, pi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """One reply per board drawn from ``pi``: the boards after it, and which go on."""
+    def _replies(self, rng: np.random.Generator, own: int, boards: np.ndarray,
+                 model: str) -> tuple[np.ndarray, np.ndarray]:
+        """One reply per board drawn from the model: the boards after it, and which go on."""
         if not len(boards):
             return boards, np.zeros(0, dtype=bool)
-        cdf = np.cumsum(pi[boards], axis=1)
+        cdf = np.cumsum(self._pi(model, own, boards), axis=1)
         u = rng.random(len(boards)) * cdf[:, -1]
-        cells = np.minimum((cdf <= u[:, None]).sum(axis=1), 8)
-        return CHILD[boards, cells], (RESULT[boards, cells] == GOES_ON) & (cdf[:, -1] > 0)
+        cells = np.minimum((cdf <= u[:, None]).sum(axis=1), self._cells - 1)
+        result = _results(boards, np.full(len(boards), own), self._arrays, cells)
+        return boards | np.left_shift(np.int64(1), cells), (result == GOES_ON_CODE) & (cdf[:, -1] > 0)
 
-    def _settle(self, rng: np.random.Generator, boards: np.ndarray, history: tuple, obs: Observation,
+    def _shows(self, own: int, boards: np.ndarray, obs: Observation) -> np.ndarray:
+        """Which boards show ``obs`` through its window."""
+        window, own_shown, shown = _masks(obs, self._blind_mark, self._sighted_mark)
+        if own & window != own_shown:
+            return np.zeros(len(boards), dtype=bool)
+        return (boards & window) == shown
+
+    def _settle(self, rng: np.random.Generator, own: int, boards: np.ndarray, history: tuple, obs: Observation,
                 regenerations: int, regenerated: int) -> ParticleBelief:
         """Keep the boards that show ``obs``, regenerate the missing ones, resample to ``n``."""
-        cells, contents = obs
-        if cells:
-            boards = boards[(CELLS[boards][:, list(cells)] @ WINDOW_CODE[: len(cells)]) == _code(cells, contents)]
+        if obs[0]:
+            boards = boards[self._shows(own, boards, obs)]
         kept = len(boards)
         weights = np.full(kept, 1.0 / self.n) if kept else np.zeros(0)
         if kept < self.n:
@@ -141,20 +196,20 @@ class ParticleFilter:
         weights = weights / weights.sum()
         picks = _systematic(rng, weights, self.n)
         return ParticleBelief(boards[picks].astype(np.int64), np.full(self.n, 1.0 / self.n), history,
-                              regenerations, regenerated)
+                              regenerations, regenerated, own, self.game)
 
     def regenerate(self, rng: np.random.Generator, history: tuple, count: int) -> tuple[np.ndarray, np.ndarray]:
         """``count`` boards drawn afresh so as to agree with every window of ``history``, and
         their importance weights (summing to 1); see the module docstring."""
-        for pi in (self._pi, policy_table("uniform")):
-            boards, weights = self._sample(rng, history, count, pi)
+        for model in (self.opponent_model, "uniform"):
+            boards, weights = self._sample(rng, history, count, model)
             if len(boards):
                 return boards, weights / weights.sum()
         board = self._search(history)  # the true history exists: some board is consistent
         return np.full(count, board, dtype=np.int64), np.full(count, 1.0 / count)
 
     def _sample(self, rng: np.random.Generator, history: tuple, count: int,
-                pi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+                model: str) -> tuple[np.ndarray, np.ndarray]:
         """Constrained sequential sampling, all samples at once; dead ends drawn again, up to
         ``100 count`` tries in all."""
         plan = _Plan(self.game, history)
@@ -167,29 +222,33 @@ class ParticleFilter:
             boards = np.zeros(m, dtype=np.int64)
             logw = np.zeros(m)
             alive = np.ones(m, dtype=bool)
+            own = 0
             for step in plan.steps:
                 if step.blind is not None:
-                    result = RESULT[boards, step.blind]
-                    alive &= result == GOES_ON
-                    boards = np.where(alive, CHILD[boards, step.blind], 0)
+                    alive &= _results(np.full(m, own), boards, self._arrays, np.full(m, step.blind)) == GOES_ON_CODE
+                    own |= 1 << step.blind
+                    boards = np.where(alive, boards, 0)
                     continue
-                allowed = (pi[boards] > 0) & (RESULT[boards] == GOES_ON) & ~step.forbidden[None, :]
-                forced = step.required & (CELLS[boards] == 0)
+                pi = np.zeros((m, self._cells))  # dead samples keep zero rows: nothing of theirs is used
+                pi[alive] = self._pi(model, own, boards[alive])
+                free = (boards | own)[:, None] >> np.arange(self._cells) & 1 == 0
+                allowed = (pi > 0) & (_results(boards, np.full(m, own), self._arrays) == GOES_ON_CODE) \
+                    & ~step.forbidden[None, :]
+                forced = step.required & free
                 n_forced = forced.sum(axis=1)
                 alive &= n_forced <= 1
                 choice_mask = np.where((n_forced == 1)[:, None], forced & allowed, allowed)
-                weights = np.where(choice_mask, pi[boards], 0.0)
+                weights = np.where(choice_mask, pi, 0.0)
                 total = weights.sum(axis=1)
                 alive &= total > 0
                 cdf = np.cumsum(weights, axis=1)
                 u = rng.random(m) * total
-                cells = np.minimum((cdf <= u[:, None]).sum(axis=1), 8)
-                chosen = pi[boards, cells]
+                cells = np.minimum((cdf <= u[:, None]).sum(axis=1), self._cells - 1)
+                chosen = pi[np.arange(m), cells]
                 # importance weight of this ply: model probability over sampler probability
                 logw += np.where(alive, np.log(np.where(alive, np.where(n_forced == 1, chosen, total), 1.0)), 0.0)
-                boards = np.where(alive, CHILD[boards, cells], 0)
-                alive &= boards >= 0
-                boards = np.maximum(boards, 0)
+                alive &= free[np.arange(m), cells]
+                boards = np.where(alive, boards | np.left_shift(np.int64(1), cells), 0)
             ok = alive & plan.consistent(boards)
             got_boards.append(boards[ok])
             got_weights.append(np.exp(logw[ok]))
@@ -202,27 +261,28 @@ class ParticleFilter:
     def _search(self, history: tuple) -> int:
         """A board consistent with ``history``, by depth-first search over the sighted moves."""
         plan = _Plan(self.game, history)
+        arrays = self._arrays
 
-        def walk(board: int, at: int) -> int | None:
+        def walk(own: int, board: int, at: int) -> int | None:
             if at == len(plan.steps):
                 return board if plan.consistent(np.array([board]))[0] else None
             step = plan.steps[at]
             if step.blind is not None:
-                if RESULT[board, step.blind] != GOES_ON:
+                if _result(own, board, step.blind, arrays) != GOES_ON_CODE:
                     return None
-                return walk(int(CHILD[board, step.blind]), at + 1)
-            required = [int(c) for c in np.flatnonzero(step.required) if CELLS[board, c] == 0]
+                return walk(own | 1 << step.blind, board, at + 1)
+            empty = [c for c in range(arrays.cells) if not (own | board) >> c & 1]
+            required = [c for c in np.flatnonzero(step.required).tolist() if c in empty]
             if len(required) > 1:
                 return None
-            options = required or [c for c in range(9) if RESULT[board, c] == GOES_ON and not step.forbidden[c]]
-            for c in options:
-                if RESULT[board, c] == GOES_ON and not step.forbidden[c]:
-                    found = walk(int(CHILD[board, c]), at + 1)
+            for c in required or [c for c in empty if not step.forbidden[c]]:
+                if not step.forbidden[c] and _result(board, own, c, arrays) == GOES_ON_CODE:
+                    found = walk(own, board | 1 << c, at + 1)
                     if found is not None:
                         return found
             return None
 
-        found = walk(0, 0)
+        found = walk(0, 0, 0)
         if found is None:
             raise ValueError("no board agrees with this history: it cannot have happened")
         return found
@@ -238,16 +298,27 @@ class ParticleFilter:
         plan = _Plan(self.game, history)
         if not plan.consistent(np.array([board]))[0]:
             return False
-        try:
-            return _reaches(plan, board)
-        except RecursionError:  # pragma: no cover
-            return False
+        return _reaches(plan, board, self._arrays)
+
+
+def _result(mover: int, other: int, cell: int, arrays: Any) -> int:
+    return int(_results(np.array([mover]), np.array([other]), arrays, np.array([cell]))[0])
+
+
+def _masks(obs: Observation, blind_mark: str, sighted_mark: str) -> tuple[int, int, int]:
+    """A window's cells, the blind marks and the sighted marks it shows, as masks."""
+    window = own = shown = 0
+    for c, ch in zip(*obs):
+        window |= 1 << c
+        own |= (ch == blind_mark) << c
+        shown |= (ch == sighted_mark) << c
+    return window, own, shown
 
 
 @dataclass
 class _Step:
     blind: int | None = None  # a blind move, or a sighted ply (None) with its constraints
-    forbidden: Any = None  # cells no O may take at this ply
+    forbidden: Any = None  # cells no sighted mark may take at this ply
     required: Any = None  # cells the next window shows holding the sighted mark
 
 
@@ -256,17 +327,19 @@ class _Plan:
 
     def __init__(self, game: Game, history: tuple) -> None:
         self.game = game
+        n = game.geometry.cells
         observations = list(history[0::2])
         moves = list(history[1::2])
-        sighted_mark = O if game.blind_first else X
+        sighted_mark = game.mark(Seat.SIGHTED)
         # turn t: window observations[t] is shown before the blind seat's move t (if any)
-        shown_empty = [np.zeros(9, dtype=bool) for _ in observations]
-        shown_mark = [np.zeros(9, dtype=bool) for _ in observations]
+        shown_empty = [np.zeros(n, dtype=bool) for _ in observations]
+        shown_mark = [np.zeros(n, dtype=bool) for _ in observations]
         for t, (cells, contents) in enumerate(observations):
             for c, ch in zip(cells, contents):
                 shown_empty[t][c] = ch == "."
-                shown_mark[t][c] = ch == ("O" if sighted_mark == O else "X")
+                shown_mark[t][c] = ch == sighted_mark
         self.observations = observations
+        self.last = _masks(observations[-1], game.mark(Seat.BLIND), sighted_mark) if observations else None
         self.steps: list[_Step] = []
         plies = []
         if not game.blind_first:
@@ -279,53 +352,46 @@ class _Plan:
                 self.steps.append(_Step(blind=value))
                 continue
             t = value  # the window this ply comes before
-            later_empty = np.zeros(9, dtype=bool)
+            later_empty = np.zeros(n, dtype=bool)
             for u in range(t, len(observations)):
                 later_empty |= shown_empty[u]
-            later_moves = np.zeros(9, dtype=bool)
+            later_moves = np.zeros(n, dtype=bool)
             for u in range(t, len(moves)):
                 later_moves[moves[u]] = True
             self.steps.append(_Step(forbidden=later_empty | later_moves, required=shown_mark[t]))
 
     def consistent(self, boards: np.ndarray) -> np.ndarray:
-        """Whether each final board shows every window's sighted marks and no later-seen empty
-        cell holds a mark: the boards a valid history of these plies can end on."""
-        ok = np.ones(len(boards), dtype=bool)
-        if not self.observations:
-            return ok
-        cells, contents = self.observations[-1]
-        if cells:
-            ok &= (CELLS[boards][:, list(cells)] @ WINDOW_CODE[: len(cells)]) == _code(cells, contents)
-        return ok
+        """Whether each final board shows the last window's sighted marks (and nothing in an empty
+        cell it showed): the boards a valid history of these plies can end on."""
+        if self.last is None:
+            return np.ones(len(boards), dtype=bool)
+        window, _, shown = self.last
+        return (np.asarray(boards, dtype=np.int64) & window) == shown
 
 
-def _reaches(plan: _Plan, board: int) -> bool:
+def _reaches(plan: _Plan, board: int, arrays: Any) -> bool:
     """Whether some history of sighted moves through ``plan`` ends on ``board`` (a search over the
     sighted marks of ``board``, placed in the plies the windows allow)."""
-    target = CELLS[board]
 
-    def walk(current: int, at: int) -> bool:
+    def walk(own: int, current: int, at: int) -> bool:
         if at == len(plan.steps):
             return current == board
         step = plan.steps[at]
         if step.blind is not None:
-            return RESULT[current, step.blind] == GOES_ON and walk(int(CHILD[current, step.blind]), at + 1)
-        required = [int(c) for c in np.flatnonzero(step.required) if CELLS[current, c] == 0]
+            return _result(own, current, step.blind, arrays) == GOES_ON_CODE and walk(own | 1 << step.blind, current,
+                                                                                     at + 1)
+        empty = [c for c in range(arrays.cells) if not (own | current) >> c & 1]
+        required = [c for c in np.flatnonzero(step.required).tolist() if c in empty]
         if len(required) > 1:
             return False
-        options = required or [c for c in range(9) if CELLS[current, c] == 0 and target[c] != 0
-                               and target[c] != CELLS[0, c]]
-        for c in options:
-            if step.forbidden[c] or RESULT[current, c] != GOES_ON:
+        for c in required or [c for c in empty if board >> c & 1]:
+            if step.forbidden[c] or _result(current, own, c, arrays) != GOES_ON_CODE or not board >> c & 1:
                 continue
-            child = int(CHILD[current, c])
-            if CELLS[child, c] != target[c]:
-                continue
-            if walk(child, at + 1):
+            if walk(own, current | 1 << c, at + 1):
                 return True
         return False
 
-    return walk(0, 0)
+    return walk(0, 0, 0)
 
 
 def _systematic(rng: np.random.Generator, weights: np.ndarray, n: int) -> np.ndarray:

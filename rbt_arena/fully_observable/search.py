@@ -1,0 +1,360 @@
+"""The fully observable game searched to a depth, on boards too large to solve (more than 16
+cells): the blind seat's action values against an opponent model, and perfect-play search.
+
+**The values.** The blind seat's Q(s, a) is searched ``depth`` plies deep: its move, the
+opponent model's reply (the expectation over it for ``q="expectimax"``, the worst for
+``q="minimax"``), its next move, and so on; a game that ends scores +1, 0 or −1 as in the exact
+tables, and a position ``depth`` plies down is scored by the heuristic below.
+
+**The heuristic** ``h`` (the blind seat's view, in (−1, 1)): every line of k cells that holds no
+sighted mark counts ``3 ** m`` for its ``m`` blind marks, every line with no blind mark counts
+``−3 ** m`` for its sighted marks, and ``h = tanh(total / 3 ** (k - 1))``: one line a mark short of
+a win is worth about 0.76. (Lines both seats hold count nothing: neither can complete them.)
+
+**The models.** ``uniform`` replies uniformly over the empty cells; ``minimax`` uniformly over the
+replies that are best by a ``model_depth``-ply negamax with the same heuristic (:func:`best_moves`);
+``epsilon:<e>`` mixes the two. **Perfect-play search** (:func:`best_moves`, the ``minimax`` bot
+beyond the exact range) is negamax with alpha-beta pruning to ``depth`` plies, the heuristic at the
+leaves and quicker wins preferred; it returns every move within 1e-9 of the best. Everything is
+deterministic: ties are left to the caller's stream.
+
+    >>> from rbt_arena.rules.game import geometry
+    >>> board = geometry(5, 5, 4)
+    >>> q = q_rows(board, "uniform", "expectimax", 2, [0b1110], [0b11 << 10])[0]   # 1, 2, 3 held
+    >>> int(q.argmax()) in (0, 4)                                                  # complete the four
+    True
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from rbt_arena.errors import InvalidValue
+from rbt_arena.jit import njit
+from rbt_arena.rules.game import Geometry
+from rbt_arena.rules.kernels import board_arrays, completes_line
+
+DEPTH = 2
+"""The default depth of the blind seat's values: its move and the model's reply."""
+MODEL_DEPTH = 2
+"""The depth of the ``minimax`` opponent model's own search beyond the exact range."""
+MINIMAX_DEPTH = 3
+"""The default depth of perfect-play search (the ``minimax`` bot beyond the exact range)."""
+_WIN = 1000.0  # a negamax win, plus the empty cells left (quicker wins score more)
+
+
+@njit
+def heuristic(blind: int, sighted: int, lines: np.ndarray, k: int) -> float:
+    """``h`` of the module docstring."""
+    total = 0.0
+    for i in range(lines.shape[0]):
+        line = lines[i]
+        mine = blind & line
+        theirs = sighted & line
+        if theirs == 0 and mine != 0:
+            total += 3.0 ** _bits(mine)
+        elif mine == 0 and theirs != 0:
+            total -= 3.0 ** _bits(theirs)
+    return math.tanh(total / 3.0 ** (k - 1))
+
+
+@njit
+def _bits(mask: int) -> int:
+    count = 0
+    while mask:
+        mask &= mask - 1
+        count += 1
+    return count
+
+
+@njit
+def _negamax(mover: int, other: int, depth: int, n: int, full: int, lines: np.ndarray, k: int,
+             through_start: np.ndarray, through_lines: np.ndarray) -> float:
+    """The mover's negamax value with alpha-beta pruning, ``depth`` plies deep (a win scores
+    ``_WIN`` plus the empty cells left after it; the heuristic at the leaves, in (−1, 1)).
+
+    The search is a loop over an explicit stack, a frame per ply: numba cannot cache a kernel
+    that calls itself."""
+    movers = np.empty(depth + 1, dtype=np.int64)
+    others = np.empty(depth + 1, dtype=np.int64)
+    nxt = np.zeros(depth + 1, dtype=np.int64)
+    best = np.empty(depth + 1)
+    alpha = np.empty(depth + 1)
+    beta = np.empty(depth + 1)
+    movers[0], others[0], best[0], alpha[0], beta[0] = mover, other, -np.inf, -np.inf, np.inf
+    sp = 0
+    while True:
+        v = 0.0
+        if sp == depth:
+            v = heuristic(movers[sp], others[sp], lines, k)
+        else:
+            pushed = done = False
+            m, o = movers[sp], others[sp]
+            occupied = m | o
+            a = nxt[sp]
+            while a < n:
+                bit = 1 << a
+                if not occupied & bit:
+                    if completes_line(m | bit, a, through_start, through_lines):
+                        v = _WIN + n - _bits(occupied) - 1  # nothing beats winning now
+                        done = True
+                        break
+                    if occupied | bit == full:
+                        value = 0.0
+                        if value > best[sp]:
+                            best[sp] = value
+                        if best[sp] > alpha[sp]:
+                            alpha[sp] = best[sp]
+                        if alpha[sp] >= beta[sp]:
+                            break
+                    else:
+                        nxt[sp] = a + 1
+                        movers[sp + 1], others[sp + 1] = o, m | bit
+                        nxt[sp + 1], best[sp + 1] = 0, -np.inf
+                        alpha[sp + 1], beta[sp + 1] = -beta[sp], -alpha[sp]
+                        sp += 1
+                        pushed = True
+                        break
+                a += 1
+            if pushed:
+                continue
+            if not done:
+                v = best[sp]
+        while True:  # the frame is done with value v: hand it to its parent
+            if sp == 0:
+                return v
+            sp -= 1
+            value = -v
+            if value > best[sp]:
+                best[sp] = value
+            if best[sp] > alpha[sp]:
+                alpha[sp] = best[sp]
+            if alpha[sp] < beta[sp]:
+                break
+            v = best[sp]
+
+
+@njit
+def _move_scores(mover: int, other: int, depth: int, n: int, full: int, lines: np.ndarray, k: int,
+                 through_start: np.ndarray, through_lines: np.ndarray, out: np.ndarray) -> None:
+    """Each empty cell's negamax score for the mover (``-inf`` on occupied cells), into ``out``:
+    exact full-window searches, so that equal moves tie."""
+    occupied = mover | other
+    empties = n - _bits(occupied)
+    for a in range(n):
+        bit = 1 << a
+        out[a] = -np.inf
+        if occupied & bit:
+            continue
+        if completes_line(mover | bit, a, through_start, through_lines):
+            out[a] = _WIN + empties - 1
+        elif occupied | bit == full:
+            out[a] = 0.0
+        elif depth <= 1:
+            out[a] = -heuristic(other, mover | bit, lines, k)
+        else:
+            out[a] = -_negamax(other, mover | bit, depth - 1, n, full, lines, k, through_start, through_lines)
+
+
+@njit
+def _model(mover: int, other: int, n: int, full: int, lines: np.ndarray, k: int, through_start: np.ndarray,
+           through_lines: np.ndarray, model: int, eps: float, model_depth: int, scores: np.ndarray,
+           out: np.ndarray) -> None:
+    """The opponent model's distribution at a position where it is to move, into ``out``."""
+    occupied = mover | other
+    empty = n - _bits(occupied)
+    if model == 0:
+        for c in range(n):
+            out[c] = 0.0 if occupied >> c & 1 else 1.0 / empty
+        return
+    _move_scores(mover, other, model_depth, n, full, lines, k, through_start, through_lines, scores)
+    best = -np.inf
+    for c in range(n):
+        if scores[c] > best:
+            best = scores[c]
+    count = 0
+    for c in range(n):
+        if scores[c] >= best - 1e-9:
+            count += 1
+    for c in range(n):
+        mm = 1.0 / count if scores[c] >= best - 1e-9 else 0.0
+        uni = 0.0 if occupied >> c & 1 else 1.0 / empty
+        out[c] = mm if model == 1 else (1 - eps) * mm + eps * uni
+
+
+@njit
+def _value(blind: int, sighted: int, blind_to_move: bool, depth: int, n: int, full: int, lines: np.ndarray, k: int,
+           through_start: np.ndarray, through_lines: np.ndarray, model: int, eps: float, model_depth: int,
+           adversarial: bool) -> float:
+    """The blind seat's value, ``depth`` plies deep, with the blind seat or the opponent model to
+    move; a loop over an explicit stack, as :func:`_negamax`."""
+    blinds = np.empty(depth + 1, dtype=np.int64)
+    sighteds = np.empty(depth + 1, dtype=np.int64)
+    turn = np.empty(depth + 1, dtype=np.bool_)
+    nxt = np.zeros(depth + 1, dtype=np.int64)
+    cell = np.zeros(depth + 1, dtype=np.int64)
+    acc = np.empty(depth + 1)  # the blind seat's best, or the model's expectation
+    worst = np.empty(depth + 1)
+    p = np.zeros((depth + 1, n))
+    scores = np.zeros(n)
+    blinds[0], sighteds[0], turn[0] = blind, sighted, blind_to_move
+    sp = 0
+    fresh = True  # the top frame has not been set up yet
+    while True:
+        v = 0.0
+        if sp == depth:
+            v = heuristic(blinds[sp], sighteds[sp], lines, k)
+        else:
+            b, s = blinds[sp], sighteds[sp]
+            occupied = b | s
+            if fresh:
+                nxt[sp] = 0
+                acc[sp] = -1.0 if turn[sp] else 0.0
+                worst[sp] = np.inf
+                if not turn[sp] and not adversarial:
+                    _model(s, b, n, full, lines, k, through_start, through_lines, model, eps, model_depth, scores,
+                           p[sp])
+            pushed = done = False
+            a = nxt[sp]
+            while a < n:
+                bit = 1 << a
+                if turn[sp]:
+                    if not occupied & bit:
+                        if completes_line(b | bit, a, through_start, through_lines):
+                            v = 1.0
+                            done = True
+                            break
+                        if occupied | bit == full:
+                            if 0.0 > acc[sp]:
+                                acc[sp] = 0.0
+                        else:
+                            nxt[sp], cell[sp] = a + 1, a
+                            blinds[sp + 1], sighteds[sp + 1], turn[sp + 1] = b | bit, s, False
+                            sp += 1
+                            pushed = True
+                            break
+                elif not occupied & bit and (adversarial or p[sp, a] != 0.0):
+                    if completes_line(s | bit, a, through_start, through_lines) or occupied | bit == full:
+                        value = -1.0 if completes_line(s | bit, a, through_start, through_lines) else 0.0
+                        acc[sp] += p[sp, a] * value
+                        if value < worst[sp]:
+                            worst[sp] = value
+                    else:
+                        nxt[sp], cell[sp] = a + 1, a
+                        blinds[sp + 1], sighteds[sp + 1], turn[sp + 1] = b, s | bit, True
+                        sp += 1
+                        pushed = True
+                        break
+                a += 1
+            if pushed:
+                fresh = True
+                continue
+            if not done:
+                v = acc[sp] if turn[sp] or not adversarial else worst[sp]
+        fresh = False
+        while True:  # the frame is done with value v: hand it to its parent
+            if sp == 0:
+                return v
+            sp -= 1
+            if turn[sp]:
+                if v > acc[sp]:
+                    acc[sp] = v
+            else:
+                acc[sp] += p[sp, cell[sp]] * v
+                if v < worst[sp]:
+                    worst[sp] = v
+            break
+
+
+@njit
+def _q_rows(blind: np.ndarray, sighted: np.ndarray, depth: int, n: int, full: int, lines: np.ndarray, k: int,
+            through_start: np.ndarray, through_lines: np.ndarray, model: int, eps: float, model_depth: int,
+            adversarial: bool) -> np.ndarray:
+    out = np.empty((blind.shape[0], n))
+    for i in range(blind.shape[0]):
+        occupied = blind[i] | sighted[i]
+        for a in range(n):
+            bit = 1 << a
+            if occupied & bit:
+                out[i, a] = -1.0
+            elif completes_line(blind[i] | bit, a, through_start, through_lines):
+                out[i, a] = 1.0
+            elif occupied | bit == full:
+                out[i, a] = 0.0
+            else:
+                out[i, a] = _value(blind[i] | bit, sighted[i], False, depth - 1, n, full, lines, k, through_start,
+                                   through_lines, model, eps, model_depth, adversarial)
+    return out
+
+
+def _model_code(model: str) -> tuple[int, float]:
+    if model in ("uniform", "minimax"):
+        return ("uniform", "minimax").index(model), 0.0
+    if model.startswith("epsilon:"):
+        return 2, float(model.split(":", 1)[1])
+    raise InvalidValue(f"the search beyond 16 cells takes the opponent models uniform, minimax and epsilon:<e>, "
+                       f"not {model!r}")
+
+
+def _check_depth(depth: int) -> int:
+    if not isinstance(depth, int) or isinstance(depth, bool) or depth < 1:
+        raise InvalidValue(f"a search depth is a whole number of plies of at least 1, got {depth!r}")
+    return depth
+
+
+def q_rows(geometry: Geometry, model: str, kind: str, depth: int, blind: np.ndarray | list[int],
+           sighted: np.ndarray | list[int], model_depth: int = MODEL_DEPTH) -> np.ndarray:
+    """The blind seat's Q row at each position (the blind seat to move, holding ``blind`` against
+    ``sighted``), searched ``depth`` plies deep (see the module docstring)."""
+    model_id, eps = _model_code(model)
+    arrays = board_arrays(geometry)
+    return _q_rows(np.asarray(blind, dtype=np.int64), np.asarray(sighted, dtype=np.int64), _check_depth(depth),
+                   geometry.cells, geometry.full, arrays.lines, geometry.k, arrays.through_start,
+                   arrays.through_lines, model_id, eps, _check_depth(model_depth), kind == "minimax")
+
+
+@njit
+def _model_rows(mover: np.ndarray, other: np.ndarray, n: int, full: int, lines: np.ndarray, k: int,
+                through_start: np.ndarray, through_lines: np.ndarray, model: int, eps: float,
+                model_depth: int) -> np.ndarray:
+    out = np.zeros((mover.shape[0], n))
+    row, scores = np.zeros(n), np.zeros(n)
+    for i in range(mover.shape[0]):
+        _model(mover[i], other[i], n, full, lines, k, through_start, through_lines, model, eps, model_depth, scores,
+               row)
+        out[i, :] = row
+    return out
+
+
+def model_rows(geometry: Geometry, model: str, mover: np.ndarray | list[int], other: np.ndarray | list[int],
+               model_depth: int = MODEL_DEPTH) -> np.ndarray:
+    """The opponent model's move distribution at each position, its mover holding ``mover``."""
+    model_id, eps = _model_code(model)
+    arrays = board_arrays(geometry)
+    return _model_rows(np.asarray(mover, dtype=np.int64), np.asarray(other, dtype=np.int64), geometry.cells,
+                       geometry.full, arrays.lines, geometry.k, arrays.through_start, arrays.through_lines, model_id,
+                       eps, _check_depth(model_depth))
+
+
+def move_scores(geometry: Geometry, mover: int, other: int, depth: int = MINIMAX_DEPTH) -> np.ndarray:
+    """Each cell's negamax score for the mover, ``depth`` plies deep (``-inf`` where occupied)."""
+    arrays = board_arrays(geometry)
+    out = np.empty(geometry.cells)
+    _move_scores(int(mover), int(other), _check_depth(depth), geometry.cells, geometry.full, arrays.lines,
+                 geometry.k, arrays.through_start, arrays.through_lines, out)
+    return out
+
+
+def best_moves(geometry: Geometry, mover: int, other: int, depth: int = MINIMAX_DEPTH) -> tuple[int, ...]:
+    """The empty cells whose negamax score is within 1e-9 of the best, in increasing order."""
+    scores = move_scores(geometry, mover, other, depth)
+    top = scores.max()
+    if top == -np.inf:
+        raise InvalidValue(f"no empty cell on the board {mover:b}/{other:b}")
+    return tuple(int(c) for c in np.flatnonzero(scores >= top - 1e-9))
+
+
+__all__ = ["DEPTH", "MINIMAX_DEPTH", "MODEL_DEPTH", "best_moves", "heuristic", "model_rows", "move_scores",
+           "q_rows"]
