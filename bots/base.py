@@ -179,6 +179,12 @@ class PolicyBot(Bot):
     """Whether the move distribution is a pure function of the information state (as the fast
     runner and exact evaluation need). A bot that samples its belief is not."""
 
+    def states_recur(self, game: Game) -> bool:
+        """Whether this bot's information states in ``game`` come back often enough for the fast
+        runner to memoise them (its memo would grow with every move of a belief bot beyond the 3x3
+        board: those are played game by game instead). By default they do."""
+        return True
+
     symmetric = False
     """Set to True in a class (subclasses must set it again: overriding a method can break it)
     whose play is unchanged by the board's symmetries: in the information state moved by a
@@ -230,9 +236,12 @@ def next_known(own: int, seen: int, action: int | None, obs: Observation, game: 
     return own, seen | marks_in(obs, game.seat_marks[1])
 
 
-def allowed_cells(own: int, seen: int) -> np.ndarray:
-    """The cells of the 3x3 board not known to be occupied, as a boolean 9-vector (read-only)."""
-    return ALLOWED[own | seen]
+def allowed_cells(own: int, seen: int, cells: int = 9) -> np.ndarray:
+    """The cells not known to be occupied, as a boolean vector over the board's ``cells``
+    (read-only on the 3x3 board, where it is a table look-up)."""
+    if cells == 9:
+        return ALLOWED[own | seen]
+    return (own | seen) >> np.arange(cells) & 1 == 0
 
 
 def known_image(own: int, seen: int, g: tuple[int, ...]) -> tuple[int, int]:

@@ -283,11 +283,12 @@ def collector_paused() -> Iterator[None]:
             gc.enable()
 
 
-def fast_playable(bot: Bot) -> bool:
-    """Whether :func:`play_games` plays ``bot`` on the game model: a deterministic PolicyBot that
-    keeps its ``act`` and has no ``game_over`` hook."""
+def fast_playable(bot: Bot, game: Game) -> bool:
+    """Whether :func:`play_games` plays ``bot`` on the game model in ``game``: a deterministic
+    PolicyBot that keeps its ``act``, has no ``game_over`` hook and whose information states recur
+    there (:meth:`bots.base.PolicyBot.states_recur`: the runner memoises them)."""
     return (isinstance(bot, PolicyBot) and type(bot).act is PolicyBot.act and type(bot).game_over is Bot.game_over
-            and bot.deterministic)
+            and bot.deterministic and bot.states_recur(game))
 
 
 class _NoRandom:
@@ -313,7 +314,7 @@ class _Seat:
     @staticmethod
     def of(bot: Bot, seat: Seat, game: Game) -> _Seat | None:
         """The bot's seat, reset for ``game``; None if the fast runner cannot play it."""
-        if not fast_playable(bot):
+        if not fast_playable(bot, game):
             return None
         try:
             bot.reset(seat, _NoRandom(), game)  # type: ignore[arg-type]

@@ -364,7 +364,7 @@ def test_parameters_are_converted_and_specs_kept():
         ("maxbelief:ties=coin", r"unknown ties 'coin'; choose one of: average, sample"),
         ("qmix:opponent_model=smart", r"unknown opponent model 'smart'; choose one of: uniform, minimax"),
         ("qmix:q=deep", r"unknown q 'deep'; choose one of: expectimax, minimax"),
-        ("qmix:depth=3", r"bot 'qmix' has no parameter 'depth' \(parameters: opponent_model, q, belief\)"),
+        ("qmix:width=3", r"bot 'qmix' has no parameter 'width' \(parameters: opponent_model, q, belief, depth\)"),
         ("qmix:fast", r"bad parameter 'fast'"),
         ("missing/file.py", r"bot file not found"),
         ("json:JSONDecoder", r"'json:JSONDecoder' is not a bot"),

@@ -502,7 +502,8 @@ def test_a_time_limit_in_a_config_file_must_be_a_real_number_of_seconds(tmp_path
 
 
 @pytest.mark.parametrize("args, message", [
-    (["--bots", "qmix:depth=x"], "bot 'qmix' has no parameter 'depth'"),
+    (["--bots", "qmix:width=x"], "bot 'qmix' has no parameter 'width'"),
+    (["--bots", "qmix:depth=x"], "parameter depth='x' of bot spec 'qmix:depth=x' must be a whole number"),
     (["--bots", "random,", "minimax"], "empty bot spec"),
     (["--bots", "q=minimax,random"], "starts with a parameter"),
     (["--isolate", "some"], "invalid choice: 'some'"),

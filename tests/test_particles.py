@@ -105,8 +105,10 @@ def test_exact_evaluation_refuses_a_sampled_belief_and_says_what_to_do():
 @pytest.mark.parametrize("spec, message", [
     ("qmix:belief=particles:n=0", "at least 1, got '0'"),
     ("qmix:belief=particles:n=-3", "at least 1, got '-3'"),
-    ("maxbelief:belief=foo", "unknown belief 'foo'; choose exact or particles[:n=N]"),
-    ("qmix:belief=particles:k=3", "a particle belief takes n=N"),
+    ("maxbelief:belief=foo", "unknown belief 'foo'; choose auto[:n=N], exact or particles[:n=N]"),
+    ("qmix:belief=particles:k=3", "belief particles takes n=N"),
+    ("qmix:belief=auto:n=0", "belief auto needs n, a whole number of boards of at least 1"),
+    ("qmix:depth=0", "depth is a whole number of plies of at least 1"),
 ])
 @pytest.mark.parametrize("command", ["match", "tournament"])
 def test_bad_particle_specs_are_one_line(tmp_path, monkeypatch, capsys, spec, message, command):

@@ -303,7 +303,7 @@ def test_workers_play_chunks_as_they_play_single_games(tmp_path, monkeypatch):
         (["--bots", ""], "must not be empty"),
         (["--db", ""], "must not be empty"),
         (["--out", ""], "must not be empty"),
-        (["--bots", "qmix,random", "--board", "4x4"], "supports only the 3x3 board"),
+        (["--bots", "optimal,random", "--board", "4x4"], "supports only the 3x3 board"),
         (["missing.toml"], "config file not found: missing.toml"),
         (["bad.toml"], "is not valid TOML"),
         (["typo.toml"], "unknown key(s) gmaes"),

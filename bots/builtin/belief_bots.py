@@ -1,4 +1,20 @@
-"""The paper's blind bots: ``qmix`` (Q-mixture, i.e. QMDP) and ``maxbelief``."""
+"""The paper's blind bots: ``qmix`` (Q-mixture, i.e. QMDP) and ``maxbelief``, on every board.
+
+Each tracks a belief over the boards it cannot see and decides from fully observable Q-values
+under it. On the 3x3 board the belief is exact (:mod:`rbt_arena.belief.exact`) and Q is a table
+(:mod:`rbt_arena.fully_observable.qvalues`): these bots are exactly evaluated. Beyond, the belief is
+the exact set of boards (:mod:`rbt_arena.belief.sets`) while it is small and particles after
+(:mod:`rbt_arena.belief.particles`), and Q comes from :mod:`rbt_arena.fully_observable.engine`
+(exact up to 4x4, searched ``depth`` plies beyond):
+
+- ``belief=auto`` (the default; ``auto:n=N``, N = 256 unless given): the exact belief while it
+  holds at most N boards, then N particles drawn from it; on 3x3 always the exact belief;
+- ``belief=exact``: the exact belief however large it grows;
+- ``belief=particles`` (``particles:n=N``, N = 64 unless given): N particles from the start.
+
+    >>> import bots
+    >>> bot = bots.load("qmix:belief=auto:n=512,depth=3")
+"""
 
 from __future__ import annotations
 
@@ -8,19 +24,21 @@ import numpy as np
 
 from bots.base import Bot, PolicyBot, allowed_cells, known_image, next_known, uniform_over
 from bots.loading import load
-from rbt_arena import memo
+from rbt_arena import jit, memo
 from rbt_arena.belief.exact import History, tracker
 from rbt_arena.belief.layers import Beliefs
-from rbt_arena.belief.particles import ParticleFilter
+from rbt_arena.belief.particles import ParticleBelief, ParticleFilter, systematic
+from rbt_arena.belief.sets import BoardSet, SetTracker
+from rbt_arena.errors import UnsupportedGame
+from rbt_arena.fully_observable.engine import Engine, engine_for, scale_model
 from rbt_arena.fully_observable.opponents import canonical, invariant, register, sighted_table
 from rbt_arena.fully_observable.qvalues import (
     check_q,
     maximisers,
-    mixture_values,
-    most_probable,
     q_table,
     uniform_over_maximisers,
 )
+from rbt_arena.fully_observable.search import DEPTH
 from rbt_arena.policies import reset_for_engine
 from rbt_arena.rules.game import Game, Seat
 
@@ -28,23 +46,27 @@ from rbt_arena.rules.game import Game, Seat
 _DECISIONS: dict[tuple, np.ndarray] = memo.table("belief bot decisions")
 
 
+BELIEFS = {"auto": 256, "exact": None, "particles": 64}
+"""Each belief and its default N (see the module docstring)."""
+
+
 def _belief_kind(text: str) -> tuple[str, int | None]:
-    """``"exact"``, or ``"particles"`` / ``"particles:n=N"`` and its number of particles."""
+    """``("exact", None)``, or ``("auto" | "particles", N)`` from ``auto[:n=N]`` / ``particles[:n=N]``."""
     if text == "exact":
         return text, None
     name, _, option = text.partition(":")
-    if name == "particles":
+    if name in ("auto", "particles"):
         n_text = option.removeprefix("n=") if option.startswith("n=") or not option else None
         if n_text is None:
-            raise ValueError(f"a particle belief takes n=N, got {option!r}")
+            raise ValueError(f"belief {name} takes n=N, got {option!r}")
         try:
-            n = int(n_text) if n_text else 64
+            n = int(n_text) if n_text else BELIEFS[name]
         except ValueError:
             n = 0
-        if n < 1:
-            raise ValueError(f"a particle belief needs n, a whole number of particles of at least 1, got {n_text!r}")
-        return "particles", n
-    raise ValueError(f"unknown belief {text!r}; choose exact or particles[:n=N]")
+        if n is None or n < 1:
+            raise ValueError(f"belief {name} needs n, a whole number of boards of at least 1, got {n_text!r}")
+        return name, n
+    raise ValueError(f"unknown belief {text!r}; choose auto[:n=N], exact or particles[:n=N]")
 
 
 # (sighted spec, game) -> registered model name
@@ -80,16 +102,32 @@ class BeliefBot(PolicyBot):
 
     seats = ("blind",)
 
-    def __init__(self, opponent_model: str = "uniform", q: str = "expectimax", belief: str = "exact") -> None:
+    def __init__(self, opponent_model: str = "uniform", q: str = "expectimax", belief: str = "auto",
+                 depth: int = DEPTH) -> None:
         self.model_bot = model_bot(opponent_model)
         self.opponent_model = opponent_model if self.model_bot else canonical(opponent_model)
         self.q = check_q(q)
         self.belief, self.particles = _belief_kind(belief)
-        self.deterministic = self.particles is None  # a sampled belief is not a function of the history
+        if not isinstance(depth, int) or isinstance(depth, bool) or depth < 1:
+            raise ValueError(f"depth is a whole number of plies of at least 1, got {depth!r}")
+        self.depth = depth
+        self.deterministic = self.belief != "particles"  # a sampled belief is not a function of the history
         self.filter: ParticleFilter | None = None
+        self.sets: SetTracker | None = None
 
     def check(self, game: Game) -> None:
-        game.require_classic(f"the {self.spec or type(self).__name__} bot (exact beliefs)")
+        if game.is_classic:
+            return
+        who = f"the {self.spec or type(self).__name__} bot"
+        if type(self).decide is not BeliefBot.decide:
+            raise UnsupportedGame(f"{who} decides on 3x3 position numbers (decide): it plays the 3x3 board only; "
+                                  "a rule for any board is decide_rows")
+        jit.require(f"{who} on the {game.rows}x{game.cols} board")
+        if self.model_bot is not None:
+            scale_model("table:")  # raises: a sighted bot as the model is a 3x3 table
+
+    def states_recur(self, game: Game) -> bool:
+        return game.is_classic  # beyond, a belief is seldom met twice: no memo for the fast runner
 
     def resolve_model(self, game: Game) -> None:
         """With ``opponent_model=bot:<spec>``: the sighted bot's table for ``game``, registered."""
@@ -99,19 +137,34 @@ class BeliefBot(PolicyBot):
     def reset(self, seat: Seat | str, rng: np.random.Generator, game: Game) -> None:
         self.check(game)
         self.resolve_model(game)
-        if self.particles is not None and (self.filter is None or self.filter.game != game):
+        scale = not game.is_classic
+        if self.particles is not None and (self.belief == "particles" or scale) and (
+                self.filter is None or self.filter.game != game):
             self.filter = ParticleFilter(game, self.particles, self.opponent_model)
+        if scale and self.belief != "particles" and (self.sets is None or self.sets.game != game):
+            self.sets = SetTracker(game, self.opponent_model)
+        self.deterministic = self.belief == "exact" or self.belief == "auto" and not scale
         super().reset(seat, rng, game)
         self.tracker = tracker(self.opponent_model, game.blind_first)
         self._key: tuple = (type(self).__name__, self.opponent_model, self.q, game.blind_first, self.extra_key())
 
     @property
     def Q(self) -> np.ndarray:
-        """The fully observable Q table the bot mixes (computed once per process)."""
+        """The fully observable Q table the bot mixes on the 3x3 board (computed once per process)."""
         return q_table(self.opponent_model, self.q)
+
+    def engine(self, game: Game) -> Engine:
+        """The fully observable engine the bot mixes on a board beyond 3x3 (one per process)."""
+        return engine_for(game.geometry, self.opponent_model, self.q, self.depth)
 
     def prepare(self, game: Game) -> None:
         self.resolve_model(game)
+        if not game.is_classic:  # the exact tables or the compiled search, before workers fork
+            self.check(game)
+            engine = self.engine(game)
+            engine.q_rows([0], [0])
+            engine_for(game.geometry, self.opponent_model).model_rows([0], [0])
+            return
         self.Q  # noqa: B018 - builds the cached table
         tracker(self.opponent_model, game.blind_first)  # and the tracker (its move lists are made on first use)
 
@@ -122,18 +175,32 @@ class BeliefBot(PolicyBot):
         return ()
 
     # Information state: (belief node of the tracker, own marks, seen opponent marks); with a
-    # particle belief, the ParticleBelief in place of the node (None before the first window).
+    # particle belief, the ParticleBelief in place of the node, beyond 3x3 the BoardSet while it
+    # is exact (None before the first window).
     def info_start(self):
-        return (-1, 0, 0) if self.filter is None else (None, 0, 0)
+        return (-1, 0, 0) if self.filter is None and self.sets is None else (None, 0, 0)
 
     def info_next(self, state, action, obs):
         node, own, seen = state
         known = next_known(own, seen, action, obs, self.game)
-        if self.filter is not None:  # drawn from the bot's own seeded generator
+        if isinstance(node, ParticleBelief) or self.sets is None and self.filter is not None:
+            assert self.filter is not None  # drawn from the bot's own seeded generator
             if node is None:
                 return (self.filter.start(self.rng, obs), *known)
             return (self.filter.update(node, self.rng, action, obs), *known)
+        if self.sets is not None:
+            belief = self.sets.start(obs) if node is None else self.sets.update(node, action, obs)
+            if self.belief == "auto" and self.particles is not None and len(belief) > self.particles:
+                return (self._to_particles(belief), *known)
+            return (belief, *known)
         return (self.tracker.child(node, action, obs), *known)
+
+    def _to_particles(self, belief: BoardSet) -> ParticleBelief:
+        """The exact belief, grown too large, as particles drawn from it (systematically)."""
+        assert self.filter is not None and self.particles is not None
+        picks = systematic(self.rng, belief.probs, self.particles)
+        return ParticleBelief(belief.sighted[picks], np.full(self.particles, 1.0 / self.particles), belief.history,
+                              own=belief.own, game=self.game)
 
     def invariant(self, g: tuple[int, ...]) -> bool:
         """Whether the bot's play is unchanged by the board symmetry ``g`` (its opponent model is)."""
@@ -144,6 +211,11 @@ class BeliefBot(PolicyBot):
         return (self.tracker.image(node, g), *known_image(own, seen, g))
 
     def info_policy(self, state) -> np.ndarray:
+        if not self.game.is_classic:
+            belief, own, seen = state
+            boards, probs = belief.masks() if isinstance(belief, ParticleBelief) else (belief.sighted, belief.probs)
+            rows = self.engine(self.game).q_rows(np.full(len(boards), own, dtype=np.int64), boards)
+            return self.decide_rows(rows, probs, allowed_cells(own, seen, self.game.geometry.cells))
         if self.filter is not None:
             belief, own, seen = state
             states, probs = belief.distribution()
@@ -178,9 +250,18 @@ class BeliefBot(PolicyBot):
 
     def _own_rules(self, cls: type[BeliefBot]) -> bool:
         """Whether this bot decides by ``cls``'s own rule (no subclass changed it)."""
-        return type(self).decide is cls.decide and type(self).belief_policy is BeliefBot.belief_policy
+        return (type(self).decide is BeliefBot.decide and type(self).decide_rows is cls.decide_rows
+                and type(self).belief_policy is BeliefBot.belief_policy)
 
     def decide(self, states: np.ndarray, probs: np.ndarray, allowed: np.ndarray) -> np.ndarray:
+        """The move distribution at the belief ``(states, probs)`` of 3x3 position numbers: the
+        bot's rule (:meth:`decide_rows`) on the Q table's rows of those positions."""
+        return self.decide_rows(self.Q[states], probs, allowed)
+
+    def decide_rows(self, q: np.ndarray, probs: np.ndarray, allowed: np.ndarray) -> np.ndarray:
+        """The bot's rule: the move distribution given the Q row of each board of the belief
+        (``q``, one row per board, any board size), the boards' probabilities and the cells not
+        known to be occupied."""
         raise NotImplementedError
 
 
@@ -190,8 +271,8 @@ class QMixBot(BeliefBot):
 
     symmetric = True
 
-    def decide(self, states, probs, allowed):
-        return uniform_over(maximisers(mixture_values(states, probs, self.Q), allowed))
+    def decide_rows(self, q, probs, allowed):
+        return uniform_over(maximisers(probs @ q, allowed), q.shape[1])
 
     def belief_policies(self, beliefs: Beliefs, allowed: np.ndarray) -> np.ndarray:
         if not self._own_rules(QMixBot) or not len(beliefs):
@@ -211,8 +292,8 @@ class MaxBeliefBot(BeliefBot):
     symmetric = True
 
     def __init__(self, opponent_model: str = "uniform", q: str = "expectimax", ties: str = "average",
-                 belief: str = "exact"):
-        super().__init__(opponent_model, q, belief)
+                 belief: str = "auto", depth: int = DEPTH):
+        super().__init__(opponent_model, q, belief, depth)
         if ties not in self.TIES:
             raise ValueError(f"unknown ties {ties!r}; choose one of: {', '.join(self.TIES)}")
         self.ties = ties
@@ -220,11 +301,11 @@ class MaxBeliefBot(BeliefBot):
     def extra_key(self) -> tuple:
         return (self.ties,)
 
-    def decide(self, states, probs, allowed):
-        top = most_probable(states, probs)
+    def decide_rows(self, q, probs, allowed):
+        top = q[probs >= probs.max() - 1e-9]  # the rows of S_max (most_probable's states, in order)
         if self.ties == "average":
-            return uniform_over(maximisers(self.Q[top].mean(axis=0), allowed))
-        return np.mean([uniform_over(maximisers(self.Q[s], allowed)) for s in top], axis=0)
+            return uniform_over(maximisers(top.mean(axis=0), allowed), q.shape[1])
+        return np.mean([uniform_over(maximisers(row, allowed), q.shape[1]) for row in top], axis=0)
 
     def belief_policies(self, beliefs: Beliefs, allowed: np.ndarray) -> np.ndarray:
         if not self._own_rules(MaxBeliefBot) or not len(beliefs):

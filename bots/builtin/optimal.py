@@ -43,6 +43,9 @@ class OptimalBot(BeliefBot):
     def __init__(self, opponent_model: str = "uniform") -> None:
         super().__init__(opponent_model)
 
+    def check(self, game: Game) -> None:
+        game.require_classic("the optimal bot (it solves the belief-MDP of the 3x3 board, every window)")
+
     def prepare(self, game: Game) -> None:
         self.check(game)
         self.resolve_model(game)

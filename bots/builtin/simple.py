@@ -1,4 +1,4 @@
-"""The two bots that need no belief: ``random`` (any board) and ``minimax`` (the 3x3 board)."""
+"""The two bots that need no belief: ``random`` and ``minimax``, on every board."""
 
 from __future__ import annotations
 
@@ -7,9 +7,12 @@ from typing import Any
 import numpy as np
 
 from bots.base import PolicyBot, known_board, known_image, next_known, position, uniform_over
+from rbt_arena import jit
 from rbt_arena.fully_observable import minimax
+from rbt_arena.fully_observable.engine import best_moves
 from rbt_arena.fully_observable.opponents import policy_table
-from rbt_arena.rules.game import Game
+from rbt_arena.fully_observable.search import MINIMAX_DEPTH
+from rbt_arena.rules.game import Game, Seat
 
 
 class KnownBoardBot(PolicyBot):
@@ -52,23 +55,47 @@ class RandomBot(KnownBoardBot):
 
 
 class MinimaxBot(KnownBoardBot):
-    """Perfect tic-tac-toe play on the board it knows (the 3x3 board only).
+    """Perfect play on the board it knows, uniform among equally good moves.
 
-    Sighted: perfect play on the true board (quicker wins, slower losses), uniform among equally
-    good moves; this is also the ``minimax`` opponent model. Blind: the same search on its known
-    board, unknown cells taken as empty — the naive baseline that ignores hidden information.
+    Sighted: perfect play on the true board (quicker wins, slower losses); this is also the
+    ``minimax`` opponent model. Blind: the same search on its known board, unknown cells taken as
+    empty — the naive baseline that ignores hidden information. Perfect play is exact on boards of
+    up to 16 cells (4x4: :mod:`rbt_arena.fully_observable.retrograde`); beyond, it is negamax
+    ``depth`` plies deep (:mod:`rbt_arena.fully_observable.search`, default 3).
+
+        >>> import bots
+        >>> bot = bots.load("minimax:depth=4")
     """
 
     symmetric = True
 
+    def __init__(self, depth: int = MINIMAX_DEPTH) -> None:
+        if not isinstance(depth, int) or isinstance(depth, bool) or depth < 1:
+            raise ValueError(f"depth is a whole number of plies of at least 1, got {depth!r}")
+        self.depth = depth
+
     def check(self, game: Game) -> None:
-        game.require_classic("the minimax bot")
+        if not game.is_classic:
+            jit.require(f"the minimax bot on the {game.rows}x{game.cols} board")
 
     def prepare(self, game: Game) -> None:
-        policy_table("minimax")  # the search of every legal position, built before workers fork
+        if game.is_classic:
+            policy_table("minimax")  # the search of every legal position, built before workers fork
+        else:
+            self.check(game)
+            best_moves(game.geometry, 0, 0, 1)  # the exact tables, or the compiled search
 
     def info_policy(self, state: Any) -> np.ndarray:
-        return uniform_over(minimax.best_moves(*state))
+        if self.game.is_classic:
+            return uniform_over(minimax.best_moves(*state))
+        own, seen = state
+        geometry = self.game.geometry
+        return uniform_over(best_moves(geometry, own, seen, self.depth), geometry.cells)
 
     def policy(self, board: str) -> np.ndarray:
-        return policy_table("minimax")[position(board)].copy()
+        if len(board) == 9:
+            return policy_table("minimax")[position(board)].copy()
+        own, other = self.game.mark(Seat.SIGHTED), self.game.mark(Seat.BLIND)
+        mine = sum(1 << c for c, ch in enumerate(board) if ch == own)
+        theirs = sum(1 << c for c, ch in enumerate(board) if ch == other)
+        return uniform_over(best_moves(self.game.geometry, mine, theirs, self.depth), len(board))

@@ -194,7 +194,7 @@ class ParticleFilter:
             boards = np.concatenate([boards, fresh])
             regenerations, regenerated = regenerations + 1, regenerated + len(fresh)
         weights = weights / weights.sum()
-        picks = _systematic(rng, weights, self.n)
+        picks = systematic(rng, weights, self.n)
         return ParticleBelief(boards[picks].astype(np.int64), np.full(self.n, 1.0 / self.n), history,
                               regenerations, regenerated, own, self.game)
 
@@ -394,7 +394,7 @@ def _reaches(plan: _Plan, board: int, arrays: Any) -> bool:
     return walk(0, 0, 0)
 
 
-def _systematic(rng: np.random.Generator, weights: np.ndarray, n: int) -> np.ndarray:
+def systematic(rng: np.random.Generator, weights: np.ndarray, n: int) -> np.ndarray:
     """Systematic resampling: ``n`` indices with one uniform number."""
     positions = (rng.random() + np.arange(n)) / n
     return np.minimum(np.searchsorted(np.cumsum(weights), positions, side="right"), len(weights) - 1)

@@ -94,13 +94,17 @@ class Engine:
         return search.model_rows(self.geometry, self.opponent_model, mover, other)
 
     def best_moves(self, mover: int, other: int) -> tuple[int, ...]:
-        """The mover's best cells: perfect play where the board is solved (quicker wins, slower
-        losses), else negamax ``depth`` plies deep (at least
-        :data:`~rbt_arena.fully_observable.search.MINIMAX_DEPTH`)."""
-        if not self.exact:
-            return search.best_moves(self.geometry, mover, other, max(self.depth, search.MINIMAX_DEPTH))
-        row = retrograde.model_rows(self.geometry, "minimax", [mover], [other])[0]
-        return tuple(int(c) for c in np.flatnonzero(row > 0))
+        """:func:`best_moves` of the mover, searched at least as deep as this engine's Q."""
+        return best_moves(self.geometry, mover, other, max(self.depth, search.MINIMAX_DEPTH))
+
+
+def best_moves(geometry: Geometry, mover: int, other: int, depth: int = search.MINIMAX_DEPTH) -> tuple[int, ...]:
+    """The mover's best cells, in increasing order: perfect play where the board is solved
+    (quicker wins, slower losses: the ``minimax`` bot and model), else negamax ``depth`` plies deep."""
+    if not retrograde.fits(geometry):
+        return search.best_moves(geometry, mover, other, depth)
+    row = retrograde.model_rows(geometry, "minimax", [mover], [other])[0]
+    return tuple(int(c) for c in np.flatnonzero(row > 0))
 
 
 @memo.function("fully observable engines")
@@ -110,4 +114,4 @@ def engine_for(geometry: Geometry, opponent_model: str = "uniform", q: str = "ex
     return Engine(geometry, opponent_model, q, depth)
 
 
-__all__ = ["MAX_KEPT", "Engine", "engine_for", "scale_model"]
+__all__ = ["MAX_KEPT", "Engine", "best_moves", "engine_for", "scale_model"]

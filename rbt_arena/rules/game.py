@@ -314,7 +314,7 @@ class Game:
         if not self.is_classic:
             from rbt_arena.errors import UnsupportedGame
 
-            raise UnsupportedGame(f"{what} supports only the 3x3 board with k=3 for now, "
+            raise UnsupportedGame(f"{what} supports only the 3x3 board with k=3, "
                                   f"got board {self.rows}x{self.cols} k={self.k}")
 
     @property

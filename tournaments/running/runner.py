@@ -166,7 +166,7 @@ def _play_pairing(tasks: list[GameTask], game: Game, referee: Referee) -> list[d
         sighted = _player(first.sighted, "sighted", game, referee)
     except Exception as exc:
         return [forfeit_row(t, "sighted", f"sighted bot could not be loaded: {exc}") for t in tasks]
-    if fast_playable(blind) and fast_playable(sighted):
+    if fast_playable(blind, game) and fast_playable(sighted, game):
         records = play_games(blind, sighted, game, [t.seed for t in tasks], referee.move_timeout, referee.streams)
     else:
         records = [play_game(blind, sighted, game, t.seed, referee.move_timeout, referee.streams) for t in tasks]
