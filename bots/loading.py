@@ -29,6 +29,7 @@ BUILTIN: dict[str, str] = {
     "optimal": "bots.builtin.optimal:OptimalBot",
     "bestresponse": "bots.builtin.best_response:BestResponseBot",
     "equilibrium": "bots.builtin.equilibrium:EquilibriumBot",
+    "pomcp": "bots.builtin.pomcp:POMCPBot",
     "ppo": "bots.adapters.ppo:PPOBot",
     "openspiel": "bots.adapters.openspiel:OpenSpielBot",
 }

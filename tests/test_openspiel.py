@@ -14,14 +14,16 @@ import bots  # noqa: E402
 import rbt_arena.integrations.openspiel  # noqa: E402, F401
 from bots.loading import BotLoadError  # noqa: E402
 from rbt_arena.belief.exact import tracker  # noqa: E402
+from rbt_arena.belief.sets import SetTracker  # noqa: E402
 from rbt_arena.rules.game import Game, Seat  # noqa: E402
-from rbt_arena.rules.positions import POSITIONS, board_to_text  # noqa: E402
+from rbt_arena.rules.positions import POSITIONS  # noqa: E402
 
 GOLDEN = Path(__file__).parent / "golden" / "python_rbt.txt"
 
 
 @pytest.mark.parametrize("params", [{}, {"window": "1x1"}, {"window": "3x2", "blind_first": False},
-                                    {"window": "2x1", "rotate": True}])
+                                    {"window": "2x1", "rotate": True}, {"board": "4x4", "k": 3},
+                                    {"board": "5x4", "k": 4, "window": "3x3", "blind_first": False}])
 def test_pyspiel_random_simulation_test_passes(params):
     game = pyspiel.load_game("python_rbt", params)
     pyspiel.random_sim_test(game, num_sims=30, serialize=True, verbose=False)
@@ -119,9 +121,10 @@ def _oracle(rbt_game, history):
     return {k: v / total for k, v in out.items()}
 
 
-@pytest.mark.parametrize("window", ["2x2", pytest.param("1x1", marks=pytest.mark.slow)])
-def test_blind_resampling_draws_from_the_exact_posterior_over_histories(window):
-    game = pyspiel.load_game("python_rbt", {"window": window})
+@pytest.mark.parametrize("params", [{"window": "2x2"}, pytest.param({"window": "1x1"}, marks=pytest.mark.slow),
+                                    {"window": "2x2", "board": "4x4", "k": 3}], ids=["2x2", "1x1", "4x4"])
+def test_blind_resampling_draws_from_the_exact_posterior_over_histories(params):
+    game = pyspiel.load_game("python_rbt", params)
     rng = np.random.default_rng(11)
     sampler = pyspiel.UniformProbabilitySampler(0.0, 1.0)
     checked = 0
@@ -142,15 +145,20 @@ def test_blind_resampling_draws_from_the_exact_posterior_over_histories(window):
         df = len(exact) - 1
         assert chi2 < df + 5 * (2 * df) ** 0.5, (history, chi2, df)  # far in the tail of chi-square(df)
         # and the boards' marginal is the project's exact belief
-        belief = tracker("uniform", True).belief(history)
         boards = Counter()
         for order, p in exact.items():
             boards[frozenset(order)] += p
-        assert len(boards) == len(belief)
-        for s, p in zip(belief.states, belief.probs):
-            x, o = POSITIONS[s]
-            cells = frozenset(c for c, ch in enumerate(board_to_text(x, o)) if ch == "O")
-            assert boards[cells] == pytest.approx(p)
+        rbt = state.state.game
+        if rbt.is_classic:
+            belief = tracker("uniform", True).belief(history)
+            masks = [POSITIONS[s][1] for s in belief.states.tolist()]
+            probs = belief.probs.tolist()
+        else:
+            found = SetTracker(rbt).belief(history)
+            masks, probs = found.sighted.tolist(), found.probs.tolist()
+        assert len(boards) == len(masks)
+        for mask, p in zip(masks, probs):
+            assert boards[frozenset(rbt.geometry.cells_of(mask))] == pytest.approx(p)
         checked += 1
         if checked == 3:
             break

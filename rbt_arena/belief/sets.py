@@ -122,10 +122,27 @@ class SetTracker:
             return empty / empty.sum(axis=1, keepdims=True)
         return self.engine.model_rows(sighted, np.full(len(sighted), own, dtype=np.int64))
 
-    def _spread(self, own: int, sighted: np.ndarray, probs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def replies(self, own: int, sighted: np.ndarray, probs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Every board after the model's reply, where the game goes on, merged, with its weight
+        (unnormalised: the weights sum to the probability that the game goes on)."""
         boards, weights = _replies(np.full(len(sighted), own, dtype=np.int64), sighted, probs, self._pi(own, sighted),
                                    self.game.geometry.full, self.arrays.through_start, self.arrays.through_lines)
         return merged(boards, weights)
+
+    def opening(self) -> tuple[np.ndarray, np.ndarray]:
+        """The boards after the sighted seat's opening move (when it moves first), with their weights."""
+        return self.replies(0, np.zeros(1, dtype=np.int64), np.ones(1))
+
+    def moved(self, belief: BoardSet, action: int) -> tuple[int, np.ndarray, np.ndarray]:
+        """The blind move ``action`` on every board: the blind seat's marks after it, and the boards
+        where the game goes on with their (unnormalised) probabilities."""
+        bit = 1 << action
+        own = belief.own | bit
+        if belief.own & bit or completes_line(own, action, self.arrays.through_start, self.arrays.through_lines):
+            raise InvalidValue(f"after move {action} the game does not go on: there is no next window")
+        legal = (belief.sighted & bit) == 0
+        legal &= (own | belief.sighted) != self.game.geometry.full
+        return own, belief.sighted[legal], belief.probs[legal]
 
     def _observe(self, own: int, sighted: np.ndarray, weights: np.ndarray, obs: Observation,
                  history: tuple) -> BoardSet:
@@ -148,7 +165,7 @@ class SetTracker:
         """The belief at the blind seat's first turn, after its first window ``obs``."""
         sighted, weights = np.zeros(1, dtype=np.int64), np.ones(1)
         if not self.game.blind_first:  # the sighted seat opened on the empty board
-            sighted, weights = self._spread(0, sighted, weights)
+            sighted, weights = self.opening()
         try:
             return self._observe(0, sighted, weights, obs, (obs,))
         except ImpossibleObservation:
@@ -157,13 +174,8 @@ class SetTracker:
     def update(self, belief: BoardSet, action: int, obs: Observation) -> BoardSet:
         """The belief after the blind seat's ``action``, the sighted reply and the window ``obs``."""
         history = belief.history + (action, obs)
-        bit = 1 << action
-        own = belief.own | bit
-        if belief.own & bit or completes_line(own, action, self.arrays.through_start, self.arrays.through_lines):
-            raise InvalidValue(f"after move {action} the game does not go on: there is no next window")
-        legal = (belief.sighted & bit) == 0
-        legal &= (own | belief.sighted) != self.game.geometry.full
-        sighted, weights = self._spread(own, belief.sighted[legal], belief.probs[legal])
+        own, sighted, probs = self.moved(belief, action)
+        sighted, weights = self.replies(own, sighted, probs)
         try:
             return self._observe(own, sighted, weights, obs, history)
         except ImpossibleObservation:

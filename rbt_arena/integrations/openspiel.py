@@ -34,13 +34,14 @@ bot in matches and tournaments. Needs ``pip install -e ".[openspiel]"``.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from functools import cache
+from functools import cache, lru_cache
 from typing import Any
 
 import numpy as np
 import pyspiel
 
 from rbt_arena.belief.exact import History, advance, initial, tracker
+from rbt_arena.belief.sets import SetTracker
 from rbt_arena.envs.observation import blind_observation, blind_turns, sighted_observation
 from rbt_arena.rules.game import Game, Seat
 from rbt_arena.rules.positions import CHILD, GOES_ON, POSITIONS, RESULT
@@ -51,7 +52,7 @@ BLIND, SIGHTED = 0, 1
 def _seat(player: int) -> Seat:
     return Seat.BLIND if player == BLIND else Seat.SIGHTED
 
-DEFAULTS = {"window": "2x2", "rotate": False, "blind_first": True}
+DEFAULTS = {"window": "2x2", "rotate": False, "blind_first": True, "board": "3x3", "k": 3}
 
 _GAME_TYPE = pyspiel.GameType(
     short_name="python_rbt",
@@ -74,7 +75,8 @@ _GAME_TYPE = pyspiel.GameType(
 def rbt_game(params: dict[str, Any]) -> Game:
     """The :class:`Game` of pyspiel parameters (missing ones take their defaults)."""
     merged = {**DEFAULTS, **params}
-    return Game.make(window=merged["window"], rotate=merged["rotate"], blind_first=merged["blind_first"])
+    return Game.make(window=merged["window"], rotate=merged["rotate"], blind_first=merged["blind_first"],
+                     board=merged["board"], k=merged["k"])
 
 
 class RBTGame(pyspiel.Game):
@@ -188,34 +190,61 @@ def _pick(weights: Sequence[float], u: float) -> int:
     return min(int(np.searchsorted(cdf, u * cdf[-1], side="right")), len(weights) - 1)
 
 
-def board_belief(game: Game, history: History, sighted_to_move: bool) -> tuple[list[int], list[float]]:
-    """Positions and probabilities of the true board, given only the blind seat's ``history``
-    (the exact belief under the uniformly random sighted model); ``sighted_to_move``: the sighted
-    seat is to move now (else a window is due or the blind seat is to move)."""
-    game.require_classic("resampling the blind seat's information state")
+def board_belief(game: Game, history: History, sighted_to_move: bool) -> tuple[list[tuple[int, int]], list[float]]:
+    """The true board's ``(x mask, o mask)`` and probabilities, given only the blind seat's
+    ``history`` (the exact belief under the uniformly random sighted model); ``sighted_to_move``:
+    the sighted seat is to move now (else a window is due or the blind seat is to move). On the
+    3x3 board it is :mod:`rbt_arena.belief.exact`'s belief, beyond :mod:`rbt_arena.belief.sets`'."""
+    if not game.is_classic:
+        return _set_belief(game, history, sighted_to_move)
     if not history:  # before the first window: the start, or the sighted seat's opening move
         if game.blind_first or sighted_to_move:
-            return [0], [1.0]
+            return [(0, 0)], [1.0]
         belief = initial("uniform", game.blind_first)
-        return belief.states.tolist(), belief.probs.tolist()
+        return [POSITIONS[s] for s in belief.states.tolist()], belief.probs.tolist()
     if isinstance(history[-1], tuple):  # the blind seat has just seen its window
         belief = tracker("uniform", game.blind_first).belief(history)
-        return belief.states.tolist(), belief.probs.tolist()
+        return [POSITIONS[s] for s in belief.states.tolist()], belief.probs.tolist()
     before = tracker("uniform", game.blind_first).belief(history[:-1])
     action = history[-1]
     if sighted_to_move:  # the blind move is made and the game goes on; the reply is not made
         goes_on = RESULT[before.states, action] == GOES_ON
-        return CHILD[before.states[goes_on], action].tolist(), before.probs[goes_on].tolist()
+        return [POSITIONS[s] for s in CHILD[before.states[goes_on], action].tolist()], before.probs[goes_on].tolist()
     after = advance(before, action)  # and the reply, which did not end the game
-    return after.states.tolist(), after.probs.tolist()
+    return [POSITIONS[s] for s in after.states.tolist()], after.probs.tolist()
+
+
+@lru_cache(maxsize=4096)  # IS-MCTS resamples the same information state at every simulation
+def _set_belief(game: Game, history: History, sighted_to_move: bool) -> tuple[list[tuple[int, int]], list[float]]:
+    """:func:`board_belief` beyond the 3x3 board, from the exact set of boards."""
+    tracker = SetTracker(game, "uniform")
+    blind_first = game.blind_first
+
+    def boards(own: int, sighted: np.ndarray) -> list[tuple[int, int]]:
+        return [(own, s) if blind_first else (s, own) for s in sighted.tolist()]
+
+    if not history:
+        if blind_first or sighted_to_move:
+            return [(0, 0)], [1.0]
+        sighted, weights = tracker.opening()
+        return boards(0, sighted), (weights / weights.sum()).tolist()
+    if isinstance(history[-1], tuple):
+        belief = tracker.belief(history)
+        return boards(belief.own, belief.sighted), belief.probs.tolist()
+    before, action = tracker.belief(history[:-1]), history[-1]
+    own, sighted, probs = tracker.moved(before, action)
+    if sighted_to_move:
+        return boards(own, sighted), probs.tolist()
+    sighted, weights = tracker.replies(own, sighted, probs)
+    return boards(own, sighted), (weights / weights.sum()).tolist()
 
 
 def draw_sighted(game: Game, history: History, sighted_to_move: bool, draw: Callable[[], float]
                  ) -> tuple[list[int], list[tuple[int, ...]]]:
     """The moves and windows of a game drawn as the blind seat's exact belief has them after its
     ``history`` (see the module docstring)."""
-    states, probs = board_belief(game, history, sighted_to_move)
-    x, o = POSITIONS[states[_pick(probs, draw())]]
+    boards, probs = board_belief(game, history, sighted_to_move)
+    x, o = boards[_pick(probs, draw())]
     order = _order(game, history, o if game.blind_first else x, draw)
     return _interleave(game, list(history[1::2]), order), [cells for cells, _ in history[0::2]]
 
