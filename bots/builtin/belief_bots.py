@@ -30,7 +30,7 @@ from rbt_arena.belief.layers import Beliefs
 from rbt_arena.belief.particles import ParticleBelief, ParticleFilter, systematic
 from rbt_arena.belief.sets import BoardSet, SetTracker
 from rbt_arena.errors import UnsupportedGame
-from rbt_arena.fully_observable.engine import Engine, engine_for, scale_model
+from rbt_arena.fully_observable.engine import TABLE_MODELS, Engine, engine_for
 from rbt_arena.fully_observable.opponents import canonical, invariant, register, sighted_table
 from rbt_arena.fully_observable.qvalues import (
     check_q,
@@ -124,7 +124,7 @@ class BeliefBot(PolicyBot):
                                   "a rule for any board is decide_rows")
         jit.require(f"{who} on the {game.rows}x{game.cols} board")
         if self.model_bot is not None:
-            scale_model("table:")  # raises: a sighted bot as the model is a 3x3 table
+            raise UnsupportedGame(TABLE_MODELS)
 
     def states_recur(self, game: Game) -> bool:
         return game.is_classic  # beyond, a belief is seldom met twice: no memo for the fast runner

@@ -31,6 +31,8 @@ from rbt_arena.fully_observable.opponents import canonical
 from rbt_arena.fully_observable.qvalues import check_q
 from rbt_arena.rules.game import Geometry
 
+TABLE_MODELS = ("a sighted bot as the opponent model (bot:<spec>) needs the 3x3 board; beyond it the models are "
+                "uniform, minimax and epsilon:<e>")
 MAX_KEPT = 1_000_000
 """Searched rows an engine keeps (then it starts afresh: a long tournament must not grow without end)."""
 
@@ -38,11 +40,9 @@ MAX_KEPT = 1_000_000
 def scale_model(name: str) -> str:
     """An opponent model's canonical name, if the engines beyond the 3x3 board take it: ``uniform``,
     ``minimax`` or ``epsilon:<e>`` (a table model, ``bot:<spec>``, is defined on 3x3 positions)."""
-    model = canonical(name)
-    if model.startswith("table:"):
-        raise UnsupportedGame("a sighted bot as the opponent model (bot:<spec>) needs the 3x3 board; beyond it the "
-                              "models are uniform, minimax and epsilon:<e>")
-    return model
+    if isinstance(name, str) and name.startswith(("table:", "bot:")):
+        raise UnsupportedGame(TABLE_MODELS)
+    return canonical(name)
 
 
 @dataclass(eq=False)
@@ -114,4 +114,4 @@ def engine_for(geometry: Geometry, opponent_model: str = "uniform", q: str = "ex
     return Engine(geometry, opponent_model, q, depth)
 
 
-__all__ = ["MAX_KEPT", "Engine", "best_moves", "engine_for", "scale_model"]
+__all__ = ["MAX_KEPT", "TABLE_MODELS", "Engine", "best_moves", "engine_for", "scale_model"]

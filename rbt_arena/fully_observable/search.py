@@ -12,8 +12,9 @@ sighted mark counts ``3 ** m`` for its ``m`` blind marks, every line with no bli
 a win is worth about 0.76. (Lines both seats hold count nothing: neither can complete them.)
 
 **The models.** ``uniform`` replies uniformly over the empty cells; ``minimax`` uniformly over the
-replies that are best by a ``model_depth``-ply negamax with the same heuristic (:func:`best_moves`);
-``epsilon:<e>`` mixes the two. **Perfect-play search** (:func:`best_moves`, the ``minimax`` bot
+replies that are best by a ``model_depth``-ply negamax with the same heuristic (default 1: a
+win at once, else the best position the heuristic sees; :func:`best_moves`); ``epsilon:<e>`` mixes
+the two. **Perfect-play search** (:func:`best_moves`, the ``minimax`` bot
 beyond the exact range) is negamax with alpha-beta pruning to ``depth`` plies, the heuristic at the
 leaves and quicker wins preferred; it returns every move within 1e-9 of the best. Everything is
 deterministic: ties are left to the caller's stream.
@@ -38,8 +39,10 @@ from rbt_arena.rules.kernels import board_arrays, completes_line
 
 DEPTH = 2
 """The default depth of the blind seat's values: its move and the model's reply."""
-MODEL_DEPTH = 2
-"""The depth of the ``minimax`` opponent model's own search beyond the exact range."""
+MODEL_DEPTH = 1
+"""The depth of the ``minimax`` opponent model's own search beyond the exact range: a win now,
+else the best position by the heuristic (a deeper model inside the blind seat's search costs a
+factor of the board's cells per ply)."""
 MINIMAX_DEPTH = 3
 """The default depth of perfect-play search (the ``minimax`` bot beyond the exact range)."""
 _WIN = 1000.0  # a negamax win, plus the empty cells left (quicker wins score more)
