@@ -264,3 +264,14 @@ def test_the_compiled_search_is_a_plain_recursion_s(board, depth, seed, model):
                     -search.heuristic(sighted, after, board_arrays(g).lines, g.k) if depth <= 1 else
                     -_rec_negamax(g, sighted, after, depth - 1))
         assert scores[a] == pytest.approx(expected, abs=1e-12)
+
+
+def test_a_game_sent_to_a_worker_finds_its_board_s_tables_again():
+    """Tables are kept per board: a game unpickled in a worker must bring the same board back."""
+    import pickle
+
+    game = Game.make(window="2x2", board="3x4")
+    sent = pickle.loads(pickle.dumps(game))
+    assert sent.geometry is game.geometry is geometry(3, 4, 3)
+    reply = retrograde.reply_values(game.geometry, "uniform")
+    assert retrograde.reply_values(sent.geometry, "uniform") is reply

@@ -369,6 +369,17 @@ class Geometry:
     def __deepcopy__(self, memo: dict) -> Geometry:
         return self  # immutable tables
 
+    def __reduce__(self) -> tuple:
+        # Unpickled (a game sent to a worker) as the process's own shared geometry, so that what
+        # is cached per board (the engines' tables) is found again rather than built anew.
+        return geometry, (self.rows, self.cols, self.k)
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Geometry) and (self.rows, self.cols, self.k) == (other.rows, other.cols, other.k)
+
+    def __hash__(self) -> int:
+        return hash((self.rows, self.cols, self.k))
+
     def has_line(self, mask: int) -> bool:
         """Whether ``mask`` holds k in a row."""
         if self._has_line is not None:

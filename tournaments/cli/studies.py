@@ -1,4 +1,5 @@
-"""The studies: ``reproduce`` (the paper) and ``samples`` (the particle count)."""
+"""The studies: ``reproduce`` (the paper), ``samples`` (the particle count) and ``scale`` (the
+paper's method on every board)."""
 
 from __future__ import annotations
 
@@ -98,7 +99,94 @@ def _samples(args: argparse.Namespace) -> int:
     return 0
 
 
+# --- rbt scale ---------------------------------------------------------------------------
+
+
+def _add_scale(p: argparse.ArgumentParser) -> None:
+    from tournaments.studies import scale
+
+    p.add_argument("--boards", type=types.nonempty, default=scale.BOARDS,
+                   help=f"boards RxC:k, comma separated (default {scale.BOARDS})")
+    p.add_argument("--windows", type=types.nonempty, default=scale.WINDOWS,
+                   help=f"windows, comma separated (default {scale.WINDOWS})")
+    p.add_argument("--bots", type=types.nonempty, default=scale.BOTS,
+                   help=f"blind bots, comma separated (default {scale.BOTS})")
+    p.add_argument("--against", type=types.nonempty, default=scale.AGAINST,
+                   help=f"sighted opponents, comma separated (default {scale.AGAINST})")
+    p.add_argument("--games", type=types.positive, default=200, help="games per pairing (default 200)")
+    p.add_argument("--ns", type=types.nonempty, default=",".join(map(str, scale.NS)),
+                   help="particle counts of the particle study, comma separated; 'none' skips it "
+                        f"(default {','.join(map(str, scale.NS))})")
+    p.add_argument("--seed", type=types.whole, default=0, help="game i has seed game_seed(SEED, i) (default 0)")
+    p.add_argument("--jobs", type=types.positive, help="worker processes (default: CPU count)")
+    p.add_argument("--out", type=types.nonempty, default="results/scale",
+                   help="directory for the stores, scale.csv, scale.md, scale.json and scale.png "
+                        "(default results/scale)")
+    p.add_argument("--json", action="store_true", help="print the rows as one JSON list")
+
+
+def _scale(args: argparse.Namespace) -> int:
+    import json
+    from dataclasses import asdict
+
+    from rich.table import Table
+
+    from bots.loading import split_specs
+    from tournaments.running import runner
+    from tournaments.studies import scale
+
+    out = Path(args.out)
+    check_writable_dir(out, "the output")
+    windows = [_window(w) for w in args.windows.split(",") if w.strip()]
+    games = scale.settings(scale.parse_boards(args.boards), windows)
+    ns = [] if args.ns.strip() == "none" else [_count(n) for n in args.ns.split(",") if n.strip()]
+    err = stderr()
+    start = time.perf_counter()
+    with progress_bar("{task.description}", err) as progress:
+        bar = progress.add_task("scale", total=None)
+
+        def on_setting(what: str, to_play: int) -> None:
+            progress.update(bar, description=f"scale: {what}", total=to_play, completed=0)
+
+        rows = scale.run(games, split_specs(args.bots), split_specs(args.against), args.games, args.seed,
+                         args.jobs or runner.default_jobs(), out, ns, lambda n: progress.advance(bar, n), on_setting)
+    written = scale.write(rows, out)
+    if args.json:
+        print(json.dumps([asdict(r) for r in rows]))
+    else:
+        cells = scale.table(rows)
+        t = Table(title=f"blind score [95% CI] over {args.games} games per pairing", title_justify="left")
+        for i, head in enumerate(cells[0]):
+            t.add_column(head, justify="left" if i < 3 else "right")
+        for row in cells[1:]:
+            t.add_row(*(c.strip("`") for c in row))
+        console = stdout(160)
+        console.print(t)
+        for a in scale.particle_answers(rows):
+            found = a["smallest_n"]
+            console.print(f"{a['board']} k={a['k']}, window {a['window']}: exact belief {a['exact']:.3f}; "
+                          + ("no particle count" if found is None else f"{found} particles")
+                          + " within 0.01 (" + ", ".join(f"n={n}: {v:.3f}" for n, v in a["scores"].items()) + ")")
+    err.print(f"done in {time.perf_counter() - start:.1f} s; wrote " + ", ".join(str(p) for p in written))
+    return 0
+
+
+def _window(text: str) -> tuple[int, int]:
+    from rbt_arena.rules.game import parse_size
+
+    return parse_size(text.strip())
+
+
+def _count(text: str) -> int:
+    from rbt_arena.errors import InvalidValue
+
+    if not text.strip().isdigit() or int(text) < 1:
+        raise InvalidValue(f"a particle count is a whole number of at least 1, got {text!r}")
+    return int(text)
+
+
 COMMANDS: dict[str, Command] = {
     "reproduce": ("reproduce the paper's table and figures", _add_reproduce, _reproduce),
     "samples": ("how many particles does the Q-mixture need? (a study)", _add_samples, _samples),
+    "scale": ("the paper's method on every board: does the Q-mixture survive? (a study)", _add_scale, _scale),
 }

@@ -1,0 +1,61 @@
+"""``rbt scale``: the study of the paper's method on every board, run small, end to end."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from tests.helpers import rbt_here
+
+SMALL = ["scale", "--boards", "3x4:3,5x4:4", "--windows", "2x2", "--bots", "qmix,maxbelief,random",
+         "--against", "random,minimax", "--games", "6", "--ns", "4,16", "--jobs", "2", "--json", "--out", "o"]
+
+
+def test_the_study_writes_its_rows_and_files_and_resumes_to_the_same_rows(tmp_path, monkeypatch, capsys):
+    code, out, err = rbt_here(*SMALL, cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
+    assert code == 0, err
+    rows = json.loads(out)
+    required = {"board", "k", "window", "blind", "sighted", "games", "score", "ci95"}
+    assert all(required <= set(r) for r in rows)
+    main = [r for r in rows if not r["blind"].startswith("qmix:belief=")]
+    assert {(r["board"], r["k"], r["blind"], r["sighted"]) for r in main} == {
+        (b, k, blind, s) for b, k in (("3x4", 3), ("5x4", 4)) for blind in ("qmix", "maxbelief", "random")
+        for s in ("random", "minimax")}
+    for r in rows:
+        assert r["games"] == 6 and r["ci95"][0] <= r["score"] <= r["ci95"][1] and 0 <= r["score"] <= 1
+    assert any(r["blind"] == "qmix:belief=particles:n=16" for r in rows)  # the particle count, where it fits
+    assert next(r for r in main if r["blind"] == "qmix")["ms_per_move"] > 0  # played game by game: timed
+    for name in ("scale.csv", "scale.md", "scale.json", "scale.png"):
+        assert (tmp_path / "o" / name).stat().st_size > 0
+    assert "smallest n within 0.01" in (tmp_path / "o" / "scale.md").read_text()
+    code, again, err = rbt_here(*SMALL, cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
+    assert code == 0 and json.loads(again) == rows  # a second run plays nothing and reads the stores
+
+
+def test_the_paired_games_share_their_windows(tmp_path, monkeypatch, capsys):
+    import sqlite3
+
+    rbt_here(*SMALL, cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
+    conn = sqlite3.connect(tmp_path / "o" / "stores" / "3x4-k3-2x2.sqlite")
+    seeds = {}
+    for index, seed in conn.execute("SELECT game_index, seed FROM games WHERE sighted = 'random'"):
+        seeds.setdefault(index, set()).add(seed)
+    assert all(len(s) == 1 for s in seeds.values())  # game i: one seed for every blind bot
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--boards", "7x7:3"], "the board must have 3 to 6 rows and columns, got 7x7"),
+    (["--boards", "4x4"], "a board of the study is RxC:k"),
+    (["--boards", "4x4:5"], "k must be 3 to 4 on a 4x4 board, got 5"),
+    (["--boards", "3x3:3", "--windows", "4x2"], "window 4x2 does not fit the 3x3 board"),
+    (["--bots", "nobody"], "unknown bot 'nobody'"),
+    (["--bots", "optimal,qmix", "--boards", "4x4:3"], "cannot play window 2x2, board 4x4 k=3: optimal ("),
+    (["--against", "qmix"], "qmix (it cannot sit sighted)"),
+    (["--ns", "0"], "a particle count is a whole number of at least 1"),
+])
+def test_bad_study_input_is_one_line_and_exit_2(tmp_path, monkeypatch, capsys, args, message):
+    code, _, err = rbt_here("scale", "--games", "1", "--out", "o", *args, cwd=tmp_path, monkeypatch=monkeypatch,
+                            capsys=capsys)
+    assert code == 2 and message in err and len(err.strip().splitlines()) == 1, err
+    assert not (tmp_path / "o" / "stores").exists() or not any((tmp_path / "o" / "stores").iterdir())
