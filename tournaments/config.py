@@ -28,6 +28,7 @@ from bots.isolation.isolated import LOAD_TIMEOUT
 from rbt_arena.errors import InvalidGame, RBTError
 from rbt_arena.rules.game import Game
 from tournaments.running.players import Isolation
+from tournaments.storage.store import store_identity
 
 DEFAULT_BOTS = ("random", "minimax", "qmix", "maxbelief")
 GAME_KEYS = ("window", "rotate", "blind_first", "board", "k")
@@ -163,10 +164,4 @@ def load(path: str | None, overrides: dict[str, Any]) -> TournamentConfig:
     return config
 
 
-__all__ = ["ConfigError", "TournamentConfig", "load", "store_identity"]
-
-
-def store_identity(game: Game, seed: int, move_timeout: float | None) -> dict[str, Any]:
-    """The identity of a store (:class:`tournaments.storage.store.Store`): what decides every game's result
-    besides its bots and index (``rbt sprt`` adds how its bots draw, see :mod:`tournaments.running.paired`)."""
-    return {**game.to_dict(), "seed": seed, "move_timeout": move_timeout}
+__all__ = ["ConfigError", "TournamentConfig", "load"]

@@ -173,12 +173,11 @@ def _add_sprt(p: argparse.ArgumentParser) -> None:
 def _sprt(args: argparse.Namespace) -> int:
     from bots.loading import BotLoadError
     from rbt_arena.rules.game import Seat
-    from tournaments.config import store_identity
     from tournaments.running import runner
     from tournaments.running.paired import PAIRED, PairPlan, exact_difference, run_sprt
     from tournaments.running.players import Isolation, Referee
     from tournaments.statistics.sprt import Sprt
-    from tournaments.storage.store import Store
+    from tournaments.storage.store import Store, store_identity
     from tournaments.tournament import seats_of
 
     sprt = Sprt(args.elo0, args.elo1, args.alpha, args.beta)
@@ -235,10 +234,9 @@ def _add_play(p: argparse.ArgumentParser) -> None:
 def _play(args: argparse.Namespace) -> int:
     from rbt_arena.rules.game import Seat
     from rbt_arena.rules.streams import fresh_seed, game_seed
-    from tournaments.config import store_identity
     from tournaments.running.human import HUMAN, play
     from tournaments.running.match import load_for_seat
-    from tournaments.storage.store import Store, insert
+    from tournaments.storage.store import Store, insert, store_identity
 
     game = game_of(args)
     seat = Seat.parse(args.seat)

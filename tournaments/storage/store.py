@@ -32,7 +32,7 @@ from pathlib import Path
 from typing import Any
 
 from rbt_arena.errors import RBTError
-from rbt_arena.rules.game import Outcome
+from rbt_arena.rules.game import Game, Outcome
 from tournaments.storage.paths import check_writable_dir
 
 FORMAT = "rbt-arena-store"
@@ -142,6 +142,12 @@ def _outcome(path: Path, reason: Any, winner: Any, blind_return: Any, example: i
         raise StoreError(f"{path} is damaged: game id {example} has blind_return {blind_return!r}, but its "
                          f"outcome ({reason}, {winner}) gives {outcome.blind_return}")
     return outcome
+
+
+def store_identity(game: Game, seed: int, move_timeout: float | None) -> dict[str, Any]:
+    """The identity of a store (:class:`tournaments.storage.store.Store`): what decides every game's result
+    besides its bots and index (``rbt sprt`` adds how its bots draw, see :mod:`tournaments.running.paired`)."""
+    return {**game.to_dict(), "seed": seed, "move_timeout": move_timeout}
 
 
 class Store:

@@ -36,13 +36,12 @@ from rbt_arena.belief.sets import SetTracker
 from rbt_arena.errors import InvalidGame, UnsupportedGame
 from rbt_arena.rules.game import Game, Seat, parse_size, replay, size_text
 from rbt_arena.rules.streams import game_seed
-from tournaments.config import store_identity
 from tournaments.reports.figures import pyplot
 from tournaments.running import runner
 from tournaments.running.players import Referee
 from tournaments.running.schedule import Games
 from tournaments.statistics.stats import mean_ci
-from tournaments.storage.store import Store
+from tournaments.storage.store import Store, store_identity
 
 BOARDS = "3x3:3,4x4:3,4x4:4,5x5:4,6x6:5"
 WINDOWS = "2x2,3x3"
