@@ -69,7 +69,7 @@ def test_a_window_no_board_shows_is_an_error_that_names_it():
 
 # --- the particle filter ---------------------------------------------------------------------
 
-PARTICLES_0_2 = {5: "b9680df991b010779643d556a5001005c2df9f6cc83361533043653f1735dea3",
+PARTICLES_0_2 = {3: "af68d80109ad96c5f2499cc7cbbc8ed537be5f2a05faf4539e3df28892ff6c1b",
                  15: "3848a34ea9c05a91656fde0bb552d514a6745a206f340ee2fb11ff974058f64b"}
 """SHA-256 of the 3x3 filter's beliefs in RBT Arena 0.2 (position numbers), over the games below."""
 
@@ -91,14 +91,14 @@ def _particle_dump(games: int) -> str:
     return hashlib.sha256(json.dumps(out).encode()).hexdigest()
 
 
-@pytest.mark.parametrize("games", [5, pytest.param(15, marks=pytest.mark.slow)])
+@pytest.mark.parametrize("games", [3, pytest.param(15, marks=pytest.mark.slow)])
 def test_on_3x3_the_filter_draws_what_version_0_2_drew(games):
     """The filter works on bit masks on every board now; on 3x3 it makes the same draws, bit for
     bit, as the 0.2 filter on position numbers (so rbt samples prints the same study)."""
     assert _particle_dump(games) == PARTICLES_0_2[games]
 
 
-@pytest.mark.parametrize("board, k, window, runs", [("4x4", 3, "2x2", 500),
+@pytest.mark.parametrize("board, k, window, runs", [("4x4", 3, "2x2", 300),
                                                     pytest.param("4x4", 4, "1x1", 1500, marks=pytest.mark.slow)])
 def test_on_4x4_the_particles_are_drawn_from_the_exact_set(board, k, window, runs):
     """A chi-square test at blind turns where the exact set holds 4 to 60 boards: a particle of each

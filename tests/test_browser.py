@@ -46,6 +46,7 @@ def page(tournament):
         browser.close()
 
 
+@pytest.mark.slow  # Chromium takes 2 s to start; CI runs both browser tests
 def test_the_tables_are_those_of_results_json(page, tournament):
     results = json.loads((tournament / "out" / "results.json").read_text())
     rows = page.locator("#standings tr").all_inner_texts()[1:]

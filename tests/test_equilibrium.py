@@ -87,8 +87,8 @@ def test_best_response_needs_exactly_one_plan():
         best_response_value(tree)
 
 
-@pytest.mark.parametrize("game", [GAMES[0], pytest.param(GAMES[1], marks=pytest.mark.slow)],
-                         ids=["3x3", "3x3 sighted first"])
+@pytest.mark.slow  # the 3x3 LP: 4-5 s (the quick tier runs the tree, the plans, the certificates, CFR+)
+@pytest.mark.parametrize("game", GAMES[:2], ids=["3x3", "3x3 sighted first"])
 def test_the_whole_board_in_view_is_a_draw_and_certified(game):
     eq = equilibrium_for(game)  # the LP (solve), kept in this run's cache for the tests after it
     assert eq.lower == pytest.approx(0.0, abs=1e-9) and eq.upper == pytest.approx(0.0, abs=1e-9)
@@ -147,8 +147,8 @@ def test_where_the_tree_does_not_fit_the_bracket_says_why():
                                   "5,000,000 the LP holds; --cfr SECONDS runs CFR+ on it (up to 35,000,000)")
 
 
-@pytest.mark.parametrize("game", [GAMES[0], pytest.param(GAMES[1], marks=pytest.mark.slow)],
-                         ids=["3x3", "3x3 sighted first"])
+@pytest.mark.slow  # the 3x3 LP
+@pytest.mark.parametrize("game", GAMES[:2], ids=["3x3", "3x3 sighted first"])
 def test_the_blind_equilibrium_bot_is_worth_the_certified_lower_bound_to_the_best_response(game):
     """The sighted best response of ``rbt exploit`` (rbt_arena.exact.best_response: another engine) to the
     blind ``equilibrium`` bot finds exactly the lower bound the solver certified."""
@@ -158,6 +158,7 @@ def test_the_blind_equilibrium_bot_is_worth_the_certified_lower_bound_to_the_bes
         assert evaluate(bots.load("equilibrium"), bots.load(sighted), game).expected_return >= eq.lower - 1e-9
 
 
+@pytest.mark.slow  # the 3x3 LP
 def test_the_equilibrium_is_solved_once_and_read_back_from_the_cache(monkeypatch):
     import rbt_arena.equilibrium.solve as module
 
@@ -171,6 +172,7 @@ def test_the_equilibrium_is_solved_once_and_read_back_from_the_cache(monkeypatch
     assert (again.lower, again.upper) == (first.lower, first.upper)
 
 
+@pytest.mark.slow  # the 3x3 LP
 def test_equilibrium_bots_play_each_other_and_the_sighted_one_tracks_the_moves():
     """Both seats in real games: the sighted bot finds its information set from the board alone
     at every turn (it would raise otherwise), and with the whole board in view no one loses."""

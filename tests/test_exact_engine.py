@@ -175,7 +175,7 @@ def test_position_permutation_moves_every_position_by_its_masks():
 # --- the layered best response (rbt_arena.exact.layered_best_response) against the recursion ---------
 
 BEST_RESPONSES = [
-    ("qmix", Game((2, 2))),
+    pytest.param("qmix", Game((2, 2)), marks=pytest.mark.slow),
     ("maxbelief:ties=sample", Game((3, 2))),
     pytest.param("maxbelief", Game((2, 1)), marks=pytest.mark.slow),
     ("optimal", Game((3, 1))),

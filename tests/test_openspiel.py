@@ -79,7 +79,7 @@ def _random_states(game, count, rng, player):
 def test_resampled_states_share_the_players_information_state(player, params):
     game = pyspiel.load_game("python_rbt", params)
     rng = np.random.default_rng(3)
-    sampler = pyspiel.UniformProbabilitySampler(0.0, 1.0)
+    sampler = pyspiel.UniformProbabilitySampler(11, 0.0, 1.0)  # seeded: the test is the same every run
     for state in _random_states(game, 40, rng, player):
         for _ in range(5):
             other = state.resample_from_infostate(player, sampler)
@@ -126,7 +126,7 @@ def _oracle(rbt_game, history):
 def test_blind_resampling_draws_from_the_exact_posterior_over_histories(params):
     game = pyspiel.load_game("python_rbt", params)
     rng = np.random.default_rng(11)
-    sampler = pyspiel.UniformProbabilitySampler(0.0, 1.0)
+    sampler = pyspiel.UniformProbabilitySampler(11, 0.0, 1.0)  # seeded: the test is the same every run
     checked = 0
     for state in _random_states(game, 60, rng, 0):
         history = state.state.blind_history()
@@ -135,7 +135,7 @@ def test_blind_resampling_draws_from_the_exact_posterior_over_histories(params):
         exact = _oracle(state.state.game, history)
         if len(exact) < 3:
             continue
-        n = 1500
+        n = 2000
         drawn = Counter()
         for _ in range(n):
             other = state.resample_from_infostate(0, sampler).state

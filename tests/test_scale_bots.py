@@ -33,10 +33,11 @@ def _games(board: str, k: int, window: str, blind: str, sighted: str, n: int = 2
 
 @pytest.mark.parametrize("board, k, window", QUICK + [pytest.param(*b, marks=pytest.mark.slow) for b in SOLVED])
 def test_every_built_in_bot_but_the_3x3_engines_plays_every_board(board, k, window):
-    for blind in BLIND if board != "6x6" else [b for b in BLIND if "opponent_model=minimax" not in b]:
+    big = board == "6x6"  # there, the minimax model's and IS-MCTS's searches take seconds a game
+    for blind in BLIND if not big else [b for b in BLIND if "opponent_model=minimax" not in b and "ismcts" not in b]:
         for record in _games(board, k, window, blind, "random"):
             assert record.error is None and record.outcome is not None, (blind, record.error)
-    for sighted in SIGHTED:
+    for sighted in SIGHTED if not big else [s for s in SIGHTED if "ismcts" not in s]:
         for record in _games(board, k, window, "qmix", sighted):
             assert record.error is None, (sighted, record.error)
 

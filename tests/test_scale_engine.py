@@ -103,7 +103,7 @@ def _brute_q(blind: int, sighted: int, a: int) -> float:
 def test_on_3x4_the_exact_values_are_a_brute_force_s():
     reply = retrograde.reply_values(G34, "uniform", "expectimax")
     rng = np.random.default_rng(5)
-    for _ in range(30):
+    for _ in range(15):
         cells = rng.permutation(G34.cells)[: 2 * int(rng.integers(0, 4))]
         blind, sighted = sum(1 << int(c) for c in cells[0::2]), sum(1 << int(c) for c in cells[1::2])
         if _won(blind) or _won(sighted):

@@ -24,6 +24,7 @@ from tests.helpers import (
     count_games,
     rbt,
     rbt_here,
+    rbt_quiet,
     run_here,
     start_gated,
     tables_of,
@@ -41,13 +42,13 @@ def small_config(tmp_path: Path, **extra) -> Path:
 
 def test_rerun_plays_nothing_and_prints_the_same_tables(tmp_path):
     cfg = small_config(tmp_path)
-    first = rbt("tournament", str(cfg), "--jobs", "2", cwd=tmp_path)
-    assert "60 to play" in first.stderr
-    second = rbt("tournament", str(cfg), "--jobs", "2", cwd=tmp_path)
-    assert "60 of 60 games stored, 0 to play" in second.stderr
-    assert "played" not in second.stderr
-    assert first.stdout == second.stdout
-    assert "Crosstable" in first.stdout and "Standings" in first.stdout
+    _, first_out, first_err = rbt_quiet("tournament", str(cfg), "--jobs", "2", cwd=tmp_path)
+    assert "60 to play" in first_err
+    _, second_out, second_err = rbt_quiet("tournament", str(cfg), "--jobs", "2", cwd=tmp_path)
+    assert "60 of 60 games stored, 0 to play" in second_err
+    assert "played" not in second_err
+    assert first_out == second_out
+    assert "Crosstable" in first_out and "Standings" in first_out
     out = tmp_path / "results" / "small"
     readme = (ROOT / "README.md").read_text()
     listed = re.search(r"writes `results/default/` \(([^)]*)\)", readme.replace("\n", " ")).group(1)
