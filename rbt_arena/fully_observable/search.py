@@ -190,7 +190,7 @@ def _model(mover: int, other: int, n: int, full: int, lines: np.ndarray, k: int,
 @njit
 def _value(blind: int, sighted: int, blind_to_move: bool, depth: int, n: int, full: int, lines: np.ndarray, k: int,
            through_start: np.ndarray, through_lines: np.ndarray, model: int, eps: float, model_depth: int,
-           adversarial: bool) -> float:
+           adversarial: bool, nodes: np.ndarray) -> float:
     """The blind seat's value, ``depth`` plies deep, with the blind seat or the opponent model to
     move; a loop over an explicit stack, as :func:`_negamax`."""
     blinds = np.empty(depth + 1, dtype=np.int64)
@@ -205,6 +205,7 @@ def _value(blind: int, sighted: int, blind_to_move: bool, depth: int, n: int, fu
     blinds[0], sighteds[0], turn[0] = blind, sighted, blind_to_move
     sp = 0
     fresh = True  # the top frame has not been set up yet
+    nodes[0] += 1
     while True:
         v = 0.0
         if sp == depth:
@@ -236,6 +237,7 @@ def _value(blind: int, sighted: int, blind_to_move: bool, depth: int, n: int, fu
                             nxt[sp], cell[sp] = a + 1, a
                             blinds[sp + 1], sighteds[sp + 1], turn[sp + 1] = b | bit, s, False
                             sp += 1
+                            nodes[0] += 1
                             pushed = True
                             break
                 elif not occupied & bit and (adversarial or p[sp, a] != 0.0):
@@ -248,6 +250,7 @@ def _value(blind: int, sighted: int, blind_to_move: bool, depth: int, n: int, fu
                         nxt[sp], cell[sp] = a + 1, a
                         blinds[sp + 1], sighteds[sp + 1], turn[sp + 1] = b, s | bit, True
                         sp += 1
+                        nodes[0] += 1
                         pushed = True
                         break
                 a += 1
@@ -274,7 +277,7 @@ def _value(blind: int, sighted: int, blind_to_move: bool, depth: int, n: int, fu
 @njit
 def _q_rows(blind: np.ndarray, sighted: np.ndarray, depth: int, n: int, full: int, lines: np.ndarray, k: int,
             through_start: np.ndarray, through_lines: np.ndarray, model: int, eps: float, model_depth: int,
-            adversarial: bool) -> np.ndarray:
+            adversarial: bool, nodes: np.ndarray) -> np.ndarray:
     out = np.empty((blind.shape[0], n))
     for i in range(blind.shape[0]):
         occupied = blind[i] | sighted[i]
@@ -288,7 +291,7 @@ def _q_rows(blind: np.ndarray, sighted: np.ndarray, depth: int, n: int, full: in
                 out[i, a] = 0.0
             else:
                 out[i, a] = _value(blind[i] | bit, sighted[i], False, depth - 1, n, full, lines, k, through_start,
-                                   through_lines, model, eps, model_depth, adversarial)
+                                   through_lines, model, eps, model_depth, adversarial, nodes)
     return out
 
 
@@ -308,14 +311,17 @@ def _check_depth(depth: int) -> int:
 
 
 def q_rows(geometry: Geometry, model: str, kind: str, depth: int, blind: np.ndarray | list[int],
-           sighted: np.ndarray | list[int], model_depth: int = MODEL_DEPTH) -> np.ndarray:
+           sighted: np.ndarray | list[int], model_depth: int = MODEL_DEPTH,
+           nodes: np.ndarray | None = None) -> np.ndarray:
     """The blind seat's Q row at each position (the blind seat to move, holding ``blind`` against
-    ``sighted``), searched ``depth`` plies deep (see the module docstring)."""
+    ``sighted``), searched ``depth`` plies deep (see the module docstring). ``nodes``, a one-element
+    int64 array, counts the positions searched (the opponent model's own search aside)."""
     model_id, eps = _model_code(model)
     arrays = board_arrays(geometry)
+    counter = np.zeros(1, dtype=np.int64) if nodes is None else nodes
     return _q_rows(np.asarray(blind, dtype=np.int64), np.asarray(sighted, dtype=np.int64), _check_depth(depth),
                    geometry.cells, geometry.full, arrays.lines, geometry.k, arrays.through_start,
-                   arrays.through_lines, model_id, eps, _check_depth(model_depth), kind == "minimax")
+                   arrays.through_lines, model_id, eps, _check_depth(model_depth), kind == "minimax", counter)
 
 
 @njit
