@@ -43,7 +43,8 @@ class EquilibriumBot(PolicyBot):
     def check(self, game: Game) -> None:
         from rbt_arena.equilibrium.solve import unfit  # the solvers load with the bot's first game
 
-        game.require_classic("the equilibrium bot")
+        game.require_classic("the equilibrium bot (the 3x3 board where its game tree fits: windows 3x3 and 0x0,"
+                              " and 3x2 and 3x1 with the sighted seat first)")
         why = unfit(game, cfr=True)
         if why is not None:
             raise UnsupportedGame(f"the equilibrium bot cannot play {game.describe()}: {why}")
