@@ -28,7 +28,8 @@ def test_the_study_writes_its_rows_and_files_and_resumes_to_the_same_rows(tmp_pa
     assert next(r for r in main if r["blind"] == "qmix")["ms_per_move"] > 0  # played game by game: timed
     for name in ("scale.csv", "scale.md", "scale.json", "scale.png"):
         assert (tmp_path / "o" / name).stat().st_size > 0
-    assert "smallest n within 0.01" in (tmp_path / "o" / "scale.md").read_text()
+    md = (tmp_path / "o" / "scale.md").read_text()
+    assert "smallest n within 0.01" in md and "| qmix − maxbelief | qmix − random |" in md
     code, again, err = rbt_here(*SMALL, cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
     assert code == 0 and json.loads(again) == rows  # a second run plays nothing and reads the stores
 
@@ -59,3 +60,36 @@ def test_bad_study_input_is_one_line_and_exit_2(tmp_path, monkeypatch, capsys, a
                             capsys=capsys)
     assert code == 2 and message in err and len(err.strip().splitlines()) == 1, err
     assert not (tmp_path / "o" / "stores").exists() or not any((tmp_path / "o" / "stores").iterdir())
+
+
+def test_the_margins_pair_the_games_by_index():
+    """The first blind bot minus each other one, game by game (an oracle with the statistics
+    module), per board, window and opponent; the particle study's rows are left out."""
+    import statistics
+
+    from tournaments.studies.scale import Row, margins
+
+    def row(blind, sighted, scores):
+        return Row("4x4", 3, "2x2", blind, sighted, len(scores), 0.0, (0.0, 0.0), None, tuple(scores))
+
+    rows = [row("qmix", "random", [1, 0, 0.5, 1]), row("maxbelief", "random", [0, 0, 1, 1]),
+            row("qmix:belief=exact", "random", [0, 0, 0, 0]), row("pomcp", "random", [1, 1, 1, 1]),
+            row("qmix", "minimax", [0.5, 0.5, 0.5, 0.5]), row("maxbelief", "minimax", [0, 0.5, 0.5, 0.5])]
+    found = {(m.sighted, m.other): m for m in margins(rows)}
+    assert set(found) == {("random", "maxbelief"), ("random", "pomcp"), ("minimax", "maxbelief")}
+    diffs = [1, 0, -0.5, 0]
+    m = found[("random", "maxbelief")]
+    half = 1.959963984540054 * statistics.stdev(diffs) / len(diffs) ** 0.5
+    assert m.reference == "qmix" and m.games == 4 and m.difference == pytest.approx(statistics.mean(diffs))
+    assert m.ci95 == pytest.approx((statistics.mean(diffs) - half, statistics.mean(diffs) + half))
+    assert found[("random", "pomcp")].difference == pytest.approx(-0.375)
+    assert found[("minimax", "maxbelief")].difference == pytest.approx(0.125)
+
+
+def test_the_particle_study_plays_its_own_number_of_games(tmp_path, monkeypatch, capsys):
+    args = ["scale", "--boards", "3x4:3", "--windows", "3x3", "--bots", "qmix,random", "--against", "random",
+            "--games", "4", "--particle-games", "9", "--ns", "4", "--jobs", "1", "--json", "--out", "o"]
+    code, out, err = rbt_here(*args, cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
+    assert code == 0, err
+    games = {r["blind"]: r["games"] for r in json.loads(out)}
+    assert games == {"qmix": 4, "random": 4, "qmix:belief=exact": 9, "qmix:belief=particles:n=4": 9}

@@ -114,6 +114,8 @@ def _add_scale(p: argparse.ArgumentParser) -> None:
     p.add_argument("--against", type=types.nonempty, default=scale.AGAINST,
                    help=f"sighted opponents, comma separated (default {scale.AGAINST})")
     p.add_argument("--games", type=types.positive, default=200, help="games per pairing (default 200)")
+    p.add_argument("--particle-games", type=types.positive,
+                   help="games per pairing of the particle study (default: --games)")
     p.add_argument("--ns", type=types.nonempty, default=",".join(map(str, scale.NS)),
                    help="particle counts of the particle study, comma separated; 'none' skips it "
                         f"(default {','.join(map(str, scale.NS))})")
@@ -127,7 +129,6 @@ def _add_scale(p: argparse.ArgumentParser) -> None:
 
 def _scale(args: argparse.Namespace) -> int:
     import json
-    from dataclasses import asdict
 
     from rich.table import Table
 
@@ -149,10 +150,11 @@ def _scale(args: argparse.Namespace) -> int:
             progress.update(bar, description=f"scale: {what}", total=to_play, completed=0)
 
         rows = scale.run(games, split_specs(args.bots), split_specs(args.against), args.games, args.seed,
-                         args.jobs or runner.default_jobs(), out, ns, lambda n: progress.advance(bar, n), on_setting)
+                         args.jobs or runner.default_jobs(), out, ns, lambda n: progress.advance(bar, n), on_setting,
+                         args.particle_games)
     written = scale.write(rows, out)
     if args.json:
-        print(json.dumps([asdict(r) for r in rows]))
+        print(json.dumps([r.to_dict() for r in rows]))
     else:
         cells = scale.table(rows)
         t = Table(title=f"blind score [95% CI] over {args.games} games per pairing", title_justify="left")
@@ -162,6 +164,14 @@ def _scale(args: argparse.Namespace) -> int:
             t.add_row(*(c.strip("`") for c in row))
         console = stdout(160)
         console.print(t)
+        paired = scale.margin_table(scale.margins(rows))
+        if paired:
+            t = Table(title="paired margins: score difference [95% CI] on the same seeds", title_justify="left")
+            for i, head in enumerate(paired[0]):
+                t.add_column(head, justify="left" if i < 3 else "right")
+            for row in paired[1:]:
+                t.add_row(*row)
+            console.print(t)
         for a in scale.particle_answers(rows):
             found = a["smallest_n"]
             console.print(f"{a['board']} k={a['k']}, window {a['window']}: exact belief {a['exact']:.3f}; "

@@ -8,12 +8,15 @@ games it lacks, and its tables are those of an uninterrupted run.
 
 Each row is a pairing: the blind seat's mean score (win 1, draw ½, loss 0) with its 95 %
 interval, and the blind bot's mean time per move (``move_times``; a batch-played game's duration
-over its moves).
+over its moves). The margins pair the first blind bot (``qmix``) with each other one game by
+game on the same seeds (the same windows and opponent draws): the mean score difference and its
+95 % interval.
 
 **The particle count.** Where the exact belief fits (in random play its set never holds more than
 :data:`FITS` boards), ``qmix:belief=exact`` and ``qmix:belief=particles:n=N`` for each N of ``ns``
-play the first opponent on the same seeds; the answer is the smallest N whose mean score is within
-0.01 of the exact belief's.
+play the first opponent on the same seeds (``particle_games`` of them: at 200 games a score's 95 %
+interval is ±0.04 or so, wider than the criterion); the answer is the smallest N whose mean score
+is within 0.01 of the exact belief's.
 
     >>> settings = parse_boards("4x4:3,5x5:4")
     >>> [s[2] for s in settings]
@@ -25,7 +28,7 @@ from __future__ import annotations
 import csv
 import json
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -68,6 +71,31 @@ class Row:
     ms_per_move: float | None
     """The blind bot's mean time per move; None where its games were played in batches (the fast
     runner times no single move: those bots take microseconds)."""
+    scores: tuple[float, ...] = field(default=(), repr=False, compare=False)
+    """The blind seat's score in each game, by game index (for the paired margins; not in
+    :meth:`to_dict`)."""
+
+    def to_dict(self) -> dict[str, Any]:
+        """The row as JSON-ready values (the ``--json`` rows; the per-game scores left out)."""
+        data = asdict(self)
+        del data["scores"]
+        return data
+
+
+@dataclass(frozen=True)
+class Margin:
+    """The reference bot's score minus another blind bot's, paired game by game on the same seeds,
+    with the 95 % interval of the mean paired difference."""
+
+    board: str
+    k: int
+    window: str
+    sighted: str
+    reference: str
+    other: str
+    games: int
+    difference: float
+    ci95: tuple[float, float]
 
 
 def parse_boards(text: str) -> list[tuple[int, int, int]]:
@@ -138,6 +166,7 @@ def check_bots(game: Game, blind: Sequence[str], against: Sequence[str]) -> None
 
 
 def _row(game: Game, blind: str, sighted: str, stored: list[dict[str, Any]]) -> Row:
+    stored = sorted(stored, key=lambda g: g["game_index"])
     scores = [1.0 if g["winner"] == "blind" else 0.5 if g["winner"] is None else 0.0 for g in stored]
     mean, half = mean_ci(scores)
     seconds = moves = 0.0
@@ -146,13 +175,46 @@ def _row(game: Game, blind: str, sighted: str, stored: list[dict[str, Any]]) -> 
             mine = g["move_times"][0 if game.blind_first else 1::2]
             seconds, moves = seconds + sum(mine), moves + len(mine)
     return Row(f"{game.rows}x{game.cols}", game.k, size_text(game.window), blind, sighted, len(stored), mean,
-               (max(0.0, mean - half), min(1.0, mean + half)), 1000 * seconds / moves if moves else None)
+               (max(0.0, mean - half), min(1.0, mean + half)), 1000 * seconds / moves if moves else None,
+               tuple(scores))
+
+
+def margins(rows: Sequence[Row]) -> list[Margin]:
+    """Per board, window and opponent: the first blind bot's score minus each other blind bot's
+    (the particle study's rows aside), paired on the games both played."""
+    out = []
+    main = [r for r in rows if not r.blind.startswith("qmix:belief=")]
+    for board, k, window, sighted in dict.fromkeys((r.board, r.k, r.window, r.sighted) for r in main):
+        mine = [r for r in main if (r.board, r.k, r.window, r.sighted) == (board, k, window, sighted)]
+        reference = mine[0]
+        for other in mine[1:]:
+            n = min(len(reference.scores), len(other.scores))
+            mean, half = mean_ci([a - b for a, b in zip(reference.scores[:n], other.scores[:n])])
+            out.append(Margin(board, k, window, sighted, reference.blind, other.blind, n, mean,
+                              (mean - half, mean + half)))
+    return out
+
+
+def margin_table(found: Sequence[Margin]) -> list[list[str]]:
+    """Header and rows of the margins' Markdown table: a row per board, window and opponent."""
+    if not found:
+        return []
+    others = list(dict.fromkeys(m.other for m in found))
+    header = ["board", "window", "vs", *[f"{found[0].reference} − {o}" for o in others]]
+    out = [header]
+    for board, k, window, sighted in dict.fromkeys((m.board, m.k, m.window, m.sighted) for m in found):
+        mine = {m.other: m for m in found if (m.board, m.k, m.window, m.sighted) == (board, k, window, sighted)}
+        out.append([f"{board} k={k}", window, sighted, *[
+            f"{mine[o].difference:+.3f} [{mine[o].ci95[0]:+.3f}, {mine[o].ci95[1]:+.3f}]" if o in mine else ""
+            for o in others]])
+    return out
 
 
 def run(games_of: Sequence[Game], blind: Sequence[str], against: Sequence[str], games: int, seed: int, jobs: int,
         out: Path, ns: Sequence[int] = NS, on_played: Callable[[int], None] | None = None,
-        on_setting: Callable[[str, int], None] | None = None) -> list[Row]:
-    """Play what the stores lack and return every pairing's row (see the module docstring)."""
+        on_setting: Callable[[str, int], None] | None = None, particle_games: int | None = None) -> list[Row]:
+    """Play what the stores lack and return every pairing's row (see the module docstring); the
+    particle count's pairings play ``particle_games`` games (default ``games``)."""
     for game in games_of:
         check_bots(game, blind, against)
     rows: list[Row] = []
@@ -160,20 +222,23 @@ def run(games_of: Sequence[Game], blind: Sequence[str], against: Sequence[str], 
     referee = Referee(move_timeout=None)
     for game in games_of:
         pairs = pairings(game, blind, against, ns)
+        count = {p: games if p[0] in blind else particle_games or games for p in pairs}
         path = out / "stores" / f"{label(game)}.sqlite"
         store = Store.open(path, store_identity(game, seed, None))
         try:
-            pending = [Games(b, s, store.missing(b, s, games), seed) for b, s in pairs]
+            pending = [Games(b, s, store.missing(b, s, count[(b, s)]), seed) for b, s in pairs]
             if on_setting:
                 on_setting(game.describe(), sum(len(g) for g in pending))
             runner.run(pending, game, referee, jobs, (lambda keys: on_played(len(keys))) if on_played else
                        (lambda keys: None), store=path)
-            stored = store.games(pairs, games)
+            stored = store.games(pairs, max(count.values()))
         finally:
             store.close()
         by_pair: dict[tuple[str, str], list[dict[str, Any]]] = {p: [] for p in pairs}
         for g in stored:
-            by_pair[(g["blind"], g["sighted"])].append(g)
+            pair = (g["blind"], g["sighted"])
+            if g["game_index"] < count[pair]:
+                by_pair[pair].append(g)
         rows += [_row(game, b, s, by_pair[(b, s)]) for b, s in pairs]
     return rows
 
@@ -223,6 +288,10 @@ def write(rows: Sequence[Row], out: Path) -> list[Path]:
                         f"{r.ci95[1]:.6f}", "" if r.ms_per_move is None else f"{r.ms_per_move:.4f}"])
     lines = ["| " + " | ".join(row) + " |" for row in table(rows)]
     lines.insert(1, "|" + "---|" * len(table(rows)[0]))
+    paired = margin_table(margins(rows))
+    if paired:
+        lines += ["", "| " + " | ".join(paired[0]) + " |", "|" + "---|" * len(paired[0])]
+        lines += ["| " + " | ".join(row) + " |" for row in paired[1:]]
     answers = particle_answers(rows)
     if answers:
         lines += ["", "| board | window | exact belief | " + " | ".join(f"n={n}" for n in answers[0]["scores"])
@@ -232,7 +301,7 @@ def write(rows: Sequence[Row], out: Path) -> list[Path]:
                          + " | ".join(f"{v:.3f}" for v in a["scores"].values())
                          + f" | {a['smallest_n'] if a['smallest_n'] is not None else 'none'} |")
     written[1].write_text("\n".join(lines) + "\n")
-    written[2].write_text(json.dumps([asdict(r) for r in rows], indent=1) + "\n")
+    written[2].write_text(json.dumps([r.to_dict() for r in rows], indent=1) + "\n")
     try:
         written.append(_plot(rows, out / "scale.png"))
     except ImportError:
@@ -279,5 +348,6 @@ def _plot(rows: Sequence[Row], path: Path) -> Path:
     return path
 
 
-__all__ = ["AGAINST", "BOARDS", "BOTS", "FITS", "NS", "WINDOWS", "Row", "check_bots", "exact_fits", "label",
-           "pairings", "parse_boards", "particle_answers", "run", "settings", "table", "write"]
+__all__ = ["AGAINST", "BOARDS", "BOTS", "FITS", "NS", "WINDOWS", "Margin", "Row", "check_bots", "exact_fits",
+           "label", "margin_table", "margins", "pairings", "parse_boards", "particle_answers", "run", "settings",
+           "table", "write"]
