@@ -176,7 +176,8 @@ def _scale(args: argparse.Namespace) -> int:
             found = a["smallest_n"]
             console.print(f"{a['board']} k={a['k']}, window {a['window']}: exact belief {a['exact']:.3f}; "
                           + ("no particle count" if found is None else f"{found} particles")
-                          + " within 0.01 (" + ", ".join(f"n={n}: {v:.3f}" for n, v in a["scores"].items()) + ")")
+                          + " within 0.01 (" + ", ".join(f"n={n}: {v:.3f}" for n, v in a["scores"].items())
+                          + f"; {a['games']} games)")
     err.print(f"done in {time.perf_counter() - start:.1f} s; wrote " + ", ".join(str(p) for p in written))
     return 0
 

@@ -244,8 +244,9 @@ def run(games_of: Sequence[Game], blind: Sequence[str], against: Sequence[str], 
 
 
 def particle_answers(rows: Sequence[Row]) -> list[dict[str, Any]]:
-    """Per board and window where the particle count was studied: the smallest N within 0.01 of
-    the exact belief's score (None if none is)."""
+    """Per board and window where the particle count was studied: each N's score, its difference
+    from the exact belief's paired on the games (mean and 95 % half-width), and the smallest N
+    within 0.01 of the exact belief's score (None if none is)."""
     out = []
     settings_seen = dict.fromkeys((r.board, r.k, r.window) for r in rows)
     for board, k, window in settings_seen:
@@ -253,11 +254,13 @@ def particle_answers(rows: Sequence[Row]) -> list[dict[str, Any]]:
         exact = next((r for r in mine if r.blind == EXACT), None)
         if exact is None:
             continue
-        counts = sorted((int(r.blind.rsplit("=", 1)[1]), r.score) for r in mine if r.blind.startswith(
+        particles = sorted((int(r.blind.rsplit("=", 1)[1]), r) for r in mine if r.blind.startswith(
             "qmix:belief=particles:n=") and r.sighted == exact.sighted)
+        counts = [(n, r.score) for n, r in particles]
         smallest = next((n for n, score in counts if abs(score - exact.score) <= 0.01), None)
-        out.append({"board": board, "k": k, "window": window, "exact": exact.score, "scores": dict(counts),
-                    "smallest_n": smallest})
+        paired = {n: mean_ci([a - b for a, b in zip(r.scores, exact.scores)]) for n, r in particles}
+        out.append({"board": board, "k": k, "window": window, "games": exact.games, "exact": exact.score,
+                    "scores": dict(counts), "paired": paired, "smallest_n": smallest})
     return out
 
 
@@ -294,11 +297,13 @@ def write(rows: Sequence[Row], out: Path) -> list[Path]:
         lines += ["| " + " | ".join(row) + " |" for row in paired[1:]]
     answers = particle_answers(rows)
     if answers:
-        lines += ["", "| board | window | exact belief | " + " | ".join(f"n={n}" for n in answers[0]["scores"])
-                  + " | smallest n within 0.01 |", "|" + "---|" * (4 + len(answers[0]["scores"]))]
+        lines += ["", "| board | window | games | exact belief | " + " | ".join(
+            f"n={n} (paired difference)" for n in answers[0]["scores"]) + " | smallest n within 0.01 |",
+            "|" + "---|" * (5 + len(answers[0]["scores"]))]
         for a in answers:
-            lines.append(f"| {a['board']} k={a['k']} | {a['window']} | {a['exact']:.3f} | "
-                         + " | ".join(f"{v:.3f}" for v in a["scores"].values())
+            lines.append(f"| {a['board']} k={a['k']} | {a['window']} | {a['games']} | {a['exact']:.3f} | "
+                         + " | ".join(f"{v:.3f} ({a['paired'][n][0]:+.3f} ± {a['paired'][n][1]:.3f})"
+                                      for n, v in a["scores"].items())
                          + f" | {a['smallest_n'] if a['smallest_n'] is not None else 'none'} |")
     written[1].write_text("\n".join(lines) + "\n")
     written[2].write_text(json.dumps([r.to_dict() for r in rows], indent=1) + "\n")
