@@ -93,3 +93,25 @@ def test_the_particle_study_plays_its_own_number_of_games(tmp_path, monkeypatch,
     assert code == 0, err
     games = {r["blind"]: r["games"] for r in json.loads(out)}
     assert games == {"qmix": 4, "random": 4, "qmix:belief=exact": 9, "qmix:belief=particles:n=4": 9}
+
+
+@pytest.mark.slow
+def test_the_readme_shows_the_real_output_of_its_small_study(tmp_path):
+    """The README's ``rbt scale`` example, run as shown: the same tables, but for the times."""
+    import re
+    import shlex
+    from pathlib import Path
+
+    from tests.helpers import rbt
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    command = re.search(r"\(`(rbt scale --boards 4x4:3 [^`]*)`", readme.replace("\n", " ")).group(1)
+    shown = readme.split("20 s) prints (ms/move varies with the machine):\n\n```\n")[1].split("```")[0]
+    proc = rbt(*shlex.split(command)[1:], "--jobs", "2", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+
+    def untimed(text: str) -> str:  # the last column of the first table: ms per move
+        return re.sub(r"│ +(\d+\.\d+|batch) │\n", "│ ms │\n", text)
+
+    assert untimed(proc.stdout) == untimed(shown)
+    assert (tmp_path / "results" / "scale-4x4" / "scale.json").exists()
