@@ -346,8 +346,9 @@ def _plot(rows: Sequence[Row], path: Path) -> Path:
     ax.set_yscale("log")
     ax.set_ylabel("ms per blind move")
     ax.set_xticks(x, [f"{b} k={k}\n{w}" for b, k, w in settings_], fontsize=8)
-    axes[0][0].legend(fontsize=7, ncol=3)
-    fig.tight_layout()
+    handles, labels = axes[0][0].get_legend_handles_labels()  # above the panels: bars fill them
+    fig.legend(handles, labels, loc="upper center", ncol=min(len(blind), 6), fontsize=8, frameon=False)
+    fig.tight_layout(rect=(0, 0, 1, 0.96))
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
