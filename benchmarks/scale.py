@@ -6,9 +6,9 @@ For each setting it times only the blind bot's ``act`` (belief update and decisi
 ``random``: ``qmix`` (the default belief: the exact set, then particles) and ``pomcp`` at its
 default budget, round after round with the settings alternating, in this one process (one core),
 after a warm-up game per setting (tables solved, kernels loaded). It prints the median of the
-rounds' medians per move, the targets (qmix: at most 10 ms at 4x4 k=3 window 2x2, 50 ms at 5x5
-k=4 window 3x3), the ratio to ``qmix`` on the paper's 3x3 board, and the process's peak memory
-(the target: 2 GB a worker).
+rounds' medians per move (and the mean and 95th percentile over every move), the targets
+(qmix: at most 10 ms at 4x4 k=3 window 2x2, 50 ms at 5x5 k=4 window 3x3), the ratio to ``qmix``
+on the paper's 3x3 board, and the process's peak memory (the target: 2 GB a worker).
 """
 
 from __future__ import annotations
@@ -56,22 +56,30 @@ def main() -> None:
         for spec in bots_of:
             ms_per_move(spec, game, range(10_000, 10_001))
     medians: dict[tuple, list[float]] = {}
+    every: dict[tuple, list[float]] = {}
     for r in range(args.rounds):
         order = list(games.items()) if r % 2 == 0 else list(games.items())[::-1]
         for setting, game in order:
             for spec, n in bots_of.items():
                 seeds = range(r * 1000, r * 1000 + n)
-                medians.setdefault((spec, setting), []).append(statistics.median(ms_per_move(spec, game, seeds)))
+                times = ms_per_move(spec, game, seeds)
+                medians.setdefault((spec, setting), []).append(statistics.median(times))
+                every.setdefault((spec, setting), []).extend(times)
     base = statistics.median(medians[("qmix", SETTINGS[0])])
     print(f"blind move, one core: median over {args.rounds} rounds of the per-move median "
-          f"(qmix {args.games} games, pomcp {args.pomcp_games} games a round), against random")
-    print(f"{'board':8} {'window':6} {'bot':6} {'ms/move':>9} {'vs 3x3 qmix':>12}  target")
+          f"(qmix {args.games} games, pomcp {args.pomcp_games} games a round), against random; "
+          "mean and 95th percentile over every move")
+    print(f"{'board':8} {'window':6} {'bot':6} {'median':>8} {'mean':>8} {'p95':>8} {'vs 3x3 qmix':>12}  "
+          "target (median)")
     for spec in bots_of:
         for setting in SETTINGS:
             ms = statistics.median(medians[(spec, setting)])
+            times = sorted(every[(spec, setting)])
+            mean, p95 = statistics.fmean(times), times[int(0.95 * (len(times) - 1))]
             target = setting[3] if spec == "qmix" else None
             verdict = "" if target is None else f"<= {target:g} ms: {'met' if ms <= target else 'MISSED'}"
-            print(f"{setting[0]} k={setting[1]} {setting[2]:6} {spec:6} {ms:9.2f} {ms / base:11.1f}x  {verdict}")
+            print(f"{setting[0]} k={setting[1]} {setting[2]:6} {spec:6} {ms:8.2f} {mean:8.2f} {p95:8.2f} "
+                  f"{ms / base:11.1f}x  {verdict}")
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"peak memory of this process (every table above): {peak:,.0f} MB (target: 2 GB a worker)")
 
