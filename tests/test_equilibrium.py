@@ -271,6 +271,7 @@ def test_the_blind_best_response_to_any_board_policy_is_the_optimal_solvers(seed
 _TREES: dict[Game, GameTree] = {}
 
 
+@pytest.mark.slow  # it solves the 3x3 window's LP (7 s)
 def test_a_bound_the_equilibrium_tightens_is_named_for_it():
     from tournaments.studies.value import Bracket, tightened
 
