@@ -14,15 +14,24 @@ env):
 4. ``reset(seat, rng, game)``: before each game. ``seat`` is a :class:`~rbt_arena.rules.game.Seat`,
    ``rng`` a seeded :class:`numpy.random.Generator` (an :class:`~rbt_arena.rules.streams.Rng`: the
    bot's only source of randomness), ``game`` the public settings.
-5. ``act(observation, info)``: each time the bot is to move, with exactly what its PettingZoo
+5. ``sense(observation, info)``: under chosen sensing (``game.sensing == "chosen"``), at the
+   start of each of a blind seat's turns, with what its agent sees before the window: return the
+   window placement to look through, a number ``0 .. len(game.placements) - 1``. By default a
+   placement uniformly at random (from ``self.rng``): the paper's game, chosen by the bot.
+6. ``act(observation, info)``: each time the bot is to move, with exactly what its PettingZoo
    agent sees then: the observation dict (``"observation"`` planes and ``"action_mask"``) and its
-   infos (the blind seat's ``info["window"]`` lists the cells shown this turn). Return a cell.
-6. ``game_over(outcome, record)``: after each game, with its :class:`~rbt_arena.rules.game.Outcome` and
+   infos (a blind seat's ``info["window"]`` lists the cells shown this turn). Return a cell.
+7. ``game_over(outcome, record)``: after each game, with its :class:`~rbt_arena.rules.game.Outcome` and
    its record (moves, windows, seed, both bots); a bot that learns across games learns here. What
    it raises is ignored: the game's result stands.
 
 A sighted bot may also implement ``policy(board)`` (a probability per cell for a full text board)
 so that it can be an opponent model and be evaluated exactly.
+
+``seats`` names the *roles* a bot can play: ``"blind"`` (seeing only its windows) and
+``"sighted"``. In a both-blind game (``game.both_blind``) the second seat is blind too: a bot
+that plays ``"blind"`` may sit there (it is reset with ``Seat.SIGHTED``, the second seat, and
+``game.is_blind(seat)`` is true); a bot that plays only ``"sighted"`` may not.
 """
 
 from __future__ import annotations
@@ -77,9 +86,16 @@ class Bot:
     def reset(self, seat: Seat | str, rng: np.random.Generator, game: Game) -> None:
         """Called before each game; keep the arguments (subclasses call ``super().reset``)."""
         seat = Seat.parse(seat)
-        if seat not in self.seats:
-            raise ValueError(f"{type(self).__name__} cannot sit {seat.value}; it plays {', '.join(self.seats)}")
+        needed = role(game, seat)
+        if needed not in self.seats:
+            where = " (the second seat of a both-blind game)" if needed != seat.value else ""
+            raise ValueError(f"{type(self).__name__} cannot sit {needed}{where}; it plays {', '.join(self.seats)}")
         self.seat, self.rng, self.game = seat, rng, game
+
+    def sense(self, observation: dict, info: dict) -> int:
+        """Called under chosen sensing before each of the bot's moves: return a window placement
+        (``0 .. len(self.game.placements) - 1``). By default one uniformly at random."""
+        return int(self.rng.integers(len(self.game.placements)))
 
     def act(self, observation: dict, info: dict) -> int:
         """Called when it is this bot's turn: return a cell."""
@@ -130,11 +146,17 @@ def board_of(observation: dict, game: Game) -> str:
     return "".join(own if p[0] else opp if p[1] else "." for p in planes)
 
 
-def window_of(observation: dict, info: dict, game: Game) -> Observation:
-    """The blind seat's window this turn as ``(cells, contents over .XO)``."""
+def role(game: Game, seat: Seat) -> str:
+    """The role ``seat`` plays in ``game``: ``"blind"`` or ``"sighted"`` (a both-blind game's second
+    seat is blind)."""
+    return "blind" if game.is_blind(seat) else "sighted"
+
+
+def window_of(observation: dict, info: dict, game: Game, seat: Seat = Seat.BLIND) -> Observation:
+    """A blind seat's window this turn as ``(cells, contents over .XO)``."""
     planes = observation["observation"].reshape(-1, 4)
     cells = tuple(int(c) for c in info.get("window", ()))
-    own, opp = game.mark(Seat.BLIND), game.mark(Seat.SIGHTED)
+    own, opp = game.mark(seat), game.mark(seat.other)
     return cells, "".join(own if planes[c, 0] else opp if planes[c, 1] else "." for c in cells)
 
 
@@ -175,6 +197,21 @@ class PolicyBot(Bot):
         """The move distribution in an information state."""
         return self.blind_policy(state)
 
+    def sense_policy(self, history: History) -> np.ndarray:
+        """Chosen sensing: the probabilities of the window placements (in the order of
+        ``game.placements``) after ``history``, which ends with the bot's last move (or is empty
+        before its first window). By default uniform: the paper's random window."""
+        n = len(self.game.placements)
+        return np.full(n, 1.0 / n)
+
+    def info_sense(self, state: Any, action: int | None) -> np.ndarray:
+        """:meth:`sense_policy` in the information state ``state`` after the bot's ``action``
+        (None before its first window). The default reads the history from ``state``, so a bot
+        with compact information states that overrides :meth:`sense_policy` overrides this too."""
+        if type(self).sense_policy is PolicyBot.sense_policy:
+            return PolicyBot.sense_policy(self, ())
+        return self.sense_policy(state if action is None else state + (action,))
+
     deterministic = True
     """Whether the move distribution is a pure function of the information state (as the fast
     runner and exact evaluation need). A bot that samples its belief is not."""
@@ -211,11 +248,23 @@ class PolicyBot(Bot):
         cdf = checked_cdf(probs, self.game.geometry.cells, self.spec or type(self).__name__, where)
         return draw(cdf, self.stream.uniform())
 
+    def sense(self, observation: dict, info: dict) -> int:
+        """Draws the window from :meth:`info_sense` with the bot's sense stream
+        (:mod:`rbt_arena.rules.streams`)."""
+        senses = getattr(self.rng, "senses", None)
+        if senses is None:  # reset with a plain numpy Generator: take a stream from it
+            senses = Stream(int(self.rng.integers(M64, dtype=np.uint64)))
+            self.rng.senses = senses  # type: ignore[attr-defined]
+        probs = self.info_sense(self.info, self.history[-1] if self.history else None)
+        cdf = checked_cdf(probs, len(self.game.placements), self.spec or type(self).__name__, self.history,
+                          "sense")
+        return draw(cdf, senses.uniform())
+
     def act(self, observation: dict, info: dict) -> int:
-        if self.seat == Seat.SIGHTED:
+        if not self.game.is_blind(self.seat):
             board = board_of(observation, self.game)
             return self._draw(self.policy(board), board)
-        obs = window_of(observation, info, self.game)
+        obs = window_of(observation, info, self.game, self.seat)
         self.info = self.info_next(self.info, self.history[-1] if self.history else None, obs)
         self.history += (obs,)
         cell = self._draw(self.info_policy(self.info), self.history)
@@ -229,11 +278,12 @@ def marks_in(obs: Observation, mark: str) -> int:
     return sum(1 << c for c, ch in zip(cells, contents) if ch == mark)
 
 
-def next_known(own: int, seen: int, action: int | None, obs: Observation, game: Game) -> tuple[int, int]:
-    """``(own, seen)`` after the blind seat's ``action`` (None before its first) and a window."""
+def next_known(own: int, seen: int, action: int | None, obs: Observation, game: Game,
+               seat: Seat = Seat.BLIND) -> tuple[int, int]:
+    """``(own, seen)`` after a blind seat's ``action`` (None before its first) and a window."""
     if action is not None:
         own |= 1 << action
-    return own, seen | marks_in(obs, game.seat_marks[1])
+    return own, seen | marks_in(obs, game.mark(seat.other))
 
 
 def allowed_cells(own: int, seen: int, cells: int = 9) -> np.ndarray:
@@ -250,10 +300,10 @@ def known_image(own: int, seen: int, g: tuple[int, ...]) -> tuple[int, int]:
     return perm[own], perm[seen]
 
 
-def known_board(history: History, game: Game) -> tuple[int, int]:
-    """``(own, seen)`` masks of the blind seat: its marks and the opponent marks it has seen."""
+def known_board(history: History, game: Game, seat: Seat = Seat.BLIND) -> tuple[int, int]:
+    """``(own, seen)`` masks of a blind seat: its marks and the opponent marks it has seen."""
     own = sum(1 << a for a in history[1::2])
-    opp = game.mark(Seat.SIGHTED)
+    opp = game.mark(seat.other)
     seen = 0
     for obs in history[0::2]:
         seen |= marks_in(obs, opp)

@@ -148,14 +148,23 @@ def play_game(blind: Bot, sighted: Bot, game: Game, seed: int, move_timeout: flo
         for current, bot in players.items():
             call_with_timeout(bot.reset, clocks[current], interrupt, current,
                               Rng(bot_key(seed, current.value, streams or name_of(bot))), game)
+        cells, sensed = game.geometry.cells, 0.0
         while env.game_state.outcome is None:
-            current = Seat.parse(env.agent_selection)
+            agent = env.agent_selection
+            current = game.seat_of(agent)
             bot = players[current]
-            obs, info = env.observe(current.agent), dict(env.infos[current.agent])
+            obs, info = env.observe(agent), dict(env.infos[agent])
             asked = time.perf_counter()
+            if env.game_state.to_sense is current:  # chosen sensing: the bot's window first
+                placement = call_with_timeout(bot.sense, clocks[current], interrupt, obs, info)
+                sensed = time.perf_counter() - asked  # a turn's time is its sense and its move
+                env.step(cells + _checked(f"{current.value} bot {name_of(bot)}", placement, len(game.placements),
+                                          "window placement"))
+                continue
             move = call_with_timeout(bot.act, clocks[current], interrupt, obs, info)
-            times.append(time.perf_counter() - asked)
-            env.step(_checked(f"{current.value} bot {name_of(bot)}", move, game.geometry.cells))
+            times.append(time.perf_counter() - asked + sensed)
+            sensed = 0.0
+            env.step(_checked(f"{current.value} bot {name_of(bot)}", move, cells))
     except BaseException as exc:  # any bot fault ends only this game
         if not _bot_fault(exc):
             raise
@@ -218,10 +227,10 @@ def _bot_fault(exc: BaseException) -> bool:
     return True
 
 
-def _checked(who: str, move: Any, cells: int) -> int:
+def _checked(who: str, move: Any, cells: int, what: str = "cell") -> int:
     from rbt_arena.envs.aec import check_action
 
-    return check_action(who, move, cells)
+    return check_action(who, move, cells, 0, what)
 
 
 def _fault(seat: Seat, exc: BaseException, move_timeout: float | None) -> str:
@@ -286,9 +295,10 @@ def collector_paused() -> Iterator[None]:
 def fast_playable(bot: Bot, game: Game) -> bool:
     """Whether :func:`play_games` plays ``bot`` on the game model in ``game``: a deterministic
     PolicyBot that keeps its ``act``, has no ``game_over`` hook and whose information states recur
-    there (:meth:`bots.base.PolicyBot.states_recur`: the runner memoises them)."""
+    there (:meth:`bots.base.PolicyBot.states_recur`: the runner memoises them), in a game of random
+    windows and one blind seat (the others are played game by game)."""
     return (isinstance(bot, PolicyBot) and type(bot).act is PolicyBot.act and type(bot).game_over is Bot.game_over
-            and bot.deterministic and bot.states_recur(game))
+            and bot.deterministic and bot.states_recur(game) and game.paper_model)
 
 
 class _NoRandom:

@@ -17,7 +17,7 @@ from typing import Any
 import gymnasium
 import numpy as np
 
-from bots.base import Bot
+from bots.base import Bot, role
 from bots.loading import load
 from bots.play import name_of
 from rbt_arena.envs.aec import raw_env
@@ -54,7 +54,8 @@ class SingleAgentEnv(gymnasium.Env):
     the last step. ``observation="history"`` gives the seat the history observation
     (:mod:`rbt_arena.envs.observation`: enough for optimal play; a flat vector), the default the planes.
     ``env_kwargs`` go to :class:`rbt_arena.raw_env` (``window``, ``rotate``, ``blind_first``,
-    ``board``, ``k``, ``render_mode``). If the opponent raises, it forfeits: the
+    ``board``, ``k``, ``render_mode``, ``sensing``, ``both_blind``): under chosen sensing the seat
+    plays its senses too (actions ``cells + placement``, masked in its phase). If the opponent raises, it forfeits: the
     error reaches the caller and the game is over (``reset()`` starts the next).
     """
 
@@ -68,16 +69,18 @@ class SingleAgentEnv(gymnasium.Env):
         self.aec = raw_env(**env_kwargs)  # planes: what the opponent bot reads
         self.game: Game = self.aec.game
         self.opponent = _as_bot(opponent)
-        seats = getattr(self.opponent, "seats", (self.other.value,))
-        if self.other not in seats:
-            raise ValueError(f"opponent {name_of(self.opponent)!r} cannot sit {self.other.value}; "
+        needed = role(self.game, self.other)
+        seats = getattr(self.opponent, "seats", (needed,))
+        if needed not in seats:
+            raise ValueError(f"opponent {name_of(self.opponent)!r} cannot sit {needed}; "
                              f"it plays {', '.join(seats)}")
         for hook in ("check", "prepare"):
             if callable(getattr(self.opponent, hook, None)):
                 getattr(self.opponent, hook)(self.game)
         self.render_mode = self.aec.render_mode
-        self.observation_space = raw_env.for_game(self.game, observation=observation).observation_space(self.seat.agent)
-        self.action_space = self.aec.action_space(self.seat.agent)
+        self.agent, self.other_agent = self.game.agent(self.seat), self.game.agent(self.other)
+        self.observation_space = raw_env.for_game(self.game, observation=observation).observation_space(self.agent)
+        self.action_space = self.aec.action_space(self.agent)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[dict, dict]:
         super().reset(seed=seed)
@@ -85,16 +88,19 @@ class SingleAgentEnv(gymnasium.Env):
         seed = self.aec.game_seed
         self.opponent.reset(self.other, Rng(bot_key(seed, self.other.value, name_of(self.opponent))), self.game)
         self._play_opponent()
-        return self._observe(), dict(self.aec.infos[self.seat.agent])
+        return self._observe(), dict(self.aec.infos[self.agent])
 
     def _observe(self) -> dict[str, np.ndarray]:
-        return self.aec.observe_as(self.seat.agent, self.observation_mode)
+        return self.aec.observe_as(self.agent, self.observation_mode)
 
     def _play_opponent(self) -> None:
-        aec = self.aec
-        while aec.game_state.outcome is None and aec.agent_selection == self.other.agent:
+        aec, agent = self.aec, self.other_agent
+        while aec.game_state.outcome is None and aec.agent_selection == agent:
             try:
-                move = self.opponent.act(aec.observe(self.other.agent), dict(aec.infos[self.other.agent]))
+                if aec.game_state.to_sense is self.other:  # chosen sensing: the opponent's window
+                    aec.step(self.game.geometry.cells + self.opponent.sense(aec.observe(agent), dict(aec.infos[agent])))
+                    continue
+                move = self.opponent.act(aec.observe(agent), dict(aec.infos[agent]))
                 aec.step(move)
             except BaseException:
                 aec.game_state.forfeit(self.other)  # never left with the learner to move in its place
@@ -107,11 +113,11 @@ class SingleAgentEnv(gymnasium.Env):
         self._play_opponent()
         outcome = self.aec.game_state.outcome
         reward = 0.0 if outcome is None else float(outcome.returns(self.seat))
-        return self._observe(), reward, outcome is not None, False, dict(self.aec.infos[self.seat.agent])
+        return self._observe(), reward, outcome is not None, False, dict(self.aec.infos[self.agent])
 
     def action_masks(self) -> np.ndarray:
         """The seat's action mask as booleans (all False when the game is over)."""
-        return self.aec.observe(self.seat.agent)["action_mask"].astype(bool)
+        return self.aec.observe(self.agent)["action_mask"].astype(bool)
 
     def render(self) -> Any:
         return self.aec.render()

@@ -105,38 +105,39 @@ def as_sighted_policy(player: object) -> SightedPolicy:
     return player
 
 
-def check_distribution(probs: Any, cells: int, who: str, where: Any) -> np.ndarray:
-    """``probs`` as a float array if it is a move distribution over ``cells`` cells: non-negative,
-    finite, summing to 1 within :data:`TOLERANCE`; else :class:`~rbt_arena.errors.BadPolicy`
-    naming ``who`` and ``where`` (the information state or board)."""
+def check_distribution(probs: Any, cells: int, who: str, where: Any, what: str = "move") -> np.ndarray:
+    """``probs`` as a float array if it is a move distribution over ``cells`` cells (``what`` may
+    say ``"sense"``: over the window placements): non-negative, finite, summing to 1 within
+    :data:`TOLERANCE`; else :class:`~rbt_arena.errors.BadPolicy` naming ``who`` and ``where``
+    (the information state or board)."""
     try:
         arr = np.asarray(probs, dtype=np.float64)
     except (TypeError, ValueError):
-        raise BadPolicy(f"{who} gave a move distribution that is not numbers ({probs!r}) at {where!r}") from None
+        raise BadPolicy(f"{who} gave a {what} distribution that is not numbers ({probs!r}) at {where!r}") from None
     if arr.shape != (cells,):
-        raise BadPolicy(f"{who} gave a move distribution of shape {arr.shape}, not ({cells},), at {where!r}")
+        raise BadPolicy(f"{who} gave a {what} distribution of shape {arr.shape}, not ({cells},), at {where!r}")
     values = arr.tolist()  # plain floats: a few times quicker than numpy's reductions on 9 numbers
     total = sum(values)
     if min(values) >= 0 and math.isfinite(total) and abs(total - 1.0) <= TOLERANCE:
         return arr
     if not all(math.isfinite(v) for v in values):
-        raise BadPolicy(f"{who} gave a move distribution with a non-finite value at {where!r}: {values}")
+        raise BadPolicy(f"{who} gave a {what} distribution with a non-finite value at {where!r}: {values}")
     if min(values) < 0:
-        raise BadPolicy(f"{who} gave a move distribution with a negative probability at {where!r}: {values}")
-    raise BadPolicy(f"{who} gave a move distribution that sums to {math.fsum(values)!r}, not 1, at {where!r}")
+        raise BadPolicy(f"{who} gave a {what} distribution with a negative probability at {where!r}: {values}")
+    raise BadPolicy(f"{who} gave a {what} distribution that sums to {math.fsum(values)!r}, not 1, at {where!r}")
 
 
-def checked_cdf(probs: Any, cells: int, who: str, where: Any) -> list[float]:
+def checked_cdf(probs: Any, cells: int, who: str, where: Any, what: str = "move") -> list[float]:
     """The cumulative sums of ``probs`` (as ``np.cumsum`` gives them, in plain floats) once it
     passes :func:`check_distribution`: what a runner draws a move from."""
     values = probs.tolist() if isinstance(probs, np.ndarray) and probs.shape == (cells,) else None
     if values is None:
-        values = check_distribution(probs, cells, who, where).tolist()
+        values = check_distribution(probs, cells, who, where, what).tolist()
     cdf = list(accumulate(values))
     total = cdf[-1]
     if min(values) >= 0 and math.isfinite(total) and abs(total - 1.0) <= TOLERANCE:
         return cdf
-    check_distribution(probs, cells, who, where)  # raises, naming what is wrong
+    check_distribution(probs, cells, who, where, what)  # raises, naming what is wrong
     return cdf
 
 

@@ -261,7 +261,7 @@ def _state(env):
     raw = env.unwrapped
     return copy.deepcopy(
         (raw.game_state.to_text(), raw.board, raw.agent_selection, raw.rewards, raw.infos, raw.terminations,
-         raw.game_state.seen, raw._chance.count)
+         raw.game_state.seen, tuple(s.count for s in raw._chance.values()))
     )
 
 

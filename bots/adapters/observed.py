@@ -29,22 +29,51 @@ import numpy as np
 
 from bots.base import PolicyBot
 from rbt_arena.envs.observation import blind_observation
-from rbt_arena.rules.game import Seat
 
 
 class ObservationBot(PolicyBot):
-    """A blind bot whose move distribution is a function of its current observation."""
+    """A blind bot whose move distribution is a function of its current observation.
+
+    Under chosen sensing the policy is asked for its senses too when ``senses`` is true: it is
+    then given the env's whole action mask (moves, then window placements) and returns
+    probabilities over every action. Otherwise it sees the move mask only (the actions it was
+    trained on in a game of random windows) and senses at random."""
 
     seats = ("blind",)
     observation = "history"
     """The observation mode the policy reads: ``"history"`` or ``"planes"``."""
+    senses = False
+    """Whether the policy chooses windows too (trained under chosen sensing)."""
 
     def observation_policy(self, observation: dict[str, np.ndarray]) -> Any:
-        """Probabilities over the cells for an observation dict (``"observation"``, ``"action_mask"``)."""
+        """Probabilities over the actions of ``observation["action_mask"]`` for an observation
+        dict (``"observation"``, ``"action_mask"``): the cells, and the window placements if
+        :attr:`senses`."""
         raise NotImplementedError
 
+    def _observation(self, history: Any, phase: str = "move") -> dict[str, np.ndarray]:
+        obs = blind_observation(history, self.game, self.observation, seat=self.seat, phase=phase)
+        if not self.senses:
+            obs["action_mask"] = obs["action_mask"][:self.game.geometry.cells]
+        return obs
+
     def blind_policy(self, history: Any) -> np.ndarray:
-        return np.asarray(self.observation_policy(blind_observation(history, self.game, self.observation)))
+        probs = np.asarray(self.observation_policy(self._observation(history)), dtype=np.float64)
+        return probs[:self.game.geometry.cells]
+
+    def sense_policy(self, history: Any) -> np.ndarray:
+        if not self.senses:
+            return super().sense_policy(history)
+        probs = np.asarray(self.observation_policy(self._observation(history, "sense")), dtype=np.float64)
+        return probs[self.game.geometry.cells:]
+
+    def info_sense(self, state: Any, action: int | None) -> np.ndarray:
+        if not self.senses:
+            return super().sense_policy(())
+        if self.observation == "history":
+            return self.sense_policy(state if action is None else state + (action,))
+        history = self._planes_history(state)
+        return self.sense_policy(history if action is None else history + (action,))
 
     # Information states. With the history observation the history itself (every history is an
     # observation of its own); with the planes, what the planes are made of, so that histories
@@ -58,16 +87,20 @@ class ObservationBot(PolicyBot):
         own, seen, _, _ = state
         own |= 0 if action is None else 1 << action
         cells, contents = obs
-        opp = self.game.mark(Seat.SIGHTED)
+        opp = self.game.mark(self.seat.other)
         seen |= sum(1 << c for c, ch in zip(cells, contents) if ch == opp)
         return own, seen, tuple(cells), contents
 
     def info_policy(self, state: Any) -> np.ndarray:
         if self.observation == "history":
             return self.blind_policy(state)
+        return self.blind_policy(self._planes_history(state))
+
+    def _planes_history(self, state: Any) -> tuple:
+        """A history with the planes of ``state``: own moves as moves, seen marks as a first
+        window, the last window as it was."""
         own, seen, cells, contents = state
-        # A history with these planes: own moves as moves, seen marks as a first window.
-        opp = self.game.mark(Seat.SIGHTED)
+        opp = self.game.mark(self.seat.other)
         n = self.game.geometry.cells
         past = tuple(c for c in range(n) if seen >> c & 1)
         moves = [c for c in range(n) if own >> c & 1]
@@ -75,7 +108,7 @@ class ObservationBot(PolicyBot):
         history: tuple = ()
         for w, c in zip(windows, moves):
             history += (w, c)
-        return self.blind_policy(history + ((cells, contents),))
+        return history + ((cells, contents),)
 
 
 __all__ = ["ObservationBot"]

@@ -6,7 +6,9 @@
 The model is one trained on :class:`bots.SingleAgentEnv` for the blind seat
 (``examples/train_ppo.py``), with either observation: the bot reads which one from the model's
 observation space. It plays the model's most probable legal move (``greedy=false``: a move
-drawn from the model's masked distribution). Either way it is a :class:`bots.ObservationBot`,
+drawn from the model's masked distribution). Under chosen sensing a model trained with chosen
+sensing (its actions are the cells and then the placements) chooses its windows the same way;
+one trained on random windows senses at random. Either way it is a :class:`bots.ObservationBot`,
 so ``rbt evaluate`` evaluates it exactly. A model file is loaded once per process.
 
 Needs the extra ``rbt-arena[rl]`` (torch and sb3-contrib).
@@ -65,6 +67,16 @@ class PPOBot(ObservationBot):
         if self.shape != want:
             raise UnsupportedGame(f"model {os.path.basename(self.path)!r} reads observations of shape {self.shape}, "
                                   f"not the blind seat's {want} ({self.observation}) in {game.describe()}")
+        actions, cells = getattr(self.model.action_space, "n", None), game.geometry.cells
+        with_senses = cells + len(game.placements) if game.chosen else None
+        if actions not in (cells, with_senses):
+            raise UnsupportedGame(f"model {os.path.basename(self.path)!r} has {actions} actions, not the "
+                                  f"{cells} cells{f' or {with_senses} moves and senses' if with_senses else ''} "
+                                  f"of {game.describe()}")
+
+    def reset(self, seat: Any, rng: Any, game: Game) -> None:
+        self.senses = game.chosen and getattr(self.model.action_space, "n", 0) > game.geometry.cells
+        super().reset(seat, rng, game)
 
     def observation_policy(self, observation: dict[str, np.ndarray]) -> np.ndarray:
         import torch

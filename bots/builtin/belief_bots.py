@@ -116,9 +116,10 @@ class BeliefBot(PolicyBot):
         self.sets: SetTracker | None = None
 
     def check(self, game: Game) -> None:
+        who = f"the {self.spec or type(self).__name__} bot"
+        game.require_observation(who, chosen=True)
         if game.is_classic:
             return
-        who = f"the {self.spec or type(self).__name__} bot"
         if type(self).decide is not BeliefBot.decide:
             raise UnsupportedGame(f"{who} decides on 3x3 position numbers (decide): it plays the 3x3 board only; "
                                   "a rule for any board is decide_rows")

@@ -61,6 +61,7 @@ class POMCPBot(Bot):
         self.opponent_model = scale_model(opponent_model)
 
     def check(self, game: Game) -> None:
+        game.require_observation("the pomcp bot", chosen=True)
         if not game.is_classic and self.opponent_model != "uniform":
             jit.require(f"the pomcp bot's {self.opponent_model} model on the {game.rows}x{game.cols} board")
 

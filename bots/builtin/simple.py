@@ -28,10 +28,10 @@ class KnownBoardBot(PolicyBot):
 
     def info_next(self, state: Any, action: int | None, obs: Any) -> tuple[int, int]:
         own, seen = state
-        return next_known(own, seen, action, obs, self.game)
+        return next_known(own, seen, action, obs, self.game, self.seat)
 
     def blind_policy(self, history: Any) -> np.ndarray:
-        return self.info_policy(known_board(history, self.game))
+        return self.info_policy(known_board(history, self.game, self.seat))
 
 
 class RandomBot(KnownBoardBot):

@@ -67,11 +67,13 @@ class Host:
 
             self.bot.reset(request["seat"], Rng(int(request["key"])), self.game)
             return {"ok": True}
-        if op == "act":
+        if op in ("act", "sense"):
             import numpy as np
 
             observation = {"observation": np.array(request["observation"], dtype=np.int8),
                            "action_mask": np.array(request["action_mask"], dtype=np.int8)}
+            if op == "sense":
+                return {"ok": True, "placement": _move(self.bot.sense(observation, dict(request["info"])))}
             return {"ok": True, "move": _move(self.bot.act(observation, dict(request["info"])))}
         if op == "end":
             from rbt_arena.rules.game import Outcome

@@ -105,6 +105,11 @@ class IsolatedBot(Bot):
                    "action_mask": observation["action_mask"].tolist(), "info": _plain(info)}
         return self._ask(request, self.move_timeout, "its move")["move"]
 
+    def sense(self, observation: dict, info: dict) -> Any:
+        request = {"op": "sense", "observation": observation["observation"].tolist(),
+                   "action_mask": observation["action_mask"].tolist(), "info": _plain(info)}
+        return self._ask(request, self.move_timeout, "its sense")["placement"]
+
     def game_over(self, outcome: Any, record: Any) -> None:
         if self._proc is None:
             return

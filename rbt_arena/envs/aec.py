@@ -12,20 +12,34 @@ agent must keep a belief over the boards it cannot see. The rules, with examples
 | | |
 |---|---|
 | Import | ``import rbt_arena; env = rbt_arena.env()`` |
-| Agents | ``["blind_0", "sighted_0"]``; the first mover plays X |
-| Actions | ``Discrete(rows * cols)``: a cell, row-major from the top left |
-| Observations | ``{"observation": int8 (rows, cols, planes), "action_mask": int8 (rows * cols,)}`` |
+| Agents | ``["blind_0", "sighted_0"]`` (``["blind_0", "blind_1"]`` with ``both_blind``); the first mover plays X |
+| Actions | ``Discrete(rows * cols)``: a cell, row-major from the top left (chosen sensing: + placements) |
+| Observations | ``{"observation": int8 (rows, cols, planes), "action_mask": int8 (actions,)}`` |
 | Parallel API | no (turn-based) |
 
 **Arguments.** ``window="2x2"`` (``"RxC"`` or ``(rows, cols)``: every placement fully inside the
 board is equally likely; ``"0x0"`` shows nothing), ``rotate=False`` (also the ``cols x rows``
 placements), ``blind_first=True``, ``board="3x3"`` (3 to 6 rows and columns), ``k=3`` (marks in
 a row that win), ``render_mode=None`` (``"human"``, ``"ansi"`` or ``"rgb_array"``),
-``observation="planes"`` (or ``"history"``, below). Booleans
-must be ``True`` or ``False``. See :class:`rbt_arena.rules.game.Game`.
+``observation="planes"`` (or ``"history"``, below), ``sensing="random"`` (or ``"chosen"``,
+below), ``both_blind=False``. Booleans must be ``True`` or ``False``. See
+:class:`rbt_arena.rules.game.Game`.
+
+**Chosen sensing.** With ``sensing="chosen"`` a blind agent plays two steps a turn: first a
+*sense*, action ``cells + p`` for window placement ``p`` of ``env.game.placements`` (on 3x3 with
+the 2x2 window: moves 0–8, senses 9–12), then its move, a cell. The action mask allows only the
+actions of the current step, and ``info["phase"]`` says which it is (``"sense"`` or ``"move"``).
+An action of the other step loses at once (reason ``"illegal"``), as a move onto a mark does.
+The opponent is never told where a seat looked.
+
+**Both blind.** With ``both_blind=True`` the second seat (``blind_1``) is blind too: before each
+of its moves it is shown a window of the same shape, drawn or chosen as ``sensing`` says, and it
+sees what the first seat sees of its own game (the same planes, the same masks). A move onto a
+cell the opponent holds loses at once, for either seat.
 
 **Observations.** ``blind_0`` has four planes: its own marks; the opponent marks in this turn's
-window; the cells of this turn's window; every opponent mark it has been shown this game. Its
+window (its last window, before it chooses the next); the cells of that window; every opponent
+mark it has been shown this game. Its
 observation, mask and infos depend only on its own moves and what its windows showed, never on
 hidden cells. ``sighted_0`` has two planes: its own marks and the opponent's. The seats' shapes
 differ, so wrappers that stack all agents' observations (PettingZoo's SB3 action-masking
@@ -43,10 +57,12 @@ marks are not masked: playing one is an illegal move). All zeros for the agent n
 **Rewards.** +1 to the winner and −1 to the loser at the end, 0 otherwise (a draw: 0 each). The
 game ends with ``info["reason"]``: ``"win"`` (k in a row), ``"draw"`` (full board) or
 ``"illegal"`` (the mover played an occupied cell and loses); ``info["winner"]`` is the winning
-agent or None. ``infos["blind_0"]["window"]`` lists the cells shown this turn.
+agent or None. ``infos["blind_0"]["window"]`` lists the cells shown this turn (and
+``infos["blind_1"]["window"]`` the second seat's, when both are blind).
 
-**Randomness.** The only randomness is the window placement, drawn from the game's chance stream
-(:mod:`rbt_arena.rules.streams`): ``reset(seed=g)`` plays exactly the windows of game seed ``g``
+**Randomness.** The only randomness is the window placement (under random sensing), drawn from
+the game's chance stream (:mod:`rbt_arena.rules.streams`; the second seat's own, when both are
+blind): ``reset(seed=g)`` plays exactly the windows of game seed ``g``
 everywhere in RBT Arena (``bots.play_game``, tournaments, :class:`bots.SingleAgentEnv`). A
 ``reset()`` without a seed continues a sequence of game seeds fixed by the last seed given (or
 drawn from the operating system if none was); ``env.game_seed`` is the current game's.
@@ -57,7 +73,8 @@ array that is not a single number) raises ``TypeError`` or
 changes nothing. ``step`` before ``reset`` raises.
 
 **Version history.** ``rbt_v0``: first release; RBT Arena 0.2 added board geometry (``board``,
-``k``) and the project's own seeding (the window sequence of a seed changed).
+``k``) and the project's own seeding (the window sequence of a seed changed); 0.3 added
+``sensing`` and ``both_blind`` (the default game is unchanged).
 """
 
 from __future__ import annotations
@@ -75,11 +92,10 @@ from rbt_arena.envs.observation import blind_turns, check_mode
 from rbt_arena.envs.observation import shape as obs_shape
 from rbt_arena.envs.registry import register_envs
 from rbt_arena.errors import IllegalAction
-from rbt_arena.rules.game import AGENTS, BLIND, SEATS, Game, Seat, State, mask_of
+from rbt_arena.rules.game import AGENTS, BLIND, SEATS, Game, Seat, State, mask_of, windows_of
 from rbt_arena.rules.streams import Stream, chance_key, fresh_seed, label, mix64, seed_word
 
 BLIND_AGENT, SIGHTED_AGENT = AGENTS
-_SEAT_OF = {seat.agent: seat for seat in SEATS}
 
 # _PLANE[mask] is the 9-cell 0/1 plane of a 3x3 mask; observations are then table look-ups.
 _PLANE = np.array([[m >> c & 1 for c in range(9)] for m in range(512)], dtype=np.int8)
@@ -92,24 +108,25 @@ def _planes(masks: list[int], cells: int) -> np.ndarray:
     return ((np.array(masks, dtype=np.int64)[:, None] >> np.arange(cells)) & 1).astype(np.int8)
 
 
-def check_action(agent: str, action: Any, cells: int = 9) -> int:
-    """``action`` as a cell ``0 .. cells-1``, or an error naming the agent and the bad value.
+def check_action(agent: str, action: Any, cells: int = 9, first: int = 0, what: str = "cell") -> int:
+    """``action`` as an integer ``first .. first + cells - 1`` (a cell, by default), or an error
+    naming the agent and the bad value.
 
     Accepts Python and numpy integers (and 0-d integer arrays); rejects everything else.
     """
-    value = action
+    value, last = action, first + cells - 1
     if isinstance(value, np.ndarray):
         if value.shape != ():
-            raise IllegalAction(f"{agent}: action must be a single cell 0-{cells - 1}, "
+            raise IllegalAction(f"{agent}: action must be a single {what} {first}-{last}, "
                                 f"got an array of shape {value.shape}")
         value = value[()]
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-        raise TypeError(f"{agent}: action must be an integer cell 0-{cells - 1}, "
+        raise TypeError(f"{agent}: action must be an integer {what} {first}-{last}, "
                         f"got {action!r} ({type(action).__name__})")
-    cell = int(value)
-    if not 0 <= cell < cells:
-        raise IllegalAction(f"{agent}: action must be a cell 0-{cells - 1}, got {cell}")
-    return cell
+    number = int(value)
+    if not first <= number <= last:
+        raise IllegalAction(f"{agent}: action must be a {what} {first}-{last}, got {number}")
+    return number
 
 
 def env(**kwargs: Any) -> AECEnv:
@@ -132,33 +149,37 @@ class raw_env(AECEnv):
     }
 
     def __init__(self, window: Any = "2x2", rotate: Any = False, blind_first: Any = True,
-                 render_mode: str | None = None, board: Any = "3x3", k: Any = 3, observation: str = "planes") -> None:
+                 render_mode: str | None = None, board: Any = "3x3", k: Any = 3, observation: str = "planes",
+                 sensing: Any = "random", both_blind: Any = False) -> None:
         super().__init__()
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']}, got {render_mode!r}")
-        self.game = Game.make(window, rotate, blind_first, board, k)
+        self.game = game = Game.make(window, rotate, blind_first, board, k, sensing, both_blind)
         self.observation_mode = check_mode(observation)
         self.render_mode = render_mode
-        self.possible_agents = list(AGENTS)
-        n = self.game.geometry.cells
+        self.possible_agents = list(game.agents)
+        self._seat_of = {game.agent(seat): seat for seat in SEATS}
+        n = game.geometry.cells
+        self.n_actions = n + len(game.placements) if game.chosen else n
         self.observation_spaces = {
-            seat.agent: spaces.Dict({
-                "observation": spaces.Box(0, 1, shape=obs_shape(self.game, seat, observation), dtype=np.int8),
-                "action_mask": spaces.Box(0, 1, shape=(n,), dtype=np.int8),
+            game.agent(seat): spaces.Dict({
+                "observation": spaces.Box(0, 1, shape=obs_shape(game, seat, observation), dtype=np.int8),
+                "action_mask": spaces.Box(0, 1, shape=(self.n_actions,), dtype=np.int8),
             })
             for seat in SEATS
         }
-        self.action_spaces = {agent: spaces.Discrete(n) for agent in self.possible_agents}
+        self.action_spaces = {agent: spaces.Discrete(self.n_actions) for agent in self.possible_agents}
         self._state: State | None = None
         self._episodes: Stream | None = None
-        self._zero_mask = np.zeros(n, dtype=np.int8)
+        self._zero_mask = np.zeros(self.n_actions, dtype=np.int8)
+        self._sense_mask = np.concatenate([np.zeros(n, dtype=np.int8), np.ones(self.n_actions - n, dtype=np.int8)])
         self._masks: dict[tuple[int, ...], int] = {}  # window cells -> mask
 
     @classmethod
     def for_game(cls, game: Game, render_mode: str | None = None, observation: str = "planes") -> raw_env:
         """The env of a :class:`~rbt_arena.rules.game.Game`."""
         return cls(game.window, game.rotate, game.blind_first, render_mode, (game.rows, game.cols), game.k,
-                   observation)
+                   observation, game.sensing, game.both_blind)
 
     def observation_space(self, agent: str) -> spaces.Space:
         return self.observation_spaces[agent]
@@ -177,17 +198,21 @@ class raw_env(AECEnv):
         else:
             seed = fresh_seed()
         self.game_seed = seed
-        self._chance = Stream(chance_key(seed))
+        self._chance = {seat: Stream(chance_key(seed, seat.value)) for seat in SEATS if self.game.is_blind(seat)}
         self.agents = self.possible_agents[:]
         self.rewards = {a: 0 for a in self.agents}
         self._cumulative_rewards = {a: 0 for a in self.agents}
         self.terminations = {a: False for a in self.agents}
         self.truncations = {a: False for a in self.agents}
         self.infos: dict[str, dict[str, Any]] = {a: {} for a in self.agents}
-        self.infos[BLIND_AGENT]["window"] = []
+        for seat in self._chance:
+            self.infos[self.game.agent(seat)]["window"] = []
         self._state = State(self.game)
-        self._shown: list[int] = []  # the opponent marks each window showed (the history observation)
-        self.agent_selection = self.game.first.agent
+        # Per blind seat: the opponent marks each of its windows showed (the history observation),
+        # and its last window's cells and marks (its planes).
+        self._shown: dict[Seat, list[int]] = {seat: [] for seat in self._chance}
+        self._last: dict[Seat, tuple[tuple[int, ...], int]] = {seat: ((), 0) for seat in self._chance}
+        self.agent_selection = self.game.agent(self.game.first)
         self._sense()
 
     @property
@@ -204,12 +229,26 @@ class raw_env(AECEnv):
         return self._state is not None
 
     def _sense(self) -> None:
-        """Show the blind seat its window if one is due (the start of each of its turns)."""
+        """At the start of a blind seat's turn: show it its window if it is drawn, or ask for its
+        choice (``info["phase"]``) if it is chosen."""
         state = self.game_state
         if state.is_chance():
-            state.sense(self._chance.below(len(self.game.placements)))
-            self._shown.append(state.visible)
-            self.infos[BLIND_AGENT] = {"window": list(state.window)}
+            seat = state.to_move
+            assert seat is not None
+            self._show(seat, self._chance[seat].below(len(self.game.placements)))
+        elif state.to_sense is not None:
+            agent = self.game.agent(state.to_sense)
+            self.infos[agent] = {**self.infos[agent], "phase": "sense"}
+
+    def _show(self, seat: Seat, placement: int) -> None:
+        state = self.game_state
+        state.sense(placement)
+        self._shown[seat].append(state.visible)
+        self._last[seat] = (state.window, state.visible)
+        info: dict[str, Any] = {"window": list(state.window)}
+        if self.game.chosen:
+            info["phase"] = "move"
+        self.infos[self.game.agent(seat)] = info
 
     @property
     def board(self) -> str:
@@ -228,30 +267,45 @@ class raw_env(AECEnv):
         """``agent``'s observation in either mode, whatever the env's (the built-in bots read the
         planes)."""
         state, n = self.game_state, self.game.geometry.cells
-        seat = _SEAT_OF[agent]
+        seat = self._seat_of[agent]
         if mode == "history":
             return {"observation": self._history(seat), "action_mask": self._mask(seat)}
         if seat is BLIND:
-            planes = _planes([state.blind, state.visible, self._window_mask(state.window), state.seen], n)
+            planes = _planes([state.blind, state.visible, self._window_mask(state.window), state.seen], n) \
+                if not self.game.both_blind and not self.game.chosen else self._blind_planes(seat)
+        elif self.game.both_blind:
+            planes = self._blind_planes(seat)
         else:
             planes = _planes([state.sighted, state.blind], n)
         return {"observation": planes.T.reshape(self.game.rows, self.game.cols, -1), "action_mask": self._mask(seat)}
+
+    def _blind_planes(self, seat: Seat) -> np.ndarray:
+        """A blind seat's planes from its own last window (another seat may have sensed since)."""
+        state = self.game_state
+        window, visible = self._last[seat]
+        return _planes([state.marks(seat), visible, self._window_mask(window), state.seen_of(seat)],
+                       self.game.geometry.cells)
 
     def _mask(self, seat: Seat) -> np.ndarray:
         state, n = self.game_state, self.game.geometry.cells
         if state.to_move is not seat:
             return self._zero_mask.copy()
-        if n == 9:
+        if state.to_sense is seat:
+            return self._sense_mask.copy()
+        if n == 9 and self.n_actions == 9:
             return _PLANE[state.allowed(seat)].copy()  # one row: a view, then a copy
-        return _planes([state.allowed(seat)], n)[0]
+        mask = self._zero_mask.copy()
+        mask[:n] = _planes([state.allowed(seat)], n)[0]
+        return mask
 
     def _history(self, seat: Seat) -> np.ndarray:
         """The history observation (:mod:`rbt_arena.envs.observation`), from the game's own record."""
         state, n = self.game_state, self.game.geometry.cells
-        if seat is BLIND:
-            out = np.zeros((blind_turns(self.game), 3, n), dtype=np.int8)
-            blind_moves = state.moves[(0 if self.game.blind_first else 1)::2]
-            for t, (cells, shown) in enumerate(zip(state.windows, self._shown)):
+        if self.game.is_blind(seat):
+            out = np.zeros((blind_turns(self.game, seat), 3, n), dtype=np.int8)
+            first = 0 if self.game.first is seat else 1
+            blind_moves = state.moves[first::2]
+            for t, (cells, shown) in enumerate(zip(windows_of(self.game, seat, state.windows), self._shown[seat])):
                 out[t, 0, list(cells)] = 1
                 out[t, 1] = _planes([shown], n)[0]
                 if t < len(blind_moves):
@@ -276,14 +330,22 @@ class raw_env(AECEnv):
         if self.terminations[agent] or self.truncations[agent]:
             self._was_dead_step(action)
             return
-        cell = check_action(agent, action, self.game.geometry.cells)
+        n, seat = self.game.geometry.cells, self._seat_of[agent]
+        number = check_action(agent, action, self.n_actions, 0, "cell" if self.n_actions == n else "cell or sense")
         self._cumulative_rewards[agent] = 0
-        outcome = self._state.move(cell)
-        other = _SEAT_OF[agent].other.agent
+        sensing = self._state.to_sense is seat
+        if sensing and number >= n:
+            self._show(seat, number - n)
+            if self.render_mode == "human":
+                self.render()
+            return
+        # An action of the other phase loses, as a move onto a mark does (the mask rules both out).
+        outcome = self._state.misplay() if sensing or number >= n else self._state.move(number)
+        other = self.game.agent(seat.other)
         if outcome is not None:
-            winner = None if outcome.winner is None else outcome.winner.agent
+            winner = None if outcome.winner is None else self.game.agent(outcome.winner)
             for a in self.agents:
-                self.rewards[a] = outcome.returns(_SEAT_OF[a])
+                self.rewards[a] = outcome.returns(self._seat_of[a])
                 self.terminations[a] = True
                 self.infos[a] = {**self.infos[a], "reason": outcome.reason.value, "winner": winner}
             self._accumulate_rewards()

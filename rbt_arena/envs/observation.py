@@ -41,31 +41,46 @@ def check_mode(mode: Any) -> str:
     return mode
 
 
-def blind_turns(game: Game) -> int:
-    """The most turns the blind seat can have in ``game``."""
+def blind_turns(game: Game, seat: Seat = Seat.BLIND) -> int:
+    """The most turns the blind seat (or ``seat``) can have in ``game``."""
     cells = game.geometry.cells
-    return (cells + 1) // 2 if game.blind_first else cells // 2
+    return (cells + 1) // 2 if game.first is seat else cells // 2
 
 
 def shape(game: Game, seat: Seat, mode: str) -> tuple[int, ...]:
     """The shape of a seat's ``"observation"`` array."""
     n = game.geometry.cells
+    blind = game.is_blind(seat)
     if mode == "planes":
-        return (game.rows, game.cols, 4 if seat is Seat.BLIND else 2)
-    return (blind_turns(game) * 3 * n,) if seat is Seat.BLIND else (n * n,)
+        return (game.rows, game.cols, 4 if blind else 2)
+    return (blind_turns(game, seat) * 3 * n,) if blind else (n * n,)
+
+
+def action_mask(game: Game, allowed: int, phase: str = "move") -> np.ndarray:
+    """The action mask of the seat to move: the cells of ``allowed`` in the move phase, every
+    window placement in the sense phase (chosen sensing: actions ``cells + placement``)."""
+    n = game.geometry.cells
+    size = n + len(game.placements) if game.chosen else n
+    mask = np.zeros(size, dtype=np.int8)
+    if phase == "sense":
+        mask[n:] = 1
+    else:
+        mask[:n] = _bits(allowed, n)
+    return mask
 
 
 def _bits(mask: int, n: int) -> np.ndarray:
     return ((mask >> np.arange(n)) & 1).astype(np.int8)
 
 
-def blind_observation(history: Sequence[Any], game: Game, mode: str = "planes", to_move: bool = True
-                      ) -> dict[str, np.ndarray]:
-    """The blind seat's observation dict after ``history`` (ending in this turn's window), as the
-    env gives it (``to_move=False``: the all-zero mask of a seat not to move)."""
+def blind_observation(history: Sequence[Any], game: Game, mode: str = "planes", to_move: bool = True,
+                      seat: Seat = Seat.BLIND, phase: str = "move") -> dict[str, np.ndarray]:
+    """The blind seat's (or, both blind, ``seat``'s) observation dict after ``history`` (ending in
+    this turn's window; in the ``"sense"`` phase of chosen sensing, in the seat's last move), as
+    the env gives it (``to_move=False``: the all-zero mask of a seat not to move)."""
     check_mode(mode)
     n = game.geometry.cells
-    opp = game.mark(Seat.SIGHTED)
+    opp = game.mark(seat.other)
     own = seen = 0
     for a in history[1::2]:
         own |= 1 << a
@@ -75,11 +90,13 @@ def blind_observation(history: Sequence[Any], game: Game, mode: str = "planes", 
         seen |= shown
         per_turn.append((sum(1 << c for c in cells), shown))
     window, visible = per_turn[-1] if per_turn else (0, 0)
-    mask = _bits(((1 << n) - 1) & ~(own | seen), n) if to_move else np.zeros(n, dtype=np.int8)
+    mask = action_mask(game, ((1 << n) - 1) & ~(own | seen), phase)
+    if not to_move:
+        mask[:] = 0
     if mode == "planes":
         planes = np.stack([_bits(m, n) for m in (own, visible, window, seen)], axis=1)
         return {"observation": planes.reshape(game.rows, game.cols, 4), "action_mask": mask}
-    out = np.zeros((blind_turns(game), 3, n), dtype=np.int8)
+    out = np.zeros((blind_turns(game, seat), 3, n), dtype=np.int8)
     moves = list(history[1::2])
     for t, (window_t, shown_t) in enumerate(per_turn):
         out[t, 0], out[t, 1] = _bits(window_t, n), _bits(shown_t, n)
@@ -96,7 +113,9 @@ def sighted_observation(moves: Sequence[int], game: Game, mode: str = "planes", 
     first = 0 if game.blind_first else 1  # the index parity of the sighted seat's moves
     own = sum(1 << c for i, c in enumerate(moves) if i % 2 == (1 - first))
     other = sum(1 << c for i, c in enumerate(moves) if i % 2 == first)
-    mask = _bits(((1 << n) - 1) & ~(own | other), n) if to_move else np.zeros(n, dtype=np.int8)
+    mask = action_mask(game, ((1 << n) - 1) & ~(own | other))
+    if not to_move:
+        mask[:] = 0
     if mode == "planes":
         planes = np.stack([_bits(own, n), _bits(other, n)], axis=1)
         return {"observation": planes.reshape(game.rows, game.cols, 2), "action_mask": mask}
@@ -106,4 +125,4 @@ def sighted_observation(moves: Sequence[int], game: Game, mode: str = "planes", 
     return {"observation": out.reshape(-1), "action_mask": mask}
 
 
-__all__ = ["MODES", "blind_observation", "blind_turns", "check_mode", "shape", "sighted_observation"]
+__all__ = ["MODES", "action_mask", "blind_observation", "blind_turns", "check_mode", "shape", "sighted_observation"]

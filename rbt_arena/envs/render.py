@@ -13,31 +13,43 @@ import numpy as np
 from rbt_arena.rules.game import Seat, State, size_text
 
 
-def grids(state: State) -> tuple[str, str, str]:
-    """Three text grids, a character per cell: the true board, the window as it was shown
-    (``#`` outside it) and what the blind seat knows (``?`` where it knows nothing)."""
+def grids(state: State) -> tuple[str, ...]:
+    """Text grids, a character per cell: the true board, the last window as it was shown (``#``
+    outside it) and what each blind seat knows (``?`` where it knows nothing)."""
     game = state.game
     board = state.board_text()
-    own, opp = game.mark(Seat.BLIND), game.mark(Seat.SIGHTED)
-    cells = range(game.geometry.cells)
-    # What was revealed when the window was drawn; later sighted moves inside it stay hidden.
-    window = "".join(
-        "#" if c not in state.window else own if state.blind >> c & 1 else opp if state.visible >> c & 1 else "."
-        for c in cells
-    )
-    knows = "".join(own if state.blind >> c & 1 else opp if state.seen >> c & 1 else "?" for c in cells)
-    return board, window, knows
+    window = _window_grid(state)  # as it was shown: later moves inside it stay hidden
+    knows = tuple(_knows(state, seat) for seat in (Seat.BLIND, Seat.SIGHTED) if game.is_blind(seat))
+    return (board, window, *knows)
+
+
+def _window_grid(state: State) -> str:
+    """The last window: the seat's own marks and the opponent marks it showed, ``#`` outside."""
+    game, seat = state.game, state.window_seat
+    own_marks = state.marks(seat)
+    own, opp = game.mark(seat), game.mark(seat.other)
+    return "".join("#" if c not in state.window else own if own_marks >> c & 1 else
+                   opp if state.visible >> c & 1 else "." for c in range(game.geometry.cells))
+
+
+def _knows(state: State, seat: Seat) -> str:
+    game = state.game
+    own_marks, seen = state.marks(seat), state.seen_of(seat)
+    own, opp = game.mark(seat), game.mark(seat.other)
+    return "".join(own if own_marks >> c & 1 else opp if seen >> c & 1 else "?" for c in range(game.geometry.cells))
 
 
 def status(state: State) -> str:
     """``"blind_0 (X) to move"`` or ``"game over: sighted_0 wins (illegal)"``."""
+    game = state.game
     if state.outcome is None:
         seat = state.to_move
         assert seat is not None
-        return f"{seat.agent} ({state.game.mark(seat)}) to move"
+        doing = "to choose its window" if state.to_sense is seat else "to move"
+        return f"{game.agent(seat)} ({game.mark(seat)}) {doing}"
     if state.outcome.winner is None:
         return f"game over: {state.outcome.reason.value}"
-    return f"game over: {state.outcome.winner.agent} wins ({state.outcome.reason.value})"
+    return f"game over: {game.agent(state.outcome.winner)} wins ({state.outcome.reason.value})"
 
 
 def ansi(state: State) -> str:
@@ -49,12 +61,17 @@ def ansi(state: State) -> str:
         . . .   # # #   ? ? ?
         blind_0 (X) to move | window 2x2 at 0,1,3,4
     """
-    cols = state.game.cols
+    game = state.game
+    cols = game.cols
     width = 2 * cols - 1
-    heads = ("board", "window", "blind_0 knows")
-    lines = ["".join(h.ljust(width + 3) for h in heads[:-1]) + heads[-1]]
-    for row in range(state.game.rows):
-        lines.append("   ".join(" ".join(g[cols * row: cols * row + cols]) for g in grids(state)))
+    heads = ("board", "window", *(f"{game.agent(seat)} knows" for seat in (Seat.BLIND, Seat.SIGHTED)
+                                  if game.is_blind(seat)))
+    widths = [max(width, len(h) - 1) for h in heads[:-1]] + [width]  # room for a heading and two spaces
+    lines = ["".join(h.ljust(w + 3) for h, w in zip(heads[:-1], widths)) + heads[-1]]
+    shown = grids(state)
+    for row in range(game.rows):
+        parts = [" ".join(g[cols * row: cols * row + cols]) for g in shown]
+        lines.append("   ".join([*(p.ljust(w) for p, w in zip(parts[:-1], widths)), parts[-1]]))
     cells = ",".join(map(str, state.window)) or "-"
     lines.append(f"{status(state)} | window {size_text(state.game.window)} at {cells}")
     return "\n".join(lines)
@@ -84,8 +101,9 @@ def rgb(state: State) -> np.ndarray:
     """A uint8 H×W×3 picture of the three grids (window cells tinted, unknown cells grey)."""
     rows, cols = state.game.rows, state.game.cols
     height, width = rows * CELL, cols * CELL
-    img = np.full((height + 2 * GAP, 3 * width + 4 * GAP, 3), 255, dtype=np.uint8)
-    for panel, grid in enumerate(grids(state)):
+    shown = grids(state)
+    img = np.full((height + 2 * GAP, len(shown) * width + (len(shown) + 1) * GAP, 3), 255, dtype=np.uint8)
+    for panel, grid in enumerate(shown):
         left = GAP + panel * (width + GAP)
         for c, ch in enumerate(grid):
             top, x0 = GAP + (c // cols) * CELL, left + (c % cols) * CELL

@@ -67,6 +67,8 @@ _OTHER = {Seat.BLIND: Seat.SIGHTED, Seat.SIGHTED: Seat.BLIND}
 BLIND, SIGHTED = Seat.BLIND, Seat.SIGHTED  # module names: quicker than the class attributes on hot paths
 SEATS = (BLIND, SIGHTED)
 AGENTS = tuple(seat.agent for seat in SEATS)
+BOTH_BLIND_AGENTS = ("blind_0", "blind_1")
+"""The agent names when both seats are blind: the blind seat's, then the second seat's."""
 
 
 class Reason(str, Enum):
@@ -77,6 +79,26 @@ class Reason(str, Enum):
     DRAW = "draw"
     ILLEGAL = "illegal"
     FORFEIT = "forfeit"
+
+    def __str__(self) -> str:
+        return self.value
+
+
+class Sensing(str, Enum):
+    """How a blind seat's window is placed before each of its moves: drawn at random (the
+    paper's game) or chosen by the seat itself (reconnaissance blind chess's rule). A sensing
+    compares equal to its name (``Sensing.CHOSEN == "chosen"``)."""
+
+    RANDOM = "random"
+    CHOSEN = "chosen"
+
+    @classmethod
+    def parse(cls, value: Any) -> Sensing:
+        if isinstance(value, Sensing):
+            return value
+        if isinstance(value, str) and value in ("random", "chosen"):
+            return cls(value)
+        raise InvalidGame(f"sensing must be 'random' or 'chosen', got {value!r}")
 
     def __str__(self) -> str:
         return self.value
@@ -145,6 +167,9 @@ _AFTER_MOVE = {
 
 # --- settings --------------------------------------------------------------------------------
 
+SETTINGS = ("window", "rotate", "blind_first", "board", "k", "sensing", "both_blind")
+"""The keys of a game's settings (:meth:`Game.to_dict`)."""
+
 _SIZE_RE = re.compile(r"^\s*(\d+)\s*[xX×]\s*(\d+)\s*$")
 BOARD_SIZES = range(3, 7)
 """Rows and columns a board may have."""
@@ -193,12 +218,15 @@ class Game:
     ``window`` is ``(rows, cols)`` (or ``"RxC"``): every placement of that rectangle fully inside
     the board is equally likely; ``rotate`` adds the ``(cols, rows)`` placements. The first mover
     plays X. The board is ``rows`` x ``cols`` (3 to 6 each), won by ``k`` marks in a row,
-    column or diagonal (3 <= k <= max(rows, cols)). Invalid settings raise
+    column or diagonal (3 <= k <= max(rows, cols)). ``sensing`` says who places a blind seat's
+    window: ``"random"`` (drawn uniformly: the paper's game) or ``"chosen"`` (the seat chooses one
+    placement before each of its moves). With ``both_blind`` the second seat is blind too, with a
+    window of the same shape (its agent is ``blind_1``). Invalid settings raise
     :class:`~rbt_arena.errors.InvalidGame`.
 
-        >>> game = Game(window="3x2", rotate=True)
-        >>> Game.from_text(game.to_text()) == game
-        True
+        >>> game = Game(window="3x2", rotate=True, sensing="chosen")
+        >>> Game.from_text(game.to_text()) == game, game.describe()
+        (True, 'window 3x2 rotate, chosen sensing')
     """
 
     window: tuple[int, int] = (2, 2)
@@ -207,6 +235,8 @@ class Game:
     rows: int = 3
     cols: int = 3
     k: int = 3
+    sensing: Sensing = Sensing.RANDOM
+    both_blind: bool = False
     geometry: Geometry = field(init=False, repr=False, compare=False)
     placements: tuple[tuple[int, ...], ...] = field(init=False, repr=False, compare=False)
     """Every placement of the window, each as a sorted tuple of cells, in drawing order."""
@@ -232,6 +262,8 @@ class Game:
         object.__setattr__(self, "window", window)
         object.__setattr__(self, "rotate", _flag(self.rotate, "rotate"))
         object.__setattr__(self, "blind_first", _flag(self.blind_first, "blind_first"))
+        object.__setattr__(self, "sensing", Sensing.parse(self.sensing))
+        object.__setattr__(self, "both_blind", _flag(self.both_blind, "both_blind"))
         for r, c in (window, window[::-1]) if self.rotate else (window,):
             if r > self.rows or c > self.cols:
                 turned = " (rotated)" if (r, c) != window else ""
@@ -248,23 +280,31 @@ class Game:
 
     @classmethod
     def make(cls, window: Any = (2, 2), rotate: Any = False, blind_first: Any = True, board: Any = (3, 3),
-             k: Any = 3) -> Game:
+             k: Any = 3, sensing: Any = Sensing.RANDOM, both_blind: Any = False) -> Game:
         """A game from user-facing options: ``board`` as ``"RxC"``, as the env takes them.
 
             >>> Game.make(window="2x2", board="4x4").geometry.cells
             16
         """
         rows, cols = parse_size(board, "board")
-        return cls(window, rotate, blind_first, rows, cols, k)
+        return cls(window, rotate, blind_first, rows, cols, k, sensing, both_blind)
 
     def to_dict(self) -> dict[str, Any]:
-        """The settings as JSON-ready values (``Game(**...)`` is not the inverse: use :meth:`from_dict`)."""
-        return {"window": size_text(self.window), "rotate": self.rotate, "blind_first": self.blind_first,
-                "board": size_text((self.rows, self.cols)), "k": self.k}
+        """The settings as JSON-ready values (``Game(**...)`` is not the inverse: use
+        :meth:`from_dict`). ``sensing`` and ``both_blind`` appear only when they are not the
+        paper's (so the settings of a paper game read as they always have)."""
+        out: dict[str, Any] = {"window": size_text(self.window), "rotate": self.rotate,
+                               "blind_first": self.blind_first, "board": size_text((self.rows, self.cols)),
+                               "k": self.k}
+        if self.sensing is not Sensing.RANDOM:
+            out["sensing"] = self.sensing.value
+        if self.both_blind:
+            out["both_blind"] = True
+        return out
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Game:
-        unknown = sorted(set(data) - {"window", "rotate", "blind_first", "board", "k"})
+        unknown = sorted(set(data) - set(SETTINGS))
         if unknown:
             raise InvalidGame(f"unknown game setting(s): {', '.join(unknown)}")
         return cls.make(**data)
@@ -281,7 +321,7 @@ class Game:
             key, eq, value = item.partition("=")
             if not eq:
                 raise InvalidGame(f"expected key=value in game text, got {item!r}")
-            if key in ("rotate", "blind_first"):
+            if key in ("rotate", "blind_first", "both_blind"):
                 if value not in ("true", "false"):
                     raise InvalidGame(f"{key} must be true or false, got {value!r}")
                 data[key] = value == "true"
@@ -300,6 +340,10 @@ class Game:
             parts.append("sighted first")
         if not self.is_classic:
             parts.append(f"board {self.rows}x{self.cols} k={self.k}")
+        if self.sensing is Sensing.CHOSEN:
+            parts.append("chosen sensing")
+        if self.both_blind:
+            parts.append("both blind")
         return ", ".join(parts)
 
     # --- the rules -----------------------------------------------------------------------
@@ -309,13 +353,57 @@ class Game:
         """The 3x3 board with three in a row, which the exact engines are written for."""
         return (self.rows, self.cols, self.k) == (3, 3, 3)
 
-    def require_classic(self, what: str) -> None:
-        """Raise :class:`~rbt_arena.errors.UnsupportedGame` unless the board is 3x3 with k=3."""
+    def require_classic(self, what: str, chosen: bool = False, both_blind: bool = False) -> None:
+        """Raise :class:`~rbt_arena.errors.UnsupportedGame` unless the board is 3x3 with k=3, and
+        unless the game's sensing and seats are ones ``what`` supports (``chosen``: chosen
+        sensing too; ``both_blind``: two blind seats too; see :meth:`require_observation`)."""
         if not self.is_classic:
             from rbt_arena.errors import UnsupportedGame
 
             raise UnsupportedGame(f"{what} supports only the 3x3 board with k=3, "
                                   f"got board {self.rows}x{self.cols} k={self.k}")
+        self.require_observation(what, chosen, both_blind)
+
+    def require_observation(self, what: str, chosen: bool = False, both_blind: bool = False) -> None:
+        """Raise :class:`~rbt_arena.errors.UnsupportedGame` if the game has chosen sensing (unless
+        ``chosen``) or two blind seats (unless ``both_blind``), naming what ``what`` supports."""
+        from rbt_arena.errors import UnsupportedGame
+
+        if self.sensing is Sensing.CHOSEN and not chosen:
+            raise UnsupportedGame(f"{what} supports only random sensing (the window drawn), got chosen sensing")
+        if self.both_blind and not both_blind:
+            raise UnsupportedGame(f"{what} supports only a sighted second seat, got both seats blind")
+
+    @property
+    def chosen(self) -> bool:
+        """Whether blind seats choose their windows (``sensing="chosen"``)."""
+        return self.sensing is Sensing.CHOSEN
+
+    @property
+    def paper_model(self) -> bool:
+        """Random sensing and one blind seat: the paper's observation function (any board)."""
+        return self.sensing is Sensing.RANDOM and not self.both_blind
+
+    def is_blind(self, seat: Seat | str) -> bool:
+        """Whether ``seat`` sees only its windows: the blind seat, and the other one too in a
+        both-blind game."""
+        return self.both_blind or Seat.parse(seat) is Seat.BLIND
+
+    @property
+    def agents(self) -> tuple[str, str]:
+        """The PettingZoo agent names of the blind and the sighted seat: ``("blind_0",
+        "sighted_0")``, or ``("blind_0", "blind_1")`` when both are blind."""
+        return BOTH_BLIND_AGENTS if self.both_blind else AGENTS
+
+    def agent(self, seat: Seat | str) -> str:
+        """The agent name of ``seat`` in this game."""
+        return self.agents[0 if Seat.parse(seat) is Seat.BLIND else 1]
+
+    def seat_of(self, agent: str) -> Seat:
+        """The seat of an agent name of this game."""
+        if agent not in self.agents:
+            raise ValueError(f"no agent {agent!r} in this game; its agents are {', '.join(self.agents)}")
+        return Seat.BLIND if agent == self.agents[0] else Seat.SIGHTED
 
     @property
     def first(self) -> Seat:
@@ -471,15 +559,17 @@ def mask_of(cells: Iterable[int]) -> int:
 
 
 class State:
-    """A game in progress. Two calls drive it: :meth:`sense` before each blind turn (the chance
-    event: which window placement the blind seat is shown) and :meth:`move`.
+    """A game in progress. Two calls drive it: :meth:`sense` before each blind turn (which window
+    placement the seat to move is shown: a chance event, or the seat's own choice under chosen
+    sensing) and :meth:`move`.
 
     Attributes (read them; change them only through the two calls): ``blind`` and ``sighted``
     (each seat's marks as a mask), ``to_move`` (a :class:`Seat`, None once over),
-    ``needs_window`` (the blind seat is to move and has not been shown this turn's window),
-    ``window`` (the cells of the last window shown), ``visible`` (the sighted marks it showed),
-    ``seen`` (every sighted mark the blind seat has been shown), ``moves`` and ``windows`` (the
-    history, in order) and ``outcome``.
+    ``needs_window`` (a blind seat is to move and has not been shown this turn's window),
+    ``window`` (the cells of the last window shown), ``visible`` (the opponent marks it showed),
+    ``seen`` (every sighted mark the blind seat has been shown), ``sighted_seen`` (in a both-blind
+    game, every blind mark the second seat has been shown), ``moves`` and ``windows`` (the
+    history, in order: every window shown, to either seat) and ``outcome``.
 
         >>> state = State.from_text(Game(), "w0,1,3,4 4 0 w1,2,4,5")
         >>> state.to_text(), state.blind_history()
@@ -487,16 +577,16 @@ class State:
     """
 
     __slots__ = ("game", "blind", "sighted", "to_move", "needs_window", "window", "visible", "seen",
-                 "moves", "windows", "outcome", "_place", "_cells")
+                 "sighted_seen", "moves", "windows", "outcome", "_place", "_cells")
 
     def __init__(self, game: Game) -> None:
         self.game = game
         self._place, self._cells = game.geometry.place, game.geometry.cells  # a move is every engine's hot path
         self.blind = self.sighted = 0
         self.to_move: Seat | None = game.first
-        self.needs_window = game.blind_first
+        self.needs_window = game.blind_first or game.both_blind
         self.window: tuple[int, ...] = ()
-        self.visible = self.seen = 0
+        self.visible = self.seen = self.sighted_seen = 0
         self.moves: list[int] = []
         self.windows: list[tuple[int, ...]] = []
         self.outcome: Outcome | None = None
@@ -504,20 +594,24 @@ class State:
     # --- the two steps -------------------------------------------------------------------
 
     def sense(self, placement: int) -> None:
-        """Show the blind seat window placement number ``placement`` of ``game.placements``."""
+        """Show the seat to move window placement number ``placement`` of ``game.placements``."""
         game = self.game
         if not self.needs_window or type(placement) is not int or not 0 <= placement < len(game.placements):
             self._refuse_sense(placement)
         cells = self.window = game.placements[placement]
         self.windows.append(cells)
-        # Kept, not recomputed: a later sighted move inside the old window stays hidden.
-        self.visible = visible = self.sighted & game.placement_masks[placement]
-        self.seen |= visible
+        # Kept, not recomputed: a later opponent move inside the old window stays hidden.
+        if self.to_move is BLIND:
+            self.visible = visible = self.sighted & game.placement_masks[placement]
+            self.seen |= visible
+        else:
+            self.visible = visible = self.blind & game.placement_masks[placement]
+            self.sighted_seen |= visible
         self.needs_window = False
 
     def _refuse_sense(self, placement: Any) -> NoReturn:
         if not self.needs_window:
-            raise IllegalAction("no window is due: the blind seat is not about to move")
+            raise IllegalAction("no window is due: no blind seat is about to move")
         raise IllegalAction(f"placement must be 0..{len(self.game.placements) - 1}, got {placement!r}")
 
     def move(self, cell: int) -> Outcome | None:
@@ -529,7 +623,7 @@ class State:
         self.moves.append(cell)
         if mover is BLIND:
             self.blind, reason = self._place(self.blind, self.sighted, cell)
-            self.to_move = SIGHTED
+            self.to_move, self.needs_window = SIGHTED, self.game.both_blind
         else:
             self.sighted, reason = self._place(self.sighted, self.blind, cell)
             self.to_move, self.needs_window = BLIND, True
@@ -543,8 +637,19 @@ class State:
         if self.to_move is None:
             raise IllegalAction("the game is over")
         if self.needs_window:
-            raise IllegalAction("the blind seat must be shown its window (sense) before it moves")
+            raise IllegalAction(f"the {self.to_move} seat must be shown its window (sense) before it moves")
         raise IllegalAction(f"a move is a cell 0..{self.game.geometry.cells - 1}, got {cell!r}")
+
+    def misplay(self) -> Outcome:
+        """Under chosen sensing, the seat to move plays an action of the wrong phase (a move when
+        its window is due, a window when its move is): it loses at once, as for a move onto a
+        mark (the env's masks allow only the current phase's actions)."""
+        mover = self.to_move
+        if mover is None:
+            raise IllegalAction("the game is over")
+        self.to_move, self.needs_window = None, False
+        self.outcome = _AFTER_MOVE[mover, Reason.ILLEGAL]
+        return self.outcome
 
     def forfeit(self, seat: Seat) -> Outcome:
         """End the game: ``seat`` forfeits (a bot fault in a tournament)."""
@@ -560,8 +665,19 @@ class State:
         return self.outcome is not None
 
     def is_chance(self) -> bool:
-        """Whether the next step is :meth:`sense` (OpenSpiel's chance node)."""
-        return self.needs_window and self.outcome is None
+        """Whether the next step is :meth:`sense` drawn at random (OpenSpiel's chance node)."""
+        return self.needs_window and self.outcome is None and not self.game.chosen
+
+    @property
+    def to_sense(self) -> Seat | None:
+        """The seat that is to choose its window now (chosen sensing), else None."""
+        return self.to_move if self.needs_window and self.game.chosen and self.outcome is None else None
+
+    def seen_of(self, seat: Seat) -> int:
+        """The opponent marks ``seat`` has been shown (all of them, for a sighted seat)."""
+        if seat == BLIND:
+            return self.seen
+        return self.sighted_seen if self.game.both_blind else self.blind
 
     def chance_outcomes(self) -> list[tuple[int, float]]:
         """``(placement, probability)`` for every placement: they are equally likely."""
@@ -573,18 +689,32 @@ class State:
 
     def allowed(self, seat: Seat) -> int:
         """The cells ``seat`` may choose without knowingly moving onto a mark (its action mask):
-        the empty cells for the sighted seat; for the blind seat, every cell that is neither its
-        own nor a sighted mark it has been shown."""
+        the empty cells for a sighted seat; for a blind seat, every cell that is neither its own
+        nor an opponent mark it has been shown."""
         full = self.game.geometry.full
         if seat == BLIND:
             return full & ~(self.blind | self.seen)
+        if self.game.both_blind:
+            return full & ~(self.sighted | self.sighted_seen)
         return full & ~(self.blind | self.sighted)
 
     def window_contents(self) -> str:
-        """What the last window showed, over ``.XO`` in the order of its cells."""
-        own, other = self.game.seat_marks
-        blind, visible = self.blind, self.visible
-        return "".join(own if blind >> c & 1 else other if visible >> c & 1 else "." for c in self.window)
+        """What the last window showed its seat, over ``.XO`` in the order of its cells."""
+        seat = self.window_seat
+        own_mark, other_mark = self.game.seat_marks if seat is BLIND else self.game.seat_marks[::-1]
+        own, visible = (self.blind if seat is BLIND else self.sighted), self.visible
+        return "".join(own_mark if own >> c & 1 else other_mark if visible >> c & 1 else "." for c in self.window)
+
+    @property
+    def window_seat(self) -> Seat:
+        """The seat the last window was shown to (the blind seat, unless both are blind)."""
+        if not self.game.both_blind:
+            return BLIND
+        if self.to_move is not None and not self.needs_window:
+            return self.to_move  # shown this turn
+        if not self.moves:
+            return self.game.first
+        return self.game.first if len(self.moves) % 2 == 1 else self.game.first.other  # the last mover
 
     def board_text(self) -> str:
         """The true board, one character per cell over ``.XO``, row by row."""
@@ -595,6 +725,11 @@ class State:
         """What the blind seat has observed and done: ``(obs_0, a_0, obs_1, ..., )``, each
         observation ``(cells, contents)`` as the window showed it."""
         return blind_history(self.game, self.moves, self.windows)
+
+    def history_of(self, seat: Seat) -> tuple:
+        """:meth:`blind_history` of either blind seat (in a both-blind game, the second seat's
+        too, with its own marks as its own)."""
+        return blind_history(self.game, self.moves, self.windows, seat)
 
     # --- text form -----------------------------------------------------------------------
 
@@ -672,7 +807,7 @@ def _events_text(game: Game, moves: Sequence[int], windows: Sequence[tuple[int, 
     pending = iter(windows)
     blind_turn = game.blind_first
     for move in moves:
-        if blind_turn:
+        if blind_turn or game.both_blind:
             yield _window_token(next(pending, None))
         yield str(move)
         blind_turn = not blind_turn
@@ -689,15 +824,25 @@ def _window_token(cells: tuple[int, ...] | None) -> str:
     return "w" + (",".join(map(str, cells)) if cells else "-")
 
 
-def blind_history(game: Game, moves: Sequence[int], windows: Sequence[Sequence[int]]) -> tuple:
-    """The blind seat's history ``(obs_0, a_0, obs_1, ...)`` of a game's moves and windows."""
-    own_mark, other_mark = game.mark(BLIND), game.mark(SIGHTED)
+def windows_of(game: Game, seat: Seat, windows: Sequence[Sequence[int]]) -> list[Sequence[int]]:
+    """The windows ``seat`` was shown, of a game's ``windows`` (every window, in order)."""
+    if not game.both_blind:
+        return list(windows) if seat is BLIND else []
+    return list(windows[0 if seat is game.first else 1::2])
+
+
+def blind_history(game: Game, moves: Sequence[int], windows: Sequence[Sequence[int]], seat: Seat = BLIND) -> tuple:
+    """The blind seat's history ``(obs_0, a_0, obs_1, ...)`` of a game's moves and windows (or,
+    in a both-blind game, ``seat``'s)."""
+    if seat is not BLIND and not game.both_blind:
+        raise ValueError("the sighted seat has no windows: it sees the board")
+    own_mark, other_mark = game.mark(seat), game.mark(seat.other)
     board = ["."] * game.geometry.cells
     history: tuple = ()
-    pending = iter(windows)
-    seat = game.first
+    pending = iter(windows_of(game, seat, windows))
+    mover = game.first
     for move in [*moves, None]:
-        if seat is BLIND:
+        if mover is seat:
             cells = next(pending, None)
             if cells is None:
                 break
@@ -708,6 +853,6 @@ def blind_history(game: Game, moves: Sequence[int], windows: Sequence[Sequence[i
             history += (move,)
         if move is None or board[move] != ".":
             break
-        board[move] = own_mark if seat is BLIND else other_mark
-        seat = seat.other
+        board[move] = own_mark if mover is seat else other_mark
+        mover = mover.other
     return history

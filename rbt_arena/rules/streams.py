@@ -11,10 +11,12 @@ plain Python or for a batch of games at once with numpy, and both give the same 
 A game seed ``g`` (any integer) keys every stream of the game:
 
 - the *chance* stream, ``chance_key(g)``: word ``t`` picks the window placement shown before the
-  blind seat's ``t``-th turn, ``below(n)`` of it for ``n`` placements;
+  blind seat's ``t``-th turn, ``below(n)`` of it for ``n`` placements (in a both-blind game the
+  second seat's windows come from ``chance_key(g, "sighted")``, the same way);
 - each *bot's* stream, ``bot_key(g, seat, spec)``: a :class:`bots.PolicyBot` draws its ``t``-th
-  move with ``uniform()`` of word ``t``; any bot also gets a numpy ``Generator`` seeded with the
-  same key (:class:`Rng`) for whatever else it draws.
+  move with ``uniform()`` of word ``t``, and under chosen sensing its ``t``-th window with
+  ``uniform()`` of word ``t`` of the stream ``sense_key(bot_key(...))``; any bot also gets a
+  numpy ``Generator`` seeded with the bot's key (:class:`Rng`) for whatever else it draws.
 
 In a tournament the seed of game ``i`` is ``game_seed(tournament_seed, i)``, the same for every
 pairing: the chance stream depends on (tournament seed, game index) only, and a bot's stream on
@@ -65,9 +67,15 @@ def seed_word(seed: int) -> int:
     return seed if 0 <= seed <= M64 else label(f"seed {seed}")
 
 
-def chance_key(seed: int) -> int:
-    """The key of a game's chance stream (its window placements)."""
-    return mix64(seed_word(seed) ^ label("chance"))
+def chance_key(seed: int, seat: str = "blind") -> int:
+    """The key of a game's chance stream: the window placements of its blind seat (or, in a
+    both-blind game, of ``seat``)."""
+    return mix64(seed_word(seed) ^ label("chance" if seat == "blind" else f"chance {seat}"))
+
+
+def sense_key(key: int) -> int:
+    """The key of the stream a bot with stream key ``key`` draws its windows from (chosen sensing)."""
+    return mix64(key ^ label("sense"))
 
 
 def bot_key(seed: int, seat: str, spec: str) -> int:
@@ -124,6 +132,8 @@ class Rng(np.random.Generator):
     def __init__(self, key: int) -> None:
         super().__init__(np.random.PCG64(key & M64))
         self.stream = Stream(key)
+        self.senses = Stream(sense_key(key))
+        """The stream :class:`bots.PolicyBot` draws its windows from under chosen sensing."""
 
 
 # --- the same numbers for a batch of games, with numpy ---------------------------------------
@@ -144,9 +154,14 @@ def seed_words(seeds: Sequence[int]) -> np.ndarray:
     return np.array(seeds, dtype=np.uint64)
 
 
-def chance_keys(seeds: Sequence[int]) -> np.ndarray:
+def chance_keys(seeds: Sequence[int], seat: str = "blind") -> np.ndarray:
     """:func:`chance_key` of each seed."""
-    return _mix(seed_words(seeds) ^ _U64(label("chance")))
+    return _mix(seed_words(seeds) ^ _U64(label("chance" if seat == "blind" else f"chance {seat}")))
+
+
+def sense_keys(keys: np.ndarray) -> np.ndarray:
+    """:func:`sense_key` of each key."""
+    return _mix(keys.astype(np.uint64) ^ _U64(label("sense")))
 
 
 def bot_keys(seeds: Sequence[int], seat: str, spec: str) -> np.ndarray:
