@@ -66,8 +66,8 @@ class Seat(str, Enum):
 _OTHER = {Seat.BLIND: Seat.SIGHTED, Seat.SIGHTED: Seat.BLIND}
 BLIND, SIGHTED = Seat.BLIND, Seat.SIGHTED  # module names: quicker than the class attributes on hot paths
 SEATS = (BLIND, SIGHTED)
-AGENTS = tuple(seat.agent for seat in SEATS)
-BOTH_BLIND_AGENTS = ("blind_0", "blind_1")
+AGENTS: tuple[str, str] = (Seat.BLIND.agent, Seat.SIGHTED.agent)
+BOTH_BLIND_AGENTS: tuple[str, str] = ("blind_0", "blind_1")
 """The agent names when both seats are blind: the blind seat's, then the second seat's."""
 
 
