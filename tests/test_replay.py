@@ -102,6 +102,35 @@ def test_playback_reports_where_a_changed_bot_plays_otherwise(store, tmp_path, m
     assert first.startswith("  ply 3: recorded ")  # the blind seat's second move
 
 
+def test_a_belief_bot_played_back_on_another_bot_s_game_follows_the_recorded_moves(store, tmp_path, monkeypatch,
+                                                                                    capsys):
+    """Its answers differ from the first ply on, but its belief is of the moves that were played:
+    no later ply raises (it used to believe its own answers, and found the windows impossible)."""
+    games = [g for g in all_games(store) if g["blind"] == "random" and len(g["moves"]) >= 7][:6]
+    for g in games:
+        code, out, _ = rbt_here("playback", str(store), "--game", str(g["id"]), "--bot", "qmix",
+                                cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
+        assert code in (0, 1) and "raises" not in out, out
+
+
+def test_playback_under_chosen_sensing_compares_the_windows_too(tmp_path, monkeypatch, capsys):
+    (tmp_path / "looks.py").write_text(
+        "from bots.builtin.simple import RandomBot\n\n"
+        "class Looks(RandomBot):\n"
+        "    def sense(self, observation, info):\n"
+        "        return 0  # always the top-left window\n")
+    rbt_quiet("tournament", "--bots", "random", "--games", "4", "--sensing", "chosen", "--db", "c.sqlite",
+              "--out", "out", cwd=tmp_path)
+    code, out, _ = rbt_here("playback", "c.sqlite", "--game", "1", "--bot", "random", cwd=tmp_path,
+                            monkeypatch=monkeypatch, capsys=capsys)
+    assert code == 0 and "no ply differs" in out
+    code, out, _ = rbt_here("playback", "c.sqlite", "--game", "1", "--bot", "looks.py", cwd=tmp_path,
+                            monkeypatch=monkeypatch, capsys=capsys)
+    history = read(tmp_path / "c.sqlite", game_id=1)
+    expected = sum(w != [0, 1, 3, 4] for w in history.windows)  # every window is the blind seat's
+    assert out.count("recorded window placement") == expected and (code == 1) == (expected > 0)
+
+
 @pytest.mark.parametrize("args, message", [
     (["replay", "STORE", "--game", "100000"], "has no game id 100000"),
     (["replay", "STORE"], "name a game"),

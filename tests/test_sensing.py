@@ -156,3 +156,19 @@ def test_bots_that_cannot_play_two_blind_seats_say_so(spec):
 
     with pytest.raises(UnsupportedGame, match="supports only a sighted second seat"):
         bots.load(spec).check(Game(both_blind=True))
+
+
+@pytest.mark.parametrize("kwargs, seat", [(dict(sensing="chosen"), Seat.BLIND),
+                                          (dict(sensing="chosen", both_blind=True), Seat.SIGHTED)])
+def test_a_person_chooses_a_window_then_a_cell(kwargs, seat):
+    from tournaments.running.human import play
+
+    game = Game(**kwargs)
+    answers = iter(["9", "x", "0", *[str(c) for c in range(9)] * 4])  # two bad windows, then window 0
+    said: list[str] = []
+    state = play(seat, bots.load("random"), game, 3, lambda prompt: next(answers, "q"), said.append)
+    text = "\n".join(said)
+    assert "choose your window:\n  0: cells 0,1,3,4" in text and "not a window: '9'; type a placement 0-3" in text
+    assert state is not None and state.outcome is not None
+    mine = [w for i, w in enumerate(state.windows) if not game.both_blind or (i % 2 == 0) == (seat is game.first)]
+    assert mine[0] == (0, 1, 3, 4)

@@ -5,7 +5,8 @@
     window = "2x2"
     games = 100
 
-Keys: ``name``, ``bots``, ``window``, ``rotate``, ``blind_first``, ``board``, ``k``, ``games``,
+Keys: ``name``, ``bots``, ``window``, ``rotate``, ``blind_first``, ``board``, ``k``, ``sensing``
+(``"random"``, the default, or ``"chosen"``), ``both_blind``, ``games``,
 ``seed``, ``move_timeout``, ``load_timeout``, ``isolate``, ``jobs``, ``db``, ``out``, ``gauntlet``,
 ``backend`` (``"local"``, the default, or ``"ray"``) and ``address`` (a Ray cluster's, with
 ``backend = "ray"``; without it a local Ray instance is started).
@@ -31,7 +32,7 @@ from tournaments.running.players import Isolation
 from tournaments.storage.store import store_identity
 
 DEFAULT_BOTS = ("random", "minimax", "qmix", "maxbelief")
-GAME_KEYS = ("window", "rotate", "blind_first", "board", "k")
+GAME_KEYS = ("window", "rotate", "blind_first", "board", "k", "sensing", "both_blind")
 BACKENDS = ("local", "ray")
 MAX_MOVE_TIMEOUT = 86400.0
 """The longest move time limit accepted: one day."""
@@ -85,9 +86,9 @@ class TournamentConfig:
 
 
 _TYPES: dict[str, Any] = {"name": str, "bots": list, "window": str, "rotate": bool, "blind_first": bool,
-                          "board": str, "k": int, "games": int, "seed": int, "move_timeout": (int, float),
-                          "load_timeout": (int, float), "isolate": str, "jobs": int, "db": str, "out": str,
-                          "gauntlet": str, "backend": str, "address": str}
+                          "board": str, "k": int, "sensing": str, "both_blind": bool, "games": int, "seed": int,
+                          "move_timeout": (int, float), "load_timeout": (int, float), "isolate": str, "jobs": int,
+                          "db": str, "out": str, "gauntlet": str, "backend": str, "address": str}
 KEYS = tuple(_TYPES)
 
 

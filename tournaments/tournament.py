@@ -81,9 +81,10 @@ def run_tournament(config: TournamentConfig, on_start: Callable[[int, int, int],
     check_writable_dir(config.out_dir, "the output")
     referee = referee_of(config)
     seats = seats_of(config.bots, config.game, referee)
-    pairs = schedule.pairings(config.bots, seats, config.gauntlet)
+    pairs = schedule.pairings(config.bots, seats, config.gauntlet, config.game.both_blind)
     if not pairs:
-        raise ConfigError(f"no pairing: bots {config.bots} include no blind-seat bot or no sighted-seat bot")
+        second = "second blind-seat" if config.game.both_blind else "sighted-seat"
+        raise ConfigError(f"no pairing: bots {config.bots} include no blind-seat bot or no {second} bot")
     store = Store.open(config.db_path, config.identity())
     session = None
     try:

@@ -90,7 +90,8 @@ def nonempty(text: str) -> str:
 
 
 def game_options(p: argparse.ArgumentParser, defaults: bool = True) -> None:
-    """``--window``, ``--rotate``, ``--sighted-first``, ``--board``, ``--k``."""
+    """``--window``, ``--rotate``, ``--sighted-first``, ``--board``, ``--k``, ``--sensing``,
+    ``--both-blind``."""
     p.add_argument("--window", type=size, default=(2, 2) if defaults else None,
                    help="sensing window RxC (default 2x2)")
     p.add_argument("--rotate", action="store_true", default=False if defaults else None,
@@ -100,11 +101,16 @@ def game_options(p: argparse.ArgumentParser, defaults: bool = True) -> None:
     p.add_argument("--board", type=size, default=(3, 3) if defaults else None,
                    help="board RxC, 3 to 6 each (default 3x3)")
     p.add_argument("--k", type=whole, default=3 if defaults else None, help="marks in a row that win (default 3)")
+    p.add_argument("--sensing", choices=["random", "chosen"], default="random" if defaults else None,
+                   help="who places a blind seat's window: drawn at random, or chosen by the seat (default random)")
+    p.add_argument("--both-blind", action="store_true", default=False if defaults else None,
+                   help="the second seat is blind too, with windows of its own (default: it sees the board)")
 
 
 def game_of(args: argparse.Namespace) -> Game:
     try:
-        return Game.make(args.window, args.rotate, not args.sighted_first, args.board, args.k)
+        return Game.make(args.window, args.rotate, not args.sighted_first, args.board, args.k, args.sensing,
+                         args.both_blind)
     except InvalidGame as exc:
         from tournaments.config import ConfigError
 

@@ -55,7 +55,8 @@ def _tournament(args: argparse.Namespace) -> int:
     overrides = {
         "bots": [spec for text in args.bots for spec in split_specs(text)] if args.bots else None,
         "games": args.games, "window": args.window, "rotate": args.rotate,
-        "blind_first": False if args.sighted_first else None, "board": args.board, "k": args.k, "seed": args.seed,
+        "blind_first": False if args.sighted_first else None, "board": args.board, "k": args.k,
+        "sensing": args.sensing, "both_blind": True if args.both_blind else None, "seed": args.seed,
         "jobs": args.jobs, "db": args.db, "out": args.out, "move_timeout": args.move_timeout,
         "load_timeout": args.load_timeout, "isolate": args.isolate, "name": args.name, "gauntlet": args.gauntlet,
         "backend": args.backend, "address": args.address,

@@ -18,7 +18,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from rbt_arena.rules.game import Game, Seat, replay
+from rbt_arena.rules.game import SETTINGS, Game, Seat, replay
 from tournaments.reports import tables
 
 PER_PAIRING = 100
@@ -39,7 +39,7 @@ def game_data(games: list[dict[str, Any]], game: Game) -> list[dict[str, Any]]:
     from rbt_arena.rules.positions import POSITIONS, board_to_text
     from tournaments.reports.replay import deciding
 
-    track = tracker("uniform", game.blind_first) if game.is_classic else None
+    track = tracker("uniform", game.blind_first) if game.is_classic and not game.both_blind else None
     out = []
     for g in games:
         beliefs: dict[str, Any] = {}
@@ -64,9 +64,11 @@ def game_data(games: list[dict[str, Any]], game: Game) -> list[dict[str, Any]]:
 def write(results: dict[str, Any], games: list[dict[str, Any]], path: Path) -> Path:
     """Write the page for ``results`` (``results.json``'s content) and stored ``games``."""
     config = results["config"]
-    game = Game.from_dict({k: config[k] for k in Game().to_dict()})
+    game = Game.from_dict({k: config[k] for k in SETTINGS if k in config})
     title = tables.title(results)
+    names = {"blind": "blind_0", "sighted": "blind_1"} if game.both_blind else {"blind": "blind", "sighted": "sighted"}
     data = {"title": title, "blind_mark": game.mark(Seat.BLIND), "sighted_mark": game.mark(Seat.SIGHTED),
+            "both_blind": game.both_blind, "chosen": game.chosen, "names": names,
             "rows": game.rows, "cols": game.cols, "crosstable": tables.crosstable_rows(results),
             "pairings": [{"blind": p["blind"], "sighted": p["sighted"]} for p in results["pairings"]],
             "standings_header": tables.STANDINGS_HEADER, "standings": tables.standings_rows(results),
@@ -112,7 +114,7 @@ term; ± is a 95 % interval.</p><table id="standings"></table>
 <button id="next">forward →</button><button id="last">End</button> <span id="ply-label"></span></div>
 <div class="grids">
 <div><b>board before the move</b><div id="board" class="grid"></div></div>
-<div><b>the blind seat knows</b><div id="knows" class="grid"></div></div>
+<div><b id="knows-title">the blind seat knows</b><div id="knows" class="grid"></div></div>
 <div id="belief"><b>belief</b> <span id="belief-size"></span><ol id="belief-top"></ol></div>
 </div>
 <p id="move"></p><p id="window"></p><p id="outcome"></p>
@@ -122,6 +124,7 @@ term; ± is a 95 % interval.</p><table id="standings"></table>
 <script>
 "use strict";
 const D = JSON.parse(document.getElementById("data").textContent);
+if (D.both_blind) document.getElementById("knows-title").textContent = "what the seat to move knows";
 const $ = id => document.getElementById(id);
 const el = (tag, text, cls) => { const e = document.createElement(tag); if (text !== undefined) e.textContent = text;
   if (cls) e.className = cls; return e; };
@@ -155,25 +158,29 @@ function openGame(id) {
   document.querySelectorAll("#games button").forEach(b => b.classList.toggle("sel", Number(b.dataset.id) === id));
   $("viewer").hidden = false;
   $("game-title").textContent = `game ${current.id}: ${current.blind} (blind, ${D.blind_mark}) vs ${current.sighted} ` +
-    `(sighted, ${D.sighted_mark}), index ${current.index}, seed ${current.seed}`;
+    `(${D.names.sighted}, ${D.sighted_mark}), index ${current.index}, seed ${current.seed}`;
   $("moves").textContent = "moves: " + current.moves.join(" ") + " · windows: " + current.windows.map(w => w.join(",")).join(" | ");
   show();
 }
-// The game up to ply n: the board before move n, whose move it is, and the blind seat's knowledge.
+// The game up to ply n: the board before move n, whose move it is, and what the blind seat (both
+// blind: the seat to move) knows. Every blind turn has a window, in order.
 function replay(g, n) {
-  const cells = D.rows * D.cols, board = Array(cells).fill("."), known = Array(cells).fill("?");
+  const cells = D.rows * D.cols, board = Array(cells).fill(".");
+  const known = { blind: Array(cells).fill("?"), sighted: Array(cells).fill("?") };
+  const blind = s => s === "blind" || D.both_blind;
   const first = D.blind_mark === "X" ? "blind" : "sighted";
   let seat = first, w = -1;
   for (let k = 0; k < n; k++) {
     const mover = seat;
-    if (mover === "blind") { w += 1; for (const c of g.windows[w]) if (board[c] !== ".") known[c] = board[c]; }
-    if (k === n - 1) return { board, known, mover, window: mover === "blind" ? g.windows[w] : null };
+    if (blind(mover)) { w += 1; for (const c of g.windows[w]) if (board[c] !== ".") known[mover][c] = board[c]; }
+    if (k === n - 1) return { board, known: known[blind(mover) ? mover : "blind"], mover,
+                              window: blind(mover) ? g.windows[w] : null };
     const mark = mover === "blind" ? D.blind_mark : D.sighted_mark, cell = g.moves[k];
     if (board[cell] === ".") board[cell] = mark;
-    if (mover === "blind") known[cell] = mark;
+    if (blind(mover)) known[mover][cell] = mark;
     seat = mover === "blind" ? "sighted" : "blind";
   }
-  return { board, known, mover: seat, window: null };
+  return { board, known: known.blind, mover: seat, window: null };
 }
 function grid(node, text, classes) {
   node.textContent = ""; node.style.gridTemplateColumns = `repeat(${D.cols}, 38px)`;
@@ -187,9 +194,9 @@ function show() {
   grid($("knows"), r.known, r.known.map(ch => ch === "?" ? "hidden" : ""));
   $("ply-label").textContent = `ply ${ply} of ${n}`;
   $("ply-label").dataset.ply = ply;
-  $("move").textContent = `${r.mover} (${r.mover === "blind" ? D.blind_mark : D.sighted_mark}) plays ${move}`;
+  $("move").textContent = `${D.names[r.mover]} (${r.mover === "blind" ? D.blind_mark : D.sighted_mark}) plays ${move}`;
   $("move").dataset.move = move;
-  $("window").textContent = r.window ? `window at ${r.window.join(",")}` : "";
+  $("window").textContent = r.window ? `${D.chosen ? "chosen window" : "window"} at ${r.window.join(",")}` : "";
   const b = g.beliefs[String(ply)], top = $("belief-top"); top.textContent = "";
   $("belief").hidden = !b;
   if (b) { $("belief-size").textContent = `${b.size} board${b.size === 1 ? "" : "s"}`; $("belief-size").dataset.size = b.size;

@@ -52,7 +52,8 @@ def _result(state: State) -> str:
     if state.outcome is None:
         return "goes on"
     winner = state.outcome.winner
-    return f"{state.outcome.reason.value}" + (f": {winner.value} wins" if winner else "")
+    name = None if winner is None else state.game.agent(winner) if state.game.both_blind else winner.value
+    return f"{state.outcome.reason.value}" + (f": {name} wins" if name else "")
 
 
 def plies(history: GameHistory) -> list[Ply]:
@@ -60,24 +61,26 @@ def plies(history: GameHistory) -> list[Ply]:
     from rbt_arena.fully_observable.qvalues import mixture_values, q_table
 
     game = history.game
-    exact = game.is_classic
+    exact = game.is_classic and not game.both_blind  # the belief against a sighted opponent
     state, out = State(game), []
     windows = iter(history.windows)
     belief: Belief | None = initial("uniform", game.blind_first) if exact else None
     last_blind: int | None = None
     for n, move in enumerate(history.moves):
-        ply = Ply(n + 1, state.to_move or Seat.BLIND, state.board_text(), move, "")
-        if state.to_move is Seat.BLIND:
+        seat = state.to_move or Seat.BLIND
+        ply = Ply(n + 1, seat, state.board_text(), move, "")
+        if game.is_blind(seat):
             cells = tuple(next(windows))
             state.sense(game.placements.index(cells))
             ply.window, ply.contents = cells, state.window_contents()
-            ply.knows = grids(state)[2]
-            if belief is not None:
+            ply.knows = grids(state)[2 if seat is Seat.BLIND else 3]
+            if belief is not None and seat is Seat.BLIND:
                 prior = belief if last_blind is None else advance(belief, last_blind)
                 belief = observe(prior, list(cells), ply.contents)
                 ply.belief, ply.prior_size = belief.as_dict(), len(prior)
                 ply.qmix = mixture_values(belief.states, belief.probs, q_table("uniform")).tolist()
-            last_blind = move
+            if seat is Seat.BLIND:
+                last_blind = move
         state.move(move)
         ply.result = _result(state)
         out.append(ply)
@@ -87,16 +90,18 @@ def plies(history: GameHistory) -> list[Ply]:
 def text(history: GameHistory, top: int = 5) -> str:
     """The replay as the terminal shows it (``rbt replay``)."""
     g = history.game
+    second = "blind_1" if g.both_blind else "sighted"
     lines = [f"game {history.id if history.id is not None else '-'}: {history.blind} (blind, {g.mark(Seat.BLIND)}) "
-             f"vs {history.sighted} (sighted, {g.mark(Seat.SIGHTED)}), {g.describe()}, seed {history.seed}"
+             f"vs {history.sighted} ({second}, {g.mark(Seat.SIGHTED)}), {g.describe()}, seed {history.seed}"
              + (f", index {history.index}" if history.index is not None else "")]
     cols = g.cols
+    looked = "its chosen window" if g.chosen else "window"
     for p in plies(history):
-        who = f"{p.seat.value} ({g.mark(p.seat)})"
-        if p.seat is Seat.SIGHTED:
+        who = f"{g.agent(p.seat) if g.both_blind else p.seat.value} ({g.mark(p.seat)})"
+        if not g.is_blind(p.seat):
             lines.append(f"ply {p.number}: {who} plays {p.move} -> {p.result}")
             continue
-        lines.append(f"ply {p.number}: {who}, window at {','.join(map(str, p.window))} shows {p.contents!r}")
+        lines.append(f"ply {p.number}: {who}, {looked} at {','.join(map(str, p.window))} shows {p.contents!r}")
         shown = "".join(p.board[c] if c in p.window else "#" for c in range(len(p.board)))
         lines.append(_header(["board", "window", "knows"] + (["Q-mixture"] if p.qmix else []), 2 * cols - 1))
         for r in range(g.rows):

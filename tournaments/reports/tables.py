@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from rbt_arena.rules.game import Game, Outcome
+from rbt_arena.rules.game import SETTINGS, Game, Outcome
 from tournaments.statistics.stats import fit_elo, wilson
 
 
@@ -86,7 +86,8 @@ def crosstable_rows(results: dict[str, Any]) -> list[list[str]]:
     """Header and rows: blind bots down, sighted bots across, blind W-D-L and score."""
     rows, cols = _columns(results)
     cells = {(p["blind"], p["sighted"]): p for p in results["pairings"]}
-    table = [["blind \\ sighted", *cols]]
+    corner = "blind_0 \\ blind_1" if results.get("config", {}).get("both_blind") else "blind \\ sighted"
+    table = [[corner, *cols]]
     for b in rows:
         table.append([b, *(_cell(cells[(b, s)]) if (b, s) in cells else "" for s in cols)])
     return table
@@ -108,7 +109,7 @@ def standings_rows(results: dict[str, Any]) -> list[list[str]]:
 
 def title(results: dict[str, Any]) -> str:
     c = results["config"]
-    game = Game.from_dict({key: c[key] for key in ("window", "rotate", "blind_first", "board", "k")})
+    game = Game.from_dict({key: c[key] for key in SETTINGS if key in c})
     return f"{c['name']}: {game.describe()}, {c['games']} games per pairing, seed {c['seed']}, {results['games']} games"
 
 

@@ -2,7 +2,9 @@
 
 The blind seat is shown this turn's window on the board and what it knows (``?`` where it knows
 nothing), never the true board nor where the sighted seat played; the sighted seat sees the
-whole board and the blind seat's last move. A cell is ``0``–``8`` (row by row) or ``row,col``
+whole board and the blind seat's last move. Under chosen sensing a blind person first types the
+number of the window placement to look through; when both seats are blind, either seat is
+played blind. A cell is ``0``–``8`` (row by row) or ``row,col``
 (from 0). ``q`` or the end of input (Ctrl-D) abandons the game.
 
     >>> parse_cell("1,2", Game())
@@ -43,12 +45,34 @@ def parse_cell(text: str, game: Game) -> tuple[int | None, str | None]:
     return cell, None
 
 
+def parse_placement(text: str, game: Game) -> tuple[int | None, str | None]:
+    """Chosen sensing: ``(placement, None)`` for a valid window placement number, else ``(None,
+    one line saying what is wrong)``."""
+    last = len(game.placements) - 1
+    text = text.strip()
+    if not text.isdigit() or int(text) > last:
+        return None, f"not a window: {text!r}; type a placement 0-{last}"
+    return int(text), None
+
+
+def placements_text(game: Game) -> str:
+    """The window placements a person may choose, one line each."""
+    return "\n".join(f"  {p}: cells {','.join(map(str, cells)) or '-'}" for p, cells in enumerate(game.placements))
+
+
 def view(state: State, seat: Seat) -> str:
-    """What ``seat`` sees now, as text (with the cell numbers beside it)."""
+    """What ``seat`` sees now, as text (with the cell numbers beside it): for a blind seat its
+    window (once it has been shown this turn's) and what it knows."""
     game = state.game
     cols = game.cols
-    board, window, knows = grids(state)
-    panels = (("window", window), ("you know", knows)) if seat is Seat.BLIND else (("board", board),)
+    shown = grids(state)
+    board, window, knows = shown[0], shown[1], shown[2] if seat is Seat.BLIND else shown[-1]
+    if not game.is_blind(seat):
+        panels: tuple[tuple[str, str], ...] = (("board", board),)
+    elif state.needs_window:  # its window is not chosen yet; the last one shown may be the opponent's
+        panels = (("you know", knows),)
+    else:
+        panels = (("window", window), ("you know", knows))
     numbers = "".join(str(c % 10) for c in range(game.geometry.cells))
     lines = ["   ".join(name.ljust(2 * cols - 1) for name, _ in panels) + "   cells"]
     for r in range(game.rows):
@@ -70,14 +94,31 @@ def play(seat: Seat, bot: Bot, game: Game, seed: int, ask: Callable[[str], str |
     bot.reset(other, Rng(bot_key(seed, other.value, name_of(bot))), game)
     you = f"you ({seat.value}, {game.mark(seat)})"
     say(f"{you} against {name_of(bot)} ({other.value}, {game.mark(other)}), {game.describe()}")
+    theirs, cells = game.agent(other), game.geometry.cells
     while env.game_state.outcome is None:
         state = env.game_state
-        if Seat.parse(env.agent_selection) is other:
-            move = bot.act(env.observe(other.agent), dict(env.infos[other.agent]))
+        if game.seat_of(env.agent_selection) is other:
+            if state.to_sense is other:
+                env.step(cells + bot.sense(env.observe(theirs), dict(env.infos[theirs])))
+                continue
+            move = bot.act(env.observe(theirs), dict(env.infos[theirs]))
             env.step(move)
-            say(f"{name_of(bot)} has moved" if seat is Seat.BLIND else f"{name_of(bot)} played {move}")
+            say(f"{name_of(bot)} has moved" if game.is_blind(seat) else f"{name_of(bot)} played {move}")
             continue
         say(view(state, seat))
+        if state.to_sense is seat:
+            say("choose your window:\n" + placements_text(game))
+            while True:
+                text = ask("your window (a placement, or q to quit): ")
+                if text is None or text.strip().lower() in ("q", "quit"):
+                    say("game abandoned")
+                    return None
+                placement, why = parse_placement(text, game)
+                if placement is not None:
+                    break
+                say(why or "")
+            env.step(cells + placement)
+            continue
         while True:
             text = ask("your move (a cell, or q to quit): ")
             if text is None or text.strip().lower() in ("q", "quit"):
@@ -89,11 +130,11 @@ def play(seat: Seat, bot: Bot, game: Game, seed: int, ask: Callable[[str], str |
             say(why or "")
         env.step(cell)
     state = env.game_state
-    board, _, _ = grids(state)
+    board = grids(state)[0]
     cols = game.cols
     say("\n".join(" ".join(board[cols * r: cols * r + cols]) for r in range(game.rows)))
     say(f"result: {status(state).removeprefix('game over: ')}")
     return state
 
 
-__all__ = ["HUMAN", "parse_cell", "play", "view"]
+__all__ = ["HUMAN", "parse_cell", "parse_placement", "placements_text", "play", "view"]

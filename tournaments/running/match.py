@@ -22,12 +22,20 @@ from tournaments.running.schedule import game_seed
 from tournaments.statistics.stats import mean_ci
 
 
+def _role(seat: str, game: Game | None) -> tuple[str, str]:
+    """The role ``seat`` plays in ``game`` and how a refusal names it."""
+    if game is not None and seat == "sighted" and game.both_blind:
+        return "blind", "blind (the second seat of a both-blind game)"
+    return seat, seat
+
+
 def load_for_seat(spec: str, seat: str, game: Game | None = None) -> bots.Bot:
     """Load ``spec`` in this process, check it can sit ``seat`` (and play ``game``), or raise a
     clear error."""
     bot = bots.load(spec)
-    if seat not in bot.seats:
-        raise bots.BotLoadError(f"bot {spec!r} cannot sit {seat}; it plays {', '.join(bot.seats) or 'no seat'}")
+    role, named = _role(seat, game)
+    if role not in bot.seats:
+        raise bots.BotLoadError(f"bot {spec!r} cannot sit {named}; it plays {', '.join(bot.seats) or 'no seat'}")
     if game is not None:
         bot.check(game)
     return bot
@@ -41,8 +49,9 @@ def _seated(players: Players, spec: str, seat: str, game: Game) -> bots.Bot:
         raise
     except Exception as exc:  # a bot process that died or hung while loading, say
         raise bots.BotLoadError(f"bot {spec!r} failed to load: {exc}") from None
-    if seat not in bot.seats:
-        raise bots.BotLoadError(f"bot {spec!r} cannot sit {seat}; it plays {', '.join(bot.seats) or 'no seat'}")
+    role, named = _role(seat, game)
+    if role not in bot.seats:
+        raise bots.BotLoadError(f"bot {spec!r} cannot sit {named}; it plays {', '.join(bot.seats) or 'no seat'}")
     return bot
 
 

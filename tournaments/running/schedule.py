@@ -17,11 +17,13 @@ from dataclasses import dataclass
 from rbt_arena.rules.streams import game_seed
 
 
-def pairings(bots: Sequence[str], seats: Mapping[str, Sequence[str]], gauntlet: str | None = None
-             ) -> list[tuple[str, str]]:
-    """Every bot that can sit blind against every bot that can sit sighted (itself included); with
-    ``gauntlet``, only that bot's games against each other bot, in every seat it can take."""
-    every = [(b, s) for b in bots if "blind" in seats[b] for s in bots if "sighted" in seats[s]]
+def pairings(bots: Sequence[str], seats: Mapping[str, Sequence[str]], gauntlet: str | None = None,
+             both_blind: bool = False) -> list[tuple[str, str]]:
+    """Every bot that can sit blind against every bot that can sit sighted (itself included; with
+    ``both_blind``, every bot that can sit blind in either seat); with ``gauntlet``, only that
+    bot's games against each other bot, in every seat it can take."""
+    second = "blind" if both_blind else "sighted"
+    every = [(b, s) for b in bots if "blind" in seats[b] for s in bots if second in seats[s]]
     if gauntlet is None:
         return every
     return [(b, s) for b, s in every if gauntlet in (b, s) and b != s]

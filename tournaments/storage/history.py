@@ -30,7 +30,7 @@ from pathlib import Path
 from typing import Any
 
 from rbt_arena.errors import RBTError
-from rbt_arena.rules.game import Game, Outcome, State
+from rbt_arena.rules.game import SETTINGS, Game, Outcome, State
 from tournaments.storage.store import Store, StoreError
 
 FORMAT, VERSION = "rbt-arena-game", 1
@@ -122,7 +122,7 @@ def read_store(path: str | Path, game_id: int | None = None, pairing: tuple[str,
         raise ReplayError(f"{path} has no game {what}")
     gid, blind, sighted, idx, seed, moves, windows, reason, winner, blind_return, error = row
     config = store.config
-    data = {"format": FORMAT, "version": VERSION, "game": {k: config[k] for k in Game().to_dict()},
+    data = {"format": FORMAT, "version": VERSION, "game": {k: config[k] for k in SETTINGS if k in config},
             "blind": blind, "sighted": sighted, "seed": seed, "index": idx, "id": gid,
             "streams": config.get("streams"), "reason": reason, "winner": winner, "blind_return": blind_return,
             "error": error}
