@@ -53,6 +53,14 @@ class SymmetricBlindPolicy(BlindPolicy, Protocol):
 
 
 @runtime_checkable
+class SensingBlindPolicy(BlindPolicy, Protocol):
+    """A blind policy that also gives its window distribution under chosen sensing, after its
+    move in an information state (:meth:`bots.PolicyBot.info_sense`)."""
+
+    def info_sense(self, state: Any, action: int | None) -> np.ndarray: ...
+
+
+@runtime_checkable
 class SightedPolicy(Protocol):
     """A sighted player whose move distribution depends on the board (None: it has none)."""
 
@@ -83,16 +91,19 @@ def distribution_missing(player: object) -> NotEvaluable:
                         "distribution (subclass bots.PolicyBot and implement blind_policy)")
 
 
-def as_blind_policy(player: object) -> BlindPolicy:
+def as_blind_policy(player: object, game: Game | None = None) -> BlindPolicy:
     """``player`` as a :class:`BlindPolicy`, or :class:`~rbt_arena.errors.NotEvaluable` if its
     moves are not an exact function of its information state (a sampled belief, no
-    ``info_policy``)."""
+    ``info_policy``), or, under chosen sensing in ``game``, if it gives no window distribution."""
     if not getattr(player, "deterministic", True):
         raise NotEvaluable(f"bot {name_of(player)!r} cannot be evaluated exactly: its belief is sampled, so its "
                            "moves are not a function of what it has seen; play it (rbt match) for a Monte Carlo "
                            "estimate")
     if not isinstance(player, BlindPolicy):
         raise distribution_missing(player)
+    if game is not None and game.chosen and not isinstance(player, SensingBlindPolicy):
+        raise NotEvaluable(f"bot {name_of(player)!r} cannot be evaluated exactly under chosen sensing: it gives no "
+                           "window distribution (subclass bots.PolicyBot; sense_policy is uniform unless overridden)")
     return player
 
 

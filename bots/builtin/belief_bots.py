@@ -12,8 +12,13 @@ the exact set of boards (:mod:`rbt_arena.belief.sets`) while it is small and par
 - ``belief=exact``: the exact belief however large it grows;
 - ``belief=particles`` (``particles:n=N``, N = 64 unless given): N particles from the start.
 
+Under chosen sensing they choose their windows by ``sense`` (:mod:`rbt_arena.belief.sensing`):
+``random`` (the default: a uniform placement, today's game), ``entropy`` (the smallest expected
+entropy of the belief after the window) or ``voi`` (the largest expected Q-mixture value after
+it). Ties are broken with the bot's sense stream.
+
     >>> import bots
-    >>> bot = bots.load("qmix:belief=auto:n=512,depth=3")
+    >>> bot = bots.load("qmix:belief=auto:n=512,depth=3,sense=voi")
 """
 
 from __future__ import annotations
@@ -25,7 +30,8 @@ import numpy as np
 from bots.base import Bot, PolicyBot, allowed_cells, known_image, next_known, uniform_over
 from bots.loading import load
 from rbt_arena import jit, memo
-from rbt_arena.belief.exact import History, tracker
+from rbt_arena.belief import sensing
+from rbt_arena.belief.exact import Belief, History, advance, initial, tracker
 from rbt_arena.belief.layers import Beliefs
 from rbt_arena.belief.particles import ParticleBelief, ParticleFilter, systematic
 from rbt_arena.belief.sets import BoardSet, SetTracker
@@ -41,6 +47,7 @@ from rbt_arena.fully_observable.qvalues import (
 from rbt_arena.fully_observable.search import DEPTH
 from rbt_arena.policies import reset_for_engine
 from rbt_arena.rules.game import Game, Seat
+from rbt_arena.rules.positions import O_MASK, X_MASK
 
 # (bot key, information state) -> move distribution
 _DECISIONS: dict[tuple, np.ndarray] = memo.table("belief bot decisions")
@@ -103,7 +110,8 @@ class BeliefBot(PolicyBot):
     seats = ("blind",)
 
     def __init__(self, opponent_model: str = "uniform", q: str = "expectimax", belief: str = "auto",
-                 depth: int = DEPTH) -> None:
+                 depth: int = DEPTH, sense: str = "random") -> None:
+        self.sense_rule = sensing.check_rule(sense)
         self.model_bot = model_bot(opponent_model)
         self.opponent_model = opponent_model if self.model_bot else canonical(opponent_model)
         self.q = check_q(q)
@@ -228,6 +236,79 @@ class BeliefBot(PolicyBot):
             found = _DECISIONS[key] = self.decide_node(node, allowed_cells(own, seen))
         return found
 
+    # --- chosen sensing ---------------------------------------------------------------------
+
+    def info_sense(self, state, action) -> np.ndarray:
+        """The window distribution of the bot's ``sense`` rule after its ``action`` (None before its
+        first window), from its predictive belief (memoised on the 3x3 exact belief)."""
+        n = len(self.game.placements)
+        if self.sense_rule == "random":
+            return sensing.uniform(n)
+        exact_node = self.game.is_classic and self.filter is None
+        key = (self._key, "sense", self.sense_rule, self.game, state[0], action) if exact_node else None
+        found = _DECISIONS.get(key) if key is not None else None
+        if found is None:
+            own, boards, weights, q = self.predictive(state, action)
+            found = self.sense_from(own, boards, weights, q)
+            if key is not None:
+                _DECISIONS[key] = found
+        return found
+
+    def sense_from(self, own: int, boards: np.ndarray, weights: np.ndarray,
+                   q: Any) -> np.ndarray:
+        """The window distribution at a predictive belief: the opponent's marks on each board,
+        their weights, and ``q()``, the boards' Q rows (asked only by ``voi``)."""
+        masks = self.game.placement_masks
+        if self.sense_rule != "voi":
+            return sensing.sense_distribution(self.sense_rule, boards, weights, masks)
+        return sensing.sense_distribution("voi", boards, weights, masks, self.belief_value(own, boards, weights, q()))
+
+    def belief_sense(self, states: np.ndarray, weights: np.ndarray) -> np.ndarray:
+        """The window distribution at the predictive belief ``(states, weights)`` of 3x3 position
+        numbers (what :mod:`rbt_arena.exact.layered_evaluation` asks under chosen sensing)."""
+        if self.sense_rule == "random":
+            return sensing.uniform(len(self.game.placements))
+        theirs = O_MASK if self.game.blind_first else X_MASK
+        own = int((X_MASK if self.game.blind_first else O_MASK)[states[0]]) if len(states) else 0
+        return self.sense_from(own, theirs[states].astype(np.int64), np.asarray(weights), lambda: self.Q[states])
+
+    def belief_value(self, own: int, boards: np.ndarray, weights: np.ndarray, q: np.ndarray) -> Any:
+        """The bot's (unnormalised) value of a sub-belief, for ``voi``: the Q-mixture's."""
+        return sensing.mixture_value(q, weights)
+
+    def predictive(self, state, action) -> tuple[int, np.ndarray, np.ndarray, Any]:
+        """The belief after ``action`` and the model's reply, before the window: the bot's marks,
+        the opponent's marks on each board, the weights (unnormalised), and a function giving
+        the boards' Q rows."""
+        node, own, seen = state
+        if action is not None:
+            own |= 1 << action
+        if self.game.is_classic:
+            if action is None:
+                belief = initial(self.opponent_model, self.game.blind_first)
+                states, weights = belief.states, belief.probs
+            elif isinstance(node, ParticleBelief):
+                states, weights = node.distribution()
+                moved = advance(Belief(np.asarray(states, dtype=np.int32), np.asarray(weights)), action,
+                                self.opponent_model)
+                states, weights = moved.states, moved.probs
+            else:
+                listed = self.tracker.prior(node, action)
+                states, weights = np.asarray(listed[0], dtype=np.int64), np.asarray(listed[1])
+            theirs = O_MASK if self.game.blind_first else X_MASK
+            return own, theirs[states].astype(np.int64), np.asarray(weights), lambda: self.Q[states]
+        sets = self.sets or SetTracker(self.game, self.opponent_model)
+        if action is None:
+            boards, weights = (np.zeros(1, dtype=np.int64), np.ones(1)) if self.game.blind_first else sets.opening()
+        else:
+            if isinstance(node, ParticleBelief):
+                boards, probs = node.masks()
+                node = BoardSet(node.own, boards, probs, node.history)
+            own, boards, probs = sets.moved(node, action)
+            boards, weights = sets.replies(own, boards, probs)
+        engine = self.engine(self.game)
+        return own, boards, weights, lambda: engine.q_rows(np.full(len(boards), own, dtype=np.int64), boards)
+
     def decide_node(self, node: int, allowed: np.ndarray) -> np.ndarray:
         """The move distribution at a belief node of the tracker."""
         belief = self.tracker.beliefs[node]
@@ -293,8 +374,8 @@ class MaxBeliefBot(BeliefBot):
     symmetric = True
 
     def __init__(self, opponent_model: str = "uniform", q: str = "expectimax", ties: str = "average",
-                 belief: str = "auto", depth: int = DEPTH):
-        super().__init__(opponent_model, q, belief, depth)
+                 belief: str = "auto", depth: int = DEPTH, sense: str = "random"):
+        super().__init__(opponent_model, q, belief, depth, sense)
         if ties not in self.TIES:
             raise ValueError(f"unknown ties {ties!r}; choose one of: {', '.join(self.TIES)}")
         self.ties = ties

@@ -81,7 +81,8 @@ class Step:
     i that the game ends with before the next window (blind win +1, illegal −1, the sighted
     reply winning −1); ``playable[i, a]`` says that a is empty in some state. Move a from belief
     i goes on to belief ``child[k]`` of the next layer with probability ``weight[k]`` where
-    ``source[k] == 9 * i + a`` (sorted)."""
+    ``source[k] == 9 * i + a`` (sorted), through window placement ``placement[k]`` (``weight``
+    counts the placement's chance ``1 / len(placements)``)."""
 
     beliefs: Beliefs
     immediate: np.ndarray
@@ -89,6 +90,7 @@ class Step:
     source: np.ndarray
     child: np.ndarray
     weight: np.ndarray
+    placement: np.ndarray | None = None
 
 
 # --- canonical forms ------------------------------------------------------------------------
@@ -301,6 +303,23 @@ class Layers:
     steps: list[Step]
     opening_child: np.ndarray
     opening_weight: np.ndarray
+    n_places: int = 1
+    chosen: bool = False
+    """Whether the blind seat chooses its windows (the values then take the best placement)."""
+    opening_placement: np.ndarray | None = None
+
+    def _ahead(self, source: np.ndarray, placement: np.ndarray | None, weight: np.ndarray, following: np.ndarray,
+               n_sources: int) -> np.ndarray:
+        """Per source, the expected value after the window: the placements' average (drawn), or
+        the best placement's (chosen)."""
+        if not self.chosen:
+            return np.bincount(source, weights=weight * following, minlength=n_sources)
+        assert placement is not None
+        # Every board shows something through every placement: a source with boards has pieces
+        # at every placement, one without (the game cannot go on) has none and is worth 0.
+        per = np.bincount(source * self.n_places + placement, weights=weight * self.n_places * following,
+                          minlength=n_sources * self.n_places).reshape(n_sources, self.n_places)
+        return per.max(axis=1)
 
     def values(self) -> list[np.ndarray]:
         """The optimal action values of every belief of every layer (−1 for a move onto a cell
@@ -310,7 +329,7 @@ class Layers:
         for t in range(len(self.steps) - 1, -1, -1):
             step = self.steps[t]
             n = len(step.beliefs)
-            ahead = np.bincount(step.source, weights=step.weight * following[step.child], minlength=9 * n)
+            ahead = self._ahead(step.source, step.placement, step.weight, following[step.child], 9 * n)
             q = np.where(step.playable.reshape(-1), step.immediate.reshape(-1) + ahead, -1.0).reshape(n, 9)
             out[t] = q
             following = q.max(axis=1)
@@ -318,7 +337,13 @@ class Layers:
 
     def value(self, q: list[np.ndarray]) -> float:
         """The game's value for the blind seat, given the action values ``q`` of :meth:`values`."""
-        return float(self.opening_weight @ q[0].max(axis=1)[self.opening_child]) if self.steps else 0.0
+        if not self.steps:
+            return 0.0
+        following = q[0].max(axis=1)[self.opening_child]
+        if not self.chosen:
+            return float(self.opening_weight @ following)
+        source = np.zeros(len(self.opening_child), dtype=np.int64)
+        return float(self._ahead(source, self.opening_placement, self.opening_weight, following, 1)[0])
 
 
 def build(game: Game, opponent_model: str = "uniform",
@@ -333,6 +358,6 @@ def build(game: Game, opponent_model: str = "uniform",
     while len(beliefs):
         immediate, playable, source, states, weights = expand(beliefs, pi)
         pieces = split(source, states, weights, game, symmetries)
-        steps.append(Step(beliefs, immediate, playable, pieces.source, pieces.child, pieces.weight))
+        steps.append(Step(beliefs, immediate, playable, pieces.source, pieces.child, pieces.weight, pieces.placement))
         beliefs = pieces.beliefs
-    return Layers(steps, opening.child, opening.weight)
+    return Layers(steps, opening.child, opening.weight, len(game.placements), game.chosen, opening.placement)

@@ -5,7 +5,9 @@ From a belief β the optimal value is
     V(β) = max_a  Σ_s β(s) [immediate outcome of a in s]
                  + Σ_(window, contents) P(window, contents | β, a) · V(β')
 
-with the sighted seat playing the opponent model. The game is finite (at most five blind turns),
+with the sighted seat playing the opponent model. Under chosen sensing the window is the blind
+seat's choice, not chance: the sum over windows becomes a maximum over placements of the sum
+over contents, so the solver also gives the exact worth of looking well. The game is finite (at most five blind turns),
 so this is the exact solution. The solver computes it for every reachable belief at once, one
 blind turn at a time with whole-array operations (:mod:`rbt_arena.belief.layers`), and keeps the action
 values per belief up to the board's symmetries. A belief met later (a tracker node in play) is
@@ -34,7 +36,7 @@ class Solver:
 
     def __init__(self, game: Game = Game(), opponent_model: str = "uniform", tracker: Tracker | None = None,
                  on_node: Callable[[int], None] | None = None) -> None:
-        game.require_classic("the optimal solver")
+        game.require_classic("the optimal solver", chosen=True)
         self.game = game
         self.opponent_model = canonical(opponent_model)
         self.tracker = tracker or Tracker(self.opponent_model, game.blind_first)
@@ -104,12 +106,13 @@ class Solver:
     def cache_name(self) -> str:
         g, model = self.game, self.opponent_model.replace(":", "-")
         return (f"optimal-{g.window[0]}x{g.window[1]}{'-rotate' if g.rotate else ''}-{model}"
-                f"-{'blind' if g.blind_first else 'sighted'}first.npz")
+                f"-{'blind' if g.blind_first else 'sighted'}first{'-chosen' if g.chosen else ''}.npz")
 
     @property
     def cache_meta(self) -> str:
         g = self.game
-        return f"optimal v3 window={g.window} rotate={g.rotate} model={self.opponent_model} blind_first={g.blind_first}"
+        meta = f"optimal v3 window={g.window} rotate={g.rotate} model={self.opponent_model} blind_first={g.blind_first}"
+        return meta + " sensing=chosen" if g.chosen else meta
 
     def table(self) -> dict[str, np.ndarray]:
         """Every solved canonical belief and its action values, as arrays (probabilities rounded
@@ -132,14 +135,17 @@ class Solver:
             self.canonical_q[(states[lo:hi].tobytes(), rounded[lo:hi].tobytes())] = q
         self.loaded = True
 
-    def solve_layers(self) -> None:
-        """Solve every reachable belief at once, layer by layer (:mod:`rbt_arena.belief.layers`)."""
+    def solve_layers(self) -> float:
+        """Solve every reachable belief at once, layer by layer (:mod:`rbt_arena.belief.layers`);
+        the game's value."""
         built = layers.build(self.game, self.opponent_model, self.symmetries)
-        for step, q in zip(built.steps, built.values()):
+        values = built.values()
+        for step, q in zip(built.steps, values):
             for key, row in zip(layers.keys(step.beliefs), q):
                 self.canonical_q.setdefault(key, row)
             if self.on_node:
                 self.on_node(len(self.canonical_q))
+        return self._after_window(-1, None)
 
     def solve(self, use_cache: bool = True) -> float:
         """Solve every reachable belief (loading or filling the disk cache); the game's value."""
@@ -182,8 +188,20 @@ class Solver:
             q[a] = value
         return q
 
+    def placement_values(self, node: int, action: int | None) -> np.ndarray:
+        """Per window placement, the expected optimal value after ``action`` and that window
+        (unnormalised by P(game goes on))."""
+        out = np.zeros(len(self.placements))
+        for i, cells in enumerate(self.placements):
+            for _, child, mass in self.tracker.window_children(node, action, cells):
+                out[i] += mass * self.node_value(child)
+        return out
+
     def _after_window(self, node: int, action: int | None) -> float:
-        """Expected optimal value after ``action`` (unnormalised by P(game goes on))."""
+        """Expected optimal value after ``action`` (unnormalised by P(game goes on)): over the
+        drawn windows, or through the best window under chosen sensing."""
+        if self.game.chosen:
+            return float(self.placement_values(node, action).max())
         total = 0.0
         for cells in self.placements:
             for _, child, mass in self.tracker.window_children(node, action, cells):
@@ -194,7 +212,7 @@ class Solver:
         """The optimal expected return of the whole game for the blind seat (solving every
         belief first, unless some are known)."""
         if not self.canonical_q:
-            self.solve_layers()
+            return self.solve_layers()
         return self._after_window(-1, None)
 
     def recursive_value(self) -> float:

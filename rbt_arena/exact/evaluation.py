@@ -1,7 +1,8 @@
 """Exact evaluation: the outcome distribution of a blind policy against a sighted policy.
 
 Every chance outcome is enumerated (window placements, the sighted seat's moves under its
-policy, and the blind player's tie-breaks), so the numbers are exact, not sampled.
+policy, and the blind player's tie-breaks; under chosen sensing its windows by their
+probabilities, :meth:`bots.PolicyBot.info_sense`), so the numbers are exact, not sampled.
 
     >>> import bots
     >>> ev = evaluate(bots.load("qmix"), bots.load("random"), Game(window=(2, 2)))
@@ -31,6 +32,7 @@ from rbt_arena.exact import layered_evaluation
 from rbt_arena.exact.outcomes import BLIND_ILLEGAL, BLIND_WINS, COLUMNS, DRAW, SIGHTED_ILLEGAL, SIGHTED_WINS
 from rbt_arena.policies import (
     BlindPolicy,
+    SensingBlindPolicy,
     SightedPolicy,
     SymmetricBlindPolicy,
     as_blind_policy,
@@ -113,6 +115,7 @@ class _Evaluator:
         self.moves: dict[Any, np.ndarray] = {}  # information state -> checked distribution
         self.symmetries = self._symmetries() if symmetry else []
         self.rep: dict[Any, tuple[Any, np.ndarray | None]] = {}  # state -> (representative, board map)
+        self.senses: dict[Any, np.ndarray] = {}  # (information state, last move) -> checked sense distribution
 
     def _symmetries(self) -> list[tuple[tuple[int, ...], np.ndarray]]:
         """The non-trivial board symmetries under which the whole game is unchanged. A sighted
@@ -209,11 +212,25 @@ class _Evaluator:
             np.add.at(out, rows, pi[rows, cols, None] * values[inverse.reshape(-1)])
         return out
 
+    def sense_weights(self, state: Any, action: int | None) -> np.ndarray:
+        """The chance of each window placement after the blind seat's ``action``: uniform when
+        drawn, the blind policy's sense distribution (checked) when chosen."""
+        n = len(self.placements)
+        if not self.game.chosen:
+            return np.full(n, 1.0 / n)
+        key = (state, action)
+        found = self.senses.get(key)
+        if found is None:
+            probs = cast(SensingBlindPolicy, self.blind).info_sense(state, action)
+            found = self.senses[key] = check_distribution(probs, n, name_of(self.blind), state, "sense")
+        return found
+
     def sense(self, state: Any, action: int | None, states: np.ndarray) -> np.ndarray:
-        """Rows per board: a window placement is drawn, then the blind seat moves."""
+        """Rows per board: a window placement is drawn (or chosen), then the blind seat moves."""
         out = np.zeros((len(states), 5))
-        share = 1.0 / len(self.placements)
-        for cells in self.placements:
+        for cells, share in zip(self.placements, self.sense_weights(state, action).tolist()):
+            if share == 0.0:
+                continue
             for contents, members in group_by_window(states, cells).items():
                 child = self.blind.info_next(state, action, (cells, contents))
                 out[members] += share * self.node(child, states[members])
@@ -234,8 +251,8 @@ def evaluate(blind: BlindPolicy, sighted: SightedPolicy, game: Game = Game(), sy
     belief bot is evaluated a blind turn at a time (:mod:`rbt_arena.exact.layered_evaluation`) where
     that applies; ``layered=False`` walks its information states one by one instead (the
     reference, slower)."""
-    game.require_classic("exact evaluation")
-    blind, sighted = as_blind_policy(blind), as_sighted_policy(sighted)
+    game.require_classic("exact evaluation", chosen=True)
+    blind, sighted = as_blind_policy(blind, game), as_sighted_policy(sighted)
     reset_for_engine(blind, Seat.BLIND, game)
     reset_for_engine(sighted, Seat.SIGHTED, game)
     ev = _Evaluator(blind, sighted, game, symmetry)

@@ -94,10 +94,12 @@ class Router:
         return k
 
     def route(self, pieces: layers.Pieces, source: np.ndarray, seen: np.ndarray, boards: np.ndarray,
-              mass: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+              mass: np.ndarray, senses: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray,
+                                                                            np.ndarray]:
         """The nodes (``belief * 512 + seen``, sorted) that true boards (with the source of their
         belief, the cells seen so far and their probability) reach through the next window, and
-        the boards' distribution over them as ``(node, board, mass)``."""
+        the boards' distribution over them as ``(node, board, mass)``. The window is drawn
+        uniformly, or (chosen sensing) by ``senses[source]``, a placement distribution per source."""
         n_places = len(self.placements)
         keys, placed = [], []
         for p in range(n_places):
@@ -109,7 +111,11 @@ class Router:
         node_keys, node = np.unique(np.concatenate(keys), return_inverse=True)
         entry, inverse = np.unique(node.reshape(-1).astype(np.int64) * N_POSITIONS + np.concatenate(placed),
                                    return_inverse=True)
-        total = np.bincount(inverse.reshape(-1), weights=np.tile(mass, n_places)) / n_places
+        total: np.ndarray
+        if senses is None:
+            total = np.bincount(inverse.reshape(-1), weights=np.tile(mass, n_places)) / n_places
+        else:
+            total = np.bincount(inverse.reshape(-1), weights=(mass[:, None] * senses[source]).T.reshape(-1))
         return node_keys, entry // N_POSITIONS, (entry % N_POSITIONS).astype(np.int32), total
 
 
@@ -135,6 +141,26 @@ def node_moves(blind: BeliefPolicy, beliefs: layers.Beliefs, node_keys: np.ndarr
     return moves
 
 
+def source_senses(blind: BeliefPolicy, game: Game, source: np.ndarray, states: np.ndarray,
+                  weights: np.ndarray, n_sources: int) -> np.ndarray | None:
+    """Chosen sensing: the blind bot's window distribution after each (belief, move) source, from
+    its predictive belief ``(states, weights)`` of that source (``source`` sorted; a row per
+    source); None when the window is drawn."""
+    if not game.chosen:
+        return None
+    n = len(game.placements)
+    out = np.full((n_sources, n), 1.0 / n)
+    ask = getattr(blind, "belief_sense", None)
+    if ask is None:
+        raise NotLayered("the bot gives no window distribution of a belief (belief_sense)")
+    cuts = np.flatnonzero(np.diff(source)) + 1
+    for lo, hi in zip(np.concatenate([[0], cuts]), np.concatenate([cuts, [len(source)]])):
+        if hi > lo:
+            out[source[lo]] = check_distribution(ask(states[lo:hi], weights[lo:hi]), n, name_of(blind),
+                                                 _Where(states[lo:hi], weights[lo:hi]), "sense")
+    return out
+
+
 def evaluate_layered(blind: BeliefPolicy, policy: Callable[[np.ndarray], np.ndarray], game: Game,
                      symmetries: tuple[tuple[int, ...], ...]) -> tuple[np.ndarray, int]:
     """The outcome row (the columns of :data:`rbt_arena.exact.outcomes.COLUMNS`) of ``blind``
@@ -155,9 +181,11 @@ def evaluate_layered(blind: BeliefPolicy, policy: Callable[[np.ndarray], np.ndar
         if (pi[0, cells] <= 0).any():
             raise NotLayered("the sighted bot opens with a move the opponent model rules out")
         boards, mass = CHILD[0, cells], first[cells]
-    pieces = layers.split(np.zeros(len(start.states), dtype=np.int64), start.states, start.probs, game, symmetries)
+    opening = np.zeros(len(start.states), dtype=np.int64)
+    pieces = layers.split(opening, start.states, start.probs, game, symmetries)
+    senses = source_senses(blind, game, opening, start.states, start.probs, 1)
     nodes, e_node, e_board, e_mass = router.route(pieces, np.zeros(len(boards), dtype=np.int64),
-                                                  np.zeros(len(boards), dtype=np.int64), boards, mass)
+                                                  np.zeros(len(boards), dtype=np.int64), boards, mass, senses)
     beliefs, count = pieces.beliefs, 0
     while len(nodes):
         count += len(nodes)
@@ -167,7 +195,9 @@ def evaluate_layered(blind: BeliefPolicy, policy: Callable[[np.ndarray], np.ndar
         node_of, move = np.nonzero(moves > 0)
         played = np.zeros(9 * len(beliefs), dtype=bool)
         played[belief[node_of] * 9 + move] = True
-        pieces = layers.after_moves(beliefs, pi, played, game, symmetries)
+        _, _, source, states, weights = layers.expand(beliefs, pi, played)
+        pieces = layers.split(source, states, weights, game, symmetries)
+        senses = source_senses(blind, game, source, states, weights, 9 * len(beliefs))
         # The true boards: the bot's move, then the sighted bot's reply.
         w = e_mass[:, None] * moves[e_node]
         e, a = np.nonzero(w > 0)
@@ -188,6 +218,6 @@ def evaluate_layered(blind: BeliefPolicy, policy: Callable[[np.ndarray], np.ndar
             raise NotLayered("the sighted bot made a move the opponent model rules out")
         parent = e_node[e[k]]
         nodes, e_node, e_board, e_mass = router.route(pieces, belief[parent] * 9 + a[k], seen[parent],
-                                                      CHILD[after[k], c], reply[k, c])
+                                                      CHILD[after[k], c], reply[k, c], senses)
         beliefs = pieces.beliefs
     return totals, count

@@ -210,6 +210,6 @@ def position_permutation(g: tuple[int, ...]) -> np.ndarray:
 
 def window_symmetries(game: Game) -> tuple[tuple[int, ...], ...]:
     """The board symmetries that map the game's set of window placements onto itself."""
-    game.require_classic("board symmetries")
+    game.require_classic("board symmetries", chosen=True, both_blind=True)
     places = {frozenset(p) for p in game.placements}
     return tuple(g for g in SYMMETRIES if {frozenset(g[c] for c in p) for p in places} == places)
