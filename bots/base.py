@@ -181,6 +181,7 @@ class PolicyBot(Bot):
         self.history: History = ()
         self.info = self.info_start()
         self.stream = rng.stream if isinstance(rng, Rng) else None
+        self.sense_stream = rng.senses if isinstance(rng, Rng) else None
 
     def blind_policy(self, history: History) -> np.ndarray:
         raise NotImplementedError
@@ -251,14 +252,12 @@ class PolicyBot(Bot):
     def sense(self, observation: dict, info: dict) -> int:
         """Draws the window from :meth:`info_sense` with the bot's sense stream
         (:mod:`rbt_arena.rules.streams`)."""
-        senses = getattr(self.rng, "senses", None)
-        if senses is None:  # reset with a plain numpy Generator: take a stream from it
-            senses = Stream(int(self.rng.integers(M64, dtype=np.uint64)))
-            self.rng.senses = senses  # type: ignore[attr-defined]
+        if self.sense_stream is None:  # reset with a plain numpy Generator: take a stream from it
+            self.sense_stream = Stream(int(self.rng.integers(M64, dtype=np.uint64)))
         probs = self.info_sense(self.info, self.history[-1] if self.history else None)
         cdf = checked_cdf(probs, len(self.game.placements), self.spec or type(self).__name__, self.history,
                           "sense")
-        return draw(cdf, senses.uniform())
+        return draw(cdf, self.sense_stream.uniform())
 
     def act(self, observation: dict, info: dict) -> int:
         if not self.game.is_blind(self.seat):

@@ -63,7 +63,7 @@ class BestResponseBot(Bot):
         self.to = to
 
     def check(self, game: Game) -> None:
-        game.require_classic("the bestresponse bot (every window of the 3x3 board)")
+        game.require_classic("the bestresponse bot (every window of the 3x3 board)", chosen=True)
         blind_policy_bot(self.to).check(game)
 
     def prepare(self, game: Game) -> None:

@@ -1,9 +1,10 @@
 """The sighted seat's exact best response to a blind policy: the adversary that knows the bot.
 
-The sighted seat sees the board and every move, never the windows the blind seat was shown nor
-how it broke ties. What it does not see is the blind seat's information state, so its own
-decision point is (true board, distribution over the blind seat's information states), and the
-best response maximises its expected return from there, knowing the blind policy:
+The sighted seat sees the board and every move, never the windows the blind seat was shown (or,
+under chosen sensing, chose: those are drawn from its sense distribution,
+:meth:`bots.PolicyBot.info_sense`) nor how it broke ties. What it does not see is the blind
+seat's information state, so its own decision point is (true board, distribution over the blind
+seat's information states), and the best response maximises its expected return from there, knowing the blind policy:
 
     V(board, d) = max over empty cells c of the value of c, where after a move that goes on
                   a window is drawn, the blind seat moves by its policy in each information
@@ -23,13 +24,14 @@ computes the same decision points a turn at a time (:mod:`rbt_arena.exact.layere
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, cast
 
 from rbt_arena.exact import layered_evaluation
 from rbt_arena.exact.evaluation import Evaluation
 from rbt_arena.exact.outcomes import BLIND_ILLEGAL, BLIND_WINS, DRAW, SIGHTED_ILLEGAL, SIGHTED_WINS
 from rbt_arena.policies import (
     BlindPolicy,
+    SensingBlindPolicy,
     as_blind_policy,
     check_distribution,
     distribution_missing,
@@ -59,7 +61,7 @@ class SightedBestResponse:
     at a decision point, which a bot reaches by :meth:`start` and :meth:`after_blind_move`."""
 
     def __init__(self, blind: BlindPolicy, game: Game) -> None:
-        game.require_classic("the exact best response")
+        game.require_classic("the exact best response", chosen=True)
         self.blind, self.game = blind, game
         self.placements = game.placements
         self.share = 1.0 / len(self.placements)
@@ -67,6 +69,7 @@ class SightedBestResponse:
         self.memo: dict[tuple, tuple[list[float], int]] = {}  # (board, normalised d) -> (row per unit, cell)
         self.moves: dict[Any, list[tuple[int, float]]] = {}  # information state -> [(cell, p > 0)]
         self.children: dict[tuple, list[Any]] = {}  # (state, last move, board) -> state after each placement
+        self.senses: dict[tuple, list[float]] = {}  # (state, last move) -> the chance of each placement
         self._evaluation: Evaluation | None = None
 
     # --- the blind policy ------------------------------------------------------------------
@@ -78,11 +81,24 @@ class SightedBestResponse:
             found = self.moves[state] = [(a, p) for a, p in enumerate(probs.tolist()) if p > 0]
         return found
 
+    def sense_weights(self, state: Any, last: Any) -> list[float]:
+        """The chance of each placement after the blind seat's ``last`` move: uniform when drawn,
+        its sense distribution (checked) when chosen."""
+        found = self.senses.get((state, last))
+        if found is None:
+            if self.game.chosen:
+                probs = cast(SensingBlindPolicy, self.blind).info_sense(state, last)
+                found = check_distribution(probs, len(self.placements), name_of(self.blind), state, "sense").tolist()
+            else:
+                found = [self.share] * len(self.placements)
+            self.senses[(state, last)] = found
+        return found
+
     def sensed(self, board: int, d: Dist) -> Dist:
-        """The blind seat's information states after a window is drawn on ``board`` (not yet moved)."""
+        """The blind seat's information states after a window is drawn (or chosen) on ``board``
+        (not yet moved)."""
         out = dict[Any, float]()
         for (state, last), w in d.items():
-            w *= self.share
             key = (state, last, board)
             children = self.children.get(key)
             if children is None:  # the same step recurs at many decision points: info_next is pure
@@ -90,8 +106,9 @@ class SightedBestResponse:
                 children = self.children[key] = [
                     self.blind.info_next(state, last, (cells, "".join([text[c] for c in cells])))
                     for cells in self.placements]
-            for child in children:
-                out[child] = out.get(child, 0.0) + w
+            for child, share in zip(children, self.sense_weights(state, last)):
+                if share > 0.0:
+                    out[child] = out.get(child, 0.0) + w * share
         return out  # keyed by the state alone: its next move is drawn below
 
     def blind_turn(self, board: int, d: Dist) -> list[float]:
@@ -185,8 +202,8 @@ class SightedBestResponse:
 
 def best_response(blind: BlindPolicy, game: Game = Game()) -> SightedBestResponse:
     """The sighted best response to ``blind`` in ``game`` (``blind`` is reset for it first)."""
-    game.require_classic("the exact best response")
-    policy = as_blind_policy(blind)
+    game.require_classic("the exact best response", chosen=True)
+    policy = as_blind_policy(blind, game)
     reset_for_engine(policy, Seat.BLIND, game)
     return SightedBestResponse(policy, game)
 

@@ -21,7 +21,7 @@ import numpy as np
 
 from rbt_arena.belief import layers
 from rbt_arena.belief.exact import initial
-from rbt_arena.exact.layered_evaluation import Router, node_moves
+from rbt_arena.exact.layered_evaluation import Router, node_moves, source_senses
 from rbt_arena.exact.outcomes import BLIND_ILLEGAL, BLIND_WINS, DRAW, SIGHTED_ILLEGAL, SIGHTED_WINS
 from rbt_arena.fully_observable.opponents import policy_table
 from rbt_arena.policies import BeliefPolicy
@@ -60,11 +60,12 @@ class LayeredBestResponse:
         self.n_places = len(game.placements)
         self.decision_points = 0
 
-    def _window(self, pieces: layers.Pieces, point: np.ndarray, board: np.ndarray, source: np.ndarray,
-                seen: np.ndarray, weight: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Entries ``(point, source belief*9+move, seen, weight)`` through the next window, on each
-        point's ``board``: the node keys of the next turn (sorted) and its entries ``(point, node,
-        weight)`` sorted by point and node."""
+    def _window(self, pieces: layers.Pieces, senses: np.ndarray | None, point: np.ndarray, board: np.ndarray,
+                source: np.ndarray, seen: np.ndarray,
+                weight: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Entries ``(point, source belief*9+move, seen, weight)`` through the next window (drawn,
+        or chosen by ``senses[source]``), on each point's ``board``: the node keys of the next turn
+        (sorted) and its entries ``(point, node, weight)`` sorted by point and node."""
         r, n_places = self.router, self.n_places
         keys = []
         for p in range(n_places):
@@ -73,7 +74,11 @@ class LayeredBestResponse:
             keys.append(pieces.child[k].astype(np.int64) * 512 + (seen | r.seen[p][code]))
         # One sort merges equal (point, node) pairs; a smaller one numbers the nodes.
         pair, inverse = np.unique(np.tile(point, n_places) << 32 | np.concatenate(keys), return_inverse=True)
-        total = np.bincount(inverse.reshape(-1), weights=np.tile(weight, n_places)) / n_places
+        total: np.ndarray
+        if senses is None:
+            total = np.bincount(inverse.reshape(-1), weights=np.tile(weight, n_places)) / n_places
+        else:
+            total = np.bincount(inverse.reshape(-1), weights=(weight[:, None] * senses[source]).T.reshape(-1))
         node_keys, node = np.unique(pair & 0xFFFFFFFF, return_inverse=True)
         return node_keys, pair >> 32, node.reshape(-1), total
 
@@ -150,7 +155,9 @@ class LayeredBestResponse:
     def run(self) -> tuple[np.ndarray, int]:
         """The blind seat's outcome row against the best response, and the decision points."""
         game, start = self.game, initial(self.blind.opponent_model, self.game.blind_first)
-        pieces = layers.split(np.zeros(len(start.states), dtype=np.int64), start.states, start.probs, game, _IDENTITY)
+        origin = np.zeros(len(start.states), dtype=np.int64)
+        pieces = layers.split(origin, start.states, start.probs, game, _IDENTITY)
+        senses = source_senses(self.blind, game, origin, start.states, start.probs, 1)
         opening: _Turns | None = None
         if game.blind_first:
             point_board = np.zeros(1, dtype=np.int64)
@@ -166,7 +173,7 @@ class LayeredBestResponse:
             entries = tuple(rest)  # type: ignore[assignment]
         turns: list[_Turns] = []
         while len(point_board):
-            node_keys, point, node, weight = self._window(pieces, entries[0], point_board, *entries[1:])
+            node_keys, point, node, weight = self._window(pieces, senses, entries[0], point_board, *entries[1:])
             beliefs = pieces.beliefs
             node_belief, node_seen = node_keys // 512, node_keys % 512
             moves = node_moves(self.blind, beliefs, node_keys, self.own_marks)
@@ -179,7 +186,9 @@ class LayeredBestResponse:
             played = np.zeros(9 * len(beliefs), dtype=bool)
             dp_of = np.repeat(np.arange(len(turn.dp_board)), np.diff(turn.dp_offsets))
             played[node_belief[turn.dp_node] * 9 + turn.dp_move[dp_of]] = True
-            pieces = layers.after_moves(beliefs, self.pi, played, game, _IDENTITY)
+            _, _, source, states, weights = layers.expand(beliefs, self.pi, played)
+            pieces = layers.split(source, states, weights, game, _IDENTITY)
+            senses = source_senses(self.blind, game, source, states, weights, 9 * len(beliefs))
             point_board, *rest = self._sighted_moves(turn, node_belief, node_seen)
             entries = tuple(rest)  # type: ignore[assignment]
         # Backward: a decision point's row is its best cell's; a point's row adds its moves' rows.
