@@ -20,7 +20,7 @@ from tournaments.cli import args as _args
 from tournaments.cli import exact, play, recorded, studies
 
 ORDER = ("tournament", "match", "evaluate", "exploit", "value", "sprt", "replay", "playback", "play", "reproduce",
-         "solve", "samples", "scale")
+         "solve", "samples", "scale", "sensing")
 COMMANDS: dict[str, _args.Command] = {
     name: group.COMMANDS[name] for name in ORDER for group in (play, exact, recorded, studies) if name in group.COMMANDS
 }

@@ -1,5 +1,5 @@
-"""The studies: ``reproduce`` (the paper), ``samples`` (the particle count) and ``scale`` (the
-paper's method on every board)."""
+"""The studies: ``reproduce`` (the paper), ``samples`` (the particle count), ``scale`` (the
+paper's method on every board) and ``sensing`` (choosing where to look)."""
 
 from __future__ import annotations
 
@@ -196,8 +196,69 @@ def _count(text: str) -> int:
     return int(text)
 
 
+# --- rbt sensing -------------------------------------------------------------------------
+
+
+def _add_sensing(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--windows", default="1x1,2x1,2x2,3x1,3x2",
+                   help="windows, comma separated (default: the paper's five)")
+    p.add_argument("--against", default="random,minimax,best response",
+                   help="sighted seats, comma separated: random, minimax, best response (default all three)")
+    p.add_argument("--out", type=types.nonempty, default="results/sensing",
+                   help="directory for sensing.csv, sensing.md and sensing.json (default results/sensing)")
+    p.add_argument("--json", action="store_true", help="print the rows and answers as one JSON object")
+
+
+def _sensing(args: argparse.Namespace) -> int:
+    import json
+
+    from rich.table import Table
+
+    from rbt_arena.cache import check_writable
+    from rbt_arena.errors import InvalidValue
+    from tournaments.studies import sensing
+
+    out = Path(args.out)
+    check_writable_dir(out, "the output")
+    check_writable()  # the optimal bot's solves are cached
+    windows = [_window(w) for w in args.windows.split(",") if w.strip()]
+    against = [a.strip() for a in args.against.split(",") if a.strip()]
+    for a in against:
+        if a not in sensing.OPPONENTS:
+            raise InvalidValue(f"unknown sighted seat {a!r} for the sensing study; choose from: "
+                               + ", ".join(sensing.OPPONENTS))
+    err = stderr()
+    start = time.perf_counter()
+    with progress_bar("{task.description}", err) as progress:
+        bar = progress.add_task("sensing", total=len(windows) * len(against))
+
+        def on_step(what: str) -> None:
+            progress.update(bar, description=f"sensing: {what}")
+            progress.advance(bar)
+
+        rows = sensing.run(windows, against, on_step)
+    written = sensing.write(rows, out)
+    found = sensing.answers(rows)
+    if args.json:
+        print(json.dumps({"rows": [r.to_dict() for r in rows], "answers": [a.to_dict() for a in found]}))
+    else:
+        console = stdout(200)
+        for title, cells in (("the blind seat's exact expected return", sensing.table(rows)),
+                             ("what choosing where to look is worth, and what each rule recovers",
+                              sensing.answer_table(found))):
+            t = Table(title=title, title_justify="left")
+            for i, head in enumerate(cells[0]):
+                t.add_column(head, justify="left" if i < 2 else "right")
+            for row in cells[1:]:
+                t.add_row(*row)
+            console.print(t)
+    err.print(f"done in {time.perf_counter() - start:.1f} s; wrote " + ", ".join(str(p) for p in written))
+    return 0
+
+
 COMMANDS: dict[str, Command] = {
     "reproduce": ("reproduce the paper's table and figures", _add_reproduce, _reproduce),
     "samples": ("how many particles does the Q-mixture need? (a study)", _add_samples, _samples),
     "scale": ("the paper's method on every board: does the Q-mixture survive? (a study)", _add_scale, _scale),
+    "sensing": ("what is choosing where to look worth? (a study, exact)", _add_sensing, _sensing),
 }

@@ -1,0 +1,53 @@
+"""``rbt sensing``: what choosing where to look is worth, run end to end."""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+import pytest
+
+from tests.helpers import rbt_here
+from tournaments.studies import sensing
+
+
+def test_the_study_writes_its_tables_and_its_answers(tmp_path, monkeypatch, capsys):
+    code, out, _ = rbt_here("sensing", "--windows", "3x2", "--out", "out", "--json", cwd=tmp_path,
+                            monkeypatch=monkeypatch, capsys=capsys)
+    assert code == 0
+    found = json.loads(out)
+    rows = {r["opponent"]: r for r in found["rows"]}
+    assert set(rows) == set(sensing.OPPONENTS)
+    for r in rows.values():  # chosen sensing at random is the paper's game
+        assert r["qmix:sense=random"] == r["qmix, random windows"]
+    against_random = rows["random"]
+    assert against_random["optimal, chosen"] == pytest.approx(0.99479166, abs=1e-6)
+    for c in sensing.COLUMNS:  # nothing beats the optimal sense against the opponent it models
+        assert against_random[c.label] <= against_random["optimal, chosen"] + 1e-12
+    answer = next(a for a in found["answers"] if a["opponent"] == "random")
+    assert answer["worth"] == pytest.approx(against_random["optimal, chosen"] - against_random["optimal, random windows"])
+    assert 0 <= answer["shares"]["entropy"] <= 1 and answer["shares"]["voi"] == pytest.approx(1.0)
+    files = sorted(p.name for p in (tmp_path / "out").iterdir())
+    assert files == ["sensing.csv", "sensing.json", "sensing.md"]
+    assert json.loads((tmp_path / "out" / "sensing.json").read_text()) == found
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--against", "sighted"], "unknown sighted seat 'sighted'"),
+    (["--windows", "2x"], "window"),
+])
+def test_bad_study_input_is_one_line_and_exit_2(tmp_path, monkeypatch, capsys, args, message):
+    code, _, err = rbt_here("sensing", *args, "--out", "out", cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
+    assert code == 2 and message in err and len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.slow
+def test_the_docs_show_the_whole_study_s_real_tables(tmp_path, monkeypatch, capsys):
+    code, _, _ = rbt_here("sensing", "--out", "out", cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
+    assert code == 0
+    written = (tmp_path / "out" / "sensing.md").read_text().strip()
+    docs = (Path(__file__).parents[1] / "docs" / "reproduction.md").read_text()
+    shown = re.search(r"<!-- rbt sensing -->\n(.*?)\n<!-- /rbt sensing -->", docs, re.S)
+    assert shown is not None, "docs/reproduction.md has no marked sensing table"
+    assert shown.group(1).strip() == written
