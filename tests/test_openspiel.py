@@ -207,3 +207,77 @@ def test_bad_openspiel_specs_are_one_line_errors(monkeypatch):
     monkeypatch.setitem(__import__("sys").modules, "pyspiel", None)
     with pytest.raises(BotLoadError, match=r'needs open_spiel: pip install -e "\.\[openspiel\]"'):
         bots.load("openspiel:random:simulations=5")
+
+
+OBSERVATION_MODELS = [{"sensing": "chosen"}, {"both_blind": True}, {"sensing": "chosen", "both_blind": True},
+                      {"sensing": "chosen", "window": "3x2", "rotate": True, "blind_first": False},
+                      {"both_blind": True, "board": "4x4", "k": 3}]
+
+
+@pytest.mark.parametrize("params", OBSERVATION_MODELS)
+def test_pyspiel_random_simulation_test_passes_for_every_observation_model(params):
+    game = pyspiel.load_game("python_rbt", params)
+    pyspiel.random_sim_test(game, num_sims=20, serialize=True, verbose=False)
+
+
+def test_chosen_sensing_is_a_sense_action_then_a_move():
+    game = pyspiel.load_game("python_rbt", {"window": "2x2", "sensing": "chosen"})
+    assert game.num_distinct_actions() == 13 and game.max_chance_outcomes() == 0
+    state = game.new_initial_state()
+    assert not state.is_chance_node() and state.current_player() == 0
+    assert state.legal_actions() == [9, 10, 11, 12]  # the literature's numbering: moves 0-8, senses 9-12
+    assert state.action_to_string(0, 12) == "look 4,5,7,8"
+    state.apply_action(9)  # look at 0,1,3,4
+    assert state.legal_actions() == list(range(9))
+    state.apply_action(4)
+    state.apply_action(0)  # the sighted seat takes the corner; it is not told where the blind seat looked
+    assert "9" not in state.information_state_string(1) and "0,1,3,4" not in state.information_state_string(1)
+    state.apply_action(9)  # looks there again: the O shows
+    assert 0 not in state.legal_actions(0)
+    assert state.information_state_string(0) == "blind w0,1,3,4:.... 4 w0,1,3,4:O..X"
+
+
+def test_both_blind_the_second_seat_has_windows_and_an_information_state_of_its_own():
+    game = pyspiel.load_game("python_rbt", {"window": "2x2", "both_blind": True})
+    state = game.new_initial_state()
+    for action, chance in ((0, True), (4, False), (3, True)):  # blind_0's window and move, blind_1's window
+        assert state.is_chance_node() == chance
+        state.apply_action(action)
+    assert state.current_player() == 1 and state.information_state_string(1) == "blind_1 w4,5,7,8:X..."
+    assert 4 not in state.legal_actions(1)  # it saw the X
+    state.apply_action(8)
+    state.apply_action(0)  # blind_0's window 0,1,3,4 shows nothing of cell 8
+    state.apply_action(8)  # onto blind_1's unseen mark: blind_0 loses
+    assert state.is_terminal() and state.returns() == [-1.0, 1.0]
+    with pytest.raises(pyspiel.SpielError, match="one blind seat"):
+        game.new_initial_state().child(0).resample_from_infostate(0, lambda: 0.5)
+
+
+@pytest.mark.parametrize("params", OBSERVATION_MODELS)
+def test_python_rbt_plays_the_arena_s_game_for_the_same_actions(params):
+    from rbt_arena.integrations.openspiel import rbt_game, spiel_params
+
+    game, rbt = pyspiel.load_game("python_rbt", params), rbt_game(params)
+    assert rbt_game(spiel_params(rbt)) == rbt
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        state, arena = game.new_initial_state(), rbt.new_state()
+        while not state.is_terminal():
+            actions = [a for a, _ in state.chance_outcomes()] if state.is_chance_node() else state.legal_actions()
+            a = int(actions[rng.integers(len(actions))])
+            if arena.needs_window:
+                arena.sense(a - (rbt.geometry.cells if rbt.chosen else 0))
+            else:
+                arena.move(a)
+            state.apply_action(a)
+        assert state.returns() == [float(arena.outcome.returns(Seat.BLIND)), float(arena.outcome.returns(Seat.SIGHTED))]
+
+
+def test_the_openspiel_bot_looks_at_random_under_chosen_sensing_and_refuses_both_blind():
+    from bots.play import play_game
+
+    game = Game(window=(2, 2), sensing="chosen")
+    record = play_game(bots.load("openspiel:ismcts:simulations=20"), bots.load("random"), game, seed=2)
+    assert record.outcome is not None and record.windows
+    with pytest.raises(ValueError, match="the openspiel bot supports only a sighted second seat"):
+        bots.load("openspiel:random").check(Game(window=(2, 2), both_blind=True))

@@ -26,7 +26,8 @@ def test_the_study_writes_its_tables_and_its_answers(tmp_path, monkeypatch, caps
     for c in sensing.COLUMNS:  # nothing beats the optimal sense against the opponent it models
         assert against_random[c.label] <= against_random["optimal, chosen"] + 1e-12
     answer = next(a for a in found["answers"] if a["opponent"] == "random")
-    assert answer["worth"] == pytest.approx(against_random["optimal, chosen"] - against_random["optimal, random windows"])
+    worth = against_random["optimal, chosen"] - against_random["optimal, random windows"]
+    assert answer["worth"] == pytest.approx(worth)
     assert 0 <= answer["shares"]["entropy"] <= 1 and answer["shares"]["voi"] == pytest.approx(1.0)
     files = sorted(p.name for p in (tmp_path / "out").iterdir())
     assert files == ["sensing.csv", "sensing.json", "sensing.md"]

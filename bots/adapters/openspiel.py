@@ -56,6 +56,9 @@ class OpenSpielBot(Bot):
         self.rollouts, self.world_samples = rollouts, world_samples
         _pyspiel()  # fails here, with the install line, if open_spiel is missing
 
+    def check(self, game: Game) -> None:
+        game.require_observation("the openspiel bot", chosen=True)
+
     def make_bot(self, game: Any, player: int, seed: int) -> Any:
         """The OpenSpiel bot for ``player`` of the pyspiel ``game``, seeded with ``seed``."""
         if self.name == "random":
@@ -72,9 +75,10 @@ class OpenSpielBot(Bot):
 
     def reset(self, seat: Seat | str, rng: np.random.Generator, game: Game) -> None:
         super().reset(seat, rng, game)
-        self.os_game = _pyspiel().load_game("python_rbt", {
-            "window": f"{game.window[0]}x{game.window[1]}", "rotate": game.rotate, "blind_first": game.blind_first,
-            "board": f"{game.rows}x{game.cols}", "k": game.k})
+        from rbt_arena.integrations.openspiel import spiel_params
+
+        # Under chosen sensing the bot looks at random (Bot.sense) and plans as if windows were drawn.
+        self.os_game = _pyspiel().load_game("python_rbt", {**spiel_params(game), "sensing": "random"})
         self.player = 0 if self.seat is Seat.BLIND else 1
         self.os_bot = self.make_bot(self.os_game, self.player, int(rng.integers(2**31 - 1)))
         self.draws = np.random.default_rng(int(rng.integers(2**63 - 1)))  # for the states it builds

@@ -3,32 +3,41 @@
     >>> import pyspiel, rbt_arena.integrations.openspiel                         # doctest: +SKIP
     >>> game = pyspiel.load_game("python_rbt", {"window": "2x2"})     # doctest: +SKIP
 
-Parameters: ``window`` (``"RxC"``, default ``"2x2"``), ``rotate`` and ``blind_first`` (as
+Parameters: ``window`` (``"RxC"``, default ``"2x2"``), ``rotate``, ``blind_first``, ``board``,
+``k``, ``sensing`` (``"random"`` or ``"chosen"``) and ``both_blind`` (as
 :class:`rbt_arena.rules.game.Game` takes them). Player 0 is always the blind seat, player 1 the sighted
-seat. Chance nodes draw the blind seat's window (a placement number, each equally likely); an
-action is a cell 0..8. The blind seat's legal actions are the cells it does not know to be
-taken (its env action mask): a move onto a sighted mark it has not seen is legal and loses at
-once, as in the env. Returns are +1/0/-1 at the end.
+seat (both blind: the second blind seat, ``blind_1``). Chance nodes draw a blind seat's window (a
+placement number, each equally likely); an action is a cell 0..8. Under chosen sensing there are
+no chance nodes: the blind seat to look plays a sense action, ``cells + placement`` (9–12 for the
+2x2 window on 3x3, the numbering of the env and of the literature's code), then its move. The
+blind seat's legal actions are the cells it does not know to be taken (its env action mask): a
+move onto a sighted mark it has not seen is legal and loses at once, as in the env. Returns are
++1/0/-1 at the end.
 
 What each player observes (the rules in :mod:`rbt_arena.rules.game`; the arrays in
 :mod:`rbt_arena.envs.observation`):
 
-- *information state* (perfect recall). Blind: every window it was shown, what it showed and
-  its own moves. Sighted: every move, in order (it never sees the windows). The tensor is
-  ``player`` (2, one-hot) + ``blind`` (the blind seat's history observation, turns x 3 x 9:
-  window, sighted marks shown, own move) + ``sighted`` (9 x 9: row m one-hot at the m-th move
-  of the game); the other player's part is all zeros.
+- *information state* (perfect recall). Blind: every window it was shown (or chose), what it
+  showed and its own moves. Sighted: every move, in order (it never sees the windows). The
+  tensor is ``player`` (2, one-hot) + ``blind`` (the blind seat's history observation, turns x 3
+  x 9: window, sighted marks shown, own move) + ``sighted`` (9 x 9: row m one-hot at the m-th
+  move of the game); the other player's part is all zeros. Both blind, the second part is
+  ``blind_1``, that seat's history observation.
 - *observation* (what the env's planes hold). The tensor is ``player`` (2) + ``blind`` (3 x 3 x
   4: own marks, sighted marks in this turn's window, this turn's window, every sighted mark ever
-  shown) + ``sighted`` (3 x 3 x 2: own marks, blind marks).
+  shown) + ``sighted`` (3 x 3 x 2: own marks, blind marks); both blind, ``blind_1`` (3 x 3 x 4).
 
 ``ResampleFromInfostate`` draws a full history the player cannot tell from the true one. For
 the blind seat it is exact under the uniformly random sighted model: a board is drawn from the
 exact belief (:mod:`rbt_arena.belief.exact`), then an order of the sighted moves, uniformly among the
 orders that every window agrees with (each order has the same probability under that model).
 For the sighted seat the windows are drawn afresh from their uniform prior (every draw agrees
-with what it saw). So OpenSpiel's IS-MCTS runs on RBT; ``bots.OpenSpielBot`` plays any OpenSpiel
-bot in matches and tournaments. Needs ``pip install -e ".[openspiel]"``.
+with what it saw). Under chosen sensing the same draws apply (the blind seat's windows are part of
+what it knows; the sighted seat's draws are uniform, a determinisation rather than its
+posterior). Both blind, resampling raises :class:`pyspiel.SpielError`: no exact sampler of a
+blind seat's posterior over the other blind seat's knowledge is implemented. So OpenSpiel's
+IS-MCTS runs on RBT; ``bots.OpenSpielBot`` plays any OpenSpiel bot in matches and tournaments.
+Needs ``pip install -e ".[openspiel]"``.
 """
 
 from __future__ import annotations
@@ -52,7 +61,8 @@ BLIND, SIGHTED = 0, 1
 def _seat(player: int) -> Seat:
     return Seat.BLIND if player == BLIND else Seat.SIGHTED
 
-DEFAULTS = {"window": "2x2", "rotate": False, "blind_first": True, "board": "3x3", "k": 3}
+DEFAULTS = {"window": "2x2", "rotate": False, "blind_first": True, "board": "3x3", "k": 3, "sensing": "random",
+            "both_blind": False}
 
 _GAME_TYPE = pyspiel.GameType(
     short_name="python_rbt",
@@ -76,7 +86,14 @@ def rbt_game(params: dict[str, Any]) -> Game:
     """The :class:`Game` of pyspiel parameters (missing ones take their defaults)."""
     merged = {**DEFAULTS, **params}
     return Game.make(window=merged["window"], rotate=merged["rotate"], blind_first=merged["blind_first"],
-                     board=merged["board"], k=merged["k"])
+                     board=merged["board"], k=merged["k"], sensing=merged["sensing"], both_blind=merged["both_blind"])
+
+
+def spiel_params(game: Game) -> dict[str, Any]:
+    """The pyspiel parameters of ``game`` (the inverse of :func:`rbt_game`)."""
+    return {"window": f"{game.window[0]}x{game.window[1]}", "rotate": game.rotate, "blind_first": game.blind_first,
+            "board": f"{game.rows}x{game.cols}", "k": game.k, "sensing": game.sensing.value,
+            "both_blind": game.both_blind}
 
 
 class RBTGame(pyspiel.Game):
@@ -84,9 +101,13 @@ class RBTGame(pyspiel.Game):
 
     def __init__(self, params: dict[str, Any] | None = None) -> None:
         self.rbt = rbt_game(params or {})
-        n = self.rbt.geometry.cells
-        info = pyspiel.GameInfo(num_distinct_actions=n, max_chance_outcomes=len(self.rbt.placements), num_players=2,
-                                min_utility=-1.0, max_utility=1.0, utility_sum=0.0, max_game_length=n)
+        n, places = self.rbt.geometry.cells, len(self.rbt.placements)
+        # Under chosen sensing a blind turn is two actions: its sense, then its move.
+        senses = (blind_turns(self.rbt, Seat.BLIND) + (blind_turns(self.rbt, Seat.SIGHTED) if self.rbt.both_blind
+                                                       else 0)) if self.rbt.chosen else 0
+        info = pyspiel.GameInfo(num_distinct_actions=n + places if self.rbt.chosen else n,
+                                max_chance_outcomes=0 if self.rbt.chosen else places, num_players=2,
+                                min_utility=-1.0, max_utility=1.0, utility_sum=0.0, max_game_length=n + senses)
         super().__init__(_GAME_TYPE, info, params or {})
 
     def new_initial_state(self) -> RBTState:
@@ -99,12 +120,13 @@ class RBTGame(pyspiel.Game):
         state = self.new_initial_state()
         index = self.rbt.placement_numbers
         pending_moves, pending_windows = iter(moves), iter(windows)
+        sense_offset = self.rbt.geometry.cells if self.rbt.chosen else 0
         while not state.is_terminal():
-            if state.is_chance_node():
+            if state.state.needs_window:  # a chance node, or a sense action under chosen sensing
                 cells = next(pending_windows, None)
                 if cells is None:
                     break
-                state.apply_action(index[tuple(cells)])
+                state.apply_action(sense_offset + index[tuple(cells)])
             else:
                 move = next(pending_moves, None)
                 if move is None:
@@ -138,6 +160,9 @@ class RBTState(pyspiel.State):
         return BLIND if state.to_move is Seat.BLIND else SIGHTED
 
     def _legal_actions(self, player: int) -> list[int]:
+        n = self.rbt.geometry.cells
+        if self.state.to_sense is not None:
+            return list(range(n, n + len(self.rbt.placements)))
         return self.rbt.geometry.cells_of(self.state.allowed(_seat(player)))
 
     def chance_outcomes(self) -> list[tuple[int, float]]:
@@ -146,12 +171,17 @@ class RBTState(pyspiel.State):
     def _apply_action(self, action: int) -> None:
         if self.state.is_chance():
             self.state.sense(int(action))
+        elif self.state.to_sense is not None:
+            self.state.sense(int(action) - self.rbt.geometry.cells)
         else:
             self.state.move(int(action))
 
     def _action_to_string(self, player: int, action: int) -> str:
         if player == pyspiel.PlayerId.CHANCE:
             return "window " + ",".join(map(str, self.rbt.placements[action]))
+        n = self.rbt.geometry.cells
+        if action >= n:
+            return "look " + ",".join(map(str, self.rbt.placements[action - n]))
         mark = self.rbt.mark(_seat(player))
         return f"{mark.lower()}({action // self.rbt.cols},{action % self.rbt.cols})"
 
@@ -167,6 +197,8 @@ class RBTState(pyspiel.State):
     def resample_from_infostate(self, player_id: int, probability_sampler: Callable[[], float]) -> RBTState:
         if self.state.outcome is not None:
             raise pyspiel.SpielError("python_rbt: no resampling at a terminal state")
+        if self.rbt.both_blind:
+            raise pyspiel.SpielError("python_rbt: resampling supports one blind seat (both_blind=false)")
         draw = lambda: float(probability_sampler())  # noqa: E731
         state = self.state
         if player_id == SIGHTED:
@@ -309,10 +341,13 @@ class RBTObserver:
     def __init__(self, game: Game, perfect_recall: bool) -> None:
         self.game, self.perfect_recall = game, perfect_recall
         n, rows, cols = game.geometry.cells, game.rows, game.cols
+        second = "blind_1" if game.both_blind else "sighted"
+        self.parts = ("blind", second)
         if perfect_recall:
-            pieces = [("player", (2,)), ("blind", (blind_turns(game), 3, n)), ("sighted", (n, n))]
+            pieces = [("player", (2,)), ("blind", (blind_turns(game), 3, n)),
+                      (second, (blind_turns(game, Seat.SIGHTED), 3, n) if game.both_blind else (n, n))]
         else:
-            pieces = [("player", (2,)), ("blind", (rows, cols, 4)), ("sighted", (rows, cols, 2))]
+            pieces = [("player", (2,)), ("blind", (rows, cols, 4)), (second, (rows, cols, 4 if game.both_blind else 2))]
         self.tensor = np.zeros(sum(int(np.prod(s)) for _, s in pieces), np.float32)
         self.dict: dict[str, np.ndarray] = {}
         at = 0
@@ -326,24 +361,26 @@ class RBTObserver:
         self.dict["player"][player] = 1
         mode = "history" if self.perfect_recall else "planes"
         rbt = state.state
-        if player == BLIND:
-            obs = blind_observation(rbt.blind_history(), self.game, mode, to_move=False)
-            self.dict["blind"][...] = obs["observation"].reshape(self.dict["blind"].shape)
+        if self.game.is_blind(_seat(player)):
+            seat, part = _seat(player), self.parts[player]
+            obs = blind_observation(rbt.history_of(seat), self.game, mode, to_move=False, seat=seat)
+            self.dict[part][...] = obs["observation"].reshape(self.dict[part].shape)
         else:
             obs = sighted_observation(rbt.moves, self.game, mode, to_move=False)
             self.dict["sighted"][...] = obs["observation"].reshape(self.dict["sighted"].shape)
 
     def string_from(self, state: RBTState, player: int) -> str:
         rbt = state.state
-        if player == BLIND:
-            history = rbt.blind_history()
+        if self.game.is_blind(_seat(player)):
+            seat, name = _seat(player), "blind" if player == BLIND else "blind_1"
+            history = rbt.history_of(seat)
             if not self.perfect_recall:
-                obs = blind_observation(history, self.game, "planes", to_move=False)["observation"]
+                obs = blind_observation(history, self.game, "planes", to_move=False, seat=seat)["observation"]
                 own, window, seen = (np.flatnonzero(obs[..., i]).tolist() for i in (0, 2, 3))
-                return f"blind own:{_cells(own)} window:{_cells(window)} seen:{_cells(seen)}"
+                return f"{name} own:{_cells(own)} window:{_cells(window)} seen:{_cells(seen)}"
             parts = [f"w{_cells(item[0])}:{item[1] or '-'}" if isinstance(item, tuple) else str(item)
                      for item in history]
-            return "blind " + " ".join(parts)
+            return f"{name} " + " ".join(parts)
         if not self.perfect_recall:
             return "sighted " + rbt.board_text()
         return "sighted " + " ".join(map(str, rbt.moves))
@@ -373,4 +410,5 @@ pyspiel.register_game(_GAME_TYPE, RBTGame)
 
 __all__ = [
     "PublicObserver", "RBTGame", "RBTObserver", "RBTState", "board_belief", "draw_sighted", "draw_windows", "rbt_game",
+    "spiel_params",
 ]

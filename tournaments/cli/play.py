@@ -133,10 +133,12 @@ def _match(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(result.to_dict()))
         return 0
-    print(f"{args.blind} (blind) vs {args.sighted} (sighted), {game.describe()}, {args.games} games, seed {args.seed}")
+    seats = game.agents if game.both_blind else ("blind", "sighted")  # both blind: blind_0 and blind_1
+    print(f"{args.blind} ({seats[0]}) vs {args.sighted} ({seats[1]}), {game.describe()}, {args.games} games, "
+          f"seed {args.seed}")
     print(f"win {result.win}  draw {result.draw}  loss {result.loss}  illegal {result.illegal}  "
-          f"forfeit {result.forfeit}   (blind's view)")
-    print(f"mean blind return {result.expected_return:+.3f} ± {result.ci95:.3f} (95% CI)")
+          f"forfeit {result.forfeit}   ({seats[0]}'s view)")
+    print(f"mean {seats[0]} return {result.expected_return:+.3f} ± {result.ci95:.3f} (95% CI)")
     return 0
 
 
