@@ -39,6 +39,7 @@ from typing import Any
 import bots
 from rbt_arena.exact.best_response import exploit
 from rbt_arena.exact.evaluation import evaluate
+from rbt_arena.policies import as_blind_policy
 from rbt_arena.rules.game import Game, Sensing, size_text
 
 WINDOWS = ((1, 1), (2, 1), (2, 2), (3, 1), (3, 2))
@@ -104,9 +105,10 @@ class Answer:
 def value(column: Column, window: tuple[int, int], opponent: str) -> float:
     """The blind seat's exact expected return in ``column`` against ``opponent``."""
     game = Game(window=window, sensing=column.sensing)
+    blind = as_blind_policy(bots.load(column.spec), game)
     if opponent == "best response":
-        return exploit(bots.load(column.spec), game).expected_return
-    return evaluate(bots.load(column.spec), bots.load(opponent), game).expected_return
+        return exploit(blind, game).expected_return
+    return evaluate(blind, bots.load(opponent), game).expected_return
 
 
 def run(windows: Sequence[tuple[int, int]] = WINDOWS, opponents: Sequence[str] = OPPONENTS,
