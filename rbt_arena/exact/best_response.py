@@ -27,8 +27,7 @@ from __future__ import annotations
 from typing import Any, cast
 
 from rbt_arena.exact import layered_evaluation
-from rbt_arena.exact.evaluation import Evaluation
-from rbt_arena.exact.outcomes import BLIND_ILLEGAL, BLIND_WINS, DRAW, SIGHTED_ILLEGAL, SIGHTED_WINS
+from rbt_arena.exact.outcomes import BLIND_ILLEGAL, BLIND_WINS, DRAW, SIGHTED_ILLEGAL, SIGHTED_WINS, Evaluation
 from rbt_arena.policies import (
     BlindPolicy,
     SensingBlindPolicy,

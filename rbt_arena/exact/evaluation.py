@@ -22,14 +22,21 @@ placements (checked at every position, unless the sighted bot's class declares i
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any, cast
 
 import numpy as np
 
 from rbt_arena.belief.exact import group_by_window
 from rbt_arena.exact import layered_evaluation
-from rbt_arena.exact.outcomes import BLIND_ILLEGAL, BLIND_WINS, COLUMNS, DRAW, SIGHTED_ILLEGAL, SIGHTED_WINS
+from rbt_arena.exact.outcomes import (
+    BLIND_ILLEGAL,
+    BLIND_WINS,
+    COLUMNS,
+    DRAW,
+    SIGHTED_ILLEGAL,
+    SIGHTED_WINS,
+    Evaluation,
+)
 from rbt_arena.policies import (
     BlindPolicy,
     SensingBlindPolicy,
@@ -42,7 +49,7 @@ from rbt_arena.policies import (
     name_of,
     reset_for_engine,
 )
-from rbt_arena.rules.game import Game, Outcome, Seat
+from rbt_arena.rules.game import Game, Seat
 from rbt_arena.rules.positions import (
     CHILD,
     DEPTH,
@@ -60,49 +67,6 @@ from rbt_arena.rules.positions import (
     position_permutation,
     window_symmetries,
 )
-
-
-@dataclass(frozen=True)
-class Evaluation:
-    """Exact outcome probabilities; ``win``, ``draw``, ``loss`` and ``illegal`` are the blind
-    seat's view (a sighted illegal move is a blind win, ``illegal`` is the blind seat's own)."""
-
-    blind_wins: float
-    sighted_wins: float
-    draw: float
-    blind_illegal: float
-    sighted_illegal: float
-    nodes: int = 0
-    """Information states evaluated (up to symmetry)."""
-
-    @property
-    def win(self) -> float:
-        return self.blind_wins + self.sighted_illegal
-
-    @property
-    def loss(self) -> float:
-        return self.sighted_wins
-
-    @property
-    def illegal(self) -> float:
-        return self.blind_illegal
-
-    @property
-    def expected_return(self) -> float:
-        return self.win - self.loss - self.illegal
-
-    def probability(self, outcome: Outcome) -> float:
-        """The probability of one outcome (0 for forfeits)."""
-        return dict(zip(COLUMNS, self.row)).get(outcome, 0.0)
-
-    @property
-    def row(self) -> tuple[float, ...]:
-        return self.blind_wins, self.sighted_wins, self.draw, self.blind_illegal, self.sighted_illegal
-
-    def to_dict(self) -> dict[str, float]:
-        """The documented JSON form (``rbt evaluate --json``)."""
-        return {"expected_return": self.expected_return, "win": self.win, "draw": self.draw,
-                "loss": self.loss, "illegal": self.illegal}
 
 
 class _Evaluator:
@@ -250,7 +214,12 @@ def evaluate(blind: BlindPolicy, sighted: SightedPolicy, game: Game = Game(), sy
     ``symmetry=False`` evaluates every information state on its own (same result, slower). A
     belief bot is evaluated a blind turn at a time (:mod:`rbt_arena.exact.layered_evaluation`) where
     that applies; ``layered=False`` walks its information states one by one instead (the
-    reference, slower)."""
+    reference, slower). In a both-blind game ``sighted`` is the second blind seat's policy
+    (:func:`rbt_arena.exact.both_blind.evaluate_pair`, on any board where it fits)."""
+    if game.both_blind:
+        from rbt_arena.exact.both_blind import evaluate_pair
+
+        return evaluate_pair(blind, cast(BlindPolicy, sighted), game)
     game.require_classic("exact evaluation", chosen=True)
     blind, sighted = as_blind_policy(blind, game), as_sighted_policy(sighted)
     reset_for_engine(blind, Seat.BLIND, game)

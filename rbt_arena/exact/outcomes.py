@@ -11,6 +11,7 @@ these columns; forfeits do not happen in exact play.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from enum import IntEnum
 
 from rbt_arena.rules.game import Outcome
@@ -37,4 +38,47 @@ COLUMNS: tuple[Outcome, ...] = tuple(column.outcome for column in Column)
 # about ten times an int there (Python 3.11).
 BLIND_WINS, SIGHTED_WINS, DRAW, BLIND_ILLEGAL, SIGHTED_ILLEGAL = (int(column) for column in Column)
 
-__all__ = ["BLIND_ILLEGAL", "BLIND_WINS", "COLUMNS", "DRAW", "SIGHTED_ILLEGAL", "SIGHTED_WINS", "Column"]
+@dataclass(frozen=True)
+class Evaluation:
+    """Exact outcome probabilities; ``win``, ``draw``, ``loss`` and ``illegal`` are the blind
+    seat's view (a sighted illegal move is a blind win, ``illegal`` is the blind seat's own)."""
+
+    blind_wins: float
+    sighted_wins: float
+    draw: float
+    blind_illegal: float
+    sighted_illegal: float
+    nodes: int = 0
+    """Information states evaluated (up to symmetry)."""
+
+    @property
+    def win(self) -> float:
+        return self.blind_wins + self.sighted_illegal
+
+    @property
+    def loss(self) -> float:
+        return self.sighted_wins
+
+    @property
+    def illegal(self) -> float:
+        return self.blind_illegal
+
+    @property
+    def expected_return(self) -> float:
+        return self.win - self.loss - self.illegal
+
+    def probability(self, outcome: Outcome) -> float:
+        """The probability of one outcome (0 for forfeits)."""
+        return dict(zip(COLUMNS, self.row)).get(outcome, 0.0)
+
+    @property
+    def row(self) -> tuple[float, ...]:
+        return self.blind_wins, self.sighted_wins, self.draw, self.blind_illegal, self.sighted_illegal
+
+    def to_dict(self) -> dict[str, float]:
+        """The documented JSON form (``rbt evaluate --json``)."""
+        return {"expected_return": self.expected_return, "win": self.win, "draw": self.draw,
+                "loss": self.loss, "illegal": self.illegal}
+
+
+__all__ = ["BLIND_ILLEGAL", "BLIND_WINS", "COLUMNS", "DRAW", "SIGHTED_ILLEGAL", "SIGHTED_WINS", "Column", "Evaluation"]

@@ -32,15 +32,19 @@ def _evaluate(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(result.to_dict()))
         return 0
-    print(f"{args.blind} (blind) vs {args.sighted} (sighted), {game.describe()}: exact, "
-          f"{result.nodes:,} information states (up to symmetry)")
-    _print_outcome(result)
+    if game.both_blind:
+        print(f"{args.blind} (blind_0) vs {args.sighted} (blind_1), {game.describe()}: exact, "
+              f"{result.nodes:,} joint information states")
+    else:
+        print(f"{args.blind} (blind) vs {args.sighted} (sighted), {game.describe()}: exact, "
+              f"{result.nodes:,} information states (up to symmetry)")
+    _print_outcome(result, "blind_0" if game.both_blind else "blind")
     return 0
 
 
-def _print_outcome(result: Any) -> None:
+def _print_outcome(result: Any, seat: str = "blind") -> None:
     """An exact :class:`~rbt_arena.exact.evaluation.Evaluation`, as ``rbt evaluate`` and ``rbt exploit`` print it."""
-    print(f"expected blind return {result.expected_return:+.6f}")
+    print(f"expected {seat} return {result.expected_return:+.6f}")
     print(f"win {result.win:.6f}  draw {result.draw:.6f}  loss {result.loss:.6f}  illegal {result.illegal:.6f}")
 
 

@@ -1,0 +1,99 @@
+"""Both seats blind: exact evaluation of two blind policies, against an independent walk of the
+rules and against played games."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import bots
+from bots.play import play_game
+from rbt_arena.errors import NotEvaluable
+from rbt_arena.exact.both_blind import evaluate_pair
+from rbt_arena.exact.evaluation import evaluate
+from rbt_arena.rules.game import Game, Outcome, Seat
+
+
+def both(window, **kwargs):
+    return Game(window=window, both_blind=True, **kwargs)
+
+
+def brute(first, second, game) -> np.ndarray:
+    """The outcome distribution by walking every window and move through :class:`State` (no memo,
+    no information states: each bot's distribution from its whole history)."""
+    seats = {Seat.BLIND: first, Seat.SIGHTED: second}
+    for seat, bot in seats.items():
+        bot.reset(seat, np.random.default_rng(0), game)
+    columns = [Outcome.BLIND_WINS, Outcome.SIGHTED_WINS, Outcome.DRAW, Outcome.BLIND_ILLEGAL, Outcome.SIGHTED_ILLEGAL]
+    out = np.zeros(5)
+
+    def walk(state, weight):
+        if state.outcome is not None:
+            out[columns.index(state.outcome)] += weight
+            return
+        if state.needs_window:
+            n = len(game.placements)
+            for p in range(n):
+                child = state.clone()
+                child.sense(p)
+                walk(child, weight / n)
+            return
+        seat = state.to_move
+        probs = seats[seat].blind_policy(state.history_of(seat))
+        for a in np.flatnonzero(probs > 0).tolist():
+            child = state.clone()
+            child.move(a)
+            walk(child, weight * probs[a])
+
+    walk(game.new_state(), 1.0)
+    return out
+
+
+@pytest.mark.parametrize("window, first, second", [
+    pytest.param((3, 2), "minimax", "minimax", marks=pytest.mark.slow),  # 45 s: windows hide marks, so moves lose
+    ((3, 3), "random", "minimax"), ((3, 3), "minimax", "random")])
+def test_the_exact_walk_agrees_with_a_brute_force_walk_of_the_rules(window, first, second):
+    game = both(window)
+    exact = evaluate_pair(bots.load(first), bots.load(second), game)
+    assert np.allclose(exact.row, brute(bots.load(first), bots.load(second), game), atol=1e-12)
+
+
+def test_the_exact_value_agrees_with_played_games():
+    game = both((2, 2))
+    exact = evaluate_pair(bots.load("minimax"), bots.load("random"), game)
+    first, second = bots.load("minimax"), bots.load("random")
+    returns = np.array([play_game(first, second, game, seed=s).blind_return for s in range(1500)], dtype=float)
+    assert abs(returns.mean() - exact.expected_return) < 4 * returns.std() / np.sqrt(len(returns))
+
+
+def test_the_second_seat_plays_first_when_the_first_seat_moves_second():
+    first_moves, second_moves = both((3, 3)), both((3, 3), blind_first=False)
+    a = evaluate_pair(bots.load("minimax"), bots.load("random"), first_moves)
+    b = evaluate_pair(bots.load("random"), bots.load("minimax"), second_moves)
+    assert a.blind_wins == pytest.approx(b.sighted_wins, abs=1e-12)  # the same X player wins as often
+
+
+def test_sensing_at_random_under_chosen_sensing_is_the_drawn_window_game():
+    drawn = evaluate_pair(bots.load("minimax"), bots.load("random"), both((3, 2)))
+    chosen = evaluate_pair(bots.load("minimax"), bots.load("random"), both((3, 2), sensing="chosen"))
+    assert chosen.row == pytest.approx(drawn.row, abs=1e-12)
+
+
+def test_evaluate_takes_both_blind_games_and_a_walk_too_large_says_so():
+    ev = evaluate(bots.load("minimax"), bots.load("random"), both((3, 2)))
+    assert ev.expected_return == pytest.approx(0.676708, abs=1e-6)
+    with pytest.raises(NotEvaluable, match="joint information states exceed 1,000"):
+        evaluate_pair(bots.load("random"), bots.load("random"), both((2, 2)), limit=1000)
+
+
+def test_rbt_evaluate_names_both_blind_seats(tmp_path, monkeypatch, capsys):
+    from tests.helpers import rbt_here
+
+    code, out, _ = rbt_here("evaluate", "minimax", "random", "--both-blind", "--window", "3x2", cwd=tmp_path,
+                            monkeypatch=monkeypatch, capsys=capsys)
+    assert code == 0
+    assert out.splitlines()[0].startswith("minimax (blind_0) vs random (blind_1), window 3x2, both blind: exact")
+    assert "expected blind_0 return +0.676708" in out
+    code, _, err = rbt_here("evaluate", "minimax", "bestresponse", "--both-blind", "--window", "3x2", cwd=tmp_path,
+                            monkeypatch=monkeypatch, capsys=capsys)
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "bestresponse" in err
