@@ -97,3 +97,96 @@ def test_rbt_evaluate_names_both_blind_seats(tmp_path, monkeypatch, capsys):
     code, _, err = rbt_here("evaluate", "minimax", "bestresponse", "--both-blind", "--window", "3x2", cwd=tmp_path,
                             monkeypatch=monkeypatch, capsys=capsys)
     assert code == 2 and len(err.strip().splitlines()) == 1 and "bestresponse" in err
+
+
+# --- the belief bots with a blind opponent ------------------------------------------------
+
+
+def brute_posterior(game, seat, history) -> dict[int, float]:
+    """The opponent's marks given ``seat``'s ``history`` (ending in a window), its opponent the
+    ``random`` bot and windows drawn: every game walked through :class:`State`, weighted."""
+    opponent = bots.load("random")
+    opponent.reset(seat.other, np.random.default_rng(0), game)
+    windows, moves = list(history[0::2]), list(history[1::2])
+    out: dict[int, float] = {}
+    n = len(game.placements)
+
+    def walk(state, weight, turn):
+        if state.outcome is not None:
+            return
+        if state.to_move is seat:
+            if state.needs_window:
+                cells, contents = windows[turn]
+                state = state.clone()
+                state.sense(game.placement_numbers[cells])
+                if state.window_contents() != contents:
+                    return
+                if turn == len(moves):  # the last window: the belief's moment
+                    theirs = state.marks(seat.other)
+                    out[theirs] = out.get(theirs, 0.0) + weight
+                    return
+            child = state.clone()
+            child.move(moves[turn])
+            walk(child, weight, turn + 1)
+            return
+        for p in range(n):
+            sensed = state.clone()
+            sensed.sense(p)
+            probs = opponent.blind_policy(sensed.history_of(seat.other))
+            for a in np.flatnonzero(probs > 0).tolist():
+                child = sensed.clone()
+                child.move(a)
+                walk(child, weight * probs[a] / n, turn)
+
+    walk(game.new_state(), 1.0, 0)
+    total = sum(out.values())
+    return {k: v / total for k, v in out.items()}
+
+
+@pytest.mark.parametrize("seat", [Seat.BLIND, Seat.SIGHTED])
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_the_belief_about_a_blind_opponent_is_the_exact_posterior(seat, seed):
+    game = both((2, 2))
+    players = {Seat.BLIND: bots.load("qmix"), Seat.SIGHTED: bots.load("qmix")}
+    record = play_game(players[Seat.BLIND], players[Seat.SIGHTED], game, seed=seed)
+    from rbt_arena.rules.game import blind_history
+
+    full = blind_history(game, record.moves, record.windows, seat)
+    bot = bots.load("qmix")
+    bot.reset(seat, np.random.default_rng(0), game)
+    for end in range(1, min(len(full), 6) + 1, 2):  # after each of the seat's first windows
+        history = full[:end]
+        belief = bot.info_of(history)[0]
+        boards, probs = belief.boards()
+        expected = brute_posterior(game, seat, history)
+        assert dict(zip(boards.tolist(), probs.tolist())) == pytest.approx(expected, abs=1e-12)
+
+
+def test_qmix_against_a_blind_opponent_agrees_with_played_games():
+    game = both((3, 2))
+    exact = evaluate_pair(bots.load("qmix"), bots.load("random"), game)
+    first, second = bots.load("qmix"), bots.load("random")
+    returns = np.array([play_game(first, second, game, seed=s).blind_return for s in range(1500)], dtype=float)
+    assert abs(returns.mean() - exact.expected_return) < 4 * returns.std() / np.sqrt(len(returns))
+    assert exact.expected_return > evaluate_pair(bots.load("minimax"), bots.load("random"), game).expected_return
+
+
+@pytest.mark.parametrize("spec", ["qmix:opponent_model=bot:minimax", "maxbelief", "qmix:sense=voi"])
+def test_belief_bots_sit_either_blind_seat(spec):
+    game = both((3, 2), sensing="chosen")
+    for first, second in ((spec, "random"), ("random", spec)):
+        ev = evaluate_pair(bots.load(first), bots.load(second), game)
+        assert sum(ev.row) == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("spec, game, message", [
+    ("qmix", Game.make(window="2x2", board="4x4", both_blind=True), "both-blind games on the 3x3 board only"),
+    ("qmix:belief=particles", both((2, 2)), "exact belief only"),
+    ("qmix:opponent_model=epsilon:0.1", both((2, 2)), "is a sighted one"),
+    ("qmix:opponent_model=bot:bestresponse", both((2, 2)), "needs a blind PolicyBot"),
+])
+def test_a_belief_bot_that_cannot_play_a_both_blind_game_says_so(spec, game, message):
+    bot = bots.load(spec)
+    with pytest.raises(ValueError, match=message):
+        bot.check(game)
+        bot.reset(Seat.BLIND, np.random.default_rng(0), game)

@@ -150,7 +150,7 @@ def test_a_sighted_only_bot_cannot_take_the_second_blind_seat():
         bots.load("bestresponse").reset(Seat.SIGHTED, np.random.default_rng(0), Game(both_blind=True))
 
 
-@pytest.mark.parametrize("spec", ["optimal", "qmix", "pomcp", "equilibrium"])
+@pytest.mark.parametrize("spec", ["optimal", "pomcp", "equilibrium"])
 def test_bots_that_cannot_play_two_blind_seats_say_so(spec):
     from rbt_arena.errors import UnsupportedGame
 

@@ -12,6 +12,13 @@ the exact set of boards (:mod:`rbt_arena.belief.sets`) while it is small and par
 - ``belief=exact``: the exact belief however large it grows;
 - ``belief=particles`` (``particles:n=N``, N = 64 unless given): N particles from the start.
 
+Both seats blind (3x3), the belief is over the opponent's marks *and* what it has seen
+(:mod:`rbt_arena.belief.blind_opponent`), with the opponent a blind bot: ``opponent_model=uniform``
+is the ``random`` bot (uniform over the cells it does not know to be taken), ``minimax`` the
+blind ``minimax`` bot, ``bot:<spec>`` any blind ``PolicyBot``. Q stays the fully observable
+game's (the opponent seen, uniform or minimax), as the paper's method has it: the belief is
+where the opponent's blindness enters.
+
 Under chosen sensing they choose their windows by ``sense`` (:mod:`rbt_arena.belief.sensing`):
 ``random`` (the default: a uniform placement, today's game), ``entropy`` (the smallest expected
 entropy of the belief after the window) or ``voi`` (the largest expected Q-mixture value after
@@ -23,7 +30,7 @@ it). Ties are broken with the bot's sense stream.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -31,6 +38,7 @@ from bots.base import Bot, PolicyBot, allowed_cells, known_image, next_known, un
 from bots.loading import load
 from rbt_arena import jit, memo
 from rbt_arena.belief import sensing
+from rbt_arena.belief.blind_opponent import BlindOpponentTracker, JointBelief
 from rbt_arena.belief.exact import Belief, History, advance, initial, tracker
 from rbt_arena.belief.layers import Beliefs
 from rbt_arena.belief.particles import ParticleBelief, ParticleFilter, systematic
@@ -76,6 +84,28 @@ def _belief_kind(text: str) -> tuple[str, int | None]:
     raise ValueError(f"unknown belief {text!r}; choose auto[:n=N], exact or particles[:n=N]")
 
 
+# (opponent model, game, seat) -> the tracker of a blind opponent (both seats blind)
+_BLIND_OPPONENTS: dict[tuple, BlindOpponentTracker] = memo.table("blind opponent trackers")
+
+
+def blind_opponent(model: str, game: Game, seat: Seat) -> BlindOpponentTracker:
+    """The tracker of a blind opponent played by the model ``model`` (``uniform``: the ``random``
+    bot; ``minimax``; ``bot:<spec>``: a blind PolicyBot), one per process."""
+    key = (model, game, seat)
+    found = _BLIND_OPPONENTS.get(key)
+    if found is None:
+        spec = {"uniform": "random", "minimax": "minimax"}.get(model) or model.removeprefix("bot:")
+        if not model.startswith("bot:") and model not in ("uniform", "minimax"):
+            raise UnsupportedGame(f"opponent model {model!r} is a sighted one; in a both-blind game choose uniform, "
+                                  "minimax or bot:<spec> with a blind PolicyBot")
+        bot = load(spec)
+        if "blind" not in bot.seats or not isinstance(bot, PolicyBot):
+            raise UnsupportedGame(f"opponent model {model!r} needs a blind PolicyBot in a both-blind game")
+        uniform = None if spec == "random" else cast(PolicyBot, load("random"))
+        found = _BLIND_OPPONENTS[key] = BlindOpponentTracker(game, seat, bot, uniform)
+    return found
+
+
 # (sighted spec, game) -> registered model name
 _MODELS: dict[tuple[str, Game], str] = memo.table("bot opponent models")
 
@@ -112,8 +142,15 @@ class BeliefBot(PolicyBot):
     def __init__(self, opponent_model: str = "uniform", q: str = "expectimax", belief: str = "auto",
                  depth: int = DEPTH, sense: str = "random") -> None:
         self.sense_rule = sensing.check_rule(sense)
-        self.model_bot = model_bot(opponent_model)
-        self.opponent_model = opponent_model if self.model_bot else canonical(opponent_model)
+        self.model_spec = opponent_model
+        self.model_error = ""  # why the model cannot be a sighted one (a blind bot: both-blind games only)
+        try:
+            self.model_bot = model_bot(opponent_model)
+        except ValueError as exc:
+            self.model_bot, self.model_error = None, str(exc)
+        self.opponent_model = opponent_model if self.model_bot or self.model_error else canonical(opponent_model)
+        self.q_model = self.opponent_model
+        self.blind_opponent: BlindOpponentTracker | None = None
         self.q = check_q(q)
         self.belief, self.particles = _belief_kind(belief)
         if not isinstance(depth, int) or isinstance(depth, bool) or depth < 1:
@@ -125,6 +162,15 @@ class BeliefBot(PolicyBot):
 
     def check(self, game: Game) -> None:
         who = f"the {self.spec or type(self).__name__} bot"
+        if game.both_blind:
+            if not game.is_classic:
+                raise UnsupportedGame(f"{who} plays both-blind games on the 3x3 board only, got board "
+                                      f"{game.rows}x{game.cols} k={game.k}")
+            if self.belief == "particles":
+                raise UnsupportedGame(f"{who} plays both-blind games on its exact belief only (belief=auto or exact)")
+            return
+        if self.model_error:
+            raise UnsupportedGame(f"{self.model_error}; a blind bot is an opponent model in both-blind games only")
         game.require_observation(who, chosen=True)
         if game.is_classic:
             return
@@ -140,12 +186,25 @@ class BeliefBot(PolicyBot):
 
     def resolve_model(self, game: Game) -> None:
         """With ``opponent_model=bot:<spec>``: the sighted bot's table for ``game``, registered."""
+        if game.both_blind:  # the model is a blind bot; Q is the fully observable game's
+            self.q_model = "uniform" if self.model_spec.startswith("bot:") else canonical(self.model_spec)
+            return
         if self.model_bot is not None:
-            self.opponent_model = model_for(self.model_bot, game)
+            self.opponent_model = self.q_model = model_for(self.model_bot, game)
 
     def reset(self, seat: Seat | str, rng: np.random.Generator, game: Game) -> None:
         self.check(game)
         self.resolve_model(game)
+        if game.both_blind:
+            self.blind_opponent = blind_opponent(self.model_spec if self.model_spec.startswith("bot:")
+                                                 else canonical(self.model_spec), game, Seat.parse(seat))
+            self.filter = self.sets = None
+            self.deterministic = True
+            PolicyBot.reset(self, seat, rng, game)
+            self._key: tuple = (type(self).__name__, "both blind", self.model_spec, self.q, game, self.seat,
+                                self.extra_key())
+            return
+        self.blind_opponent = None
         scale = not game.is_classic
         if self.particles is not None and (self.belief == "particles" or scale) and (
                 self.filter is None or self.filter.game != game):
@@ -155,12 +214,12 @@ class BeliefBot(PolicyBot):
         self.deterministic = self.belief == "exact" or self.belief == "auto" and not scale
         super().reset(seat, rng, game)
         self.tracker = tracker(self.opponent_model, game.blind_first)
-        self._key: tuple = (type(self).__name__, self.opponent_model, self.q, game.blind_first, self.extra_key())
+        self._key = (type(self).__name__, self.opponent_model, self.q, game.blind_first, self.extra_key())
 
     @property
     def Q(self) -> np.ndarray:
         """The fully observable Q table the bot mixes on the 3x3 board (computed once per process)."""
-        return q_table(self.opponent_model, self.q)
+        return q_table(self.q_model, self.q)
 
     def engine(self, game: Game) -> Engine:
         """The fully observable engine the bot mixes on a board beyond 3x3 (one per process)."""
@@ -187,11 +246,16 @@ class BeliefBot(PolicyBot):
     # particle belief, the ParticleBelief in place of the node, beyond 3x3 the BoardSet while it
     # is exact (None before the first window).
     def info_start(self):
+        if self.blind_opponent is not None:
+            return (None, 0, 0)
         return (-1, 0, 0) if self.filter is None and self.sets is None else (None, 0, 0)
 
     def info_next(self, state, action, obs):
         node, own, seen = state
-        known = next_known(own, seen, action, obs, self.game)
+        known = next_known(own, seen, action, obs, self.game, self.seat)
+        if self.blind_opponent is not None:
+            t = self.blind_opponent
+            return (t.observe(t.start() if node is None else t.moved(node, own, action), obs), *known)
         if isinstance(node, ParticleBelief) or self.sets is None and self.filter is not None:
             assert self.filter is not None  # drawn from the bot's own seeded generator
             if node is None:
@@ -220,6 +284,14 @@ class BeliefBot(PolicyBot):
         return (self.tracker.image(node, g), *known_image(own, seen, g))
 
     def info_policy(self, state) -> np.ndarray:
+        if self.blind_opponent is not None:
+            key = (self._key, state)
+            found = _DECISIONS.get(key)
+            if found is None:
+                belief, own, seen = state
+                states, probs = self._positions(own, belief)
+                found = _DECISIONS[key] = self.decide(states, probs, allowed_cells(own, seen))
+            return found
         if not self.game.is_classic:
             belief, own, seen = state
             boards, probs = belief.masks() if isinstance(belief, ParticleBelief) else (belief.sighted, belief.probs)
@@ -276,11 +348,24 @@ class BeliefBot(PolicyBot):
         """The bot's (unnormalised) value of a sub-belief, for ``voi``: the Q-mixture's."""
         return sensing.mixture_value(q, weights)
 
+    def _positions(self, own: int, belief: JointBelief) -> tuple[np.ndarray, np.ndarray]:
+        """A blind opponent's belief as 3x3 position numbers and their probabilities."""
+        assert self.blind_opponent is not None
+        boards, probs = belief.boards()
+        return np.array([self.blind_opponent.position(own, int(b)) for b in boards], dtype=np.int64), probs
+
     def predictive(self, state, action) -> tuple[int, np.ndarray, np.ndarray, Any]:
         """The belief after ``action`` and the model's reply, before the window: the bot's marks,
         the opponent's marks on each board, the weights (unnormalised), and a function giving
         the boards' Q rows."""
         node, own, seen = state
+        if self.blind_opponent is not None:
+            t = self.blind_opponent
+            joint = t.start() if node is None else t.moved(node, own, action)
+            own = own if action is None else own | 1 << action
+            states, weights = self._positions(own, joint)
+            boards = joint.boards()[0]
+            return own, boards, weights, lambda: self.Q[states]
         if action is not None:
             own |= 1 << action
         if self.game.is_classic:

@@ -45,6 +45,8 @@ class OptimalBot(BeliefBot):
 
     def __init__(self, opponent_model: str = "uniform") -> None:
         super().__init__(opponent_model)
+        if self.model_error:  # it plays one blind seat only: its model is a sighted bot
+            raise ValueError(self.model_error)
 
     def check(self, game: Game) -> None:
         game.require_classic("the optimal bot (it solves the belief-MDP of the 3x3 board, every window)", chosen=True)

@@ -59,6 +59,8 @@ class _Walk:
         self.memo: dict[tuple, np.ndarray] = {}
         self.moves: list[dict[Any, list[tuple[int, float]]]] = [{}, {}]
         self.senses: list[dict[tuple, list[float]]] = [{}, {}]
+        # (state, last move, window) -> the next state: one seat's step recurs under many of the other's
+        self.children: list[dict[tuple, Any]] = [{}, {}]
 
     def _moves(self, s: int, state: Any) -> list[tuple[int, float]]:
         found = self.moves[s].get(state)
@@ -98,7 +100,10 @@ class _Walk:
             if share == 0.0:
                 continue
             contents = "".join(mine if own >> c & 1 else theirs if other >> c & 1 else "." for c in cells)
-            child = self.seats[s].info_next(states[s], lasts[s], (cells, contents))
+            step = (states[s], lasts[s], cells, contents)
+            child = self.children[s].get(step)
+            if child is None:
+                child = self.children[s][step] = self.seats[s].info_next(states[s], lasts[s], (cells, contents))
             for a, p in self._moves(s, child):
                 placed, reason = self.place(own, other, a)
                 w = share * p
