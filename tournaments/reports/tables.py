@@ -119,7 +119,8 @@ def print_tables(results: dict[str, Any], console: Any) -> None:
 
     cross = crosstable_rows(results)
     console.print(f"[bold]{title(results)}[/bold]")
-    t = Table(title="Crosstable: blind W-D-L and blind score", title_justify="left")
+    named = "blind_0" if results["config"].get("both_blind") else "blind"
+    t = Table(title=f"Crosstable: {named} W-D-L and {named} score", title_justify="left")
     for i, head in enumerate(cross[0]):
         t.add_column(head, justify="left" if i == 0 else "right", overflow="fold")
     for row in cross[1:]:
@@ -133,7 +134,8 @@ def print_tables(results: dict[str, Any], console: Any) -> None:
         s.add_row(*row)
     console.print(s)
     adv = results["blind_advantage"]
-    console.print(f"blind-seat term: {adv['elo']:+.0f} ± {1.96 * adv['elo_se']:.0f} Elo")
+    seat = "first-seat (blind_0)" if results["config"].get("both_blind") else "blind-seat"
+    console.print(f"{seat} term: {adv['elo']:+.0f} ± {1.96 * adv['elo_se']:.0f} Elo")
 
 
 def markdown(header: list[str], rows: list[list[str]]) -> str:
