@@ -206,6 +206,12 @@ def _add_sensing(p: argparse.ArgumentParser) -> None:
                    help="sighted seats, comma separated: random, minimax, best response (default all three)")
     p.add_argument("--out", type=types.nonempty, default="results/sensing",
                    help="directory for sensing.csv, sensing.md and sensing.json (default results/sensing)")
+    p.add_argument("--both-blind", action="store_true",
+                   help="add the both-blind table (qmix's columns against blind random, minimax and qmix; "
+                        "about 10 minutes for the five windows)")
+    p.add_argument("--games", type=types.positive, default=2000,
+                   help="games per both-blind value where the exact walk does not fit (default 2000)")
+    p.add_argument("--seed", type=types.whole, default=0, help="game i has seed game_seed(SEED, i) (default 0)")
     p.add_argument("--json", action="store_true", help="print the rows and answers as one JSON object")
 
 
@@ -230,22 +236,30 @@ def _sensing(args: argparse.Namespace) -> int:
     err = stderr()
     start = time.perf_counter()
     with progress_bar("{task.description}", err) as progress:
-        bar = progress.add_task("sensing", total=len(windows) * len(against))
+        bar = progress.add_task("sensing", total=len(windows) * (len(against) + (3 if args.both_blind else 0)))
 
         def on_step(what: str) -> None:
             progress.update(bar, description=f"sensing: {what}")
             progress.advance(bar)
 
         rows = sensing.run(windows, against, on_step)
-    written = sensing.write(rows, out)
+        both = sensing.run_both_blind(windows, games=args.games, seed=args.seed, on_step=on_step) \
+            if args.both_blind else []
+    written = sensing.write(rows, out, both)
     found = sensing.answers(rows)
     if args.json:
-        print(json.dumps({"rows": [r.to_dict() for r in rows], "answers": [a.to_dict() for a in found]}))
+        data = {"rows": [r.to_dict() for r in rows], "answers": [a.to_dict() for a in found]}
+        if both:
+            data["both_blind"] = [r.to_dict() for r in both]
+        print(json.dumps(data))
     else:
         console = stdout(200)
-        for title, cells in (("the blind seat's exact expected return", sensing.table(rows)),
-                             ("what choosing where to look is worth, and what each rule recovers",
-                              sensing.answer_table(found))):
+        tables = [("the blind seat's exact expected return", sensing.table(rows)),
+                  ("what choosing where to look is worth, and what each rule recovers", sensing.answer_table(found))]
+        if both:
+            tables.append((f"both blind: blind_0's expected return (exact; ± : {args.games} games, 95% CI)",
+                           sensing.both_table(both)))
+        for title, cells in tables:
             t = Table(title=title, title_justify="left")
             for i, head in enumerate(cells[0]):
                 t.add_column(head, justify="left" if i < 2 else "right")

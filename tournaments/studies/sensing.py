@@ -23,6 +23,14 @@ Every number is exact (:func:`rbt_arena.exact.evaluation.evaluate`,
 ``qmix:sense=random`` must equal ``qmix, random windows`` to the last digit (the equivalence the
 tests check): chosen sensing at random is the paper's game.
 
+**Both seats blind** (``both_blind``, :func:`run_both_blind`): the same Q-mixture columns (the
+sense rules' bots; the random-sensing one equals the random-window one, as above) in the first
+seat against a blind ``random``, ``minimax`` or ``qmix`` second seat, which looks at random.
+Each value is exact (:func:`rbt_arena.exact.both_blind.evaluate_pair`) where the two bots' joint
+information states stay within ``limit``; elsewhere it is the mean of ``games`` played games on
+seeds ``game_seed(seed, i)``, with its 95 % interval. There is no optimal column: no solver of
+the both-blind game is implemented.
+
     >>> [c.label for c in COLUMNS][:2]
     ['qmix, random windows', 'qmix:sense=random']
 """
@@ -37,7 +45,9 @@ from pathlib import Path
 from typing import Any
 
 import bots
+from rbt_arena.errors import NotEvaluable
 from rbt_arena.exact.best_response import exploit
+from rbt_arena.exact.both_blind import evaluate_pair
 from rbt_arena.exact.evaluation import evaluate
 from rbt_arena.policies import as_blind_policy
 from rbt_arena.rules.game import Game, Sensing, size_text
@@ -157,14 +167,86 @@ def answer_table(found: Sequence[Answer]) -> list[list[str]]:
     return out
 
 
+BOTH_COLUMNS = (COLUMNS[0], COLUMNS[2], COLUMNS[3])
+"""The Q-mixture's columns in the both-blind table."""
+BOTH_OPPONENTS = ("random", "minimax", "qmix")
+"""The blind second seats of the both-blind table."""
+LIMIT = 150_000
+"""The most joint information states an exact both-blind value may take."""
+GAMES = 2000
+"""Games per Monte Carlo both-blind value."""
+
+
+@dataclass(frozen=True)
+class Cell:
+    """A both-blind value: exact (``ci95`` None) or a Monte Carlo mean and its 95 % half-width."""
+
+    value: float
+    ci95: float | None = None
+
+    def text(self) -> str:
+        return f"{self.value:+.4f}" if self.ci95 is None else f"{self.value:+.3f} ± {self.ci95:.3f}"
+
+
+@dataclass(frozen=True)
+class BothRow:
+    """The first seat's expected return in each :data:`BOTH_COLUMNS` entry, for one window and
+    blind second seat."""
+
+    window: str
+    opponent: str
+    cells: tuple[Cell, ...]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"window": self.window, "opponent": self.opponent,
+                **{c.label: asdict(cell) for c, cell in zip(BOTH_COLUMNS, self.cells)}}
+
+
+def both_blind_cell(column: Column, window: tuple[int, int], opponent: str, games: int = GAMES, seed: int = 0,
+                    limit: int = LIMIT) -> Cell:
+    """The first seat's expected return in ``column`` against the blind ``opponent``: exact if it
+    fits in ``limit`` joint information states, else over ``games`` played games."""
+    from tournaments.running.match import match
+
+    game = Game(window=window, sensing=column.sensing, both_blind=True)
+    try:
+        first, second = as_blind_policy(bots.load(column.spec), game), as_blind_policy(bots.load(opponent), game)
+        return Cell(evaluate_pair(first, second, game, limit).expected_return)
+    except NotEvaluable:
+        result = match(column.spec, opponent, game, games, seed)
+        return Cell(result.expected_return, result.ci95)
+
+
+def run_both_blind(windows: Sequence[tuple[int, int]] = WINDOWS, opponents: Sequence[str] = BOTH_OPPONENTS,
+                   games: int = GAMES, seed: int = 0, limit: int = LIMIT,
+                   on_step: Callable[[str], None] | None = None) -> list[BothRow]:
+    """Every row of the both-blind table."""
+    rows = []
+    for window in windows:
+        for opponent in opponents:
+            if on_step:
+                on_step(f"both blind, window {size_text(window)} against {opponent}")
+            rows.append(BothRow(size_text(window), opponent,
+                                tuple(both_blind_cell(c, window, opponent, games, seed, limit) for c in BOTH_COLUMNS)))
+    return rows
+
+
+def both_table(rows: Sequence[BothRow]) -> list[list[str]]:
+    """The both-blind table, a header row first (exact values to 4 decimals, played ones with ±)."""
+    out = [["window", "blind_1", *(c.label for c in BOTH_COLUMNS)]]
+    out += [[r.window, r.opponent, *(cell.text() for cell in r.cells)] for r in rows]
+    return out
+
+
 def _markdown(cells: list[list[str]]) -> list[str]:
     lines = ["| " + " | ".join(row) + " |" for row in cells]
     lines.insert(1, "|" + "---|" * len(cells[0]))
     return lines
 
 
-def write(rows: Sequence[Row], out: Path) -> list[Path]:
-    """``sensing.csv``, ``sensing.md`` (both tables) and ``sensing.json`` (rows and answers)."""
+def write(rows: Sequence[Row], out: Path, both: Sequence[BothRow] = ()) -> list[Path]:
+    """``sensing.csv``, ``sensing.md`` (the tables) and ``sensing.json`` (rows and answers; and
+    the both-blind rows, if any)."""
     out.mkdir(parents=True, exist_ok=True)
     written = [out / "sensing.csv", out / "sensing.md", out / "sensing.json"]
     with written[0].open("w", newline="") as fh:
@@ -174,11 +256,16 @@ def write(rows: Sequence[Row], out: Path) -> list[Path]:
             w.writerow([r.window, r.opponent, *(f"{v:.6f}" for v in r.values)])
     found = answers(rows)
     lines = _markdown(table(rows)) + [""] + _markdown(answer_table(found))
+    if both:
+        lines += ["", *_markdown(both_table(both))]
     written[1].write_text("\n".join(lines) + "\n")
-    written[2].write_text(json.dumps({"rows": [r.to_dict() for r in rows],
-                                      "answers": [a.to_dict() for a in found]}, indent=1) + "\n")
+    data: dict[str, Any] = {"rows": [r.to_dict() for r in rows], "answers": [a.to_dict() for a in found]}
+    if both:
+        data["both_blind"] = [r.to_dict() for r in both]
+    written[2].write_text(json.dumps(data, indent=1) + "\n")
     return written
 
 
-__all__ = ["COLUMNS", "OPPONENTS", "WINDOWS", "Answer", "Column", "Row", "answer_table", "answers", "run",
-           "table", "value", "write"]
+__all__ = ["BOTH_COLUMNS", "BOTH_OPPONENTS", "COLUMNS", "OPPONENTS", "WINDOWS", "Answer", "BothRow", "Cell", "Column",
+           "Row", "answer_table", "answers", "both_blind_cell", "both_table", "run", "run_both_blind", "table", "value",
+           "write"]
