@@ -172,3 +172,15 @@ def test_a_person_chooses_a_window_then_a_cell(kwargs, seat):
     assert state is not None and state.outcome is not None
     mine = [w for i, w in enumerate(state.windows) if not game.both_blind or (i % 2 == 0) == (seat is game.first)]
     assert mine[0] == (0, 1, 3, 4)
+
+
+@pytest.mark.parametrize("kwargs, blind, sighted", [(dict(sensing="chosen"), "qmix:sense=entropy", "random"),
+                                                    (dict(sensing="chosen", both_blind=True), "random", "qmix:sense=voi")])
+def test_an_isolated_bot_senses_over_the_protocol_as_it_does_in_process(kwargs, blind, sighted):
+    from tournaments.running.match import match
+    from tournaments.running.players import Isolation, Referee
+
+    game = Game(window=(2, 2), **kwargs)
+    here = match(blind, sighted, game, games=12, seed=4, referee=Referee(isolate=Isolation.NONE))
+    isolated = match(blind, sighted, game, games=12, seed=4, referee=Referee(isolate=Isolation.ALL))
+    assert isolated == here and isolated.forfeit == 0

@@ -52,3 +52,17 @@ def test_the_docs_show_the_whole_study_s_real_tables(tmp_path, monkeypatch, caps
     shown = re.search(r"<!-- rbt sensing -->\n(.*?)\n<!-- /rbt sensing -->", docs, re.S)
     assert shown is not None, "docs/reproduction.md has no marked sensing table"
     assert shown.group(1).strip() == written
+
+
+def test_the_readme_shows_the_real_output_of_its_sensing_commands(tmp_path, monkeypatch, capsys):
+    readme = (Path(__file__).parents[1] / "README.md").read_text()
+    section = readme[readme.index("## Choosing where to look, and both seats blind"):]
+    commands = re.findall(r"^(rbt evaluate [^\n#]*?)\s*$", section, re.M)
+    shown = re.search(r"The first two print:\n\n```\n(.*?)```", section, re.S)
+    assert len(commands) == 2 and shown is not None
+    out = ""
+    for command in commands:
+        code, printed, _ = rbt_here(*command.split()[1:], cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
+        assert code == 0
+        out += printed
+    assert out == shown.group(1)
