@@ -174,8 +174,9 @@ def test_a_person_chooses_a_window_then_a_cell(kwargs, seat):
     assert mine[0] == (0, 1, 3, 4)
 
 
-@pytest.mark.parametrize("kwargs, blind, sighted", [(dict(sensing="chosen"), "qmix:sense=entropy", "random"),
-                                                    (dict(sensing="chosen", both_blind=True), "random", "qmix:sense=voi")])
+@pytest.mark.parametrize("kwargs, blind, sighted", [
+    (dict(sensing="chosen"), "qmix:sense=entropy", "random"),
+    (dict(sensing="chosen", both_blind=True), "random", "qmix:sense=voi")])
 def test_an_isolated_bot_senses_over_the_protocol_as_it_does_in_process(kwargs, blind, sighted):
     from tournaments.running.match import match
     from tournaments.running.players import Isolation, Referee

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rbt_arena import memo
+from rbt_arena.equilibrium import general_tree
 from rbt_arena.equilibrium.plans import behaviour, best_response_value, constraints, realization
 from rbt_arena.equilibrium.sequence_form import MAX_LEAVES, GameTree, size
 from rbt_arena.errors import NotEvaluable
@@ -68,14 +69,31 @@ class Equilibrium:
         return self.upper - self.lower
 
 
+def leaves(game: Game) -> int:
+    """The terminal histories of ``game``'s tree, any observation model."""
+    game.require_classic("the equilibrium solver", chosen=True, both_blind=True)
+    return size(game)[0] if game.paper_model else general_tree.general_size(game)[0]
+
+
+def tree_of(game: Game, max_leaves: int = MAX_LEAVES) -> GameTree:
+    """``game``'s sequence form: the paper's game on arrays, the other observation models by the
+    general builder (:mod:`rbt_arena.equilibrium.general_tree`, up to its own limit)."""
+    if game.paper_model:
+        return GameTree.build(game, max_leaves)
+    return general_tree.build(game, min(max_leaves, general_tree.MAX_LEAVES))
+
+
 @memo.function("equilibrium fits")
 def unfit(game: Game, cfr: bool = False) -> str | None:
-    """Why ``game``'s tree is too large for the LP (for CFR+ if ``cfr``); None if it fits."""
-    game.require_classic("the equilibrium solver")
-    leaves, limit = size(game)[0], CFR_FITS if cfr else FITS
-    if leaves <= limit:
+    """Why ``game``'s tree is too large for the LP (for CFR+ if ``cfr``); None if it fits. Beyond
+    the paper's observation model, the general builder's limit caps both."""
+    n, limit = leaves(game), CFR_FITS if cfr else FITS
+    what = "CFR+" if cfr else "the LP"
+    if not game.paper_model and general_tree.MAX_LEAVES < limit:
+        limit, what = general_tree.MAX_LEAVES, "the general tree builder"
+    if n <= limit:
         return None
-    return f"its game tree has {leaves:,} terminal histories, over the {limit:,} {'CFR+' if cfr else 'the LP'} holds"
+    return f"its game tree has {n:,} terminal histories, over the {limit:,} {what} holds"
 
 
 _SOLVED: dict[Game, Equilibrium] = memo.table("equilibria")
@@ -101,12 +119,13 @@ def equilibrium_for(game: Game, use_cache: bool = True) -> Equilibrium:
     from rbt_arena import cache
 
     name = (f"equilibrium-{game.window[0]}x{game.window[1]}{'-rotate' if game.rotate else ''}"
-            f"-{'blind' if game.blind_first else 'sighted'}first.npz")
+            f"-{'blind' if game.blind_first else 'sighted'}first{'-chosen' if game.chosen else ''}"
+            f"{'-bothblind' if game.both_blind else ''}.npz")
     meta = f"{_CACHE_META} {game.to_text()}"
     arrays = cache.load(name, meta) if use_cache else None
     if arrays is not None:
         start = time.perf_counter()
-        tree = GameTree.build(game)
+        tree = tree_of(game)
         if len(arrays["blind"]) == tree.blind.n_sequences and len(arrays["sighted"]) == tree.sighted.n_sequences:
             lower, upper = (float(v) for v in arrays["bracket"])
             found = Equilibrium(tree, arrays["blind"], arrays["sighted"], lower, upper, time.perf_counter() - start,
@@ -131,7 +150,7 @@ def solve(game: Game, max_leaves: int = MAX_LEAVES) -> Equilibrium:
     except ImportError:
         raise NotEvaluable(f"the equilibrium solver needs scipy: {INSTALL}") from None
     start = time.perf_counter()
-    tree = GameTree.build(game, max_leaves)
+    tree = tree_of(game, max_leaves)
     blind, sighted = tree.blind, tree.sighted
     E, F = constraints(blind), constraints(sighted)
     nb, nq = blind.n_sequences, F.shape[0]
@@ -160,12 +179,12 @@ def solve_cfr(game: Game, seconds: float, target: float = 1e-3,
     from rbt_arena.equilibrium.cfr import cfr_plus
 
     start = time.perf_counter()
-    tree = GameTree.build(game, CFR_FITS)
+    tree = tree_of(game, CFR_FITS)
     left = max(0.0, seconds - (time.perf_counter() - start))
     run = cfr_plus(tree, target=target, max_seconds=left, on_check=on_check)
     return Equilibrium(tree, behaviour(tree.blind, run.blind_plan), behaviour(tree.sighted, run.sighted_plan),
                        run.lower, run.upper, time.perf_counter() - start, f"CFR+, {run.iterations:,} iterations")
 
 
-__all__ = ["CFR_FITS", "CFR_SECONDS", "FITS", "INSTALL", "METHOD", "Equilibrium", "equilibrium_for", "solve",
-           "solve_cfr", "unfit"]
+__all__ = ["CFR_FITS", "CFR_SECONDS", "FITS", "INSTALL", "METHOD", "Equilibrium", "equilibrium_for", "leaves",
+           "solve", "solve_cfr", "tree_of", "unfit"]

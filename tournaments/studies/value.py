@@ -27,8 +27,7 @@ from dataclasses import asdict, dataclass, field, replace
 import bots
 from bots.builtin.belief_bots import model_for
 from bots.builtin.optimal import solver_for
-from rbt_arena.equilibrium.sequence_form import size
-from rbt_arena.equilibrium.solve import CFR_FITS, Equilibrium, equilibrium_for, solve_cfr, unfit
+from rbt_arena.equilibrium.solve import CFR_FITS, Equilibrium, equilibrium_for, leaves, solve_cfr, unfit
 from rbt_arena.errors import NotEvaluable
 from rbt_arena.exact.best_response import best_response
 from rbt_arena.exact.evaluation import evaluate
@@ -113,8 +112,14 @@ def bracket(game: Game, on_step: Callable[[str], None] | None = None,
             blind: tuple[str, ...] = BLIND, sighted: tuple[str, ...] = SIGHTED, equilibrium: bool = True,
             cfr_seconds: float | None = None) -> Bracket:
     """The bracket of the game's value from the best responses of and to ``blind`` and ``sighted``,
-    tightened by the equilibrium (if ``equilibrium``; see :func:`tightened`)."""
-    game.require_classic("the game's value")
+    tightened by the equilibrium (if ``equilibrium``; see :func:`tightened`). Both seats blind,
+    no engine gives a best response to the second blind seat, so the bracket is the equilibrium's
+    alone (from −1 ≤ V ≤ 1)."""
+    game.require_classic("the game's value", chosen=True, both_blind=True)
+    if game.both_blind:
+        found = Bracket(f"{game.window[0]}x{game.window[1]}", -1.0, 1.0, "no bound (both seats blind)",
+                        "no bound (both seats blind)", method="both seats blind: the equilibrium only")
+        return tightened(found, game, on_step, cfr_seconds) if equilibrium else found
     rows, columns = [], []
     for spec in blind:
         if on_step:
@@ -134,11 +139,11 @@ def bracket(game: Game, on_step: Callable[[str], None] | None = None,
 def _equilibrium(game: Game, on_step: Callable[[str], None] | None, cfr_seconds: float | None) -> Equilibrium | str:
     """The game's equilibrium (the LP's; CFR+'s for ``cfr_seconds`` where only CFR+ fits), or why
     there is none."""
-    leaves = size(game)[0]
+    n = leaves(game)
     try:
         if unfit(game) is None:
             if on_step:
-                on_step(f"the equilibrium: the LP on {leaves:,} terminal histories")
+                on_step(f"the equilibrium: the LP on {n:,} terminal histories")
             return equilibrium_for(game)
         why = unfit(game, cfr=True)
         if why is not None:
@@ -146,7 +151,7 @@ def _equilibrium(game: Game, on_step: Callable[[str], None] | None, cfr_seconds:
         if cfr_seconds is None:
             return f"{unfit(game)}; --cfr SECONDS runs CFR+ on it (up to {CFR_FITS:,})"
         if on_step:
-            on_step(f"the equilibrium: CFR+ on {leaves:,} terminal histories for {cfr_seconds:g} s")
+            on_step(f"the equilibrium: CFR+ on {n:,} terminal histories for {cfr_seconds:g} s")
         return solve_cfr(game, cfr_seconds)
     except NotEvaluable as exc:  # scipy is missing
         return str(exc)
@@ -161,9 +166,10 @@ def tightened(found: Bracket, game: Game, on_step: Callable[[str], None] | None 
         return replace(found, equilibrium_note=f"no equilibrium: {eq}")
     row = EquilibriumRow(eq.lower, eq.upper, eq.exploitability, round(eq.seconds, 3), eq.method)
     # a bound the bots already reached keeps their name
-    lower, lower_by = (eq.lower, "equilibrium (blind)") if eq.lower > found.lower + 1e-12 else \
+    first, second = ("blind_0", "blind_1") if game.both_blind else ("blind", "sighted")
+    lower, lower_by = (eq.lower, f"equilibrium ({first})") if eq.lower > found.lower + 1e-12 else \
         (found.lower, found.lower_by)
-    upper, upper_by = (eq.upper, "equilibrium (sighted)") if eq.upper < found.upper - 1e-12 else \
+    upper, upper_by = (eq.upper, f"equilibrium ({second})") if eq.upper < found.upper - 1e-12 else \
         (found.upper, found.upper_by)
     return replace(found, lower=lower, upper=upper, lower_by=lower_by, upper_by=upper_by, equilibrium=row,
                    method=found.method + ", then the sequence-form equilibrium")
