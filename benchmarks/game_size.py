@@ -21,7 +21,7 @@ import argparse
 
 from rbt_arena.equilibrium.general_tree import general_size
 from rbt_arena.equilibrium.sequence_form import size
-from rbt_arena.rules.game import Game, parse_size
+from rbt_arena.rules.game import Game, Sensing, parse_size
 
 MODELS = (("random", False), ("chosen", False), ("random", True), ("chosen", True))
 
@@ -39,7 +39,8 @@ def main() -> None:
           f"{'first seat decision nodes':>26}  {'second seat decision nodes':>26}")
     for text in args.windows.split(","):
         for sensing, both_blind in models:
-            game = Game(parse_size(text), blind_first=not args.sighted_first, sensing=sensing, both_blind=both_blind)
+            game = Game(parse_size(text), blind_first=not args.sighted_first, sensing=Sensing(sensing),
+                        both_blind=both_blind)
             leaves, first, second = size(game) if game.paper_model else general_size(game)
             print(f"{text:>6}  {sensing:>7}  {'blind' if both_blind else 'sighted':>11}  {leaves:26,}  {first:26,}  "
                   f"{second:26,}")
