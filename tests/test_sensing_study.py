@@ -66,3 +66,18 @@ def test_the_readme_shows_the_real_output_of_its_sensing_commands(tmp_path, monk
         assert code == 0
         out += printed
     assert out == shown.group(1)
+
+
+@pytest.mark.slow
+def test_the_docs_show_the_real_both_blind_rows(tmp_path, monkeypatch, capsys):
+    code, _, _ = rbt_here("sensing", "--windows", "3x2", "--against", "random", "--both-blind", "--out", "out",
+                          cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
+    assert code == 0
+    written = (tmp_path / "out" / "sensing.md").read_text()
+    both = written[written.index("| window | blind_1 |"):]
+    rows = [line for line in both.splitlines() if line.startswith("| 3x2 |")]
+    docs = (Path(__file__).parents[1] / "docs" / "reproduction.md").read_text()
+    shown = re.search(r"<!-- rbt sensing --both-blind -->\n(.*?)\n<!-- /rbt sensing --both-blind -->", docs, re.S)
+    assert shown is not None and len(rows) == 3
+    for row in rows:  # every 3x2 value is exact, so the docs show these very lines
+        assert row in shown.group(1).splitlines()
