@@ -25,8 +25,8 @@ def _uniform_vs_best_response(tree: GameTree) -> tuple[float, float]:
     return best_response_value(tree, blind_plan=blind), best_response_value(tree, sighted_plan=sighted)
 
 
-@pytest.mark.slow  # 15 s each: the general walk is Python
-@pytest.mark.parametrize("game", [Game(window=(3, 3)), Game(window=(3, 3), blind_first=False)])
+@pytest.mark.slow  # 10-15 s each: the general walk is Python
+@pytest.mark.parametrize("game", [Game(window=(3, 3)), Game(window=(3, 3), blind_first=False), Game(window=(0, 0))])
 def test_the_general_tree_is_the_paper_s_tree_where_both_apply(game):
     paper, general = GameTree.build(game), general_tree.build(game)
     assert (general.n_leaves, general.blind.n_sequences, general.sighted.n_sequences) == \
@@ -61,4 +61,8 @@ def test_both_seats_blind_without_windows_has_a_certified_value(tmp_path, monkey
     code, out, _ = rbt_here("value", "--both-blind", "--window", "0x0", cwd=tmp_path, monkeypatch=monkeypatch,
                             capsys=capsys)
     assert code == 0 and "equilibrium (sequence-form LP; certified)" in out
-    assert "game value: +0.3" in out or "game value: +0.2" in out  # the first mover is ahead
+    assert "game value: +0.4028 <= V <= +0.4028" in out  # 29/72: the first mover is ahead
+    from rbt_arena.equilibrium.solve import solve
+
+    eq = solve(Game(window=(0, 0), both_blind=True, blind_first=False))  # the same game, seats swapped
+    assert eq.lower == pytest.approx(-29 / 72, abs=1e-9) and eq.upper == pytest.approx(-29 / 72, abs=1e-9)

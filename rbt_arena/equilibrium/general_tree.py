@@ -11,7 +11,8 @@ the LP, CFR+ and their certificates (:mod:`rbt_arena.equilibrium.solve`) apply u
 - the sighted seat's (in the paper's model) is the sequence of all moves;
 - a blind seat plays only cells it does not know to be occupied (its other moves lose at once,
   so they are dominated), a sighted seat only empty cells, as in the paper's tree;
-- random windows are chance outcomes, each placement equally likely.
+- random windows are chance outcomes, each placement equally likely (placements that show the
+  same cells, as a 0x0 window's do, are one outcome).
 
 Player 0 is the first seat (``Seat.BLIND``), player 1 the second, as in the paper's tree ("blind"
 and "sighted" name the two :class:`Player` halves whatever they play). It is a recursion in
@@ -135,7 +136,12 @@ def build(game: Game, max_leaves: int = MAX_LEAVES) -> GameTree:
     seats = (_Seat(), _Seat())
     ends: tuple[list[tuple[int, int] | None], list[tuple[int, int] | None]] = ([], [])  # each seat's last
     values: list[float] = []  # chance probability x the first seat's return
-    n_places = len(game.placements)
+    # Placements that show the same cells are one chance outcome (a 0x0 window's nine, say), as in
+    # the paper's tree and in general_size.
+    outcomes: list[tuple[int, float]] = []
+    for p, cells in enumerate(game.placements):
+        if cells not in game.placements[:p]:
+            outcomes.append((p, game.placements.count(cells) / len(game.placements)))
 
     def key_of(state: State, s: int) -> Any:
         seat = Seat.BLIND if s == 0 else Seat.SIGHTED
@@ -150,10 +156,10 @@ def build(game: Game, max_leaves: int = MAX_LEAVES) -> GameTree:
             values.append(chance * float(state.outcome.returns(Seat.BLIND)))
             return
         if state.is_chance():
-            for p in range(n_places):
+            for p, weight in outcomes:
                 child = state.clone()
                 child.sense(p)
-                walk(child, last, depth, chance / n_places)
+                walk(child, last, depth, chance * weight)
             return
         assert state.to_move is not None
         s = 0 if state.to_move is Seat.BLIND else 1
