@@ -90,8 +90,8 @@ def plies(history: GameHistory) -> list[Ply]:
 def text(history: GameHistory, top: int = 5) -> str:
     """The replay as the terminal shows it (``rbt replay``)."""
     g = history.game
-    second = "blind_1" if g.both_blind else "sighted"
-    lines = [f"game {history.id if history.id is not None else '-'}: {history.blind} (blind, {g.mark(Seat.BLIND)}) "
+    first, second = ("blind_0", "blind_1") if g.both_blind else ("blind", "sighted")
+    lines = [f"game {history.id if history.id is not None else '-'}: {history.blind} ({first}, {g.mark(Seat.BLIND)}) "
              f"vs {history.sighted} ({second}, {g.mark(Seat.SIGHTED)}), {g.describe()}, seed {history.seed}"
              + (f", index {history.index}" if history.index is not None else "")]
     cols = g.cols
