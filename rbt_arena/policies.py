@@ -22,7 +22,7 @@ from __future__ import annotations
 import math
 from collections.abc import Hashable
 from itertools import accumulate
-from typing import Any, Protocol, runtime_checkable
+from typing import Any, Protocol, cast, runtime_checkable
 
 import numpy as np
 
@@ -114,6 +114,21 @@ def as_sighted_policy(player: object) -> SightedPolicy:
         raise NotEvaluable(f"bot {name_of(player)!r} cannot be evaluated exactly as the sighted seat: its "
                            "policy(board) returns None")
     return player
+
+
+def sense_weights(policy: BlindPolicy, game: Game, state: Any, last: int | None) -> np.ndarray:
+    """The chance of each window placement (``game.placements`` order) before ``policy``'s next
+    move, in its information state ``state`` after its move ``last`` (None before its first):
+    uniform when the window is drawn, the policy's sense distribution (checked) when it is chosen.
+
+        >>> sense_weights(None, Game(window=(3, 2)), (), None).tolist()   # drawn: no policy asked
+        [0.5, 0.5]
+    """
+    n = len(game.placements)
+    if not game.chosen:
+        return np.full(n, 1.0 / n)
+    probs = cast(SensingBlindPolicy, policy).info_sense(state, last)
+    return check_distribution(probs, n, name_of(policy), state, "sense")
 
 
 def check_distribution(probs: Any, cells: int, who: str, where: Any, what: str = "move") -> np.ndarray:

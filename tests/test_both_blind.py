@@ -49,6 +49,15 @@ def brute(first, second, game) -> np.ndarray:
     return out
 
 
+def assert_agrees_with_played_games(first, second, game, games=1500):
+    """The exact evaluation, checked against the mean of ``games`` played games (within 4 SE)."""
+    exact = evaluate_pair(bots.load(first), bots.load(second), game)
+    a, b = bots.load(first), bots.load(second)
+    returns = np.array([play_game(a, b, game, seed=s).blind_return for s in range(games)], dtype=float)
+    assert abs(returns.mean() - exact.expected_return) < 4 * returns.std() / np.sqrt(len(returns))
+    return exact
+
+
 @pytest.mark.parametrize("window, first, second", [
     pytest.param((3, 2), "minimax", "minimax", marks=pytest.mark.slow),  # 45 s: windows hide marks, so moves lose
     ((3, 3), "random", "minimax"), ((3, 3), "minimax", "random")])
@@ -60,10 +69,7 @@ def test_the_exact_walk_agrees_with_a_brute_force_walk_of_the_rules(window, firs
 
 def test_the_exact_value_agrees_with_played_games():
     game = both((2, 2))
-    exact = evaluate_pair(bots.load("minimax"), bots.load("random"), game)
-    first, second = bots.load("minimax"), bots.load("random")
-    returns = np.array([play_game(first, second, game, seed=s).blind_return for s in range(1500)], dtype=float)
-    assert abs(returns.mean() - exact.expected_return) < 4 * returns.std() / np.sqrt(len(returns))
+    assert_agrees_with_played_games("minimax", "random", game)
 
 
 def test_the_second_seat_plays_first_when_the_first_seat_moves_second():
@@ -164,10 +170,7 @@ def test_the_belief_about_a_blind_opponent_is_the_exact_posterior(seat, seed):
 
 def test_qmix_against_a_blind_opponent_agrees_with_played_games():
     game = both((3, 2))
-    exact = evaluate_pair(bots.load("qmix"), bots.load("random"), game)
-    first, second = bots.load("qmix"), bots.load("random")
-    returns = np.array([play_game(first, second, game, seed=s).blind_return for s in range(1500)], dtype=float)
-    assert abs(returns.mean() - exact.expected_return) < 4 * returns.std() / np.sqrt(len(returns))
+    exact = assert_agrees_with_played_games("qmix", "random", game)
     assert exact.expected_return > evaluate_pair(bots.load("minimax"), bots.load("random"), game).expected_return
 
 

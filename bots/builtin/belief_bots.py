@@ -88,14 +88,18 @@ def _belief_kind(text: str) -> tuple[str, int | None]:
 _BLIND_OPPONENTS: dict[tuple, BlindOpponentTracker] = memo.table("blind opponent trackers")
 
 
+_BLIND_MODELS = {"uniform": "random", "minimax": "minimax"}
+"""The named opponent models that have a blind bot to play them."""
+
+
 def blind_opponent(model: str, game: Game, seat: Seat) -> BlindOpponentTracker:
     """The tracker of a blind opponent played by the model ``model`` (``uniform``: the ``random``
     bot; ``minimax``; ``bot:<spec>``: a blind PolicyBot), one per process."""
     key = (model, game, seat)
     found = _BLIND_OPPONENTS.get(key)
     if found is None:
-        spec = {"uniform": "random", "minimax": "minimax"}.get(model) or model.removeprefix("bot:")
-        if not model.startswith("bot:") and model not in ("uniform", "minimax"):
+        spec = model.removeprefix("bot:") if model.startswith("bot:") else _BLIND_MODELS.get(model)
+        if spec is None:
             raise UnsupportedGame(f"opponent model {model!r} is a sighted one; in a both-blind game choose uniform, "
                                   "minimax or bot:<spec> with a blind PolicyBot")
         bot = load(spec)
@@ -184,10 +188,15 @@ class BeliefBot(PolicyBot):
     def states_recur(self, game: Game) -> bool:
         return game.is_classic  # beyond, a belief is seldom met twice: no memo for the fast runner
 
+    def blind_model(self) -> str:
+        """The opponent model in a both-blind game: ``bot:<spec>`` (a blind bot) or a named one."""
+        return self.model_spec if self.model_spec.startswith("bot:") else canonical(self.model_spec)
+
     def resolve_model(self, game: Game) -> None:
         """With ``opponent_model=bot:<spec>``: the sighted bot's table for ``game``, registered."""
         if game.both_blind:  # the model is a blind bot; Q is the fully observable game's
-            self.q_model = "uniform" if self.model_spec.startswith("bot:") else canonical(self.model_spec)
+            model = self.blind_model()
+            self.q_model = "uniform" if model.startswith("bot:") else model
             return
         if self.model_bot is not None:
             self.opponent_model = self.q_model = model_for(self.model_bot, game)
@@ -196,8 +205,7 @@ class BeliefBot(PolicyBot):
         self.check(game)
         self.resolve_model(game)
         if game.both_blind:
-            self.blind_opponent = blind_opponent(self.model_spec if self.model_spec.startswith("bot:")
-                                                 else canonical(self.model_spec), game, Seat.parse(seat))
+            self.blind_opponent = blind_opponent(self.blind_model(), game, Seat.parse(seat))
             self.filter = self.sets = None
             self.deterministic = True
             PolicyBot.reset(self, seat, rng, game)
@@ -289,7 +297,7 @@ class BeliefBot(PolicyBot):
             found = _DECISIONS.get(key)
             if found is None:
                 belief, own, seen = state
-                states, probs = self._positions(own, belief)
+                _, states, probs = self._positions(own, belief)
                 found = _DECISIONS[key] = self.decide(states, probs, allowed_cells(own, seen))
             return found
         if not self.game.is_classic:
@@ -348,11 +356,13 @@ class BeliefBot(PolicyBot):
         """The bot's (unnormalised) value of a sub-belief, for ``voi``: the Q-mixture's."""
         return sensing.mixture_value(q, weights)
 
-    def _positions(self, own: int, belief: JointBelief) -> tuple[np.ndarray, np.ndarray]:
-        """A blind opponent's belief as 3x3 position numbers and their probabilities."""
+    def _positions(self, own: int, belief: JointBelief) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """A blind opponent's belief as the opponent's marks on each board, the boards' 3x3
+        position numbers and their probabilities."""
         assert self.blind_opponent is not None
         boards, probs = belief.boards()
-        return np.array([self.blind_opponent.position(own, int(b)) for b in boards], dtype=np.int64), probs
+        positions = np.array([self.blind_opponent.position(own, int(b)) for b in boards], dtype=np.int64)
+        return boards, positions, probs
 
     def predictive(self, state, action) -> tuple[int, np.ndarray, np.ndarray, Any]:
         """The belief after ``action`` and the model's reply, before the window: the bot's marks,
@@ -363,8 +373,7 @@ class BeliefBot(PolicyBot):
             t = self.blind_opponent
             joint = t.start() if node is None else t.moved(node, own, action)
             own = own if action is None else own | 1 << action
-            states, weights = self._positions(own, joint)
-            boards = joint.boards()[0]
+            boards, states, weights = self._positions(own, joint)
             return own, boards, weights, lambda: self.Q[states]
         if action is not None:
             own |= 1 << action

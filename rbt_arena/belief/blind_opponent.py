@@ -38,11 +38,11 @@ alongside, and goes on with that model for the rest of the game.
 from __future__ import annotations
 
 from collections.abc import Hashable, Iterable
-from typing import Any, cast
+from typing import Any
 
 import numpy as np
 
-from rbt_arena.policies import BlindPolicy, SensingBlindPolicy, check_distribution, name_of, reset_for_engine
+from rbt_arena.policies import BlindPolicy, check_distribution, name_of, reset_for_engine, sense_weights
 from rbt_arena.rules.game import Game, Reason, Seat
 from rbt_arena.rules.positions import INDEX
 
@@ -107,10 +107,14 @@ class BlindOpponentTracker:
         reset_for_engine(model, seat.other, game)
         self.place = game.geometry.place
         self.full = game.geometry.full
-        self.mine, self.theirs = game.mark(seat), game.mark(seat.other)
+        self.theirs = game.mark(seat.other)
         self._turns: dict[tuple, list[tuple[Hidden, float]]] = {}
         self.fallen = fallen
         self.fallback = None if uniform is None else BlindOpponentTracker(game, seat, uniform, fallen=True)
+
+    def _seats(self, own: int, theirs: int) -> tuple[int, int]:
+        """The marks of ``Seat.BLIND`` and ``Seat.SIGHTED`` when this seat has ``own``."""
+        return (own, theirs) if self.seat is Seat.BLIND else (theirs, own)
 
     def position(self, own: int, theirs: int) -> int:
         """The 3x3 position number of the board with this seat's marks ``own``."""
@@ -169,17 +173,11 @@ class BlindOpponentTracker:
             return found
         marks, state, last = hidden
         model, game = self.model, self.game
-        n = len(game.placements)
-        if game.chosen:
-            senses = check_distribution(cast(SensingBlindPolicy, model).info_sense(state, last), n, name_of(model),
-                                        state, "sense").tolist()
-        else:
-            senses = [1.0 / n] * n
         found = []
-        for cells, w in zip(game.placements, senses):
+        for cells, w in zip(game.placements, sense_weights(model, game, state, last).tolist()):
             if w == 0:
                 continue
-            contents = "".join(self.theirs if marks >> c & 1 else self.mine if own >> c & 1 else "." for c in cells)
+            contents = game.shown(*self._seats(own, marks), cells)
             child = model.info_next(state, last, (cells, contents))
             probs = check_distribution(model.info_policy(child), 9, name_of(model), child)
             for a in np.flatnonzero(probs > 0).tolist():

@@ -24,18 +24,18 @@ computes the same decision points a turn at a time (:mod:`rbt_arena.exact.layere
 
 from __future__ import annotations
 
-from typing import Any, cast
+from typing import Any
 
 from rbt_arena.exact import layered_evaluation
 from rbt_arena.exact.outcomes import BLIND_ILLEGAL, BLIND_WINS, DRAW, SIGHTED_ILLEGAL, SIGHTED_WINS, Evaluation
 from rbt_arena.policies import (
     BlindPolicy,
-    SensingBlindPolicy,
     as_blind_policy,
     check_distribution,
     distribution_missing,
     name_of,
     reset_for_engine,
+    sense_weights,
 )
 from rbt_arena.rules.game import Game, Seat
 from rbt_arena.rules.positions import CHILD, GOES_ON, ILLEGAL, POSITIONS, RESULT, WINS, board_to_text
@@ -63,7 +63,6 @@ class SightedBestResponse:
         game.require_classic("the exact best response", chosen=True)
         self.blind, self.game = blind, game
         self.placements = game.placements
-        self.share = 1.0 / len(self.placements)
         self.texts = _texts()
         self.memo: dict[tuple, tuple[list[float], int]] = {}  # (board, normalised d) -> (row per unit, cell)
         self.moves: dict[Any, list[tuple[int, float]]] = {}  # information state -> [(cell, p > 0)]
@@ -85,12 +84,7 @@ class SightedBestResponse:
         its sense distribution (checked) when chosen."""
         found = self.senses.get((state, last))
         if found is None:
-            if self.game.chosen:
-                probs = cast(SensingBlindPolicy, self.blind).info_sense(state, last)
-                found = check_distribution(probs, len(self.placements), name_of(self.blind), state, "sense").tolist()
-            else:
-                found = [self.share] * len(self.placements)
-            self.senses[(state, last)] = found
+            found = self.senses[(state, last)] = sense_weights(self.blind, self.game, state, last).tolist()
         return found
 
     def sensed(self, board: int, d: Dist) -> Dist:

@@ -24,7 +24,7 @@ seat's (``blind_0``), "sighted" the second's (``blind_1``).
 
 from __future__ import annotations
 
-from typing import Any, cast
+from typing import Any
 
 import numpy as np
 
@@ -32,12 +32,12 @@ from rbt_arena.errors import NotEvaluable
 from rbt_arena.exact.outcomes import BLIND_ILLEGAL, BLIND_WINS, DRAW, SIGHTED_ILLEGAL, SIGHTED_WINS, Evaluation
 from rbt_arena.policies import (
     BlindPolicy,
-    SensingBlindPolicy,
     as_blind_policy,
     check_distribution,
     distribution_missing,
     name_of,
     reset_for_engine,
+    sense_weights,
 )
 from rbt_arena.rules.game import Game, Reason, Seat
 
@@ -55,7 +55,6 @@ class _Walk:
         self.cells = game.geometry.cells
         self.place = game.geometry.place
         self.placements = game.placements
-        self.marks = game.seat_marks  # the first seat's mark, the second's
         self.memo: dict[tuple, np.ndarray] = {}
         self.moves: list[dict[Any, list[tuple[int, float]]]] = [{}, {}]
         self.senses: list[dict[tuple, list[float]]] = [{}, {}]
@@ -74,14 +73,7 @@ class _Walk:
         key = (state, last)
         found = self.senses[s].get(key)
         if found is None:
-            n = len(self.placements)
-            if self.game.chosen:
-                policy = self.seats[s]
-                probs = cast(SensingBlindPolicy, policy).info_sense(state, last)
-                found = check_distribution(probs, n, name_of(policy), state, "sense").tolist()
-            else:
-                found = [1.0 / n] * n
-            self.senses[s][key] = found
+            found = self.senses[s][key] = sense_weights(self.seats[s], self.game, state, last).tolist()
         return found
 
     def node(self, marks: tuple[int, int], s: int, states: tuple[Any, Any], lasts: tuple[Any, Any]) -> np.ndarray:
@@ -95,11 +87,10 @@ class _Walk:
                                f"{self.game.describe()}; play them (rbt match) for a Monte Carlo estimate")
         row = np.zeros(5)
         own, other = marks[s], marks[1 - s]
-        mine, theirs = self.marks[s], self.marks[1 - s]
         for cells, share in zip(self.placements, self._senses(s, states[s], lasts[s])):
             if share == 0.0:
                 continue
-            contents = "".join(mine if own >> c & 1 else theirs if other >> c & 1 else "." for c in cells)
+            contents = self.game.shown(marks[0], marks[1], cells)
             step = (states[s], lasts[s], cells, contents)
             child = self.children[s].get(step)
             if child is None:

@@ -39,7 +39,6 @@ from rbt_arena.exact.outcomes import (
 )
 from rbt_arena.policies import (
     BlindPolicy,
-    SensingBlindPolicy,
     SightedPolicy,
     SymmetricBlindPolicy,
     as_blind_policy,
@@ -48,6 +47,7 @@ from rbt_arena.policies import (
     distribution_missing,
     name_of,
     reset_for_engine,
+    sense_weights,
 )
 from rbt_arena.rules.game import Game, Seat
 from rbt_arena.rules.positions import (
@@ -179,14 +179,10 @@ class _Evaluator:
     def sense_weights(self, state: Any, action: int | None) -> np.ndarray:
         """The chance of each window placement after the blind seat's ``action``: uniform when
         drawn, the blind policy's sense distribution (checked) when chosen."""
-        n = len(self.placements)
-        if not self.game.chosen:
-            return np.full(n, 1.0 / n)
         key = (state, action)
         found = self.senses.get(key)
         if found is None:
-            probs = cast(SensingBlindPolicy, self.blind).info_sense(state, action)
-            found = self.senses[key] = check_distribution(probs, n, name_of(self.blind), state, "sense")
+            found = self.senses[key] = sense_weights(self.blind, self.game, state, action)
         return found
 
     def sense(self, state: Any, action: int | None, states: np.ndarray) -> np.ndarray:

@@ -21,7 +21,7 @@ import numpy as np
 
 from rbt_arena.belief import layers
 from rbt_arena.belief.exact import initial
-from rbt_arena.exact.layered_evaluation import Router, node_moves, source_senses
+from rbt_arena.exact.layered_evaluation import Router, node_moves, source_senses, window_totals
 from rbt_arena.exact.outcomes import BLIND_ILLEGAL, BLIND_WINS, DRAW, SIGHTED_ILLEGAL, SIGHTED_WINS
 from rbt_arena.fully_observable.opponents import policy_table
 from rbt_arena.policies import BeliefPolicy
@@ -74,11 +74,7 @@ class LayeredBestResponse:
             keys.append(pieces.child[k].astype(np.int64) * 512 + (seen | r.seen[p][code]))
         # One sort merges equal (point, node) pairs; a smaller one numbers the nodes.
         pair, inverse = np.unique(np.tile(point, n_places) << 32 | np.concatenate(keys), return_inverse=True)
-        total: np.ndarray
-        if senses is None:
-            total = np.bincount(inverse.reshape(-1), weights=np.tile(weight, n_places)) / n_places
-        else:
-            total = np.bincount(inverse.reshape(-1), weights=(weight[:, None] * senses[source]).T.reshape(-1))
+        total = window_totals(inverse, weight, source, senses, n_places)
         node_keys, node = np.unique(pair & 0xFFFFFFFF, return_inverse=True)
         return node_keys, pair >> 32, node.reshape(-1), total
 

@@ -111,11 +111,7 @@ class Router:
         node_keys, node = np.unique(np.concatenate(keys), return_inverse=True)
         entry, inverse = np.unique(node.reshape(-1).astype(np.int64) * N_POSITIONS + np.concatenate(placed),
                                    return_inverse=True)
-        total: np.ndarray
-        if senses is None:
-            total = np.bincount(inverse.reshape(-1), weights=np.tile(mass, n_places)) / n_places
-        else:
-            total = np.bincount(inverse.reshape(-1), weights=(mass[:, None] * senses[source]).T.reshape(-1))
+        total = window_totals(inverse, mass, source, senses, n_places)
         return node_keys, entry // N_POSITIONS, (entry % N_POSITIONS).astype(np.int32), total
 
 
@@ -139,6 +135,16 @@ def node_moves(blind: BeliefPolicy, beliefs: layers.Beliefs, node_keys: np.ndarr
         s, p = nodes.states[offsets[i]:offsets[i + 1]], nodes.probs[offsets[i]:offsets[i + 1]]
         moves[i] = check_distribution(blind.belief_policy(s, p, allowed[i]), 9, name_of(blind), _Where(s, p))
     return moves
+
+
+def window_totals(inverse: np.ndarray, mass: np.ndarray, source: np.ndarray, senses: np.ndarray | None,
+                  n_places: int) -> np.ndarray:
+    """The mass of each merged entry after the next window: ``inverse`` numbers the entries of
+    every placement in turn (placement-major), ``mass`` is each entry's before the window, split
+    uniformly over the placements or, under chosen sensing, by ``senses[source]``."""
+    if senses is None:
+        return np.bincount(inverse.reshape(-1), weights=np.tile(mass, n_places)) / n_places
+    return np.bincount(inverse.reshape(-1), weights=(mass[:, None] * senses[source]).T.reshape(-1))
 
 
 def source_senses(blind: BeliefPolicy, game: Game, source: np.ndarray, states: np.ndarray,

@@ -103,8 +103,8 @@ class RBTGame(pyspiel.Game):
         self.rbt = rbt_game(params or {})
         n, places = self.rbt.geometry.cells, len(self.rbt.placements)
         # Under chosen sensing a blind turn is two actions: its sense, then its move.
-        senses = (blind_turns(self.rbt, Seat.BLIND) + (blind_turns(self.rbt, Seat.SIGHTED) if self.rbt.both_blind
-                                                       else 0)) if self.rbt.chosen else 0
+        blind_seats = (Seat.BLIND, Seat.SIGHTED) if self.rbt.both_blind else (Seat.BLIND,)
+        senses = sum(blind_turns(self.rbt, seat) for seat in blind_seats) if self.rbt.chosen else 0
         info = pyspiel.GameInfo(num_distinct_actions=n + places if self.rbt.chosen else n,
                                 max_chance_outcomes=0 if self.rbt.chosen else places, num_players=2,
                                 min_utility=-1.0, max_utility=1.0, utility_sum=0.0, max_game_length=n + senses)

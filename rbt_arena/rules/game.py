@@ -414,6 +414,16 @@ class Game:
         """``"X"`` for the first mover, ``"O"`` for the other."""
         return self.seat_marks[0] if Seat.parse(seat) is Seat.BLIND else self.seat_marks[1]
 
+    def shown(self, blind: int, sighted: int, cells: Sequence[int]) -> str:
+        """What a window on ``cells`` shows of the board with the seats' marks ``blind`` and
+        ``sighted`` (bit masks): the marks over ``.XO``, in the order of the cells.
+
+            >>> Game().shown(0b10000, 0b1, (0, 1, 3, 4))
+            'O..X'
+        """
+        first, second = self.seat_marks
+        return "".join(first if blind >> c & 1 else second if sighted >> c & 1 else "." for c in cells)
+
     def place(self, own: int, other: int, cell: int) -> tuple[int, Reason | None]:
         """The rule of one move: the mover's marks after it plays ``cell`` against ``other``'s,
         and how that ends the game (an occupied cell is ``ILLEGAL``: the mover loses; k in a row
@@ -700,10 +710,10 @@ class State:
 
     def window_contents(self) -> str:
         """What the last window showed its seat, over ``.XO`` in the order of its cells."""
-        seat = self.window_seat
-        own_mark, other_mark = self.game.seat_marks if seat is BLIND else self.game.seat_marks[::-1]
-        own, visible = (self.blind if seat is BLIND else self.sighted), self.visible
-        return "".join(own_mark if own >> c & 1 else other_mark if visible >> c & 1 else "." for c in self.window)
+        # The opponent's marks as they were when the window was shown; the seat's own as they are.
+        if self.window_seat is BLIND:
+            return self.game.shown(self.blind, self.visible, self.window)
+        return self.game.shown(self.visible, self.sighted, self.window)
 
     @property
     def window_seat(self) -> Seat:

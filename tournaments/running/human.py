@@ -81,6 +81,19 @@ def view(state: State, seat: Seat) -> str:
     return "\n".join(lines)
 
 
+def _answer(ask: Callable[[str], str | None], say: Callable[[str], None], prompt: str,
+            parse: Callable[[str, Game], tuple[int | None, str | None]], game: Game) -> int | None:
+    """Ask until ``parse`` takes the answer (saying why it did not); None if the person quits."""
+    while True:
+        text = ask(prompt)
+        if text is None or text.strip().lower() in ("q", "quit"):
+            return None
+        value, why = parse(text, game)
+        if value is not None:
+            return value
+        say(why or "")
+
+
 def play(seat: Seat, bot: Bot, game: Game, seed: int, ask: Callable[[str], str | None],
          say: Callable[[str], None]) -> State | None:
     """Play one game of a person (``ask`` returns a line, None at the end of input) in ``seat``
@@ -106,29 +119,15 @@ def play(seat: Seat, bot: Bot, game: Game, seed: int, ask: Callable[[str], str |
             say(f"{name_of(bot)} has moved" if game.is_blind(seat) else f"{name_of(bot)} played {move}")
             continue
         say(view(state, seat))
-        if state.to_sense is seat:
+        sensing = state.to_sense is seat
+        if sensing:
             say("choose your window:\n" + placements_text(game))
-            while True:
-                text = ask("your window (a placement, or q to quit): ")
-                if text is None or text.strip().lower() in ("q", "quit"):
-                    say("game abandoned")
-                    return None
-                placement, why = parse_placement(text, game)
-                if placement is not None:
-                    break
-                say(why or "")
-            env.step(cells + placement)
-            continue
-        while True:
-            text = ask("your move (a cell, or q to quit): ")
-            if text is None or text.strip().lower() in ("q", "quit"):
-                say("game abandoned")
-                return None
-            cell, why = parse_cell(text, game)
-            if cell is not None:
-                break
-            say(why or "")
-        env.step(cell)
+        answer = _answer(ask, say, "your window (a placement, or q to quit): " if sensing else
+                         "your move (a cell, or q to quit): ", parse_placement if sensing else parse_cell, game)
+        if answer is None:
+            say("game abandoned")
+            return None
+        env.step(cells + answer if sensing else answer)
     state = env.game_state
     board = grids(state)[0]
     cols = game.cols

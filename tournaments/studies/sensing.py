@@ -51,6 +51,7 @@ from rbt_arena.exact.both_blind import evaluate_pair
 from rbt_arena.exact.evaluation import evaluate
 from rbt_arena.policies import as_blind_policy
 from rbt_arena.rules.game import Game, Sensing, size_text
+from tournaments.running.match import match
 
 WINDOWS = ((1, 1), (2, 1), (2, 2), (3, 1), (3, 2))
 """The paper's windows."""
@@ -206,8 +207,6 @@ def both_blind_cell(column: Column, window: tuple[int, int], opponent: str, game
                     limit: int = LIMIT) -> Cell:
     """The first seat's expected return in ``column`` against the blind ``opponent``: exact if it
     fits in ``limit`` joint information states, else over ``games`` played games."""
-    from tournaments.running.match import match
-
     game = Game(window=window, sensing=column.sensing, both_blind=True)
     try:
         first, second = as_blind_policy(bots.load(column.spec), game), as_blind_policy(bots.load(opponent), game)
