@@ -67,6 +67,7 @@ def test_the_exact_walk_agrees_with_a_brute_force_walk_of_the_rules(window, firs
     assert np.allclose(exact.row, brute(bots.load(first), bots.load(second), game), atol=1e-12)
 
 
+@pytest.mark.slow  # 1,500 games
 def test_the_exact_value_agrees_with_played_games():
     game = both((2, 2))
     assert_agrees_with_played_games("minimax", "random", game)
@@ -168,13 +169,15 @@ def test_the_belief_about_a_blind_opponent_is_the_exact_posterior(seat, seed):
         assert dict(zip(boards.tolist(), probs.tolist())) == pytest.approx(expected, abs=1e-12)
 
 
+@pytest.mark.slow  # 1,500 games
 def test_qmix_against_a_blind_opponent_agrees_with_played_games():
     game = both((3, 2))
     exact = assert_agrees_with_played_games("qmix", "random", game)
     assert exact.expected_return > evaluate_pair(bots.load("minimax"), bots.load("random"), game).expected_return
 
 
-@pytest.mark.parametrize("spec", ["qmix:opponent_model=bot:minimax", "maxbelief", "qmix:sense=voi"])
+@pytest.mark.parametrize("spec", ["qmix:opponent_model=bot:minimax", pytest.param("maxbelief", marks=pytest.mark.slow),
+                                  pytest.param("qmix:sense=voi", marks=pytest.mark.slow)])
 def test_belief_bots_sit_either_blind_seat(spec):
     game = both((3, 2), sensing="chosen")
     for first, second in ((spec, "random"), ("random", spec)):

@@ -38,7 +38,7 @@ def test_looking_at_random_is_exploited_exactly_as_much_as_a_random_window(windo
 
 
 @pytest.mark.parametrize("rule", ["entropy", "voi"])
-@pytest.mark.parametrize("window", [(1, 1), (2, 2)])
+@pytest.mark.parametrize("window", [pytest.param((1, 1), marks=pytest.mark.slow), (2, 2)])
 def test_the_layered_walks_agree_with_the_recursions_for_every_sense_rule(rule, window):
     spec, game = f"qmix:sense={rule}", chosen(window)
     for sighted in ("random", "minimax"):
@@ -54,7 +54,8 @@ def optimal_chosen_value(window):
     return Solver(chosen(window), "uniform").value()
 
 
-@pytest.mark.parametrize("window", PAPER_WINDOWS)
+@pytest.mark.parametrize("window", [pytest.param(w, marks=pytest.mark.slow) if w in ((1, 1), (2, 1)) else w
+                                    for w in PAPER_WINDOWS])
 def test_the_optimal_sense_is_worth_at_least_every_sense_rule_and_the_random_window(window):
     best = optimal_chosen_value(window)
     random_windows = Solver(Game(window=window), "uniform").value()
@@ -136,7 +137,7 @@ def brute_chosen_value(window) -> float:
     return blind_value((((0, 0), 1.0),))
 
 
-@pytest.mark.parametrize("window", [(3, 2), (2, 2)])
+@pytest.mark.parametrize("window", [(3, 2), pytest.param((2, 2), marks=pytest.mark.slow)])
 def test_the_optimal_chosen_value_matches_a_brute_force_oracle(window):
     assert optimal_chosen_value(window) == pytest.approx(brute_chosen_value(window), abs=1e-9)
 
@@ -183,7 +184,7 @@ def test_a_sense_distribution_that_is_not_one_is_a_clear_error():
 
 
 @pytest.mark.parametrize("spec", ["qmix:sense=voi", "qmix:sense=entropy", "maxbelief:sense=voi"])
-@pytest.mark.parametrize("board, window", [("4x4", "2x2"), ("5x5", "3x3")])
+@pytest.mark.parametrize("board, window", [pytest.param("4x4", "2x2", marks=pytest.mark.slow), ("5x5", "3x3")])
 def test_sense_rules_play_the_larger_boards(spec, board, window):
     from bots.play import play_game
 
