@@ -1,0 +1,199 @@
+"""Many games at once: the rules of :class:`~rbt_arena.rules.game.State` over numpy arrays.
+
+:class:`Games` holds ``n`` games of one :class:`~rbt_arena.rules.game.Game` of the paper's
+observation model (random windows, one blind seat), any board, window, rotation and move order.
+Each game is a row: the seats' marks as bit masks, the window of this turn and what it showed,
+the moves and windows so far, and the outcome. Two calls drive the games named by an index
+array, as :meth:`State.sense` and :meth:`State.move` drive one:
+
+    >>> games = Games(Game(), seeds=[0, 1, 2])
+    >>> games.sense(games.blind_to_sense())        # each game's window, from its chance stream
+    >>> games.move(np.arange(3), np.array([4, 4, 4]))
+    >>> games.state(0).to_text(), games.outcome.tolist()
+    ('w4,5,7,8 4', [0, 0, 0])
+
+The window before the blind seat's ``t``-th turn is word ``t`` of the game's chance stream
+(:mod:`rbt_arena.rules.streams`), as :func:`bots.play_game` and the env draw it, so game ``i``
+here is the game of seed ``seeds[i]`` there. The move rule is :meth:`Geometry.place_many`, the
+one array form of :meth:`Geometry.place`; ``tests/test_batch.py`` plays random move orders
+on every board and window through both and compares them game by game.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from rbt_arena.errors import IllegalAction, InvalidGame
+from rbt_arena.rules.game import (
+    BLIND,
+    DRAW_CODE,
+    GOES_ON_CODE,
+    ILLEGAL_CODE,
+    SIGHTED,
+    WIN_CODE,
+    Game,
+    Outcome,
+    Reason,
+    State,
+)
+from rbt_arena.rules.streams import GAMMA, chance_keys
+
+OUTCOMES: tuple[Outcome | None, ...] = (None, *Outcome)
+"""Outcome codes: ``OUTCOMES[code]`` (code 0: the game goes on)."""
+CODE = {o: i for i, o in enumerate(OUTCOMES)}
+_U64 = np.uint64
+
+
+def _mix(z: np.ndarray) -> np.ndarray:
+    z = (z ^ (z >> _U64(30))) * _U64(0xBF58476D1CE4E5B9)
+    z = (z ^ (z >> _U64(27))) * _U64(0x94D049BB133111EB)
+    return z ^ (z >> _U64(31))
+
+
+def word_at(keys: np.ndarray, index: np.ndarray) -> np.ndarray:
+    """Word ``index[i]`` of the stream keyed ``keys[i]``, for each ``i`` (see :class:`Stream.word`)."""
+    return _mix(keys + (index.astype(np.uint64) + _U64(1)) * _U64(GAMMA))
+
+
+def uniform_at(keys: np.ndarray, index: np.ndarray) -> np.ndarray:
+    """``uniform()`` draw ``index[i]`` of each stream."""
+    return (word_at(keys, index) >> _U64(11)).astype(np.float64) * (1.0 / (1 << 53))
+
+
+def below_at(keys: np.ndarray, index: np.ndarray, n: int) -> np.ndarray:
+    """``below(n)`` draw ``index[i]`` of each stream (``n`` at most 2**11)."""
+    return (((word_at(keys, index) >> _U64(11)) * _U64(n)) >> _U64(53)).astype(np.int64)
+
+
+class Games:
+    """``n`` games of ``game`` (the paper's model) as arrays; see the module docstring.
+
+    Arrays, one entry per game: ``blind``, ``sighted`` (marks), ``visible`` (the sighted marks
+    this turn's window shows), ``seen`` (every sighted mark shown so far), ``placement`` (this
+    turn's window, -1 when none is shown), ``plies`` (moves made), ``turns`` (windows shown),
+    ``outcome`` (a code of :data:`OUTCOMES`), ``moves`` (``n x cells``, -1 past the last) and
+    ``windows`` (``n x turns``: placement numbers, -1 past the last).
+    """
+
+    def __init__(self, game: Game, seeds: Sequence[int] | None = None, n: int | None = None) -> None:
+        if not game.paper_model:
+            raise InvalidGame("the batched engine plays the paper's model (random windows, one blind seat); "
+                              f"{game.describe()} is played game by game")
+        self.game = game
+        geo = game.geometry
+        self.cells = geo.cells
+        self.masks = np.array(game.placement_masks, dtype=np.int64)
+        self.count = len(game.placements)
+        self.max_turns = (geo.cells + 1) // 2 if game.blind_first else geo.cells // 2
+        self.blind_parity = 0 if game.blind_first else 1  # plies % 2 of the blind seat's moves
+        size = len(seeds) if seeds is not None else int(n or 0)
+        self.n = size
+        z64 = np.zeros(size, dtype=np.int64)
+        self.blind, self.sighted, self.visible, self.seen = z64.copy(), z64.copy(), z64.copy(), z64.copy()
+        self.placement = np.full(size, -1, dtype=np.int64)
+        self.plies, self.turns = z64.copy(), z64.copy()
+        self.outcome = np.zeros(size, dtype=np.int8)
+        self.moves = np.full((size, geo.cells), -1, dtype=np.int8)
+        self.windows = np.full((size, max(self.max_turns, 1)), -1, dtype=np.int8)
+        self.keys = np.zeros(size, dtype=np.uint64)
+        if seeds is not None:
+            self.reset(np.arange(size), seeds)
+
+    def reset(self, index: np.ndarray, seeds: Sequence[int]) -> None:
+        """Start new games of seeds ``seeds`` in rows ``index``."""
+        for array in (self.blind, self.sighted, self.visible, self.seen, self.plies, self.turns, self.outcome):
+            array[index] = 0
+        self.placement[index] = -1
+        self.moves[index] = -1
+        self.windows[index] = -1
+        self.keys[index] = chance_keys(list(seeds))
+
+    # --- whose turn ----------------------------------------------------------------------
+
+    def active(self) -> np.ndarray:
+        """The rows whose game goes on."""
+        return np.flatnonzero(self.outcome == 0)
+
+    def blind_to_move(self, index: np.ndarray) -> np.ndarray:
+        """Which of the games ``index`` (going on) have the blind seat to move."""
+        return self.plies[index] % 2 == self.blind_parity
+
+    def blind_to_sense(self) -> np.ndarray:
+        """The rows whose blind seat is to move and has not been shown this turn's window."""
+        index = self.active()
+        return index[self.blind_to_move(index) & (self.placement[index] < 0)]
+
+    # --- the two steps -------------------------------------------------------------------
+
+    def sense(self, index: np.ndarray) -> None:
+        """Show the blind seat of each game ``index`` its window, drawn from the game's chance
+        stream (:meth:`State.sense` with the draw of that turn)."""
+        if len(index) and (np.any(self.placement[index] >= 0) or not np.all(self.blind_to_move(index))
+                           or np.any(self.outcome[index] != 0)):
+            raise IllegalAction("no window is due in some of these games")
+        p = below_at(self.keys[index], self.turns[index], self.count)
+        self.placement[index] = p
+        self.windows[index, self.turns[index]] = p
+        self.turns[index] += 1
+        visible = self.sighted[index] & self.masks[p]
+        self.visible[index] = visible
+        self.seen[index] |= visible
+
+    def move(self, index: np.ndarray, cells: np.ndarray) -> None:
+        """The seat to move in each game ``index`` plays ``cells`` (:meth:`State.move`)."""
+        if not len(index):
+            return
+        cells = np.asarray(cells, dtype=np.int64)
+        blind = self.blind_to_move(index)
+        if (np.any(self.outcome[index] != 0) or np.any((self.placement[index] < 0) & blind)
+                or np.any((cells < 0) | (cells >= self.cells))):
+            raise IllegalAction(f"a move is a cell 0..{self.cells - 1} of a game going on, after its window")
+        own = np.where(blind, self.blind[index], self.sighted[index])
+        other = np.where(blind, self.sighted[index], self.blind[index])
+        after, code = self.game.geometry.place_many(own, other, cells)
+        self.blind[index] = np.where(blind, after, self.blind[index])
+        self.sighted[index] = np.where(blind, self.sighted[index], after)
+        self.moves[index, self.plies[index]] = cells
+        self.plies[index] += 1
+        self.placement[index] = np.where(blind, -1, self.placement[index])
+        self.outcome[index] = _OUTCOME_OF[blind.astype(np.int64), code]
+
+    def forfeit(self, index: np.ndarray, blind: np.ndarray) -> None:
+        """The blind seat (``blind`` True) or the sighted seat of each game ``index`` forfeits."""
+        self.outcome[index] = np.where(blind, CODE[Outcome.BLIND_FORFEITS], CODE[Outcome.SIGHTED_FORFEITS])
+
+    # --- reading games back --------------------------------------------------------------
+
+    def outcomes(self) -> list[Outcome | None]:
+        return [OUTCOMES[c] for c in self.outcome.tolist()]
+
+    def state(self, i: int) -> State:
+        """Game ``i`` as a :class:`State` (replayed from its moves and windows)."""
+        game = self.game
+        moves = self.moves[i, :self.plies[i]].tolist()
+        windows = [game.placements[p] for p in self.windows[i, :self.turns[i]].tolist()]
+        state = State.replay(game, moves, windows)
+        if self.outcome[i] and state.outcome is None:  # a forfeit
+            state.forfeit(BLIND if OUTCOMES[self.outcome[i]] is Outcome.BLIND_FORFEITS else SIGHTED)
+        return state
+
+    def states(self) -> list[State]:
+        return [self.state(i) for i in range(self.n)]
+
+
+def _outcome_table() -> np.ndarray:
+    """``[mover is blind, move code]`` -> outcome code."""
+    table = np.zeros((2, 4), dtype=np.int8)
+    reasons = {WIN_CODE: Reason.WIN, DRAW_CODE: Reason.DRAW, ILLEGAL_CODE: Reason.ILLEGAL}
+    for is_blind, mover in ((0, SIGHTED), (1, BLIND)):
+        table[is_blind, GOES_ON_CODE] = 0
+        for code, reason in reasons.items():
+            table[is_blind, code] = CODE[Outcome.after_move(mover, reason)]
+    return table
+
+
+_OUTCOME_OF = _outcome_table()
+
+__all__ = ["CODE", "OUTCOMES", "Games", "below_at", "uniform_at", "word_at"]
