@@ -16,7 +16,7 @@ import math
 import statistics
 
 from bots import load
-from bots.play import play_games
+from bots.batch import play_games
 from rbt_arena.rules.game import Game, Seat, parse_size
 from rbt_arena.rules.streams import game_seed
 from tournaments.running.paired import PairPlan, play_pairs

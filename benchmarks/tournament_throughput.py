@@ -16,7 +16,7 @@ the ceiling and their ratio are medians of the per-round figures.
 The OpenSpiel line needs ``pip install open_spiel`` (never a dependency of rbt-arena); it is
 skipped with a note when pyspiel is not installed. Both sides play uniformly random moves among
 the cells the mover does not know to be occupied, to the end of the game, in one process: ours
-through the fast runner :func:`bots.play.play_games` (two ``random`` bots, window 2x2, every
+through the fast runner :func:`bots.batch.play_games` (two ``random`` bots, window 2x2, every
 game seeded from its own seed exactly as in tournaments — the records equal ``play_game``'s),
 in one batch as ``rbt match`` plays and in batches of 256 as a tournament worker plays a chunk;
 OpenSpiel's by ``state.apply_action(rng.choice(state.legal_actions()))`` until
@@ -35,7 +35,7 @@ import time
 from pathlib import Path
 
 import bots
-from bots.play import play_games
+from bots.batch import play_games
 from rbt_arena.rules.game import Game
 from tournaments.config import TournamentConfig
 from tournaments.tournament import run_tournament

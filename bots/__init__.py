@@ -10,11 +10,12 @@ from typing import Any
 
 from bots.adapters.observed import ObservationBot
 from bots.base import Bot, PolicyBot, sample, uniform_over
+from bots.batch import play_games
 from bots.builtin.belief_bots import MaxBeliefBot, QMixBot
 from bots.builtin.optimal import OptimalBot
 from bots.builtin.simple import MinimaxBot, RandomBot
 from bots.loading import BUILTIN, BotLoadError, available, load, seats_of
-from bots.play import GameRecord, play_game, play_games
+from bots.play import GameRecord, play_game
 
 __all__ = [
     "BUILTIN",

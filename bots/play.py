@@ -8,8 +8,8 @@ tournaments and Monte Carlo experiments.
 
 :func:`play_game` drives :class:`rbt_arena.raw_env` with game seed ``seed``: the same windows as
 ``env.reset(seed=seed)``, and each bot reset with its own stream of that seed
-(:mod:`rbt_arena.rules.streams`). :func:`play_games` is the fast runner: a batch of seeds, the same
-records as ``play_game``.
+(:mod:`rbt_arena.rules.streams`). :func:`bots.batch.play_games` is the fast runner: a batch of
+seeds, the same records as ``play_game``.
 """
 
 from __future__ import annotations
@@ -18,8 +18,7 @@ import gc
 import signal
 import threading
 import time
-from bisect import bisect_right
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any
@@ -27,11 +26,10 @@ from typing import Any
 from bots.base import Bot, PolicyBot
 from bots.isolation.faults import BotCrashed, BotFailed, MoveTimeout
 from rbt_arena import memo
-from rbt_arena.policies import checked_cdf
-from rbt_arena.rules.game import BLIND, SIGHTED, Game, Outcome, Reason, Seat, State
-from rbt_arena.rules.streams import Rng, belows, bot_key, bot_keys, chance_keys, uniforms
+from rbt_arena.rules.game import BLIND, SIGHTED, Game, Outcome, Reason, Seat
+from rbt_arena.rules.streams import Rng, bot_key
 
-__all__ = ["GameRecord", "Reason", "fast_playable", "name_of", "play_game", "play_games"]
+__all__ = ["GameRecord", "Reason", "fast_playable", "name_of", "play_game"]
 
 
 @dataclass(slots=True)
@@ -243,40 +241,7 @@ def _fault(seat: Seat, exc: BaseException, move_timeout: float | None) -> str:
     return f"{seat.value} bot failed: {type(exc).__name__}: {exc}"
 
 
-# --- the fast runner ----------------------------------------------------------------------
-
-
-def play_games(blind: Bot, sighted: Bot, game: Game, seeds: Sequence[int], move_timeout: float | None = None,
-               streams: str | None = None) -> list[GameRecord]:
-    """Play one game per seed: the same records as ``[play_game(blind, sighted, game, s,
-    move_timeout, streams) for s in seeds]`` (durations aside), many times faster when both bots are
-    :class:`~bots.base.PolicyBot`\\ s that keep its ``act``.
-
-        >>> import bots
-        >>> recs = play_games(bots.load("random"), bots.load("random"), Game(), range(100))
-        >>> recs[7].moves == play_game(bots.load("random"), bots.load("random"), Game(), 7).moves
-        True
-
-    Such games are played on the game model directly: the bots' information states and move
-    distributions are memoized per bot (``info_next``, ``info_policy`` and ``policy`` must be
-    pure functions, as exact evaluation already assumes) and the moves drawn from the bots'
-    streams, computed for the whole batch at once (:mod:`rbt_arena.rules.streams`). Any other bot is
-    played by :func:`play_game`.
-    """
-    seeds = list(seeds)
-    seats = _Seat.of(blind, Seat.BLIND, game), _Seat.of(sighted, Seat.SIGHTED, game)
-    if seats[0] is None or seats[1] is None or blind is sighted:
-        return [play_game(blind, sighted, game, s, move_timeout, streams) for s in seeds]
-    table = _Table(seats[0], seats[1], game, move_timeout)
-    keys = (streams or table.names[0], streams or table.names[1])
-    if not seeds:
-        return []
-    turns = (game.geometry.cells + 1) // 2  # the most moves either seat makes
-    spots = belows(chance_keys(seeds), len(game.placements), turns).tolist()
-    blind_u = uniforms(bot_keys(seeds, Seat.BLIND.value, keys[0]), turns).tolist()
-    sighted_u = uniforms(bot_keys(seeds, Seat.SIGHTED.value, keys[1]), turns).tolist()
-    with collector_paused():
-        return [table.play(*args) for args in zip(seeds, spots, blind_u, sighted_u)]
+# --- what the fast runner (bots.batch) needs ---------------------------------------------
 
 
 @contextmanager
@@ -293,120 +258,9 @@ def collector_paused() -> Iterator[None]:
 
 
 def fast_playable(bot: Bot, game: Game) -> bool:
-    """Whether :func:`play_games` plays ``bot`` on the game model in ``game``: a deterministic
+    """Whether :func:`bots.batch.play_games` plays ``bot`` on tables in ``game``: a deterministic
     PolicyBot that keeps its ``act``, has no ``game_over`` hook and whose information states recur
     there (:meth:`bots.base.PolicyBot.states_recur`: the runner memoises them), in a game of random
     windows and one blind seat (the others are played game by game)."""
     return (isinstance(bot, PolicyBot) and type(bot).act is PolicyBot.act and type(bot).game_over is Bot.game_over
             and bot.deterministic and bot.states_recur(game) and game.paper_model)
-
-
-class _NoRandom:
-    """Given to bots played by the fast runner in place of a generator: the runner draws their
-    moves, so information-state functions that draw would silently change the game."""
-
-    def __getattr__(self, name: str) -> Any:
-        raise RuntimeError("a PolicyBot's info_next/info_policy/policy must not use self.rng: "
-                           "the runner draws its moves from their distributions")
-
-
-class _Seat:
-    """A PolicyBot in one seat, with its memoized transitions and move distributions."""
-
-    def __init__(self, bot: PolicyBot) -> None:
-        self.bot = bot
-        self.start: Any = None  # the information state before the first window
-        # blind: (state, own last move, placement, own and opponent marks in it) -> (state, cdf)
-        self.steps: dict[tuple, tuple[Any, list[float]]] = {}
-        self.cdfs: dict[Any, list[float]] = {}  # blind: per information state; sighted: per
-        # board, as the blind seat's marks shifted past the sighted seat's
-
-    @staticmethod
-    def of(bot: Bot, seat: Seat, game: Game) -> _Seat | None:
-        """The bot's seat, reset for ``game``; None if the fast runner cannot play it."""
-        if not fast_playable(bot, game):
-            return None
-        try:
-            bot.reset(seat, _NoRandom(), game)  # type: ignore[arg-type]
-            start = bot.info_start()  # type: ignore[attr-defined]
-        except Exception:
-            return None  # play_game records the forfeit
-        found = bot.__dict__.setdefault("_fast_seats", {}).setdefault((seat, game), _Seat(bot))  # type: ignore[arg-type]
-        found.start = start
-        return found
-
-    def _cdf(self, probs: Any, where: Any) -> list[float]:
-        bot = self.bot
-        return checked_cdf(probs, bot.game.geometry.cells, name_of(bot), where)
-
-    def blind_step(self, key: tuple, obs: tuple) -> tuple[Any, list[float]]:
-        """The information state after transition ``key`` (``obs`` its window) and its cdf."""
-        state = self.bot.info_next(key[0], key[1], obs)
-        cdf = self.cdfs.get(state)
-        if cdf is None:
-            cdf = self.cdfs[state] = self._cdf(self.bot.info_policy(state), state)
-        found = self.steps[key] = (state, cdf)
-        return found
-
-    def sighted_cdf(self, state: State) -> list[float]:
-        """The cdf on the state's board."""
-        board = state.board_text()
-        key = state.blind << state.game.geometry.cells | state.sighted
-        cdf = self.cdfs[key] = self._cdf(self.bot.policy(board), board)
-        return cdf
-
-
-class _Table:
-    """Two seats and a game: plays seeded games on the game model (see :func:`play_games`)."""
-
-    def __init__(self, blind: _Seat, sighted: _Seat, game: Game, move_timeout: float | None) -> None:
-        self.blind, self.sighted, self.game, self.move_timeout = blind, sighted, game, move_timeout
-        self.names = name_of(blind.bot), name_of(sighted.bot)
-        self.clocks = tuple(move_timeout if timed(s.bot) else None for s in (blind, sighted))
-        self.interrupt = any(self.clocks) and _can_interrupt()
-
-    def _timed(self, seat: int, fn: Callable[..., Any], *args: Any) -> Any:
-        return call_with_timeout(fn, self.clocks[seat], self.interrupt, *args)
-
-    def play(self, seed: int, spots: list[int], blind_u: list[float], sighted_u: list[float]) -> GameRecord:
-        """One game, given its chance draws and the bots' uniforms (see :func:`play_games`)."""
-        start = time.perf_counter()
-        blind, sighted, masks = self.blind, self.sighted, self.game.placement_masks
-        steps, cdfs, shift = blind.steps.get, sighted.cdfs.get, self.game.geometry.cells
-        last_cell = shift - 1
-        state = State(self.game)
-        sense, move = state.sense, state.move
-        error = None
-        info, last = blind.start, None
-        turn = other = 0  # the moves each seat has made
-        try:
-            while state.outcome is None:
-                if state.to_move is BLIND:
-                    p = spots[turn]
-                    sense(p)
-                    key = (info, last, p, state.blind & masks[p], state.visible)
-                    found = steps(key)
-                    if found is None:
-                        obs = (state.window, state.window_contents())
-                        found = self._timed(0, blind.blind_step, key, obs)
-                    info, cdf = found
-                    last = bisect_right(cdf, blind_u[turn] * cdf[-1])  # bots.base.draw, inlined
-                    if last > last_cell:
-                        last = last_cell
-                    turn += 1
-                    move(last)
-                else:
-                    cdf = cdfs(state.blind << shift | state.sighted)  # the board, as one int
-                    if cdf is None:
-                        cdf = self._timed(1, sighted.sighted_cdf, state)
-                    cell = bisect_right(cdf, sighted_u[other] * cdf[-1])
-                    other += 1
-                    move(cell if cell <= last_cell else last_cell)
-        except BaseException as exc:
-            if not _bot_fault(exc):
-                raise
-            seat = state.to_move or BLIND
-            state.forfeit(seat)
-            error = _fault(seat, exc, self.move_timeout)
-        windows = [list(w) for w in state.windows]
-        return GameRecord(*self.names, seed, state.moves, windows, state.outcome, error, time.perf_counter() - start)

@@ -90,7 +90,7 @@ def test_stream_draws_equal_the_scalar_streams() -> None:
 
 def test_refuses_what_state_refuses() -> None:
     with pytest.raises(InvalidGame, match="paper's model"):
-        Games(Game(sensing="chosen"), [0])
+        Games(Game.make(sensing="chosen"), [0])
     games = Games(Game(), [0, 1])
     with pytest.raises(IllegalAction, match="after its window"):
         games.move(np.arange(2), np.array([0, 0]))  # no window shown yet
@@ -100,4 +100,5 @@ def test_refuses_what_state_refuses() -> None:
     with pytest.raises(IllegalAction, match="a move is a cell 0..8"):
         games.move(np.arange(2), np.array([9, 0]))
     games.forfeit(np.array([1]), np.array([True]))
-    assert games.state(1).outcome is not None and games.state(1).outcome.winner is not BLIND
+    outcome = games.state(1).outcome
+    assert outcome is not None and outcome.winner is not BLIND

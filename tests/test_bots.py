@@ -16,7 +16,8 @@ from hypothesis import strategies as st
 
 import bots
 import rbt_arena
-from bots.play import play_game, play_games
+from bots.batch import play_games
+from bots.play import play_game
 from rbt_arena.fully_observable.qvalues import maximisers, q_table
 from rbt_arena.rules.game import Game, geometry, parse_size
 from rbt_arena.rules.positions import INDEX, board_from_text

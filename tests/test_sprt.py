@@ -120,7 +120,7 @@ def test_paired_games_measure_a_difference_more_precisely_than_independent_ones(
     plan = PairPlan("qmix", "maxbelief", Seat.BLIND, ("random",))
     paired = np.array(play_pairs(plan, game, 0, range(n))) / 2 - 1  # score difference of each pair
     from bots import load
-    from bots.play import play_games
+    from bots.batch import play_games
     from rbt_arena.rules.streams import game_seed
 
     def scores(spec, seed):

@@ -10,7 +10,8 @@ from hypothesis import strategies as st
 
 import bots
 import rbt_arena
-from bots.play import play_game, play_games
+from bots.batch import play_games
+from bots.play import play_game
 from rbt_arena.rules.game import Game, Seat
 from rbt_arena.rules.streams import (
     M64,

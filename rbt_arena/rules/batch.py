@@ -14,8 +14,8 @@ array, as :meth:`State.sense` and :meth:`State.move` drive one:
 
 The window before the blind seat's ``t``-th turn is word ``t`` of the game's chance stream
 (:mod:`rbt_arena.rules.streams`), as :func:`bots.play_game` and the env draw it, so game ``i``
-here is the game of seed ``seeds[i]`` there. The move rule is :meth:`Geometry.place_many`, the
-one array form of :meth:`Geometry.place`; ``tests/test_batch.py`` plays random move orders
+here is the game of seed ``seeds[i]`` there. The move rule is :meth:`~rbt_arena.rules.game.Geometry.place_many`, the
+one array form of :meth:`~rbt_arena.rules.game.Geometry.place`; ``tests/test_batch.py`` plays random move orders
 on every board and window through both and compares them game by game.
 """
 
@@ -53,7 +53,7 @@ def _mix(z: np.ndarray) -> np.ndarray:
 
 
 def word_at(keys: np.ndarray, index: np.ndarray) -> np.ndarray:
-    """Word ``index[i]`` of the stream keyed ``keys[i]``, for each ``i`` (see :class:`Stream.word`)."""
+    """Word ``index[i]`` of the stream keyed ``keys[i]``, for each ``i`` (see :meth:`~rbt_arena.rules.streams.Stream.word`)."""
     return _mix(keys + (index.astype(np.uint64) + _U64(1)) * _U64(GAMMA))
 
 

@@ -13,8 +13,8 @@ from dataclasses import dataclass
 from typing import Any
 
 import bots
+from bots.batch import play_games
 from bots.loading import check_spec
-from bots.play import play_games
 from rbt_arena.errors import RBTError
 from rbt_arena.rules.game import Game, Outcome
 from tournaments.running.players import Players, Referee

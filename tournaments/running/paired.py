@@ -166,7 +166,7 @@ def play_pairs(plan: PairPlan, game: Game, seed: int, indices: range, streams: s
     same games as :func:`run_sprt` plays: for studies and tests of the statistics). With
     ``streams=None`` each bot keeps its own draws, as in a tournament."""
     import bots
-    from bots.play import play_games
+    from bots.batch import play_games
     from rbt_arena.rules.streams import game_seed
 
     k = 1 if plan.head_to_head else len(plan.against)

@@ -5,7 +5,7 @@ processes of their own) and resets them before every game; a game's result depen
 seed, never on which worker played it, in what order, or after what interruption (for bots whose
 play depends only on what ``reset`` gives them). Bots the fast runner plays on the game model
 (:func:`bots.play.fast_playable`) play a chunk's games of a pairing in one
-:func:`bots.play.play_games` call, which gives the same games. Each worker keeps to a pairing
+:func:`bots.batch.play_games` call, which gives the same games. Each worker keeps to a pairing
 while it has games left, and then to pairings whose bots share its caches (see :class:`_Work`).
 A worker that dies is replaced and its games are played again; a game that kills its worker twice
 is replayed alone in a probe process to find the seat at fault, which forfeits it.
@@ -29,6 +29,7 @@ from operator import attrgetter
 from typing import Any
 
 import bots
+from bots.batch import play_games
 from bots.isolation.host import die_with_parent
 from bots.play import (
     STORED,
@@ -38,7 +39,6 @@ from bots.play import (
     fast_playable,
     note_ctrl_c,
     play_game,
-    play_games,
 )
 from rbt_arena import memo
 from rbt_arena.rules.game import Game, Outcome, Seat

@@ -26,8 +26,9 @@ from typing import Any
 import numpy as np
 
 import bots
+from bots.batch import play_games
 from bots.builtin.belief_bots import QMixBot
-from bots.play import play_game, play_games
+from bots.play import play_game
 from rbt_arena.belief.exact import tracker
 from rbt_arena.belief.particles import total_variation
 from rbt_arena.exact.evaluation import evaluate

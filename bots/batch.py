@@ -1,0 +1,304 @@
+"""PolicyBots played in batches: the fast runner, :func:`play_games`, on the batched engine.
+
+    >>> import bots
+    >>> recs = play_games(bots.load("random"), bots.load("random"), Game(), range(100))
+    >>> recs[7].moves == bots.play_game(bots.load("random"), bots.load("random"), Game(), 7).moves
+    True
+
+A :class:`~bots.base.PolicyBot` whose information states recur (``random``, ``minimax``, the
+belief bots on 3x3: see :func:`bots.play.fast_playable`) is a *table bot* here: its information
+states are numbered as games meet them, and each number's move distribution is a row of a table
+(a :class:`TableSeat`). A batch of games (:class:`rbt_arena.rules.batch.Games`) then moves one
+ply at a time: the window from each game's chance stream, the next information state of every
+game from an array look-up of ``(state, last move, window, what it showed)``, the move drawn
+from its row with the ``t``-th uniform of the bot's stream, exactly as
+:meth:`bots.base.PolicyBot.act` draws it. Only transitions met for the first time call the bot
+(``info_next``/``info_policy``/``policy``, under the move clock). Any other bot, and any game
+outside the paper's model, is played by :func:`bots.play_game`.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from bots.base import Bot, PolicyBot
+from bots.play import (
+    GameRecord,
+    _bot_fault,
+    _can_interrupt,
+    _fault,
+    call_with_timeout,
+    collector_paused,
+    fast_playable,
+    name_of,
+    play_game,
+    timed,
+)
+from rbt_arena.policies import checked_cdf
+from rbt_arena.rules.batch import OUTCOMES, Games, uniform_at
+from rbt_arena.rules.game import Game, Seat
+from rbt_arena.rules.streams import GAMMA, bot_keys
+
+__all__ = ["Played", "TableSeat", "play_batch", "play_games"]
+
+CHUNK = 1 << 16
+"""Games per batch: large enough that numpy's per-call cost is spread thin, small enough that a
+6x6 batch's move tables stay in a few megabytes."""
+
+_U64 = np.uint64
+
+
+def _mix(z: np.ndarray) -> np.ndarray:
+    z = (z ^ (z >> _U64(30))) * _U64(0xBF58476D1CE4E5B9)
+    z = (z ^ (z >> _U64(27))) * _U64(0x94D049BB133111EB)
+    return z ^ (z >> _U64(31))
+
+
+class KeyIndex:
+    """Rows of ``width`` int64 numbers -> ids, looked up for a whole batch at once: a sorted array
+    of the rows' hashes, each hit checked against the row itself (so a hash collision is a miss,
+    never a wrong id).
+
+        >>> index = KeyIndex(2)
+        >>> index.add(np.array([[3, 4], [5, 6]]), np.array([10, 11]))
+        >>> index.find(np.array([[5, 6], [4, 3]])).tolist()
+        [11, -1]
+    """
+
+    def __init__(self, width: int) -> None:
+        self.width = width
+        self.keys = np.zeros((0, width), dtype=np.int64)
+        self.ids = np.zeros(0, dtype=np.int64)
+        self.hashes = np.zeros(0, dtype=np.uint64)  # sorted
+        self.order = np.zeros(0, dtype=np.int64)  # row of each sorted hash
+
+    def _hash(self, keys: np.ndarray) -> np.ndarray:
+        h = np.zeros(len(keys), dtype=np.uint64)
+        for j in range(self.width):
+            h = _mix(h ^ (keys[:, j].astype(np.uint64) + _U64((j + 1) * GAMMA & (2**64 - 1))))
+        return h
+
+    def find(self, keys: np.ndarray) -> np.ndarray:
+        """The id of each row of ``keys`` (-1 where it is not in the index)."""
+        if not len(self.hashes):
+            return np.full(len(keys), -1, dtype=np.int64)
+        h = self._hash(keys)
+        pos = np.minimum(np.searchsorted(self.hashes, h), len(self.hashes) - 1)
+        row = self.order[pos]
+        hit = (self.hashes[pos] == h) & np.all(self.keys[row] == keys, axis=1)
+        return np.where(hit, self.ids[row], -1)
+
+    def add(self, keys: np.ndarray, ids: np.ndarray) -> None:
+        """Add rows (not already in the index) with their ids."""
+        start = len(self.keys)
+        self.keys = np.concatenate([self.keys, keys.astype(np.int64)])
+        self.ids = np.concatenate([self.ids, ids.astype(np.int64)])
+        hashes = np.concatenate([self.hashes, self._hash(keys)])
+        order = np.concatenate([self.order, np.arange(start, len(self.keys))])
+        sort = np.argsort(hashes, kind="stable")
+        self.hashes, self.order = hashes[sort], order[sort]
+
+    def __len__(self) -> int:
+        return len(self.keys)
+
+
+class TableSeat:
+    """A PolicyBot in one seat as tables: its information states (blind) or boards (sighted)
+    numbered as they are met, and each number's move cdf a row of :attr:`cdfs`."""
+
+    def __init__(self, bot: PolicyBot, seat: Seat, game: Game) -> None:
+        self.bot, self.seat, self.game = bot, seat, game
+        self.name = name_of(bot)
+        self.cells = game.geometry.cells
+        self.states: list[Any] = []  # blind: information state of each number
+        self.numbers: dict[Any, int] = {}
+        self._rows: list[list[float] | None] = []  # None: the start state, never played in
+        self._table = np.zeros((0, self.cells))
+        # blind: (state, last move + 1, placement, own marks in it, opponent marks it shows) -> state;
+        # sighted: (blind marks, sighted marks) -> row
+        self.index = KeyIndex(5 if seat is Seat.BLIND else 2)
+        self.start = -1
+
+    @staticmethod
+    def of(bot: Bot, seat: Seat, game: Game) -> TableSeat | None:
+        """The bot's table seat, reset for ``game``; None if it cannot be played on tables."""
+        if not fast_playable(bot, game):
+            return None
+        try:
+            bot.reset(seat, _NoRandom(), game)  # type: ignore[arg-type]
+            start = bot.info_start()  # type: ignore[attr-defined]
+        except Exception:
+            return None  # play_game records the forfeit
+        found = bot.__dict__.setdefault("_table_seats", {}).setdefault((seat, game), TableSeat(bot, seat, game))  # type: ignore[arg-type]
+        found.start = found._number(start, played=False)
+        return found
+
+    @property
+    def cdfs(self) -> np.ndarray:
+        """Row ``i`` is the cdf of information state (or board) number ``i``."""
+        if len(self._table) != len(self._rows):
+            none = [0.0] * self.cells
+            self._table = np.array([none if r is None else r for r in self._rows], dtype=np.float64)
+            self._table = self._table.reshape(-1, self.cells)
+        return self._table
+
+    def _number(self, state: Any, played: bool = True) -> int:
+        """The number of an information state (with its cdf, if it is ``played`` in)."""
+        number = self.numbers.get(state)
+        if number is None:
+            number = self.numbers[state] = len(self.states)
+            self.states.append(state)
+            self._rows.append(None)
+        if played and self._rows[number] is None:
+            self._rows[number] = checked_cdf(self.bot.info_policy(state), self.cells, self.name, state)
+        return number
+
+    def _blind_step(self, key: list[int]) -> int:
+        number, last, p, own, shows = key
+        cells = self.game.placements[p]
+        obs = (cells, self.game.shown(own, shows, cells))
+        return self._number(self.bot.info_next(self.states[number], None if last == 0 else last - 1, obs))
+
+    def _board_row(self, key: list[int]) -> int:
+        blind, sighted = key
+        board = self.game.shown(blind, sighted, range(self.cells))
+        self._rows.append(checked_cdf(self.bot.policy(board), self.cells, self.name, board))
+        return len(self._rows) - 1
+
+    def look_up(self, keys: np.ndarray, call: Callable[..., Any], move_timeout: float | None = None
+                ) -> tuple[np.ndarray, dict[int, str]]:
+        """The number each key leads to (a blind seat's next state, a sighted seat's cdf row),
+        calling the bot (through ``call(fn, key)``, the move clock) for keys met the first time;
+        and, for rows whose call failed, the error (the bot's fault: its game is forfeited)."""
+        found = self.index.find(keys)
+        missing = np.flatnonzero(found < 0)
+        failed: dict[int, str] = {}
+        if len(missing):
+            new, where = np.unique(keys[missing], axis=0, return_inverse=True)
+            step = self._blind_step if self.seat is Seat.BLIND else self._board_row
+            numbers = np.full(len(new), -1, dtype=np.int64)
+            for j, key in enumerate(new.tolist()):
+                try:
+                    numbers[j] = call(step, key)
+                except BaseException as exc:
+                    if not _bot_fault(exc):
+                        raise
+                    message = _fault(self.seat, exc, move_timeout)
+                    failed.update((int(i), message) for i in missing[where.reshape(-1) == j])
+            good = numbers >= 0
+            self.index.add(new[good], numbers[good])
+            found[missing] = numbers[where.reshape(-1)]
+        return found, failed
+
+    def draw(self, rows: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """The cell each uniform ``u`` picks from cdf row ``rows`` (:func:`bots.base.draw`)."""
+        cdf = self.cdfs[rows]
+        cells = np.count_nonzero(cdf <= (u * cdf[:, -1])[:, None], axis=1)
+        return np.minimum(cells, self.cells - 1)
+
+
+class _NoRandom:
+    """Given to bots played on tables in place of a generator: the runner draws their moves, so
+    information-state functions that draw would silently change the game."""
+
+    def __getattr__(self, name: str) -> Any:
+        raise RuntimeError("a PolicyBot's info_next/info_policy/policy must not use self.rng: "
+                           "the runner draws its moves from their distributions")
+
+
+@dataclass
+class Played:
+    """A batch of games played on tables: the engine's arrays and each forfeit's error."""
+
+    games: Games
+    errors: dict[int, str]
+    seconds: float
+
+
+def play_batch(blind: TableSeat, sighted: TableSeat, game: Game, seeds: Sequence[int],
+               streams: tuple[str, str], move_timeout: float | None = None) -> Played:
+    """Play one game per seed, every ply of every game at once (see the module docstring)."""
+    start = time.perf_counter()
+    games = Games(game, seeds)
+    n = games.n
+    keys = bot_keys(seeds, Seat.BLIND.value, streams[0]), bot_keys(seeds, Seat.SIGHTED.value, streams[1])
+    clocks = tuple(move_timeout if timed(s.bot) else None for s in (blind, sighted))
+    interrupt = any(clocks) and _can_interrupt()
+    info = np.full(n, blind.start, dtype=np.int64)
+    last = np.zeros(n, dtype=np.int64)  # the blind seat's last move + 1 (0: none yet)
+    errors: dict[int, str] = {}
+    masks = games.masks
+    while True:
+        index = games.active()
+        if not len(index):
+            break
+        to_blind = games.blind_to_move(index)
+        for seat, part in ((blind, index[to_blind]), (sighted, index[~to_blind])):
+            if not len(part):
+                continue
+            clock = clocks[seat is sighted]
+
+            def call(fn: Callable[..., Any], key: Any, clock: float | None = clock) -> Any:
+                return call_with_timeout(fn, clock, interrupt, key)
+
+            if seat is blind:
+                games.sense(part)
+                p = games.placement[part]
+                lookup = np.stack([info[part], last[part], p, games.blind[part] & masks[p], games.visible[part]], 1)
+                rows, failed = blind.look_up(lookup, call, move_timeout)
+                u = uniform_at(keys[0][part], games.turns[part] - 1)
+            else:
+                rows, failed = sighted.look_up(np.stack([games.blind[part], games.sighted[part]], 1), call,
+                                              move_timeout)
+                u = uniform_at(keys[1][part], games.plies[part] - games.turns[part])
+            if failed:
+                bad = np.zeros(len(part), dtype=bool)
+                bad[list(failed)] = True
+                errors.update((int(part[i]), message) for i, message in failed.items())
+                games.forfeit(part[bad], np.full(int(bad.sum()), seat is blind))
+                part, rows, u = part[~bad], rows[~bad], u[~bad]
+            cells = seat.draw(rows, u)
+            if seat is blind:
+                info[part], last[part] = rows, cells + 1
+            games.move(part, cells)
+    return Played(games, errors, time.perf_counter() - start)
+
+
+def records(played: Played, names: tuple[str, str], seeds: Sequence[int]) -> list[GameRecord]:
+    """The :class:`~bots.play.GameRecord` of each game of a batch (its share of the batch's
+    time as its duration)."""
+    games = played.games
+    places = [list(p) for p in games.game.placements]
+    moves, windows = games.moves.tolist(), games.windows.tolist()
+    plies, turns = games.plies.tolist(), games.turns.tolist()
+    outcomes, errors = [OUTCOMES[c] for c in games.outcome.tolist()], played.errors
+    each = played.seconds / max(games.n, 1)
+    blind, sighted = names
+    return [GameRecord(blind, sighted, seed, moves[i][:plies[i]], [places[p][:] for p in windows[i][:turns[i]]],
+                       outcomes[i], errors.get(i), each)
+            for i, seed in enumerate(seeds)]
+
+
+def play_games(blind: Bot, sighted: Bot, game: Game, seeds: Sequence[int], move_timeout: float | None = None,
+               streams: str | None = None) -> list[GameRecord]:
+    """Play one game per seed: the same records as ``[play_game(blind, sighted, game, s,
+    move_timeout, streams) for s in seeds]`` (durations aside), many times faster when both bots
+    are table bots (see the module docstring); any other pairing is played by
+    :func:`bots.play_game`, game by game."""
+    seeds = list(seeds)
+    seats = TableSeat.of(blind, Seat.BLIND, game), TableSeat.of(sighted, Seat.SIGHTED, game)
+    if seats[0] is None or seats[1] is None or blind is sighted:
+        return [play_game(blind, sighted, game, s, move_timeout, streams) for s in seeds]
+    names = seats[0].name, seats[1].name
+    keys = (streams or names[0], streams or names[1])
+    out: list[GameRecord] = []
+    with collector_paused():
+        for first in range(0, len(seeds), CHUNK):
+            chunk = seeds[first:first + CHUNK]
+            out += records(play_batch(seats[0], seats[1], game, chunk, keys, move_timeout), names, chunk)
+    return out
