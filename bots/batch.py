@@ -20,7 +20,7 @@ outside the paper's model, is played by :func:`bots.play_game`.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -40,23 +40,17 @@ from bots.play import (
     timed,
 )
 from rbt_arena.policies import checked_cdf
-from rbt_arena.rules.batch import OUTCOMES, Games, uniform_at
+from rbt_arena.rules.batch import OUTCOMES, Games
 from rbt_arena.rules.game import Game, Seat
-from rbt_arena.rules.streams import GAMMA, bot_keys
+from rbt_arena.rules.streams import GAMMA, bot_keys, mix64s, uniform_at
 
-__all__ = ["Played", "TableSeat", "play_batch", "play_games"]
+__all__ = ["Played", "TableSeat", "play_batch", "play_games", "play_tables", "records", "table_seats"]
 
 CHUNK = 1 << 16
 """Games per batch: large enough that numpy's per-call cost is spread thin, small enough that a
 6x6 batch's move tables stay in a few megabytes."""
 
 _U64 = np.uint64
-
-
-def _mix(z: np.ndarray) -> np.ndarray:
-    z = (z ^ (z >> _U64(30))) * _U64(0xBF58476D1CE4E5B9)
-    z = (z ^ (z >> _U64(27))) * _U64(0x94D049BB133111EB)
-    return z ^ (z >> _U64(31))
 
 
 class KeyIndex:
@@ -80,7 +74,7 @@ class KeyIndex:
     def _hash(self, keys: np.ndarray) -> np.ndarray:
         h = np.zeros(len(keys), dtype=np.uint64)
         for j in range(self.width):
-            h = _mix(h ^ (keys[:, j].astype(np.uint64) + _U64((j + 1) * GAMMA & (2**64 - 1))))
+            h = mix64s(h ^ (keys[:, j].astype(np.uint64) + _U64((j + 1) * GAMMA & (2**64 - 1))))
         return h
 
     def find(self, keys: np.ndarray) -> np.ndarray:
@@ -220,52 +214,65 @@ class Played:
     seconds: float
 
 
+class Clock:
+    """The move clock of a table seat: its bot's calls, timed as :func:`bots.play_game` times a move."""
+
+    def __init__(self, seat: TableSeat, move_timeout: float | None) -> None:
+        self.seconds = move_timeout if timed(seat.bot) else None
+        self.move_timeout = move_timeout
+        self.interrupt = self.seconds is not None and _can_interrupt()
+
+    def __call__(self, fn: Callable[..., Any], key: Any) -> Any:
+        return call_with_timeout(fn, self.seconds, self.interrupt, key)
+
+
+def seat_moves(seat: TableSeat, games: Games, part: np.ndarray, info: np.ndarray, last: np.ndarray,
+               keys: np.ndarray, clock: Clock) -> tuple[np.ndarray, dict[int, str]]:
+    """The moves of ``seat`` in the games ``part`` (all with it to move; a blind seat is shown its
+    window first) drawn with its stream keys ``keys`` (one per game of ``games``): the cells
+    (-1 where the bot failed) and each failure's error, by game row. A blind seat's information
+    state numbers ``info`` and last moves + 1 ``last`` (arrays over ``games``) move on."""
+    if seat.seat is Seat.BLIND:
+        games.sense(part)
+        p = games.placement[part]
+        lookup = np.stack([info[part], last[part], p, games.blind[part] & games.masks[p], games.visible[part]], 1)
+        rows, failed = seat.look_up(lookup, clock, clock.move_timeout)
+        u = uniform_at(keys[part], games.turns[part] - 1)
+    else:
+        lookup = np.stack([games.blind[part], games.sighted[part]], 1)
+        rows, failed = seat.look_up(lookup, clock, clock.move_timeout)
+        u = uniform_at(keys[part], games.plies[part] - games.turns[part])
+    cells = np.full(len(part), -1, dtype=np.int64)
+    good = rows >= 0
+    cells[good] = seat.draw(rows[good], u[good])
+    if seat.seat is Seat.BLIND:
+        info[part[good]], last[part[good]] = rows[good], cells[good] + 1
+    return cells, {int(part[i]): message for i, message in failed.items()}
+
+
 def play_batch(blind: TableSeat, sighted: TableSeat, game: Game, seeds: Sequence[int],
                streams: tuple[str, str], move_timeout: float | None = None) -> Played:
     """Play one game per seed, every ply of every game at once (see the module docstring)."""
     start = time.perf_counter()
     games = Games(game, seeds)
-    n = games.n
     keys = bot_keys(seeds, Seat.BLIND.value, streams[0]), bot_keys(seeds, Seat.SIGHTED.value, streams[1])
-    clocks = tuple(move_timeout if timed(s.bot) else None for s in (blind, sighted))
-    interrupt = any(clocks) and _can_interrupt()
-    info = np.full(n, blind.start, dtype=np.int64)
-    last = np.zeros(n, dtype=np.int64)  # the blind seat's last move + 1 (0: none yet)
+    clocks = Clock(blind, move_timeout), Clock(sighted, move_timeout)
+    info = np.full(games.n, blind.start, dtype=np.int64)
+    last = np.zeros(games.n, dtype=np.int64)  # the blind seat's last move + 1 (0: none yet)
     errors: dict[int, str] = {}
-    masks = games.masks
     while True:
         index = games.active()
         if not len(index):
             break
         to_blind = games.blind_to_move(index)
-        for seat, part in ((blind, index[to_blind]), (sighted, index[~to_blind])):
-            if not len(part):
-                continue
-            clock = clocks[seat is sighted]
-
-            def call(fn: Callable[..., Any], key: Any, clock: float | None = clock) -> Any:
-                return call_with_timeout(fn, clock, interrupt, key)
-
-            if seat is blind:
-                games.sense(part)
-                p = games.placement[part]
-                lookup = np.stack([info[part], last[part], p, games.blind[part] & masks[p], games.visible[part]], 1)
-                rows, failed = blind.look_up(lookup, call, move_timeout)
-                u = uniform_at(keys[0][part], games.turns[part] - 1)
-            else:
-                rows, failed = sighted.look_up(np.stack([games.blind[part], games.sighted[part]], 1), call,
-                                              move_timeout)
-                u = uniform_at(keys[1][part], games.plies[part] - games.turns[part])
-            if failed:
-                bad = np.zeros(len(part), dtype=bool)
-                bad[list(failed)] = True
-                errors.update((int(part[i]), message) for i, message in failed.items())
-                games.forfeit(part[bad], np.full(int(bad.sum()), seat is blind))
-                part, rows, u = part[~bad], rows[~bad], u[~bad]
-            cells = seat.draw(rows, u)
-            if seat is blind:
-                info[part], last[part] = rows, cells + 1
-            games.move(part, cells)
+        for s, seat in enumerate((blind, sighted)):
+            part = index[to_blind] if s == 0 else index[~to_blind]
+            if len(part):
+                cells, failed = seat_moves(seat, games, part, info, last, keys[s], clocks[s])
+                if failed:
+                    errors.update(failed)
+                    games.forfeit(part[cells < 0], np.full(len(failed), s == 0))
+                games.move(part[cells >= 0], cells[cells >= 0])
     return Played(games, errors, time.perf_counter() - start)
 
 
@@ -284,6 +291,24 @@ def records(played: Played, names: tuple[str, str], seeds: Sequence[int]) -> lis
             for i, seed in enumerate(seeds)]
 
 
+def table_seats(blind: Bot, sighted: Bot, game: Game) -> tuple[TableSeat, TableSeat] | None:
+    """Both bots as table seats for ``game``, or None if either is not a table bot there."""
+    seats = TableSeat.of(blind, Seat.BLIND, game), TableSeat.of(sighted, Seat.SIGHTED, game)
+    if seats[0] is None or seats[1] is None or blind is sighted:
+        return None
+    return seats[0], seats[1]
+
+
+def play_tables(seats: tuple[TableSeat, TableSeat], game: Game, seeds: Sequence[int],
+                move_timeout: float | None = None, streams: str | None = None) -> Iterator[Played]:
+    """The games of ``seeds`` in batches of :data:`CHUNK`, as arrays (see :func:`play_games`)."""
+    names = seats[0].name, seats[1].name
+    keys = (streams or names[0], streams or names[1])
+    with collector_paused():
+        for first in range(0, len(seeds), CHUNK):
+            yield play_batch(seats[0], seats[1], game, seeds[first:first + CHUNK], keys, move_timeout)
+
+
 def play_games(blind: Bot, sighted: Bot, game: Game, seeds: Sequence[int], move_timeout: float | None = None,
                streams: str | None = None) -> list[GameRecord]:
     """Play one game per seed: the same records as ``[play_game(blind, sighted, game, s,
@@ -291,14 +316,13 @@ def play_games(blind: Bot, sighted: Bot, game: Game, seeds: Sequence[int], move_
     are table bots (see the module docstring); any other pairing is played by
     :func:`bots.play_game`, game by game."""
     seeds = list(seeds)
-    seats = TableSeat.of(blind, Seat.BLIND, game), TableSeat.of(sighted, Seat.SIGHTED, game)
-    if seats[0] is None or seats[1] is None or blind is sighted:
+    seats = table_seats(blind, sighted, game)
+    if seats is None:
         return [play_game(blind, sighted, game, s, move_timeout, streams) for s in seeds]
     names = seats[0].name, seats[1].name
-    keys = (streams or names[0], streams or names[1])
     out: list[GameRecord] = []
-    with collector_paused():
-        for first in range(0, len(seeds), CHUNK):
-            chunk = seeds[first:first + CHUNK]
-            out += records(play_batch(seats[0], seats[1], game, chunk, keys, move_timeout), names, chunk)
+    first = 0
+    for played in play_tables(seats, game, seeds, move_timeout, streams):
+        out += records(played, names, seeds[first:first + played.games.n])
+        first += played.games.n
     return out

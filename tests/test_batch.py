@@ -8,9 +8,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from rbt_arena.errors import IllegalAction, InvalidGame
-from rbt_arena.rules.batch import OUTCOMES, Games, below_at, uniform_at
+from rbt_arena.rules.batch import OUTCOMES, Games
 from rbt_arena.rules.game import BLIND, Game, State
-from rbt_arena.rules.streams import Stream, chance_key, chance_keys
+from rbt_arena.rules.streams import Stream, below_at, chance_key, chance_keys, uniform_at
 
 
 def _scalar(game: Game, seed: int, choices: np.ndarray) -> State:

@@ -38,43 +38,22 @@ from rbt_arena.rules.game import (
     Reason,
     State,
 )
-from rbt_arena.rules.streams import GAMMA, chance_keys
+from rbt_arena.rules.streams import below_at, chance_keys
 
 OUTCOMES: tuple[Outcome | None, ...] = (None, *Outcome)
 """Outcome codes: ``OUTCOMES[code]`` (code 0: the game goes on)."""
 CODE = {o: i for i, o in enumerate(OUTCOMES)}
-_U64 = np.uint64
-
-
-def _mix(z: np.ndarray) -> np.ndarray:
-    z = (z ^ (z >> _U64(30))) * _U64(0xBF58476D1CE4E5B9)
-    z = (z ^ (z >> _U64(27))) * _U64(0x94D049BB133111EB)
-    return z ^ (z >> _U64(31))
-
-
-def word_at(keys: np.ndarray, index: np.ndarray) -> np.ndarray:
-    """Word ``index[i]`` of the stream keyed ``keys[i]``, for each ``i`` (see :meth:`~rbt_arena.rules.streams.Stream.word`)."""
-    return _mix(keys + (index.astype(np.uint64) + _U64(1)) * _U64(GAMMA))
-
-
-def uniform_at(keys: np.ndarray, index: np.ndarray) -> np.ndarray:
-    """``uniform()`` draw ``index[i]`` of each stream."""
-    return (word_at(keys, index) >> _U64(11)).astype(np.float64) * (1.0 / (1 << 53))
-
-
-def below_at(keys: np.ndarray, index: np.ndarray, n: int) -> np.ndarray:
-    """``below(n)`` draw ``index[i]`` of each stream (``n`` at most 2**11)."""
-    return (((word_at(keys, index) >> _U64(11)) * _U64(n)) >> _U64(53)).astype(np.int64)
 
 
 class Games:
     """``n`` games of ``game`` (the paper's model) as arrays; see the module docstring.
 
-    Arrays, one entry per game: ``blind``, ``sighted`` (marks), ``visible`` (the sighted marks
-    this turn's window shows), ``seen`` (every sighted mark shown so far), ``placement`` (this
-    turn's window, -1 when none is shown), ``plies`` (moves made), ``turns`` (windows shown),
-    ``outcome`` (a code of :data:`OUTCOMES`), ``moves`` (``n x cells``, -1 past the last) and
-    ``windows`` (``n x turns``: placement numbers, -1 past the last).
+    Arrays, one entry per game, named as :class:`State`'s attributes: ``blind``, ``sighted``
+    (marks), ``needs_window``, ``placement`` (the last window shown, -1 before the first),
+    ``visible`` (the sighted marks it showed), ``seen`` (every sighted mark shown so far),
+    ``plies`` (moves made), ``turns`` (windows shown), ``outcome`` (a code of :data:`OUTCOMES`),
+    ``moves`` (``n x cells``, -1 past the last), ``windows`` (``n x turns``: placement numbers)
+    and ``shown`` (``n x turns``: what each window showed), -1 and 0 past the last.
     """
 
     def __init__(self, game: Game, seeds: Sequence[int] | None = None, n: int | None = None) -> None:
@@ -93,10 +72,12 @@ class Games:
         z64 = np.zeros(size, dtype=np.int64)
         self.blind, self.sighted, self.visible, self.seen = z64.copy(), z64.copy(), z64.copy(), z64.copy()
         self.placement = np.full(size, -1, dtype=np.int64)
+        self.needs_window = np.zeros(size, dtype=bool)
         self.plies, self.turns = z64.copy(), z64.copy()
         self.outcome = np.zeros(size, dtype=np.int8)
         self.moves = np.full((size, geo.cells), -1, dtype=np.int8)
         self.windows = np.full((size, max(self.max_turns, 1)), -1, dtype=np.int8)
+        self.shown = np.zeros((size, max(self.max_turns, 1)), dtype=np.int64)
         self.keys = np.zeros(size, dtype=np.uint64)
         if seeds is not None:
             self.reset(np.arange(size), seeds)
@@ -106,8 +87,10 @@ class Games:
         for array in (self.blind, self.sighted, self.visible, self.seen, self.plies, self.turns, self.outcome):
             array[index] = 0
         self.placement[index] = -1
+        self.needs_window[index] = self.game.blind_first
         self.moves[index] = -1
         self.windows[index] = -1
+        self.shown[index] = 0
         self.keys[index] = chance_keys(list(seeds))
 
     # --- whose turn ----------------------------------------------------------------------
@@ -122,24 +105,22 @@ class Games:
 
     def blind_to_sense(self) -> np.ndarray:
         """The rows whose blind seat is to move and has not been shown this turn's window."""
-        index = self.active()
-        return index[self.blind_to_move(index) & (self.placement[index] < 0)]
+        return np.flatnonzero(self.needs_window & (self.outcome == 0))
 
     # --- the two steps -------------------------------------------------------------------
 
     def sense(self, index: np.ndarray) -> None:
         """Show the blind seat of each game ``index`` its window, drawn from the game's chance
         stream (:meth:`State.sense` with the draw of that turn)."""
-        if len(index) and (np.any(self.placement[index] >= 0) or not np.all(self.blind_to_move(index))
-                           or np.any(self.outcome[index] != 0)):
+        if not np.all(self.needs_window[index] & (self.outcome[index] == 0)):
             raise IllegalAction("no window is due in some of these games")
         p = below_at(self.keys[index], self.turns[index], self.count)
-        self.placement[index] = p
-        self.windows[index, self.turns[index]] = p
-        self.turns[index] += 1
         visible = self.sighted[index] & self.masks[p]
-        self.visible[index] = visible
+        self.placement[index], self.visible[index] = p, visible
+        self.windows[index, self.turns[index]], self.shown[index, self.turns[index]] = p, visible
+        self.turns[index] += 1
         self.seen[index] |= visible
+        self.needs_window[index] = False
 
     def move(self, index: np.ndarray, cells: np.ndarray) -> None:
         """The seat to move in each game ``index`` plays ``cells`` (:meth:`State.move`)."""
@@ -147,7 +128,7 @@ class Games:
             return
         cells = np.asarray(cells, dtype=np.int64)
         blind = self.blind_to_move(index)
-        if (np.any(self.outcome[index] != 0) or np.any((self.placement[index] < 0) & blind)
+        if (np.any(self.outcome[index] != 0) or np.any(self.needs_window[index])
                 or np.any((cells < 0) | (cells >= self.cells))):
             raise IllegalAction(f"a move is a cell 0..{self.cells - 1} of a game going on, after its window")
         own = np.where(blind, self.blind[index], self.sighted[index])
@@ -157,12 +138,14 @@ class Games:
         self.sighted[index] = np.where(blind, self.sighted[index], after)
         self.moves[index, self.plies[index]] = cells
         self.plies[index] += 1
-        self.placement[index] = np.where(blind, -1, self.placement[index])
-        self.outcome[index] = _OUTCOME_OF[blind.astype(np.int64), code]
+        outcome = _OUTCOME_OF[blind.astype(np.int64), code]
+        self.outcome[index] = outcome
+        self.needs_window[index] = ~blind & (outcome == 0)
 
     def forfeit(self, index: np.ndarray, blind: np.ndarray) -> None:
         """The blind seat (``blind`` True) or the sighted seat of each game ``index`` forfeits."""
         self.outcome[index] = np.where(blind, CODE[Outcome.BLIND_FORFEITS], CODE[Outcome.SIGHTED_FORFEITS])
+        self.needs_window[index] = False
 
     # --- reading games back --------------------------------------------------------------
 
@@ -196,4 +179,4 @@ def _outcome_table() -> np.ndarray:
 
 _OUTCOME_OF = _outcome_table()
 
-__all__ = ["CODE", "OUTCOMES", "Games", "below_at", "uniform_at", "word_at"]
+__all__ = ["CODE", "OUTCOMES", "Games"]

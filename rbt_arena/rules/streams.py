@@ -89,6 +89,12 @@ def game_seed(tournament_seed: int, index: int) -> int:
     return Stream(key).word(index) >> 1
 
 
+def game_seeds(tournament_seed: int, count: int) -> np.ndarray:
+    """:func:`game_seed` of games ``0 .. count-1``, as a uint64 array."""
+    key = mix64(seed_word(tournament_seed) ^ label("tournament"))
+    return word_at(np.full(count, key, dtype=np.uint64), np.arange(count)) >> np.uint64(1)
+
+
 def fresh_seed() -> int:
     """A seed from the operating system, for a reset without one."""
     return secrets.randbits(63)
@@ -141,7 +147,8 @@ class Rng(np.random.Generator):
 _U64 = np.uint64
 
 
-def _mix(z: np.ndarray) -> np.ndarray:
+def mix64s(z: np.ndarray) -> np.ndarray:
+    """:func:`mix64` of each word of a uint64 array."""
     z = (z ^ (z >> _U64(30))) * _U64(_C1)
     z = (z ^ (z >> _U64(27))) * _U64(_C2)
     return z ^ (z >> _U64(31))
@@ -156,23 +163,23 @@ def seed_words(seeds: Sequence[int]) -> np.ndarray:
 
 def chance_keys(seeds: Sequence[int], seat: str = "blind") -> np.ndarray:
     """:func:`chance_key` of each seed."""
-    return _mix(seed_words(seeds) ^ _U64(label("chance" if seat == "blind" else f"chance {seat}")))
+    return mix64s(seed_words(seeds) ^ _U64(label("chance" if seat == "blind" else f"chance {seat}")))
 
 
 def sense_keys(keys: np.ndarray) -> np.ndarray:
     """:func:`sense_key` of each key."""
-    return _mix(keys.astype(np.uint64) ^ _U64(label("sense")))
+    return mix64s(keys.astype(np.uint64) ^ _U64(label("sense")))
 
 
 def bot_keys(seeds: Sequence[int], seat: str, spec: str) -> np.ndarray:
     """:func:`bot_key` of each seed for one bot and seat."""
-    return _mix(_mix(seed_words(seeds)) ^ _U64(label(f"bot {seat} {spec}")))
+    return mix64s(mix64s(seed_words(seeds)) ^ _U64(label(f"bot {seat} {spec}")))
 
 
 def words(keys: np.ndarray, count: int) -> np.ndarray:
     """Words ``0 .. count-1`` of each key's stream: shape ``(len(keys), count)``."""
     steps = (np.arange(1, count + 1, dtype=np.uint64) * _U64(GAMMA))[None, :]
-    return _mix(keys.astype(np.uint64)[:, None] + steps)
+    return mix64s(keys.astype(np.uint64)[:, None] + steps)
 
 
 def uniforms(keys: np.ndarray, count: int) -> np.ndarray:
@@ -185,3 +192,19 @@ def belows(keys: np.ndarray, n: int, count: int) -> np.ndarray:
     if not 1 <= n <= 2048:
         raise ValueError(f"below(n) needs 1 <= n <= 2048 here, got {n}")
     return ((words(keys, count) >> _U64(11)) * _U64(n)) >> _U64(53)
+
+
+def word_at(keys: np.ndarray, index: np.ndarray) -> np.ndarray:
+    """Word ``index[i]`` of the stream keyed ``keys[i]``, for each ``i``
+    (:meth:`~rbt_arena.rules.streams.Stream.word`)."""
+    return mix64s(keys.astype(np.uint64) + (index.astype(np.uint64) + _U64(1)) * _U64(GAMMA))
+
+
+def uniform_at(keys: np.ndarray, index: np.ndarray) -> np.ndarray:
+    """``uniform()`` draw ``index[i]`` of each stream."""
+    return (word_at(keys, index) >> _U64(11)).astype(np.float64) * (1.0 / (1 << 53))
+
+
+def below_at(keys: np.ndarray, index: np.ndarray, n: int) -> np.ndarray:
+    """``below(n)`` draw ``index[i]`` of each stream (``n`` at most 2**11)."""
+    return (((word_at(keys, index) >> _U64(11)) * _U64(n)) >> _U64(53)).astype(np.int64)

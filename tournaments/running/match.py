@@ -12,11 +12,15 @@ from collections import Counter
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 import bots
-from bots.batch import play_games
+from bots.batch import play_games, play_tables, table_seats
 from bots.loading import check_spec
 from rbt_arena.errors import RBTError
+from rbt_arena.rules.batch import OUTCOMES
 from rbt_arena.rules.game import Game, Outcome
+from rbt_arena.rules.streams import game_seeds
 from tournaments.running.players import Players, Referee
 from tournaments.running.schedule import game_seed
 from tournaments.statistics.stats import mean_ci
@@ -79,6 +83,9 @@ class MatchResult:
                 "loss": self.loss, "illegal": self.illegal, "forfeit": self.forfeit, "games": self.games}
 
 
+BLIND_RETURNS = np.array([0.0 if o is None else float(o.blind_return) for o in OUTCOMES])
+
+
 def match(blind_spec: str, sighted_spec: str, game: Game, games: int = 100, seed: int = 0,
           referee: Referee | None = None) -> MatchResult:
     """Play ``games`` games of one pairing (game ``i`` has the seed ``game_seed(seed, i)``)."""
@@ -86,12 +93,21 @@ def match(blind_spec: str, sighted_spec: str, game: Game, games: int = 100, seed
     try:
         blind = _seated(players, blind_spec, "blind", game)
         sighted = _seated(players, sighted_spec, "sighted", game)
-        seeds = [game_seed(seed, i) for i in range(games)]
-        records = play_games(blind, sighted, game, seeds, players.referee.move_timeout)
+        seats = table_seats(blind, sighted, game)
+        if seats is not None:  # table bots: the outcomes as arrays, no records
+            codes = np.concatenate([np.zeros(0, dtype=np.int8)] + [
+                played.games.outcome for played in play_tables(seats, game, game_seeds(seed, games).tolist(),
+                                                               players.referee.move_timeout)])
+            returns = BLIND_RETURNS[codes]
+            count = Counter({o: n for o, n in zip(OUTCOMES, np.bincount(codes, minlength=len(OUTCOMES)).tolist())})
+        else:
+            seeds = [game_seed(seed, i) for i in range(games)]
+            records = play_games(blind, sighted, game, seeds, players.referee.move_timeout)
+            returns = np.array([r.blind_return for r in records], dtype=float)
+            count = Counter(r.outcome for r in records)
     finally:
         players.close()
-    mean, half = mean_ci([r.blind_return for r in records])
-    count = Counter(r.outcome for r in records)
+    mean, half = mean_ci(returns)
     return MatchResult(blind_spec, sighted_spec, games,
                        count[Outcome.BLIND_WINS] + count[Outcome.SIGHTED_ILLEGAL] + count[Outcome.SIGHTED_FORFEITS],
                        count[Outcome.DRAW], count[Outcome.SIGHTED_WINS], count[Outcome.BLIND_ILLEGAL],

@@ -30,7 +30,7 @@ def wilson(successes: float, n: int, z: float = Z95) -> tuple[float, float]:
     return lo, hi
 
 
-def mean_ci(values: Sequence[float], z: float = Z95) -> tuple[float, float]:
+def mean_ci(values: Sequence[float] | np.ndarray, z: float = Z95) -> tuple[float, float]:
     """Mean and the half-width of its normal-approximation 95 % interval."""
     arr = np.asarray(values, dtype=float)
     if len(arr) == 0:
