@@ -6,6 +6,7 @@
 | id | registry | builds |
 |---|---|---|
 | ``rbt_arena/RBT-v0`` | ``gymnasium.make`` | :class:`bots.SingleAgentEnv` (one seat; ``opponent`` plays the other) |
+| ``rbt_arena/RBT-v0`` | ``gymnasium.make_vec`` | :class:`bots.vector.VectorEnv` (``num_envs`` games of one seat, batched) |
 | ``rbt_arena/rbt-v0`` | ``pettingzoo.make("aec", ...)`` | :func:`rbt_arena.env` (both seats) |
 
 Keyword arguments are those of the class they build. The version goes up whenever a change
@@ -28,7 +29,8 @@ def register_envs() -> None:
     if GYMNASIUM_ID not in gymnasium.registry:
         # A string entry point: the single-seat env lives in ``bots`` (it plays the other seat
         # with a bot), which loads only when an env is made.
-        gymnasium.register(GYMNASIUM_ID, entry_point="bots.single:SingleAgentEnv")
+        gymnasium.register(GYMNASIUM_ID, entry_point="bots.single:SingleAgentEnv",
+                           vector_entry_point="bots.vector:VectorEnv")
     try:
         from pettingzoo.env_registry.registration import aec_registry, register
     except ImportError:  # a PettingZoo without a registry (before 1.28)

@@ -1,0 +1,96 @@
+"""The vector env (bots.vector): env i of reset(seed=s) is SingleAgentEnv after reset(seed=s + i)."""
+
+from __future__ import annotations
+
+import gymnasium
+import numpy as np
+import pytest
+
+import rbt_arena  # noqa: F401  (registers the ids)
+from bots.single import SingleAgentEnv
+from bots.vector import VectorEnv
+from rbt_arena.errors import IllegalAction, InvalidGame
+
+SETTINGS: list[dict] = [
+    dict(seat="blind", opponent="random", observation="planes", window="2x2"),
+    dict(seat="blind", opponent="minimax", observation="history", window="3x1", rotate=True),
+    dict(seat="sighted", opponent="qmix", observation="planes", window="2x2"),
+    dict(seat="sighted", opponent="random", observation="history", window="1x1", blind_first=False),
+    dict(seat="blind", opponent="random", observation="history", window="2x2", board="4x4"),
+    dict(seat="blind", opponent="minimax", observation="planes", window="2x2", blind_first=False),
+]
+
+
+def _same(a: dict, b: dict) -> bool:
+    return all(np.array_equal(a[k], b[k]) for k in ("observation", "action_mask"))
+
+
+def _play(settings: dict, n: int, seed: int, steps: int, mode: str = "next_step") -> int:
+    """Step the vector env and n SingleAgentEnvs side by side with the same actions (now and then
+    a masked one, which loses); compare everything; return the games finished."""
+    envs = VectorEnv(n, autoreset_mode=mode, **settings)
+    singles = [SingleAgentEnv(**settings) for _ in range(n)]
+    obs, _ = envs.reset(seed=seed)
+    for i, single in enumerate(singles):
+        assert _same({k: v[i] for k, v in obs.items()}, single.reset(seed=seed + i)[0])
+    assert envs.observation_space.contains(obs)
+    rng, ended, finished = np.random.default_rng(seed), np.zeros(n, dtype=bool), 0
+    for _ in range(steps):
+        masks = envs.action_masks()
+        actions = np.array([rng.choice(np.flatnonzero(m)) if m.any() and rng.random() > 0.05
+                            else rng.integers(envs.cells) for m in masks])
+        obs, rewards, terminated, truncated, infos = envs.step(actions)
+        assert not truncated.any()
+        for i, single in enumerate(singles):
+            if ended[i]:  # next_step: this step started env i's next game
+                expect, reward, done = single.reset()[0], 0.0, False
+            else:
+                expect, reward, done, _, _ = single.step(int(actions[i]))
+                if done and mode == "same_step":
+                    assert _same(infos["final_obs"][i], expect) and infos["_final_obs"][i]
+                    expect = single.reset()[0]
+            assert _same({k: v[i] for k, v in obs.items()}, expect), (i, single.aec.game_seed)
+            assert (rewards[i], terminated[i]) == (reward, done)
+            assert envs.seeds[i] == single.aec.game_seed
+            assert np.array_equal(envs.action_masks()[i], single.action_masks())
+        finished += int(terminated.sum())
+        ended = terminated if mode == "next_step" else np.zeros(n, dtype=bool)
+    return finished
+
+
+@pytest.mark.parametrize("settings", SETTINGS, ids=lambda s: "-".join(map(str, s.values())))
+def test_each_env_plays_single_agent_env_games(settings: dict) -> None:
+    assert _play(settings, n=6, seed=11, steps=40) > 20  # many games, autoresets between them
+
+
+def test_same_step_autoreset_and_seeds_beyond_64_bits() -> None:
+    assert _play(SETTINGS[0], n=3, seed=5, steps=30, mode="same_step") > 10
+    assert _play(SETTINGS[2], n=2, seed=2**64 - 1, steps=20, mode="same_step") > 5
+
+
+def test_make_vec_builds_it_with_the_env_arguments() -> None:
+    envs = gymnasium.make_vec("rbt_arena/RBT-v0", num_envs=8, vectorization_mode="vector_entry_point",
+                              seat="blind", opponent="random", window="3x2", observation="history")
+    assert isinstance(envs, VectorEnv) and envs.game.window == (3, 2)
+    obs, _ = envs.reset(seed=3)
+    assert obs["observation"].shape == (8, 5 * 3 * 9) and envs.action_space.shape == (8,)
+    assert envs.metadata["autoreset_mode"] is gymnasium.vector.AutoresetMode.NEXT_STEP
+
+
+def test_bad_use_gets_a_clear_error() -> None:
+    envs = VectorEnv(2)
+    with pytest.raises(RuntimeError, match="reset"):
+        envs.step(np.array([0, 0]))
+    envs.reset(seed=0)
+    with pytest.raises(IllegalAction, match="2 whole-number actions"):
+        envs.step(np.array([0, 1, 2]))
+    with pytest.raises(IllegalAction, match="env 1: a move is a cell 0..8"):
+        envs.step(np.array([0, 9]))
+    with pytest.raises(ValueError, match="not a table bot"):
+        VectorEnv(2, opponent=lambda observation: 0)
+    with pytest.raises(InvalidGame, match="vectorization_mode='sync'"):
+        VectorEnv(2, sensing="chosen")
+    with pytest.raises(ValueError, match="cannot sit"):
+        VectorEnv(2, seat="blind", opponent="qmix")
+    with pytest.raises(ValueError, match="num_envs"):
+        VectorEnv(0)
