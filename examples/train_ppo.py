@@ -1,9 +1,12 @@
 """Train the blind seat with sb3-contrib's MaskablePPO, save the model, evaluate it exactly.
 
     python examples/train_ppo.py --window 2x2 --steps 1000000 --out ppo_blind_2x2.zip
+    python examples/train_ppo.py --window 2x2 --num-envs 256     # the batched vector env
 
 Trains on :class:`bots.SingleAgentEnv` (``observation="history"``: enough for optimal play)
-against ``--opponent`` (``random`` by default, the paper's setting), prints progress as it goes,
+against ``--opponent`` (``random`` by default, the paper's setting), ``--envs`` copies stepped
+one by one; or, with ``--num-envs N``, on :class:`bots.vector.VectorEnv`, ``N`` games stepped as
+one batch (:class:`bots.adapters.sb3.SB3VecEnv` gives it to SB3). It prints progress as it goes,
 saves the model, then prints the model's exact value against the opponent (``rbt evaluate``'s
 figures). The saved model plays as the bot ``ppo:model=PATH``. Needs ``pip install -e ".[rl]"``.
 """
@@ -17,9 +20,12 @@ import torch
 from sb3_contrib import MaskablePPO
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.vec_env import VecMonitor
 
 import bots
 from bots.adapters.ppo import PPOBot
+from bots.adapters.sb3 import SB3VecEnv
+from bots.vector import VectorEnv
 from rbt_arena.exact.evaluation import evaluate
 from rbt_arena.rules.game import Game
 
@@ -48,6 +54,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--opponent", default="random", help="sighted bot spec (default random)")
     parser.add_argument("--steps", type=int, default=1_000_000, help="training steps (default 1,000,000)")
     parser.add_argument("--envs", type=int, default=32, help="parallel envs in one process (default 32)")
+    parser.add_argument("--num-envs", type=int, default=None,
+                        help="train on the batched vector env with this many games (instead of --envs copies)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--observation", default="history", choices=("history", "planes"))
     parser.add_argument("--n-steps", type=int, default=512, help="rollout steps per env per update (default 512)")
@@ -63,13 +71,20 @@ def main(argv: list[str] | None = None) -> None:
         return bots.SingleAgentEnv(seat="blind", opponent=args.opponent, window=args.window,
                                    observation=args.observation)
 
-    env = make_vec_env(make, n_envs=args.envs, seed=args.seed)
-    n_steps = max(8, min(args.n_steps, args.steps // args.envs))  # shorter rollouts for a short run
-    model = MaskablePPO("MultiInputPolicy", env, n_steps=n_steps, batch_size=min(args.batch_size, n_steps * args.envs),
+    if args.num_envs is not None:
+        envs = args.num_envs
+        env = VecMonitor(SB3VecEnv(VectorEnv(envs, seat="blind", opponent=args.opponent, window=args.window,
+                                             observation=args.observation, autoreset_mode="same_step"), seed=args.seed))
+        kind = "batched envs"
+    else:
+        envs, kind = args.envs, "envs"
+        env = make_vec_env(make, n_envs=envs, seed=args.seed)
+    n_steps = max(8, min(args.n_steps, args.steps // envs))  # shorter rollouts for a short run
+    model = MaskablePPO("MultiInputPolicy", env, n_steps=n_steps, batch_size=min(args.batch_size, n_steps * envs),
                         ent_coef=args.ent_coef, seed=args.seed, device="cpu", verbose=0)
     print(f"MaskablePPO, blind seat, window {args.window}, against {args.opponent}, {args.observation} "
-          f"observation: {args.steps:,} steps in {args.envs} envs", flush=True)
-    model.learn(total_timesteps=args.steps, callback=Progress(args.steps, max(args.steps // 20, n_steps * args.envs)))
+          f"observation: {args.steps:,} steps in {envs} {kind}", flush=True)
+    model.learn(total_timesteps=args.steps, callback=Progress(args.steps, max(args.steps // 20, n_steps * envs)))
     model.save(out)
     print(f"saved {out}  (play it as ppo:model={out})", flush=True)
     if not args.no_evaluate:

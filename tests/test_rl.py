@@ -33,6 +33,46 @@ def model(tmp_path_factory) -> tuple[Path, str]:
     return where / "model.zip", out.stdout
 
 
+@pytest.mark.slow
+def test_training_on_the_batched_vector_env(tmp_path):
+    """``--num-envs``: MaskablePPO on the vector env through the SB3 adapter, saved and evaluated."""
+    out = subprocess.run([sys.executable, str(ROOT / "examples" / "train_ppo.py"), "--window", "3x2", "--steps", "2048",
+                          "--num-envs", "64", "--out", "vec.zip"], cwd=tmp_path, capture_output=True, text=True,
+                         timeout=600)
+    assert out.returncode == 0, out.stderr
+    assert "2,048 steps in 64 batched envs" in out.stdout and (tmp_path / "vec.zip").is_file()
+    printed = float(re.search(r"exact value against random: expected return ([+-][0-9.]+)", out.stdout).group(1))
+    value = evaluate(bots.load(f"ppo:model={tmp_path / 'vec.zip'}"), bots.load("random"), Game(window=(3, 2)))
+    assert round(value.expected_return, 4) == printed
+
+
+def test_the_sb3_adapter_steps_the_vector_env_with_sb3s_conventions():
+    from sb3_contrib.common.maskable.utils import get_action_masks, is_masking_supported
+    from stable_baselines3.common.env_checker import check_env  # noqa: F401  (SB3 importable)
+
+    from bots.adapters.sb3 import SB3VecEnv
+    from bots.vector import VectorEnv
+
+    vec = SB3VecEnv(VectorEnv(5, window="2x2"), seed=3)
+    obs = vec.reset()
+    same = VectorEnv(5, window="2x2", autoreset_mode="same_step")
+    expect, _ = same.reset(seed=3)
+    assert all((obs[k] == expect[k]).all() for k in obs)
+    assert is_masking_supported(vec) and (get_action_masks(vec) == same.action_masks()).all()
+    done_any = False
+    for _ in range(12):
+        actions = get_action_masks(vec).argmax(axis=1)
+        obs, rewards, dones, infos = vec.step(actions)
+        expect, expect_rewards, terminated, _, extra = same.step(actions)
+        assert (dones == terminated).all() and (rewards == expect_rewards).all()
+        for i in range(5):
+            if dones[i]:
+                done_any = True
+                final = infos[i]["terminal_observation"]
+                assert (final["observation"] == extra["final_obs"][i]["observation"]).all()
+    assert done_any
+
+
 def _rbt(*args: str, cwd: Path) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "tournaments.cli", *args], cwd=cwd, capture_output=True, text=True,
                           timeout=600)
