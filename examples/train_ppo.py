@@ -20,7 +20,7 @@ import torch
 from sb3_contrib import MaskablePPO
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.env_util import make_vec_env
-from stable_baselines3.common.vec_env import VecMonitor
+from stable_baselines3.common.vec_env import VecEnv, VecMonitor
 
 import bots
 from bots.adapters.ppo import PPOBot
@@ -71,6 +71,7 @@ def main(argv: list[str] | None = None) -> None:
         return bots.SingleAgentEnv(seat="blind", opponent=args.opponent, window=args.window,
                                    observation=args.observation)
 
+    env: VecEnv
     if args.num_envs is not None:
         envs = args.num_envs
         env = VecMonitor(SB3VecEnv(VectorEnv(envs, seat="blind", opponent=args.opponent, window=args.window,

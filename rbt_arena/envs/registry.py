@@ -6,7 +6,7 @@
 | id | registry | builds |
 |---|---|---|
 | ``rbt_arena/RBT-v0`` | ``gymnasium.make`` | :class:`bots.SingleAgentEnv` (one seat; ``opponent`` plays the other) |
-| ``rbt_arena/RBT-v0`` | ``gymnasium.make_vec`` | :class:`bots.vector.VectorEnv` (``num_envs`` games of one seat, batched) |
+| ``rbt_arena/RBT-v0`` | ``gymnasium.make_vec`` | :class:`bots.vector.VectorEnv` (``num_envs`` games of one seat) |
 | ``rbt_arena/rbt-v0`` | ``pettingzoo.make("aec", ...)`` | :func:`rbt_arena.env` (both seats) |
 
 Keyword arguments are those of the class they build. The version goes up whenever a change
