@@ -37,7 +37,7 @@ that plays ``"blind"`` may sit there (it is reset with ``Seat.SIGHTED``, the sec
 from __future__ import annotations
 
 from bisect import bisect_right
-from collections.abc import Hashable
+from collections.abc import Callable, Hashable
 from itertools import accumulate
 from typing import Any
 
@@ -212,6 +212,14 @@ class PolicyBot(Bot):
         if type(self).sense_policy is PolicyBot.sense_policy:
             return PolicyBot.sense_policy(self, ())
         return self.sense_policy(state if action is None else state + (action,))
+
+    def batch_policy(self) -> Callable[[np.ndarray, np.ndarray], np.ndarray] | None:
+        """The bot's moves for a whole batch of games, if they depend only on the board it knows: a
+        function from arrays of its own marks and of the opponent marks it knows (a sighted seat
+        knows them all) to move probabilities, one row per game, equal to what ``info_policy`` and
+        ``policy`` give. The fast runner then plays it with no tables (:mod:`bots.batch`). None,
+        the default: no batch form."""
+        return None
 
     deterministic = True
     """Whether the move distribution is a pure function of the information state (as the fast

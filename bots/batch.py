@@ -117,6 +117,7 @@ class TableSeat:
         # sighted: (blind marks, sighted marks) -> row
         self.index = KeyIndex(5 if seat is Seat.BLIND else 2)
         self.start = -1
+        self.batch_policy = bot.batch_policy()  # moves straight from the known board: no tables
 
     @staticmethod
     def of(bot: Bot, seat: Seat, game: Game) -> TableSeat | None:
@@ -191,7 +192,10 @@ class TableSeat:
 
     def draw(self, rows: np.ndarray, u: np.ndarray) -> np.ndarray:
         """The cell each uniform ``u`` picks from cdf row ``rows`` (:func:`bots.base.draw`)."""
-        cdf = self.cdfs[rows]
+        return self.draw_cdfs(self.cdfs[rows], u)
+
+    def draw_cdfs(self, cdf: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """The cell each uniform ``u`` picks from its row of ``cdf`` (:func:`bots.base.draw`)."""
         cells = np.count_nonzero(cdf <= (u * cdf[:, -1])[:, None], axis=1)
         return np.minimum(cells, self.cells - 1)
 
@@ -232,6 +236,14 @@ def seat_moves(seat: TableSeat, games: Games, part: np.ndarray, info: np.ndarray
     window first) drawn with its stream keys ``keys`` (one per game of ``games``): the cells
     (-1 where the bot failed) and each failure's error, by game row. A blind seat's information
     state numbers ``info`` and last moves + 1 ``last`` (arrays over ``games``) move on."""
+    if seat.batch_policy is not None:
+        if seat.seat is Seat.BLIND:
+            games.sense(part)
+            own, known, u = games.blind[part], games.seen[part], uniform_at(keys[part], games.turns[part] - 1)
+        else:
+            own, known = games.sighted[part], games.blind[part]
+            u = uniform_at(keys[part], games.plies[part] - games.turns[part])
+        return seat.draw_cdfs(np.cumsum(seat.batch_policy(own, known), axis=1), u), {}
     if seat.seat is Seat.BLIND:
         games.sense(part)
         p = games.placement[part]

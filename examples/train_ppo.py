@@ -35,17 +35,26 @@ class Progress(BaseCallback):
 
     def __init__(self, total: int, every: int) -> None:
         super().__init__()
-        self.total, self.every, self.next = total, every, every
+        self.total, self.every, self.next, self.printed = total, every, every, 0
         self.start = time.perf_counter()
 
     def _on_step(self) -> bool:
-        if self.num_timesteps >= self.next or self.num_timesteps >= self.total:
-            self.next += self.every
-            returns = [ep["r"] for ep in self.model.ep_info_buffer or ()]
-            mean = sum(returns) / len(returns) if returns else float("nan")
-            print(f"steps {self.num_timesteps:>9,}/{self.total:,}  mean return (last {len(returns)} games) "
-                  f"{mean:+.3f}  {time.perf_counter() - self.start:6.0f} s", flush=True)
+        if self.num_timesteps >= self.next:  # one line per `every` steps, however many a step takes
+            while self.next <= self.num_timesteps:
+                self.next += self.every
+            self._print()
         return True
+
+    def _on_training_end(self) -> None:
+        if self.printed != self.num_timesteps:
+            self._print()
+
+    def _print(self) -> None:
+        self.printed = self.num_timesteps
+        returns = [ep["r"] for ep in self.model.ep_info_buffer or ()]
+        mean = sum(returns) / len(returns) if returns else float("nan")
+        print(f"steps {self.num_timesteps:>9,}/{self.total:,}  mean return (last {len(returns)} games) "
+              f"{mean:+.3f}  {time.perf_counter() - self.start:6.0f} s", flush=True)
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -43,6 +44,18 @@ class RandomBot(KnownBoardBot):
         own, seen = state
         geometry = self.game.geometry
         return uniform_over(geometry.cells_of(geometry.full & ~(own | seen)), geometry.cells)
+
+    def batch_policy(self) -> Callable[[np.ndarray, np.ndarray], np.ndarray] | None:
+        if any(getattr(type(self), name) is not getattr(RandomBot, name)
+               for name in ("info_start", "info_next", "info_policy", "policy")):
+            return None  # a subclass that plays otherwise
+        return self._uniform_rows
+
+    def _uniform_rows(self, own: np.ndarray, known: np.ndarray) -> np.ndarray:
+        """Uniform over the cells not known to be occupied, as :func:`uniform_over` gives it."""
+        geometry = self.game.geometry
+        allowed = ((geometry.full & ~(own | known))[:, None] >> np.arange(geometry.cells)) & 1
+        return allowed * (1.0 / allowed.sum(axis=1))[:, None]
 
     def prepare(self, game: Game) -> None:
         if game.is_classic:
