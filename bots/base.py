@@ -216,9 +216,9 @@ class PolicyBot(Bot):
     def batch_policy(self) -> Callable[[np.ndarray, np.ndarray], np.ndarray] | None:
         """The bot's moves for a whole batch of games, if they depend only on the board it knows: a
         function from arrays of its own marks and of the opponent marks it knows (a sighted seat
-        knows them all) to move probabilities, one row per game, equal to what ``info_policy`` and
-        ``policy`` give. The fast runner then plays it with no tables (:mod:`bots.batch`). None,
-        the default: no batch form."""
+        knows them all) to the cumulative move probabilities, one row per game, equal to
+        ``np.cumsum`` of what ``info_policy`` and ``policy`` give. The fast runner then plays it
+        with no tables (:mod:`bots.batch`). None, the default: no batch form."""
         return None
 
     deterministic = True

@@ -46,9 +46,9 @@ from rbt_arena.rules.streams import GAMMA, bot_keys, mix64s, uniform_at
 
 __all__ = ["Played", "TableSeat", "play_batch", "play_games", "play_tables", "records", "table_seats"]
 
-CHUNK = 1 << 16
-"""Games per batch: large enough that numpy's per-call cost is spread thin, small enough that a
-6x6 batch's move tables stay in a few megabytes."""
+CHUNK = 1 << 14
+"""Games per batch: enough that numpy's per-call cost is spread thin, few enough that a batch's
+arrays stay in the processor's caches (16,384 was the quickest of 8,192 to 65,536 here)."""
 
 _U64 = np.uint64
 
@@ -243,7 +243,7 @@ def seat_moves(seat: TableSeat, games: Games, part: np.ndarray, info: np.ndarray
         else:
             own, known = games.sighted[part], games.blind[part]
             u = uniform_at(keys[part], games.plies[part] - games.turns[part])
-        return seat.draw_cdfs(np.cumsum(seat.batch_policy(own, known), axis=1), u), {}
+        return seat.draw_cdfs(seat.batch_policy(own, known), u), {}
     if seat.seat is Seat.BLIND:
         games.sense(part)
         p = games.placement[part]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -14,6 +15,17 @@ from rbt_arena.fully_observable.engine import best_moves
 from rbt_arena.fully_observable.opponents import policy_table
 from rbt_arena.fully_observable.search import MINIMAX_DEPTH
 from rbt_arena.rules.game import Game, Seat
+
+
+def _uniform_cdfs_of(free: np.ndarray, cells: int) -> np.ndarray:
+    allowed = (free[:, None] >> np.arange(cells)) & 1
+    return np.cumsum(allowed * (1.0 / np.maximum(allowed.sum(axis=1), 1))[:, None], axis=1)
+
+
+@lru_cache(maxsize=None)
+def _uniform_cdfs(cells: int) -> np.ndarray:
+    """Row ``m``: the uniform cdf over the cells of mask ``m`` (boards of up to 12 cells)."""
+    return _uniform_cdfs_of(np.arange(1 << cells), cells)
 
 
 class KnownBoardBot(PolicyBot):
@@ -52,10 +64,13 @@ class RandomBot(KnownBoardBot):
         return self._uniform_rows
 
     def _uniform_rows(self, own: np.ndarray, known: np.ndarray) -> np.ndarray:
-        """Uniform over the cells not known to be occupied, as :func:`uniform_over` gives it."""
+        """The cdfs of the uniform moves over the cells not known to be occupied (as
+        :func:`uniform_over` and ``np.cumsum`` give them)."""
         geometry = self.game.geometry
-        allowed = ((geometry.full & ~(own | known))[:, None] >> np.arange(geometry.cells)) & 1
-        return allowed * (1.0 / allowed.sum(axis=1))[:, None]
+        free = geometry.full & ~(own | known)
+        if geometry.cells <= 12:
+            return _uniform_cdfs(geometry.cells)[free]
+        return _uniform_cdfs_of(free, geometry.cells)
 
     def prepare(self, game: Game) -> None:
         if game.is_classic:

@@ -515,7 +515,10 @@ class Geometry:
         occupied = ((own | other) & bit) != 0
         after = np.where(occupied, own, own | bit)
         if self._has_line is not None:
-            won = np.array(self._has_line)[after]
+            table = self.__dict__.get("_has_line_array")
+            if table is None:
+                table = self.__dict__["_has_line_array"] = np.array(self._has_line)
+            won = table[after]
         else:
             won = np.zeros(after.shape, dtype=bool)
             for line in self.lines:
