@@ -39,10 +39,12 @@ from bots.play import (
     play_game,
     timed,
 )
+from rbt_arena import jit
 from rbt_arena.policies import checked_cdf
+from rbt_arena.rules import batch_kernels as kernels
 from rbt_arena.rules.batch import OUTCOMES, Games
 from rbt_arena.rules.game import Game, Seat
-from rbt_arena.rules.streams import GAMMA, bot_keys, mix64s, uniform_at
+from rbt_arena.rules.streams import GAMMA, bot_keys, mix64s, seed_words, uniform_at
 
 __all__ = ["Played", "TableSeat", "play_batch", "play_games", "play_tables", "records", "table_seats"]
 
@@ -51,6 +53,13 @@ CHUNK = 1 << 14
 arrays stay in the processor's caches (16,384 was the quickest of 8,192 to 65,536 here)."""
 
 _U64 = np.uint64
+COMPILED = jit.AVAILABLE
+"""Whether batches run on the compiled kernels (:mod:`rbt_arena.rules.batch_kernels`); the
+numpy path gives the same games (tests compare the two)."""
+
+
+def _uniforms(keys: np.ndarray, index: np.ndarray) -> np.ndarray:
+    return kernels.uniforms_at(keys, index) if COMPILED else uniform_at(keys, index)
 
 
 class KeyIndex:
@@ -196,6 +205,8 @@ class TableSeat:
 
     def draw_cdfs(self, cdf: np.ndarray, u: np.ndarray) -> np.ndarray:
         """The cell each uniform ``u`` picks from its row of ``cdf`` (:func:`bots.base.draw`)."""
+        if COMPILED:
+            return kernels.draw(cdf, u)
         cells = np.count_nonzero(cdf <= (u * cdf[:, -1])[:, None], axis=1)
         return np.minimum(cells, self.cells - 1)
 
@@ -239,21 +250,21 @@ def seat_moves(seat: TableSeat, games: Games, part: np.ndarray, info: np.ndarray
     if seat.batch_policy is not None:
         if seat.seat is Seat.BLIND:
             games.sense(part)
-            own, known, u = games.blind[part], games.seen[part], uniform_at(keys[part], games.turns[part] - 1)
+            own, known, u = games.blind[part], games.seen[part], _uniforms(keys[part], games.turns[part] - 1)
         else:
             own, known = games.sighted[part], games.blind[part]
-            u = uniform_at(keys[part], games.plies[part] - games.turns[part])
+            u = _uniforms(keys[part], games.plies[part] - games.turns[part])
         return seat.draw_cdfs(seat.batch_policy(own, known), u), {}
     if seat.seat is Seat.BLIND:
         games.sense(part)
         p = games.placement[part]
         lookup = np.stack([info[part], last[part], p, games.blind[part] & games.masks[p], games.visible[part]], 1)
         rows, failed = seat.look_up(lookup, clock, clock.move_timeout)
-        u = uniform_at(keys[part], games.turns[part] - 1)
+        u = _uniforms(keys[part], games.turns[part] - 1)
     else:
         lookup = np.stack([games.blind[part], games.sighted[part]], 1)
         rows, failed = seat.look_up(lookup, clock, clock.move_timeout)
-        u = uniform_at(keys[part], games.plies[part] - games.turns[part])
+        u = _uniforms(keys[part], games.plies[part] - games.turns[part])
     cells = np.full(len(part), -1, dtype=np.int64)
     good = rows >= 0
     cells[good] = seat.draw(rows[good], u[good])
@@ -266,8 +277,9 @@ def play_batch(blind: TableSeat, sighted: TableSeat, game: Game, seeds: Sequence
                streams: tuple[str, str], move_timeout: float | None = None) -> Played:
     """Play one game per seed, every ply of every game at once (see the module docstring)."""
     start = time.perf_counter()
-    games = Games(game, seeds)
-    keys = bot_keys(seeds, Seat.BLIND.value, streams[0]), bot_keys(seeds, Seat.SIGHTED.value, streams[1])
+    words = seed_words(seeds)  # once, for the three streams of each game
+    games = Games(game, words, compiled=COMPILED)
+    keys = bot_keys(words, Seat.BLIND.value, streams[0]), bot_keys(words, Seat.SIGHTED.value, streams[1])
     clocks = Clock(blind, move_timeout), Clock(sighted, move_timeout)
     info = np.full(games.n, blind.start, dtype=np.int64)
     last = np.zeros(games.n, dtype=np.int64)  # the blind seat's last move + 1 (0: none yet)

@@ -6,7 +6,7 @@
 Trains on :class:`bots.SingleAgentEnv` (``observation="history"``: enough for optimal play)
 against ``--opponent`` (``random`` by default, the paper's setting), ``--envs`` copies stepped
 one by one; or, with ``--num-envs N``, on :class:`bots.vector.VectorEnv`, ``N`` games stepped as
-one batch (:class:`bots.adapters.sb3.SB3VecEnv` gives it to SB3). It prints progress as it goes,
+one batch (:class:`bots.vector_sb3.SB3VecEnv` gives it to SB3). It prints progress as it goes,
 saves the model, then prints the model's exact value against the opponent (``rbt evaluate``'s
 figures). The saved model plays as the bot ``ppo:model=PATH``. Needs ``pip install -e ".[rl]"``.
 """
@@ -24,8 +24,8 @@ from stable_baselines3.common.vec_env import VecEnv, VecMonitor
 
 import bots
 from bots.adapters.ppo import PPOBot
-from bots.adapters.sb3 import SB3VecEnv
 from bots.vector import VectorEnv
+from bots.vector_sb3 import SB3VecEnv
 from rbt_arena.exact.evaluation import evaluate
 from rbt_arena.rules.game import Game
 

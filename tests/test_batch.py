@@ -7,7 +7,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from rbt_arena import jit
 from rbt_arena.errors import IllegalAction, InvalidGame
+from rbt_arena.rules import batch_kernels
 from rbt_arena.rules.batch import OUTCOMES, Games
 from rbt_arena.rules.game import BLIND, Game, State
 from rbt_arena.rules.streams import Stream, below_at, chance_key, chance_keys, uniform_at
@@ -33,8 +35,8 @@ def _choices(game: Game, seeds: list[int], rng: np.random.Generator) -> np.ndarr
                     np.argsort(rng.random((len(seeds), n)), axis=1))
 
 
-def _batched(game: Game, seeds: list[int], choices: np.ndarray) -> Games:
-    games = Games(game, seeds)
+def _batched(game: Game, seeds: list[int], choices: np.ndarray, compiled: bool | None = None) -> Games:
+    games = Games(game, seeds, compiled=compiled)
     while True:
         index = games.active()
         if not len(index):
@@ -74,6 +76,23 @@ def test_any_board_window_rotation_and_order(rows: int, cols: int, data: st.Data
                 rows=rows, cols=cols, k=k)
     seeds = data.draw(st.lists(st.integers(0, 2**64 - 1), min_size=1, max_size=20))
     _compare(game, seeds, _choices(game, seeds, np.random.default_rng(data.draw(st.integers(0, 2**32)))))
+
+
+ARRAYS = ("blind", "sighted", "visible", "seen", "placement", "needs_window", "plies", "turns", "outcome", "moves",
+          "windows", "shown")
+
+
+@pytest.mark.skipif(not jit.AVAILABLE, reason="numba is not installed: no compiled kernels to compare")
+@pytest.mark.parametrize("game", GAMES, ids=lambda g: f"{g.rows}x{g.cols}k{g.k} {g.describe()}")
+def test_compiled_kernels_step_as_numpy_does(game: Game) -> None:
+    seeds = list(range(500))
+    choices = _choices(game, seeds, np.random.default_rng(3))
+    compiled, plain = _batched(game, seeds, choices, True), _batched(game, seeds, choices, False)
+    assert compiled.compiled and not plain.compiled
+    for name in ARRAYS:
+        assert np.array_equal(getattr(compiled, name), getattr(plain, name)), name
+    keys, index = chance_keys(seeds), np.arange(500) % 9
+    assert np.array_equal(batch_kernels.uniforms_at(keys, index), uniform_at(keys, index))
 
 
 def test_stream_draws_equal_the_scalar_streams() -> None:

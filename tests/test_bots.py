@@ -214,6 +214,18 @@ def test_play_games_plays_play_games_games(blind):
             assert same_records(fast, slow)
 
 
+@pytest.mark.parametrize("blind, sighted, game", [
+    ("random", "random", Game()), ("qmix", "minimax", Game((2, 1), rotate=True)),
+    ("maxbelief", "random", Game((2, 2), blind_first=False)), ("minimax", "random", Game((1, 1)))])
+def test_the_numpy_runner_plays_the_compiled_runners_games(blind, sighted, game, monkeypatch):
+    """bots.batch on numpy (as without numba) and on the compiled kernels: the same records."""
+    import bots.batch
+
+    compiled = play_games(bots.load(blind), bots.load(sighted), game, range(400))
+    monkeypatch.setattr(bots.batch, "COMPILED", False)
+    assert same_records(compiled, play_games(bots.load(blind), bots.load(sighted), game, range(400)))
+
+
 def test_play_games_batches_and_repeats_give_the_same_games():
     blind, sighted = bots.load("qmix"), bots.load("random")
     seeds = list(range(500))

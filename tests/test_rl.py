@@ -50,8 +50,8 @@ def test_the_sb3_adapter_steps_the_vector_env_with_sb3s_conventions():
     from sb3_contrib.common.maskable.utils import get_action_masks, is_masking_supported
     from stable_baselines3.common.env_checker import check_env  # noqa: F401  (SB3 importable)
 
-    from bots.adapters.sb3 import SB3VecEnv
     from bots.vector import VectorEnv
+    from bots.vector_sb3 import SB3VecEnv
 
     vec = SB3VecEnv(VectorEnv(5, window="2x2"), seed=3)
     obs = vec.reset()

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from functools import lru_cache
+from functools import cache
 from typing import Any
 
 import numpy as np
@@ -22,7 +22,7 @@ def _uniform_cdfs_of(free: np.ndarray, cells: int) -> np.ndarray:
     return np.cumsum(allowed * (1.0 / np.maximum(allowed.sum(axis=1), 1))[:, None], axis=1)
 
 
-@lru_cache(maxsize=None)
+@cache
 def _uniform_cdfs(cells: int) -> np.ndarray:
     """Row ``m``: the uniform cdf over the cells of mask ``m`` (boards of up to 12 cells)."""
     return _uniform_cdfs_of(np.arange(1 << cells), cells)

@@ -25,7 +25,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from rbt_arena import jit
 from rbt_arena.errors import IllegalAction, InvalidGame
+from rbt_arena.rules import batch_kernels as kernels
 from rbt_arena.rules.game import (
     BLIND,
     DRAW_CODE,
@@ -38,6 +40,7 @@ from rbt_arena.rules.game import (
     Reason,
     State,
 )
+from rbt_arena.rules.kernels import board_arrays
 from rbt_arena.rules.streams import below_at, chance_keys
 
 OUTCOMES: tuple[Outcome | None, ...] = (None, *Outcome)
@@ -56,12 +59,16 @@ class Games:
     and ``shown`` (``n x turns``: what each window showed), -1 and 0 past the last.
     """
 
-    def __init__(self, game: Game, seeds: Sequence[int] | None = None, n: int | None = None) -> None:
+    def __init__(self, game: Game, seeds: Sequence[int] | np.ndarray | None = None, n: int | None = None,
+                 compiled: bool | None = None) -> None:
         if not game.paper_model:
             raise InvalidGame("the batched engine plays the paper's model (random windows, one blind seat); "
                               f"{game.describe()} is played game by game")
         self.game = game
+        self.compiled = jit.AVAILABLE if compiled is None else compiled and jit.AVAILABLE
+        """Whether the steps run as compiled loops (:mod:`rbt_arena.rules.batch_kernels`)."""
         geo = game.geometry
+        self._board = board_arrays(geo)
         self.cells = geo.cells
         self.masks = np.array(game.placement_masks, dtype=np.int64)
         self.count = len(game.placements)
@@ -82,7 +89,7 @@ class Games:
         if seeds is not None:
             self.reset(np.arange(size), seeds)
 
-    def reset(self, index: np.ndarray, seeds: Sequence[int]) -> None:
+    def reset(self, index: np.ndarray, seeds: Sequence[int] | np.ndarray) -> None:
         """Start new games of seeds ``seeds`` in rows ``index``."""
         for array in (self.blind, self.sighted, self.visible, self.seen, self.plies, self.turns, self.outcome):
             array[index] = 0
@@ -91,7 +98,7 @@ class Games:
         self.moves[index] = -1
         self.windows[index] = -1
         self.shown[index] = 0
-        self.keys[index] = chance_keys(list(seeds))
+        self.keys[index] = chance_keys(seeds)
 
     # --- whose turn ----------------------------------------------------------------------
 
@@ -114,6 +121,10 @@ class Games:
         stream (:meth:`State.sense` with the draw of that turn)."""
         if not np.all(self.needs_window[index] & (self.outcome[index] == 0)):
             raise IllegalAction("no window is due in some of these games")
+        if self.compiled:
+            kernels.sense(index, self.keys, self.count, self.masks, self.sighted, self.placement, self.visible,
+                          self.seen, self.turns, self.windows, self.shown, self.needs_window)
+            return
         p = below_at(self.keys[index], self.turns[index], self.count)
         visible = self.sighted[index] & self.masks[p]
         self.placement[index], self.visible[index] = p, visible
@@ -127,18 +138,30 @@ class Games:
         if not len(index):
             return
         cells = np.asarray(cells, dtype=np.int64)
-        blind = self.blind_to_move(index)
-        if (np.any(self.outcome[index] != 0) or np.any(self.needs_window[index])
-                or np.any((cells < 0) | (cells >= self.cells))):
+        if (np.any(self.outcome[index] | self.needs_window[index]) or cells.min() < 0 or cells.max() >= self.cells):
             raise IllegalAction(f"a move is a cell 0..{self.cells - 1} of a game going on, after its window")
-        own = np.where(blind, self.blind[index], self.sighted[index])
-        other = np.where(blind, self.sighted[index], self.blind[index])
-        after, code = self.game.geometry.place_many(own, other, cells)
-        self.blind[index] = np.where(blind, after, self.blind[index])
-        self.sighted[index] = np.where(blind, self.sighted[index], after)
-        self.moves[index, self.plies[index]] = cells
-        self.plies[index] += 1
-        outcome = _OUTCOME_OF[blind.astype(np.int64), code]
+        if self.compiled:
+            board = self._board
+            kernels.move(index, cells, self.blind, self.sighted, self.plies, self.blind_parity, self.moves,
+                         self.outcome, self.needs_window, _OUTCOME_OF, board.full, board.through_start,
+                         board.through_lines)
+            return
+        plies = self.plies[index]
+        blind = plies % 2 == self.blind_parity
+        movers = (self.blind, self.sighted)
+        if blind.all() or not blind.any():  # one seat moves in every game (a runner's ply)
+            own, other = movers if blind[0] else movers[::-1]
+            after, code = self.game.geometry.place_many(own[index], other[index], cells)
+            own[index] = after
+        else:
+            own_now = np.where(blind, self.blind[index], self.sighted[index])
+            after, code = self.game.geometry.place_many(own_now, np.where(blind, self.sighted[index],
+                                                                          self.blind[index]), cells)
+            self.blind[index] = np.where(blind, after, self.blind[index])
+            self.sighted[index] = np.where(blind, self.sighted[index], after)
+        self.moves[index, plies] = cells
+        self.plies[index] = plies + 1
+        outcome = _OUTCOME_OF[blind.view(np.int8), code]
         self.outcome[index] = outcome
         self.needs_window[index] = ~blind & (outcome == 0)
 

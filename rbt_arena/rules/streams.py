@@ -154,14 +154,16 @@ def mix64s(z: np.ndarray) -> np.ndarray:
     return z ^ (z >> _U64(31))
 
 
-def seed_words(seeds: Sequence[int]) -> np.ndarray:
-    """:func:`seed_word` of each seed, as a uint64 array."""
-    if seeds and (min(seeds) < 0 or max(seeds) > M64):
+def seed_words(seeds: Sequence[int] | np.ndarray) -> np.ndarray:
+    """:func:`seed_word` of each seed, as a uint64 array (a uint64 array is its own)."""
+    if isinstance(seeds, np.ndarray) and seeds.dtype == np.uint64:
+        return seeds
+    if len(seeds) and (min(seeds) < 0 or max(seeds) > M64):
         return np.array([seed_word(s) for s in seeds], dtype=np.uint64)
     return np.array(seeds, dtype=np.uint64)
 
 
-def chance_keys(seeds: Sequence[int], seat: str = "blind") -> np.ndarray:
+def chance_keys(seeds: Sequence[int] | np.ndarray, seat: str = "blind") -> np.ndarray:
     """:func:`chance_key` of each seed."""
     return mix64s(seed_words(seeds) ^ _U64(label("chance" if seat == "blind" else f"chance {seat}")))
 
@@ -171,7 +173,7 @@ def sense_keys(keys: np.ndarray) -> np.ndarray:
     return mix64s(keys.astype(np.uint64) ^ _U64(label("sense")))
 
 
-def bot_keys(seeds: Sequence[int], seat: str, spec: str) -> np.ndarray:
+def bot_keys(seeds: Sequence[int] | np.ndarray, seat: str, spec: str) -> np.ndarray:
     """:func:`bot_key` of each seed for one bot and seat."""
     return mix64s(mix64s(seed_words(seeds)) ^ _U64(label(f"bot {seat} {spec}")))
 

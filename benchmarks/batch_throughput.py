@@ -1,0 +1,116 @@
+"""Random games/s, one process: the batched engine beside OpenSpiel's ``phantom_ttt`` and pgx.
+
+    python benchmarks/batch_throughput.py [--games 500000] [--rounds 5] [--pgx-python /tmp/pgxenv/bin/python]
+
+Every side plays random against random on 3x3 to the end of each game, in one process:
+
+- **rbt, arrays**: :func:`bots.batch.play_tables` with two ``random`` bots, window 2x2, the
+  games of seeds ``0 .. games-1`` in batches of :data:`bots.batch.CHUNK`, the outcomes left in
+  the engine's arrays (what ``rbt match`` counts);
+- **rbt, records**: :func:`bots.batch.play_games`, the same games as ``GameRecord`` objects
+  (what tournaments store);
+- **OpenSpiel** ``phantom_ttt`` (C++, through pyspiel; ``pip install open_spiel``), one game at
+  a time, ``state.apply_action(rng.choice(state.legal_actions()))``;
+- **pgx** ``tic_tac_toe`` (JAX on the CPU, vmapped, one jitted call per batch): run by
+  ``benchmarks/pgx_side/random_games.py`` in pgx's own environment, given with ``--pgx-python``
+  (pgx and JAX are never dependencies of rbt-arena); its best batch size is taken.
+
+The sides run in turn, ``--rounds`` times, because this machine's speed drifts; medians and the
+medians of the per-round ratios are printed. A side that is not installed is skipped with a note.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import random
+import statistics
+import subprocess
+import time
+from pathlib import Path
+
+import bots
+from bots.batch import play_games, play_tables, table_seats
+from rbt_arena.rules.game import Game
+
+GAME = Game((2, 2))
+
+
+def rbt_arrays(games: int) -> float:
+    seats = table_seats(bots.load("random"), bots.load("random"), GAME)
+    assert seats is not None
+    start = time.perf_counter()
+    played = sum(p.games.n for p in play_tables(seats, GAME, list(range(games))))
+    assert played == games
+    return games / (time.perf_counter() - start)
+
+
+def rbt_records(games: int) -> float:
+    start = time.perf_counter()
+    play_games(bots.load("random"), bots.load("random"), GAME, range(games))
+    return games / (time.perf_counter() - start)
+
+
+def openspiel(games: int) -> float | None:
+    try:
+        import pyspiel
+    except ImportError:
+        return None
+    game, rng = pyspiel.load_game("phantom_ttt"), random.Random(0)
+    start = time.perf_counter()
+    for _ in range(games):
+        state = game.new_initial_state()
+        while not state.is_terminal():
+            state.apply_action(rng.choice(state.legal_actions()))
+    return games / (time.perf_counter() - start)
+
+
+def pgx(python: str | None, games: int) -> tuple[int, float] | None:
+    """pgx's best (batch size, games/s), from its own environment's interpreter."""
+    if python is None:
+        return None
+    script = Path(__file__).with_name("pgx_side") / "random_games.py"
+    out = subprocess.run([python, str(script), "--games", str(games)], capture_output=True, text=True, check=True)
+    rates = {int(k): v for k, v in json.loads(out.stdout.strip().splitlines()[-1]).items()}
+    best = max(rates, key=rates.__getitem__)
+    return best, rates[best]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--games", type=int, default=500_000, help="games per side per round (default 500,000)")
+    parser.add_argument("--openspiel-games", type=int, default=50_000, help="OpenSpiel's games per round")
+    parser.add_argument("--rounds", type=int, default=5)
+    parser.add_argument("--pgx-python", default=None, help="an interpreter with pgx and jax installed")
+    args = parser.parse_args()
+    rbt_arrays(20_000)  # warm: the bots' tables
+    arrays, records, spiel, jax = [], [], [], []
+    for _ in range(args.rounds):
+        arrays.append(rbt_arrays(args.games))
+        records.append(rbt_records(args.games // 5))
+        spiel.append(openspiel(args.openspiel_games))
+        jax.append(pgx(args.pgx_python, args.games))
+    print(f"random vs random, 3x3, one process, {args.rounds} rounds (median games/s)")
+    print(f"rbt, arrays (rbt match)       {statistics.median(arrays):12,.0f}")
+    print(f"rbt, records (tournaments)    {statistics.median(records):12,.0f}")
+    measured = [s for s in spiel if s is not None]
+    if measured:
+        print(f"OpenSpiel phantom_ttt         {statistics.median(measured):12,.0f}")
+        print(f"ratio arrays/OpenSpiel        {statistics.median(a / s for a, s in zip(arrays, measured)):12.1f}x"
+              "   (target: at least 10x)")
+        print(f"ratio records/OpenSpiel       {statistics.median(r / s for r, s in zip(records, measured)):12.1f}x")
+    else:
+        print("OpenSpiel phantom_ttt         not installed (pip install open_spiel): no comparison")
+    found = [j for j in jax if j is not None]
+    if found:
+        sizes = sorted({b for b, _ in found})
+        print(f"pgx tic_tac_toe, best batch   {statistics.median(r for _, r in found):12,.0f}"
+              f"   (best batch size: {', '.join(f'{b:,}' for b in sizes)})")
+        print(f"ratio arrays/pgx              {statistics.median(a / r for a, (_, r) in zip(arrays, found)):12.2f}x"
+              "   (target: at least 1x)")
+    else:
+        print("pgx tic_tac_toe               not run (--pgx-python PATH: an interpreter with pgx and jax)")
+
+
+if __name__ == "__main__":
+    main()
