@@ -101,10 +101,11 @@ class KeyIndex:
         start = len(self.keys)
         self.keys = np.concatenate([self.keys, keys.astype(np.int64)])
         self.ids = np.concatenate([self.ids, ids.astype(np.int64)])
-        hashes = np.concatenate([self.hashes, self._hash(keys)])
-        order = np.concatenate([self.order, np.arange(start, len(self.keys))])
+        hashes = self._hash(keys)
         sort = np.argsort(hashes, kind="stable")
-        self.hashes, self.order = hashes[sort], order[sort]
+        at = np.searchsorted(self.hashes, hashes[sort], side="right")  # a merge: O(size), no re-sort
+        self.hashes = np.insert(self.hashes, at, hashes[sort])
+        self.order = np.insert(self.order, at, start + sort)
 
     def __len__(self) -> int:
         return len(self.keys)
@@ -121,7 +122,7 @@ class TableSeat:
         self.states: list[Any] = []  # blind: information state of each number
         self.numbers: dict[Any, int] = {}
         self._rows: list[list[float] | None] = []  # None: the start state, never played in
-        self._table = np.zeros((0, self.cells))
+        self._table = np.zeros((0, self.cells))  # the rows so far (grown, never rebuilt)
         # blind: (state, last move + 1, placement, own marks in it, opponent marks it shows) -> state;
         # sighted: (blind marks, sighted marks) -> row
         self.index = KeyIndex(5 if seat is Seat.BLIND else 2)
@@ -145,10 +146,11 @@ class TableSeat:
     @property
     def cdfs(self) -> np.ndarray:
         """Row ``i`` is the cdf of information state (or board) number ``i``."""
-        if len(self._table) != len(self._rows):
+        done = len(self._table)
+        if done != len(self._rows):
             none = [0.0] * self.cells
-            self._table = np.array([none if r is None else r for r in self._rows], dtype=np.float64)
-            self._table = self._table.reshape(-1, self.cells)
+            new = np.array([none if r is None else r for r in self._rows[done:]], dtype=np.float64)
+            self._table = np.concatenate([self._table, new.reshape(-1, self.cells)])
         return self._table
 
     def _number(self, state: Any, played: bool = True) -> int:
@@ -159,7 +161,9 @@ class TableSeat:
             self.states.append(state)
             self._rows.append(None)
         if played and self._rows[number] is None:
-            self._rows[number] = checked_cdf(self.bot.info_policy(state), self.cells, self.name, state)
+            cdf = self._rows[number] = checked_cdf(self.bot.info_policy(state), self.cells, self.name, state)
+            if number < len(self._table):
+                self._table[number] = cdf
         return number
 
     def _blind_step(self, key: list[int]) -> int:
@@ -227,6 +231,7 @@ class Played:
     games: Games
     errors: dict[int, str]
     seconds: float
+    seeds: list[int]
 
 
 class Clock:
@@ -297,7 +302,7 @@ def play_batch(blind: TableSeat, sighted: TableSeat, game: Game, seeds: Sequence
                     errors.update(failed)
                     games.forfeit(part[cells < 0], np.full(len(failed), s == 0))
                 games.move(part[cells >= 0], cells[cells >= 0])
-    return Played(games, errors, time.perf_counter() - start)
+    return Played(games, errors, time.perf_counter() - start, list(seeds))
 
 
 def records(played: Played, names: tuple[str, str], seeds: Sequence[int]) -> list[GameRecord]:

@@ -89,10 +89,11 @@ def game_seed(tournament_seed: int, index: int) -> int:
     return Stream(key).word(index) >> 1
 
 
-def game_seeds(tournament_seed: int, count: int) -> np.ndarray:
-    """:func:`game_seed` of games ``0 .. count-1``, as a uint64 array."""
+def game_seeds(tournament_seed: int, indices: Sequence[int] | np.ndarray) -> np.ndarray:
+    """:func:`game_seed` of each game index, as a uint64 array."""
+    index = np.asarray(indices, dtype=np.int64)
     key = mix64(seed_word(tournament_seed) ^ label("tournament"))
-    return word_at(np.full(count, key, dtype=np.uint64), np.arange(count)) >> np.uint64(1)
+    return word_at(np.full(len(index), key, dtype=np.uint64), index) >> np.uint64(1)
 
 
 def fresh_seed() -> int:

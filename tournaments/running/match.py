@@ -96,7 +96,7 @@ def match(blind_spec: str, sighted_spec: str, game: Game, games: int = 100, seed
         seats = table_seats(blind, sighted, game)
         if seats is not None:  # table bots: the outcomes as arrays, no records
             codes = np.concatenate([np.zeros(0, dtype=np.int8)] + [
-                played.games.outcome for played in play_tables(seats, game, game_seeds(seed, games).tolist(),
+                played.games.outcome for played in play_tables(seats, game, game_seeds(seed, np.arange(games)).tolist(),
                                                                players.referee.move_timeout)])
             returns = BLIND_RETURNS[codes]
             count = Counter({o: n for o, n in zip(OUTCOMES, np.bincount(codes, minlength=len(OUTCOMES)).tolist())})

@@ -29,7 +29,7 @@ from operator import attrgetter
 from typing import Any
 
 import bots
-from bots.batch import play_games
+from bots.batch import play_games, play_tables, table_seats
 from bots.isolation.host import die_with_parent
 from bots.play import (
     STORED,
@@ -44,7 +44,7 @@ from rbt_arena import memo
 from rbt_arena.rules.game import Game, Outcome, Seat
 from tournaments.running.players import Players, Referee
 from tournaments.running.schedule import Games, GameTask
-from tournaments.storage.store import connect, insert
+from tournaments.storage.store import batch_rows, connect, insert, insert_rows, row_of
 
 MAX_CRASHES = 2  # times a game may take its worker down before the probe decides it
 
@@ -105,10 +105,37 @@ def play_chunk(chunk: Sequence[GameTask], game: Game, referee: Referee, store: s
     """Play a chunk of games: their rows, or, given a ``store`` path, store them (one
     transaction) and return their keys. The bots are this process's (see :func:`players`)."""
     with collector_paused():  # rows and the insert, too
-        rows: list[dict[str, Any]] = []
+        if store is None:
+            rows: list[dict[str, Any]] = []
+            for _, group in groupby(chunk, key=attrgetter("blind", "sighted")):
+                rows += _play_pairing(list(group), game, referee)
+            return rows
+        stored: list[tuple] = []  # the store's columns, in the chunk's order
         for _, group in groupby(chunk, key=attrgetter("blind", "sighted")):
-            rows += _play_pairing(list(group), game, referee)
-        return store_rows(store, rows)
+            tasks = list(group)
+            stored += _table_rows(tasks, game, referee) or [row_of(r) for r in _play_pairing(tasks, game, referee)]
+        insert_rows(_connection(store), stored)
+        return [row[:3] for row in stored]
+
+
+def _table_rows(tasks: list[GameTask], game: Game, referee: Referee) -> list[tuple] | None:
+    """The store rows of a pairing of table bots, straight from the batched engine's arrays (no
+    records: storing is a third of a tournament's time otherwise); None for other bots."""
+    try:
+        blind = _player(tasks[0].blind, "blind", game, referee)
+        sighted = _player(tasks[0].sighted, "sighted", game, referee)
+    except Exception:
+        return None  # _play_pairing records the forfeits
+    seats = table_seats(blind, sighted, game) if fast_playable(blind, game) and fast_playable(sighted, game) else None
+    if seats is None:
+        return None
+    rows: list[tuple] = []
+    seeds, first = [t.seed for t in tasks], 0
+    for played in play_tables(seats, game, seeds, referee.move_timeout, referee.streams):
+        part = tasks[first:first + played.games.n]
+        rows += batch_rows(part[0].blind, part[0].sighted, [t.index for t in part], played)
+        first += len(part)
+    return rows
 
 
 def _close_own(found: dict) -> None:
@@ -126,11 +153,16 @@ def store_rows(path: str | None, rows: list[dict[str, Any]]) -> list[Any]:
     process's own connection), and their keys."""
     if path is None:
         return rows
+    insert(_connection(path), rows)
+    return [(r["blind"], r["sighted"], r["game_index"]) for r in rows]
+
+
+def _connection(path: str) -> Any:
+    """This process's own connection to the store at ``path``."""
     key = (os.getpid(), path)  # a connection must not cross a fork
     if key not in _CONNECTIONS:
         _CONNECTIONS[key] = connect(path)
-    insert(_CONNECTIONS[key], rows)
-    return [(r["blind"], r["sighted"], r["game_index"]) for r in rows]
+    return _CONNECTIONS[key]
 
 
 _PLAYERS: dict[tuple[int, Referee], Players] = memo.table("worker bots", _close_own)

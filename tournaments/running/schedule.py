@@ -14,7 +14,7 @@ from collections import deque
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 
-from rbt_arena.rules.streams import game_seed
+from rbt_arena.rules.streams import game_seed, game_seeds
 
 
 def pairings(bots: Sequence[str], seats: Mapping[str, Sequence[str]], gauntlet: str | None = None,
@@ -60,14 +60,9 @@ class Games:
         self.blind, self.sighted = blind, sighted
         self.ranges = deque(r for r in ranges if len(r))
         self.count = sum(len(r) for r in self.ranges)
-        if seed_of is None:
-            if seed is None:
-                raise ValueError("Games needs a tournament seed or a seed_of function")
-            tournament_seed = seed
-
-            def seed_of(i: int) -> int:
-                return game_seed(tournament_seed, i)
-        self.seed_of = seed_of
+        if seed_of is None and seed is None:
+            raise ValueError("Games needs a tournament seed or a seed_of function")
+        self.seed, self.seed_of = seed, seed_of
 
     def __len__(self) -> int:
         return self.count
@@ -83,7 +78,11 @@ class Games:
                 (self.ranges.append if back else self.ranges.appendleft)(rest)
             indices = list(part) + indices if back else indices + list(part)
         self.count -= len(indices)
-        return [GameTask(self.blind, self.sighted, i, self.seed_of(i)) for i in indices]
+        if self.seed_of is None:  # the tournament's seeds, for the whole batch at once
+            seeds = game_seeds(self.seed, indices).tolist()  # type: ignore[arg-type]
+        else:
+            seeds = [self.seed_of(i) for i in indices]
+        return [GameTask(self.blind, self.sighted, i, s) for i, s in zip(indices, seeds)]
 
     def put_back(self, tasks: Sequence[GameTask]) -> None:
         """Games taken and not played, back at the front, in the order given."""

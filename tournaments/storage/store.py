@@ -31,7 +31,10 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+from bots.batch import Played
+from bots.play import STORED
 from rbt_arena.errors import RBTError
+from rbt_arena.rules.batch import OUTCOMES
 from rbt_arena.rules.game import Game, Outcome
 from tournaments.storage.paths import check_writable_dir
 
@@ -81,21 +84,48 @@ def connect(path: str | Path) -> sqlite3.Connection:
     return conn
 
 
+def row_of(r: dict[str, Any]) -> tuple:
+    """A game row (the shape of :meth:`bots.GameRecord.to_dict` plus ``game_index``) as the
+    store's columns, :data:`GAME_COLUMNS`."""
+    return (r["blind"], r["sighted"], r["game_index"], r["seed"], _json_cells(r["moves"]),
+            _json_cells(r["windows"]), r["reason"], r["winner"], r["blind_return"], r["error"], r["duration"],
+            None if r.get("move_times") is None else json.dumps([round(t, 6) for t in r["move_times"]]))
+
+
 def insert(conn: sqlite3.Connection, records: Iterable[dict[str, Any]]) -> None:
     """Add finished games in one transaction; a game already present is left as it is. Worker
     processes call this on their own connection to the store that :meth:`Store.open` checked."""
-    rows = [
-        (r["blind"], r["sighted"], r["game_index"], r["seed"], _json_cells(r["moves"]),
-         _json_cells(r["windows"]), r["reason"], r["winner"], r["blind_return"], r["error"], r["duration"],
-         None if r.get("move_times") is None else json.dumps([round(t, 6) for t in r["move_times"]]))
-        for r in records
-    ]
+    insert_rows(conn, [row_of(r) for r in records])
+
+
+def insert_rows(conn: sqlite3.Connection, rows: list[tuple]) -> None:
+    """:func:`insert` of rows already in the store's columns (:func:`row_of`, :func:`batch_rows`)."""
     with conn:
         conn.execute("BEGIN")
         conn.executemany(
             f"INSERT OR IGNORE INTO games ({', '.join(GAME_COLUMNS)}) VALUES ({', '.join('?' * len(GAME_COLUMNS))})",
             rows,
         )
+
+
+def batch_rows(blind: str, sighted: str, indices: list[int], played: Played) -> list[tuple]:
+    """The rows of a batch of games played on the batched engine (:class:`bots.batch.Played`,
+    game ``i`` of it being game ``indices[i]`` of the pairing): the rows :func:`row_of` makes of
+    their records, written from the engine's arrays without the records (a test compares the two)."""
+    games = played.games
+    places = [str(list(p)) for p in games.game.placements]
+    moves, windows = games.moves.tolist(), games.windows.tolist()
+    plies, turns, seeds = games.plies.tolist(), games.turns.tolist(), played.seeds
+    stored = [None if o is None else STORED[o] for o in OUTCOMES]
+    returns = [0 if o is None else o.blind_return for o in OUTCOMES]
+    errors, each = played.errors, played.seconds / max(games.n, 1)
+    rows = []
+    for i, code in enumerate(games.outcome.tolist()):
+        reason, winner = stored[code] or ("", None)
+        shown = "[" + ", ".join([places[p] for p in windows[i][:turns[i]]]) + "]"
+        rows.append((blind, sighted, indices[i], seeds[i], str(moves[i][:plies[i]]), shown, reason, winner,
+                     returns[code], errors.get(i), each, None))
+    return rows
 
 
 _CELL_LIST_CHARS = frozenset("0123456789[], ")
