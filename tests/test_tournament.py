@@ -16,6 +16,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+import bots
 from rbt_arena.rules.game import Game
 from tests.helpers import (
     RBT,
@@ -568,3 +569,19 @@ def test_rbt_match_leaves_no_log_directory_and_names_logs_plainly(tmp_path, monk
     logs = list((here / "results" / "logs").iterdir())
     assert [p.name.split(".")[0] for p in logs] == ["noisy"] and "thinking" in logs[0].read_text()
     assert [p.name for p in here.iterdir()] == ["results"]
+
+
+@pytest.mark.parametrize("blind, sighted, game", [("qmix", "minimax", Game((2, 2))), ("random", "random", Game((1, 1))),
+                                                  ("minimax", "random", Game((3, 1), blind_first=False))])
+def test_batch_rows_are_the_rows_of_the_records(blind, sighted, game):
+    """The store rows written from the engine's arrays equal those made of the same games' records."""
+    from bots.batch import play_tables, records, table_seats
+    from tournaments.storage.store import batch_rows, row_of
+
+    seeds = list(range(300))
+    seats = table_seats(bots.load(blind), bots.load(sighted), game)
+    (played,) = list(play_tables(seats, game, seeds))
+    indices = [7 * i for i in range(300)]
+    from_records = [row_of({**r.to_dict(), "game_index": i})
+                    for i, r in zip(indices, records(played, (blind, sighted), seeds))]
+    assert batch_rows(blind, sighted, indices, played) == from_records
