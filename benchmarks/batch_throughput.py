@@ -11,6 +11,8 @@ Every side plays random against random on 3x3 to the end of each game, in one pr
   (what tournaments store);
 - **OpenSpiel** ``phantom_ttt`` (C++, through pyspiel; ``pip install open_spiel``), one game at
   a time, ``state.apply_action(rng.choice(state.legal_actions()))``;
+- **rbt match**: the whole command ``rbt match random random --games 1000000`` in a fresh
+  process (start-up, seeding and counting included), timed from outside (``--match-games``);
 - **pgx** ``tic_tac_toe`` (JAX on the CPU, vmapped, one jitted call per batch): run by
   ``benchmarks/pgx_side/random_games.py`` in pgx's own environment, given with ``--pgx-python``
   (pgx and JAX are never dependencies of rbt-arena); its best batch size is taken.
@@ -26,6 +28,7 @@ import json
 import random
 import statistics
 import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -48,6 +51,14 @@ def rbt_arrays(games: int) -> float:
 def rbt_records(games: int) -> float:
     start = time.perf_counter()
     play_games(bots.load("random"), bots.load("random"), GAME, range(games))
+    return games / (time.perf_counter() - start)
+
+
+def rbt_match(games: int) -> float:
+    """Games/s of the whole ``rbt match random random --games N`` command."""
+    start = time.perf_counter()
+    subprocess.run([sys.executable, "-m", "tournaments.cli", "match", "random", "random", "--games", str(games)],
+                   check=True, capture_output=True)
     return games / (time.perf_counter() - start)
 
 
@@ -81,24 +92,29 @@ def main() -> None:
     parser.add_argument("--games", type=int, default=500_000, help="games per side per round (default 500,000)")
     parser.add_argument("--openspiel-games", type=int, default=50_000, help="OpenSpiel's games per round")
     parser.add_argument("--rounds", type=int, default=5)
+    parser.add_argument("--match-games", type=int, default=1_000_000, help="games of the rbt match command")
     parser.add_argument("--pgx-python", default=None, help="an interpreter with pgx and jax installed")
     args = parser.parse_args()
     rbt_arrays(20_000)  # warm: the bots' tables
-    arrays, records, spiel, jax = [], [], [], []
+    arrays, records, matches, spiel, jax = [], [], [], [], []
     for _ in range(args.rounds):
         arrays.append(rbt_arrays(args.games))
         records.append(rbt_records(args.games // 5))
+        matches.append(rbt_match(args.match_games))
         spiel.append(openspiel(args.openspiel_games))
         jax.append(pgx(args.pgx_python, args.games))
     print(f"random vs random, 3x3, one process, {args.rounds} rounds (median games/s)")
     print(f"rbt, arrays (rbt match)       {statistics.median(arrays):12,.0f}")
     print(f"rbt, records (tournaments)    {statistics.median(records):12,.0f}")
+    print(f"rbt match, whole command      {statistics.median(matches):12,.0f}   ({args.match_games:,} games)")
     measured = [s for s in spiel if s is not None]
     if measured:
         print(f"OpenSpiel phantom_ttt         {statistics.median(measured):12,.0f}")
         print(f"ratio arrays/OpenSpiel        {statistics.median(a / s for a, s in zip(arrays, measured)):12.1f}x"
               "   (target: at least 10x)")
         print(f"ratio records/OpenSpiel       {statistics.median(r / s for r, s in zip(records, measured)):12.1f}x")
+        print(f"ratio rbt match/OpenSpiel     {statistics.median(m / s for m, s in zip(matches, measured)):12.1f}x"
+              "   (target: at least 5x)")
     else:
         print("OpenSpiel phantom_ttt         not installed (pip install open_spiel): no comparison")
     found = [j for j in jax if j is not None]

@@ -213,12 +213,13 @@ class PolicyBot(Bot):
             return PolicyBot.sense_policy(self, ())
         return self.sense_policy(state if action is None else state + (action,))
 
-    def batch_policy(self) -> Callable[[np.ndarray, np.ndarray], np.ndarray] | None:
+    def batch_policy(self) -> Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]] | None:
         """The bot's moves for a whole batch of games, if they depend only on the board it knows: a
         function from arrays of its own marks and of the opponent marks it knows (a sighted seat
-        knows them all) to the cumulative move probabilities, one row per game, equal to
-        ``np.cumsum`` of what ``info_policy`` and ``policy`` give. The fast runner then plays it
-        with no tables (:mod:`bots.batch`). None, the default: no batch form."""
+        knows them all) to ``(table, rows)``, a table of cumulative move probabilities (each row
+        ``np.cumsum`` of what ``info_policy`` or ``policy`` gives) and each game's row in it. The
+        fast runner then plays the bot with no information-state tables (:mod:`bots.batch`).
+        None, the default: no batch form."""
         return None
 
     deterministic = True

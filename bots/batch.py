@@ -205,12 +205,14 @@ class TableSeat:
 
     def draw(self, rows: np.ndarray, u: np.ndarray) -> np.ndarray:
         """The cell each uniform ``u`` picks from cdf row ``rows`` (:func:`bots.base.draw`)."""
-        return self.draw_cdfs(self.cdfs[rows], u)
+        return self.draw_rows(self.cdfs, rows, u)
 
-    def draw_cdfs(self, cdf: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """The cell each uniform ``u`` picks from its row of ``cdf`` (:func:`bots.base.draw`)."""
+    def draw_rows(self, table: np.ndarray, rows: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """The cell each uniform ``u[i]`` picks from row ``rows[i]`` of the cdf ``table``
+        (:func:`bots.base.draw`)."""
         if COMPILED:
-            return kernels.draw(cdf, u)
+            return kernels.draw(table, rows, u)
+        cdf = table[rows]
         cells = np.count_nonzero(cdf <= (u * cdf[:, -1])[:, None], axis=1)
         return np.minimum(cells, self.cells - 1)
 
@@ -259,7 +261,8 @@ def seat_moves(seat: TableSeat, games: Games, part: np.ndarray, info: np.ndarray
         else:
             own, known = games.sighted[part], games.blind[part]
             u = _uniforms(keys[part], games.plies[part] - games.turns[part])
-        return seat.draw_cdfs(seat.batch_policy(own, known), u), {}
+        table, rows = seat.batch_policy(own, known)
+        return seat.draw_rows(table, rows, u), {}
     if seat.seat is Seat.BLIND:
         games.sense(part)
         p = games.placement[part]

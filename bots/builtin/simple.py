@@ -57,20 +57,21 @@ class RandomBot(KnownBoardBot):
         geometry = self.game.geometry
         return uniform_over(geometry.cells_of(geometry.full & ~(own | seen)), geometry.cells)
 
-    def batch_policy(self) -> Callable[[np.ndarray, np.ndarray], np.ndarray] | None:
+    def batch_policy(self) -> Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]] | None:
         if any(getattr(type(self), name) is not getattr(RandomBot, name)
                for name in ("info_start", "info_next", "info_policy", "policy")):
             return None  # a subclass that plays otherwise
         return self._uniform_rows
 
-    def _uniform_rows(self, own: np.ndarray, known: np.ndarray) -> np.ndarray:
+    def _uniform_rows(self, own: np.ndarray, known: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The cdfs of the uniform moves over the cells not known to be occupied (as
-        :func:`uniform_over` and ``np.cumsum`` give them)."""
+        :func:`uniform_over` and ``np.cumsum`` give them): rows of a table of every free-cell
+        mask on boards of up to 12 cells, else one row per game."""
         geometry = self.game.geometry
         free = geometry.full & ~(own | known)
         if geometry.cells <= 12:
-            return _uniform_cdfs(geometry.cells)[free]
-        return _uniform_cdfs_of(free, geometry.cells)
+            return _uniform_cdfs(geometry.cells), free
+        return _uniform_cdfs_of(free, geometry.cells), np.arange(len(free))
 
     def prepare(self, game: Game) -> None:
         if game.is_classic:

@@ -86,8 +86,9 @@ class Games:
         self.windows = np.full((size, max(self.max_turns, 1)), -1, dtype=np.int8)
         self.shown = np.zeros((size, max(self.max_turns, 1)), dtype=np.int64)
         self.keys = np.zeros(size, dtype=np.uint64)
-        if seeds is not None:
-            self.reset(np.arange(size), seeds)
+        if seeds is not None:  # the arrays are those of new games already
+            self.keys[:] = chance_keys(seeds)
+            self.needs_window[:] = game.blind_first
 
     def reset(self, index: np.ndarray, seeds: Sequence[int] | np.ndarray) -> None:
         """Start new games of seeds ``seeds`` in rows ``index``."""

@@ -74,14 +74,16 @@ def move(index: np.ndarray, cells: np.ndarray, blind: np.ndarray, sighted: np.nd
 
 
 @njit
-def draw(cdf: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """The cell each uniform ``u[i]`` picks from row ``i`` of ``cdf`` (:func:`bots.base.draw`)."""
-    n, cells = cdf.shape
-    out = np.empty(n, dtype=np.int64)
-    for i in range(n):
-        x = u[i] * cdf[i, cells - 1]
+def draw(table: np.ndarray, rows: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """The cell each uniform ``u[i]`` picks from row ``rows[i]`` of the cdf ``table``
+    (:func:`bots.base.draw`: the first entry above ``u * total``)."""
+    cells = table.shape[1]
+    out = np.empty(rows.shape[0], dtype=np.int64)
+    for i in range(rows.shape[0]):
+        r = rows[i]
+        x = u[i] * table[r, cells - 1]
         c = 0
-        while c < cells and cdf[i, c] <= x:
+        while c < cells and table[r, c] <= x:
             c += 1
         out[i] = min(c, cells - 1)
     return out
