@@ -29,7 +29,8 @@ def batched(game: Game, n: int, first: int) -> float:
     seats = table_seats(bots.load("random"), bots.load("random"), game)
     assert seats is not None
     start = time.perf_counter()
-    play_batch(seats[0], seats[1], game, list(range(first, first + n)), ("random", "random"))
+    play_batch(seats[0], seats[1], game, list(range(first, first + n)), ("random", "random"),
+               compiled=bots.batch.COMPILED)
     return n / (time.perf_counter() - start)
 
 

@@ -41,7 +41,6 @@ from bots.play import (
 )
 from rbt_arena import jit
 from rbt_arena.policies import checked_cdf
-from rbt_arena.rules import batch_kernels as kernels
 from rbt_arena.rules.batch import OUTCOMES, Games
 from rbt_arena.rules.game import Game, Seat
 from rbt_arena.rules.streams import GAMMA, bot_keys, mix64s, seed_words, uniform_at
@@ -54,12 +53,27 @@ arrays stay in the processor's caches (16,384 was the quickest of 8,192 to 65,53
 
 _U64 = np.uint64
 COMPILED = jit.AVAILABLE
-"""Whether batches run on the compiled kernels (:mod:`rbt_arena.rules.batch_kernels`); the
+"""Whether batches may run on the compiled kernels (:mod:`rbt_arena.rules.batch_kernels`); the
 numpy path gives the same games (tests compare the two)."""
+COMPILE_AT = 2_000_000
+"""A run of fewer games uses numpy unless the kernels are loaded already: loading them costs
+≈ 0.9 s (numba's own start), and they save ≈ 0.3 µs a game on 3x3 (benchmarks/batch_scaling.py)."""
 
 
-def _uniforms(keys: np.ndarray, index: np.ndarray) -> np.ndarray:
-    return kernels.uniforms_at(keys, index) if COMPILED else uniform_at(keys, index)
+def compiled_for(games: int) -> bool:
+    """Whether a run of ``games`` games uses the compiled kernels (see :data:`COMPILE_AT`)."""
+    return COMPILED and (games >= COMPILE_AT or _kernels().loaded())
+
+
+def _kernels() -> Any:
+    """The compiled kernels' module, imported when first used (numba's import is 0.4 s)."""
+    from rbt_arena.rules import batch_kernels
+
+    return batch_kernels
+
+
+def _uniforms(keys: np.ndarray, index: np.ndarray, compiled: bool) -> np.ndarray:
+    return _kernels().uniforms_at(keys, index) if compiled else uniform_at(keys, index)
 
 
 class KeyIndex:
@@ -203,15 +217,15 @@ class TableSeat:
             found[missing] = numbers[where.reshape(-1)]
         return found, failed
 
-    def draw(self, rows: np.ndarray, u: np.ndarray) -> np.ndarray:
+    def draw(self, rows: np.ndarray, u: np.ndarray, compiled: bool = False) -> np.ndarray:
         """The cell each uniform ``u`` picks from cdf row ``rows`` (:func:`bots.base.draw`)."""
-        return self.draw_rows(self.cdfs, rows, u)
+        return self.draw_rows(self.cdfs, rows, u, compiled)
 
-    def draw_rows(self, table: np.ndarray, rows: np.ndarray, u: np.ndarray) -> np.ndarray:
+    def draw_rows(self, table: np.ndarray, rows: np.ndarray, u: np.ndarray, compiled: bool = False) -> np.ndarray:
         """The cell each uniform ``u[i]`` picks from row ``rows[i]`` of the cdf ``table``
-        (:func:`bots.base.draw`)."""
-        if COMPILED:
-            return kernels.draw(table, rows, u)
+        (:func:`bots.base.draw`), by the compiled kernel or by numpy."""
+        if compiled:
+            return _kernels().draw(table, rows, u)
         cdf = table[rows]
         cells = np.count_nonzero(cdf <= (u * cdf[:, -1])[:, None], axis=1)
         return np.minimum(cells, self.cells - 1)
@@ -257,36 +271,37 @@ def seat_moves(seat: TableSeat, games: Games, part: np.ndarray, info: np.ndarray
     if seat.batch_policy is not None:
         if seat.seat is Seat.BLIND:
             games.sense(part)
-            own, known, u = games.blind[part], games.seen[part], _uniforms(keys[part], games.turns[part] - 1)
+            own, known = games.blind[part], games.seen[part]
+            u = _uniforms(keys[part], games.turns[part] - 1, games.compiled)
         else:
             own, known = games.sighted[part], games.blind[part]
-            u = _uniforms(keys[part], games.plies[part] - games.turns[part])
+            u = _uniforms(keys[part], games.plies[part] - games.turns[part], games.compiled)
         table, rows = seat.batch_policy(own, known)
-        return seat.draw_rows(table, rows, u), {}
+        return seat.draw_rows(table, rows, u, games.compiled), {}
     if seat.seat is Seat.BLIND:
         games.sense(part)
         p = games.placement[part]
         lookup = np.stack([info[part], last[part], p, games.blind[part] & games.masks[p], games.visible[part]], 1)
         rows, failed = seat.look_up(lookup, clock, clock.move_timeout)
-        u = _uniforms(keys[part], games.turns[part] - 1)
+        u = _uniforms(keys[part], games.turns[part] - 1, games.compiled)
     else:
         lookup = np.stack([games.blind[part], games.sighted[part]], 1)
         rows, failed = seat.look_up(lookup, clock, clock.move_timeout)
-        u = _uniforms(keys[part], games.plies[part] - games.turns[part])
+        u = _uniforms(keys[part], games.plies[part] - games.turns[part], games.compiled)
     cells = np.full(len(part), -1, dtype=np.int64)
     good = rows >= 0
-    cells[good] = seat.draw(rows[good], u[good])
+    cells[good] = seat.draw(rows[good], u[good], games.compiled)
     if seat.seat is Seat.BLIND:
         info[part[good]], last[part[good]] = rows[good], cells[good] + 1
     return cells, {int(part[i]): message for i, message in failed.items()}
 
 
 def play_batch(blind: TableSeat, sighted: TableSeat, game: Game, seeds: Sequence[int],
-               streams: tuple[str, str], move_timeout: float | None = None) -> Played:
+               streams: tuple[str, str], move_timeout: float | None = None, compiled: bool | None = None) -> Played:
     """Play one game per seed, every ply of every game at once (see the module docstring)."""
     start = time.perf_counter()
     words = seed_words(seeds)  # once, for the three streams of each game
-    games = Games(game, words, compiled=COMPILED)
+    games = Games(game, words, compiled=compiled_for(len(seeds)) if compiled is None else compiled)
     keys = bot_keys(words, Seat.BLIND.value, streams[0]), bot_keys(words, Seat.SIGHTED.value, streams[1])
     clocks = Clock(blind, move_timeout), Clock(sighted, move_timeout)
     info = np.full(games.n, blind.start, dtype=np.int64)
@@ -336,9 +351,10 @@ def play_tables(seats: tuple[TableSeat, TableSeat], game: Game, seeds: Sequence[
     """The games of ``seeds`` in batches of :data:`CHUNK`, as arrays (see :func:`play_games`)."""
     names = seats[0].name, seats[1].name
     keys = (streams or names[0], streams or names[1])
+    compiled = compiled_for(len(seeds))
     with collector_paused():
         for first in range(0, len(seeds), CHUNK):
-            yield play_batch(seats[0], seats[1], game, seeds[first:first + CHUNK], keys, move_timeout)
+            yield play_batch(seats[0], seats[1], game, seeds[first:first + CHUNK], keys, move_timeout, compiled)
 
 
 def play_games(blind: Bot, sighted: Bot, game: Game, seeds: Sequence[int], move_timeout: float | None = None,

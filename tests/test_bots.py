@@ -221,6 +221,7 @@ def test_the_numpy_runner_plays_the_compiled_runners_games(blind, sighted, game,
     """bots.batch on numpy (as without numba) and on the compiled kernels: the same records."""
     import bots.batch
 
+    monkeypatch.setattr(bots.batch, "COMPILE_AT", 0)  # compiled whenever numba is installed
     compiled = play_games(bots.load(blind), bots.load(sighted), game, range(400))
     monkeypatch.setattr(bots.batch, "COMPILED", False)
     assert same_records(compiled, play_games(bots.load(blind), bots.load(sighted), game, range(400)))

@@ -27,7 +27,6 @@ import numpy as np
 
 from rbt_arena import jit
 from rbt_arena.errors import IllegalAction, InvalidGame
-from rbt_arena.rules import batch_kernels as kernels
 from rbt_arena.rules.game import (
     BLIND,
     DRAW_CODE,
@@ -40,7 +39,6 @@ from rbt_arena.rules.game import (
     Reason,
     State,
 )
-from rbt_arena.rules.kernels import board_arrays
 from rbt_arena.rules.streams import below_at, chance_keys
 
 OUTCOMES: tuple[Outcome | None, ...] = (None, *Outcome)
@@ -67,8 +65,12 @@ class Games:
         self.game = game
         self.compiled = jit.AVAILABLE if compiled is None else compiled and jit.AVAILABLE
         """Whether the steps run as compiled loops (:mod:`rbt_arena.rules.batch_kernels`)."""
+        if self.compiled:  # imported here: numba's import costs a command's start-up 0.4 s
+            from rbt_arena.rules import batch_kernels
+            from rbt_arena.rules.kernels import board_arrays
+
+            self._kernels, self._board = batch_kernels, board_arrays(game.geometry)
         geo = game.geometry
-        self._board = board_arrays(geo)
         self.cells = geo.cells
         self.masks = np.array(game.placement_masks, dtype=np.int64)
         self.count = len(game.placements)
@@ -123,7 +125,7 @@ class Games:
         if not np.all(self.needs_window[index] & (self.outcome[index] == 0)):
             raise IllegalAction("no window is due in some of these games")
         if self.compiled:
-            kernels.sense(index, self.keys, self.count, self.masks, self.sighted, self.placement, self.visible,
+            self._kernels.sense(index, self.keys, self.count, self.masks, self.sighted, self.placement, self.visible,
                           self.seen, self.turns, self.windows, self.shown, self.needs_window)
             return
         p = below_at(self.keys[index], self.turns[index], self.count)
@@ -143,7 +145,7 @@ class Games:
             raise IllegalAction(f"a move is a cell 0..{self.cells - 1} of a game going on, after its window")
         if self.compiled:
             board = self._board
-            kernels.move(index, cells, self.blind, self.sighted, self.plies, self.blind_parity, self.moves,
+            self._kernels.move(index, cells, self.blind, self.sighted, self.plies, self.blind_parity, self.moves,
                          self.outcome, self.needs_window, _OUTCOME_OF, board.full, board.through_start,
                          board.through_lines)
             return

@@ -89,4 +89,9 @@ def draw(table: np.ndarray, rows: np.ndarray, u: np.ndarray) -> np.ndarray:
     return out
 
 
-__all__ = ["draw", "move", "sense", "uniforms_at", "word"]
+def loaded() -> bool:
+    """Whether the kernels are compiled and loaded in this process (numba loads them on first call)."""
+    return bool(getattr(move, "signatures", None))
+
+
+__all__ = ["draw", "loaded", "move", "sense", "uniforms_at", "word"]
