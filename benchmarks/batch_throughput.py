@@ -4,9 +4,9 @@
 
 Every side plays random against random on 3x3 to the end of each game, in one process:
 
-- **rbt, arrays**: :func:`bots.batch.play_tables` with two ``random`` bots, window 2x2, the
+- **rbt, arrays**: :func:`bots.batch.play_batch` with two ``random`` bots, window 2x2, the
   games of seeds ``0 .. games-1`` in batches of :data:`bots.batch.CHUNK`, the outcomes left in
-  the engine's arrays (what ``rbt match`` counts);
+  the engine's arrays (what ``rbt match`` counts), on the compiled kernels and on numpy;
 - **rbt, records**: :func:`bots.batch.play_games`, the same games as ``GameRecord`` objects
   (what tournaments store);
 - **OpenSpiel** ``phantom_ttt`` (C++, through pyspiel; ``pip install open_spiel``), one game at
@@ -33,18 +33,19 @@ import time
 from pathlib import Path
 
 import bots
-from bots.batch import play_games, play_tables, table_seats
+from bots.batch import CHUNK, COMPILED, play_batch, play_games, table_seats
 from rbt_arena.rules.game import Game
 
 GAME = Game((2, 2))
 
 
-def rbt_arrays(games: int) -> float:
+def rbt_arrays(games: int, compiled: bool) -> float:
     seats = table_seats(bots.load("random"), bots.load("random"), GAME)
     assert seats is not None
     start = time.perf_counter()
-    played = sum(p.games.n for p in play_tables(seats, GAME, list(range(games))))
-    assert played == games
+    for first in range(0, games, CHUNK):
+        play_batch(seats[0], seats[1], GAME, list(range(first, min(first + CHUNK, games))), ("random", "random"),
+                   compiled=compiled)
     return games / (time.perf_counter() - start)
 
 
@@ -95,16 +96,19 @@ def main() -> None:
     parser.add_argument("--match-games", type=int, default=1_000_000, help="games of the rbt match command")
     parser.add_argument("--pgx-python", default=None, help="an interpreter with pgx and jax installed")
     args = parser.parse_args()
-    rbt_arrays(20_000)  # warm: the bots' tables
-    arrays, records, matches, spiel, jax = [], [], [], [], []
+    rbt_arrays(20_000, COMPILED)  # warm: the bots' tables, the kernels loaded
+    arrays, plain, records, matches, spiel, jax = [], [], [], [], [], []
     for _ in range(args.rounds):
-        arrays.append(rbt_arrays(args.games))
+        arrays.append(rbt_arrays(args.games, COMPILED))
+        plain.append(rbt_arrays(args.games, False))
         records.append(rbt_records(args.games // 5))
         matches.append(rbt_match(args.match_games))
         spiel.append(openspiel(args.openspiel_games))
         jax.append(pgx(args.pgx_python, args.games))
     print(f"random vs random, 3x3, one process, {args.rounds} rounds (median games/s)")
-    print(f"rbt, arrays (rbt match)       {statistics.median(arrays):12,.0f}")
+    kind = "compiled" if COMPILED else "numpy, no numba"
+    print(f"rbt, arrays ({kind:8})        {statistics.median(arrays):12,.0f}")
+    print(f"rbt, arrays (numpy)           {statistics.median(plain):12,.0f}")
     print(f"rbt, records (tournaments)    {statistics.median(records):12,.0f}")
     print(f"rbt match, whole command      {statistics.median(matches):12,.0f}   ({args.match_games:,} games)")
     measured = [s for s in spiel if s is not None]

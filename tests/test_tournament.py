@@ -585,3 +585,11 @@ def test_batch_rows_are_the_rows_of_the_records(blind, sighted, game):
     from_records = [row_of({**r.to_dict(), "game_index": i})
                     for i, r in zip(indices, records(played, (blind, sighted), seeds))]
     assert batch_rows(blind, sighted, indices, played) == from_records
+
+
+@pytest.mark.slow
+def test_readme_shows_the_real_output_of_a_million_game_match(tmp_path):
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    shown = readme.split("rbt match random random --games 1000000\n```\n```text\n")[1].split("```")[0]
+    proc = rbt("match", "random", "random", "--games", "1000000", cwd=tmp_path)
+    assert proc.returncode == 0 and proc.stdout == shown
