@@ -125,8 +125,9 @@ def label(game: Game) -> str:
 def exact_fits(game: Game, probe_games: int = 20, seed: int = 0) -> bool:
     """Whether the exact belief stays within :data:`FITS` boards in ``probe_games`` random games."""
     sets = SetTracker(game)
-    for i in range(probe_games):
-        rec = bots.play_game(bots.load("random"), bots.load("random"), game, game_seed(seed, i))
+    probes = bots.play_games(bots.load("random"), bots.load("random"), game,
+                             [game_seed(seed, i) for i in range(probe_games)])
+    for rec in probes:
         belief = None
         for state in replay(game, rec.moves, rec.windows):
             if state.to_move is Seat.BLIND and not state.needs_window:
