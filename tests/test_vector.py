@@ -94,3 +94,15 @@ def test_bad_use_gets_a_clear_error() -> None:
         VectorEnv(2, seat="blind", opponent="qmix")
     with pytest.raises(ValueError, match="num_envs"):
         VectorEnv(0)
+
+
+def test_a_seed_per_env_and_reset_starts_every_env_anew() -> None:
+    envs = VectorEnv(2, window="3x1")
+    obs, _ = envs.reset(seed=[5, 9])
+    for i, seed in enumerate((5, 9)):
+        assert _same({k: v[i] for k, v in obs.items()}, SingleAgentEnv(window="3x1").reset(seed=seed)[0])
+    envs.step(envs.action_masks().argmax(axis=1))
+    again, _ = envs.reset(seed=[5, 9])
+    assert all(np.array_equal(obs[k], again[k]) for k in obs) and envs.seeds == [5, 9]
+    with pytest.raises(ValueError, match="one seed or 2 seeds"):
+        envs.reset(seed=[1, 2, 3])
