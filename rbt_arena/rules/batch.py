@@ -14,9 +14,12 @@ array, as :meth:`State.sense` and :meth:`State.move` drive one:
 
 The window before the blind seat's ``t``-th turn is word ``t`` of the game's chance stream
 (:mod:`rbt_arena.rules.streams`), as :func:`bots.play_game` and the env draw it, so game ``i``
-here is the game of seed ``seeds[i]`` there. The move rule is :meth:`~rbt_arena.rules.game.Geometry.place_many`, the
-one array form of :meth:`~rbt_arena.rules.game.Geometry.place`; ``tests/test_batch.py`` plays random move orders
-on every board and window through both and compares them game by game.
+here is the game of seed ``seeds[i]`` there. The move rule is
+:meth:`~rbt_arena.rules.game.Geometry.place_many`, the one array form of
+:meth:`~rbt_arena.rules.game.Geometry.place`; ``tests/test_batch.py`` plays random move orders on
+every board and window through both and compares them game by game. With ``compiled=True``
+(where numba is installed) the two steps run as the loops of
+:mod:`rbt_arena.rules.batch_kernels`, tested to give the same arrays.
 """
 
 from __future__ import annotations
