@@ -15,7 +15,9 @@ Every side plays random against random on 3x3 to the end of each game, in one pr
   process (start-up, seeding and counting included), timed from outside (``--match-games``);
 - **pgx** ``tic_tac_toe`` (JAX on the CPU, vmapped, one jitted call per batch): run by
   ``benchmarks/pgx_side/random_games.py`` in pgx's own environment, given with ``--pgx-python``
-  (pgx and JAX are never dependencies of rbt-arena); its best batch size is taken.
+  (pgx and JAX are never dependencies of rbt-arena); its best batch size is taken. XLA runs a
+  batch on a pool of threads, so pgx uses every core: it is timed so, and again pinned to one
+  core (``taskset -c 0``, where taskset exists), as our side runs.
 
 The sides run in turn, ``--rounds`` times, because this machine's speed drifts; medians and the
 medians of the per-round ratios are printed. A side that is not installed is skipped with a note.
@@ -26,6 +28,7 @@ from __future__ import annotations
 import argparse
 import json
 import random
+import shutil
 import statistics
 import subprocess
 import sys
@@ -77,12 +80,15 @@ def openspiel(games: int) -> float | None:
     return games / (time.perf_counter() - start)
 
 
-def pgx(python: str | None, games: int) -> tuple[int, float] | None:
-    """pgx's best (batch size, games/s), from its own environment's interpreter."""
-    if python is None:
+def pgx(python: str | None, games: int, one_core: bool = False) -> tuple[int, float] | None:
+    """pgx's best (batch size, games/s), from its own environment's interpreter (pinned to one
+    core with ``one_core``); None if not given, or if pinning is asked for and taskset is missing."""
+    if python is None or (one_core and shutil.which("taskset") is None):
         return None
     script = Path(__file__).with_name("pgx_side") / "random_games.py"
-    out = subprocess.run([python, str(script), "--games", str(games)], capture_output=True, text=True, check=True)
+    pin = ["taskset", "-c", "0"] if one_core else []
+    out = subprocess.run([*pin, python, str(script), "--games", str(games)], capture_output=True, text=True,
+                         check=True)
     rates = {int(k): v for k, v in json.loads(out.stdout.strip().splitlines()[-1]).items()}
     best = max(rates, key=rates.__getitem__)
     return best, rates[best]
@@ -97,7 +103,7 @@ def main() -> None:
     parser.add_argument("--pgx-python", default=None, help="an interpreter with pgx and jax installed")
     args = parser.parse_args()
     rbt_arrays(20_000, COMPILED)  # warm: the bots' tables, the kernels loaded
-    arrays, plain, records, matches, spiel, jax = [], [], [], [], [], []
+    arrays, plain, records, matches, spiel, jax, jax_one = [], [], [], [], [], [], []
     for _ in range(args.rounds):
         arrays.append(rbt_arrays(args.games, COMPILED))
         plain.append(rbt_arrays(args.games, False))
@@ -105,6 +111,7 @@ def main() -> None:
         matches.append(rbt_match(args.match_games))
         spiel.append(openspiel(args.openspiel_games))
         jax.append(pgx(args.pgx_python, args.games))
+        jax_one.append(pgx(args.pgx_python, args.games, one_core=True))
     print(f"random vs random, 3x3, one process, {args.rounds} rounds (median games/s)")
     kind = "compiled" if COMPILED else "numpy, no numba"
     print(f"rbt, arrays ({kind:8})        {statistics.median(arrays):12,.0f}")
@@ -121,15 +128,17 @@ def main() -> None:
               "   (target: at least 5x)")
     else:
         print("OpenSpiel phantom_ttt         not installed (pip install open_spiel): no comparison")
-    found = [j for j in jax if j is not None]
-    if found:
+    for label, runs in (("all cores", jax), ("one core", jax_one)):
+        found = [j for j in runs if j is not None]
+        if not found:
+            print(f"pgx tic_tac_toe, {label:9}    not run (--pgx-python PATH: an interpreter with pgx and jax;"
+                  " taskset for one core)")
+            continue
         sizes = sorted({b for b, _ in found})
-        print(f"pgx tic_tac_toe, best batch   {statistics.median(r for _, r in found):12,.0f}"
+        print(f"pgx tic_tac_toe, {label:9}    {statistics.median(r for _, r in found):12,.0f}"
               f"   (best batch size: {', '.join(f'{b:,}' for b in sizes)})")
-        print(f"ratio arrays/pgx              {statistics.median(a / r for a, (_, r) in zip(arrays, found)):12.2f}x"
+        print(f"ratio arrays/pgx, {label:9}   {statistics.median(a / r for a, (_, r) in zip(arrays, found)):12.2f}x"
               "   (target: at least 1x)")
-    else:
-        print("pgx tic_tac_toe               not run (--pgx-python PATH: an interpreter with pgx and jax)")
 
 
 if __name__ == "__main__":
