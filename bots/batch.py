@@ -57,7 +57,7 @@ COMPILED = jit.AVAILABLE
 numpy path gives the same games (tests compare the two)."""
 COMPILE_AT = 2_000_000
 """A run of fewer games uses numpy unless the kernels are loaded already: loading them costs
-≈ 0.9 s (numba's own start), and they save ≈ 0.3 µs a game on 3x3 (benchmarks/batch_scaling.py)."""
+≈ 0.9 s (numba's own start), and they save 0.3–0.8 µs a game on 3x3 (benchmarks/batch_throughput.py)."""
 
 
 def compiled_for(games: int) -> bool:
