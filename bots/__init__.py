@@ -30,6 +30,7 @@ __all__ = [
     "QMixBot",
     "RandomBot",
     "SingleAgentEnv",
+    "VectorEnv",
     "available",
     "load",
     "play_game",
@@ -45,4 +46,8 @@ def __getattr__(name: str) -> Any:
         from bots.single import SingleAgentEnv
 
         return SingleAgentEnv
+    if name == "VectorEnv":
+        from bots.vector import VectorEnv
+
+        return VectorEnv
     raise AttributeError(f"module 'bots' has no attribute {name!r}")
