@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import bots
@@ -212,6 +212,21 @@ def test_play_games_plays_play_games_games(blind):
             fast = play_games(b, s[sighted], game, seeds)
             slow = [play_game(bots.load(blind), bots.load(sighted), game, seed) for seed in seeds]
             assert same_records(fast, slow)
+
+
+@settings(max_examples=12, deadline=None)
+@given(rows=st.integers(3, 6), cols=st.integers(3, 6), data=st.data())
+def test_the_batched_runner_plays_play_games_games_on_any_board(rows, cols, data):
+    """random (its batch form) on any board, window, rotation and move order, and minimax (its
+    tables) on 3x3, in both seats: the records of play_game, game by game."""
+    k = data.draw(st.integers(3, min(4, max(rows, cols))))
+    window = (data.draw(st.integers(0, min(rows, cols))), data.draw(st.integers(0, min(rows, cols))))
+    game = Game(window, data.draw(st.booleans()), data.draw(st.booleans()), rows, cols, k)
+    pairs = [("random", "random")] + ([("minimax", "random"), ("random", "minimax")] if rows * cols == 9 else [])
+    blind, sighted = data.draw(st.sampled_from(pairs))  # (minimax beyond 3x3: its search's start-up is seconds)
+    seeds = data.draw(st.lists(st.integers(0, 2**64 - 1), min_size=1, max_size=12))
+    fast = play_games(bots.load(blind), bots.load(sighted), game, seeds)
+    assert same_records(fast, [play_game(bots.load(blind), bots.load(sighted), game, s) for s in seeds])
 
 
 @pytest.mark.parametrize("blind, sighted, game", [
