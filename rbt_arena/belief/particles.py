@@ -49,9 +49,8 @@ import numpy as np
 
 from rbt_arena.fully_observable.engine import engine_for
 from rbt_arena.fully_observable.opponents import canonical, policy_table
-from rbt_arena.rules.game import DRAW_CODE, GOES_ON_CODE, ILLEGAL_CODE, WIN_CODE, Game, Seat
-from rbt_arena.rules.kernels import board_arrays
-from rbt_arena.rules.positions import INDEX
+from rbt_arena.rules.game import GOES_ON_CODE, Game, Geometry, Seat
+from rbt_arena.rules.positions import position_numbers
 
 Observation = tuple[tuple[int, ...], str]
 
@@ -87,26 +86,18 @@ class ParticleBelief:
 def _positions(game: Game, own: int, sighted: np.ndarray) -> np.ndarray:
     """The 3x3 position number of each board."""
     if game.blind_first:
-        return np.array([INDEX[(own, s)] for s in sighted.tolist()], dtype=np.int64)
-    return np.array([INDEX[(s, own)] for s in sighted.tolist()], dtype=np.int64)
+        return position_numbers(np.full(len(sighted), own), sighted)
+    return position_numbers(sighted, np.full(len(sighted), own))
 
 
-def _results(mover: np.ndarray, other: np.ndarray, arrays: Any, cells: np.ndarray | None = None) -> np.ndarray:
+def _results(mover: np.ndarray, other: np.ndarray, geometry: Geometry, cells: np.ndarray | None = None) -> np.ndarray:
     """What the mover playing each cell (every cell, or ``cells[i]`` for board i) does: the codes of
-    :data:`~rbt_arena.rules.game.MOVE_RESULTS`, as :meth:`~rbt_arena.rules.game.Geometry.place_many` gives them."""
-    n = arrays.cells
+    :data:`~rbt_arena.rules.game.MOVE_RESULTS`, by :meth:`~rbt_arena.rules.game.Geometry.place_many`."""
     mover, other = mover.astype(np.int64), other.astype(np.int64)
     if cells is None:
         mover, other = mover[:, None], other[:, None]
-        cells = np.arange(n)[None, :]
-    bit = np.left_shift(np.int64(1), cells.astype(np.int64))
-    occupied = ((mover | other) & bit) != 0
-    after = mover | bit
-    won = np.zeros(np.broadcast(after, other).shape, dtype=bool)
-    for line in arrays.lines.tolist():
-        won |= (after & line) == line
-    full = (after | other) == arrays.full
-    return np.where(occupied, ILLEGAL_CODE, np.where(won, WIN_CODE, np.where(full, DRAW_CODE, GOES_ON_CODE)))
+        cells = np.arange(geometry.cells)[None, :]
+    return geometry.place_many(mover, other, cells)[1]
 
 
 @dataclass
@@ -124,7 +115,7 @@ class ParticleFilter:
         if not self.game.is_classic:
             self._engine = engine_for(self.game.geometry, self.opponent_model)
             self._uniform_engine = engine_for(self.game.geometry, "uniform")
-        self._arrays = board_arrays(self.game.geometry)
+        self._geometry = self.game.geometry
         self._cells = self.game.geometry.cells
         self._sighted_mark = self.game.mark(Seat.SIGHTED)
         self._blind_mark = self.game.mark(Seat.BLIND)
@@ -154,7 +145,7 @@ class ParticleFilter:
                obs: Observation) -> ParticleBelief:
         """The belief after the blind seat's ``action``, the sighted reply and the window ``obs``."""
         boards = belief.boards
-        moved = _results(np.full(len(boards), belief.own), boards, self._arrays,
+        moved = _results(np.full(len(boards), belief.own), boards, self._geometry,
                          np.full(len(boards), action)) == GOES_ON_CODE
         own = belief.own | 1 << action
         replies, alive = self._replies(rng, own, boards[moved], self.opponent_model)
@@ -171,7 +162,7 @@ class ParticleFilter:
         cdf = np.cumsum(self._pi(model, own, boards), axis=1)
         u = rng.random(len(boards)) * cdf[:, -1]
         cells = np.minimum((cdf <= u[:, None]).sum(axis=1), self._cells - 1)
-        result = _results(boards, np.full(len(boards), own), self._arrays, cells)
+        result = _results(boards, np.full(len(boards), own), self._geometry, cells)
         return boards | np.left_shift(np.int64(1), cells), (result == GOES_ON_CODE) & (cdf[:, -1] > 0)
 
     def _shows(self, own: int, boards: np.ndarray, obs: Observation) -> np.ndarray:
@@ -225,14 +216,14 @@ class ParticleFilter:
             own = 0
             for step in plan.steps:
                 if step.blind is not None:
-                    alive &= _results(np.full(m, own), boards, self._arrays, np.full(m, step.blind)) == GOES_ON_CODE
+                    alive &= _results(np.full(m, own), boards, self._geometry, np.full(m, step.blind)) == GOES_ON_CODE
                     own |= 1 << step.blind
                     boards = np.where(alive, boards, 0)
                     continue
                 pi = np.zeros((m, self._cells))  # dead samples keep zero rows: nothing of theirs is used
                 pi[alive] = self._pi(model, own, boards[alive])
                 free = (boards | own)[:, None] >> np.arange(self._cells) & 1 == 0
-                allowed = (pi > 0) & (_results(boards, np.full(m, own), self._arrays) == GOES_ON_CODE) \
+                allowed = (pi > 0) & (_results(boards, np.full(m, own), self._geometry) == GOES_ON_CODE) \
                     & ~step.forbidden[None, :]
                 forced = step.required & free
                 n_forced = forced.sum(axis=1)
@@ -261,22 +252,22 @@ class ParticleFilter:
     def _search(self, history: tuple) -> int:
         """A board consistent with ``history``, by depth-first search over the sighted moves."""
         plan = _Plan(self.game, history)
-        arrays = self._arrays
+        geometry = self._geometry
 
         def walk(own: int, board: int, at: int) -> int | None:
             if at == len(plan.steps):
                 return board if plan.consistent(np.array([board]))[0] else None
             step = plan.steps[at]
             if step.blind is not None:
-                if _result(own, board, step.blind, arrays) != GOES_ON_CODE:
+                if not _goes_on(own, board, step.blind, geometry):
                     return None
                 return walk(own | 1 << step.blind, board, at + 1)
-            empty = [c for c in range(arrays.cells) if not (own | board) >> c & 1]
+            empty = [c for c in range(geometry.cells) if not (own | board) >> c & 1]
             required = [c for c in np.flatnonzero(step.required).tolist() if c in empty]
             if len(required) > 1:
                 return None
             for c in required or [c for c in empty if not step.forbidden[c]]:
-                if not step.forbidden[c] and _result(board, own, c, arrays) == GOES_ON_CODE:
+                if not step.forbidden[c] and _goes_on(board, own, c, geometry):
                     found = walk(own, board | 1 << c, at + 1)
                     if found is not None:
                         return found
@@ -298,11 +289,12 @@ class ParticleFilter:
         plan = _Plan(self.game, history)
         if not plan.consistent(np.array([board]))[0]:
             return False
-        return _reaches(plan, board, self._arrays)
+        return _reaches(plan, board, self._geometry)
 
 
-def _result(mover: int, other: int, cell: int, arrays: Any) -> int:
-    return int(_results(np.array([mover]), np.array([other]), arrays, np.array([cell]))[0])
+def _goes_on(mover: int, other: int, cell: int, geometry: Geometry) -> bool:
+    """Whether the mover playing ``cell`` leaves the game going on (:meth:`Geometry.place`)."""
+    return geometry.place(mover, other, cell)[1] is None
 
 
 def _masks(obs: Observation, blind_mark: str, sighted_mark: str) -> tuple[int, int, int]:
@@ -369,7 +361,7 @@ class _Plan:
         return (np.asarray(boards, dtype=np.int64) & window) == shown
 
 
-def _reaches(plan: _Plan, board: int, arrays: Any) -> bool:
+def _reaches(plan: _Plan, board: int, geometry: Geometry) -> bool:
     """Whether some history of sighted moves through ``plan`` ends on ``board`` (a search over the
     sighted marks of ``board``, placed in the plies the windows allow)."""
 
@@ -378,14 +370,14 @@ def _reaches(plan: _Plan, board: int, arrays: Any) -> bool:
             return current == board
         step = plan.steps[at]
         if step.blind is not None:
-            return _result(own, current, step.blind, arrays) == GOES_ON_CODE and walk(own | 1 << step.blind, current,
+            return _goes_on(own, current, step.blind, geometry) and walk(own | 1 << step.blind, current,
                                                                                      at + 1)
-        empty = [c for c in range(arrays.cells) if not (own | current) >> c & 1]
+        empty = [c for c in range(geometry.cells) if not (own | current) >> c & 1]
         required = [c for c in np.flatnonzero(step.required).tolist() if c in empty]
         if len(required) > 1:
             return False
         for c in required or [c for c in empty if board >> c & 1]:
-            if step.forbidden[c] or _result(current, own, c, arrays) != GOES_ON_CODE or not board >> c & 1:
+            if step.forbidden[c] or not _goes_on(current, own, c, geometry) or not board >> c & 1:
                 continue
             if walk(own, current | 1 << c, at + 1):
                 return True
