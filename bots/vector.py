@@ -15,6 +15,10 @@ arguments are those of :class:`bots.SingleAgentEnv` (``seat``, ``opponent``, ``o
 its action) or ``"same_step"`` (the ending step returns the next game's first observation, the
 last one in ``infos["final_obs"]``, as Stable-Baselines3 expects).
 
+If the opponent fails in a game, that game is forfeited (the opponent loses) and the step raises
+:class:`~bots.isolation.faults.BotFailed` naming the env, as :class:`bots.SingleAgentEnv` raises;
+the next step starts that env's next game.
+
 The games are those of the paper's model (random windows, one blind seat), and the opponent a
 *table bot* (``random``, ``minimax`` and the belief bots on 3x3: :mod:`bots.batch`), played for
 the whole batch at once. Other opponents and games raise an error that says so; Gymnasium's
@@ -172,8 +176,8 @@ class VectorEnv(gymnasium.vector.VectorEnv):
             raise IllegalAction(f"step takes {self.num_envs} whole-number actions (one per env), "
                                 f"got shape {actions.shape} of {actions.dtype}")
         games, rewards = self.games, np.zeros(self.num_envs)
-        restart = np.flatnonzero(self._ended)
-        play = np.flatnonzero(~self._ended & (games.outcome == 0))
+        over = self._ended | (games.outcome != 0)  # ended last step (or forfeited by a failing opponent)
+        restart, play = np.flatnonzero(over), np.flatnonzero(~over)
         bad = play[(actions[play] < 0) | (actions[play] >= self.cells)]
         if len(bad):
             raise IllegalAction(f"env {int(bad[0])}: a move is a cell 0..{self.cells - 1}, got {actions[bad[0]]!r}")

@@ -106,3 +106,22 @@ def test_a_seed_per_env_and_reset_starts_every_env_anew() -> None:
     assert all(np.array_equal(obs[k], again[k]) for k in obs) and envs.seeds == [5, 9]
     with pytest.raises(ValueError, match="one seed or 2 seeds"):
         envs.reset(seed=[1, 2, 3])
+
+
+def test_a_failing_opponent_forfeits_its_game_raises_and_the_env_goes_on() -> None:
+    from bots.builtin.simple import RandomBot
+    from bots.isolation.faults import BotFailed
+
+    class Fragile(RandomBot):  # fails on the first board with a mark in the centre
+        def policy(self, board: str) -> np.ndarray:
+            if board[4] != ".":
+                raise ValueError("no centre")
+            return super().policy(board)
+
+    envs = VectorEnv(3, opponent=Fragile())
+    envs.reset(seed=0)
+    with pytest.raises(BotFailed, match="env 0: sighted bot failed: ValueError: no centre"):
+        envs.step(np.array([4, 0, 8]))  # env 0 plays the centre
+    assert envs.games.outcome[0] != 0 and envs.games.outcome[1] == 0
+    obs, rewards, terminated, _, _ = envs.step(envs.action_masks().argmax(axis=1))
+    assert envs.games.plies[0] <= 1 and rewards[0] == 0 and not terminated[0]  # env 0's next game began
