@@ -121,3 +121,20 @@ def test_refuses_what_state_refuses() -> None:
     games.forfeit(np.array([1]), np.array([True]))
     outcome = games.state(1).outcome
     assert outcome is not None and outcome.winner is not BLIND
+
+
+def test_a_hash_collision_in_the_key_index_is_a_miss_never_a_wrong_state(monkeypatch) -> None:
+    """With a 3-bit hash nearly every key collides: the runner's games must not change."""
+    import bots
+    from bots.batch import KeyIndex, play_games
+    from bots.play import play_game
+
+    original = KeyIndex._hash
+    monkeypatch.setattr(KeyIndex, "_hash", lambda self, keys: original(self, keys) & np.uint64(7))
+    index = KeyIndex(2)
+    index.add(np.array([[1, 2], [3, 4], [5, 6]]), np.array([7, 8, 9]))
+    assert index.find(np.array([[3, 4], [1, 2], [6, 5]])).tolist() == [8, 7, -1]
+    game = Game((2, 1), rotate=True)
+    fast = play_games(bots.load("qmix"), bots.load("minimax"), game, range(60))
+    slow = [play_game(bots.load("qmix"), bots.load("minimax"), game, s) for s in range(60)]
+    assert [(r.moves, r.windows, r.outcome) for r in fast] == [(r.moves, r.windows, r.outcome) for r in slow]
