@@ -27,13 +27,14 @@ from __future__ import annotations
 
 import argparse
 import json
-import random
 import shutil
 import statistics
 import subprocess
 import sys
 import time
 from pathlib import Path
+
+from tournament_throughput import openspiel_random_games_per_second as openspiel  # the same playout loop
 
 import bots
 from bots.batch import CHUNK, COMPILED, play_batch, play_games, table_seats
@@ -63,20 +64,6 @@ def rbt_match(games: int) -> float:
     start = time.perf_counter()
     subprocess.run([sys.executable, "-m", "tournaments.cli", "match", "random", "random", "--games", str(games)],
                    check=True, capture_output=True)
-    return games / (time.perf_counter() - start)
-
-
-def openspiel(games: int) -> float | None:
-    try:
-        import pyspiel
-    except ImportError:
-        return None
-    game, rng = pyspiel.load_game("phantom_ttt"), random.Random(0)
-    start = time.perf_counter()
-    for _ in range(games):
-        state = game.new_initial_state()
-        while not state.is_terminal():
-            state.apply_action(rng.choice(state.legal_actions()))
     return games / (time.perf_counter() - start)
 
 

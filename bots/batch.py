@@ -268,30 +268,26 @@ def seat_moves(seat: TableSeat, games: Games, part: np.ndarray, info: np.ndarray
     window first) drawn with its stream keys ``keys`` (one per game of ``games``): the cells
     (-1 where the bot failed) and each failure's error, by game row. A blind seat's information
     state numbers ``info`` and last moves + 1 ``last`` (arrays over ``games``) move on."""
+    blind = seat.seat is Seat.BLIND
+    if blind:
+        games.sense(part)
+    # The bot's t-th move takes word t of its stream: its moves so far.
+    made = games.turns[part] - 1 if blind else games.plies[part] - games.turns[part]
+    u = _uniforms(keys[part], made, games.compiled)
     if seat.batch_policy is not None:
-        if seat.seat is Seat.BLIND:
-            games.sense(part)
-            own, known = games.blind[part], games.seen[part]
-            u = _uniforms(keys[part], games.turns[part] - 1, games.compiled)
-        else:
-            own, known = games.sighted[part], games.blind[part]
-            u = _uniforms(keys[part], games.plies[part] - games.turns[part], games.compiled)
+        own, known = (games.blind[part], games.seen[part]) if blind else (games.sighted[part], games.blind[part])
         table, rows = seat.batch_policy(own, known)
         return seat.draw_rows(table, rows, u, games.compiled), {}
-    if seat.seat is Seat.BLIND:
-        games.sense(part)
+    if blind:
         p = games.placement[part]
         lookup = np.stack([info[part], last[part], p, games.blind[part] & games.masks[p], games.visible[part]], 1)
-        rows, failed = seat.look_up(lookup, clock, clock.move_timeout)
-        u = _uniforms(keys[part], games.turns[part] - 1, games.compiled)
     else:
         lookup = np.stack([games.blind[part], games.sighted[part]], 1)
-        rows, failed = seat.look_up(lookup, clock, clock.move_timeout)
-        u = _uniforms(keys[part], games.plies[part] - games.turns[part], games.compiled)
+    rows, failed = seat.look_up(lookup, clock, clock.move_timeout)
     cells = np.full(len(part), -1, dtype=np.int64)
     good = rows >= 0
     cells[good] = seat.draw(rows[good], u[good], games.compiled)
-    if seat.seat is Seat.BLIND:
+    if blind:
         info[part[good]], last[part[good]] = rows[good], cells[good] + 1
     return cells, {int(part[i]): message for i, message in failed.items()}
 

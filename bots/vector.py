@@ -48,7 +48,7 @@ from bots.single import _as_bot
 from rbt_arena.envs.aec import raw_env
 from rbt_arena.envs.observation import blind_turns, check_mode
 from rbt_arena.errors import IllegalAction, InvalidGame
-from rbt_arena.rules.batch import OUTCOMES, Games
+from rbt_arena.rules.batch import RETURNS, Games
 from rbt_arena.rules.game import Game, Seat
 from rbt_arena.rules.streams import bot_keys, fresh_seed, label, mix64s, seed_words, word_at
 
@@ -184,7 +184,7 @@ class VectorEnv(gymnasium.vector.VectorEnv):
         games.move(play, actions[play])
         self._respond(play)
         ended = play[games.outcome[play] != 0]
-        rewards[ended] = self._returns(ended)
+        rewards[ended] = RETURNS[self.seat][games.outcome[ended]]
         terminated = np.zeros(self.num_envs, dtype=bool)
         terminated[ended] = True
         infos: dict[str, Any] = {}
@@ -205,9 +205,6 @@ class VectorEnv(gymnasium.vector.VectorEnv):
             self._start(ended, self._next_seeds(ended))
         return self._observe(), rewards, terminated, np.zeros(self.num_envs, dtype=bool), infos
 
-    def _returns(self, index: np.ndarray) -> np.ndarray:
-        table = np.array([0.0 if o is None else float(o.returns(self.seat)) for o in OUTCOMES])
-        return table[self.games.outcome[index]]
 
     def action_masks(self) -> np.ndarray:
         """Each env's action mask as booleans (all False in a game that is over)."""

@@ -47,6 +47,9 @@ from rbt_arena.rules.streams import below_at, chance_keys
 OUTCOMES: tuple[Outcome | None, ...] = (None, *Outcome)
 """Outcome codes: ``OUTCOMES[code]`` (code 0: the game goes on)."""
 CODE = {o: i for i, o in enumerate(OUTCOMES)}
+RETURNS = {seat: np.array([0.0 if o is None else float(o.returns(seat)) for o in OUTCOMES])
+           for seat in (BLIND, SIGHTED)}
+"""Each seat's final reward by outcome code: ``RETURNS[seat][games.outcome]``."""
 
 
 class Games:
@@ -208,4 +211,4 @@ def _outcome_table() -> np.ndarray:
 
 _OUTCOME_OF = _outcome_table()
 
-__all__ = ["CODE", "OUTCOMES", "Games"]
+__all__ = ["CODE", "OUTCOMES", "RETURNS", "Games"]

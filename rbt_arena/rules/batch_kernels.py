@@ -14,9 +14,9 @@ import numpy as np
 
 from rbt_arena.jit import njit
 from rbt_arena.rules.kernels import place
+from rbt_arena.rules.streams import C1, C2, GAMMA
 
-_GAMMA = np.uint64(0x9E3779B97F4A7C15)
-_C1, _C2 = np.uint64(0xBF58476D1CE4E5B9), np.uint64(0x94D049BB133111EB)
+_GAMMA, _C1, _C2 = np.uint64(GAMMA), np.uint64(C1), np.uint64(C2)  # streams' SplitMix64, as kernel constants
 
 
 @njit

@@ -109,14 +109,18 @@ INDEX: dict[tuple[int, int], int] = {b: i for i, b in enumerate(POSITIONS)}
 
 X_MASK = _X.astype(np.int32)
 O_MASK = _O.astype(np.int32)
-_NUMBER = np.full(1 << 18, -1, dtype=np.int64)
-_NUMBER[_X | _O << 9] = np.arange(N_POSITIONS)
+@cache
+def _numbers() -> np.ndarray:
+    """Position number by ``x | o << 9`` (-1: not a legal position); 2 MB, made when first used."""
+    table = np.full(1 << 18, -1, dtype=np.int64)
+    table[_X | _O << 9] = np.arange(N_POSITIONS)
+    return table
 
 
 def position_numbers(x: np.ndarray, o: np.ndarray) -> np.ndarray:
     """:data:`INDEX` of each board ``(x[i], o[i])``, for arrays of boards at once (a KeyError
     names the first that is not a legal position)."""
-    found = _NUMBER[np.asarray(x, dtype=np.int64) | np.asarray(o, dtype=np.int64) << 9]
+    found = _numbers()[np.asarray(x, dtype=np.int64) | np.asarray(o, dtype=np.int64) << 9]
     if len(found) and found.min() < 0:
         i = int(np.argmin(found))
         raise KeyError((int(np.asarray(x).reshape(-1)[i]), int(np.asarray(o).reshape(-1)[i])))

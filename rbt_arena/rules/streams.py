@@ -41,15 +41,16 @@ import numpy as np
 
 M64 = (1 << 64) - 1
 GAMMA = 0x9E3779B97F4A7C15
-_C1, _C2 = 0xBF58476D1CE4E5B9, 0x94D049BB133111EB
+C1, C2 = 0xBF58476D1CE4E5B9, 0x94D049BB133111EB
+"""SplitMix64's two multipliers (with :data:`GAMMA`, its increment)."""
 MAX_TURNS = 18
 """The most turns any seat has on the largest board (6x6): enough words for any game."""
 
 
 def mix64(z: int) -> int:
     """SplitMix64's output function on a 64-bit integer."""
-    z = (z ^ (z >> 30)) * _C1 & M64
-    z = (z ^ (z >> 27)) * _C2 & M64
+    z = (z ^ (z >> 30)) * C1 & M64
+    z = (z ^ (z >> 27)) * C2 & M64
     return z ^ (z >> 31)
 
 
@@ -150,8 +151,8 @@ _U64 = np.uint64
 
 def mix64s(z: np.ndarray) -> np.ndarray:
     """:func:`mix64` of each word of a uint64 array."""
-    z = (z ^ (z >> _U64(30))) * _U64(_C1)
-    z = (z ^ (z >> _U64(27))) * _U64(_C2)
+    z = (z ^ (z >> _U64(30))) * _U64(C1)
+    z = (z ^ (z >> _U64(27))) * _U64(C2)
     return z ^ (z >> _U64(31))
 
 

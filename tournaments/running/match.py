@@ -18,8 +18,8 @@ import bots
 from bots.batch import play_games, play_tables, table_seats
 from bots.loading import check_spec
 from rbt_arena.errors import RBTError
-from rbt_arena.rules.batch import OUTCOMES
-from rbt_arena.rules.game import Game, Outcome
+from rbt_arena.rules.batch import OUTCOMES, RETURNS
+from rbt_arena.rules.game import Game, Outcome, Seat
 from rbt_arena.rules.streams import game_seeds
 from tournaments.running.players import Players, Referee
 from tournaments.running.schedule import game_seed
@@ -83,9 +83,6 @@ class MatchResult:
                 "loss": self.loss, "illegal": self.illegal, "forfeit": self.forfeit, "games": self.games}
 
 
-BLIND_RETURNS = np.array([0.0 if o is None else float(o.blind_return) for o in OUTCOMES])
-
-
 def match(blind_spec: str, sighted_spec: str, game: Game, games: int = 100, seed: int = 0,
           referee: Referee | None = None) -> MatchResult:
     """Play ``games`` games of one pairing (game ``i`` has the seed ``game_seed(seed, i)``)."""
@@ -98,7 +95,7 @@ def match(blind_spec: str, sighted_spec: str, game: Game, games: int = 100, seed
             codes = np.concatenate([np.zeros(0, dtype=np.int8)] + [
                 played.games.outcome for played in play_tables(seats, game, game_seeds(seed, np.arange(games)).tolist(),
                                                                players.referee.move_timeout)])
-            returns = BLIND_RETURNS[codes]
+            returns = RETURNS[Seat.BLIND][codes]
             count = Counter({o: n for o, n in zip(OUTCOMES, np.bincount(codes, minlength=len(OUTCOMES)).tolist())})
         else:
             seeds = [game_seed(seed, i) for i in range(games)]

@@ -36,7 +36,6 @@ from bots.play import (
     GameRecord,
     collector_paused,
     ctrl_c_pressed,
-    fast_playable,
     note_ctrl_c,
     play_game,
 )
@@ -126,7 +125,7 @@ def _table_rows(tasks: list[GameTask], game: Game, referee: Referee) -> list[tup
         sighted = _player(tasks[0].sighted, "sighted", game, referee)
     except Exception:
         return None  # _play_pairing records the forfeits
-    seats = table_seats(blind, sighted, game) if fast_playable(blind, game) and fast_playable(sighted, game) else None
+    seats = table_seats(blind, sighted, game)  # None unless both are table bots
     if seats is None:
         return None
     rows: list[tuple] = []
@@ -198,10 +197,8 @@ def _play_pairing(tasks: list[GameTask], game: Game, referee: Referee) -> list[d
         sighted = _player(first.sighted, "sighted", game, referee)
     except Exception as exc:
         return [forfeit_row(t, "sighted", f"sighted bot could not be loaded: {exc}") for t in tasks]
-    if fast_playable(blind, game) and fast_playable(sighted, game):
-        records = play_games(blind, sighted, game, [t.seed for t in tasks], referee.move_timeout, referee.streams)
-    else:
-        records = [play_game(blind, sighted, game, t.seed, referee.move_timeout, referee.streams) for t in tasks]
+    # Table bots on the batched engine, any other pair game by game (play_games chooses).
+    records = play_games(blind, sighted, game, [t.seed for t in tasks], referee.move_timeout, referee.streams)
     return [_row(task, rec) for task, rec in zip(tasks, records)]
 
 
