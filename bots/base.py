@@ -222,6 +222,15 @@ class PolicyBot(Bot):
         None, the default: no batch form."""
         return None
 
+    def batch_info(self) -> Callable[[list, list, list, list], list] | None:
+        """For a bot whose information states are drawn (a sampled belief: not a table bot), the
+        batch form of :meth:`info_next`: a function from every game's state, last move (None
+        before its first), next window and generator to the games' next states, each what
+        ``info_next`` gives with ``self.rng`` that game's generator, drawing from it in the same
+        order. The fast runner then plays the bot a ply of every game at a time
+        (:class:`bots.batch.DrawnSeat`). None, the default: no batch form."""
+        return None
+
     deterministic = True
     """Whether the move distribution is a pure function of the information state (as the fast
     runner and exact evaluation need). A bot that samples its belief is not."""

@@ -22,7 +22,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -43,9 +43,9 @@ from rbt_arena import jit
 from rbt_arena.policies import checked_cdf
 from rbt_arena.rules.batch import OUTCOMES, Games
 from rbt_arena.rules.game import Game, Seat
-from rbt_arena.rules.streams import GAMMA, bot_keys, mix64s, seed_words, uniform_at
+from rbt_arena.rules.streams import GAMMA, Rng, bot_keys, mix64s, seed_words, uniform_at
 
-__all__ = ["Played", "TableSeat", "play_batch", "play_games", "play_tables", "records", "table_seats"]
+__all__ = ["DrawnSeat", "Played", "TableSeat", "draw_rows", "play_batch", "play_games", "play_tables", "records", "table_seats"]
 
 CHUNK = 1 << 14
 """Games per batch: enough that numpy's per-call cost is spread thin, few enough that a batch's
@@ -219,16 +219,96 @@ class TableSeat:
 
     def draw(self, rows: np.ndarray, u: np.ndarray, compiled: bool = False) -> np.ndarray:
         """The cell each uniform ``u`` picks from cdf row ``rows`` (:func:`bots.base.draw`)."""
-        return self.draw_rows(self.cdfs, rows, u, compiled)
+        return draw_rows(self.cdfs, rows, u, compiled)
 
-    def draw_rows(self, table: np.ndarray, rows: np.ndarray, u: np.ndarray, compiled: bool = False) -> np.ndarray:
-        """The cell each uniform ``u[i]`` picks from row ``rows[i]`` of the cdf ``table``
-        (:func:`bots.base.draw`), by the compiled kernel or by numpy."""
-        if compiled:
-            return _kernels().draw(table, rows, u)
-        cdf = table[rows]
-        cells = np.count_nonzero(cdf <= (u * cdf[:, -1])[:, None], axis=1)
-        return np.minimum(cells, self.cells - 1)
+
+def draw_rows(table: np.ndarray, rows: np.ndarray, u: np.ndarray, compiled: bool = False) -> np.ndarray:
+    """The cell each uniform ``u[i]`` picks from row ``rows[i]`` of the cdf ``table``
+    (:func:`bots.base.draw`), by the compiled kernel or by numpy."""
+    if compiled:
+        return _kernels().draw(table, rows, u)
+    cdf = table[rows]
+    cells = np.count_nonzero(cdf <= (u * cdf[:, -1])[:, None], axis=1)
+    return np.minimum(cells, table.shape[1] - 1)
+
+
+class DrawnSeat:
+    """A blind PolicyBot whose information states are drawn from its generator (a sampled
+    belief, so not a table bot) with a batch form of them (:meth:`bots.base.PolicyBot.batch_info`):
+    each game keeps its state and its own generator, seeded as :func:`bots.play_game` seeds it,
+    and a ply of every game moves them all in one call; the moves are drawn from each state's
+    ``info_policy`` with the bot's stream, as ``PolicyBot.act`` draws them. ``watch(rows, states,
+    cells)``, if given, sees each ply: the games' rows in the batch, their new states and moves."""
+
+    seat = Seat.BLIND
+
+    def __init__(self, bot: PolicyBot, game: Game, watch: Callable[[np.ndarray, list, np.ndarray], None] | None = None
+                 ) -> None:
+        self.bot, self.game, self.watch = bot, game, watch
+        self.name = name_of(bot)
+        self.cells = game.geometry.cells
+        bot.reset(Seat.BLIND, _NoRandom(), game)  # type: ignore[arg-type]
+        batch = bot.batch_info()
+        if batch is None:
+            raise ValueError(f"{self.name} has no batch form of its information states (batch_info)")
+        self.next_states = batch
+        self.seconds, self.moves = 0.0, 0  # the bot's time in its calls, and the moves it made
+        self.chunk = min(CHUNK, max(1, int(getattr(bot, "batch_games", CHUNK))))
+        """Games per batch: the bot's ``batch_games`` if it says (a belief of many particles
+        fills memory sooner), else :data:`CHUNK`."""
+        self.states: list[Any] = []
+
+    @staticmethod
+    def of(bot: Bot, game: Game, move_timeout: float | None = None) -> DrawnSeat | None:
+        """The bot's drawn seat for ``game``; None if it has no batch form there, or if its moves
+        must be timed one by one (a ``move_timeout`` on a bot the runners time)."""
+        if not (isinstance(bot, PolicyBot) and type(bot).act is PolicyBot.act and type(bot).game_over is Bot.game_over
+                and game.paper_model and not fast_playable(bot, game)) or (move_timeout is not None and timed(bot)):
+            return None
+        try:
+            return DrawnSeat(bot, game)
+        except Exception:
+            return None  # play_game records the forfeit
+
+    def begin(self, keys: np.ndarray) -> None:
+        """A new batch of games, the bot's stream key in each."""
+        self.rngs = [Rng(k) for k in keys.tolist()]
+        self.states = [self.bot.info_start()] * len(keys)
+        self.last: list[int | None] = [None] * len(keys)
+
+    def play(self, games: Games, part: np.ndarray, keys: np.ndarray) -> np.ndarray:
+        """The moves in the games ``part`` (the bot to move in each), after showing their windows."""
+        games.sense(part)
+        u = _uniforms(keys[part], games.turns[part] - 1, games.compiled)
+        rows = part.tolist()
+        observations = [self._observation(games, g) for g in rows]
+        start = time.perf_counter()
+        try:
+            new = self.next_states([self.states[g] for g in rows], [self.last[g] for g in rows], observations,
+                                   [self.rngs[g] for g in rows])
+            cdfs = np.array([checked_cdf(self.bot.info_policy(s), self.cells, self.name, s) for s in new])
+        except BaseException as exc:
+            if not _bot_fault(exc):
+                raise
+            raise _GameByGame from exc
+        self.seconds += time.perf_counter() - start
+        self.moves += len(rows)
+        cells = draw_rows(cdfs.reshape(len(rows), self.cells), np.arange(len(rows)), u, games.compiled)
+        for g, state, cell in zip(rows, new, cells.tolist()):
+            self.states[g], self.last[g] = state, cell
+        if self.watch is not None:
+            self.watch(part, new, cells)
+        return cells
+
+    def _observation(self, games: Games, g: int) -> tuple:
+        p = int(games.placement[g])
+        cells = self.game.placements[p]
+        return cells, self.game.shown(int(games.blind[g]) & int(games.masks[p]), int(games.visible[g]), cells)
+
+
+class _GameByGame(Exception):
+    """A drawn seat's batch call failed: its games are played again one by one, where the fault
+    is the game's own (the same games, the same records as :func:`bots.play_game`)."""
 
 
 class _NoRandom:
@@ -277,7 +357,7 @@ def seat_moves(seat: TableSeat, games: Games, part: np.ndarray, info: np.ndarray
     if seat.batch_policy is not None:
         own, known = (games.blind[part], games.seen[part]) if blind else (games.sighted[part], games.blind[part])
         table, rows = seat.batch_policy(own, known)
-        return seat.draw_rows(table, rows, u, games.compiled), {}
+        return draw_rows(table, rows, u, games.compiled), {}
     if blind:
         p = games.placement[part]
         lookup = np.stack([info[part], last[part], p, games.blind[part] & games.masks[p], games.visible[part]], 1)
@@ -292,15 +372,17 @@ def seat_moves(seat: TableSeat, games: Games, part: np.ndarray, info: np.ndarray
     return cells, {int(part[i]): message for i, message in failed.items()}
 
 
-def play_batch(blind: TableSeat, sighted: TableSeat, game: Game, seeds: Sequence[int],
+def play_batch(blind: TableSeat | DrawnSeat, sighted: TableSeat, game: Game, seeds: Sequence[int],
                streams: tuple[str, str], move_timeout: float | None = None, compiled: bool | None = None) -> Played:
     """Play one game per seed, every ply of every game at once (see the module docstring)."""
     start = time.perf_counter()
     words = seed_words(seeds)  # once, for the three streams of each game
     games = Games(game, words, compiled=compiled_for(len(seeds)) if compiled is None else compiled)
     keys = bot_keys(words, Seat.BLIND.value, streams[0]), bot_keys(words, Seat.SIGHTED.value, streams[1])
+    if isinstance(blind, DrawnSeat):
+        blind.begin(keys[0])
     clocks = Clock(blind, move_timeout), Clock(sighted, move_timeout)
-    info = np.full(games.n, blind.start, dtype=np.int64)
+    info = np.full(games.n, blind.start if isinstance(blind, TableSeat) else -1, dtype=np.int64)
     last = np.zeros(games.n, dtype=np.int64)  # the blind seat's last move + 1 (0: none yet)
     errors: dict[int, str] = {}
     while True:
@@ -310,7 +392,9 @@ def play_batch(blind: TableSeat, sighted: TableSeat, game: Game, seeds: Sequence
         to_blind = games.blind_to_move(index)
         for s, seat in enumerate((blind, sighted)):
             part = index[to_blind] if s == 0 else index[~to_blind]
-            if len(part):
+            if len(part) and isinstance(seat, DrawnSeat):
+                games.move(part, seat.play(games, part, keys[s]))
+            elif len(part):
                 cells, failed = seat_moves(seat, games, part, info, last, keys[s], clocks[s])
                 if failed:
                     errors.update(failed)
@@ -342,15 +426,16 @@ def table_seats(blind: Bot, sighted: Bot, game: Game) -> tuple[TableSeat, TableS
     return seats[0], seats[1]
 
 
-def play_tables(seats: tuple[TableSeat, TableSeat], game: Game, seeds: Sequence[int],
+def play_tables(seats: tuple[TableSeat | DrawnSeat, TableSeat], game: Game, seeds: Sequence[int],
                 move_timeout: float | None = None, streams: str | None = None) -> Iterator[Played]:
     """The games of ``seeds`` in batches of :data:`CHUNK`, as arrays (see :func:`play_games`)."""
     names = seats[0].name, seats[1].name
     keys = (streams or names[0], streams or names[1])
     compiled = compiled_for(len(seeds))
+    chunk = seats[0].chunk if isinstance(seats[0], DrawnSeat) else CHUNK
     with collector_paused():
-        for first in range(0, len(seeds), CHUNK):
-            yield play_batch(seats[0], seats[1], game, seeds[first:first + CHUNK], keys, move_timeout, compiled)
+        for first in range(0, len(seeds), chunk):
+            yield play_batch(seats[0], seats[1], game, seeds[first:first + chunk], keys, move_timeout, compiled)
 
 
 def play_games(blind: Bot, sighted: Bot, game: Game, seeds: Sequence[int], move_timeout: float | None = None,
@@ -360,13 +445,25 @@ def play_games(blind: Bot, sighted: Bot, game: Game, seeds: Sequence[int], move_
     are table bots (see the module docstring); any other pairing is played by
     :func:`bots.play_game`, game by game."""
     seeds = list(seeds)
-    seats = table_seats(blind, sighted, game)
+    seats: tuple[TableSeat | DrawnSeat, TableSeat] | None = table_seats(blind, sighted, game)
+    if seats is None:
+        drawn, table = DrawnSeat.of(blind, game, move_timeout), TableSeat.of(sighted, Seat.SIGHTED, game)
+        seats = (drawn, table) if drawn is not None and table is not None and blind is not sighted else None
     if seats is None:
         return [play_game(blind, sighted, game, s, move_timeout, streams) for s in seeds]
     names = seats[0].name, seats[1].name
     out: list[GameRecord] = []
     first = 0
-    for played in play_tables(seats, game, seeds, move_timeout, streams):
+    chunks = play_tables(seats, game, seeds, move_timeout, streams)
+    while first < len(seeds):
+        try:
+            played = next(chunks)
+        except _GameByGame:  # a drawn seat's bot failed in this batch: its games one by one
+            rest = seeds[first:first + cast(DrawnSeat, seats[0]).chunk]
+            out += [play_game(blind, sighted, game, s, move_timeout, streams) for s in rest]
+            first += len(rest)
+            chunks = play_tables(seats, game, seeds[first:], move_timeout, streams)
+            continue
         out += records(played, names, seeds[first:first + played.games.n])
         first += played.games.n
     return out

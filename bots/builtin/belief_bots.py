@@ -41,6 +41,7 @@ from rbt_arena.belief import sensing
 from rbt_arena.belief.blind_opponent import BlindOpponentTracker, JointBelief
 from rbt_arena.belief.exact import Belief, History, advance, initial, tracker
 from rbt_arena.belief.layers import Beliefs
+from rbt_arena.belief.particle_batch import start_many, update_many
 from rbt_arena.belief.particles import ParticleBelief, ParticleFilter, systematic
 from rbt_arena.belief.sets import BoardSet, SetTracker
 from rbt_arena.errors import UnsupportedGame
@@ -275,6 +276,48 @@ class BeliefBot(PolicyBot):
                 return (self._to_particles(belief), *known)
             return (belief, *known)
         return (self.tracker.child(node, action, obs), *known)
+
+    @property
+    def batch_games(self) -> int:
+        """Games per batch for the fast runner (:class:`bots.batch.DrawnSeat`): about half a
+        million particles at once."""
+        return max(64, (1 << 19) // (self.particles or 1))
+
+    def batch_info(self) -> Any:
+        if self.blind_opponent is not None or self.filter is None or type(self).info_next is not BeliefBot.info_next:
+            return None  # no sampled belief, or a subclass that moves it otherwise
+        return self._next_many
+
+    def _next_many(self, states: list, actions: list, observations: list, rngs: list) -> list:
+        """:meth:`info_next` of a batch of games: the particle beliefs of games at one turn in one
+        call of :mod:`rbt_arena.belief.particle_batch`, exact sets (beyond 3x3, ``auto``) game by
+        game."""
+        assert self.filter is not None
+        out: list[Any] = [None] * len(states)
+        starts: list[int] = []
+        turns: dict[int, list[int]] = {}  # particle beliefs by turn: update_many takes one turn
+        for i, (node, _, _) in enumerate(states):
+            if isinstance(node, ParticleBelief):
+                turns.setdefault(len(node.history), []).append(i)
+            elif node is None and self.sets is None:
+                starts.append(i)
+            else:
+                rng, self.rng = self.rng, rngs[i]
+                try:
+                    out[i] = self.info_next(states[i], actions[i], observations[i])
+                finally:
+                    self.rng = rng
+        if starts:
+            for i, b in zip(starts, start_many(self.filter, [rngs[i] for i in starts],
+                                               [observations[i] for i in starts])):
+                out[i] = (b, *next_known(0, 0, None, observations[i], self.game, self.seat))
+        for group in turns.values():
+            moved = update_many(self.filter, [states[i][0] for i in group], [rngs[i] for i in group],
+                                [actions[i] for i in group], [observations[i] for i in group])
+            for i, b in zip(group, moved):
+                _, own, seen = states[i]
+                out[i] = (b, *next_known(own, seen, actions[i], observations[i], self.game, self.seat))
+        return out
 
     def _to_particles(self, belief: BoardSet) -> ParticleBelief:
         """The exact belief, grown too large, as particles drawn from it (systematically)."""

@@ -43,6 +43,7 @@ which kept 3x3 position numbers; beyond, the models are those of
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -74,13 +75,25 @@ class ParticleBelief:
         masks, inverse = np.unique(self.boards, return_inverse=True)
         return masks, np.bincount(inverse.reshape(-1), weights=self.weights)
 
+    @cached_property
+    def _distribution(self) -> tuple[np.ndarray, np.ndarray]:
+        positions = _positions(self.game, self.own, self.boards)  # type: ignore[arg-type]
+        if len(positions) <= 64:  # np.unique's fixed cost dwarfs a few particles: the same sums in Python
+            totals: dict[int, float] = {}
+            for p, w in zip(positions.tolist(), self.weights.tolist()):
+                totals[p] = totals.get(p, 0.0) + w  # bincount's order: particle by particle
+            states = sorted(totals)
+            return np.array(states, dtype=np.int32), np.array([totals[p] for p in states], dtype=np.float64)
+        found, inverse = np.unique(positions, return_inverse=True)
+        return found.astype(np.int32), np.bincount(inverse.reshape(-1), weights=self.weights)
+
     def distribution(self) -> tuple[np.ndarray, np.ndarray]:
         """On the 3x3 board: distinct boards as position numbers (sorted, as
-        :class:`rbt_arena.belief.exact.Belief` holds them) and their total weights."""
+        :class:`rbt_arena.belief.exact.Belief` holds them) and their total weights (computed once)."""
         if self.game is None or not self.game.is_classic:
             raise ValueError("position numbers are the 3x3 board's: use masks() on other boards")
-        states, inverse = np.unique(_positions(self.game, self.own, self.boards), return_inverse=True)
-        return states.astype(np.int32), np.bincount(inverse.reshape(-1), weights=self.weights)
+        states, probs = self._distribution
+        return states.copy(), probs.copy()
 
 
 def _positions(game: Game, own: int, sighted: np.ndarray) -> np.ndarray:
@@ -124,12 +137,17 @@ class ParticleFilter:
 
     def _pi(self, model: str, own: int, sighted: np.ndarray) -> np.ndarray:
         """The model's reply distribution at each board (the sighted seat to move)."""
+        if self.game.is_classic and not len(sighted):
+            return np.zeros((0, 9))
+        return self._pi_rows(model, np.full(len(sighted), own, dtype=np.int64), sighted)
+
+    def _pi_rows(self, model: str, own: np.ndarray, sighted: np.ndarray) -> np.ndarray:
+        """:meth:`_pi` with the blind marks of each board (``own[i]``)."""
         if self.game.is_classic:
-            if not len(sighted):
-                return np.zeros((0, 9))
-            return policy_table(model)[_positions(self.game, own, sighted)]
+            x, o = (own, sighted) if self.game.blind_first else (sighted, own)
+            return policy_table(model)[position_numbers(x, o)]
         engine = self._engine if model == self.opponent_model else self._uniform_engine
-        return engine.model_rows(sighted, np.full(len(sighted), own, dtype=np.int64))
+        return engine.model_rows(sighted, own)
 
     # --- the two steps -------------------------------------------------------------------
 
@@ -394,6 +412,11 @@ def systematic(rng: np.random.Generator, weights: np.ndarray, n: int) -> np.ndar
 
 def total_variation(a: tuple[np.ndarray, np.ndarray], b: tuple[np.ndarray, np.ndarray]) -> float:
     """The total-variation distance of two beliefs given as (sorted states, probabilities)."""
+    at = np.minimum(np.searchsorted(b[0], a[0]), len(b[0]) - 1) if len(b[0]) else None
+    if at is not None and (b[0][at] == a[0]).all():  # a's states are among b's: b's are the union
+        gaps = np.abs(b[1])
+        gaps[at] = np.abs(a[1] - b[1][at])
+        return 0.5 * float(gaps.sum())
     states = np.union1d(a[0], b[0])
     pa = np.zeros(len(states))
     pb = np.zeros(len(states))

@@ -17,7 +17,6 @@ time the move took.
 from __future__ import annotations
 
 import csv
-import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -26,14 +25,14 @@ from typing import Any
 import numpy as np
 
 import bots
-from bots.batch import play_games
+from bots.batch import DrawnSeat, TableSeat, play_games, play_tables
 from bots.builtin.belief_bots import QMixBot
-from bots.play import play_game
 from rbt_arena.belief.exact import tracker
 from rbt_arena.belief.particles import total_variation
 from rbt_arena.exact.evaluation import evaluate
 from rbt_arena.policies import as_blind_policy
-from rbt_arena.rules.game import Game, size_text
+from rbt_arena.rules.batch import RETURNS
+from rbt_arena.rules.game import Game, Seat, size_text
 from rbt_arena.rules.streams import game_seed
 from tournaments.reports.figures import pyplot
 from tournaments.statistics.stats import mean_ci
@@ -44,60 +43,63 @@ COLUMNS = ["window", "n", "episodes", "return", "return_ci95", "exact_qmix", "di
            "tv_mean", "tv_by_ply", "disagree", "regenerations_per_game", "us_per_move"]
 
 
-class _Watched(QMixBot):
-    """``qmix`` with a particle belief that records, at each of its moves, how far its belief is
-    from the exact posterior and whether exact ``qmix`` could make that move."""
+class _Watch:
+    """What the study records at each move of the particle bot's games, kept per game: the
+    total-variation distance of its belief to the exact posterior of that history, whether
+    exact ``qmix`` could make the move, and the belief's regeneration count."""
 
-    def __init__(self, n: int) -> None:
-        super().__init__(belief=f"particles:n={n}")
-        self.exact = QMixBot()
-        self.tv: list[float] = []
-        self.disagree: list[bool] = []
-        self.times: list[float] = []
-
-    def reset(self, seat: Any, rng: Any, game: Game) -> None:
-        super().reset(seat, rng, game)
-        self.exact.reset(seat, rng, game)
+    def __init__(self, game: Game, games: int) -> None:
         self.truth = tracker("uniform", game.blind_first)
+        self.exact = QMixBot()
+        self.exact.reset(Seat.BLIND, np.random.default_rng(0), game)  # deterministic: it never draws
+        self.first = 0  # the batch's first game
+        self.tv: list[list[float]] = [[] for _ in range(games)]
+        self.disagree: list[list[bool]] = [[] for _ in range(games)]
+        self.regenerations = [0] * games
+        self.nodes = [-1] * games  # each game's node of the exact tracker (-1: before its first window)
 
-    def act(self, observation: dict, info: dict) -> int:
-        start = time.perf_counter()
-        cell = super().act(observation, info)
-        self.times.append(time.perf_counter() - start)
-        seen = self.history[:-1]
-        exact = self.truth.belief(seen)
-        belief = self.info[0]  # type: ignore[index]
-        self.tv.append(total_variation(belief.distribution(), (exact.states, exact.probs)))
-        self.disagree.append(bool(self.exact.blind_policy(seen)[cell] == 0))
-        return cell
+    def __call__(self, rows: np.ndarray, states: list, cells: np.ndarray) -> None:
+        for g, (belief, own, seen), cell in zip((rows + self.first).tolist(), states, cells.tolist()):
+            history = belief.history
+            node = self.nodes[g] = self.truth.child(self.nodes[g], history[-2] if len(history) > 1 else None,
+                                                    history[-1])
+            exact = self.truth.beliefs[node]
+            self.tv[g].append(total_variation(belief.distribution(), (exact.states, exact.probs)))
+            self.disagree[g].append(bool(self.exact.info_policy((node, own, seen))[cell] == 0))
+            self.regenerations[g] = belief.regenerations
 
 
 def study_cell(window: tuple[int, int], n: int, episodes: int, seed: int) -> dict[str, Any]:
-    """One (window, n) cell of the study (run in a worker process)."""
+    """One (window, n) cell of the study (run in a worker process): the particle bot's games in
+    batches (:class:`bots.batch.DrawnSeat`), the same games as one by one."""
     game = Game(window)
     seeds = [game_seed(seed, i) for i in range(episodes)]
     exact_records = play_games(bots.load("qmix"), bots.load("random"), game, seeds)
-    watched = _Watched(n)
-    watched.spec = "qmix"  # exact qmix's streams: the same tie-breaking draws, game by game
-    sighted = bots.load("random")
+    particles = QMixBot(belief=f"particles:n={n}")
+    particles.spec = "qmix"  # exact qmix's streams: the same tie-breaking draws, game by game
+    watch = _Watch(game, episodes)
+    seat = DrawnSeat(particles, game, watch)
+    sighted = TableSeat.of(bots.load("random"), Seat.SIGHTED, game)
+    assert sighted is not None
     returns: list[int] = []
+    for played in play_tables((seat, sighted), game, seeds):
+        returns += RETURNS[Seat.BLIND][played.games.outcome].astype(int).tolist()
+        watch.first += played.games.n
     by_ply: dict[int, list[float]] = {}
-    regenerations: list[int] = []
-    for s in seeds:
-        start = len(watched.tv)
-        returns.append(play_game(watched, sighted, game, s).blind_return)
-        for ply, tv in enumerate(watched.tv[start:]):
+    for tvs in watch.tv:
+        for ply, tv in enumerate(tvs):
             by_ply.setdefault(ply, []).append(tv)
-        regenerations.append(watched.info[0].regenerations)  # type: ignore[index]
     exact_returns = [r.blind_return for r in exact_records]
     mean, half = mean_ci(returns)
     diff, diff_half = mean_ci([a - b for a, b in zip(returns, exact_returns)])
     return {"window": size_text(window), "n": n, "episodes": episodes, "return": mean, "return_ci95": half,
             "exact_qmix": evaluate(as_blind_policy(bots.load("qmix")), bots.load("random"), game).expected_return,
-            "difference": diff, "difference_ci95": diff_half, "tv_mean": float(np.mean(watched.tv)),
+            "difference": diff, "difference_ci95": diff_half,
+            "tv_mean": float(np.mean([tv for tvs in watch.tv for tv in tvs])),
             "tv_by_ply": [float(np.mean(by_ply[p])) for p in sorted(by_ply)],
-            "disagree": float(np.mean(watched.disagree)), "regenerations_per_game": float(np.mean(regenerations)),
-            "us_per_move": 1e6 * float(np.mean(watched.times))}
+            "disagree": float(np.mean([d for ds in watch.disagree for d in ds])),
+            "regenerations_per_game": float(np.mean(watch.regenerations)),
+            "us_per_move": 1e6 * seat.seconds / max(seat.moves, 1)}
 
 
 def study(windows: Sequence[tuple[int, int]] = WINDOWS, ns: Sequence[int] = NS, episodes: int = 1000, seed: int = 0,

@@ -1,0 +1,104 @@
+"""The sighted ply of the particle filter's regeneration sampler as one compiled loop (numba):
+:func:`rbt_arena.belief.particle_batch._numpy_step`, the reference, is some twenty numpy passes
+over the samples; this is one.
+
+It computes the same numbers: a row's total is summed as numpy's pairwise sum adds a short row
+(:func:`row_sum`), the cumulative sum left to right as ``np.cumsum``, the move is
+:func:`rbt_arena.rules.kernels.place`, and the logarithms stay with numpy (the caller's).
+``tests/test_particle_batch.py`` compares the two paths.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rbt_arena.jit import njit
+from rbt_arena.rules.game import GOES_ON_CODE
+from rbt_arena.rules.kernels import place, popcount
+
+
+@njit
+def row_sum(row: np.ndarray) -> float:
+    """``row.sum()`` as numpy adds a row of fewer than 128 floats: eight running sums, combined
+    pairwise, then the rest one by one (its pairwise summation's base case)."""
+    n = row.shape[0]
+    if n < 8:
+        total = 0.0
+        for i in range(n):
+            total += row[i]
+        return total
+    r0, r1, r2, r3, r4, r5, r6, r7 = row[0], row[1], row[2], row[3], row[4], row[5], row[6], row[7]
+    i = 8
+    while i < n - n % 8:
+        r0 += row[i]
+        r1 += row[i + 1]
+        r2 += row[i + 2]
+        r3 += row[i + 3]
+        r4 += row[i + 4]
+        r5 += row[i + 5]
+        r6 += row[i + 6]
+        r7 += row[i + 7]
+        i += 8
+    total = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    while i < n:
+        total += row[i]
+        i += 1
+    return total
+
+
+@njit
+def sighted_step(boards: np.ndarray, own: np.ndarray, alive: np.ndarray, table: np.ndarray, rows: np.ndarray,
+                 seg: np.ndarray, forbidden: np.ndarray, required: np.ndarray, u: np.ndarray, full: int,
+                 through_start: np.ndarray, through_lines: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """One sighted ply for every sample: the boards after it, which samples its weight counts
+    for, which live on, and the probability in its weight (``_numpy_step``'s four arrays).
+    Sample i's model row is ``table[rows[i]]`` if it is alive (a dead one's is all zeros), and
+    its game's masks of forbidden and required cells are ``forbidden[seg[i]]``, ``required[seg[i]]``."""
+    m, cells = boards.shape[0], table.shape[1]
+    out_boards = np.zeros(m, dtype=np.int64)
+    weighed = np.zeros(m, dtype=np.bool_)
+    after = np.zeros(m, dtype=np.bool_)
+    arg = np.zeros(m, dtype=np.float64)
+    weights = np.zeros(cells, dtype=np.float64)
+    pi = np.zeros(cells, dtype=np.float64)
+    for i in range(m):
+        board, mine = boards[i], own[i]
+        taken = board | mine
+        if alive[i]:
+            pi[:] = table[rows[i]]
+        else:
+            pi[:] = 0.0
+        banned, needed = forbidden[seg[i]], required[seg[i]] & ~taken
+        n_forced = popcount(needed)
+        for c in range(cells):
+            ok = pi[c] > 0 and not (banned >> c) & 1
+            if ok:
+                ok = place(board, mine, c, full, through_start, through_lines)[1] == GOES_ON_CODE
+            if n_forced == 1 and not (needed >> c) & 1:
+                ok = False
+            weights[c] = pi[c] if ok else 0.0
+        total = row_sum(weights)
+        live = alive[i] and n_forced <= 1 and total > 0
+        x = u[i] * total
+        cdf = 0.0
+        cell = 0
+        for c in range(cells):
+            cdf += weights[c]
+            if cdf <= x:
+                cell = c + 1
+        cell = min(cell, cells - 1)
+        arg[i] = pi[cell] if n_forced == 1 else total
+        weighed[i] = live
+        lands = live and not (taken >> cell) & 1
+        after[i] = lands
+        out_boards[i] = board | (np.int64(1) << cell) if lands else 0
+    return out_boards, weighed, after, arg
+
+
+def loaded() -> bool:
+    """Whether the kernel is compiled and loaded in this process."""
+    return bool(getattr(sighted_step, "signatures", None))
+
+
+__all__ = ["loaded", "row_sum", "sighted_step"]
