@@ -45,7 +45,8 @@ from rbt_arena.rules.batch import OUTCOMES, Games
 from rbt_arena.rules.game import Game, Seat
 from rbt_arena.rules.streams import GAMMA, Rng, bot_keys, mix64s, seed_words, uniform_at
 
-__all__ = ["DrawnSeat", "Played", "TableSeat", "draw_rows", "play_batch", "play_games", "play_tables", "records", "table_seats"]
+__all__ = ["DrawnSeat", "Played", "TableSeat", "draw_rows", "play_batch", "play_games", "play_tables", "records",
+           "table_seats"]
 
 CHUNK = 1 << 14
 """Games per batch: enough that numpy's per-call cost is spread thin, few enough that a batch's
@@ -333,7 +334,7 @@ class Played:
 class Clock:
     """The move clock of a table seat: its bot's calls, timed as :func:`bots.play_game` times a move."""
 
-    def __init__(self, seat: TableSeat, move_timeout: float | None) -> None:
+    def __init__(self, seat: TableSeat | DrawnSeat, move_timeout: float | None) -> None:
         self.seconds = move_timeout if timed(seat.bot) else None
         self.move_timeout = move_timeout
         self.interrupt = self.seconds is not None and _can_interrupt()
@@ -395,6 +396,7 @@ def play_batch(blind: TableSeat | DrawnSeat, sighted: TableSeat, game: Game, see
             if len(part) and isinstance(seat, DrawnSeat):
                 games.move(part, seat.play(games, part, keys[s]))
             elif len(part):
+                assert isinstance(seat, TableSeat)
                 cells, failed = seat_moves(seat, games, part, info, last, keys[s], clocks[s])
                 if failed:
                     errors.update(failed)

@@ -66,6 +66,9 @@ def _compare(game: Game, n: int, model: str, seeds: list[int], compiled: bool, m
             assert np.array_equal(a.boards, b.boards) and np.array_equal(a.weights, b.weights), (i, turn)
             assert (a.history, a.own, a.regenerations, a.regenerated) == (b.history, b.own, b.regenerations,
                                                                           b.regenerated)
+            if game.is_classic:  # the batch sums every game's distribution in one pass
+                (sa, pa), (sb, pb) = a.distribution(), b.distribution()
+                assert np.array_equal(sa, sb) and np.array_equal(pa, pb) and sa.dtype == sb.dtype
             now[i] = b
             compared += 1
         turn += 1
@@ -128,7 +131,8 @@ def test_a_batch_needs_a_generator_per_game_and_one_turn():
     ("qmix:belief=particles:n=16", Game((2, 2))), ("maxbelief:belief=particles:n=4", Game((1, 1), blind_first=False)),
     ("qmix:belief=particles:n=64", Game((3, 1))),
     pytest.param("qmix:belief=particles:n=8", Game.make(window="2x2", board="4x4"), marks=pytest.mark.slow),
-    pytest.param("qmix:belief=auto:n=16", Game.make(window="2x2", board="4x4"), marks=pytest.mark.slow)],
+    pytest.param("qmix:belief=auto:n=16", Game.make(window="2x2", board="4x4"), marks=pytest.mark.slow),
+    pytest.param("maxbelief:belief=exact", Game.make(window="2x2", board="4x4", k=4), marks=pytest.mark.slow)],
     ids=lambda v: v if isinstance(v, str) else f"{v.rows}x{v.cols}:{v.window[0]}x{v.window[1]}")
 def test_the_fast_runner_plays_drawn_beliefs_in_batches_with_the_same_games(spec, game):
     if not game.is_classic and not jit.AVAILABLE:
@@ -210,9 +214,23 @@ def test_the_samples_study_in_batches_gives_its_game_by_game_numbers(window, n):
         regenerations.append(watched.info[0].regenerations)
     exact = [play_game(bots.load("qmix"), bots.load("random"), game, s).blind_return for s in seeds]
     row = study_cell(window, n, episodes, 0)
+    alone = study_cell(window, n, episodes, 0, batched=False)
+    assert {k: v for k, v in row.items() if k != "us_per_move"} == {k: v for k, v in alone.items()
+                                                                    if k != "us_per_move"}
     assert (row["return"], row["return_ci95"]) == mean_ci(returns)
     assert (row["difference"], row["difference_ci95"]) == mean_ci([a - b for a, b in zip(returns, exact)])
     assert row["tv_mean"] == float(np.mean(watched.tv))
     assert row["tv_by_ply"] == [float(np.mean(by_ply[p])) for p in sorted(by_ply)]
     assert row["disagree"] == float(np.mean(watched.disagree))
     assert row["regenerations_per_game"] == float(np.mean(regenerations))
+
+
+@pytest.mark.slow
+def test_a_belief_bot_reused_from_a_larger_board_plays_3x3_as_a_fresh_one():
+    if not jit.AVAILABLE:
+        pytest.skip("the 4x4 engine needs numba")
+    used = bots.load("qmix")
+    play_game(used, bots.load("random"), Game.make(window="2x2", board="4x4"), 1)
+    seeds = [game_seed(3, i) for i in range(20)]
+    again = [play_game(used, bots.load("random"), Game((2, 2)), s).moves for s in seeds]
+    assert again == [play_game(bots.load("qmix"), bots.load("random"), Game((2, 2)), s).moves for s in seeds]

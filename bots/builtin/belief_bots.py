@@ -220,6 +220,10 @@ class BeliefBot(PolicyBot):
             self.filter = ParticleFilter(game, self.particles, self.opponent_model)
         if scale and self.belief != "particles" and (self.sets is None or self.sets.game != game):
             self.sets = SetTracker(game, self.opponent_model)
+        if not scale:  # the 3x3 board's exact belief is the tracker's (a bot reused from a larger board)
+            self.sets = None
+            if self.belief != "particles":
+                self.filter = None
         self.deterministic = self.belief == "exact" or self.belief == "auto" and not scale
         super().reset(seat, rng, game)
         self.tracker = tracker(self.opponent_model, game.blind_first)
@@ -284,15 +288,14 @@ class BeliefBot(PolicyBot):
         return max(64, (1 << 19) // (self.particles or 1))
 
     def batch_info(self) -> Any:
-        if self.blind_opponent is not None or self.filter is None or type(self).info_next is not BeliefBot.info_next:
-            return None  # no sampled belief, or a subclass that moves it otherwise
+        if self.blind_opponent is not None or (self.filter is None and self.sets is None) \
+                or type(self).info_next is not BeliefBot.info_next:
+            return None  # the 3x3 exact belief (a table bot), or a subclass that moves it otherwise
         return self._next_many
 
     def _next_many(self, states: list, actions: list, observations: list, rngs: list) -> list:
         """:meth:`info_next` of a batch of games: the particle beliefs of games at one turn in one
-        call of :mod:`rbt_arena.belief.particle_batch`, exact sets (beyond 3x3, ``auto``) game by
-        game."""
-        assert self.filter is not None
+        call of :mod:`rbt_arena.belief.particle_batch`, exact sets (beyond 3x3) game by game."""
         out: list[Any] = [None] * len(states)
         starts: list[int] = []
         turns: dict[int, list[int]] = {}  # particle beliefs by turn: update_many takes one turn
@@ -308,10 +311,12 @@ class BeliefBot(PolicyBot):
                 finally:
                     self.rng = rng
         if starts:
+            assert self.filter is not None
             for i, b in zip(starts, start_many(self.filter, [rngs[i] for i in starts],
                                                [observations[i] for i in starts])):
                 out[i] = (b, *next_known(0, 0, None, observations[i], self.game, self.seat))
         for group in turns.values():
+            assert self.filter is not None
             moved = update_many(self.filter, [states[i][0] for i in group], [rngs[i] for i in group],
                                 [actions[i] for i in group], [observations[i] for i in group])
             for i, b in zip(group, moved):

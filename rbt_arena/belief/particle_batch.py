@@ -25,12 +25,15 @@ installed (:mod:`rbt_arena.belief.particle_kernels`), and as numpy otherwise: th
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
+
 import numpy as np
 
 from rbt_arena import jit
 from rbt_arena.belief.particles import Observation, ParticleBelief, ParticleFilter, _masks, systematic
 from rbt_arena.fully_observable.opponents import policy_table
 from rbt_arena.rules.game import GOES_ON_CODE
+from rbt_arena.rules.kernels import board_arrays
 from rbt_arena.rules.positions import position_numbers
 
 __all__ = ["start_many", "update_many"]
@@ -69,7 +72,7 @@ def update_many(f: ParticleFilter, beliefs: Sequence[ParticleBelief], rngs: Sequ
     seg = np.repeat(np.arange(g), counts)
     moves = np.asarray(actions, dtype=np.int64)
     owns = np.array([b.own for b in beliefs], dtype=np.int64)
-    moved = f._geometry.place_many(owns[seg], boards, moves[seg])[1] == GOES_ON_CODE
+    moved = _goes_on(f, owns[seg], boards, moves[seg])
     owns = owns | np.left_shift(np.int64(1), moves)
     boards, seg = boards[moved], seg[moved]
     replies, alive = _replies(f, rngs, owns, boards, seg, np.bincount(seg, minlength=g), f.opponent_model)
@@ -88,9 +91,9 @@ def _check(rngs: Sequence[np.random.Generator], *lengths: int) -> int:
     return len(rngs)
 
 
-def _uniforms(rngs: Sequence[np.random.Generator], counts: np.ndarray, games: Sequence[int] | None = None) -> np.ndarray:
-    """``rngs[g].random(counts[j])`` of each game, concatenated (game ``games[j]``, or ``j``)."""
-    parts = [rngs[j if games is None else games[j]].random(int(c)) for j, c in enumerate(counts.tolist()) if c]
+def _uniforms(rngs: Sequence[np.random.Generator], counts: np.ndarray) -> np.ndarray:
+    """``rngs[j].random(counts[j])`` of each game j, concatenated."""
+    parts = [rngs[j].random(int(c)) for j, c in enumerate(counts.tolist()) if c]
     return np.concatenate(parts) if parts else np.zeros(0)
 
 
@@ -110,6 +113,11 @@ def _replies(f: ParticleFilter, rngs: Sequence[np.random.Generator], owns: np.nd
     if not len(boards):
         return boards, np.zeros(0, dtype=bool)
     own = owns[seg]
+    if COMPILED:
+        table, rows = _model_rows(f, model, own, boards)
+        arrays = board_arrays(f._geometry)
+        return particle_kernels().replies(boards, own, table, rows, _uniforms(rngs, counts), arrays.full,
+                                          arrays.through_start, arrays.through_lines)
     cdf = np.cumsum(_pi(f, model, own, boards), axis=1)
     u = _uniforms(rngs, counts) * cdf[:, -1]
     cells = np.minimum((cdf <= u[:, None]).sum(axis=1), f._cells - 1)
@@ -157,7 +165,26 @@ def _settle(f: ParticleFilter, rngs: Sequence[np.random.Generator], owns: np.nda
         picks = systematic(rngs[i], weights, n)
         out.append(ParticleBelief(b[picks].astype(np.int64), np.full(n, 1.0 / n), histories[i], regens, drawn,
                                   int(owns[i]), f.game))
+    if f.game.is_classic and out:
+        _distributions(f, owns, out)
     return out
+
+
+def _distributions(f: ParticleFilter, owns: np.ndarray, beliefs: list[ParticleBelief]) -> None:
+    """Each belief's :meth:`~rbt_arena.belief.particles.ParticleBelief.distribution`, all in one
+    sort: the distinct (game, position number) pairs, each one's weights summed particle by
+    particle in the game's order, as ``np.bincount`` sums one game's."""
+    n = f.n
+    mine = np.repeat(owns, n)
+    sighted = np.concatenate([b.boards for b in beliefs])
+    numbers = position_numbers(*((mine, sighted) if f.game.blind_first else (sighted, mine)))
+    keys = np.repeat(np.arange(len(beliefs), dtype=np.int64), n) << 32 | numbers
+    distinct, inverse = np.unique(keys, return_inverse=True)
+    totals = np.bincount(inverse.reshape(-1), weights=np.concatenate([b.weights for b in beliefs]))
+    bounds = np.searchsorted(distinct >> 32, np.arange(len(beliefs) + 1))
+    states = (distinct & 0xFFFFFFFF).astype(np.int32)
+    for i, b in enumerate(beliefs):
+        b.__dict__["_distribution"] = states[bounds[i]:bounds[i + 1]], totals[bounds[i]:bounds[i + 1]]
 
 
 def _regenerate(f: ParticleFilter, rngs: Sequence[np.random.Generator], histories: list[tuple], games: np.ndarray,
@@ -206,7 +233,8 @@ class _Plans:
         # what windows t.. showed empty and what the blind seat plays from move t on
         later = np.zeros((g, t_obs + 1), dtype=np.int64)
         for t in range(t_obs - 1, -1, -1):
-            later[:, t] = later[:, t + 1] | empty[:, t] | (np.left_shift(np.int64(1), moves[:, t]) if t < t_obs - 1 else 0)
+            played = np.left_shift(np.int64(1), moves[:, t]) if t < t_obs - 1 else 0
+            later[:, t] = later[:, t + 1] | empty[:, t] | played
         self.steps: list[tuple[np.ndarray | None, np.ndarray | None, np.ndarray | None]] = []
         plies = [("s", 0)] if not f.game.blind_first else []
         for t in range(t_obs - 1):
@@ -228,7 +256,6 @@ def _sample(f: ParticleFilter, rngs: Sequence[np.random.Generator], histories: l
     got: list[list[np.ndarray]] = [[] for _ in range(k)]
     got_w: list[list[np.ndarray]] = [[] for _ in range(k)]
     tries, have = np.zeros(k, dtype=np.int64), np.zeros(k, dtype=np.int64)
-    cells = f._cells
     step = _kernel_step if COMPILED else _numpy_step
     while True:
         act = np.flatnonzero((have < counts) & (tries < 100 * counts))
@@ -251,7 +278,7 @@ def _sample(f: ParticleFilter, rngs: Sequence[np.random.Generator], histories: l
             own = own_g[seg]
             if blind is not None:
                 cell = blind[act][seg]
-                alive &= f._geometry.place_many(own, boards, cell)[1] == GOES_ON_CODE
+                alive &= _goes_on(f, own, boards, cell)
                 own_g |= np.left_shift(np.int64(1), blind[act])
                 boards = np.where(alive, boards, 0)
                 continue
@@ -311,23 +338,35 @@ def _numpy_step(f: ParticleFilter, model: str, boards: np.ndarray, own: np.ndarr
 def _kernel_step(f: ParticleFilter, model: str, boards: np.ndarray, own: np.ndarray, alive: np.ndarray,
                  seg: np.ndarray, forbidden: np.ndarray, required: np.ndarray, u: np.ndarray
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """:func:`_numpy_step` as one compiled loop, reading the model's rows from its table (3x3)
-    or from the rows of the live samples (beyond)."""
-    from rbt_arena.belief import particle_kernels
-    from rbt_arena.rules.kernels import board_arrays
-
+    """:func:`_numpy_step` as one compiled loop."""
     live = np.flatnonzero(alive)
     rows = np.zeros(len(boards), dtype=np.int64)
-    if f.game.is_classic:
-        table = policy_table(model)
-        if len(live):
-            x, o = (own[live], boards[live]) if f.game.blind_first else (boards[live], own[live])
-            rows[live] = position_numbers(x, o)
-    else:
-        table = _pi(f, model, own[live], boards[live])
-        rows[live] = np.arange(len(live))
-    if not len(table):
-        table = np.zeros((1, f._cells))
+    table, rows[live] = _model_rows(f, model, own[live], boards[live])
     arrays = board_arrays(f._geometry)
-    return particle_kernels.sighted_step(boards, own, alive, table, rows, seg, forbidden, required, u,
-                                         arrays.full, arrays.through_start, arrays.through_lines)
+    return particle_kernels().sighted_step(boards, own, alive, table, rows, seg, forbidden, required, u,
+                                           arrays.full, arrays.through_start, arrays.through_lines)
+
+
+def _goes_on(f: ParticleFilter, mover: np.ndarray, other: np.ndarray, cell: np.ndarray) -> np.ndarray:
+    """Whether each move leaves its game going on (:meth:`~rbt_arena.rules.game.Geometry.place_many`)."""
+    if COMPILED:
+        arrays = board_arrays(f._geometry)
+        return particle_kernels().goes_on(mover, other, cell, arrays.full, arrays.through_start, arrays.through_lines)
+    return f._geometry.place_many(mover, other, cell)[1] == GOES_ON_CODE
+
+
+def _model_rows(f: ParticleFilter, model: str, own: np.ndarray, sighted: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The model's reply distributions at the boards as a table and each board's row in it: on
+    3x3 the model's whole table by position number, beyond the boards' own rows."""
+    if f.game.is_classic:
+        x, o = (own, sighted) if f.game.blind_first else (sighted, own)
+        return policy_table(model), position_numbers(x, o) if len(sighted) else np.zeros(0, dtype=np.int64)
+    table = _pi(f, model, own, sighted)
+    return (table if len(table) else np.zeros((1, f._cells))), np.arange(len(sighted))
+
+
+def particle_kernels() -> Any:
+    """The compiled loops' module, imported when first used (numba's import is 0.4 s)."""
+    from rbt_arena.belief import particle_kernels as kernels
+
+    return kernels

@@ -96,9 +96,45 @@ def sighted_step(boards: np.ndarray, own: np.ndarray, alive: np.ndarray, table: 
     return out_boards, weighed, after, arg
 
 
+@njit
+def replies(boards: np.ndarray, own: np.ndarray, table: np.ndarray, rows: np.ndarray, u: np.ndarray, full: int,
+            through_start: np.ndarray, through_lines: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The filter's replies (``particle_batch._replies``): board i's reply drawn from the model
+    row ``table[rows[i]]`` with the uniform ``u[i]``; the boards after it, and which go on."""
+    m, cells = boards.shape[0], table.shape[1]
+    out = np.empty(m, dtype=np.int64)
+    goes_on = np.empty(m, dtype=np.bool_)
+    for i in range(m):
+        r = rows[i]
+        total = 0.0
+        for c in range(cells):
+            total += table[r, c]  # the cdf's last entry, as np.cumsum adds it
+        x = u[i] * total
+        cdf = 0.0
+        cell = 0
+        for c in range(cells):
+            cdf += table[r, c]
+            if cdf <= x:
+                cell = c + 1
+        cell = min(cell, cells - 1)
+        out[i] = boards[i] | (np.int64(1) << cell)
+        goes_on[i] = total > 0 and place(boards[i], own[i], cell, full, through_start, through_lines)[1] == GOES_ON_CODE
+    return out, goes_on
+
+
+@njit
+def goes_on(mover: np.ndarray, other: np.ndarray, cell: np.ndarray, full: int, through_start: np.ndarray,
+            through_lines: np.ndarray) -> np.ndarray:
+    """Whether the mover playing ``cell[i]`` leaves game i going on (``Geometry.place_many``'s code)."""
+    out = np.empty(mover.shape[0], dtype=np.bool_)
+    for i in range(mover.shape[0]):
+        out[i] = place(mover[i], other[i], cell[i], full, through_start, through_lines)[1] == GOES_ON_CODE
+    return out
+
+
 def loaded() -> bool:
     """Whether the kernel is compiled and loaded in this process."""
     return bool(getattr(sighted_step, "signatures", None))
 
 
-__all__ = ["loaded", "row_sum", "sighted_step"]
+__all__ = ["goes_on", "loaded", "replies", "row_sum", "sighted_step"]

@@ -76,7 +76,7 @@ class ParticleBelief:
         return masks, np.bincount(inverse.reshape(-1), weights=self.weights)
 
     @cached_property
-    def _distribution(self) -> tuple[np.ndarray, np.ndarray]:
+    def _distribution(self) -> tuple[np.ndarray, np.ndarray]:  # rbt_arena.belief.particle_batch fills it in batches
         positions = _positions(self.game, self.own, self.boards)  # type: ignore[arg-type]
         if len(positions) <= 64:  # np.unique's fixed cost dwarfs a few particles: the same sums in Python
             totals: dict[int, float] = {}

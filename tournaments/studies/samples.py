@@ -7,7 +7,11 @@ tie-breaking draws (the particle bot is given exact qmix's streams), so their di
 measured on pairs. At each blind turn of the particle bot's games the study also computes the
 exact posterior of that history, and records the total-variation distance to the particle
 belief, whether the particle bot's move is one exact ``qmix`` would never make there, and the
-time the move took.
+bot's time per move.
+
+The particle bot's games are played in batches by the fast runner (:class:`bots.batch.DrawnSeat`
+and :mod:`rbt_arena.belief.particle_batch`): the same games as one by one (``batched=False``), so
+the same table, ten times sooner; ``us_per_move`` is then a batch's time over its moves.
 
     >>> rows = study([(2, 2)], [4], episodes=20, seed=0)
     >>> rows[0]["n"], rows[0]["episodes"]
@@ -17,6 +21,7 @@ time the move took.
 from __future__ import annotations
 
 import csv
+import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -27,6 +32,8 @@ import numpy as np
 import bots
 from bots.batch import DrawnSeat, TableSeat, play_games, play_tables
 from bots.builtin.belief_bots import QMixBot
+from bots.play import play_game
+from rbt_arena import memo
 from rbt_arena.belief.exact import tracker
 from rbt_arena.belief.particles import total_variation
 from rbt_arena.exact.evaluation import evaluate
@@ -69,37 +76,74 @@ class _Watch:
             self.regenerations[g] = belief.regenerations
 
 
-def study_cell(window: tuple[int, int], n: int, episodes: int, seed: int) -> dict[str, Any]:
-    """One (window, n) cell of the study (run in a worker process): the particle bot's games in
-    batches (:class:`bots.batch.DrawnSeat`), the same games as one by one."""
+@memo.function("samples study: exact qmix")
+def exact_side(window: tuple[int, int], episodes: int, seed: int) -> tuple[tuple[int, ...], float]:
+    """Exact ``qmix``'s returns in the cell's games and its exact value: the same for every n of
+    a window, so computed once per process."""
+    game = Game(window)
+    records = play_games(bots.load("qmix"), bots.load("random"), game, [game_seed(seed, i) for i in range(episodes)])
+    value = evaluate(as_blind_policy(bots.load("qmix")), bots.load("random"), game).expected_return
+    return tuple(r.blind_return for r in records), value
+
+
+class _OneByOne(QMixBot):
+    """The particle bot played game by game (``study_cell(..., batched=False)``): each move timed,
+    then shown to the watch as a batch of one."""
+
+    def __init__(self, n: int, watch: _Watch) -> None:
+        super().__init__(belief=f"particles:n={n}")
+        self.watch, self.seconds, self.moves = watch, 0.0, 0
+
+    def act(self, observation: dict, info: dict) -> int:
+        start = time.perf_counter()
+        cell = super().act(observation, info)
+        self.seconds += time.perf_counter() - start
+        self.moves += 1
+        self.watch(np.zeros(1, dtype=np.int64), [self.info], np.array([cell]))
+        return cell
+
+
+def study_cell(window: tuple[int, int], n: int, episodes: int, seed: int, batched: bool = True) -> dict[str, Any]:
+    """One (window, n) cell of the study (run in a worker process). The particle bot's games are
+    played in batches (:class:`bots.batch.DrawnSeat`), or with ``batched=False`` one by one by
+    :func:`bots.play_game`: the same games and numbers, only ``us_per_move`` differs."""
     game = Game(window)
     seeds = [game_seed(seed, i) for i in range(episodes)]
-    exact_records = play_games(bots.load("qmix"), bots.load("random"), game, seeds)
-    particles = QMixBot(belief=f"particles:n={n}")
-    particles.spec = "qmix"  # exact qmix's streams: the same tie-breaking draws, game by game
+    exact_returns, exact_value = exact_side(window, episodes, seed)
     watch = _Watch(game, episodes)
-    seat = DrawnSeat(particles, game, watch)
-    sighted = TableSeat.of(bots.load("random"), Seat.SIGHTED, game)
-    assert sighted is not None
     returns: list[int] = []
-    for played in play_tables((seat, sighted), game, seeds):
-        returns += RETURNS[Seat.BLIND][played.games.outcome].astype(int).tolist()
-        watch.first += played.games.n
+    if batched:
+        particles = QMixBot(belief=f"particles:n={n}")
+        particles.spec = "qmix"  # exact qmix's streams: the same tie-breaking draws, game by game
+        seat = DrawnSeat(particles, game, watch)
+        sighted = TableSeat.of(bots.load("random"), Seat.SIGHTED, game)
+        assert sighted is not None
+        for played in play_tables((seat, sighted), game, seeds):
+            returns += RETURNS[Seat.BLIND][played.games.outcome].astype(int).tolist()
+            watch.first += played.games.n
+        seconds, moves = seat.seconds, seat.moves
+    else:
+        one = _OneByOne(n, watch)
+        one.spec = "qmix"
+        sighted_bot = bots.load("random")
+        for g, s in enumerate(seeds):
+            watch.first = g
+            returns.append(play_game(one, sighted_bot, game, s).blind_return)
+        seconds, moves = one.seconds, one.moves
     by_ply: dict[int, list[float]] = {}
     for tvs in watch.tv:
         for ply, tv in enumerate(tvs):
             by_ply.setdefault(ply, []).append(tv)
-    exact_returns = [r.blind_return for r in exact_records]
     mean, half = mean_ci(returns)
     diff, diff_half = mean_ci([a - b for a, b in zip(returns, exact_returns)])
     return {"window": size_text(window), "n": n, "episodes": episodes, "return": mean, "return_ci95": half,
-            "exact_qmix": evaluate(as_blind_policy(bots.load("qmix")), bots.load("random"), game).expected_return,
+            "exact_qmix": exact_value,
             "difference": diff, "difference_ci95": diff_half,
             "tv_mean": float(np.mean([tv for tvs in watch.tv for tv in tvs])),
             "tv_by_ply": [float(np.mean(by_ply[p])) for p in sorted(by_ply)],
             "disagree": float(np.mean([d for ds in watch.disagree for d in ds])),
             "regenerations_per_game": float(np.mean(watch.regenerations)),
-            "us_per_move": 1e6 * seat.seconds / max(seat.moves, 1)}
+            "us_per_move": 1e6 * seconds / max(moves, 1)}
 
 
 def study(windows: Sequence[tuple[int, int]] = WINDOWS, ns: Sequence[int] = NS, episodes: int = 1000, seed: int = 0,
