@@ -329,6 +329,9 @@ class Played:
     errors: dict[int, str]
     seconds: float
     seeds: list[int]
+    move_times: list[list[float]] | None = None
+    """With a drawn seat: each game's time per ply, its share of the batch's call for that ply
+    (table bots' batches time no single move)."""
 
 
 class Clock:
@@ -386,6 +389,7 @@ def play_batch(blind: TableSeat | DrawnSeat, sighted: TableSeat, game: Game, see
     info = np.full(games.n, blind.start if isinstance(blind, TableSeat) else -1, dtype=np.int64)
     last = np.zeros(games.n, dtype=np.int64)  # the blind seat's last move + 1 (0: none yet)
     errors: dict[int, str] = {}
+    times: list[list[float]] | None = [[] for _ in range(games.n)] if isinstance(blind, DrawnSeat) else None
     while True:
         index = games.active()
         if not len(index):
@@ -393,16 +397,22 @@ def play_batch(blind: TableSeat | DrawnSeat, sighted: TableSeat, game: Game, see
         to_blind = games.blind_to_move(index)
         for s, seat in enumerate((blind, sighted)):
             part = index[to_blind] if s == 0 else index[~to_blind]
-            if len(part) and isinstance(seat, DrawnSeat):
+            if not len(part):
+                continue
+            ply_start = time.perf_counter()
+            if isinstance(seat, DrawnSeat):
                 games.move(part, seat.play(games, part, keys[s]))
-            elif len(part):
-                assert isinstance(seat, TableSeat)
+            else:
                 cells, failed = seat_moves(seat, games, part, info, last, keys[s], clocks[s])
                 if failed:
                     errors.update(failed)
                     games.forfeit(part[cells < 0], np.full(len(failed), s == 0))
                 games.move(part[cells >= 0], cells[cells >= 0])
-    return Played(games, errors, time.perf_counter() - start, list(seeds))
+            if times is not None:
+                share = (time.perf_counter() - ply_start) / len(part)
+                for g in part.tolist():
+                    times[g].append(share)
+    return Played(games, errors, time.perf_counter() - start, list(seeds), times)
 
 
 def records(played: Played, names: tuple[str, str], seeds: Sequence[int]) -> list[GameRecord]:
@@ -415,8 +425,10 @@ def records(played: Played, names: tuple[str, str], seeds: Sequence[int]) -> lis
     outcomes, errors = [OUTCOMES[c] for c in games.outcome.tolist()], played.errors
     each = played.seconds / max(games.n, 1)
     blind, sighted = names
+    times = played.move_times
     return [GameRecord(blind, sighted, seed, moves[i][:plies[i]], [places[p][:] for p in windows[i][:turns[i]]],
-                       outcomes[i], errors.get(i), each)
+                       outcomes[i], errors.get(i), each if times is None else sum(times[i]),
+                       None if times is None else times[i])
             for i, seed in enumerate(seeds)]
 
 

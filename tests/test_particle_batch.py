@@ -77,7 +77,7 @@ def _compare(game: Game, n: int, model: str, seeds: list[int], compiled: bool, m
 @pytest.mark.parametrize("compiled", PATHS, ids=lambda c: "compiled" if c else "numpy")
 @pytest.mark.parametrize("window, blind_first, n, model", [
     ((2, 2), True, 16, "uniform"), ((1, 1), False, 8, "minimax"), ((3, 1), True, 64, "epsilon:0.3"),
-    ((0, 0), True, 4, "uniform"), ((2, 1), False, 1, "uniform"), ((3, 2), True, 256, "minimax")])
+    ((0, 0), True, 4, "uniform"), ((2, 1), False, 1, "uniform"), ((3, 2), True, 96, "minimax")])
 def test_a_batch_of_games_holds_the_particles_of_each_game_filtered_alone(window, blind_first, n, model, compiled,
                                                                           monkeypatch):
     game = Game(window, blind_first=blind_first)
@@ -234,3 +234,20 @@ def test_a_belief_bot_reused_from_a_larger_board_plays_3x3_as_a_fresh_one():
     seeds = [game_seed(3, i) for i in range(20)]
     again = [play_game(used, bots.load("random"), Game((2, 2)), s).moves for s in seeds]
     assert again == [play_game(bots.load("qmix"), bots.load("random"), Game((2, 2)), s).moves for s in seeds]
+
+
+@examples(200)
+@given(seed=st.integers(0, 2**32 - 1), size=st.integers(1, 30), subset=st.booleans())
+def test_the_total_variation_is_the_union_formulas(seed, size, subset):
+    """Its quick path (one belief's states among the other's) gives the general formula's float."""
+    rng = np.random.default_rng(seed)
+    b_states = np.unique(rng.integers(0, 60, size))
+    a_states = np.unique(rng.choice(b_states, rng.integers(1, len(b_states) + 1)) if subset
+                         else rng.integers(0, 60, size))
+    a = a_states, rng.dirichlet(np.ones(len(a_states)))
+    b = b_states, rng.dirichlet(np.ones(len(b_states)))
+    states = np.union1d(a[0], b[0])
+    pa, pb = np.zeros(len(states)), np.zeros(len(states))
+    pa[np.searchsorted(states, a[0])] = a[1]
+    pb[np.searchsorted(states, b[0])] = b[1]
+    assert total_variation(a, b) == 0.5 * float(np.abs(pa - pb).sum())

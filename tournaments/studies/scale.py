@@ -7,8 +7,9 @@ board and window (``<out>/stores/``), so a study that is stopped and run again p
 games it lacks, and its tables are those of an uninterrupted run.
 
 Each row is a pairing: the blind seat's mean score (win 1, draw ½, loss 0) with its 95 %
-interval, and the blind bot's mean time per move (``move_times``; a batch-played game's duration
-over its moves). The margins pair the first blind bot (``qmix``) with each other one game by
+interval, and the blind bot's mean time per move (``move_times``: a game played in a batch of
+games gives each of its moves its share of the batch's time for that ply; table bots' batches
+time no single move). The margins pair the first blind bot (``qmix``) with each other one game by
 game on the same seeds (the same windows and opponent draws): the mean score difference and its
 95 % interval.
 
@@ -172,7 +173,7 @@ def _row(game: Game, blind: str, sighted: str, stored: list[dict[str, Any]]) -> 
     mean, half = mean_ci(scores)
     seconds = moves = 0.0
     for g in stored:
-        if g["move_times"] is not None:  # played game by game (a batch times no single move)
+        if g["move_times"] is not None:  # a table bots' batch times no single move
             mine = g["move_times"][0 if game.blind_first else 1::2]
             seconds, moves = seconds + sum(mine), moves + len(mine)
     return Row(f"{game.rows}x{game.cols}", game.k, size_text(game.window), blind, sighted, len(stored), mean,
