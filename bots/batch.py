@@ -13,8 +13,13 @@ ply at a time: the window from each game's chance stream, the next information s
 game from an array look-up of ``(state, last move, window, what it showed)``, the move drawn
 from its row with the ``t``-th uniform of the bot's stream, exactly as
 :meth:`bots.base.PolicyBot.act` draws it. Only transitions met for the first time call the bot
-(``info_next``/``info_policy``/``policy``, under the move clock). Any other bot, and any game
-outside the paper's model, is played by :func:`bots.play_game`.
+(``info_next``/``info_policy``/``policy``, under the move clock).
+
+A blind PolicyBot whose information states are drawn from its generator (a particle belief)
+but that has a batch form of them (:meth:`bots.base.PolicyBot.batch_info`) is a *drawn seat*
+(:class:`DrawnSeat`) against a table bot: each game keeps its own state and generator, a ply of
+every game moves them all in one call, and the moves are drawn as ``PolicyBot.act`` draws them.
+Any other bot, and any game outside the paper's model, is played by :func:`bots.play_game`.
 """
 
 from __future__ import annotations
