@@ -252,3 +252,16 @@ def test_the_total_variation_is_the_union_formulas(seed, size, subset):
     pa[np.searchsorted(states, a[0])] = a[1]
     pb[np.searchsorted(states, b[0])] = b[1]
     assert total_variation(a, b) == 0.5 * float(np.abs(pa - pb).sum())
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("n, golden", [
+    (1, (0.813333, -0.147333, 0.0210002, 0.131313, 0.0928433, 2.01733)),
+    (4, (0.932, -0.0286667, 0.0116071, 0.0560743, 0.0200534, 2.588)),
+    (16, (0.955333, -0.00533333, 0.00612675, 0.0272825, 0.00201428, 2.627))])
+def test_the_documented_samples_table_comes_out_the_same(n, golden):
+    """docs/reproduction.md's table (3,000 episodes, seed 0, window 3x2), as samples.csv prints it."""
+    row = study_cell((3, 2), n, 3000, 0)
+    found = (row["return"], row["difference"], row["difference_ci95"], row["tv_mean"], row["disagree"],
+             row["regenerations_per_game"])
+    assert [f"{v:.6g}" for v in found] == [f"{v:.6g}" for v in golden]
