@@ -11,7 +11,10 @@ shared or split between those two, so ``2 x`` (``--jobs 1`` alone) / (the slower
 the speed-up two cores give this work on this machine at that moment — busy cores here do not
 each keep the speed of one alone (shared caches and memory, the host's other guests). Medians
 over the rounds are printed, because a shared machine's speed drifts between runs; the speed-up,
-the ceiling and their ratio are medians of the per-round figures.
+the ceiling and their ratio are medians of the per-round figures. Then the same games in one
+process, twice with the same bots: the difference is the cost of the bots' first visits (each
+information state's exact belief and decision, computed when a game first meets it), and the
+rate a tournament of this size could reach if nothing else cost anything.
 
 The OpenSpiel line needs ``pip install open_spiel`` (never a dependency of rbt-arena); it is
 skipped with a note when pyspiel is not installed. Both sides play uniformly random moves among
@@ -36,7 +39,9 @@ from pathlib import Path
 
 import bots
 from bots.batch import play_games
+from rbt_arena import memo
 from rbt_arena.rules.game import Game
+from rbt_arena.rules.streams import game_seed
 from tournaments.config import TournamentConfig
 from tournaments.tournament import run_tournament
 
@@ -81,6 +86,26 @@ def runner_random_games_per_second(games: int, batch: int) -> float:
     return games / (time.perf_counter() - start)
 
 
+def first_visits(games: int) -> tuple[float, float]:
+    """The default tournament's games played in one process (no store) with fresh bots, then
+    again with the same bots: (cold seconds, warm seconds). The same games; the difference is what
+    the bots' first visits cost (each new information state's belief update and decision)."""
+    game = Game((2, 2))
+    seeds = [game_seed(0, i) for i in range(games)]
+    memo.clear()  # nothing of an earlier run: the belief trackers' nodes and decisions are memos
+    pairs = [(bots.load(b), bots.load(s)) for b in ("random", "minimax", "qmix", "maxbelief")
+             for s in ("random", "minimax")]
+    for bot in {id(b): b for pair in pairs for b in pair}.values():
+        bot.prepare(game)  # what a tournament's parent builds before its workers fork
+    times = []
+    for _ in range(2):
+        start = time.perf_counter()
+        for blind, sighted in pairs:
+            play_games(blind, sighted, game, seeds)
+        times.append(time.perf_counter() - start)
+    return times[0], times[1]
+
+
 def openspiel_random_games_per_second(games: int) -> float | None:
     """OpenSpiel's phantom tic-tac-toe, random playouts through pyspiel; None if not installed."""
     try:
@@ -117,6 +142,11 @@ def main() -> None:
     print(f"ceiling    {statistics.median(ceilings):10.2f}           [{', '.join(f'{r:.2f}' for r in ceilings)}]"
           "   (two --jobs 1 runs at once vs one alone)")
     print(f"of ceiling {statistics.median(shares):10.0%}           [{', '.join(f'{r:.0%}' for r in shares)}]")
+    visits = [first_visits(args.games) for _ in range(args.rounds)]
+    cold, warm = statistics.median(v[0] for v in visits), statistics.median(v[1] for v in visits)
+    print(f"one process, no store: cold {cold:.3f} s, warm {warm:.3f} s (the bots' tables filled): the first "
+          f"visits cost {cold - warm:.3f} s, {(cold - warm) / cold:.0%} of the cold run")
+    print(f"  with nothing but them, split over two workers: at most {2 * n / (cold - warm):,.0f} games/s")
     # Ours and theirs in turn, five times: the machine's speed drifts between the runs.
     whole: list[float] = []
     chunked: list[float] = []
