@@ -53,6 +53,7 @@ LAYERS: dict[str, list[tuple[str, ...]]] = {
         ("tournaments.running",),
         ("tournaments.reports",),
         ("tournaments.studies",),
+        ("tournaments.server",),
         ("tournaments.config",),
         ("tournaments.tournament",),
         ("tournaments.cli", "tournaments"),
