@@ -1,0 +1,120 @@
+"""The arena's bot accounts: a name and a secret token, of which the server keeps only a hash.
+
+    >>> import sqlite3
+    >>> conn = sqlite3.connect(":memory:")
+    >>> token = add_bot(conn, "my-bot")
+    >>> authenticate(conn, token), authenticate(conn, "guess")
+    ('my-bot', None)
+    >>> revoke(conn, "my-bot"); authenticate(conn, token) is None
+    True
+
+A token is 32 random bytes (``secrets.token_urlsafe``), shown once when the account is made. The
+table (``arena_bots``, in the server's SQLite file beside its games) holds its SHA-256: a token
+is random and long, so a fast hash suffices, as for API tokens elsewhere, and a stolen file
+gives no token. A token is looked up by its hash, so how long that takes says nothing about the
+token, and the hashes are compared in constant time. A revoked account keeps
+its row (its games still name it) and its token no longer opens a connection; adding the name
+again issues a new token.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import hmac
+import re
+import secrets
+import sqlite3
+from dataclasses import dataclass
+
+from rbt_arena.errors import RBTError
+
+NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,39}")
+"""A bot's name: 1 to 40 letters, digits, ``_``, ``.`` or ``-``, starting with a letter or digit
+(it appears in pages, URLs and the store's rows)."""
+
+_TABLE = """CREATE TABLE IF NOT EXISTS arena_bots (
+    name TEXT PRIMARY KEY,
+    token_hash TEXT NOT NULL UNIQUE,
+    created TEXT NOT NULL DEFAULT (datetime('now')),
+    revoked TEXT
+)"""
+
+
+class AccountError(RBTError):
+    """A bad account request: the name is taken, unknown or malformed."""
+
+
+@dataclass(frozen=True)
+class Account:
+    name: str
+    created: str
+    revoked: str | None
+
+    @property
+    def active(self) -> bool:
+        return self.revoked is None
+
+
+def _hash(token: str) -> str:
+    return hashlib.sha256(token.encode()).hexdigest()
+
+
+def _table(conn: sqlite3.Connection) -> None:
+    conn.execute(_TABLE)
+
+
+def check_name(name: str) -> str:
+    """``name`` if it is a valid bot name, else :class:`AccountError` saying what a name is."""
+    if not isinstance(name, str) or not NAME.fullmatch(name):
+        raise AccountError(f"a bot name is 1 to 40 letters, digits, '_', '.' or '-', starting with a letter or "
+                           f"digit; got {name!r}")
+    return name
+
+
+def add_bot(conn: sqlite3.Connection, name: str) -> str:
+    """Make the account ``name`` (or give a revoked one a new token) and return its token, the
+    only time it is ever shown."""
+    check_name(name)
+    _table(conn)
+    token = secrets.token_urlsafe(32)
+    with conn:
+        row = conn.execute("SELECT revoked FROM arena_bots WHERE name = ?", (name,)).fetchone()
+        if row is not None and row[0] is None:
+            raise AccountError(f"bot {name!r} already has an account; revoke it first to issue a new token")
+        if row is None:
+            conn.execute("INSERT INTO arena_bots (name, token_hash) VALUES (?, ?)", (name, _hash(token)))
+        else:
+            conn.execute("UPDATE arena_bots SET token_hash = ?, revoked = NULL, created = datetime('now') "
+                         "WHERE name = ?", (_hash(token), name))
+    return token
+
+
+def revoke(conn: sqlite3.Connection, name: str) -> None:
+    """Revoke ``name``'s token (its games stay)."""
+    _table(conn)
+    with conn:
+        done = conn.execute("UPDATE arena_bots SET revoked = datetime('now') WHERE name = ? AND revoked IS NULL",
+                            (name,)).rowcount
+    if not done:
+        known = conn.execute("SELECT 1 FROM arena_bots WHERE name = ?", (name,)).fetchone()
+        raise AccountError(f"bot {name!r} is already revoked" if known else f"no bot {name!r} has an account")
+
+
+def authenticate(conn: sqlite3.Connection, token: str) -> str | None:
+    """The name of the active account whose token is ``token``, else None."""
+    if not isinstance(token, str) or not token:
+        return None
+    _table(conn)
+    wanted = _hash(token)
+    row = conn.execute("SELECT name, token_hash FROM arena_bots WHERE token_hash = ? AND revoked IS NULL",
+                       (wanted,)).fetchone()
+    return row[0] if row is not None and hmac.compare_digest(row[1], wanted) else None
+
+
+def accounts(conn: sqlite3.Connection) -> list[Account]:
+    """Every account, by name."""
+    _table(conn)
+    return [Account(*row) for row in conn.execute("SELECT name, created, revoked FROM arena_bots ORDER BY name")]
+
+
+__all__ = ["NAME", "Account", "AccountError", "accounts", "add_bot", "authenticate", "check_name", "revoke"]
