@@ -103,6 +103,8 @@ def _our_modules() -> list[ModuleType]:
              for info in pkgutil.walk_packages(pkg.__path__, f"{pkg.__name__}.") if not info.name.endswith("__main__")]
     if importlib.util.find_spec("pyspiel") is None:  # the openspiel extra is not installed
         names = [n for n in names if not n.endswith("openspiel")]
+    if importlib.util.find_spec("starlette") is None:  # the server extra is not installed
+        names = [n for n in names if n != "tournaments.server.app"]
     return [importlib.import_module(n) for n in [p.__name__ for p in (rbt_arena, bots, tournaments)] + names]
 
 

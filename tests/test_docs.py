@@ -21,6 +21,8 @@ def _with_examples() -> list[str]:
                    if not info.name.endswith("__main__"))
     if importlib.util.find_spec("pyspiel") is None:  # the openspiel extra is not installed
         names.remove("rbt_arena.integrations.openspiel")
+    if importlib.util.find_spec("starlette") is None:  # the server extra is not installed
+        names.remove("tournaments.server.app")
     finder = doctest.DocTestFinder()
     return [n for n in names if any(t.examples for t in finder.find(importlib.import_module(n)))]
 

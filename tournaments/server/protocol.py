@@ -14,11 +14,11 @@ so a malformed frame costs its sender one error frame and nothing else.
     bad-field | 'cell' must be a whole number, got '4'
 
 Client frames, in the order a bot sends them: ``auth`` (first, and only first), ``join`` (the
-seats it will play), then ``sense`` (under chosen sensing) and ``move`` for each of its turns,
-and ``ping`` at any time. Every ``sense`` and ``move`` names its game and the ply it answers
-(the number of moves made in that game so far), so a frame sent twice or late is refused as
-stale, never applied twice. The server's frames are built by :func:`frame`; their ops are
-:class:`ServerOp`.
+seats it will play), then ``sense`` (under chosen sensing) and ``move`` for each of its turns;
+``leave`` to be given no more games, and ``ping`` at any time. Every ``sense`` and ``move``
+names its game and the ply it answers (the number of moves made in that game so far), so a
+frame sent twice or late is refused as stale, never applied twice. The server's frames are
+built by :func:`frame`; their ops are :class:`ServerOp`.
 """
 
 from __future__ import annotations
@@ -76,17 +76,23 @@ class Move:
 
 
 @dataclass(frozen=True)
+class Leave:
+    """Leave the queue: the bot finishes the game it is in and is given no other."""
+
+
+@dataclass(frozen=True)
 class Ping:
     pass
 
 
-Message = Auth | Join | Sense | Move | Ping
+Message = Auth | Join | Leave | Sense | Move | Ping
 
 _FIELDS: dict[str, tuple[type, dict[str, str]]] = {
     "auth": (Auth, {"token": "str"}),
     "join": (Join, {"seats": "seats"}),
     "sense": (Sense, {"game": "int", "ply": "int", "placement": "int"}),
     "move": (Move, {"game": "int", "ply": "int", "cell": "int"}),
+    "leave": (Leave, {}),
     "ping": (Ping, {}),
 }
 SEATS = ("blind", "sighted")
@@ -144,5 +150,5 @@ def error(code: str, message: str) -> str:
     return frame(ServerOp.ERROR, code=code, message=message)
 
 
-__all__ = ["MAX_FRAME", "SEATS", "Auth", "Join", "Message", "Move", "Ping", "ProtocolError", "Sense", "ServerOp",
-           "error", "frame", "parse"]
+__all__ = ["MAX_FRAME", "SEATS", "Auth", "Join", "Leave", "Message", "Move", "Ping", "ProtocolError", "Sense",
+           "ServerOp", "error", "frame", "parse"]

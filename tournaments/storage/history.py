@@ -103,21 +103,28 @@ def read_store(path: str | Path, game_id: int | None = None, pairing: tuple[str,
     """A game of a store, by id or by ``(blind, sighted)`` and index; the store is only read."""
     store = Store.read(path)
     try:
-        args: tuple[Any, ...]
-        if game_id is not None:
-            where, args, what = "id = ?", (game_id,), f"id {game_id}"
-        elif pairing is not None and index is not None:
-            where, args = "blind = ? AND sighted = ? AND game_index = ?", (*pairing, index)
-            what = f"{pairing[0]} (blind) vs {pairing[1]} (sighted) with index {index}"
-        else:
-            raise ReplayError("name a game: --game ID, or --pairing BLIND,SIGHTED with --index I")
-        try:
-            row = store.conn.execute(f"SELECT id, blind, sighted, game_index, seed, moves, windows, reason, winner, "
-                                     f"blind_return, error FROM games WHERE {where}", args).fetchone()
-        except sqlite3.DatabaseError as exc:
-            raise StoreError(f"{path} cannot be read as a store ({exc}); it may be damaged") from None
+        return from_store(store, game_id, pairing, index)
     finally:
         store.close()
+
+
+def from_store(store: Store, game_id: int | None = None, pairing: tuple[str, str] | None = None,
+               index: int | None = None) -> GameHistory:
+    """:func:`read_store` on a store already open (a server reads its own games this way)."""
+    path = store.path
+    args: tuple[Any, ...]
+    if game_id is not None:
+        where, args, what = "id = ?", (game_id,), f"id {game_id}"
+    elif pairing is not None and index is not None:
+        where, args = "blind = ? AND sighted = ? AND game_index = ?", (*pairing, index)
+        what = f"{pairing[0]} (blind) vs {pairing[1]} (sighted) with index {index}"
+    else:
+        raise ReplayError("name a game: --game ID, or --pairing BLIND,SIGHTED with --index I")
+    try:
+        row = store.conn.execute(f"SELECT id, blind, sighted, game_index, seed, moves, windows, reason, winner, "
+                                 f"blind_return, error FROM games WHERE {where}", args).fetchone()
+    except sqlite3.DatabaseError as exc:
+        raise StoreError(f"{path} cannot be read as a store ({exc}); it may be damaged") from None
     if row is None:
         raise ReplayError(f"{path} has no game {what}")
     gid, blind, sighted, idx, seed, moves, windows, reason, winner, blind_return, error = row

@@ -1,0 +1,196 @@
+"""The arena's server end to end, in process (Starlette's test client): bots authenticate, are
+paired, play and are stored; bad tokens, bad frames, silent and vanished bots are handled."""
+
+from __future__ import annotations
+
+import json
+import sqlite3
+import threading
+
+import numpy as np
+import pytest
+
+pytest.importorskip("starlette", reason="the server extra: pip install -e '.[server]'")
+
+from starlette.testclient import TestClient  # noqa: E402
+from starlette.websockets import WebSocketDisconnect  # noqa: E402
+
+from rbt_arena.rules.game import Game, State  # noqa: E402
+from tournaments.server.accounts import add_bot, revoke  # noqa: E402
+from tournaments.server.app import create_app  # noqa: E402
+from tournaments.storage.history import read_store  # noqa: E402
+from tournaments.storage.store import Store, store_identity  # noqa: E402
+
+GAME = Game((2, 2))
+
+
+@pytest.fixture
+def arena(tmp_path):
+    """The path of a server's store and the tokens of its three accounts; :func:`_app` makes the
+    app (a test that changes the clock makes its own store)."""
+    return tmp_path / "arena.sqlite", {}
+
+
+def _app(db, tokens=None, move_timeout=30.0, **options):
+    """The app over ``db``, made for these settings with the accounts alpha, beta and gamma
+    (their tokens into ``tokens``) if it is new."""
+    if not db.exists():
+        store = Store.open(db, store_identity(GAME, 0, move_timeout))
+        for name in ("alpha", "beta", "gamma"):
+            token = add_bot(store.conn, name)
+            if tokens is not None:
+                tokens[name] = token
+        store.close()
+    return TestClient(create_app(db, GAME, move_timeout=move_timeout, **options))
+
+
+def _bot(client, token, games, seats=("blind", "sighted"), seed=0, results=None, errors=None):
+    """A bot that plays ``games`` games with random allowed moves, then leaves; its frames."""
+    rng = np.random.default_rng(seed)
+    seen = []
+    with client.websocket_connect("/bot") as ws:
+        ws.send_text(json.dumps({"op": "auth", "token": token}))
+        seen.append(json.loads(ws.receive_text()))
+        ws.send_text(json.dumps({"op": "join", "seats": list(seats)}))
+        started = finished = 0
+        while finished < games:
+            msg = json.loads(ws.receive_text())
+            seen.append(msg)
+            if msg["op"] == "start":
+                started += 1
+                if started == games:
+                    ws.send_text(json.dumps({"op": "leave"}))
+            elif msg["op"] == "turn":
+                ws.send_text(json.dumps({"op": "move", "game": msg["game"], "ply": msg["ply"],
+                                         "cell": int(rng.choice(msg["allowed"]))}))
+            elif msg["op"] == "over":
+                finished += 1
+            elif msg["op"] == "error" and errors is not None:
+                errors.append(msg)
+    if results is not None:
+        results.append(seen)
+    return seen
+
+
+def test_two_bots_play_a_ladder_and_every_game_is_stored_once(arena):
+    db, tokens = arena
+    results: list = []
+    with _app(db, tokens, concurrency=1) as client:
+        threads = [threading.Thread(target=_bot, args=(client, tokens[n], 6), kwargs={"seed": i, "results": results})
+                   for i, n in enumerate(("alpha", "beta"))]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        listed = client.get("/api/games").json()
+        one = client.get(f"/api/games/{listed[0]['id']}").json()
+        mine = client.get("/api/games", params={"bot": "alpha"}).json()
+    assert len(listed) == 6 and len({g["id"] for g in listed}) == 6 and len(mine) == 6
+    assert {(g["blind"], g["sighted"]) for g in listed} == {("alpha", "beta"), ("beta", "alpha")}  # both seats
+    assert one["format"] == "rbt-arena-game" and one["id"] == listed[0]["id"]
+    for g in listed:  # each stored game replays by the rules to its stored result
+        history = read_store(db, game_id=g["id"])
+        State.replay(history.game, history.moves, history.windows)
+    for seen in results:
+        assert seen[0]["op"] == "welcome" and sum(m["op"] == "over" for m in seen) == 6
+
+
+@pytest.mark.parametrize("first", [
+    '{"op": "auth", "token": "not-a-token"}', '{"op": "join", "seats": ["blind"]}', "not json", "revoked"])
+def test_a_connection_without_a_good_token_is_refused_and_served_nothing(arena, first):
+    db, tokens = arena
+    app = _app(db, tokens)
+    if first == "revoked":
+        conn = sqlite3.connect(db)
+        revoke(conn, "gamma")
+        conn.close()
+        first = json.dumps({"op": "auth", "token": tokens["gamma"]})
+    with app as client, client.websocket_connect("/bot") as ws:
+        ws.send_text(first)
+        msg = json.loads(ws.receive_text())
+        assert msg == {"op": "error", "code": "unauthorized",
+                       "message": "the first frame must be auth with a valid token"}
+        with pytest.raises(WebSocketDisconnect) as closed:
+            ws.receive_text()
+        assert closed.value.code == 4401
+
+
+def test_one_connection_a_bot(arena):
+    db, tokens = arena
+    with _app(db, tokens) as client, client.websocket_connect("/bot") as first:
+        first.send_text(json.dumps({"op": "auth", "token": tokens["alpha"]}))
+        assert json.loads(first.receive_text())["op"] == "welcome"
+        with client.websocket_connect("/bot") as second:
+            second.send_text(json.dumps({"op": "auth", "token": tokens["alpha"]}))
+            assert json.loads(second.receive_text())["code"] == "already-connected"
+            with pytest.raises(WebSocketDisconnect):
+                second.receive_text()
+        first.send_text(json.dumps({"op": "ping"}))
+        assert json.loads(first.receive_text())["op"] == "pong"  # the first is unaffected
+
+
+def test_bad_frames_cost_one_error_each_and_the_game_goes_on(arena):
+    db, tokens = arena
+    errors: list = []
+    with _app(db, tokens, concurrency=1) as client:
+        other = threading.Thread(target=_bot, args=(client, tokens["beta"], 1), kwargs={"seats": ("sighted",)})
+        other.start()
+        with client.websocket_connect("/bot") as ws:
+            ws.send_text(json.dumps({"op": "auth", "token": tokens["alpha"]}))
+            ws.receive_text()
+            for bad in ["{", "x" * 5000, '{"op": "teleport"}', json.dumps({"op": "auth", "token": tokens["alpha"]}),
+                        json.dumps({"op": "move", "game": 1, "ply": 0, "cell": 0})]:
+                ws.send_text(bad)
+                errors.append(json.loads(ws.receive_text()))
+            ws.send_bytes(b"\x00\x01")
+            errors.append(json.loads(ws.receive_text()))
+            ws.send_text(json.dumps({"op": "join", "seats": ["blind"]}))
+            while True:
+                msg = json.loads(ws.receive_text())
+                if msg["op"] == "turn":
+                    break
+            for cell in (99, None):
+                ws.send_text(json.dumps({"op": "move", "game": msg["game"], "ply": msg["ply"] + 1 if cell is None
+                                         else msg["ply"], "cell": 0 if cell is None else cell}))
+                errors.append(json.loads(ws.receive_text()))
+            ws.send_text(json.dumps({"op": "leave"}))
+            while msg["op"] != "over":  # the game goes on: play it out
+                if msg["op"] == "turn":
+                    ws.send_text(json.dumps({"op": "move", "game": msg["game"], "ply": msg["ply"],
+                                             "cell": msg["allowed"][0]}))
+                msg = json.loads(ws.receive_text())
+        other.join()
+    assert [e["code"] for e in errors] == ["bad-json", "too-large", "unknown-op", "already-authenticated",
+                                           "not-in-game", "bad-json", "bad-cell", "stale"]
+    assert len(sqlite3.connect(db).execute("SELECT id FROM games").fetchall()) == 1
+
+
+def test_a_silent_bot_forfeits_on_the_clock_and_a_vanished_one_after_the_grace(arena):
+    db, tokens = arena
+    with _app(db, tokens, concurrency=1, move_timeout=1.0, grace=0.05) as client:
+        with client.websocket_connect("/bot") as silent:
+            silent.send_text(json.dumps({"op": "auth", "token": tokens["alpha"]}))
+            silent.receive_text()
+            silent.send_text(json.dumps({"op": "join", "seats": ["blind"]}))
+            seen = _bot(client, tokens["beta"], 1, seats=("sighted",))
+            assert seen[-1]["op"] == "over" and seen[-1]["result"] == "win" and "move timeout" in seen[-1]["error"]
+        with client.websocket_connect("/bot") as gone:
+            gone.send_text(json.dumps({"op": "auth", "token": tokens["gamma"]}))
+            gone.receive_text()
+            gone.send_text(json.dumps({"op": "join", "seats": ["blind"]}))
+            done = threading.Thread(target=_bot, args=(client, tokens["beta"], 1), kwargs={"seats": ("sighted",)})
+            done.start()
+            while json.loads(gone.receive_text())["op"] != "turn":
+                pass
+        done.join()  # gamma dropped at its turn: beta's game ends when the grace period is over
+    games = sqlite3.connect(db).execute("SELECT blind, reason, winner, error FROM games ORDER BY id").fetchall()
+    assert [g[:3] for g in games] == [("alpha", "forfeit", "sighted"), ("gamma", "forfeit", "sighted")]
+    assert "move timeout" in games[0][3] and "disconnected" in games[1][3]
+
+
+def test_the_api_refuses_a_bad_name_and_an_unknown_game(arena):
+    db, _ = arena
+    with _app(db) as client:
+        assert client.get("/api/games", params={"bot": "../x"}).status_code == 400
+        assert client.get("/api/games/12345").status_code == 404
+        assert client.get("/api/games/..%2F..%2Fetc").status_code == 404

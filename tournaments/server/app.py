@@ -1,0 +1,152 @@
+"""The arena's ASGI app (Starlette): a WebSocket endpoint for bots and a JSON API of the games.
+
+    >>> from starlette.testclient import TestClient
+    >>> import tempfile, pathlib
+    >>> app = create_app(pathlib.Path(tempfile.mkdtemp()) / "arena.sqlite", Game())
+    >>> with TestClient(app) as client:
+    ...     client.get("/api/games").json()
+    []
+
+The store (the tournaments' SQLite format, with the accounts' table beside the games) is
+opened when the app starts, in its event loop's thread, for ``game``, ``seed`` and the move
+timeout: a store made for other settings is refused, as a tournament's is.
+
+``/bot`` (WebSocket): a bot's connection. Its first frame is ``auth`` with its token
+(:mod:`tournaments.server.accounts`), within :data:`AUTH_TIMEOUT` seconds; anything else closes
+the connection after one error frame, with nothing served. Then the frames of
+:mod:`tournaments.server.protocol`, each answered by :class:`~tournaments.server.arena.Arena`.
+A frame that is not text, not JSON or larger than :data:`~tournaments.server.protocol.MAX_FRAME`
+costs one error frame; the connection and its game go on.
+
+``GET /api/games[?bot=NAME]``: the finished games (of one bot), newest first: id, bots, result.
+``GET /api/games/ID``: one finished game in the game-history format
+(:mod:`tournaments.storage.history`, what ``rbt replay`` reads). A game in progress is not
+served until it is over.
+"""
+
+from __future__ import annotations
+
+import asyncio
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
+from pathlib import Path
+from typing import Any
+
+from starlette.applications import Starlette
+from starlette.requests import Request
+from starlette.responses import JSONResponse
+from starlette.routing import Route, WebSocketRoute
+from starlette.websockets import WebSocket, WebSocketDisconnect
+
+from rbt_arena.rules.game import Game
+from tournaments.server.accounts import AccountError, check_name
+from tournaments.server.arena import Arena
+from tournaments.server.protocol import ProtocolError, error, parse
+from tournaments.storage.history import ReplayError, from_store
+from tournaments.storage.store import Store, store_identity
+
+AUTH_TIMEOUT = 10.0
+"""Seconds a new connection has to authenticate."""
+
+# Close codes (the 4000s are the application's): why a connection was closed.
+UNAUTHORIZED, ALREADY_CONNECTED, AUTH_TOO_SLOW = 4401, 4409, 4408
+
+
+def create_app(db: str | Path, game: Game, seed: int = 0, move_timeout: float = 10.0, **arena: Any) -> Starlette:
+    """The app over the store at ``db``; ``arena`` are :class:`Arena`'s other options."""
+
+    @asynccontextmanager
+    async def lifespan(app: Starlette) -> AsyncIterator[None]:
+        store = Store.open(db, store_identity(game, seed, move_timeout))
+        app.state.store = store
+        app.state.arena = Arena(store, game, seed=seed, move_timeout=move_timeout, **arena)
+        try:
+            yield
+        finally:
+            store.close()
+
+    return Starlette(routes=[WebSocketRoute("/bot", _bot), Route("/api/games", _games),
+                             Route("/api/games/{game_id:int}", _game)], lifespan=lifespan)
+
+
+async def _receive(ws: WebSocket) -> str | None:
+    """The next text frame (None when the connection closed); a binary frame is refused."""
+    while True:
+        message = await ws.receive()
+        if message["type"] == "websocket.disconnect":
+            return None
+        if message.get("text") is not None:
+            return str(message["text"])
+        await ws.send_text(error("bad-json", "frames are text (JSON), not binary"))
+
+
+async def _bot(ws: WebSocket) -> None:
+    arena: Arena = ws.app.state.arena
+    await ws.accept()
+
+    async def send(text: str) -> None:
+        await ws.send_text(text)
+
+    try:
+        first = await asyncio.wait_for(_receive(ws), AUTH_TIMEOUT)
+    except asyncio.TimeoutError:
+        await send(error("auth-timeout", f"authenticate within {AUTH_TIMEOUT:g} s"))
+        await ws.close(AUTH_TOO_SLOW)
+        return
+    if first is None:
+        return
+    try:
+        name = arena.authenticate(parse(first))
+    except ProtocolError:
+        name = None
+    if name is None:  # the same answer for a bad frame, a wrong token and a revoked one
+        await send(error("unauthorized", "the first frame must be auth with a valid token"))
+        await ws.close(UNAUTHORIZED)
+        return
+    client = await arena.connected(name, send)
+    if client is None:
+        await ws.close(ALREADY_CONNECTED)
+        return
+    try:
+        while True:
+            text = await _receive(ws)
+            if text is None:
+                break
+            try:
+                message = parse(text)
+            except ProtocolError as exc:
+                await send(error(exc.code, exc.message))
+                continue
+            await arena.received(client, message)
+    except WebSocketDisconnect:
+        pass
+    finally:
+        if client.send is send:
+            await arena.disconnected(client)
+
+
+async def _games(request: Request) -> JSONResponse:
+    store: Store = request.app.state.store
+    bot = request.query_params.get("bot")
+    if bot is not None:
+        try:
+            check_name(bot)
+        except AccountError as exc:
+            return JSONResponse({"error": str(exc)}, status_code=400)
+    where, args = ("WHERE blind = ? OR sighted = ?", (bot, bot)) if bot else ("", ())
+    rows = store.conn.execute(f"SELECT id, blind, sighted, reason, winner, blind_return FROM games {where} "
+                              "ORDER BY id DESC LIMIT 1000", args).fetchall()
+    return JSONResponse([{"id": i, "blind": b, "sighted": s, "reason": r, "winner": w, "blind_return": br}
+                         for i, b, s, r, w, br in rows])
+
+
+async def _game(request: Request) -> JSONResponse:
+    store: Store = request.app.state.store
+    try:
+        history = from_store(store, game_id=int(request.path_params["game_id"]))
+    except ReplayError:
+        return JSONResponse({"error": f"no finished game {request.path_params['game_id']}"}, status_code=404)
+    return JSONResponse(history.to_dict())
+
+
+__all__ = ["AUTH_TIMEOUT", "create_app"]

@@ -1,0 +1,260 @@
+"""The arena's live state on the server: who is connected, who waits for a game, the games in
+progress, their clocks, and the store the finished games go to. It runs in the server's event
+loop (one thread), so it needs no locks; the transport (:mod:`tournaments.server.app`) hands it
+each connection and frame.
+
+A connection authenticates first (:mod:`tournaments.server.accounts`), then ``join``\\ s the queue
+for one or both seats. The arena pairs waiting bots as they come, at most ``concurrency`` games
+at once, a bot in one game at a time and never against itself; a bot that joined both seats
+takes the seat it has played less. Each game is a :class:`~tournaments.server.session.Session`;
+its seed is ``game_seed(seed, id)``. The seat to move has ``move_timeout`` seconds (the clock
+starts when its ``turn`` frame is sent) or forfeits. A bot whose connection drops forfeits the
+game it is in unless it is back within ``grace`` seconds, when its pending ``turn`` is sent
+again. A finished game is stored at once in the tournaments' store format, and its bots go back
+to the queue.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import time
+from collections.abc import Awaitable, Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+from bots.play import STORED
+from rbt_arena.rules.game import Game, Seat
+from rbt_arena.rules.streams import game_seed
+from tournaments.server import accounts
+from tournaments.server.protocol import Auth, Join, Leave, Message, Ping, ServerOp, error, frame
+from tournaments.server.session import Out, Session
+from tournaments.storage.store import Store, insert
+
+Send = Callable[[str], Awaitable[None]]
+
+
+@dataclass
+class Client:
+    """A bot's place in the arena: its name, how to send to it now (None while disconnected), the
+    seats it joined, its game and seat in it, and how often it has played each seat."""
+
+    name: str
+    send: Send | None
+    seats: tuple[str, ...] = ()
+    session: Session | None = None
+    seat: Seat | None = None
+    played: dict[str, int] = field(default_factory=lambda: {"blind": 0, "sighted": 0})
+    pending: str | None = None  # the last turn frame sent, resent after a reconnect
+
+
+@dataclass
+class _Clock:
+    handle: asyncio.TimerHandle | None = None
+    started: float = 0.0
+    times: list[float] = field(default_factory=list)
+
+
+class Arena:
+    """The server's state for ``game`` over ``store`` (see the module docstring)."""
+
+    def __init__(self, store: Store, game: Game, seed: int = 0, concurrency: int = 8, move_timeout: float = 10.0,
+                 grace: float = 5.0, send_timeout: float = 5.0) -> None:
+        self.store, self.game, self.seed = store, game, seed
+        self.concurrency, self.move_timeout = concurrency, move_timeout
+        self.grace, self.send_timeout = grace, send_timeout
+        self.clients: dict[str, Client] = {}
+        self.queue: list[str] = []
+        self.sessions: dict[int, Session] = {}
+        self.clocks: dict[int, _Clock] = {}
+        self.started: dict[int, float] = {}
+        self._drops: dict[str, asyncio.TimerHandle] = {}
+        self._next = 1 + (store.conn.execute("SELECT coalesce(max(id), 0) FROM games").fetchone()[0])
+
+    # --- connections ---------------------------------------------------------------------------
+
+    def authenticate(self, message: Message) -> str | None:
+        """The bot's name if ``message`` is an ``auth`` with a good token, else None."""
+        return accounts.authenticate(self.store.conn, message.token) if isinstance(message, Auth) else None
+
+    async def connected(self, name: str, send: Send) -> Client | None:
+        """A bot's connection after it authenticated; None if it is connected already."""
+        client = self.clients.get(name)
+        if client is not None and client.send is not None:
+            await send(error("already-connected", f"bot {name!r} is connected already; one connection a bot"))
+            return None
+        drop = self._drops.pop(name, None)
+        if drop is not None:
+            drop.cancel()
+        if client is None:
+            client = self.clients[name] = Client(name, send)
+        client.send = send
+        await send(frame(ServerOp.WELCOME, bot=name, settings=self.game.to_dict()))
+        if client.pending is not None:  # back in time: its turn again
+            await self._send(client, client.pending)
+        return client
+
+    async def disconnected(self, client: Client) -> None:
+        """The bot's connection closed: it leaves the queue, and forfeits its game if it is not
+        back within the grace period."""
+        client.send = None
+        if client.name in self.queue:
+            self.queue.remove(client.name)
+        if client.session is not None:
+            loop = asyncio.get_running_loop()
+            self._drops[client.name] = loop.call_later(self.grace, self._dropped, client)
+        else:
+            self.clients.pop(client.name, None)
+
+    def _dropped(self, client: Client) -> None:
+        self._drops.pop(client.name, None)
+        session, seat = client.session, client.seat
+        if session is not None and seat is not None and client.send is None:
+            asyncio.ensure_future(self._outs(session, session.forfeit(seat, f"{seat.value} bot disconnected")))
+        if client.send is None:
+            self.clients.pop(client.name, None)
+
+    # --- frames --------------------------------------------------------------------------------
+
+    async def received(self, client: Client, message: Message) -> None:
+        """A frame from an authenticated bot."""
+        if isinstance(message, Ping):
+            await self._send(client, frame(ServerOp.PONG))
+        elif isinstance(message, Auth):
+            await self._send(client, error("already-authenticated", "auth is the first frame only"))
+        elif isinstance(message, Leave):
+            client.seats = ()
+            if client.name in self.queue:
+                self.queue.remove(client.name)
+        elif isinstance(message, Join):
+            client.seats = message.seats
+            if client.session is None and client.name not in self.queue:
+                self.queue.append(client.name)
+            await self._match()
+        elif client.session is None or client.seat is None:
+            await self._send(client, error("not-in-game", f"bot {client.name!r} is in no game"))
+        else:
+            session, seat = client.session, client.seat
+            outs = session.handle(seat, message)
+            if not (len(outs) == 1 and outs[0].seat is seat and json.loads(outs[0].text)["op"] == "error"):
+                self._stop_clock(session)  # applied: the seat's time for this frame is up
+            await self._outs(session, outs)
+
+    # --- games ---------------------------------------------------------------------------------
+
+    async def _match(self) -> None:
+        """Start games while two waiting bots can play each other and there is room."""
+        while len(self.sessions) < self.concurrency:
+            pair = self._pair()
+            if pair is None:
+                return
+            blind, sighted = pair
+            for name in (blind.name, sighted.name):
+                self.queue.remove(name)
+            game_id, self._next = self._next, self._next + 1
+            session = Session(game_id, self.game, game_seed(self.seed, game_id),
+                              {Seat.BLIND: blind.name, Seat.SIGHTED: sighted.name})
+            self.sessions[game_id], self.clocks[game_id] = session, _Clock()
+            self.started[game_id] = time.perf_counter()
+            blind.session, blind.seat = session, Seat.BLIND
+            sighted.session, sighted.seat = session, Seat.SIGHTED
+            await self._outs(session, session.start())
+
+    def _pair(self) -> tuple[Client, Client] | None:
+        """The first two waiting bots that can play each other, seated (None if no two can)."""
+        waiting = [self.clients[n] for n in self.queue if self.clients.get(n) and self.clients[n].send]
+        for i, a in enumerate(waiting):
+            for b in waiting[i + 1:]:
+                options = [(x, y) for x, y in ((a, b), (b, a)) if "blind" in x.seats and "sighted" in y.seats]
+                if options:  # the seating that gives each bot the seat it has played less
+                    return min(options, key=lambda p: p[0].played["blind"] + p[1].played["sighted"])
+        return None
+
+    async def _outs(self, session: Session, outs: list[Out]) -> None:
+        """Send a session's frames to its seats, start the clock of a turn, finish a game."""
+        for out in outs:
+            client = self._client(session, out.seat)
+            if client is None:
+                continue
+            if json.loads(out.text)["op"] == ServerOp.TURN.value:
+                client.pending = out.text
+                self._start_clock(session, out.seat)
+            await self._send(client, out.text)
+        if session.over and session.id in self.sessions:
+            await self._finish(session)
+
+    def _client(self, session: Session, seat: Seat) -> Client | None:
+        client = self.clients.get(session.names[seat])
+        return client if client is not None and client.session is session else None
+
+    def _start_clock(self, session: Session, seat: Seat) -> None:
+        self._stop_clock(session)
+        clock = self.clocks[session.id]
+        loop = asyncio.get_running_loop()
+        clock.started = time.perf_counter()
+        ply = len(session.state.moves)
+        clock.handle = loop.call_later(self.move_timeout, self._timed_out, session, seat, ply)
+
+    def _stop_clock(self, session: Session) -> None:
+        clock = self.clocks.get(session.id)
+        if clock is not None and clock.handle is not None:
+            clock.handle.cancel()
+            clock.handle = None
+            clock.times.append(time.perf_counter() - clock.started)  # one per frame the seat answered
+
+    def _timed_out(self, session: Session, seat: Seat, ply: int) -> None:
+        if not session.over and session.waiting_for is seat and len(session.state.moves) == ply:
+            reason = f"{seat.value} bot exceeded the move timeout of {self.move_timeout:g} s"
+            asyncio.ensure_future(self._outs(session, session.forfeit(seat, reason)))
+
+    async def _finish(self, session: Session) -> None:
+        """Store the game, and send its bots back to the queue."""
+        self._stop_clock(session)
+        del self.sessions[session.id]
+        clock = self.clocks.pop(session.id)
+        duration = time.perf_counter() - self.started.pop(session.id)
+        self.store_game(session, duration, clock.times)
+        for seat in (Seat.BLIND, Seat.SIGHTED):
+            client = self.clients.get(session.names[seat])
+            if client is None or client.session is not session:
+                continue
+            client.session, client.seat, client.pending = None, None, None
+            client.played[seat.value] += 1
+            if client.send is None:
+                self.clients.pop(client.name, None)
+            elif client.seats:
+                self.queue.append(client.name)
+        await self._match()
+
+    def store_game(self, session: Session, duration: float, move_times: list[float]) -> None:
+        """The finished game in the store (the tournaments' format: ``rbt replay`` reads it)."""
+        rec = session.record(duration, move_times if len(move_times) == len(session.state.moves) else None)
+        blind, sighted = rec.blind, rec.sighted
+        index = self.store.conn.execute("SELECT count(*) FROM games WHERE blind = ? AND sighted = ?",
+                                        (blind, sighted)).fetchone()[0]
+        outcome = rec.outcome
+        assert outcome is not None
+        reason, winner = STORED[outcome]
+        insert(self.store.conn, [{"blind": blind, "sighted": sighted, "game_index": index, "seed": rec.seed,
+                                  "moves": rec.moves, "windows": rec.windows, "reason": reason, "winner": winner,
+                                  "blind_return": outcome.blind_return, "error": rec.error,
+                                  "duration": rec.duration, "move_times": rec.move_times}])
+
+    async def _send(self, client: Client, text: str) -> None:
+        """Send to a bot; one that does not take a frame within ``send_timeout`` is dropped."""
+        send = client.send
+        if send is None:
+            return
+        try:
+            await asyncio.wait_for(send(text), self.send_timeout)
+        except Exception:  # a slow or broken connection: the bot is treated as disconnected
+            if client.send is send:
+                await self.disconnected(client)
+
+    def snapshot(self) -> dict[str, Any]:
+        """Who is connected, queued and playing (for the API and tests)."""
+        return {"connected": sorted(n for n, c in self.clients.items() if c.send is not None),
+                "queued": list(self.queue), "games": sorted(self.sessions)}
+
+
+__all__ = ["Arena", "Client"]
