@@ -17,12 +17,13 @@ from bots.play import note_ctrl_c
 from rbt_arena import __version__
 from rbt_arena.errors import RBTError
 from tournaments.cli import args as _args
-from tournaments.cli import exact, play, recorded, studies
+from tournaments.cli import exact, play, recorded, server, studies
 
 ORDER = ("tournament", "match", "evaluate", "exploit", "value", "sprt", "replay", "playback", "play", "reproduce",
-         "solve", "samples", "scale", "sensing")
+         "solve", "samples", "scale", "sensing", "serve", "connect")
 COMMANDS: dict[str, _args.Command] = {
-    name: group.COMMANDS[name] for name in ORDER for group in (play, exact, recorded, studies) if name in group.COMMANDS
+    name: group.COMMANDS[name] for name in ORDER for group in (play, exact, recorded, studies, server)
+    if name in group.COMMANDS
 }
 """Every command, in the order ``rbt --help`` lists them."""
 

@@ -17,7 +17,7 @@ keeps the clock.
 
 What each seat is told is what its seat observes and nothing more: a blind seat gets the cells
 of its window and what they show, and the cells it may choose (those neither its own nor a mark
-it has been shown); a sighted seat gets the board. A game's end says who won and why; the
+it has been shown); a sighted seat gets the board and every move so far. A game's end says who won and why; the
 whole record is the server's to publish once the game is over. A frame that is not the seat's
 to send now (out of turn, a stale ply, another game's, a cell or placement out of range, a move
 when a window is to be chosen) is refused with one error frame to its sender, and the game is
@@ -151,7 +151,7 @@ class Session:
             if not state.needs_window:
                 fields["window"], fields["shows"] = list(state.window), state.window_contents()
         else:
-            fields["board"] = state.board_text()
+            fields["board"], fields["moves"] = state.board_text(), list(state.moves)  # a sighted seat sees all
         allowed = state.allowed(seat)
         fields["allowed"] = [c for c in range(cells) if allowed >> c & 1]
         return frame(ServerOp.TURN, **fields)

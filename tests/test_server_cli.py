@@ -1,0 +1,68 @@
+"""``rbt serve`` and ``rbt connect`` as a person runs them: accounts, a server on a free port, two
+bots connected from their own processes, and the games on the server's API."""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import urllib.request
+
+import pytest
+
+from tests.helpers import RBT, rbt
+
+pytest.importorskip("uvicorn", reason="the server extra: pip install -e '.[server]'")
+
+
+def _token(tmp_path, name):
+    proc = rbt("serve", "--db", "ladder.sqlite", "--add-bot", name, cwd=tmp_path)
+    assert "shown only now" in proc.stderr
+    return proc.stdout.strip()
+
+
+def test_serve_and_two_connected_bots_play_and_the_api_shows_their_games(tmp_path):
+    alpha, beta = _token(tmp_path, "alpha"), _token(tmp_path, "beta")
+    assert rbt("serve", "--db", "ladder.sqlite", "--add-bot", "alpha", cwd=tmp_path, check=False).returncode == 2
+    server = subprocess.Popen([*RBT, "serve", "--db", "ladder.sqlite", "--port", "0"], cwd=tmp_path,
+                              stderr=subprocess.PIPE, text=True)
+    try:
+        port = None
+        for line in server.stderr:  # wait for the line uvicorn prints once it listens
+            if "Uvicorn running on" in line:
+                port = int(line.rsplit(":", 1)[1].split()[0])
+                break
+        assert port is not None
+        url = f"ws://127.0.0.1:{port}"
+        clients = [subprocess.Popen([*RBT, "connect", spec, "--server", url, "--token", token, "--seats", seats,
+                                     "--games", "3"], cwd=tmp_path, stderr=subprocess.PIPE, text=True)
+                   for spec, token, seats in (("qmix", alpha, "blind"), ("random", beta, "sighted"))]
+        logs = [c.communicate(timeout=120)[1] for c in clients]
+        assert [c.returncode for c in clients] == [0, 0], logs
+        assert all("played 3 games" in log for log in logs)
+        with urllib.request.urlopen(f"http://127.0.0.1:{port}/api/games") as reply:
+            games = json.loads(reply.read())
+        assert len(games) == 3 and {(g["blind"], g["sighted"]) for g in games} == {("alpha", "beta")}
+        with urllib.request.urlopen(f"http://127.0.0.1:{port}/api/games/{games[0]['id']}") as reply:
+            assert json.loads(reply.read())["blind"] == "alpha"
+    finally:
+        server.send_signal(signal.SIGINT)
+        server.communicate(timeout=30)
+    assert server.returncode == 0
+    replay = rbt("replay", "ladder.sqlite", "--game", str(games[0]["id"]), cwd=tmp_path)
+    assert replay.stdout.strip()
+
+
+def test_a_bad_token_ends_the_client_with_one_line(tmp_path):
+    _token(tmp_path, "alpha")
+    server = subprocess.Popen([*RBT, "serve", "--db", "ladder.sqlite", "--port", "0"], cwd=tmp_path,
+                              stderr=subprocess.PIPE, text=True)
+    try:
+        port = next(int(line.rsplit(":", 1)[1].split()[0]) for line in server.stderr if "Uvicorn running on" in line)
+        proc = rbt("connect", "random", "--server", f"ws://127.0.0.1:{port}", "--token", "wrong", "--games", "1",
+                   cwd=tmp_path, check=False, timeout=60)
+    finally:
+        server.send_signal(signal.SIGINT)
+        server.communicate(timeout=30)
+    assert proc.returncode == 2 and "the server refused the bot" in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1

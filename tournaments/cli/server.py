@@ -1,0 +1,121 @@
+"""The arena's commands: ``serve`` (the server, and its accounts) and ``connect`` (a bot on it)."""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import threading
+from typing import Any
+
+from rbt_arena.errors import RBTError
+from tournaments.cli import args as types
+from tournaments.cli.args import Command, game_of, game_options
+from tournaments.cli.console import stderr, stdout
+
+EXTRA = 'the arena needs the server extra: pip install -e ".[server]"'
+
+
+class ServerMissing(RBTError):
+    pass
+
+
+# --- rbt serve ---------------------------------------------------------------------------
+
+
+def _add_serve(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--db", type=types.nonempty, default="ladder.sqlite",
+                   help="the SQLite store (default ladder.sqlite)")
+    p.add_argument("--host", type=types.nonempty, default="127.0.0.1", help="address to listen on (default 127.0.0.1)")
+    p.add_argument("--port", type=types.whole, default=8000, help="port (default 8000; 0: any free port)")
+    game_options(p)
+    p.add_argument("--seed", type=types.whole, default=0, help="game i has seed game_seed(SEED, i) (default 0)")
+    p.add_argument("--concurrency", type=types.positive, default=8, help="games at once, at most (default 8)")
+    p.add_argument("--move-timeout", type=types.seconds, default=10.0, help="seconds per move (default 10)")
+    p.add_argument("--grace", type=types.seconds, default=5.0,
+                   help="seconds a disconnected bot has to come back before it forfeits its game (default 5)")
+    p.add_argument("--add-bot", metavar="NAME", type=types.nonempty,
+                   help="make an account and print its token (shown this once), then exit")
+    p.add_argument("--revoke", metavar="NAME", type=types.nonempty, help="revoke an account's token, then exit")
+
+
+def _serve(args: argparse.Namespace) -> int:
+    from tournaments.server import accounts
+    from tournaments.storage.store import Store, store_identity
+
+    game = game_of(args)
+    if args.add_bot or args.revoke:
+        store = Store.open(args.db, store_identity(game, args.seed, args.move_timeout))
+        try:
+            if args.add_bot:
+                token = accounts.add_bot(store.conn, args.add_bot)
+                stderr().print(f"bot {args.add_bot!r} added to {args.db}; its token (shown only now):")
+                stdout().print(token, soft_wrap=True)
+            else:
+                accounts.revoke(store.conn, args.revoke)
+                stderr().print(f"bot {args.revoke!r}: token revoked")
+        finally:
+            store.close()
+        return 0
+    try:
+        import uvicorn
+
+        from tournaments.server.app import create_app
+        from tournaments.server.protocol import MAX_FRAME
+    except ImportError:
+        raise ServerMissing(EXTRA) from None
+    app = create_app(args.db, game, seed=args.seed, move_timeout=args.move_timeout, concurrency=args.concurrency,
+                     grace=args.grace)
+    stderr().print(f"rbt serve: {game.describe()}, store {args.db}; bots connect to ws://{args.host}:PORT/bot")
+    uvicorn.run(app, host=args.host, port=args.port, ws_max_size=MAX_FRAME, log_level="info")
+    return 0
+
+
+# --- rbt connect -------------------------------------------------------------------------
+
+
+def _add_connect(p: argparse.ArgumentParser) -> None:
+    p.add_argument("spec", type=types.nonempty, help="the bot to play (a built-in spec, a file or a module)")
+    p.add_argument("--server", type=types.nonempty, required=True, help="the server, ws://HOST:PORT")
+    p.add_argument("--token", type=types.nonempty, required=True, help="the bot's token (rbt serve --add-bot)")
+    p.add_argument("--seats", type=types.nonempty, default="blind,sighted",
+                   help="seats to play, comma separated (default blind,sighted)")
+    p.add_argument("--games", type=types.positive, help="games to play, then exit (default: until Ctrl-C)")
+    p.add_argument("--seed", type=types.whole, default=0, help="seeds the bot's own random draws (default 0)")
+
+
+def _connect(args: argparse.Namespace) -> int:
+    try:
+        import websockets  # noqa: F401
+    except ImportError:
+        raise ServerMissing(EXTRA) from None
+    from tournaments.server.client import ConnectError, play
+
+    seats = tuple(s.strip() for s in args.seats.split(","))
+    if not seats or any(s not in ("blind", "sighted") for s in seats) or len(set(seats)) < len(seats):
+        raise ServerMissing(f"--seats lists blind, sighted or both, got {args.seats!r}")
+    stop = threading.Event()
+    err = stderr()
+
+    def interrupted(*_: Any) -> None:
+        if stop.is_set():
+            raise KeyboardInterrupt
+        err.print("Ctrl-C: finishing the current game (again to quit now)")
+        stop.set()
+
+    previous = signal.signal(signal.SIGINT, interrupted)
+    try:
+        played = play(args.spec, args.server, args.token, seats, args.games, args.seed, lambda line: err.print(line),
+                      stop)
+    except ConnectError as exc:
+        raise ServerMissing(str(exc)) from None
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    err.print(f"played {played} game{'s' if played != 1 else ''}")
+    return 0
+
+
+COMMANDS: dict[str, Command] = {
+    "serve": ("the arena's server: bots connect and play a ladder (--add-bot NAME makes an account)", _add_serve,
+              _serve),
+    "connect": ("play a local bot on an arena server", _add_connect, _connect),
+}

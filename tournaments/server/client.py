@@ -1,0 +1,139 @@
+"""``rbt connect``: a local bot playing on an arena server.
+
+The client speaks :mod:`tournaments.server.protocol` over a WebSocket (the ``websockets``
+library's blocking client). It turns each ``turn`` frame into the observation the env gives that
+seat (:mod:`rbt_arena.envs.observation`: a blind seat's from its own history of windows and
+moves, the sighted seat's from the game's moves), asks the bot (``sense``, ``act``), and sends
+its answer. The bot is made as tournaments make it (:class:`~tournaments.running.players.Players`:
+a bot given by file runs in a process of its own). A dropped connection is opened again with
+backoff (1, 2, 4 ... up to 30 s); the server keeps a bot's game for its grace period. After
+``games`` games (or on Ctrl-C, once the current game is over) the client leaves the queue and
+returns.
+"""
+
+from __future__ import annotations
+
+import json
+import threading
+from collections.abc import Callable
+from typing import Any
+
+from rbt_arena.envs.observation import blind_observation, sighted_observation
+from rbt_arena.rules.game import Game, Seat
+from rbt_arena.rules.streams import Rng, bot_key
+from tournaments.running.players import Players, Referee
+from tournaments.server.protocol import MAX_FRAME
+
+BACKOFF = (1.0, 2.0, 4.0, 8.0, 16.0, 30.0)
+
+
+class ConnectError(RuntimeError):
+    """The server refused the bot (a bad token, say): no retry helps."""
+
+
+class _Table:
+    """The client's side of one game: the bot, its seat, what it has seen and done."""
+
+    def __init__(self, bot: Any, seat: Seat, game: Game, seed: int, name: str) -> None:
+        self.bot, self.seat, self.game = bot, seat, game
+        self.history: list[Any] = []  # a blind seat's (obs_0, a_0, ...)
+        bot.reset(seat, Rng(bot_key(seed, seat.value, name)), game)
+
+    def answer(self, turn: dict[str, Any]) -> dict[str, Any]:
+        """The frame that answers a ``turn``."""
+        game, seat = self.game, self.seat
+        if not game.is_blind(seat):
+            cell = self.bot.act(sighted_observation(turn["moves"], game), {})
+            return {"op": "move", "game": turn["game"], "ply": turn["ply"], "cell": int(cell)}
+        if turn["act"] == "sense":
+            obs = blind_observation(tuple(self.history), game, seat=seat, phase="sense")
+            placement = self.bot.sense(obs, {"window": [], "phase": "sense"})
+            return {"op": "sense", "game": turn["game"], "ply": turn["ply"], "placement": int(placement)}
+        self.history.append((tuple(turn["window"]), turn["shows"]))
+        info = {"window": list(turn["window"]), **({"phase": "move"} if game.chosen else {})}
+        cell = int(self.bot.act(blind_observation(tuple(self.history), game, seat=seat), info))
+        self.history.append(cell)
+        return {"op": "move", "game": turn["game"], "ply": turn["ply"], "cell": cell}
+
+
+def play(spec: str, url: str, token: str, seats: tuple[str, ...] = ("blind", "sighted"), games: int | None = None,
+         seed: int = 0, say: Callable[[str], None] = print, stop: threading.Event | None = None) -> int:
+    """Play ``spec`` on the server at ``url`` (``ws://host:port``) until ``games`` games are
+    over, or until ``stop`` is set and the game in progress is over; the number of games played."""
+    from websockets.sync.client import connect
+
+    players = Players(Referee())
+    played = started = attempt = 0
+    stop = stop or threading.Event()
+    try:
+        while (games is None or played < games) and not stop.is_set():
+            try:
+                with connect(url.rstrip("/") + "/bot", max_size=MAX_FRAME) as ws:
+                    played, started = _session(ws, spec, token, seats, games, seed, say, stop, players, played,
+                                               started, url)
+                    attempt = 0
+            except ConnectError:
+                raise
+            except Exception as exc:
+                if not _is_dropped(exc):
+                    raise
+                wait = BACKOFF[min(attempt, len(BACKOFF) - 1)]
+                attempt += 1
+                say(f"connection lost ({type(exc).__name__}); trying again in {wait:g} s")
+                if stop.wait(wait):
+                    break
+    finally:
+        players.close()
+    return played
+
+
+def _session(ws: Any, spec: str, token: str, seats: tuple[str, ...], games: int | None, seed: int,
+             say: Callable[[str], None], stop: threading.Event, players: Players, played: int, started: int,
+             url: str) -> tuple[int, int]:
+    """One connection's frames, until the games are played or ``stop``; (played, started)."""
+    ws.send(json.dumps({"op": "auth", "token": token}))
+    welcome = json.loads(ws.recv())
+    if welcome.get("op") != "welcome":
+        raise ConnectError(f"the server refused the bot: {welcome.get('message', welcome)}")
+    game, name = Game.from_dict(welcome["settings"]), welcome["bot"]
+    say(f"connected to {url} as {name}: {game.describe()}")
+    leaving = games is not None and started >= games
+    ws.send(json.dumps({"op": "leave"} if leaving else {"op": "join", "seats": list(seats)}))
+    table: _Table | None = None
+    while games is None or played < games:
+        if stop.is_set() and not leaving:
+            ws.send(json.dumps({"op": "leave"}))  # Ctrl-C: this game is the last
+            leaving = True
+        if leaving and table is None and (games is None or started <= played):
+            break
+        try:
+            msg = json.loads(ws.recv(timeout=0.25))
+        except TimeoutError:
+            continue
+        op = msg.get("op")
+        if op == "start":
+            started += 1
+            seat = Seat.parse(msg["seat"])
+            table = _Table(players.prepared(spec, seat.value, game), seat, game, seed * 1_000_003 + started, name)
+            if games is not None and started >= games and not leaving:
+                ws.send(json.dumps({"op": "leave"}))
+                leaving = True
+        elif op == "turn" and table is not None:
+            ws.send(json.dumps(table.answer(msg)))
+        elif op == "over":
+            played += 1
+            table = None
+            say(f"game {msg['game']}: {msg['result']} ({msg['reason']})"
+                + (f": {msg['error']}" if msg.get("error") else ""))
+        elif op == "error":
+            say(f"server: {msg.get('code')}: {msg.get('message')}")
+    return played, started
+
+
+def _is_dropped(exc: BaseException) -> bool:
+    """Whether ``exc`` is a connection that closed, dropped or could not be made (try again),
+    rather than a bug."""
+    return type(exc).__name__.startswith("ConnectionClosed") or isinstance(exc, (OSError, EOFError))
+
+
+__all__ = ["ConnectError", "play"]
