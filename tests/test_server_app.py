@@ -85,6 +85,11 @@ def test_two_bots_play_a_ladder_and_every_game_is_stored_once(arena):
         listed = client.get("/api/games").json()
         one = client.get(f"/api/games/{listed[0]['id']}").json()
         mine = client.get("/api/games", params={"bot": "alpha"}).json()
+        ladder = client.get("/api/standings").json()
+    rows = {r["bot"]: r for r in ladder["standings"]}
+    assert set(rows) == {"alpha", "beta"} and all(r["games"] == 6 for r in rows.values())
+    assert all(r["wins"] + r["draws"] + r["losses"] == 6 and "elo" in r and "elo_se" in r for r in rows.values())
+    assert rows["alpha"]["wins"] == rows["beta"]["losses"] and "elo" in ladder["blind_advantage"]
     assert len(listed) == 6 and len({g["id"] for g in listed}) == 6 and len(mine) == 6
     assert {(g["blind"], g["sighted"]) for g in listed} == {("alpha", "beta"), ("beta", "alpha")}  # both seats
     assert one["format"] == "rbt-arena-game" and one["id"] == listed[0]["id"]

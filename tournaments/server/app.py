@@ -18,6 +18,8 @@ the connection after one error frame, with nothing served. Then the frames of
 A frame that is not text, not JSON or larger than :data:`~tournaments.server.protocol.MAX_FRAME`
 costs one error frame; the connection and its game go on.
 
+``GET /api/standings``: the ladder, as a tournament's standings (:mod:`tournaments.reports.tables`:
+Elo from the Bradley–Terry fit with its blind-seat term, ± its 95 % interval, games, W/D/L).
 ``GET /api/games[?bot=NAME]``: the finished games (of one bot), newest first: id, bots, result.
 ``GET /api/games/ID``: one finished game in the game-history format
 (:mod:`tournaments.storage.history`, what ``rbt replay`` reads). A game in progress is not
@@ -39,6 +41,7 @@ from starlette.routing import Route, WebSocketRoute
 from starlette.websockets import WebSocket, WebSocketDisconnect
 
 from rbt_arena.rules.game import Game
+from tournaments.reports.tables import summarize
 from tournaments.server.accounts import AccountError, check_name
 from tournaments.server.arena import Arena
 from tournaments.server.protocol import ProtocolError, error, parse
@@ -65,8 +68,8 @@ def create_app(db: str | Path, game: Game, seed: int = 0, move_timeout: float = 
         finally:
             store.close()
 
-    return Starlette(routes=[WebSocketRoute("/bot", _bot), Route("/api/games", _games),
-                             Route("/api/games/{game_id:int}", _game)], lifespan=lifespan)
+    return Starlette(routes=[WebSocketRoute("/bot", _bot), Route("/api/standings", _standings),
+                             Route("/api/games", _games), Route("/api/games/{game_id:int}", _game)], lifespan=lifespan)
 
 
 async def _receive(ws: WebSocket) -> str | None:
@@ -123,6 +126,15 @@ async def _bot(ws: WebSocket) -> None:
     finally:
         if client.send is send:
             await arena.disconnected(client)
+
+
+async def _standings(request: Request) -> JSONResponse:
+    store: Store = request.app.state.store
+    pairs = [tuple(p) for p in store.conn.execute("SELECT DISTINCT blind, sighted FROM games ORDER BY 1, 2")]
+    if not pairs:
+        return JSONResponse({"standings": [], "blind_advantage": None})
+    results = summarize(store.tallies(pairs, 2**62), pairs, store.config)
+    return JSONResponse({"standings": results["standings"], "blind_advantage": results.get("blind_advantage")})
 
 
 async def _games(request: Request) -> JSONResponse:
