@@ -34,6 +34,9 @@ def test_serve_and_two_connected_bots_play_and_the_api_shows_their_games(tmp_pat
                 break
         assert port is not None
         url = f"ws://127.0.0.1:{port}"
+        refused = rbt("connect", "qmix", "--server", url, "--token", alpha, "--seats", "sighted", "--games", "1",
+                      cwd=tmp_path, check=False, timeout=60)
+        assert refused.returncode == 2 and "cannot sit sighted; it plays blind" in refused.stderr
         clients = [subprocess.Popen([*RBT, "connect", spec, "--server", url, "--token", token, "--seats", seats,
                                      "--games", "3"], cwd=tmp_path, stderr=subprocess.PIPE, text=True)
                    for spec, token, seats in (("qmix", alpha, "blind"), ("random", beta, "sighted"))]

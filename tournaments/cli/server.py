@@ -16,7 +16,7 @@ EXTRA = 'the arena needs the server extra: pip install -e ".[server]"'
 
 
 class ServerMissing(RBTError):
-    pass
+    """The server extra is missing, or the bot cannot play as asked: one line, exit status 2."""
 
 
 # --- rbt serve ---------------------------------------------------------------------------
@@ -77,8 +77,8 @@ def _add_connect(p: argparse.ArgumentParser) -> None:
     p.add_argument("spec", type=types.nonempty, help="the bot to play (a built-in spec, a file or a module)")
     p.add_argument("--server", type=types.nonempty, required=True, help="the server, ws://HOST:PORT")
     p.add_argument("--token", type=types.nonempty, required=True, help="the bot's token (rbt serve --add-bot)")
-    p.add_argument("--seats", type=types.nonempty, default="blind,sighted",
-                   help="seats to play, comma separated (default blind,sighted)")
+    p.add_argument("--seats", type=types.nonempty,
+                   help="seats to play, comma separated: blind, sighted or both (default: every seat the bot plays)")
     p.add_argument("--games", type=types.positive, help="games to play, then exit (default: until Ctrl-C)")
     p.add_argument("--seed", type=types.whole, default=0, help="seeds the bot's own random draws (default 0)")
 
@@ -90,8 +90,8 @@ def _connect(args: argparse.Namespace) -> int:
         raise ServerMissing(EXTRA) from None
     from tournaments.server.client import ConnectError, play
 
-    seats = tuple(s.strip() for s in args.seats.split(","))
-    if not seats or any(s not in ("blind", "sighted") for s in seats) or len(set(seats)) < len(seats):
+    seats = None if args.seats is None else tuple(s.strip() for s in args.seats.split(","))
+    if seats is not None and (any(s not in ("blind", "sighted") for s in seats) or len(set(seats)) < len(seats)):
         raise ServerMissing(f"--seats lists blind, sighted or both, got {args.seats!r}")
     stop = threading.Event()
     err = stderr()

@@ -56,10 +56,11 @@ class _Table:
         return {"op": "move", "game": turn["game"], "ply": turn["ply"], "cell": cell}
 
 
-def play(spec: str, url: str, token: str, seats: tuple[str, ...] = ("blind", "sighted"), games: int | None = None,
+def play(spec: str, url: str, token: str, seats: tuple[str, ...] | None = None, games: int | None = None,
          seed: int = 0, say: Callable[[str], None] = print, stop: threading.Event | None = None) -> int:
-    """Play ``spec`` on the server at ``url`` (``ws://host:port``) until ``games`` games are
-    over, or until ``stop`` is set and the game in progress is over; the number of games played."""
+    """Play ``spec`` on the server at ``url`` (``ws://host:port``) in ``seats`` (default: every
+    seat it plays) until ``games`` games are over, or until ``stop`` is set and the game in
+    progress is over; the number of games played."""
     from websockets.sync.client import connect
 
     players = Players(Referee())
@@ -87,7 +88,7 @@ def play(spec: str, url: str, token: str, seats: tuple[str, ...] = ("blind", "si
     return played
 
 
-def _session(ws: Any, spec: str, token: str, seats: tuple[str, ...], games: int | None, seed: int,
+def _session(ws: Any, spec: str, token: str, seats: tuple[str, ...] | None, games: int | None, seed: int,
              say: Callable[[str], None], stop: threading.Event, players: Players, played: int, started: int,
              url: str) -> tuple[int, int]:
     """One connection's frames, until the games are played or ``stop``; (played, started)."""
@@ -97,6 +98,7 @@ def _session(ws: Any, spec: str, token: str, seats: tuple[str, ...], games: int 
         raise ConnectError(f"the server refused the bot: {welcome.get('message', welcome)}")
     game, name = Game.from_dict(welcome["settings"]), welcome["bot"]
     say(f"connected to {url} as {name}: {game.describe()}")
+    seats = _playable(players, spec, seats, game)
     leaving = games is not None and started >= games
     ws.send(json.dumps({"op": "leave"} if leaving else {"op": "join", "seats": list(seats)}))
     table: _Table | None = None
@@ -128,6 +130,19 @@ def _session(ws: Any, spec: str, token: str, seats: tuple[str, ...], games: int 
         elif op == "error":
             say(f"server: {msg.get('code')}: {msg.get('message')}")
     return played, started
+
+
+def _playable(players: Players, spec: str, seats: tuple[str, ...] | None, game: Game) -> tuple[str, ...]:
+    """The seats to join: those asked for (all the bot plays, if None), each one it can sit."""
+    plays = [s for s in ("blind", "sighted") if s in players.prepared(spec, s, game).seats]
+    if seats is None:
+        if not plays:
+            raise ConnectError(f"bot {spec!r} plays no seat")
+        return tuple(plays)
+    refused = [s for s in seats if s not in plays]
+    if refused:
+        raise ConnectError(f"bot {spec!r} cannot sit {', '.join(refused)}; it plays {', '.join(plays) or 'no seat'}")
+    return seats
 
 
 def _is_dropped(exc: BaseException) -> bool:
