@@ -199,3 +199,20 @@ def test_the_api_refuses_a_bad_name_and_an_unknown_game(arena):
         assert client.get("/api/games", params={"bot": "../x"}).status_code == 400
         assert client.get("/api/games/12345").status_code == 404
         assert client.get("/api/games/..%2F..%2Fetc").status_code == 404
+
+
+def test_a_flood_of_frames_is_cut_to_the_rate_and_the_server_serves_on(arena):
+    db, tokens = arena
+    with _app(db, tokens, rate=0.01, burst=5) as client:  # a token a hundred seconds: none comes back here
+        with client.websocket_connect("/bot") as ws:
+            ws.send_text(json.dumps({"op": "auth", "token": tokens["alpha"]}))
+            ws.receive_text()
+            for _ in range(50):
+                ws.send_text('{"op": "ping"}')
+            replies = [json.loads(ws.receive_text()) for _ in range(6)]
+        assert [r["op"] for r in replies] == ["pong"] * 5 + ["error"] and replies[-1]["code"] == "rate-limited"
+        with client.websocket_connect("/bot") as ws:  # another bot is served as before
+            ws.send_text(json.dumps({"op": "auth", "token": tokens["beta"]}))
+            assert json.loads(ws.receive_text())["op"] == "welcome"
+            ws.send_text('{"op": "ping"}')
+            assert json.loads(ws.receive_text())["op"] == "pong"

@@ -16,7 +16,8 @@ timeout: a store made for other settings is refused, as a tournament's is.
 the connection after one error frame, with nothing served. Then the frames of
 :mod:`tournaments.server.protocol`, each answered by :class:`~tournaments.server.arena.Arena`.
 A frame that is not text, not JSON or larger than :data:`~tournaments.server.protocol.MAX_FRAME`
-costs one error frame; the connection and its game go on.
+costs one error frame; the connection and its game go on. A bot that sends more than
+:data:`RATE` frames a second (bursts of :data:`BURST`) has the excess dropped.
 
 ``GET /api/standings``: the ladder, as a tournament's standings (:mod:`tournaments.reports.tables`:
 Elo from the Bradley–Terry fit with its blind-seat term, ± its 95 % interval, games, W/D/L).
@@ -29,6 +30,7 @@ served until it is over.
 from __future__ import annotations
 
 import asyncio
+import time
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 from pathlib import Path
@@ -50,18 +52,47 @@ from tournaments.storage.store import Store, store_identity
 
 AUTH_TIMEOUT = 10.0
 """Seconds a new connection has to authenticate."""
+RATE, BURST = 50.0, 100
+"""Frames a second a bot may send on average, and in a burst; beyond, frames are dropped (one
+``rate-limited`` error a second says so). A game needs one frame a turn."""
+
+
+class _Bucket:
+    """A token bucket: ``take()`` is True while the sender keeps to ``rate`` a second on average."""
+
+    def __init__(self, rate: float, burst: int) -> None:
+        self.rate, self.burst = rate, burst
+        self.tokens, self.at, self.warned = float(burst), time.monotonic(), -1.0
+
+    def take(self) -> bool:
+        now = time.monotonic()
+        self.tokens = min(self.burst, self.tokens + (now - self.at) * self.rate)
+        self.at = now
+        if self.tokens >= 1:
+            self.tokens -= 1
+            return True
+        return False
+
+    def warn(self) -> bool:
+        """Whether to tell the sender (once a second)."""
+        if self.at - self.warned >= 1.0:
+            self.warned = self.at
+            return True
+        return False
 
 # Close codes (the 4000s are the application's): why a connection was closed.
 UNAUTHORIZED, ALREADY_CONNECTED, AUTH_TOO_SLOW = 4401, 4409, 4408
 
 
-def create_app(db: str | Path, game: Game, seed: int = 0, move_timeout: float = 10.0, **arena: Any) -> Starlette:
-    """The app over the store at ``db``; ``arena`` are :class:`Arena`'s other options."""
+def create_app(db: str | Path, game: Game, seed: int = 0, move_timeout: float = 10.0, rate: float = RATE,
+               burst: int = BURST, **arena: Any) -> Starlette:
+    """The app over the store at ``db``; ``rate`` and ``burst`` limit each bot's frames;
+    ``arena`` are :class:`Arena`'s other options."""
 
     @asynccontextmanager
     async def lifespan(app: Starlette) -> AsyncIterator[None]:
         store = Store.open(db, store_identity(game, seed, move_timeout))
-        app.state.store = store
+        app.state.store, app.state.limits = store, (rate, burst)
         app.state.arena = Arena(store, game, seed=seed, move_timeout=move_timeout, **arena)
         try:
             yield
@@ -110,11 +141,18 @@ async def _bot(ws: WebSocket) -> None:
     if client is None:
         await ws.close(ALREADY_CONNECTED)
         return
+    rate, burst = ws.app.state.limits
+    bucket = _Bucket(rate, burst)
     try:
         while True:
             text = await _receive(ws)
             if text is None:
                 break
+            if not bucket.take():
+                if bucket.warn():
+                    await send(error("rate-limited", f"at most {rate:g} frames a second (bursts of {burst}); "
+                                                     "frames beyond are dropped"))
+                continue
             try:
                 message = parse(text)
             except ProtocolError as exc:
