@@ -86,6 +86,10 @@ def test_two_bots_play_a_ladder_and_every_game_is_stored_once(arena):
         one = client.get(f"/api/games/{listed[0]['id']}").json()
         mine = client.get("/api/games", params={"bot": "alpha"}).json()
         ladder = client.get("/api/standings").json()
+        board = client.get("/")
+    assert board.status_code == 200 and "alpha" in board.text and "beta" in board.text
+    assert "default-src 'none'" in board.headers["content-security-policy"]
+    assert "src=\"http" not in board.text and "href=\"http" not in board.text  # self-contained
     rows = {r["bot"]: r for r in ladder["standings"]}
     assert set(rows) == {"alpha", "beta"} and all(r["games"] == 6 for r in rows.values())
     assert all(r["wins"] + r["draws"] + r["losses"] == 6 and "elo" in r and "elo_se" in r for r in rows.values())

@@ -63,6 +63,13 @@ def game_data(games: list[dict[str, Any]], game: Game) -> list[dict[str, Any]]:
 
 def write(results: dict[str, Any], games: list[dict[str, Any]], path: Path) -> Path:
     """Write the page for ``results`` (``results.json``'s content) and stored ``games``."""
+    path.write_text(page(results, games))
+    return path
+
+
+def page(results: dict[str, Any], games: list[dict[str, Any]]) -> str:
+    """The page for ``results`` and stored ``games``, as text (``write`` saves it; the arena's
+    server serves it as its leaderboard)."""
     config = results["config"]
     game = Game.from_dict({k: config[k] for k in SETTINGS if k in config})
     title = tables.title(results)
@@ -73,8 +80,7 @@ def write(results: dict[str, Any], games: list[dict[str, Any]], path: Path) -> P
             "pairings": [{"blind": p["blind"], "sighted": p["sighted"]} for p in results["pairings"]],
             "standings_header": tables.STANDINGS_HEADER, "standings": tables.standings_rows(results),
             "per_pairing": PER_PAIRING, "games": game_data(games, game)}
-    path.write_text(_PAGE.replace("__DATA__", _json(data)).replace("__TITLE__", _escape(title)))
-    return path
+    return _PAGE.replace("__DATA__", _json(data)).replace("__TITLE__", _escape(title))
 
 
 def _escape(text: str) -> str:

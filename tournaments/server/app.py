@@ -19,6 +19,7 @@ A frame that is not text, not JSON or larger than :data:`~tournaments.server.pro
 costs one error frame; the connection and its game go on. A bot that sends more than
 :data:`RATE` frames a second (bursts of :data:`BURST`) has the excess dropped.
 
+``GET /``: the leaderboard page (self-contained: nothing is fetched, and its policy forbids it).
 ``GET /api/standings``: the ladder, as a tournament's standings (:mod:`tournaments.reports.tables`:
 Elo from the Bradley–Terry fit with its blind-seat term, ± its 95 % interval, games, W/D/L).
 ``GET /api/games[?bot=NAME]``: the finished games (of one bot), newest first: id, bots, result.
@@ -38,11 +39,12 @@ from typing import Any
 
 from starlette.applications import Starlette
 from starlette.requests import Request
-from starlette.responses import JSONResponse
+from starlette.responses import HTMLResponse, JSONResponse, Response
 from starlette.routing import Route, WebSocketRoute
 from starlette.websockets import WebSocket, WebSocketDisconnect
 
 from rbt_arena.rules.game import Game
+from tournaments.reports.html import PER_PAIRING, page
 from tournaments.reports.tables import summarize
 from tournaments.server.accounts import AccountError, check_name
 from tournaments.server.arena import Arena
@@ -99,7 +101,7 @@ def create_app(db: str | Path, game: Game, seed: int = 0, move_timeout: float = 
         finally:
             store.close()
 
-    return Starlette(routes=[WebSocketRoute("/bot", _bot), Route("/api/standings", _standings),
+    return Starlette(routes=[WebSocketRoute("/bot", _bot), Route("/", _index), Route("/api/standings", _standings),
                              Route("/api/games", _games), Route("/api/games/{game_id:int}", _game)], lifespan=lifespan)
 
 
@@ -166,13 +168,37 @@ async def _bot(ws: WebSocket) -> None:
             await arena.disconnected(client)
 
 
+def _results(store: Store) -> dict[str, Any] | None:
+    """The ladder as a tournament's results (None before its first game)."""
+    counts = store.conn.execute("SELECT blind, sighted, count(*) FROM games GROUP BY 1, 2 ORDER BY 1, 2").fetchall()
+    if not counts:
+        return None
+    pairs = [(b, s) for b, s, _ in counts]
+    config = {**store.config, "name": "ladder", "games": max(n for _, _, n in counts)}  # the report's title
+    return summarize(store.tallies(pairs, 2**62), pairs, config)
+
+
 async def _standings(request: Request) -> JSONResponse:
-    store: Store = request.app.state.store
-    pairs = [tuple(p) for p in store.conn.execute("SELECT DISTINCT blind, sighted FROM games ORDER BY 1, 2")]
-    if not pairs:
+    results = _results(request.app.state.store)
+    if results is None:
         return JSONResponse({"standings": [], "blind_advantage": None})
-    results = summarize(store.tallies(pairs, 2**62), pairs, store.config)
-    return JSONResponse({"standings": results["standings"], "blind_advantage": results.get("blind_advantage")})
+    return JSONResponse({"standings": results["standings"], "blind_advantage": results["blind_advantage"]})
+
+
+PAGE_POLICY = "default-src 'none'; script-src 'unsafe-inline'; style-src 'unsafe-inline'; img-src data:"
+"""The pages' Content-Security-Policy: their script and styles are inline, and nothing is fetched."""
+
+
+async def _index(request: Request) -> Response:
+    """The leaderboard: the tournament report's page of the ladder (standings, crosstable, and
+    each pairing's games in the replay viewer, with the blind seat's beliefs)."""
+    store: Store = request.app.state.store
+    results = _results(store)
+    if results is None:
+        text = "<!doctype html><title>RBT Arena</title><p>No games yet: the ladder starts with the first game."
+    else:
+        text = page(results, store.games([(p["blind"], p["sighted"]) for p in results["pairings"]], PER_PAIRING))
+    return HTMLResponse(text, headers={"Content-Security-Policy": PAGE_POLICY, "X-Content-Type-Options": "nosniff"})
 
 
 async def _games(request: Request) -> JSONResponse:
