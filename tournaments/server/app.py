@@ -20,6 +20,8 @@ costs one error frame; the connection and its game go on. A bot that sends more 
 :data:`RATE` frames a second (bursts of :data:`BURST`) has the excess dropped.
 
 ``GET /``: the leaderboard page (self-contained: nothing is fetched, and its policy forbids it).
+``GET /api/arena``: bots connected and queued, games in progress, the latency the server adds
+to a move (median and 99th percentile of the last moves).
 ``GET /api/standings``: the ladder, as a tournament's standings (:mod:`tournaments.reports.tables`:
 Elo from the Bradley–Terry fit with its blind-seat term, ± its 95 % interval, games, W/D/L).
 ``GET /api/games[?bot=NAME]``: the finished games (of one bot), newest first: id, bots, result.
@@ -32,7 +34,7 @@ from __future__ import annotations
 
 import asyncio
 import time
-from collections.abc import AsyncIterator
+from collections.abc import AsyncIterator, Callable
 from contextlib import asynccontextmanager
 from pathlib import Path
 from typing import Any
@@ -87,21 +89,25 @@ UNAUTHORIZED, ALREADY_CONNECTED, AUTH_TOO_SLOW = 4401, 4409, 4408
 
 
 def create_app(db: str | Path, game: Game, seed: int = 0, move_timeout: float = 10.0, rate: float = RATE,
-               burst: int = BURST, **arena: Any) -> Starlette:
+               burst: int = BURST, on_start: Callable[[Arena], None] | None = None, **arena: Any) -> Starlette:
     """The app over the store at ``db``; ``rate`` and ``burst`` limit each bot's frames;
-    ``arena`` are :class:`Arena`'s other options."""
+    ``on_start`` is told the arena once the app has started; ``arena`` are :class:`Arena`'s
+    other options."""
 
     @asynccontextmanager
     async def lifespan(app: Starlette) -> AsyncIterator[None]:
         store = Store.open(db, store_identity(game, seed, move_timeout))
         app.state.store, app.state.limits = store, (rate, burst)
         app.state.arena = Arena(store, game, seed=seed, move_timeout=move_timeout, **arena)
+        if on_start is not None:
+            on_start(app.state.arena)
         try:
             yield
         finally:
             store.close()
 
-    return Starlette(routes=[WebSocketRoute("/bot", _bot), Route("/", _index), Route("/api/standings", _standings),
+    return Starlette(routes=[WebSocketRoute("/bot", _bot), Route("/", _index), Route("/api/arena", _arena),
+                             Route("/api/standings", _standings),
                              Route("/api/games", _games), Route("/api/games/{game_id:int}", _game)], lifespan=lifespan)
 
 
@@ -176,6 +182,10 @@ def _results(store: Store) -> dict[str, Any] | None:
     pairs = [(b, s) for b, s, _ in counts]
     config = {**store.config, "name": "ladder", "games": max(n for _, _, n in counts)}  # the report's title
     return summarize(store.tallies(pairs, 2**62), pairs, config)
+
+
+async def _arena(request: Request) -> JSONResponse:
+    return JSONResponse(request.app.state.arena.snapshot())
 
 
 async def _standings(request: Request) -> JSONResponse:

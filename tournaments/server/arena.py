@@ -17,8 +17,8 @@ to the queue.
 from __future__ import annotations
 
 import asyncio
-import json
 import time
+from collections import deque
 from collections.abc import Awaitable, Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -69,6 +69,9 @@ class Arena:
         self.clocks: dict[int, _Clock] = {}
         self.started: dict[int, float] = {}
         self._drops: dict[str, asyncio.TimerHandle] = {}
+        self.latencies: deque[float] = deque(maxlen=100_000)
+        """Seconds the server took over each move it applied: from the frame's arrival to the
+        next frames sent (the latency the server adds to a game; the last 100,000 moves)."""
         self._next = 1 + (store.conn.execute("SELECT coalesce(max(id), 0) FROM games").fetchone()[0])
 
     # --- connections ---------------------------------------------------------------------------
@@ -126,6 +129,7 @@ class Arena:
             client.seats = ()
             if client.name in self.queue:
                 self.queue.remove(client.name)
+            await self._send(client, frame(ServerOp.LEFT, playing=client.session is not None))
         elif isinstance(message, Join):
             client.seats = message.seats
             if client.session is None and client.name not in self.queue:
@@ -134,11 +138,15 @@ class Arena:
         elif client.session is None or client.seat is None:
             await self._send(client, error("not-in-game", f"bot {client.name!r} is in no game"))
         else:
+            arrived = time.perf_counter()
             session, seat = client.session, client.seat
             outs = session.handle(seat, message)
-            if not (len(outs) == 1 and outs[0].seat is seat and json.loads(outs[0].text)["op"] == "error"):
-                self._stop_clock(session)  # applied: the seat's time for this frame is up
+            applied = not (len(outs) == 1 and outs[0].op is ServerOp.ERROR)
+            if applied:
+                self._stop_clock(session)  # the seat's time for this frame is up
             await self._outs(session, outs)
+            if applied:
+                self.latencies.append(time.perf_counter() - arrived)
 
     # --- games ---------------------------------------------------------------------------------
 
@@ -176,7 +184,7 @@ class Arena:
             client = self._client(session, out.seat)
             if client is None:
                 continue
-            if json.loads(out.text)["op"] == ServerOp.TURN.value:
+            if out.op is ServerOp.TURN:
                 client.pending = out.text
                 self._start_clock(session, out.seat)
             await self._send(client, out.text)
@@ -252,9 +260,13 @@ class Arena:
                 await self.disconnected(client)
 
     def snapshot(self) -> dict[str, Any]:
-        """Who is connected, queued and playing (for the API and tests)."""
-        return {"connected": sorted(n for n, c in self.clients.items() if c.send is not None),
-                "queued": list(self.queue), "games": sorted(self.sessions)}
+        """How the arena is doing: bots connected and queued, games in progress, and the latency
+        the server added to the last moves (median and 99th percentile, in ms)."""
+        times = sorted(self.latencies)
+        return {"connected": len([c for c in self.clients.values() if c.send is not None]),
+                "queued": len(self.queue), "games_in_progress": len(self.sessions), "moves": len(times),
+                "latency_ms": {"p50": 1000 * times[len(times) // 2], "p99": 1000 * times[int(0.99 * (len(times) - 1))]}
+                if times else None}
 
 
 __all__ = ["Arena", "Client"]

@@ -66,12 +66,13 @@ def play(spec: str, url: str, token: str, seats: tuple[str, ...] | None = None, 
     players = Players(Referee())
     played = started = attempt = 0
     stop = stop or threading.Event()
+    tables: list[_Table | None] = [None]  # the game in progress, kept across a reconnect
     try:
         while (games is None or played < games) and not stop.is_set():
             try:
                 with connect(url.rstrip("/") + "/bot", max_size=MAX_FRAME) as ws:
                     played, started = _session(ws, spec, token, seats, games, seed, say, stop, players, played,
-                                               started, url)
+                                               started, url, tables)
                     attempt = 0
             except ConnectError:
                 raise
@@ -90,7 +91,7 @@ def play(spec: str, url: str, token: str, seats: tuple[str, ...] | None = None, 
 
 def _session(ws: Any, spec: str, token: str, seats: tuple[str, ...] | None, games: int | None, seed: int,
              say: Callable[[str], None], stop: threading.Event, players: Players, played: int, started: int,
-             url: str) -> tuple[int, int]:
+             url: str, tables: list[_Table | None]) -> tuple[int, int]:
     """One connection's frames, until the games are played or ``stop``; (played, started)."""
     ws.send(json.dumps({"op": "auth", "token": token}))
     welcome = json.loads(ws.recv())
@@ -100,13 +101,14 @@ def _session(ws: Any, spec: str, token: str, seats: tuple[str, ...] | None, game
     say(f"connected to {url} as {name}: {game.describe()}")
     seats = _playable(players, spec, seats, game)
     leaving = games is not None and started >= games
+    left = owed = False  # out of the queue: no game starts after that, but the one it was just given
     ws.send(json.dumps({"op": "leave"} if leaving else {"op": "join", "seats": list(seats)}))
-    table: _Table | None = None
-    while games is None or played < games:
+    while True:
+        table = tables[0]
         if stop.is_set() and not leaving:
             ws.send(json.dumps({"op": "leave"}))  # Ctrl-C: this game is the last
             leaving = True
-        if leaving and table is None and (games is None or started <= played):
+        if left and table is None and not owed:
             break
         try:
             msg = json.loads(ws.recv(timeout=0.25))
@@ -116,7 +118,8 @@ def _session(ws: Any, spec: str, token: str, seats: tuple[str, ...] | None, game
         if op == "start":
             started += 1
             seat = Seat.parse(msg["seat"])
-            table = _Table(players.prepared(spec, seat.value, game), seat, game, seed * 1_000_003 + started, name)
+            tables[0] = _Table(players.prepared(spec, seat.value, game), seat, game, seed * 1_000_003 + started, name)
+            owed = False
             if games is not None and started >= games and not leaving:
                 ws.send(json.dumps({"op": "leave"}))
                 leaving = True
@@ -124,9 +127,12 @@ def _session(ws: Any, spec: str, token: str, seats: tuple[str, ...] | None, game
             ws.send(json.dumps(table.answer(msg)))
         elif op == "over":
             played += 1
-            table = None
+            tables[0] = None
             say(f"game {msg['game']}: {msg['result']} ({msg['reason']})"
                 + (f": {msg['error']}" if msg.get("error") else ""))
+        elif op == "left":
+            left = True
+            owed = bool(msg.get("playing")) and table is None  # its start frame is on the way
         elif op == "error":
             say(f"server: {msg.get('code')}: {msg.get('message')}")
     return played, started

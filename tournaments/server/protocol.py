@@ -47,6 +47,7 @@ class ServerOp(str, Enum):
     START = "start"  # a game begins: its id, the seat, the opponent
     TURN = "turn"  # it is the bot's turn: what its seat observes, and what to send
     OVER = "over"  # a game ended: its result and reason (the record is on the server's API)
+    LEFT = "left"  # the bot left the queue (it finishes the game it is in, if any)
     ERROR = "error"  # a frame was refused: code and message; nothing else changed
     PONG = "pong"
 

@@ -37,10 +37,11 @@ from tournaments.server.protocol import Message, Move, Sense, ServerOp, error, f
 
 @dataclass(frozen=True)
 class Out:
-    """A frame for one seat."""
+    """A frame for one seat, and its op."""
 
     seat: Seat
     text: str
+    op: ServerOp = ServerOp.TURN
 
 
 class Session:
@@ -59,7 +60,7 @@ class Session:
         """The frames that begin the game: ``start`` to each seat, then the first ``turn``."""
         settings = self.game.to_dict()
         outs = [Out(seat, frame(ServerOp.START, game=self.id, seat=seat.value, opponent=self.names[seat.other],
-                                settings=settings)) for seat in SEATS]
+                                settings=settings), ServerOp.START) for seat in SEATS]
         return outs + self._advance()
 
     @property
@@ -76,7 +77,7 @@ class Session:
         one error frame to ``seat`` (the game unchanged)."""
         refusal = self._refusal(seat, message)
         if refusal is not None:
-            return [Out(seat, error(*refusal))]
+            return [Out(seat, error(*refusal), ServerOp.ERROR)]
         state = self.state
         if isinstance(message, Sense):
             state.sense(message.placement)
@@ -160,8 +161,8 @@ class Session:
         outcome = self.state.outcome
         assert outcome is not None
         return [Out(seat, frame(ServerOp.OVER, game=self.id, result=_result(outcome, seat),
-                                reason=outcome.reason.value, **({"error": self.error} if self.error else {})))
-                for seat in SEATS]
+                                reason=outcome.reason.value, **({"error": self.error} if self.error else {})),
+                    ServerOp.OVER) for seat in SEATS]
 
 
 def _result(outcome: Outcome, seat: Seat) -> str:

@@ -1,0 +1,129 @@
+"""The arena's server under load: many bots at once, every game stored once, and the latency
+the server adds to a move.
+
+    python benchmarks/server_load.py [--clients 50] [--games 2000] [--concurrency 25]
+
+The server (``rbt serve``) runs in a process of its own; ``--clients`` bots, each a thread of
+this process with the ``websockets`` library's
+blocking client, join both seats and play random allowed moves until ``--games`` games are over,
+then leave (finishing the game they are in). Printed: games/s, the stored games (each once:
+distinct ids and distinct (blind, sighted, index) keys, equal to the games the bots saw end),
+and the median and 99th percentile of the time the server took over each move, from the frame's
+arrival to the next frames sent, as the server reports it (``/api/arena``; the target is a p99
+of at most 20 ms).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import signal
+import sqlite3
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+import urllib.request
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+
+def load(clients: int = 50, games: int = 2000, concurrency: int = 25, db: Path | None = None) -> dict[str, Any]:
+    from websockets.sync.client import connect
+
+    from rbt_arena.rules.game import Game
+    from tournaments.server.accounts import add_bot
+    from tournaments.server.protocol import MAX_FRAME
+    from tournaments.storage.store import Store, store_identity
+
+    db = db or Path(tempfile.mkdtemp()) / "load.sqlite"
+    store = Store.open(db, store_identity(Game((2, 2)), 0, 30.0))
+    tokens = [add_bot(store.conn, f"bot{i:03d}") for i in range(clients)]
+    store.close()
+    # The server in its own process (as it runs), so the bots' threads here do not slow it.
+    server = subprocess.Popen([sys.executable, "-m", "tournaments.cli", "serve", "--db", str(db), "--port", "0",
+                               "--move-timeout", "30", "--concurrency", str(concurrency)],
+                              stderr=subprocess.PIPE, text=True)
+    assert server.stderr is not None
+    port = next(int(line.rsplit(":", 1)[1].split()[0]) for line in server.stderr if "Uvicorn running on" in line)
+    threading.Thread(target=server.stderr.read, daemon=True).start()  # drain its log
+
+    lock, over, enough = threading.Lock(), [0], threading.Event()
+    failures: list[str] = []
+
+    def bot(token: str, seed: int) -> None:
+        rng = np.random.default_rng(seed)
+        try:
+            with connect(f"ws://127.0.0.1:{port}/bot", max_size=MAX_FRAME, open_timeout=60) as ws:
+                ws.send(json.dumps({"op": "auth", "token": token}))
+                ws.recv()
+                ws.send(json.dumps({"op": "join", "seats": ["blind", "sighted"]}))
+                leaving = left = playing = owed = False
+                while not (left and not playing and not owed):
+                    if enough.is_set() and not leaving:
+                        ws.send(json.dumps({"op": "leave"}))
+                        leaving = True
+                    try:
+                        msg = json.loads(ws.recv(timeout=0.2))
+                    except TimeoutError:
+                        continue
+                    if msg["op"] == "start":
+                        playing, owed = True, False
+                    elif msg["op"] == "turn":
+                        ws.send(json.dumps({"op": "move", "game": msg["game"], "ply": msg["ply"],
+                                            "cell": int(rng.choice(msg["allowed"]))}))
+                    elif msg["op"] == "over":
+                        playing = False
+                        with lock:
+                            over[0] += 1
+                            if over[0] >= 2 * games:
+                                enough.set()
+                    elif msg["op"] == "left":
+                        left = True
+                        owed = msg["playing"] and not playing  # its start frame is on the way
+                    elif msg["op"] == "error":
+                        failures.append(str(msg))
+        except Exception as exc:  # a bot that failed is reported, not hidden
+            failures.append(f"{type(exc).__name__}: {exc}")
+
+    start = time.perf_counter()
+    bots = [threading.Thread(target=bot, args=(t, i)) for i, t in enumerate(tokens)]
+    for b in bots:
+        b.start()
+    for b in bots:
+        b.join()
+    seconds = time.perf_counter() - start
+    with urllib.request.urlopen(f"http://127.0.0.1:{port}/api/arena") as reply:
+        arena = json.loads(reply.read())
+    server.send_signal(signal.SIGINT)
+    server.wait(timeout=30)
+    conn = sqlite3.connect(db)
+    stored = conn.execute("SELECT count(*), count(DISTINCT id), count(DISTINCT blind || ' ' || sighted || ' ' || "
+                          "game_index) FROM games").fetchone()
+    conn.close()
+    latency = arena["latency_ms"] or {"p50": float("nan"), "p99": float("nan")}
+    return {"clients": clients, "seconds": seconds, "ended": over[0] / 2, "stored": stored[0],
+            "distinct_ids": stored[1], "distinct_keys": stored[2], "failures": failures,
+            "p50_ms": latency["p50"], "p99_ms": latency["p99"], "moves": arena["moves"]}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--clients", type=int, default=50)
+    parser.add_argument("--games", type=int, default=2000)
+    parser.add_argument("--concurrency", type=int, default=25)
+    args = parser.parse_args()
+    r = load(args.clients, args.games, args.concurrency)
+    rate = r["ended"] / r["seconds"]
+    print(f"{r['clients']} bots, {r['ended']:.0f} games in {r['seconds']:.1f} s ({rate:,.0f} games/s)")
+    print(f"stored {r['stored']} games: {r['distinct_ids']} distinct ids, {r['distinct_keys']} distinct keys; "
+          f"failures: {len(r['failures'])}")
+    print(f"server latency per move over {r['moves']:,} moves: p50 {r['p50_ms']:.2f} ms, p99 {r['p99_ms']:.2f} ms "
+          "(target: p99 at most 20 ms)")
+
+
+if __name__ == "__main__":
+    main()
