@@ -69,3 +69,59 @@ def test_a_bad_token_ends_the_client_with_one_line(tmp_path):
         server.communicate(timeout=30)
     assert proc.returncode == 2 and "the server refused the bot" in proc.stderr
     assert len(proc.stderr.strip().splitlines()) == 1
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _serving(tmp_path, port):
+    server = subprocess.Popen([*RBT, "serve", "--db", "ladder.sqlite", "--port", str(port)], cwd=tmp_path,
+                              stderr=subprocess.PIPE, text=True)
+    assert server.stderr is not None
+    next(line for line in server.stderr if "Uvicorn running on" in line)
+    return server
+
+
+@pytest.mark.slow  # a server killed and started again, and the clients' backoff (seconds)
+def test_a_killed_server_loses_no_stored_game_records_the_live_one_as_aborted_and_clients_go_on(tmp_path):
+    import sqlite3
+
+    from websockets.sync.client import connect
+
+    alpha, beta = _token(tmp_path, "alpha"), _token(tmp_path, "beta")
+    port = _free_port()
+    url = f"ws://127.0.0.1:{port}"
+    server = _serving(tmp_path, port)
+    sighted = subprocess.Popen([*RBT, "connect", "random", "--server", url, "--token", beta, "--seats", "sighted",
+                                "--games", "2"], cwd=tmp_path, stderr=subprocess.PIPE, text=True)
+    try:
+        with connect(f"{url}/bot") as ws:  # alpha joins and then never moves: its game stays live
+            ws.send(json.dumps({"op": "auth", "token": alpha}))
+            ws.recv()
+            ws.send(json.dumps({"op": "join", "seats": ["blind"]}))
+            while json.loads(ws.recv())["op"] != "turn":
+                pass
+            server.kill()  # SIGKILL, mid-game
+            server.wait(timeout=30)
+        server = _serving(tmp_path, port)  # the same store and port: the client finds it again
+        blind = subprocess.Popen([*RBT, "connect", "qmix", "--server", url, "--token", alpha, "--games", "2"],
+                                 cwd=tmp_path, stderr=subprocess.PIPE, text=True)
+        logs = [p.communicate(timeout=120)[1] for p in (sighted, blind)]
+        assert [sighted.returncode, blind.returncode] == [0, 0], logs
+        assert "connection lost" in logs[0] and "played 2 games" in logs[0]
+    finally:
+        for p in (server, sighted):
+            if p.poll() is None:
+                p.send_signal(signal.SIGINT)
+                p.communicate(timeout=30)
+    db = sqlite3.connect(tmp_path / "ladder.sqlite")
+    aborted = db.execute("SELECT blind, sighted, reason FROM arena_aborted").fetchall()
+    games = db.execute("SELECT id, blind, sighted, reason FROM games ORDER BY id").fetchall()
+    assert aborted == [("alpha", "beta", "the server stopped during the game")]
+    assert len(games) == 2 and all(g[1:3] == ("alpha", "beta") and g[3] for g in games)
+    assert db.execute("SELECT count(*) FROM arena_live").fetchone()[0] == 0

@@ -10,8 +10,9 @@ takes the seat it has played less. Each game is a :class:`~tournaments.server.se
 its seed is ``game_seed(seed, id)``. The seat to move has ``move_timeout`` seconds (the clock
 starts when its ``turn`` frame is sent) or forfeits. A bot whose connection drops forfeits the
 game it is in unless it is back within ``grace`` seconds, when its pending ``turn`` is sent
-again. A finished game is stored at once in the tournaments' store format, and its bots go back
-to the queue.
+again. A finished game is stored at once in the tournaments' store format (its id the game's
+id), and its bots go back to the queue. A game is in ``arena_live`` while it is played, so the
+games a killed server leaves are recorded as aborted (``arena_aborted``) when it starts again.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ from rbt_arena.rules.streams import game_seed
 from tournaments.server import accounts
 from tournaments.server.protocol import Auth, Join, Leave, Message, Ping, ServerOp, error, frame
 from tournaments.server.session import Out, Session
-from tournaments.storage.store import Store, insert
+from tournaments.storage.store import GAME_COLUMNS, Store, row_of
 
 Send = Callable[[str], Awaitable[None]]
 
@@ -55,6 +56,17 @@ class _Clock:
     times: list[float] = field(default_factory=list)
 
 
+# A game is written to arena_live when it starts and taken out in the transaction that stores it,
+# so a server that is killed leaves its unfinished games there; the next start records them as
+# aborted. A game is never half-written: it is in games (whole), in arena_live, or in arena_aborted.
+_LIVE = """CREATE TABLE IF NOT EXISTS arena_live (
+    id INTEGER PRIMARY KEY, blind TEXT NOT NULL, sighted TEXT NOT NULL, seed INTEGER NOT NULL,
+    started TEXT NOT NULL DEFAULT (datetime('now')))"""
+_ABORTED = """CREATE TABLE IF NOT EXISTS arena_aborted (
+    id INTEGER PRIMARY KEY, blind TEXT NOT NULL, sighted TEXT NOT NULL, seed INTEGER NOT NULL,
+    started TEXT NOT NULL, reason TEXT NOT NULL)"""
+
+
 class Arena:
     """The server's state for ``game`` over ``store`` (see the module docstring)."""
 
@@ -72,7 +84,25 @@ class Arena:
         self.latencies: deque[float] = deque(maxlen=100_000)
         """Seconds the server took over each move it applied: from the frame's arrival to the
         next frames sent (the latency the server adds to a game; the last 100,000 moves)."""
-        self._next = 1 + (store.conn.execute("SELECT coalesce(max(id), 0) FROM games").fetchone()[0])
+        with store.conn:
+            store.conn.execute(_LIVE)
+            store.conn.execute(_ABORTED)
+        self.aborted = self._abort_leftovers()
+        """Games a previous run of the server left unfinished (it was stopped or killed), now recorded
+        in ``arena_aborted``."""
+        known = [store.conn.execute(f"SELECT coalesce(max(id), 0) FROM {t}").fetchone()[0]
+                 for t in ("games", "arena_aborted")]
+        self._next = 1 + max(known)
+
+    def _abort_leftovers(self) -> int:
+        conn = self.store.conn
+        with conn:
+            conn.execute("BEGIN")
+            n = conn.execute("INSERT INTO arena_aborted (id, blind, sighted, seed, started, reason) "
+                             "SELECT id, blind, sighted, seed, started, 'the server stopped during the game' "
+                             "FROM arena_live").rowcount
+            conn.execute("DELETE FROM arena_live")
+        return n
 
     # --- connections ---------------------------------------------------------------------------
 
@@ -162,6 +192,9 @@ class Arena:
             game_id, self._next = self._next, self._next + 1
             session = Session(game_id, self.game, game_seed(self.seed, game_id),
                               {Seat.BLIND: blind.name, Seat.SIGHTED: sighted.name})
+            with self.store.conn:
+                self.store.conn.execute("INSERT INTO arena_live (id, blind, sighted, seed) VALUES (?, ?, ?, ?)",
+                                        (game_id, blind.name, sighted.name, session.seed))
             self.sessions[game_id], self.clocks[game_id] = session, _Clock()
             self.started[game_id] = time.perf_counter()
             blind.session, blind.seat = session, Seat.BLIND
@@ -243,10 +276,15 @@ class Arena:
         outcome = rec.outcome
         assert outcome is not None
         reason, winner = STORED[outcome]
-        insert(self.store.conn, [{"blind": blind, "sighted": sighted, "game_index": index, "seed": rec.seed,
-                                  "moves": rec.moves, "windows": rec.windows, "reason": reason, "winner": winner,
-                                  "blind_return": outcome.blind_return, "error": rec.error,
-                                  "duration": rec.duration, "move_times": rec.move_times}])
+        row = row_of({"blind": blind, "sighted": sighted, "game_index": index, "seed": rec.seed, "moves": rec.moves,
+                      "windows": rec.windows, "reason": reason, "winner": winner, "blind_return": outcome.blind_return,
+                      "error": rec.error, "duration": rec.duration, "move_times": rec.move_times})
+        conn = self.store.conn
+        with conn:  # one transaction: the game is stored and no longer live, or neither
+            conn.execute("BEGIN")
+            conn.execute(f"INSERT INTO games (id, {', '.join(GAME_COLUMNS)}) VALUES "
+                         f"({', '.join('?' * (len(GAME_COLUMNS) + 1))})", (session.id, *row))
+            conn.execute("DELETE FROM arena_live WHERE id = ?", (session.id,))
 
     async def _send(self, client: Client, text: str) -> None:
         """Send to a bot; one that does not take a frame within ``send_timeout`` is dropped."""
