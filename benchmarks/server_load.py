@@ -31,7 +31,8 @@ from typing import Any
 import numpy as np
 
 
-def load(clients: int = 50, games: int = 2000, concurrency: int = 25, db: Path | None = None) -> dict[str, Any]:
+def load(clients: int = 50, games: int = 2000, concurrency: int = 25, db: Path | None = None,
+         timeout: float = 300.0) -> dict[str, Any]:
     from websockets.sync.client import connect
 
     from rbt_arena.rules.game import Game
@@ -62,7 +63,11 @@ def load(clients: int = 50, games: int = 2000, concurrency: int = 25, db: Path |
                 ws.recv()
                 ws.send(json.dumps({"op": "join", "seats": ["blind", "sighted"]}))
                 leaving = left = playing = owed = False
+                deadline = time.monotonic() + timeout
                 while not (left and not playing and not owed):
+                    if time.monotonic() > deadline:  # a bot that waits for ever is a failure, not a hang
+                        failures.append(f"stuck: leaving={leaving} left={left} playing={playing} owed={owed}")
+                        return
                     if enough.is_set() and not leaving:
                         ws.send(json.dumps({"op": "leave"}))
                         leaving = True
@@ -107,7 +112,7 @@ def load(clients: int = 50, games: int = 2000, concurrency: int = 25, db: Path |
     latency = arena["latency_ms"] or {"p50": float("nan"), "p99": float("nan")}
     return {"clients": clients, "seconds": seconds, "ended": over[0] / 2, "stored": stored[0],
             "distinct_ids": stored[1], "distinct_keys": stored[2], "failures": failures,
-            "p50_ms": latency["p50"], "p99_ms": latency["p99"], "moves": arena["moves"]}
+            "p50_ms": latency["p50"], "p99_ms": latency["p99"], "moves": arena["moves"], "dropped": arena["dropped"]}
 
 
 def main() -> None:

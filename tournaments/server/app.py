@@ -145,7 +145,10 @@ async def _bot(ws: WebSocket) -> None:
         await send(error("unauthorized", "the first frame must be auth with a valid token"))
         await ws.close(UNAUTHORIZED)
         return
-    client = await arena.connected(name, send)
+    async def close() -> None:
+        await ws.close()
+
+    client = await arena.connected(name, send, close)
     if client is None:
         await ws.close(ALREADY_CONNECTED)
         return

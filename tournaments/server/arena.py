@@ -42,6 +42,7 @@ class Client:
 
     name: str
     send: Send | None
+    close: Callable[[], Awaitable[None]] | None = None
     seats: tuple[str, ...] = ()
     session: Session | None = None
     seat: Seat | None = None
@@ -71,7 +72,7 @@ class Arena:
     """The server's state for ``game`` over ``store`` (see the module docstring)."""
 
     def __init__(self, store: Store, game: Game, seed: int = 0, concurrency: int = 8, move_timeout: float = 10.0,
-                 grace: float = 5.0, send_timeout: float = 5.0) -> None:
+                 grace: float = 5.0, send_timeout: float = 30.0) -> None:
         self.store, self.game, self.seed = store, game, seed
         self.concurrency, self.move_timeout = concurrency, move_timeout
         self.grace, self.send_timeout = grace, send_timeout
@@ -81,6 +82,7 @@ class Arena:
         self.clocks: dict[int, _Clock] = {}
         self.started: dict[int, float] = {}
         self._drops: dict[str, asyncio.TimerHandle] = {}
+        self.dropped = 0  # connections closed because a frame could not be sent to them in time
         self.latencies: deque[float] = deque(maxlen=100_000)
         """Seconds the server took over each move it applied: from the frame's arrival to the
         next frames sent (the latency the server adds to a game; the last 100,000 moves)."""
@@ -110,8 +112,10 @@ class Arena:
         """The bot's name if ``message`` is an ``auth`` with a good token, else None."""
         return accounts.authenticate(self.store.conn, message.token) if isinstance(message, Auth) else None
 
-    async def connected(self, name: str, send: Send) -> Client | None:
-        """A bot's connection after it authenticated; None if it is connected already."""
+    async def connected(self, name: str, send: Send, close: Callable[[], Awaitable[None]] | None = None
+                        ) -> Client | None:
+        """A bot's connection after it authenticated (``close`` ends it); None if it is connected
+        already."""
         client = self.clients.get(name)
         if client is not None and client.send is not None:
             await send(error("already-connected", f"bot {name!r} is connected already; one connection a bot"))
@@ -121,7 +125,7 @@ class Arena:
             drop.cancel()
         if client is None:
             client = self.clients[name] = Client(name, send)
-        client.send = send
+        client.send, client.close = send, close
         await send(frame(ServerOp.WELCOME, bot=name, settings=self.game.to_dict()))
         if client.pending is not None:  # back in time: its turn again
             await self._send(client, client.pending)
@@ -159,7 +163,8 @@ class Arena:
             client.seats = ()
             if client.name in self.queue:
                 self.queue.remove(client.name)
-            await self._send(client, frame(ServerOp.LEFT, playing=client.session is not None))
+            playing = client.session is not None and not client.session.over  # (an ended game is being closed)
+            await self._send(client, frame(ServerOp.LEFT, playing=playing))
         elif isinstance(message, Join):
             client.seats = message.seats
             if client.session is None and client.name not in self.queue:
@@ -212,16 +217,19 @@ class Arena:
         return None
 
     async def _outs(self, session: Session, outs: list[Out]) -> None:
-        """Send a session's frames to its seats, start the clock of a turn, finish a game."""
-        for out in outs:
-            client = self._client(session, out.seat)
+        """Send a session's frames to its seats, start the clock of a turn, finish a game (the
+        call that carries its ``over`` frames, which are made once)."""
+        # The seats' clients, found before the first send: while a send waits, another frame of
+        # this game can be handled (a late move, refused), and must not change who is told.
+        targets = [(self._client(session, out.seat), out) for out in outs]
+        for client, out in targets:
             if client is None:
                 continue
             if out.op is ServerOp.TURN:
                 client.pending = out.text
                 self._start_clock(session, out.seat)
             await self._send(client, out.text)
-        if session.over and session.id in self.sessions:
+        if any(out.op is ServerOp.OVER for out in outs) and session.id in self.sessions:
             await self._finish(session)
 
     def _client(self, session: Session, seat: Seat) -> Client | None:
@@ -293,15 +301,22 @@ class Arena:
             return
         try:
             await asyncio.wait_for(send(text), self.send_timeout)
-        except Exception:  # a slow or broken connection: the bot is treated as disconnected
+        except Exception:  # a slow or broken connection: closed, and the bot treated as disconnected
+            self.dropped += 1
             if client.send is send:
+                close = client.close
                 await self.disconnected(client)
+                if close is not None:
+                    try:
+                        await asyncio.wait_for(close(), 1.0)
+                    except Exception:
+                        pass
 
     def snapshot(self) -> dict[str, Any]:
         """How the arena is doing: bots connected and queued, games in progress, and the latency
         the server added to the last moves (median and 99th percentile, in ms)."""
         times = sorted(self.latencies)
-        return {"connected": len([c for c in self.clients.values() if c.send is not None]),
+        return {"connected": len([c for c in self.clients.values() if c.send is not None]), "dropped": self.dropped,
                 "queued": len(self.queue), "games_in_progress": len(self.sessions), "moves": len(times),
                 "latency_ms": {"p50": 1000 * times[len(times) // 2], "p99": 1000 * times[int(0.99 * (len(times) - 1))]}
                 if times else None}
