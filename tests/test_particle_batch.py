@@ -107,11 +107,11 @@ def test_any_seeds_give_the_same_particles_batched(seed, window, blind_first, n,
 @examples(200)
 @given(length=st.integers(1, 40), seed=st.integers(0, 2**32 - 1))
 def test_the_compiled_row_sum_is_numpys_sum(length, seed):
-    from rbt_arena.belief.particle_kernels import row_sum
+    from rbt_arena.fully_observable.retrograde import pairwise_sum
 
     rng = np.random.default_rng(seed)
     rows = rng.random((4, length)) * (rng.random((4, length)) < 0.6) * 10.0 ** rng.integers(-8, 8, (4, length))
-    assert [row_sum(r) for r in rows] == rows.sum(axis=1).tolist()
+    assert [pairwise_sum(r, len(r)) for r in rows] == rows.sum(axis=1).tolist()
 
 
 def test_a_batch_needs_a_generator_per_game_and_one_turn():

@@ -2,8 +2,9 @@
 :func:`rbt_arena.belief.particle_batch._numpy_step`, the reference, is some twenty numpy passes
 over the samples; this is one.
 
-It computes the same numbers: a row's total is summed as numpy's pairwise sum adds a short row
-(:func:`row_sum`), the cumulative sum left to right as ``np.cumsum``, the move is
+It computes the same numbers: a row's total is summed as numpy's pairwise sum adds it
+(:func:`rbt_arena.fully_observable.retrograde.pairwise_sum`), the cumulative sum left to right
+as ``np.cumsum``, the move is
 :func:`rbt_arena.rules.kernels.place`, and the logarithms stay with numpy (the caller's).
 ``tests/test_particle_batch.py`` compares the two paths.
 """
@@ -12,38 +13,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from rbt_arena.fully_observable.retrograde import pairwise_sum
 from rbt_arena.jit import njit
 from rbt_arena.rules.game import GOES_ON_CODE
 from rbt_arena.rules.kernels import place, popcount
-
-
-@njit
-def row_sum(row: np.ndarray) -> float:
-    """``row.sum()`` as numpy adds a row of fewer than 128 floats: eight running sums, combined
-    pairwise, then the rest one by one (its pairwise summation's base case)."""
-    n = row.shape[0]
-    if n < 8:
-        total = 0.0
-        for i in range(n):
-            total += row[i]
-        return total
-    r0, r1, r2, r3, r4, r5, r6, r7 = row[0], row[1], row[2], row[3], row[4], row[5], row[6], row[7]
-    i = 8
-    while i < n - n % 8:
-        r0 += row[i]
-        r1 += row[i + 1]
-        r2 += row[i + 2]
-        r3 += row[i + 3]
-        r4 += row[i + 4]
-        r5 += row[i + 5]
-        r6 += row[i + 6]
-        r7 += row[i + 7]
-        i += 8
-    total = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
-    while i < n:
-        total += row[i]
-        i += 1
-    return total
 
 
 @njit
@@ -78,7 +51,7 @@ def sighted_step(boards: np.ndarray, own: np.ndarray, alive: np.ndarray, table: 
             if n_forced == 1 and not (needed >> c) & 1:
                 ok = False
             weights[c] = pi[c] if ok else 0.0
-        total = row_sum(weights)
+        total = pairwise_sum(weights, cells)
         live = alive[i] and n_forced <= 1 and total > 0
         x = u[i] * total
         cdf = 0.0
@@ -137,4 +110,4 @@ def loaded() -> bool:
     return bool(getattr(sighted_step, "signatures", None))
 
 
-__all__ = ["goes_on", "loaded", "replies", "row_sum", "sighted_step"]
+__all__ = ["goes_on", "loaded", "replies", "sighted_step"]

@@ -52,9 +52,13 @@ class Client:
 
 @dataclass
 class _Clock:
+    """A game's clock: the timer of the frame it waits for, when that frame was asked for, the
+    time each answered frame took, and when the game began."""
+
     handle: asyncio.TimerHandle | None = None
     started: float = 0.0
     times: list[float] = field(default_factory=list)
+    began: float = field(default_factory=time.perf_counter)
 
 
 # A game is written to arena_live when it starts and taken out in the transaction that stores it,
@@ -80,7 +84,6 @@ class Arena:
         self.queue: list[str] = []
         self.sessions: dict[int, Session] = {}
         self.clocks: dict[int, _Clock] = {}
-        self.started: dict[int, float] = {}
         self._drops: dict[str, asyncio.TimerHandle] = {}
         self.dropped = 0  # connections closed because a frame could not be sent to them in time
         self.latencies: deque[float] = deque(maxlen=100_000)
@@ -201,7 +204,6 @@ class Arena:
                 self.store.conn.execute("INSERT INTO arena_live (id, blind, sighted, seed) VALUES (?, ?, ?, ?)",
                                         (game_id, blind.name, sighted.name, session.seed))
             self.sessions[game_id], self.clocks[game_id] = session, _Clock()
-            self.started[game_id] = time.perf_counter()
             blind.session, blind.seat = session, Seat.BLIND
             sighted.session, sighted.seat = session, Seat.SIGHTED
             await self._outs(session, session.start())
@@ -261,7 +263,7 @@ class Arena:
         self._stop_clock(session)
         del self.sessions[session.id]
         clock = self.clocks.pop(session.id)
-        duration = time.perf_counter() - self.started.pop(session.id)
+        duration = time.perf_counter() - clock.began
         self.store_game(session, duration, clock.times)
         for seat in (Seat.BLIND, Seat.SIGHTED):
             client = self.clients.get(session.names[seat])
