@@ -106,52 +106,128 @@ def test_every_ply_of_several_games_shows_what_the_store_holds(page, tournament)
     page.screenshot(path=str(tournament / "report.png"), full_page=True)
 
 
-@pytest.mark.slow  # a server, two bots and Chromium
-def test_the_arenas_leaderboard_shows_the_ladder_and_replays_its_games(tmp_path, browser):
-    """``rbt serve`` with two ``rbt connect`` bots: its page (/) shows the API's standings, and a
-    game of the ladder replays ply by ply as stored; nothing is fetched but the page."""
+def _check_plies(page, expected, belief=False):
+    """The viewer open at ply 1 steps through ``expected`` (the store's plies) one by one."""
+    page.keyboard.press("Home")
+    for ply in expected:
+        assert page.locator("#ply-label").get_attribute("data-ply") == str(ply.number)
+        board = "".join((page.locator(f"#board .sq[data-cell='{c}']").inner_text() or ".") for c in range(9))
+        assert board == ply.board
+        assert page.locator("#move").get_attribute("data-move") == str(ply.move)
+        if belief and ply.belief:
+            assert page.locator("#belief-size").get_attribute("data-size") == str(len(ply.belief))
+        page.keyboard.press("ArrowRight")
+
+
+@pytest.mark.slow  # a server, four bots and Chromium
+def test_the_arenas_pages_show_the_ladder_and_a_person_plays_a_game_on_it(tmp_path, browser):
+    """``rbt serve`` with three ``rbt connect`` bots playing a ladder until Ctrl-C: the
+    leaderboard shows the API's standings, a bot's page lists its games, a game page replays
+    every ply as stored (with beliefs); then a person signs in on the play page, plays a whole
+    game as the blind seat against a fourth bot, and the game is stored with the moves clicked.
+    Nothing is fetched but the server's own pages."""
     pytest.importorskip("uvicorn", reason="the server extra: pip install -e '.[server]'")
     import signal
     import subprocess
+    import threading
     import urllib.request
 
     from tests.helpers import RBT, rbt
 
-    tokens = [rbt("serve", "--db", "ladder.sqlite", "--add-bot", name, cwd=tmp_path).stdout.strip()
-              for name in ("alpha", "beta")]
+    names = ("alpha", "beta", "gamma", "delta", "human")
+    tokens = {name: rbt("serve", "--db", "ladder.sqlite", "--add-bot", name, cwd=tmp_path).stdout.strip()
+              for name in names}
     server = subprocess.Popen([*RBT, "serve", "--db", "ladder.sqlite", "--port", "0"], cwd=tmp_path,
                               stderr=subprocess.PIPE, text=True)
+
+    def api(path):
+        with urllib.request.urlopen(f"{base}{path}") as reply:
+            return json.loads(reply.read())
+
     try:
         assert server.stderr is not None
         port = next(int(line.rsplit(":", 1)[1].split()[0]) for line in server.stderr if "Uvicorn running on" in line)
         base = f"http://127.0.0.1:{port}"
-        clients = [subprocess.Popen([*RBT, "connect", spec, "--server", f"ws://127.0.0.1:{port}", "--token", token,
-                                     "--games", "4"], cwd=tmp_path, stderr=subprocess.DEVNULL)
-                   for spec, token in (("qmix", tokens[0]), ("random", tokens[1]))]
-        assert [c.wait(timeout=120) for c in clients] == [0, 0]
-        with urllib.request.urlopen(f"{base}/api/standings") as reply:
-            standings = json.loads(reply.read())["standings"]
+
+        def connect(spec, name, *more):
+            return subprocess.Popen([*RBT, "connect", spec, "--server", f"ws://127.0.0.1:{port}", "--token",
+                                     tokens[name], *more], cwd=tmp_path, stderr=subprocess.PIPE, text=True)
+
+        # The ladder: three bots play until Ctrl-C (each finishes the game it is in, and exits 0).
+        ladder = [connect("qmix", "alpha"), connect("random", "beta"), connect("minimax", "gamma")]
+        logs: list[list[str]] = [[], [], []]
+        played = [threading.Event() for _ in ladder]
+
+        def read(k):  # a client's lines, until it exits; played[k] once it has finished 3 games
+            for line in ladder[k].stderr:
+                logs[k].append(line)
+                if sum(x.startswith("game ") for x in logs[k]) >= 3:
+                    played[k].set()
+
+        readers = [threading.Thread(target=read, args=(k,)) for k in range(3)]
+        for r in readers:
+            r.start()
+        assert all(e.wait(120) for e in played), logs
+        for client in ladder:
+            client.send_signal(signal.SIGINT)
+        assert [c.wait(timeout=120) for c in ladder] == [0, 0, 0], logs
+        for r in readers:
+            r.join()
+        standings = api("/api/standings")["standings"]
+        assert {s["bot"] for s in standings} == {"alpha", "beta", "gamma"}, logs
+
         page = browser.new_page(viewport={"width": 1100, "height": 1300})
         fetched: list[str] = []
-        page.route("**/*", lambda route: route.continue_() if route.request.url == f"{base}/"
+        problems: list[str] = []
+        page.on("pageerror", lambda e: problems.append(f"page error: {e}"))
+        page.route("**/*", lambda route: route.continue_() if route.request.url.startswith(f"{base}/")
+                   and route.request.resource_type == "document"
                    else (fetched.append(route.request.url), route.abort()))
         page.goto(f"{base}/")
         rows = {r.split("\t")[1]: r.split("\t") for r in page.locator("#standings tr").all_inner_texts()[1:]}
         for s in standings:
             assert rows[s["bot"]][2] == f"{s['elo']:.0f}" and int(rows[s["bot"]][4]) == s["games"]
-        page.locator("#crosstable td.cell[data-blind='alpha'][data-sighted='beta'] button").click()
-        button = page.locator("#games button.game").first
-        game_id = int(button.get_attribute("data-id") or -1)
-        button.click()
-        with urllib.request.urlopen(f"{base}/api/games/{game_id}") as reply:  # the store, as the server has it
-            expected = plies(GameHistory.from_dict(json.loads(reply.read())))
-        page.keyboard.press("Home")
-        for ply in expected:
-            board = "".join((page.locator(f"#board .sq[data-cell='{c}']").inner_text() or ".") for c in range(9))
-            assert board == ply.board
-            page.keyboard.press("ArrowRight")
+
+        # A bot's page: its games, newest first, as the API lists them; each opens its game page.
+        page.locator("#standings a", has_text="beta").click()
+        page.wait_for_url(f"{base}/bots/beta")
+        listed = [int(t) for t in page.locator("#games tr td:first-child").all_inner_texts()]
+        assert listed == [g["id"] for g in api("/api/games?bot=beta")] and len(listed) >= 3
+        game_id = listed[-1]
+        page.locator(f"#games a[href='/games/{game_id}']").click()
+        page.wait_for_url(f"{base}/games/{game_id}")
+        assert page.locator("#viewer").is_visible() and not page.locator("#ladder").is_visible()
+        _check_plies(page, plies(GameHistory.from_dict(api(f"/api/games/{game_id}"))), belief=True)
+
+        # The play page: a person plays the blind seat against delta, a random sighted bot.
+        opponent = connect("random", "delta", "--seats", "sighted", "--games", "1")
+        page.goto(f"{base}/play")
+        page.fill("#token", tokens["human"])
+        page.select_option("#seat", "blind")
+        page.click("#play")
+        clicked = []
+        while True:
+            page.wait_for_selector("#board button.sq.allowed, #result[data-result]")
+            if page.locator("#result[data-result]").count():
+                break
+            cell = page.locator("#board button.sq.allowed").first
+            clicked.append(int(cell.get_attribute("data-cell") or -1))
+            cell.click()
+        result = page.locator("#result").get_attribute("data-result")
+        played_id = int(page.locator("#result").get_attribute("data-game") or -1)
+        assert opponent.wait(timeout=60) == 0
+        stored = api(f"/api/games/{played_id}")
+        assert (stored["blind"], stored["sighted"]) == ("human", "delta")
+        assert stored["moves"][::2] == clicked  # the blind seat moves first
+        blind_return = {"win": 1, "draw": 0, "loss": -1}[result or ""]
+        assert api("/api/games?bot=human") == [{"id": played_id, "blind": "human", "sighted": "delta",
+                                                "reason": stored["reason"], "winner": stored["winner"],
+                                                "blind_return": blind_return}]
+        page.locator("#result a").click()  # the game just played, in the viewer
+        page.wait_for_url(f"{base}/games/{played_id}")
+        _check_plies(page, plies(GameHistory.from_dict(stored)))
         page.close()
-        assert fetched == []
+        assert fetched == [] and problems == []
     finally:
         server.send_signal(signal.SIGINT)
         server.communicate(timeout=30)

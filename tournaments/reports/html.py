@@ -67,9 +67,11 @@ def write(results: dict[str, Any], games: list[dict[str, Any]], path: Path) -> P
     return path
 
 
-def page(results: dict[str, Any], games: list[dict[str, Any]]) -> str:
+def page(results: dict[str, Any], games: list[dict[str, Any]], open_game: int | None = None,
+         bot_links: bool = False) -> str:
     """The page for ``results`` and stored ``games``, as text (``write`` saves it; the arena's
-    server serves it as its leaderboard)."""
+    server serves it as its leaderboard). ``open_game``: the page of that one game (its viewer
+    open, the tables hidden); ``bot_links``: bot names link to ``/bots/NAME`` (the arena's pages)."""
     config = results["config"]
     game = Game.from_dict({k: config[k] for k in SETTINGS if k in config})
     title = tables.title(results)
@@ -79,7 +81,7 @@ def page(results: dict[str, Any], games: list[dict[str, Any]]) -> str:
             "rows": game.rows, "cols": game.cols, "crosstable": tables.crosstable_rows(results),
             "pairings": [{"blind": p["blind"], "sighted": p["sighted"]} for p in results["pairings"]],
             "standings_header": tables.STANDINGS_HEADER, "standings": tables.standings_rows(results),
-            "per_pairing": PER_PAIRING, "games": game_data(games, game)}
+            "per_pairing": PER_PAIRING, "games": game_data(games, game), "open": open_game, "bot_links": bot_links}
     return _PAGE.replace("__DATA__", _json(data)).replace("__TITLE__", _escape(title))
 
 
@@ -109,10 +111,10 @@ border:1px solid #999;background:#fff}
 .muted{color:#777}
 </style></head><body>
 <h1 id="title"></h1>
-<h2>Crosstable</h2><p class="muted">Rows: blind bot; columns: sighted bot; cells: blind wins-draws-losses and
+<section id="ladder"><h2>Crosstable</h2><p class="muted">Rows: blind bot; columns: sighted bot; cells: blind wins-draws-losses and
 blind score. Click a cell for its games.</p><table id="crosstable"></table>
 <h2>Standings</h2><p class="muted">Self-play games are left out. Elo: a Bradley–Terry fit with a blind-seat
-term; ± is a 95 % interval.</p><table id="standings"></table>
+term; ± is a 95 % interval.</p><table id="standings"></table></section>
 <section id="pairing" hidden><h2 id="pairing-title"></h2><p class="muted" id="pairing-note"></p><ul id="games"></ul></section>
 <section id="viewer" hidden>
 <h2 id="game-title"></h2>
@@ -147,7 +149,10 @@ table($("crosstable"), X[0], X.slice(1), (i, j, v) => {
   td.dataset.blind = X[i + 1][0]; td.dataset.sighted = X[0][j]; b.onclick = () => openPairing(td.dataset.blind, td.dataset.sighted);
   td.appendChild(b); return td;
 });
-table($("standings"), D.standings_header, D.standings);
+table($("standings"), D.standings_header, D.standings, (i, j, v) => {
+  if (j !== 1 || !D.bot_links) return el("td", v);
+  const td = el("td"), a = el("a", v); a.href = "/bots/" + encodeURIComponent(v); td.appendChild(a); return td;
+});
 let current = null, ply = 1;
 function openPairing(blind, sighted) {
   const games = D.games.filter(g => g.blind === blind && g.sighted === sighted);
@@ -213,6 +218,7 @@ function show() {
 function step(to) { if (!current) return; ply = Math.max(1, Math.min(current.moves.length, to)); show(); }
 $("first").onclick = () => step(1); $("prev").onclick = () => step(ply - 1);
 $("next").onclick = () => step(ply + 1); $("last").onclick = () => step(Infinity);
+if (D.open !== null) { $("ladder").hidden = true; openGame(D.open); }
 document.addEventListener("keydown", e => {
   const to = { ArrowLeft: ply - 1, ArrowRight: ply + 1, Home: 1, End: Infinity }[e.key];
   if (to !== undefined && current) { e.preventDefault(); step(to); }

@@ -20,6 +20,9 @@ costs one error frame; the connection and its game go on. A bot that sends more 
 :data:`RATE` frames a second (bursts of :data:`BURST`) has the excess dropped.
 
 ``GET /``: the leaderboard page (self-contained: nothing is fetched, and its policy forbids it).
+``GET /bots/NAME``: a bot's page, its standing and games; ``GET /games/ID``: a finished game in
+the replay viewer, with the blind seat's beliefs; ``GET /play``: the page where a person signed
+in with a token plays a game (:mod:`tournaments.server.pages`).
 ``GET /api/arena``: bots connected and queued, games in progress, the latency the server adds
 to a move (median and 99th percentile of the last moves).
 ``GET /api/standings``: the ladder, as a tournament's standings (:mod:`tournaments.reports.tables`:
@@ -36,6 +39,7 @@ import asyncio
 import time
 from collections.abc import AsyncIterator, Callable
 from contextlib import asynccontextmanager
+from html import escape
 from pathlib import Path
 from typing import Any
 
@@ -46,10 +50,12 @@ from starlette.routing import Route, WebSocketRoute
 from starlette.websockets import WebSocket, WebSocketDisconnect
 
 from rbt_arena.rules.game import Game
+from tournaments.reports import tables
 from tournaments.reports.html import PER_PAIRING, page
 from tournaments.reports.tables import summarize
 from tournaments.server.accounts import AccountError, check_name
 from tournaments.server.arena import Arena
+from tournaments.server.pages import bot_page, play_page
 from tournaments.server.protocol import ProtocolError, error, parse
 from tournaments.storage.history import ReplayError, from_store
 from tournaments.storage.store import Store, store_identity
@@ -106,7 +112,9 @@ def create_app(db: str | Path, game: Game, seed: int = 0, move_timeout: float = 
         finally:
             store.close()
 
-    return Starlette(routes=[WebSocketRoute("/bot", _bot), Route("/", _index), Route("/api/arena", _arena),
+    return Starlette(routes=[WebSocketRoute("/bot", _bot), Route("/", _index), Route("/play", _play),
+                             Route("/bots/{name}", _bot_page), Route("/games/{game_id:int}", _game_page),
+                             Route("/api/arena", _arena),
                              Route("/api/standings", _standings),
                              Route("/api/games", _games), Route("/api/games/{game_id:int}", _game)], lifespan=lifespan)
 
@@ -210,23 +218,68 @@ async def _index(request: Request) -> Response:
     if results is None:
         text = "<!doctype html><title>RBT Arena</title><p>No games yet: the ladder starts with the first game."
     else:
-        text = page(results, store.games([(p["blind"], p["sighted"]) for p in results["pairings"]], PER_PAIRING))
-    return HTMLResponse(text, headers={"Content-Security-Policy": PAGE_POLICY, "X-Content-Type-Options": "nosniff"})
+        text = page(results, store.games([(p["blind"], p["sighted"]) for p in results["pairings"]], PER_PAIRING),
+                    bot_links=True)
+    return _html(text)
+
+
+def _html(text: str, policy: str = PAGE_POLICY, status: int = 200) -> HTMLResponse:
+    return HTMLResponse(text, status, headers={"Content-Security-Policy": policy, "X-Content-Type-Options": "nosniff"})
+
+
+def _game_rows(store: Store, bot: str | None) -> list[dict[str, Any]]:
+    """The finished games (of ``bot``), newest first, at most 1,000."""
+    where, args = ("WHERE blind = ? OR sighted = ?", (bot, bot)) if bot else ("", ())
+    rows = store.conn.execute(f"SELECT id, blind, sighted, reason, winner, blind_return FROM games {where} "
+                              "ORDER BY id DESC LIMIT 1000", args).fetchall()
+    return [{"id": i, "blind": b, "sighted": s, "reason": r, "winner": w, "blind_return": br}
+            for i, b, s, r, w, br in rows]
 
 
 async def _games(request: Request) -> JSONResponse:
-    store: Store = request.app.state.store
     bot = request.query_params.get("bot")
     if bot is not None:
         try:
             check_name(bot)
         except AccountError as exc:
             return JSONResponse({"error": str(exc)}, status_code=400)
-    where, args = ("WHERE blind = ? OR sighted = ?", (bot, bot)) if bot else ("", ())
-    rows = store.conn.execute(f"SELECT id, blind, sighted, reason, winner, blind_return FROM games {where} "
-                              "ORDER BY id DESC LIMIT 1000", args).fetchall()
-    return JSONResponse([{"id": i, "blind": b, "sighted": s, "reason": r, "winner": w, "blind_return": br}
-                         for i, b, s, r, w, br in rows])
+    return JSONResponse(_game_rows(request.app.state.store, bot))
+
+
+async def _bot_page(request: Request) -> Response:
+    """A bot's page: its standing and its games."""
+    store: Store = request.app.state.store
+    name = request.path_params["name"]
+    try:
+        check_name(name)
+    except AccountError as exc:
+        return _html(f"<!doctype html><title>RBT Arena</title><p>{escape(str(exc))}", status=400)
+    known = store.conn.execute("SELECT 1 FROM arena_bots WHERE name = ?", (name,)).fetchone()
+    if known is None:
+        return _html(f"<!doctype html><title>RBT Arena</title><p>no bot {escape(name)}", status=404)
+    results = _results(store)
+    rows = tables.standings_rows(results) if results is not None else []
+    standing = next((r for r in rows if r[1] == name), None)
+    return _html(bot_page(name, standing, _game_rows(store, name)))
+
+
+async def _game_page(request: Request) -> Response:
+    """A finished game in the replay viewer, with the blind seat's beliefs."""
+    store: Store = request.app.state.store
+    game_id = int(request.path_params["game_id"])
+    row = store.game(game_id)
+    results = _results(store)
+    if row is None or results is None:
+        return _html(f"<!doctype html><title>RBT Arena</title><p>no finished game {game_id}", status=404)
+    return _html(page(results, [row], open_game=game_id, bot_links=True))
+
+
+PLAY_POLICY = PAGE_POLICY + "; connect-src 'self'"
+"""The play page's policy: the page's own, and a WebSocket to this server."""
+
+
+async def _play(request: Request) -> Response:
+    return _html(play_page(), PLAY_POLICY)
 
 
 async def _game(request: Request) -> JSONResponse:

@@ -4,9 +4,10 @@ loop (one thread), so it needs no locks; the transport (:mod:`tournaments.server
 each connection and frame.
 
 A connection authenticates first (:mod:`tournaments.server.accounts`), then ``join``\\ s the queue
-for one or both seats. The arena pairs waiting bots as they come, at most ``concurrency`` games
-at once, a bot in one game at a time and never against itself; a bot that joined both seats
-takes the seat it has played less. Each game is a :class:`~tournaments.server.session.Session`;
+for one or both seats. The arena pairs waiting bots as a ladder: the bot that has waited longest
+plays the waiting bot nearest to it in rating (:attr:`Arena.ratings`, the standings' Elo), at
+most ``concurrency`` games at once, a bot in one game at a time and never against itself; a bot
+that joined both seats takes the seat it has played less. Each game is a :class:`~tournaments.server.session.Session`;
 its seed is ``game_seed(seed, id)``. The seat to move has ``move_timeout`` seconds (the clock
 starts when its ``turn`` frame is sent) or forfeits. A bot whose connection drops forfeits the
 game it is in unless it is back within ``grace`` seconds, when its pending ``turn`` is sent
@@ -30,6 +31,7 @@ from rbt_arena.rules.streams import game_seed
 from tournaments.server import accounts
 from tournaments.server.protocol import Auth, Join, Leave, Message, Ping, ServerOp, error, frame
 from tournaments.server.session import Out, Session
+from tournaments.statistics.stats import fit_elo
 from tournaments.storage.store import GAME_COLUMNS, Store, row_of
 
 Send = Callable[[str], Awaitable[None]]
@@ -76,10 +78,10 @@ class Arena:
     """The server's state for ``game`` over ``store`` (see the module docstring)."""
 
     def __init__(self, store: Store, game: Game, seed: int = 0, concurrency: int = 8, move_timeout: float = 10.0,
-                 grace: float = 5.0, send_timeout: float = 30.0) -> None:
+                 grace: float = 5.0, send_timeout: float = 30.0, refit: float = 1.0) -> None:
         self.store, self.game, self.seed = store, game, seed
         self.concurrency, self.move_timeout = concurrency, move_timeout
-        self.grace, self.send_timeout = grace, send_timeout
+        self.grace, self.send_timeout, self.refit = grace, send_timeout, refit
         self.clients: dict[str, Client] = {}
         self.queue: list[str] = []
         self.sessions: dict[int, Session] = {}
@@ -98,6 +100,15 @@ class Arena:
         known = [store.conn.execute(f"SELECT coalesce(max(id), 0) FROM {t}").fetchone()[0]
                  for t in ("games", "arena_aborted")]
         self._next = 1 + max(known)
+        self.scores: dict[tuple[str, str], list[float]] = {
+            (b, s): [n, score] for b, s, n, score in store.conn.execute(
+                "SELECT blind, sighted, count(*), sum((blind_return + 1) / 2.0) FROM games GROUP BY 1, 2")}
+        """Each (blind, sighted) pairing's games and blind score (wins + draws / 2): the fit's data."""
+        self.ratings: dict[str, float] = {}
+        """Each bot's Elo, the tournaments' Bradley–Terry fit with its blind-seat term (the
+        standings' Elo), refitted as games finish, at most every ``refit`` seconds."""
+        self._fitted = -float("inf")
+        self._fit()
 
     def _abort_leftovers(self) -> int:
         conn = self.store.conn
@@ -209,14 +220,34 @@ class Arena:
             await self._outs(session, session.start())
 
     def _pair(self) -> tuple[Client, Client] | None:
-        """The first two waiting bots that can play each other, seated (None if no two can)."""
+        """The next game, seated (None if no two waiting bots can play each other): the bot that
+        has waited longest, against the waiting bot nearest to it in rating (the longer waiting of
+        two as near); each bot in the seat it has played less."""
         waiting = [self.clients[n] for n in self.queue if self.clients.get(n) and self.clients[n].send]
         for i, a in enumerate(waiting):
+            best = None
             for b in waiting[i + 1:]:
                 options = [(x, y) for x, y in ((a, b), (b, a)) if "blind" in x.seats and "sighted" in y.seats]
-                if options:  # the seating that gives each bot the seat it has played less
-                    return min(options, key=lambda p: p[0].played["blind"] + p[1].played["sighted"])
+                if not options:
+                    continue
+                gap = abs(self.rating(a.name) - self.rating(b.name))
+                seated = min(options, key=lambda p: p[0].played["blind"] + p[1].played["sighted"])
+                if best is None or gap < best[0]:
+                    best = (gap, seated)
+            if best is not None:
+                return best[1]
         return None
+
+    def rating(self, name: str) -> float:
+        """A bot's Elo on the ladder (1500, the mean, before its first game)."""
+        return self.ratings.get(name, 1500.0)
+
+    def _fit(self) -> None:
+        """Refit the ratings from the pairings' scores (the standings' fit)."""
+        self._fitted = time.monotonic()
+        if self.scores:
+            pairs = [(b, s, int(n), score) for (b, s), (n, score) in sorted(self.scores.items())]
+            self.ratings = fit_elo(pairs, list(dict.fromkeys(name for b, s, _, _ in pairs for name in (b, s)))).elo
 
     async def _outs(self, session: Session, outs: list[Out]) -> None:
         """Send a session's frames to its seats, start the clock of a turn, finish a game (the
@@ -224,6 +255,9 @@ class Arena:
         # The seats' clients, found before the first send: while a send waits, another frame of
         # this game can be handled (a late move, refused), and must not change who is told.
         targets = [(self._client(session, out.seat), out) for out in outs]
+        ends = any(out.op is ServerOp.OVER for out in outs) and session.id in self.sessions
+        if ends:  # stored before a seat is told, so a bot that reads over can fetch the game
+            self._store(session)
         for client, out in targets:
             if client is None:
                 continue
@@ -231,8 +265,8 @@ class Arena:
                 client.pending = out.text
                 self._start_clock(session, out.seat)
             await self._send(client, out.text)
-        if any(out.op is ServerOp.OVER for out in outs) and session.id in self.sessions:
-            await self._finish(session)
+        if ends:
+            await self._requeue(session)
 
     def _client(self, session: Session, seat: Seat) -> Client | None:
         client = self.clients.get(session.names[seat])
@@ -258,13 +292,15 @@ class Arena:
             reason = f"{seat.value} bot exceeded the move timeout of {self.move_timeout:g} s"
             asyncio.ensure_future(self._outs(session, session.forfeit(seat, reason)))
 
-    async def _finish(self, session: Session) -> None:
-        """Store the game, and send its bots back to the queue."""
+    def _store(self, session: Session) -> None:
+        """The game is over: stop its clock and store it."""
         self._stop_clock(session)
         del self.sessions[session.id]
         clock = self.clocks.pop(session.id)
-        duration = time.perf_counter() - clock.began
-        self.store_game(session, duration, clock.times)
+        self.store_game(session, time.perf_counter() - clock.began, clock.times)
+
+    async def _requeue(self, session: Session) -> None:
+        """Send a finished game's bots back to the queue, and start the games that can start."""
         for seat in (Seat.BLIND, Seat.SIGHTED):
             client = self.clients.get(session.names[seat])
             if client is None or client.session is not session:
@@ -295,6 +331,11 @@ class Arena:
             conn.execute(f"INSERT INTO games (id, {', '.join(GAME_COLUMNS)}) VALUES "
                          f"({', '.join('?' * (len(GAME_COLUMNS) + 1))})", (session.id, *row))
             conn.execute("DELETE FROM arena_live WHERE id = ?", (session.id,))
+        tally = self.scores.setdefault((blind, sighted), [0, 0.0])
+        tally[0] += 1
+        tally[1] += (outcome.blind_return + 1) / 2
+        if time.monotonic() - self._fitted >= self.refit:
+            self._fit()
 
     async def _send(self, client: Client, text: str) -> None:
         """Send to a bot; one that does not take a frame within ``send_timeout`` is dropped."""

@@ -58,9 +58,11 @@ class Session:
 
     def start(self) -> list[Out]:
         """The frames that begin the game: ``start`` to each seat, then the first ``turn``."""
-        settings = self.game.to_dict()
+        game = self.game
+        board = {"settings": game.to_dict(), "rows": game.rows, "cols": game.cols,
+                 **({"placements": [list(p) for p in game.placements]} if game.chosen else {})}
         outs = [Out(seat, frame(ServerOp.START, game=self.id, seat=seat.value, opponent=self.names[seat.other],
-                                settings=settings), ServerOp.START) for seat in SEATS]
+                                mark=game.mark(seat), **board), ServerOp.START) for seat in SEATS]
         return outs + self._advance()
 
     @property

@@ -360,14 +360,25 @@ class Store:
                     continue
                 if per_pairing is not None and game["game_index"] >= per_pairing:
                     continue
-                try:
-                    game["moves"], game["windows"] = json.loads(game["moves"]), json.loads(game["windows"])
-                    game["move_times"] = None if game["move_times"] is None else json.loads(game["move_times"])
-                except (TypeError, ValueError):
-                    raise StoreError(f"{self.path} is damaged: game id {game['id']} has unreadable moves or "
-                                     "windows") from None
-                out.append(game)
+                out.append(self._decoded(game))
         return out
+
+    def game(self, game_id: int) -> dict[str, Any] | None:
+        """The stored game of id ``game_id`` (as :meth:`games` gives it), or None."""
+        with _reading(self.path, "reading a game"):
+            row = self.conn.execute(f"SELECT id, {', '.join(GAME_COLUMNS)} FROM games WHERE id = ?",
+                                    (game_id,)).fetchone()
+        return None if row is None else self._decoded(dict(zip(("id", *GAME_COLUMNS), row)))
+
+    def _decoded(self, game: dict[str, Any]) -> dict[str, Any]:
+        """A game's row with its moves, windows and move times decoded."""
+        try:
+            game["moves"], game["windows"] = json.loads(game["moves"]), json.loads(game["windows"])
+            game["move_times"] = None if game["move_times"] is None else json.loads(game["move_times"])
+        except (TypeError, ValueError):
+            raise StoreError(f"{self.path} is damaged: game id {game['id']} has unreadable moves or "
+                             "windows") from None
+        return game
 
     def returns(self, blind: str, sighted: str, lo: int, hi: int) -> dict[int, int]:
         """The blind seat's return of each stored game of a pairing with ``lo <= index < hi``."""
