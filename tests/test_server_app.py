@@ -4,6 +4,7 @@ paired, play and are stored; bad tokens, bad frames, silent and vanished bots ar
 from __future__ import annotations
 
 import json
+import re
 import sqlite3
 import threading
 
@@ -15,7 +16,7 @@ pytest.importorskip("starlette", reason="the server extra: pip install -e '.[ser
 from starlette.testclient import TestClient  # noqa: E402
 from starlette.websockets import WebSocketDisconnect  # noqa: E402
 
-from rbt_arena.rules.game import Game, State  # noqa: E402
+from rbt_arena.rules.game import Game, Seat, State  # noqa: E402
 from tournaments.server.accounts import add_bot, revoke  # noqa: E402
 from tournaments.server.app import create_app  # noqa: E402
 from tournaments.storage.history import read_store  # noqa: E402
@@ -220,3 +221,123 @@ def test_a_flood_of_frames_is_cut_to_the_rate_and_the_server_serves_on(arena):
             assert json.loads(ws.receive_text())["op"] == "welcome"
             ws.send_text('{"op": "ping"}')
             assert json.loads(ws.receive_text())["op"] == "pong"
+
+
+def test_a_bots_page_lists_its_games_and_a_game_page_opens_the_viewer_on_that_game(arena):
+    db, tokens = arena
+    with _app(db, tokens, concurrency=1) as client:
+        threads = [threading.Thread(target=_bot, args=(client, tokens[n], 3), kwargs={"seed": i})
+                   for i, n in enumerate(("alpha", "beta"))]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        ids = [g["id"] for g in client.get("/api/games?bot=alpha").json()]
+        page = client.get("/bots/alpha")
+        assert page.status_code == 200 and "default-src 'none'" in page.headers["content-security-policy"]
+        assert [int(i) for i in re.findall(r'<a href="/games/(\d+)">', page.text)] == ids
+        assert "<td>alpha</td>" in page.text.split('id="standing"')[1]  # its row of the standings
+        assert "Not on the ladder yet" in client.get("/bots/gamma").text  # an account with no game
+        assert client.get("/bots/nobody").status_code == 404
+        assert client.get("/bots/a%20b").status_code == 400
+        game = client.get(f"/games/{ids[0]}")
+        data = json.loads(re.search(r'<script id="data" type="application/json">(.*?)</script>', game.text).group(1))
+        assert data["open"] == ids[0] and [g["id"] for g in data["games"]] == [ids[0]]
+        assert data["games"][0]["moves"] == client.get(f"/api/games/{ids[0]}").json()["moves"]
+        assert client.get("/games/999").status_code == 404
+        play = client.get("/play")
+        assert play.status_code == 200 and "connect-src 'self'" in play.headers["content-security-policy"]
+
+
+def test_a_game_is_on_the_api_when_its_over_frame_arrives(arena):
+    db, tokens = arena
+    with _app(db, tokens, concurrency=1) as client:
+        found = []
+
+        def bot(token):
+            for msg in _bot(client, token, 2):
+                if msg["op"] == "over":
+                    found.append(client.get(f"/api/games/{msg['game']}").status_code)
+
+        threads = [threading.Thread(target=bot, args=(tokens[n],)) for n in ("alpha", "beta")]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+    assert found == [200] * 4
+
+
+def _forfeited_games(store, pairs):
+    """Store one game per (blind, sighted) of ``pairs``, each won by the blind seat (the sighted
+    one forfeits at once)."""
+    from rbt_arena.rules.game import Seat
+    from tournaments.server.arena import Arena
+    from tournaments.server.session import Session
+
+    arena = Arena(store, GAME)
+    for k, (blind, sighted) in enumerate(pairs):
+        session = Session(k + 1, GAME, k, {Seat.BLIND: blind, Seat.SIGHTED: sighted})
+        session.start()
+        session.forfeit(Seat.SIGHTED, "gone")
+        arena.store_game(session, 0.0, [])
+
+
+def test_the_ladder_pairs_the_longest_waiting_bot_with_the_nearest_in_rating(tmp_path):
+    """Ratings are the standings' Elo; the first bot in the queue plays the waiting bot nearest to
+    it in rating, not the next in the queue."""
+    import asyncio
+
+    from tournaments.reports.tables import summarize
+    from tournaments.server.arena import Arena
+    from tournaments.server.protocol import Join
+
+    store = Store.open(tmp_path / "a.sqlite", store_identity(GAME, 0, 10.0))
+    # a beats b beats c beats d, each pairing in both seatings, a few times
+    ladder = [("a", "b"), ("b", "c"), ("c", "d")]
+    _forfeited_games(store, [p for p in ladder for _ in range(3)] + [(s, b) for b, s in ladder])
+    pairs = [(b, s) for b, s, _ in store.conn.execute("SELECT blind, sighted, 1 FROM games GROUP BY 1, 2")]
+    elo = {r["bot"]: r["elo"] for r in summarize(store.tallies(pairs, 2**62), pairs, dict(store.config))["standings"]}
+
+    async def first_game(order):
+        """The bots of the first game that starts once the bots of ``order`` all wait (they join
+        while a game between two others takes the only place, which then ends)."""
+        arena = Arena(store, GAME, concurrency=1, grace=0.0)
+        if order[0] == "d":  # the first call, on the games above only
+            assert arena.ratings == pytest.approx(elo, abs=1e-6)
+        starts: list[str] = []
+        two = asyncio.Event()
+        clients = {}
+        for name in ["x", "y", *order]:
+            async def send(text, name=name):
+                if json.loads(text)["op"] == "start" and name in order:
+                    starts.append(name)
+                    if len(starts) == 2:
+                        two.set()
+            clients[name] = await arena.connected(name, send)
+            await arena.received(clients[name], Join(("blind", "sighted")))
+        assert starts == [] and len(arena.sessions) == 1  # x and y play; the others wait
+        await arena.disconnected(clients["x"])  # x forfeits after a grace of 0 s: the place is free
+        await asyncio.wait_for(two.wait(), 10)
+        for session in arena.sessions.values():  # leave no game live in the store
+            session.forfeit(Seat.BLIND, "test over")
+            arena.store_game(session, 0.0, [])
+        return set(starts)
+
+    assert elo["a"] > elo["b"] > elo["c"] > elo["d"]
+    assert asyncio.run(first_game(["d", "a", "c", "b"])) == {"d", "c"}
+    assert asyncio.run(first_game(["a", "d", "c", "b"])) == {"a", "b"}
+    store.close()
+
+
+def test_ratings_follow_the_games_as_they_finish(arena):
+    db, tokens = arena
+    with _app(db, tokens, concurrency=1, refit=0.0) as client:
+        threads = [threading.Thread(target=_bot, args=(client, tokens[n], 4), kwargs={"seed": i})
+                   for i, n in enumerate(("alpha", "beta", "gamma"))]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        standings = client.get("/api/standings").json()["standings"]
+        ratings = client.app.state.arena.ratings  # type: ignore[attr-defined]
+        assert ratings == pytest.approx({s["bot"]: s["elo"] for s in standings}, abs=1e-6)
