@@ -125,3 +125,91 @@ def test_a_killed_server_loses_no_stored_game_records_the_live_one_as_aborted_an
     assert aborted == [("alpha", "beta", "the server stopped during the game")]
     assert len(games) == 2 and all(g[1:3] == ("alpha", "beta") and g[3] for g in games)
     assert db.execute("SELECT count(*) FROM arena_live").fetchone()[0] == 0
+
+
+def _serve(tmp_path, *options):
+    """``rbt serve`` on a free port, with ``options``: the process and its port (once it listens)."""
+    server = subprocess.Popen([*RBT, "serve", "--db", "ladder.sqlite", "--port", "0", *options], cwd=tmp_path,
+                              stderr=subprocess.PIPE, text=True)
+    assert server.stderr is not None
+    for line in server.stderr:  # the line uvicorn prints once it listens
+        if "Uvicorn running on" in line:
+            return server, int(line.rsplit(":", 1)[1].split()[0])
+    raise AssertionError(f"rbt serve ended: {server.wait()}")
+
+
+def _node_websocket() -> list[str] | None:
+    """The node command that has a WebSocket client (Node 22+, or 20-21 with a flag), or None."""
+    import shutil
+
+    node = shutil.which("node")
+    if node is None:
+        return None
+    for command in ([node], [node, "--experimental-websocket"]):
+        probe = subprocess.run([*command, "-e", "process.stdout.write(typeof WebSocket)"], capture_output=True,
+                               text=True, timeout=30)
+        if probe.returncode == 0 and probe.stdout == "function":
+            return command
+    return None
+
+
+def test_the_javascript_client_plays_a_python_one(tmp_path):
+    """examples/arena_client.js, a bot in another language, plays ``rbt connect random``."""
+    node = _node_websocket()
+    if node is None:
+        pytest.skip("no Node.js with a WebSocket client (Node 22+, or 20+ with --experimental-websocket)")
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parent.parent / "examples" / "arena_client.js"
+    js, py = _token(tmp_path, "js"), _token(tmp_path, "py")
+    server, port = _serve(tmp_path)
+    try:
+        url = f"ws://127.0.0.1:{port}"
+        refused = subprocess.run([*node, str(script), url, "not-a-token"], capture_output=True, text=True, timeout=60)
+        assert refused.returncode == 2 and "unauthorized" in refused.stderr
+        client = subprocess.Popen([*node, str(script), url, js, "4"], stdout=subprocess.PIPE, text=True)
+        python = rbt("connect", "random", "--server", url, "--token", py, "--games", "4", cwd=tmp_path, timeout=120)
+        out, _ = client.communicate(timeout=60)
+        assert client.returncode == 0 and "played 4 games" in python.stderr
+        with urllib.request.urlopen(f"http://127.0.0.1:{port}/api/games?bot=js") as reply:
+            games = json.loads(reply.read())
+        assert len(games) == 4
+        results = {"win": 1, "draw": 0, "loss": -1}
+        told = {int(line.split()[1].rstrip(":")): results[line.split()[2]] for line in out.splitlines()}
+        assert told == {g["id"]: g["blind_return"] if g["blind"] == "js" else -g["blind_return"] for g in games}
+    finally:
+        server.send_signal(signal.SIGINT)
+        server.communicate(timeout=30)
+
+
+def test_a_client_killed_mid_game_forfeits_it_after_the_grace(tmp_path):
+    """SIGKILL an ``rbt connect`` process while its game waits for the opponent: once its turn
+    comes and the grace is over, it forfeits, and the game is stored so."""
+    from websockets.sync.client import connect
+
+    alpha, beta = _token(tmp_path, "alpha"), _token(tmp_path, "beta")
+    server, port = _serve(tmp_path, "--grace", "1")
+    try:
+        url = f"ws://127.0.0.1:{port}"
+        with connect(f"{url}/bot") as ws:  # beta, the sighted seat, played by the test
+            ws.send(json.dumps({"op": "auth", "token": beta}))
+            assert json.loads(ws.recv())["op"] == "welcome"
+            ws.send(json.dumps({"op": "join", "seats": ["sighted"]}))
+            victim = subprocess.Popen([*RBT, "connect", "random", "--server", url, "--token", alpha, "--seats",
+                                       "blind"], cwd=tmp_path, stderr=subprocess.DEVNULL)
+            msg = json.loads(ws.recv(timeout=60))
+            while msg["op"] != "turn":  # start, then the turn after alpha's first move: alpha is in the game
+                msg = json.loads(ws.recv(timeout=60))
+            victim.kill()
+            victim.wait(timeout=30)
+            ws.send(json.dumps({"op": "move", "game": msg["game"], "ply": msg["ply"], "cell": msg["allowed"][0]}))
+            over = json.loads(ws.recv(timeout=30))
+            while over["op"] != "over":
+                over = json.loads(ws.recv(timeout=30))
+        assert (over["result"], over["reason"], over["error"]) == ("win", "forfeit", "blind bot disconnected")
+        with urllib.request.urlopen(f"http://127.0.0.1:{port}/api/games/{over['game']}") as reply:
+            stored = json.loads(reply.read())
+        assert (stored["reason"], stored["winner"], len(stored["moves"])) == ("forfeit", "sighted", 2)
+    finally:
+        server.send_signal(signal.SIGINT)
+        server.communicate(timeout=30)
