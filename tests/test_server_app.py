@@ -339,5 +339,117 @@ def test_ratings_follow_the_games_as_they_finish(arena):
         for t in threads:
             t.join()
         standings = client.get("/api/standings").json()["standings"]
-        ratings = client.app.state.arena.ratings  # type: ignore[attr-defined]
+        ratings = client.app.state.arena.ratings
         assert ratings == pytest.approx({s["bot"]: s["elo"] for s in standings}, abs=1e-6)
+
+
+def test_a_flood_of_connections_is_refused_beyond_the_limits_and_a_bot_is_served_after(arena):
+    """Idle sockets beyond ``unauthenticated`` are refused at once; a token that connects more
+    often than its limit is refused (4429), other tokens are not."""
+    from contextlib import ExitStack
+
+    db, tokens = arena
+    with _app(db, tokens, unauthenticated=5, connects=(0.01, 3)) as client:
+        with ExitStack() as idle:
+            for _ in range(5):  # five connections that never authenticate
+                idle.enter_context(client.websocket_connect("/bot"))
+            with pytest.raises(WebSocketDisconnect):
+                with client.websocket_connect("/bot") as ws:
+                    ws.receive_text()
+        for k in range(4):  # alpha connects three times, then is refused
+            with client.websocket_connect("/bot") as ws:
+                ws.send_text(json.dumps({"op": "auth", "token": tokens["alpha"]}))
+                reply = json.loads(ws.receive_text())
+                if k < 3:
+                    assert reply["op"] == "welcome"
+                else:
+                    assert reply["code"] == "too-many-connections"
+                    with pytest.raises(WebSocketDisconnect) as closed:
+                        ws.receive_text()
+                    assert closed.value.code == 4429
+        with client.websocket_connect("/bot") as ws:  # beta, and a flood that has gone
+            ws.send_text(json.dumps({"op": "auth", "token": tokens["beta"]}))
+            assert json.loads(ws.receive_text())["op"] == "welcome"
+
+
+@pytest.mark.slow  # a real server on a socket, and a few megabytes of pongs
+def test_a_client_that_never_reads_is_dropped_and_the_other_games_go_on(tmp_path):
+    """A bot floods pings and never reads a reply: once the server cannot hand it a frame within
+    ``send_timeout`` it is dropped, while two other bots play their games as usual."""
+    import base64
+    import os
+    import socket
+
+    import uvicorn
+    from websockets.sync.client import connect
+
+    db, tokens = tmp_path / "arena.sqlite", {}
+    _app(db, tokens)  # the store and its accounts
+    app = create_app(db, GAME, move_timeout=30.0, rate=1e9, burst=10**9, send_timeout=1.0)
+    listening = socket.socket()  # small buffers (the accepted sockets inherit them): a few pongs fill them
+    listening.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 8192)
+    listening.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, 8192)
+    listening.bind(("127.0.0.1", 0))
+    listening.listen()
+    port = listening.getsockname()[1]
+    server = uvicorn.Server(uvicorn.Config(app, log_level="warning"))
+    thread = threading.Thread(target=server.run, kwargs={"sockets": [listening]})
+    thread.start()
+    try:
+        slow = socket.socket()
+        slow.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+        slow.connect(("127.0.0.1", port))
+        key = base64.b64encode(os.urandom(16)).decode()
+        slow.sendall(f"GET /bot HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+                     f"Sec-WebSocket-Key: {key}\r\nSec-WebSocket-Version: 13\r\n\r\n".encode())
+        head = b""
+        while b"\r\n\r\n" not in head:
+            head += slow.recv(1)
+        assert b" 101 " in head
+
+        def text_frame(text):  # a masked client text frame (RFC 6455), short payloads only
+            data, mask = text.encode(), os.urandom(4)
+            return bytes([0x81, 0x80 | len(data)]) + mask + bytes(b ^ mask[i % 4] for i, b in enumerate(data))
+
+        slow.sendall(text_frame(json.dumps({"op": "auth", "token": tokens["gamma"]})))
+        slow.settimeout(5.0)  # well past the send timeout: the server has dropped it when this expires
+        ping = text_frame('{"op":"ping"}') * 1000
+        try:
+            for _ in range(2000):  # until the server stops reading it: stuck sending it pongs, then dropping it
+                slow.sendall(ping)
+        except (TimeoutError, OSError):
+            pass
+        results: list = []
+
+        def bot(token, seed):
+            with connect(f"ws://127.0.0.1:{port}/bot") as ws:
+                ws.send(json.dumps({"op": "auth", "token": token}))
+                ws.recv()
+                ws.send(json.dumps({"op": "join", "seats": ["blind", "sighted"]}))
+                rng, done = np.random.default_rng(seed), 0
+                while done < 3:
+                    msg = json.loads(ws.recv(timeout=30))
+                    if msg["op"] == "start" and done == 2:
+                        ws.send('{"op": "leave"}')
+                    elif msg["op"] == "turn":
+                        ws.send(json.dumps({"op": "move", "game": msg["game"], "ply": msg["ply"],
+                                            "cell": int(rng.choice(msg["allowed"]))}))
+                    elif msg["op"] == "over":
+                        done += 1
+                results.append(done)
+
+        threads = [threading.Thread(target=bot, args=(tokens[n], i)) for i, n in enumerate(("alpha", "beta"))]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        assert results == [3, 3]
+        with connect(f"ws://127.0.0.1:{port}/bot") as ws:  # gamma was dropped: it may connect again
+            ws.send(json.dumps({"op": "auth", "token": tokens["gamma"]}))
+            reply = ws.recv(timeout=30)
+            assert json.loads(reply)["op"] == "welcome", reply
+        assert app.state.arena.dropped == 1
+        slow.close()
+    finally:
+        server.should_exit = True
+        thread.join()

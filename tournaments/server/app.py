@@ -90,20 +90,33 @@ class _Bucket:
             return True
         return False
 
+CONNECTS_PER_MINUTE, CONNECTS_BURST = 6.0, 10
+"""How often one token may authenticate: bursts of 10, then 6 a minute (``rbt connect``'s
+backoff stays below that); beyond, the connection is refused (close code 4429)."""
+MAX_UNAUTHENTICATED = 256
+"""Connections that have not authenticated yet, at most, at once; beyond, a new one is closed at
+once (close code 1013, try again later), so a flood of idle sockets cannot hold the server."""
+
 # Close codes (the 4000s are the application's): why a connection was closed.
-UNAUTHORIZED, ALREADY_CONNECTED, AUTH_TOO_SLOW = 4401, 4409, 4408
+UNAUTHORIZED, ALREADY_CONNECTED, AUTH_TOO_SLOW, TOO_MANY_CONNECTS, TRY_LATER = 4401, 4409, 4408, 4429, 1013
 
 
 def create_app(db: str | Path, game: Game, seed: int = 0, move_timeout: float = 10.0, rate: float = RATE,
-               burst: int = BURST, on_start: Callable[[Arena], None] | None = None, **arena: Any) -> Starlette:
-    """The app over the store at ``db``; ``rate`` and ``burst`` limit each bot's frames;
-    ``on_start`` is told the arena once the app has started; ``arena`` are :class:`Arena`'s
-    other options."""
+               burst: int = BURST, on_start: Callable[[Arena], None] | None = None,
+               unauthenticated: int = MAX_UNAUTHENTICATED, connects: tuple[float, int] = (CONNECTS_PER_MINUTE,
+                                                                                          CONNECTS_BURST),
+               **arena: Any) -> Starlette:
+    """The app over the store at ``db``; ``rate`` and ``burst`` limit each bot's frames,
+    ``unauthenticated`` the connections yet to authenticate and ``connects`` (per minute, burst)
+    each token's authentications; ``on_start`` is told the arena once the app has started;
+    ``arena`` are :class:`Arena`'s other options."""
 
     @asynccontextmanager
     async def lifespan(app: Starlette) -> AsyncIterator[None]:
         store = Store.open(db, store_identity(game, seed, move_timeout))
         app.state.store, app.state.limits = store, (rate, burst)
+        app.state.pending, app.state.unauthenticated = [0], unauthenticated
+        app.state.connects, app.state.buckets = connects, {}
         app.state.arena = Arena(store, game, seed=seed, move_timeout=move_timeout, **arena)
         if on_start is not None:
             on_start(app.state.arena)
@@ -132,19 +145,26 @@ async def _receive(ws: WebSocket) -> str | None:
 
 async def _bot(ws: WebSocket) -> None:
     arena: Arena = ws.app.state.arena
-    await ws.accept()
+    state = ws.app.state
+    if state.pending[0] >= state.unauthenticated:  # a flood of sockets: refused before the handshake
+        await ws.close(TRY_LATER)
+        return
+    state.pending[0] += 1
+    try:
+        await ws.accept()
+        first = await asyncio.wait_for(_receive(ws), AUTH_TIMEOUT)
+    except asyncio.TimeoutError:
+        await ws.send_text(error("auth-timeout", f"authenticate within {AUTH_TIMEOUT:g} s"))
+        await ws.close(AUTH_TOO_SLOW)
+        return
+    finally:
+        state.pending[0] -= 1
+    if first is None:
+        return
 
     async def send(text: str) -> None:
         await ws.send_text(text)
 
-    try:
-        first = await asyncio.wait_for(_receive(ws), AUTH_TIMEOUT)
-    except asyncio.TimeoutError:
-        await send(error("auth-timeout", f"authenticate within {AUTH_TIMEOUT:g} s"))
-        await ws.close(AUTH_TOO_SLOW)
-        return
-    if first is None:
-        return
     try:
         name = arena.authenticate(parse(first))
     except ProtocolError:
@@ -152,6 +172,13 @@ async def _bot(ws: WebSocket) -> None:
     if name is None:  # the same answer for a bad frame, a wrong token and a revoked one
         await send(error("unauthorized", "the first frame must be auth with a valid token"))
         await ws.close(UNAUTHORIZED)
+        return
+    per_minute, connect_burst = state.connects
+    bucket_of = state.buckets.setdefault(name, _Bucket(per_minute / 60, connect_burst))
+    if not bucket_of.take():
+        await send(error("too-many-connections", f"a bot may connect {connect_burst} times, then "
+                                                 f"{per_minute:g} times a minute"))
+        await ws.close(TOO_MANY_CONNECTS)
         return
     async def close() -> None:
         await ws.close()
@@ -165,7 +192,7 @@ async def _bot(ws: WebSocket) -> None:
     try:
         while True:
             text = await _receive(ws)
-            if text is None:
+            if text is None or client.send is not send:  # closed, or dropped (it took no frame in time)
                 break
             if not bucket.take():
                 if bucket.warn():

@@ -5,7 +5,7 @@ each connection and frame.
 
 A connection authenticates first (:mod:`tournaments.server.accounts`), then ``join``\\ s the queue
 for one or both seats. The arena pairs waiting bots as a ladder: the bot that has waited longest
-plays the waiting bot nearest to it in rating (:attr:`Arena.ratings`, the standings' Elo), at
+plays the waiting bot nearest to it in rating (``Arena.ratings``, the standings' Elo), at
 most ``concurrency`` games at once, a bot in one game at a time and never against itself; a bot
 that joined both seats takes the seat it has played less. Each game is a :class:`~tournaments.server.session.Session`;
 its seed is ``game_seed(seed, id)``. The seat to move has ``move_timeout`` seconds (the clock
