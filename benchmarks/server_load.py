@@ -43,6 +43,7 @@ def load(clients: int = 50, games: int = 2000, concurrency: int = 25, db: Path |
     db = db or Path(tempfile.mkdtemp()) / "load.sqlite"
     store = Store.open(db, store_identity(Game((2, 2)), 0, 30.0))
     tokens = [add_bot(store.conn, f"bot{i:03d}") for i in range(clients)]
+    probe_token = add_bot(store.conn, "probe")
     store.close()
     # The server in its own process (as it runs), so the bots' threads here do not slow it.
     server = subprocess.Popen([sys.executable, "-m", "tournaments.cli", "serve", "--db", str(db), "--port", "0",
@@ -94,6 +95,12 @@ def load(clients: int = 50, games: int = 2000, concurrency: int = 25, db: Path |
         except Exception as exc:  # a bot that failed is reported, not hidden
             failures.append(f"{type(exc).__name__}: {exc}")
 
+    # The probe: a process of its own that pings the server throughout (its round trips are what a
+    # bot on the same machine waits for, the server's queue included).
+    probe = subprocess.Popen([sys.executable, __file__, "--probe", f"ws://127.0.0.1:{port}", probe_token],
+                             stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    assert probe.stdout is not None and probe.stdin is not None
+    assert probe.stdout.readline().strip() == "pinging"
     start = time.perf_counter()
     bots = [threading.Thread(target=bot, args=(t, i)) for i, t in enumerate(tokens)]
     for b in bots:
@@ -101,6 +108,7 @@ def load(clients: int = 50, games: int = 2000, concurrency: int = 25, db: Path |
     for b in bots:
         b.join()
     seconds = time.perf_counter() - start
+    rtt = json.loads(probe.communicate("", timeout=60)[0])  # closing its stdin stops it
     with urllib.request.urlopen(f"http://127.0.0.1:{port}/api/arena") as reply:
         arena = json.loads(reply.read())
     server.send_signal(signal.SIGINT)
@@ -112,7 +120,37 @@ def load(clients: int = 50, games: int = 2000, concurrency: int = 25, db: Path |
     latency = arena["latency_ms"] or {"p50": float("nan"), "p99": float("nan")}
     return {"clients": clients, "seconds": seconds, "ended": over[0] / 2, "stored": stored[0],
             "distinct_ids": stored[1], "distinct_keys": stored[2], "failures": failures,
-            "p50_ms": latency["p50"], "p99_ms": latency["p99"], "moves": arena["moves"], "dropped": arena["dropped"]}
+            "p50_ms": latency["p50"], "p99_ms": latency["p99"], "moves": arena["moves"], "dropped": arena["dropped"],
+            "rtt": rtt}
+
+
+def probe(url: str, token: str) -> None:
+    """Ping ``url`` every 25 ms (below the rate limit): 80 times on the idle server (the baseline),
+    then, after printing ``pinging``, until stdin closes; print both phases' round trips (the
+    median and 99th percentile, ms) as JSON."""
+    from websockets.sync.client import connect
+
+    stop = threading.Event()
+    phases: dict[str, list[float]] = {"idle": [], "load": []}
+
+    def stats(times: list[float]) -> dict[str, float]:
+        times = sorted(times)
+        return {"pings": len(times), "p50": 1000 * times[len(times) // 2],
+                "p99": 1000 * times[int(0.99 * (len(times) - 1))]}
+
+    with connect(f"{url}/bot") as ws:
+        ws.send(json.dumps({"op": "auth", "token": token}))
+        ws.recv()
+        for phase in ("idle", "load"):
+            if phase == "load":
+                threading.Thread(target=lambda: (sys.stdin.read(), stop.set()), daemon=True).start()
+                print("pinging", flush=True)
+            while not stop.wait(0.025) and (phase == "load" or len(phases["idle"]) < 80):
+                sent = time.perf_counter()
+                ws.send('{"op": "ping"}')
+                ws.recv()
+                phases[phase].append(time.perf_counter() - sent)
+    print(json.dumps({phase: stats(times) for phase, times in phases.items()}))
 
 
 def main() -> None:
@@ -120,7 +158,10 @@ def main() -> None:
     parser.add_argument("--clients", type=int, default=50)
     parser.add_argument("--games", type=int, default=2000)
     parser.add_argument("--concurrency", type=int, default=25)
+    parser.add_argument("--probe", nargs=2, metavar=("URL", "TOKEN"), help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.probe:
+        return probe(*args.probe)
     r = load(args.clients, args.games, args.concurrency)
     rate = r["ended"] / r["seconds"]
     print(f"{r['clients']} bots, {r['ended']:.0f} games in {r['seconds']:.1f} s ({rate:,.0f} games/s)")
@@ -128,6 +169,10 @@ def main() -> None:
           f"failures: {len(r['failures'])}")
     print(f"server latency per move over {r['moves']:,} moves: p50 {r['p50_ms']:.2f} ms, p99 {r['p99_ms']:.2f} ms "
           "(target: p99 at most 20 ms)")
+    idle, busy = r["rtt"]["idle"], r["rtt"]["load"]
+    print(f"a ping's round trip from a process of its own: idle server p50 {idle['p50']:.2f} ms, p99 "
+          f"{idle['p99']:.2f} ms; under the load p50 {busy['p50']:.2f} ms, p99 {busy['p99']:.2f} ms "
+          f"(x{busy['p50'] / idle['p50']:.1f}, x{busy['p99'] / idle['p99']:.1f}; {busy['pings']} pings)")
 
 
 if __name__ == "__main__":

@@ -343,7 +343,8 @@ class Arena:
         if send is None:
             return
         try:
-            await asyncio.wait_for(send(text), self.send_timeout)
+            async with asyncio.timeout(self.send_timeout):  # (no task of its own, unlike wait_for: no extra yield)
+                await send(text)
         except Exception:  # a slow or broken connection: closed, and the bot treated as disconnected
             self.dropped += 1
             if client.send is send:
