@@ -50,3 +50,11 @@ def test_taken_unknown_and_twice_revoked_names_are_clear_errors(conn):
     revoke(conn, "delta")
     with pytest.raises(AccountError, match="already revoked"):
         revoke(conn, "delta")
+
+
+def test_a_token_never_reads_as_a_command_line_option():
+    """``rbt connect --token T`` takes any token: none begins with ``-`` (one in 64 random
+    url-safe tokens would)."""
+    conn = sqlite3.connect(":memory:")
+    tokens = [add_bot(conn, f"bot{i}") for i in range(500)]
+    assert not [t for t in tokens if t.startswith("-")] and len(set(tokens)) == 500

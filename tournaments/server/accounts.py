@@ -8,7 +8,9 @@
     >>> revoke(conn, "my-bot"); authenticate(conn, token) is None
     True
 
-A token is 32 random bytes (``secrets.token_urlsafe``), shown once when the account is made. The
+A token is ``rbt_`` and 32 random bytes (``secrets.token_urlsafe``; the prefix keeps a token
+that begins with ``-`` from reading as an option on a command line, and says what it is), shown
+once when the account is made. The
 table (``arena_bots``, in the server's SQLite file beside its games) holds its SHA-256: a token
 is random and long, so a fast hash suffices, as for API tokens elsewhere, and a stolen file
 gives no token. A token is looked up by its hash, so how long that takes says nothing about the
@@ -71,12 +73,15 @@ def check_name(name: str) -> str:
     return name
 
 
+TOKEN_PREFIX = "rbt_"
+
+
 def add_bot(conn: sqlite3.Connection, name: str) -> str:
     """Make the account ``name`` (or give a revoked one a new token) and return its token, the
     only time it is ever shown."""
     check_name(name)
     _table(conn)
-    token = secrets.token_urlsafe(32)
+    token = TOKEN_PREFIX + secrets.token_urlsafe(32)
     with conn:
         row = conn.execute("SELECT revoked FROM arena_bots WHERE name = ?", (name,)).fetchone()
         if row is not None and row[0] is None:
