@@ -141,9 +141,13 @@ def probe(url: str, token: str) -> None:
     with connect(f"{url}/bot") as ws:
         ws.send(json.dumps({"op": "auth", "token": token}))
         ws.recv()
+        def wait_for_stdin() -> None:
+            sys.stdin.read()
+            stop.set()
+
         for phase in ("idle", "load"):
             if phase == "load":
-                threading.Thread(target=lambda: (sys.stdin.read(), stop.set()), daemon=True).start()
+                threading.Thread(target=wait_for_stdin, daemon=True).start()
                 print("pinging", flush=True)
             while not stop.wait(0.025) and (phase == "load" or len(phases["idle"]) < 80):
                 sent = time.perf_counter()

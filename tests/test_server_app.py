@@ -453,3 +453,19 @@ def test_a_client_that_never_reads_is_dropped_and_the_other_games_go_on(tmp_path
     finally:
         server.should_exit = True
         thread.join()
+
+
+def test_answers_to_turns_are_not_rate_limited_however_fast_the_bots_play(arena):
+    """Under a limit of five frames, two bots play 8 games (far more moves than five): the
+    answers to their turns are paced by the server, so none is dropped and no game times out."""
+    db, tokens = arena
+    errors: list = []
+    with _app(db, tokens, rate=0.01, burst=5, concurrency=1) as client:
+        threads = [threading.Thread(target=_bot, args=(client, tokens[n], 8), kwargs={"seed": i, "errors": errors})
+                   for i, n in enumerate(("alpha", "beta"))]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        games = client.get("/api/games").json()
+    assert errors == [] and len(games) == 8 and all(g["reason"] != "forfeit" for g in games)

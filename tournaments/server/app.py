@@ -56,15 +56,16 @@ from tournaments.reports.tables import summarize
 from tournaments.server.accounts import AccountError, check_name
 from tournaments.server.arena import Arena
 from tournaments.server.pages import bot_page, play_page
-from tournaments.server.protocol import ProtocolError, error, parse
+from tournaments.server.protocol import Message, ProtocolError, error, parse
 from tournaments.storage.history import ReplayError, from_store
 from tournaments.storage.store import Store, store_identity
 
 AUTH_TIMEOUT = 10.0
 """Seconds a new connection has to authenticate."""
 RATE, BURST = 50.0, 100
-"""Frames a second a bot may send on average, and in a burst; beyond, frames are dropped (one
-``rate-limited`` error a second says so). A game needs one frame a turn."""
+"""Frames a second a bot may send on average, and in a burst, besides its answers to the turns it
+is given (those are paced by the server); beyond, frames are dropped (one ``rate-limited``
+error a second says so)."""
 
 
 class _Bucket:
@@ -194,17 +195,21 @@ async def _bot(ws: WebSocket) -> None:
             text = await _receive(ws)
             if text is None or client.send is not send:  # closed, or dropped (it took no frame in time)
                 break
-            if not bucket.take():
-                if bucket.warn():
-                    await send(error("rate-limited", f"at most {rate:g} frames a second (bursts of {burst}); "
-                                                     "frames beyond are dropped"))
-                continue
             try:
-                message = parse(text)
+                message: Message | None = parse(text)
             except ProtocolError as exc:
-                await send(error(exc.code, exc.message))
+                message, refusal = None, error(exc.code, exc.message)
+            # The answer to the turn the server waits for is never limited: the server sets the
+            # pace of those (a fast pair of bots plays many games a second); every other frame is.
+            if (message is None or not arena.expects(client, message)) and not bucket.take():
+                if bucket.warn():
+                    await send(error("rate-limited", f"at most {rate:g} frames a second (bursts of {burst}), "
+                                                     "answers to turns aside; frames beyond are dropped"))
                 continue
-            await arena.received(client, message)
+            if message is None:
+                await send(refusal)
+            else:
+                await arena.received(client, message)
     except WebSocketDisconnect:
         pass
     finally:
