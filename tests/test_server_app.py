@@ -469,3 +469,23 @@ def test_answers_to_turns_are_not_rate_limited_however_fast_the_bots_play(arena)
             t.join()
         games = client.get("/api/games").json()
     assert errors == [] and len(games) == 8 and all(g["reason"] != "forfeit" for g in games)
+
+
+def test_a_bot_resigns_its_own_game_only(arena):
+    db, tokens = arena
+    with _app(db, tokens) as client:
+        with client.websocket_connect("/bot") as a, client.websocket_connect("/bot") as b:
+            for ws, name in ((a, "alpha"), (b, "beta")):
+                ws.send_text(json.dumps({"op": "auth", "token": tokens[name]}))
+                assert json.loads(ws.receive_text())["move_timeout"] == 30.0
+                ws.send_text(json.dumps({"op": "join", "seats": ["blind"] if name == "alpha" else ["sighted"]}))
+            game = json.loads(a.receive_text())["game"]
+            a.send_text(json.dumps({"op": "resign", "game": game + 1, "reason": "not mine"}))
+            frames = [json.loads(a.receive_text()) for _ in range(2)]
+            assert [f["op"] for f in frames] == ["turn", "error"] and frames[1]["code"] == "wrong-game"
+            a.send_text(json.dumps({"op": "resign", "game": game, "reason": "my process died"}))
+            over = json.loads(a.receive_text())
+            assert (over["op"], over["result"]) == ("over", "loss")
+            assert over["error"] == "blind bot resigned: my process died"
+        stored = client.get(f"/api/games/{game}").json()
+        assert (stored["reason"], stored["winner"], stored["moves"]) == ("forfeit", "sighted", [])

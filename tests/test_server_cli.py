@@ -213,3 +213,42 @@ def test_a_client_killed_mid_game_forfeits_it_after_the_grace(tmp_path):
     finally:
         server.send_signal(signal.SIGINT)
         server.communicate(timeout=30)
+
+
+CRASHING = '''import os
+from bots import Bot
+
+
+class CrashBot(Bot):
+    seats = ("blind", "sighted")
+
+    def act(self, observation, info):
+        os._exit(3)  # the bot's process dies at its first move
+'''
+
+
+def test_a_bot_whose_process_dies_resigns_the_game_and_plays_the_next(tmp_path):
+    """A bot given by file runs in a process of its own, as in tournaments: when it dies, the
+    client resigns that game at once (not on the clock), starts it again for the next game, and
+    exits 0 after its games."""
+    (tmp_path / "crash.py").write_text(CRASHING)
+    alpha, beta = _token(tmp_path, "alpha"), _token(tmp_path, "beta")
+    server, port = _serve(tmp_path)
+    try:
+        url = f"ws://127.0.0.1:{port}"
+        crashing = subprocess.Popen([*RBT, "connect", "crash.py", "--server", url, "--token", alpha, "--games", "2"],
+                                    cwd=tmp_path, stderr=subprocess.PIPE, text=True)
+        rbt("connect", "random", "--server", url, "--token", beta, "--games", "2", cwd=tmp_path, timeout=60)
+        log = crashing.communicate(timeout=60)[1]
+        assert crashing.returncode == 0 and log.count("resigning") == 2 and "played 2 games" in log, log
+        with urllib.request.urlopen(f"http://127.0.0.1:{port}/api/games") as reply:
+            games = json.loads(reply.read())
+        for g in games:
+            with urllib.request.urlopen(f"http://127.0.0.1:{port}/api/games/{g['id']}") as reply:
+                stored = json.loads(reply.read())
+            seat = "blind" if g["blind"] == "alpha" else "sighted"
+            assert stored["reason"] == "forfeit" and stored["winner"] != seat
+            assert stored["error"].startswith(f"{seat} bot resigned: BotCrashed: the bot process exited with status 3")
+    finally:
+        server.send_signal(signal.SIGINT)
+        server.communicate(timeout=30)

@@ -25,7 +25,8 @@ GAMES = [Game((2, 2)), Game((1, 1), blind_first=False), Game.make(window="2x2", 
 
 @pytest.mark.parametrize("text, code", [
     ("{", "bad-json"), ("[1, 2]", "bad-json"), ('"move"', "bad-json"), ("{}", "unknown-op"),
-    ('{"op": "resign"}', "unknown-op"), ('{"op": "move", "game": 1, "ply": 0}', "bad-field"),
+    ('{"op": "concede"}', "unknown-op"), ('{"op": "resign", "game": 1}', "bad-field"),
+    ('{"op": "move", "game": 1, "ply": 0}', "bad-field"),
     ('{"op": "move", "game": 1, "ply": 0, "cell": 4, "extra": 1}', "bad-field"),
     ('{"op": "move", "game": 1, "ply": 0, "cell": true}', "bad-field"),
     ('{"op": "move", "game": 1, "ply": 0, "cell": -1}', "bad-field"),

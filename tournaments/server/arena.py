@@ -30,7 +30,7 @@ from bots.play import STORED
 from rbt_arena.rules.game import Game, Seat
 from rbt_arena.rules.streams import game_seed
 from tournaments.server import accounts
-from tournaments.server.protocol import Auth, Join, Leave, Message, Move, Ping, Sense, ServerOp, error, frame
+from tournaments.server.protocol import Auth, Join, Leave, Message, Move, Ping, Resign, Sense, ServerOp, error, frame
 from tournaments.server.session import Out, Session
 from tournaments.statistics.stats import fit_elo
 from tournaments.storage.store import GAME_COLUMNS, Store, row_of
@@ -154,7 +154,7 @@ class Arena:
         if client is None:
             client = self.clients[name] = Client(name, send)
         client.send, client.close = send, close
-        await send(frame(ServerOp.WELCOME, bot=name, settings=self.game.to_dict()))
+        await send(frame(ServerOp.WELCOME, bot=name, settings=self.game.to_dict(), move_timeout=self.move_timeout))
         if client.pending is not None:  # back in time: its turn again
             await self._send(client, client.pending)
         return client
@@ -200,6 +200,12 @@ class Arena:
             await self._match()
         elif client.session is None or client.seat is None:
             await self._send(client, error("not-in-game", f"bot {client.name!r} is in no game"))
+        elif isinstance(message, Resign):
+            session, seat = client.session, client.seat
+            if message.game != session.id:
+                await self._send(client, error("wrong-game", f"this seat plays game {session.id}, not {message.game}"))
+            else:
+                await self._outs(session, session.forfeit(seat, f"{seat.value} bot resigned: {message.reason[:200]}"))
         else:
             arrived = time.perf_counter()
             session, seat = client.session, client.seat

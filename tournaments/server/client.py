@@ -5,7 +5,9 @@ library's blocking client). It turns each ``turn`` frame into the observation th
 seat (:mod:`rbt_arena.envs.observation`: a blind seat's from its own history of windows and
 moves, the sighted seat's from the game's moves), asks the bot (``sense``, ``act``), and sends
 its answer. The bot is made as tournaments make it (:class:`~tournaments.running.players.Players`:
-a bot given by file runs in a process of its own). A dropped connection is opened again with
+a bot given by file runs in a process of its own, its moves timed by the server's move timeout).
+A bot that fails (raises, or its process dies or runs out of time) resigns that game at once
+and plays the next, a crashed process started again, as in tournaments. A dropped connection is opened again with
 backoff (1, 2, 4 ... up to 30 s); the server keeps a bot's game for its grace period. After
 ``games`` games (or on Ctrl-C, once the current game is over) the client leaves the queue and
 returns.
@@ -35,23 +37,32 @@ class _Table:
     """The client's side of one game: the bot, its seat, what it has seen and done."""
 
     def __init__(self, bot: Any, seat: Seat, game: Game, seed: int, name: str) -> None:
-        self.bot, self.seat, self.game = bot, seat, game
+        self.bot: Any | None = bot  # None once it has failed in this game
+        self.seat, self.game = seat, game
         self.history: list[Any] = []  # a blind seat's (obs_0, a_0, ...)
         bot.reset(seat, Rng(bot_key(seed, seat.value, name)), game)
 
+    @classmethod
+    def failed(cls, seat: Seat) -> _Table:
+        """A game whose bot failed before its first turn."""
+        table = cls.__new__(cls)
+        table.bot, table.seat, table.history = None, seat, []
+        return table
+
     def answer(self, turn: dict[str, Any]) -> dict[str, Any]:
         """The frame that answers a ``turn``."""
-        game, seat = self.game, self.seat
+        game, seat, bot = self.game, self.seat, self.bot
+        assert bot is not None
         if not game.is_blind(seat):
-            cell = self.bot.act(sighted_observation(turn["moves"], game), {})
+            cell = bot.act(sighted_observation(turn["moves"], game), {})
             return {"op": "move", "game": turn["game"], "ply": turn["ply"], "cell": int(cell)}
         if turn["act"] == "sense":
             obs = blind_observation(tuple(self.history), game, seat=seat, phase="sense")
-            placement = self.bot.sense(obs, {"window": [], "phase": "sense"})
+            placement = bot.sense(obs, {"window": [], "phase": "sense"})
             return {"op": "sense", "game": turn["game"], "ply": turn["ply"], "placement": int(placement)}
         self.history.append((tuple(turn["window"]), turn["shows"]))
         info = {"window": list(turn["window"]), **({"phase": "move"} if game.chosen else {})}
-        cell = int(self.bot.act(blind_observation(tuple(self.history), game, seat=seat), info))
+        cell = int(bot.act(blind_observation(tuple(self.history), game, seat=seat), info))
         self.history.append(cell)
         return {"op": "move", "game": turn["game"], "ply": turn["ply"], "cell": cell}
 
@@ -98,6 +109,8 @@ def _session(ws: Any, spec: str, token: str, seats: tuple[str, ...] | None, game
     if welcome.get("op") != "welcome":
         raise ConnectError(f"the server refused the bot: {welcome.get('message', welcome)}")
     game, name = Game.from_dict(welcome["settings"]), welcome["bot"]
+    if not players.made:  # an isolated bot's moves are timed by the server's clock
+        players.referee = Referee(move_timeout=float(welcome.get("move_timeout", Referee.move_timeout or 5.0)))
     say(f"connected to {url} as {name}: {game.describe()}")
     seats = _playable(players, spec, seats, game)
     leaving = games is not None and started >= games
@@ -118,13 +131,24 @@ def _session(ws: Any, spec: str, token: str, seats: tuple[str, ...] | None, game
         if op == "start":
             started += 1
             seat = Seat.parse(msg["seat"])
-            tables[0] = _Table(players.prepared(spec, seat.value, game), seat, game, seed * 1_000_003 + started, name)
+            try:
+                tables[0] = _Table(players.prepared(spec, seat.value, game), seat, game, seed * 1_000_003 + started,
+                                   name)
+            except Exception as exc:  # the bot's fault (its process would not start, say): it resigns
+                tables[0] = _Table.failed(seat)
+                _resign(ws, msg["game"], exc, say)
             owed = False
             if games is not None and started >= games and not leaving:
                 ws.send(json.dumps({"op": "leave"}))
                 leaving = True
-        elif op == "turn" and table is not None:
-            ws.send(json.dumps(table.answer(msg)))
+        elif op == "turn" and table is not None and table.bot is not None:
+            try:
+                answer = table.answer(msg)
+            except Exception as exc:  # the bot's fault, as in tournaments: this game is lost, the next is played
+                table.bot = None
+                _resign(ws, msg["game"], exc, say)
+            else:
+                ws.send(json.dumps(answer))
         elif op == "over":
             played += 1
             tables[0] = None
@@ -136,6 +160,14 @@ def _session(ws: Any, spec: str, token: str, seats: tuple[str, ...] | None, game
         elif op == "error":
             say(f"server: {msg.get('code')}: {msg.get('message')}")
     return played, started
+
+
+def _resign(ws: Any, game_id: int, exc: Exception, say: Callable[[str], None]) -> None:
+    """Resign game ``game_id``: the bot raised ``exc`` (an isolated bot that crashed or ran out of
+    time is started again for the next game)."""
+    reason = f"{type(exc).__name__}: {exc}"
+    say(f"game {game_id}: the bot failed ({reason}); resigning")
+    ws.send(json.dumps({"op": "resign", "game": game_id, "reason": reason[:200]}))
 
 
 def _playable(players: Players, spec: str, seats: tuple[str, ...] | None, game: Game) -> tuple[str, ...]:

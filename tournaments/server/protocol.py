@@ -15,6 +15,7 @@ so a malformed frame costs its sender one error frame and nothing else.
 
 Client frames, in the order a bot sends them: ``auth`` (first, and only first), ``join`` (the
 seats it will play), then ``sense`` (under chosen sensing) and ``move`` for each of its turns;
+``resign`` to forfeit a game (a bot that failed says so at once rather than on the clock),
 ``leave`` to be given no more games, and ``ping`` at any time. Every ``sense`` and ``move``
 names its game and the ply it answers (the number of moves made in that game so far), so a
 frame sent twice or late is refused as stale, never applied twice. The server's frames are
@@ -77,6 +78,14 @@ class Move:
 
 
 @dataclass(frozen=True)
+class Resign:
+    """Forfeit the game now, saying why (a bot that failed: its process died, say)."""
+
+    game: int
+    reason: str
+
+
+@dataclass(frozen=True)
 class Leave:
     """Leave the queue: the bot finishes the game it is in and is given no other."""
 
@@ -86,13 +95,14 @@ class Ping:
     pass
 
 
-Message = Auth | Join | Leave | Sense | Move | Ping
+Message = Auth | Join | Leave | Sense | Move | Resign | Ping
 
 _FIELDS: dict[str, tuple[type, dict[str, str]]] = {
     "auth": (Auth, {"token": "str"}),
     "join": (Join, {"seats": "seats"}),
     "sense": (Sense, {"game": "int", "ply": "int", "placement": "int"}),
     "move": (Move, {"game": "int", "ply": "int", "cell": "int"}),
+    "resign": (Resign, {"game": "int", "reason": "str"}),
     "leave": (Leave, {}),
     "ping": (Ping, {}),
 }
@@ -151,5 +161,6 @@ def error(code: str, message: str) -> str:
     return frame(ServerOp.ERROR, code=code, message=message)
 
 
-__all__ = ["MAX_FRAME", "SEATS", "Auth", "Join", "Leave", "Message", "Move", "Ping", "ProtocolError", "Sense",
+__all__ = ["MAX_FRAME", "SEATS", "Auth", "Join", "Leave", "Message", "Move", "Ping", "ProtocolError", "Resign",
+           "Sense",
            "ServerOp", "error", "frame", "parse"]
