@@ -489,3 +489,16 @@ def test_a_bot_resigns_its_own_game_only(arena):
             assert over["error"] == "blind bot resigned: my process died"
         stored = client.get(f"/api/games/{game}").json()
         assert (stored["reason"], stored["winner"], stored["moves"]) == ("forfeit", "sighted", [])
+
+
+def test_the_play_pages_socket_takes_this_servers_pages_only(arena):
+    db, tokens = arena
+    with _app(db, tokens) as client:
+        for headers in ({"origin": "http://evil.example"}, {}):
+            with pytest.raises(WebSocketDisconnect) as refused:
+                with client.websocket_connect("/play/ws", headers=headers) as ws:
+                    ws.receive_text()
+            assert refused.value.code == 4403
+        with client.websocket_connect("/play/ws", headers={"origin": "http://testserver"}) as ws:
+            ws.send_text(json.dumps({"op": "auth", "token": tokens["alpha"]}))
+            assert json.loads(ws.receive_text())["op"] == "welcome"

@@ -21,4 +21,6 @@ def test_fifty_bots_play_two_thousand_games_and_none_is_lost_or_stored_twice(tmp
     r = bench.load(clients=50, games=2000, concurrency=25, db=tmp_path / "load.sqlite")
     assert r["failures"] == []
     assert r["stored"] >= 2000 and r["stored"] == r["distinct_ids"] == r["distinct_keys"] == r["ended"]
-    assert r["moves"] > 0  # the server measured its latency (benchmarks/server_load.py prints it)
+    assert r["moves"] > 0 and r["rtt"]["load"]["pings"] > 0  # both latencies were measured (never asserted)
+    print(f"server per move p50 {r['p50_ms']:.2f} ms, p99 {r['p99_ms']:.2f} ms; ping round trip under the load "
+          f"p50 {r['rtt']['load']['p50']:.2f} ms, p99 {r['rtt']['load']['p99']:.2f} ms")

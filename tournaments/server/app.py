@@ -11,7 +11,8 @@ The store (the tournaments' SQLite format, with the accounts' table beside the g
 opened when the app starts, in its event loop's thread, for ``game``, ``seed`` and the move
 timeout: a store made for other settings is refused, as a tournament's is.
 
-``/bot`` (WebSocket): a bot's connection. Its first frame is ``auth`` with its token
+``/bot`` (WebSocket): a bot's connection (``/play/ws``: the play page's, the same protocol, from
+a page whose origin is this server's only). Its first frame is ``auth`` with its token
 (:mod:`tournaments.server.accounts`), within :data:`AUTH_TIMEOUT` seconds; anything else closes
 the connection after one error frame, with nothing served. Then the frames of
 :mod:`tournaments.server.protocol`, each answered by :class:`~tournaments.server.arena.Arena`.
@@ -100,6 +101,7 @@ once (close code 1013, try again later), so a flood of idle sockets cannot hold 
 
 # Close codes (the 4000s are the application's): why a connection was closed.
 UNAUTHORIZED, ALREADY_CONNECTED, AUTH_TOO_SLOW, TOO_MANY_CONNECTS, TRY_LATER = 4401, 4409, 4408, 4429, 1013
+FOREIGN_ORIGIN = 4403
 
 
 def create_app(db: str | Path, game: Game, seed: int = 0, move_timeout: float = 10.0, rate: float = RATE,
@@ -126,7 +128,8 @@ def create_app(db: str | Path, game: Game, seed: int = 0, move_timeout: float = 
         finally:
             store.close()
 
-    return Starlette(routes=[WebSocketRoute("/bot", _bot), Route("/", _index), Route("/play", _play),
+    return Starlette(routes=[WebSocketRoute("/bot", _bot), WebSocketRoute("/play/ws", _browser),
+                             Route("/", _index), Route("/play", _play),
                              Route("/bots/{name}", _bot_page), Route("/games/{game_id:int}", _game_page),
                              Route("/api/arena", _arena),
                              Route("/api/standings", _standings),
@@ -215,6 +218,16 @@ async def _bot(ws: WebSocket) -> None:
     finally:
         if client.send is send:
             await arena.disconnected(client)
+
+
+async def _browser(ws: WebSocket) -> None:
+    """The play page's connection: a bot's protocol, from a page of this server only (a page of
+    another site that a person has open cannot play here in their name)."""
+    origin, host = ws.headers.get("origin"), ws.headers.get("host")
+    if origin is None or host is None or origin.split("://", 1)[-1] != host:
+        await ws.close(FOREIGN_ORIGIN)
+        return
+    await _bot(ws)
 
 
 def _results(store: Store) -> dict[str, Any] | None:

@@ -91,7 +91,7 @@ $("signin").onsubmit = e => {
   if (ws) ws.close();
   over = false; turn = null; $("result").textContent = ""; delete $("result").dataset.result;
   $("board").textContent = ""; $("placements").textContent = "";
-  ws = new WebSocket((location.protocol === "https:" ? "wss://" : "ws://") + location.host + "/bot");
+  ws = new WebSocket((location.protocol === "https:" ? "wss://" : "ws://") + location.host + "/play/ws");
   ws.onopen = () => ws.send(JSON.stringify({op: "auth", token: $("token").value}));
   ws.onmessage = e => receive(JSON.parse(e.data));
   ws.onclose = e => { if (!over) status(e.code === 4401 ? "the token was refused" : e.code === 4409 ?
