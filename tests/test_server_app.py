@@ -502,3 +502,29 @@ def test_the_play_pages_socket_takes_this_servers_pages_only(arena):
         with client.websocket_connect("/play/ws", headers={"origin": "http://testserver"}) as ws:
             ws.send_text(json.dumps({"op": "auth", "token": tokens["alpha"]}))
             assert json.loads(ws.receive_text())["op"] == "welcome"
+
+
+def test_a_rating_left_stale_by_the_refit_interval_is_refitted_when_it_is_up(tmp_path):
+    import asyncio
+
+    from tournaments.server.arena import Arena
+    from tournaments.server.session import Session
+
+    store = Store.open(tmp_path / "a.sqlite", store_identity(GAME, 0, 10.0))
+
+    async def scenario():
+        arena = Arena(store, GAME, refit=0.05)
+        seen = []
+        for k in range(2):  # two games at once: the second is within the interval of the first's fit
+            session = Session(k + 1, GAME, k, {Seat.BLIND: "a", Seat.SIGHTED: "b"})
+            session.start()
+            session.forfeit(Seat.SIGHTED, "gone")
+            arena.store_game(session, 0.0, [])
+            seen.append(dict(arena.ratings))
+        await asyncio.sleep(0.1)  # the loop's own timer for the refit (0.05 s) fires first
+        return seen, arena.ratings
+
+    (after_first, after_second), final = asyncio.run(scenario())
+    assert after_first == after_second  # not yet refitted
+    assert final["a"] > after_first["a"]  # the second win counts once the interval is up
+    store.close()

@@ -121,7 +121,7 @@ class Arena:
         self.ratings: dict[str, float] = {}
         """Each bot's Elo, the tournaments' Bradley–Terry fit with its blind-seat term (the
         standings' Elo), refitted as games finish, at most every ``refit`` seconds."""
-        self._fitted = -float("inf")
+        self._fitted, self._refit_due = -float("inf"), False
         self._fit()
 
     def _abort_leftovers(self) -> int:
@@ -271,7 +271,7 @@ class Arena:
 
     def _fit(self) -> None:
         """Refit the ratings from the pairings' scores (the standings' fit)."""
-        self._fitted = time.monotonic()
+        self._fitted, self._refit_due = time.monotonic(), False
         if self.scores:
             pairs = [(b, s, int(n), score) for (b, s), (n, score) in sorted(self.scores.items())]
             self.ratings = fit_elo(pairs, list(dict.fromkeys(name for b, s, _, _ in pairs for name in (b, s)))).elo
@@ -363,6 +363,13 @@ class Arena:
         tally[1] += (outcome.blind_return + 1) / 2
         if time.monotonic() - self._fitted >= self.refit:
             self._fit()
+        elif not self._refit_due:  # refit once the interval is up, even if no other game ends
+            try:
+                loop = asyncio.get_running_loop()
+            except RuntimeError:  # (outside the server's loop: the next game's end refits)
+                return
+            self._refit_due = True
+            loop.call_later(self.refit, self._fit)
 
     async def _send(self, client: Client, text: str) -> None:
         """Send to a bot; one that does not take a frame within ``send_timeout`` is dropped."""
