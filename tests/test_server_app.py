@@ -514,17 +514,16 @@ def test_a_rating_left_stale_by_the_refit_interval_is_refitted_when_it_is_up(tmp
 
     async def scenario():
         arena = Arena(store, GAME, refit=0.05)
-        seen = []
-        for k in range(2):  # two games at once: the second is within the interval of the first's fit
+        for k in range(2):  # two games within the interval of the fit made when the arena started
             session = Session(k + 1, GAME, k, {Seat.BLIND: "a", Seat.SIGHTED: "b"})
             session.start()
             session.forfeit(Seat.SIGHTED, "gone")
             arena.store_game(session, 0.0, [])
-            seen.append(dict(arena.ratings))
+        before = dict(arena.ratings)
         await asyncio.sleep(0.1)  # the loop's own timer for the refit (0.05 s) fires first
-        return seen, arena.ratings
+        return before, arena.ratings
 
-    (after_first, after_second), final = asyncio.run(scenario())
-    assert after_first == after_second  # not yet refitted
-    assert final["a"] > after_first["a"]  # the second win counts once the interval is up
+    before, after = asyncio.run(scenario())
+    assert before == {}  # not refitted within the interval
+    assert after == pytest.approx(Arena(store, GAME).ratings) and after["a"] > after["b"]  # both games count
     store.close()
