@@ -201,6 +201,14 @@ def test_the_arenas_pages_show_the_ladder_and_a_person_plays_a_game_on_it(tmp_pa
 
         # The play page: a person plays the blind seat against delta, a random sighted bot.
         opponent = connect("random", "delta", "--seats", "sighted", "--games", "1")
+        turns: dict[int, dict] = {}  # the frames the page is sent, by ply
+
+        def received(frame):
+            msg = json.loads(frame if isinstance(frame, str) else frame.decode())
+            if msg["op"] == "turn":
+                turns[msg["ply"]] = msg
+
+        page.on("websocket", lambda ws: ws.on("framereceived", received))
         page.goto(f"{base}/play")
         page.fill("#token", tokens["human"])
         page.select_option("#seat", "blind")
@@ -210,6 +218,13 @@ def test_the_arenas_pages_show_the_ladder_and_a_person_plays_a_game_on_it(tmp_pa
             page.wait_for_selector("#board button.sq.allowed, #result[data-result]")
             if page.locator("#result[data-result]").count():
                 break
+            turn = turns[int(page.locator("#board").get_attribute("data-ply") or -1)]
+            shown = [page.locator(f"#board .sq[data-cell='{c}']").inner_text() for c in range(9)]
+            for c, ch in zip(turn["window"], turn["shows"]):  # the window as it is now
+                assert shown[c] == ("" if ch == "." else ch)
+            assert all(shown[c] in "?XO" and shown[c] for c in range(9) if c not in turn["window"])  # else unknown
+            assert sorted(int(b.get_attribute("data-cell") or -1)
+                          for b in page.locator("#board button.sq.allowed").all()) == turn["allowed"]
             cell = page.locator("#board button.sq.allowed").first
             clicked.append(int(cell.get_attribute("data-cell") or -1))
             cell.click()

@@ -75,7 +75,6 @@ You play one game against a bot of the ladder; the game is stored and rated like
 <form id="signin"><label>token <input id="token" type="password" autocomplete="off" size="48"></label>
 <label>seat <select id="seat"><option value="blind">blind</option>
 <option value="sighted">sighted</option></select></label>
-<option value="sighted">sighted</option></select></label>
 <button id="play" type="submit">play</button></form>
 <p id="status"></p>
 <div id="placements"></div>
@@ -121,12 +120,12 @@ function receive(m) {
 // windows showed (the window's cells as they are now), every other cell unknown.
 function draw() {
   const cells = start.rows * start.cols, board = $("board"), t = turn;
-  let view = known;
-  if (t && t.board !== undefined) view = t.board.split("");
-  else if (t && t.window !== undefined) {  // a cell seen empty before may have been taken since
+  if (t && t.window !== undefined) {  // a cell seen empty before may have been taken since
     known = known.map(ch => ch === "." ? "?" : ch); t.window.forEach((c, i) => { known[c] = t.shows[i]; }); }
+  const view = t && t.board !== undefined ? t.board.split("") : known;
   const allowed = new Set(t && t.act === "move" ? t.allowed : []), win = new Set(t && t.window ? t.window : []);
   board.textContent = ""; board.style.gridTemplateColumns = `repeat(${start.cols}, 48px)`;
+  board.dataset.ply = t ? t.ply : "";
   for (let c = 0; c < cells; c++) {
     const ch = view[c], b = document.createElement(allowed.has(c) ? "button" : "div");
     b.className = "sq" + (ch === "?" ? " hidden" : "") + (win.has(c) ? " win" : "") +
