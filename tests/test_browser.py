@@ -119,6 +119,47 @@ def _check_plies(page, expected, belief=False):
         page.keyboard.press("ArrowRight")
 
 
+def _play(page, base, token, seat):
+    """Sign in on the play page and play ``seat`` to the end, always the first allowed cell and
+    the last window; at each turn, check that the page shows what the turn frame says and
+    nothing more. The cells and the placements clicked."""
+    turns: dict[int, dict] = {}  # the frames the page is sent, by ply
+
+    def received(frame):
+        msg = json.loads(frame if isinstance(frame, str) else frame.decode())
+        if msg["op"] == "turn":
+            turns[msg["ply"]] = msg
+
+    page.on("websocket", lambda ws: ws.on("framereceived", received))
+    page.goto(f"{base}/play")
+    page.fill("#token", token)
+    page.select_option("#seat", seat)
+    page.click("#play")
+    clicked, senses = [], []
+    while True:
+        page.wait_for_selector("#board button.sq.allowed, #placements button, #result[data-result]")
+        if page.locator("#result[data-result]").count():
+            return clicked, senses
+        turn = turns[int(page.locator("#board").get_attribute("data-ply") or -1)]
+        if turn["act"] == "sense":
+            button = page.locator("#placements button").last
+            senses.append(int(button.get_attribute("data-placement") or -1))
+            button.click()
+            continue
+        shown = [page.locator(f"#board .sq[data-cell='{c}']").inner_text() for c in range(9)]
+        if "board" in turn:  # a sighted seat sees the board
+            assert shown == [("" if ch == "." else ch) for ch in turn["board"]]
+        else:
+            for c, ch in zip(turn["window"], turn["shows"]):  # the window as it is now
+                assert shown[c] == ("" if ch == "." else ch)
+            assert all(shown[c] in "?XO" and shown[c] for c in range(9) if c not in turn["window"])  # else unknown
+        assert sorted(int(b.get_attribute("data-cell") or -1)
+                      for b in page.locator("#board button.sq.allowed").all()) == turn["allowed"]
+        cell = page.locator("#board button.sq.allowed").first
+        clicked.append(int(cell.get_attribute("data-cell") or -1))
+        cell.click()
+
+
 @pytest.mark.slow  # a server, four bots and Chromium
 def test_the_arenas_pages_show_the_ladder_and_a_person_plays_a_game_on_it(tmp_path, browser):
     """``rbt serve`` with three ``rbt connect`` bots playing a ladder until Ctrl-C: the
@@ -201,33 +242,8 @@ def test_the_arenas_pages_show_the_ladder_and_a_person_plays_a_game_on_it(tmp_pa
 
         # The play page: a person plays the blind seat against delta, a random sighted bot.
         opponent = connect("random", "delta", "--seats", "sighted", "--games", "1")
-        turns: dict[int, dict] = {}  # the frames the page is sent, by ply
-
-        def received(frame):
-            msg = json.loads(frame if isinstance(frame, str) else frame.decode())
-            if msg["op"] == "turn":
-                turns[msg["ply"]] = msg
-
-        page.on("websocket", lambda ws: ws.on("framereceived", received))
-        page.goto(f"{base}/play")
-        page.fill("#token", tokens["human"])
-        page.select_option("#seat", "blind")
-        page.click("#play")
-        clicked = []
-        while True:
-            page.wait_for_selector("#board button.sq.allowed, #result[data-result]")
-            if page.locator("#result[data-result]").count():
-                break
-            turn = turns[int(page.locator("#board").get_attribute("data-ply") or -1)]
-            shown = [page.locator(f"#board .sq[data-cell='{c}']").inner_text() for c in range(9)]
-            for c, ch in zip(turn["window"], turn["shows"]):  # the window as it is now
-                assert shown[c] == ("" if ch == "." else ch)
-            assert all(shown[c] in "?XO" and shown[c] for c in range(9) if c not in turn["window"])  # else unknown
-            assert sorted(int(b.get_attribute("data-cell") or -1)
-                          for b in page.locator("#board button.sq.allowed").all()) == turn["allowed"]
-            cell = page.locator("#board button.sq.allowed").first
-            clicked.append(int(cell.get_attribute("data-cell") or -1))
-            cell.click()
+        clicked, senses = _play(page, base, tokens["human"], "blind")
+        assert senses == []  # random windows: none to choose
         result = page.locator("#result").get_attribute("data-result")
         played_id = int(page.locator("#result").get_attribute("data-game") or -1)
         assert opponent.wait(timeout=60) == 0
@@ -243,6 +259,51 @@ def test_the_arenas_pages_show_the_ladder_and_a_person_plays_a_game_on_it(tmp_pa
         _check_plies(page, plies(GameHistory.from_dict(stored)))
         page.close()
         assert fetched == [] and problems == []
+    finally:
+        server.send_signal(signal.SIGINT)
+        server.communicate(timeout=30)
+
+
+@pytest.mark.slow  # a server, a bot and Chromium
+def test_a_person_chooses_the_windows_as_the_blind_seat_and_plays_the_sighted_one(tmp_path, browser):
+    """Under chosen sensing the play page offers the placements; a person plays one game in
+    each seat against a random bot, and each game is stored with the clicks."""
+    pytest.importorskip("uvicorn", reason="the server extra: pip install -e '.[server]'")
+    import signal
+    import subprocess
+    import urllib.request
+
+    from tests.helpers import RBT, rbt
+
+    game = ["--sensing", "chosen"]
+    tokens = {name: rbt("serve", "--db", "l.sqlite", *game, "--add-bot", name, cwd=tmp_path).stdout.strip()
+              for name in ("human", "bot")}
+    server = subprocess.Popen([*RBT, "serve", "--db", "l.sqlite", *game, "--port", "0"], cwd=tmp_path,
+                              stderr=subprocess.PIPE, text=True)
+    try:
+        assert server.stderr is not None
+        port = next(int(line.rsplit(":", 1)[1].split()[0]) for line in server.stderr if "Uvicorn running on" in line)
+        base = f"http://127.0.0.1:{port}"
+        opponent = subprocess.Popen([*RBT, "connect", "random", "--server", f"ws://127.0.0.1:{port}", "--token",
+                                     tokens["bot"], "--games", "2"], cwd=tmp_path, stderr=subprocess.DEVNULL)
+        page = browser.new_page()
+        played = []
+        for seat in ("blind", "sighted"):
+            clicked, senses = _play(page, base, tokens["human"], seat)
+            game_id = int(page.locator("#result").get_attribute("data-game") or -1)
+            with urllib.request.urlopen(f"{base}/api/games/{game_id}") as reply:
+                stored = json.loads(reply.read())
+            assert stored[seat] == "human"
+            assert stored["moves"][0 if seat == "blind" else 1::2] == clicked
+            if seat == "blind":  # each window it chose is the last placement, as clicked
+                assert len(senses) == len(stored["windows"]) and len(set(senses)) == 1
+                last = [list(w) for w in stored["windows"]]
+                assert all(w == last[0] for w in last)
+            else:
+                assert senses == []
+            played.append(game_id)
+        assert opponent.wait(timeout=60) == 0 and len(set(played)) == 2
+        page.close()
     finally:
         server.send_signal(signal.SIGINT)
         server.communicate(timeout=30)
