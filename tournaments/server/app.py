@@ -1,4 +1,5 @@
-"""The arena's ASGI app (Starlette): a WebSocket endpoint for bots and a JSON API of the games.
+"""The arena's ASGI app (Starlette): WebSocket endpoints for bots and for the play page, the
+pages, and a JSON API of the games.
 
     >>> from starlette.testclient import TestClient
     >>> import tempfile, pathlib
@@ -18,7 +19,10 @@ the connection after one error frame, with nothing served. Then the frames of
 :mod:`tournaments.server.protocol`, each answered by :class:`~tournaments.server.arena.Arena`.
 A frame that is not text, not JSON or larger than :data:`~tournaments.server.protocol.MAX_FRAME`
 costs one error frame; the connection and its game go on. A bot that sends more than
-:data:`RATE` frames a second (bursts of :data:`BURST`) has the excess dropped.
+:data:`RATE` frames a second (bursts of :data:`BURST`), besides its answers to its turns, has
+the excess dropped; a token connects at most :data:`CONNECTS_BURST` times, then
+:data:`CONNECTS_PER_MINUTE` a minute; at most :data:`MAX_UNAUTHENTICATED` connections wait to
+authenticate at once.
 
 ``GET /``: the leaderboard page (self-contained: nothing is fetched, and its policy forbids it).
 ``GET /bots/NAME``: a bot's page, its standing and games; ``GET /games/ID``: a finished game in
