@@ -122,7 +122,7 @@ def create_app(db: str | Path, game: Game, seed: int = 0, move_timeout: float = 
     async def lifespan(app: Starlette) -> AsyncIterator[None]:
         store = Store.open(db, store_identity(game, seed, move_timeout))
         app.state.store, app.state.limits = store, (rate, burst)
-        app.state.pending, app.state.unauthenticated = [0], unauthenticated
+        app.state.pending, app.state.unauthenticated = 0, unauthenticated
         app.state.connects, app.state.buckets = connects, {}
         app.state.arena = Arena(store, game, seed=seed, move_timeout=move_timeout, **arena)
         if on_start is not None:
@@ -154,10 +154,10 @@ async def _receive(ws: WebSocket) -> str | None:
 async def _bot(ws: WebSocket) -> None:
     arena: Arena = ws.app.state.arena
     state = ws.app.state
-    if state.pending[0] >= state.unauthenticated:  # a flood of sockets: refused before the handshake
+    if state.pending >= state.unauthenticated:  # a flood of sockets: refused before the handshake
         await ws.close(TRY_LATER)
         return
-    state.pending[0] += 1
+    state.pending += 1
     try:
         await ws.accept()
         first = await asyncio.wait_for(_receive(ws), AUTH_TIMEOUT)
@@ -166,7 +166,7 @@ async def _bot(ws: WebSocket) -> None:
         await ws.close(AUTH_TOO_SLOW)
         return
     finally:
-        state.pending[0] -= 1
+        state.pending -= 1
     if first is None:
         return
 

@@ -36,18 +36,15 @@ class ConnectError(RuntimeError):
 class _Table:
     """The client's side of one game: the bot, its seat, what it has seen and done."""
 
-    def __init__(self, bot: Any, seat: Seat, game: Game, seed: int, name: str) -> None:
-        self.bot: Any | None = bot  # None once it has failed in this game
+    def __init__(self, seat: Seat, game: Game) -> None:
+        self.bot: Any | None = None  # seated by sit; None again once it has failed in this game
         self.seat, self.game = seat, game
         self.history: list[Any] = []  # a blind seat's (obs_0, a_0, ...)
-        bot.reset(seat, Rng(bot_key(seed, seat.value, name)), game)
 
-    @classmethod
-    def failed(cls, seat: Seat) -> _Table:
-        """A game whose bot failed before its first turn."""
-        table = cls.__new__(cls)
-        table.bot, table.seat, table.history = None, seat, []
-        return table
+    def sit(self, bot: Any, seed: int, name: str) -> None:
+        """Reset ``bot`` for this game and seat it."""
+        bot.reset(self.seat, Rng(bot_key(seed, self.seat.value, name)), self.game)
+        self.bot = bot
 
     def answer(self, turn: dict[str, Any]) -> dict[str, Any]:
         """The frame that answers a ``turn``."""
@@ -131,11 +128,10 @@ def _session(ws: Any, spec: str, token: str, seats: tuple[str, ...] | None, game
         if op == "start":
             started += 1
             seat = Seat.parse(msg["seat"])
+            table = tables[0] = _Table(seat, game)
             try:
-                tables[0] = _Table(players.prepared(spec, seat.value, game), seat, game, seed * 1_000_003 + started,
-                                   name)
+                table.sit(players.prepared(spec, seat.value, game), seed * 1_000_003 + started, name)
             except Exception as exc:  # the bot's fault (its process would not start, say): it resigns
-                tables[0] = _Table.failed(seat)
                 _resign(ws, msg["game"], exc, say)
             owed = False
             if games is not None and started >= games and not leaving:
