@@ -86,28 +86,15 @@ def test_every_ply_of_several_games_shows_what_the_store_holds(page, tournament)
             page.keyboard.press("End")
             assert page.locator("#ply-label").get_attribute("data-ply") == str(len(expected))
             assert page.locator("#outcome").inner_text().startswith("result:")
-            page.keyboard.press("Home")
-            for ply in expected:
-                assert page.locator("#ply-label").get_attribute("data-ply") == str(ply.number)
-                board = "".join((page.locator(f"#board .sq[data-cell='{c}']").inner_text() or ".") for c in range(9))
-                assert board == ply.board
-                assert page.locator("#move").get_attribute("data-move") == str(ply.move)
-                if ply.belief:
-                    assert page.locator("#belief-size").get_attribute("data-size") == str(len(ply.belief))
-                    top = sorted(ply.belief.items(), key=lambda kv: (-round(kv[1], 9), kv[0]))[:5]
-                    shown = page.locator("#belief-top li").all()
-                    assert [li.get_attribute("data-board") for li in shown] == [b for b, _ in top]
-                    assert ply.board in ply.belief  # the true board is never ruled out
-                    knows = "".join(page.locator(f"#knows .sq[data-cell='{c}']").inner_text() for c in range(9))
-                    assert knows == ply.knows
-                page.keyboard.press("ArrowRight")
-                checked += 1
+            checked += _check_plies(page, expected, belief=True)
     assert checked > 40
     page.screenshot(path=str(tournament / "report.png"), full_page=True)
 
 
 def _check_plies(page, expected, belief=False):
-    """The viewer open at ply 1 steps through ``expected`` (the store's plies) one by one."""
+    """From Home, the viewer steps through ``expected`` (the store's plies) one by one, showing
+    each board and move and, with ``belief``, the blind seat's belief (its size and most
+    probable boards) and what it knows. The number of plies checked."""
     page.keyboard.press("Home")
     for ply in expected:
         assert page.locator("#ply-label").get_attribute("data-ply") == str(ply.number)
@@ -116,7 +103,14 @@ def _check_plies(page, expected, belief=False):
         assert page.locator("#move").get_attribute("data-move") == str(ply.move)
         if belief and ply.belief:
             assert page.locator("#belief-size").get_attribute("data-size") == str(len(ply.belief))
+            top = sorted(ply.belief.items(), key=lambda kv: (-round(kv[1], 9), kv[0]))[:5]
+            shown = page.locator("#belief-top li").all()
+            assert [li.get_attribute("data-board") for li in shown] == [b for b, _ in top]
+            assert ply.board in ply.belief  # the true board is never ruled out
+            knows = "".join(page.locator(f"#knows .sq[data-cell='{c}']").inner_text() for c in range(9))
+            assert knows == ply.knows
         page.keyboard.press("ArrowRight")
+    return len(expected)
 
 
 def _play(page, base, token, seat):

@@ -73,16 +73,21 @@ def _bot(client, token, games, seats=("blind", "sighted"), seed=0, results=None,
     return seen
 
 
+def _ladder(client, tokens, games, names=("alpha", "beta"), **options):
+    """The bots ``names`` play ``games`` games each at once (:func:`_bot`, seeds 0, 1, ...)."""
+    threads = [threading.Thread(target=_bot, args=(client, tokens[n], games), kwargs={"seed": i, **options})
+               for i, n in enumerate(names)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+
+
 def test_two_bots_play_a_ladder_and_every_game_is_stored_once(arena):
     db, tokens = arena
     results: list = []
     with _app(db, tokens, concurrency=1) as client:
-        threads = [threading.Thread(target=_bot, args=(client, tokens[n], 6), kwargs={"seed": i, "results": results})
-                   for i, n in enumerate(("alpha", "beta"))]
-        for t in threads:
-            t.start()
-        for t in threads:
-            t.join()
+        _ladder(client, tokens, 6, results=results)
         listed = client.get("/api/games").json()
         one = client.get(f"/api/games/{listed[0]['id']}").json()
         mine = client.get("/api/games", params={"bot": "alpha"}).json()
@@ -226,12 +231,7 @@ def test_a_flood_of_frames_is_cut_to_the_rate_and_the_server_serves_on(arena):
 def test_a_bots_page_lists_its_games_and_a_game_page_opens_the_viewer_on_that_game(arena):
     db, tokens = arena
     with _app(db, tokens, concurrency=1) as client:
-        threads = [threading.Thread(target=_bot, args=(client, tokens[n], 3), kwargs={"seed": i})
-                   for i, n in enumerate(("alpha", "beta"))]
-        for t in threads:
-            t.start()
-        for t in threads:
-            t.join()
+        _ladder(client, tokens, 3)
         ids = [g["id"] for g in client.get("/api/games?bot=alpha").json()]
         page = client.get("/bots/alpha")
         assert page.status_code == 200 and "default-src 'none'" in page.headers["content-security-policy"]
@@ -332,12 +332,7 @@ def test_the_ladder_pairs_the_longest_waiting_bot_with_the_nearest_in_rating(tmp
 def test_ratings_follow_the_games_as_they_finish(arena):
     db, tokens = arena
     with _app(db, tokens, concurrency=1, refit=0.0) as client:
-        threads = [threading.Thread(target=_bot, args=(client, tokens[n], 4), kwargs={"seed": i})
-                   for i, n in enumerate(("alpha", "beta", "gamma"))]
-        for t in threads:
-            t.start()
-        for t in threads:
-            t.join()
+        _ladder(client, tokens, 4, ("alpha", "beta", "gamma"))
         standings = client.get("/api/standings").json()["standings"]
         ratings = client.app.state.arena.ratings
         assert ratings == pytest.approx({s["bot"]: s["elo"] for s in standings}, abs=1e-6)
@@ -461,12 +456,7 @@ def test_answers_to_turns_are_not_rate_limited_however_fast_the_bots_play(arena)
     db, tokens = arena
     errors: list = []
     with _app(db, tokens, rate=0.01, burst=5, concurrency=1) as client:
-        threads = [threading.Thread(target=_bot, args=(client, tokens[n], 8), kwargs={"seed": i, "errors": errors})
-                   for i, n in enumerate(("alpha", "beta"))]
-        for t in threads:
-            t.start()
-        for t in threads:
-            t.join()
+        _ladder(client, tokens, 8, errors=errors)
         games = client.get("/api/games").json()
     assert errors == [] and len(games) == 8 and all(g["reason"] != "forfeit" for g in games)
 

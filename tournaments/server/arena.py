@@ -201,11 +201,7 @@ class Arena:
         elif client.session is None or client.seat is None:
             await self._send(client, error("not-in-game", f"bot {client.name!r} is in no game"))
         elif isinstance(message, Resign):
-            session, seat = client.session, client.seat
-            if message.game != session.id:
-                await self._send(client, error("wrong-game", f"this seat plays game {session.id}, not {message.game}"))
-            else:
-                await self._outs(session, session.forfeit(seat, f"{seat.value} bot resigned: {message.reason[:200]}"))
+            await self._outs(client.session, client.session.handle(client.seat, message))
         else:
             arrived = time.perf_counter()
             session, seat = client.session, client.seat
@@ -219,10 +215,9 @@ class Arena:
 
     def expects(self, client: Client, message: Message) -> bool:
         """Whether ``message`` answers the turn the bot's game waits for (its game, seat and ply)."""
-        session = client.session
-        return (isinstance(message, (Move, Sense)) and session is not None and not session.over
-                and session.waiting_for is client.seat and message.game == session.id
-                and message.ply == len(session.state.moves))
+        session, seat = client.session, client.seat
+        return (isinstance(message, (Move, Sense)) and session is not None and seat is not None
+                and session.accepts(seat, message))
 
     # --- games ---------------------------------------------------------------------------------
 
@@ -274,7 +269,7 @@ class Arena:
         self._fitted, self._refit_due = time.monotonic(), False
         if self.scores:
             pairs = [(b, s, int(n), score) for (b, s), (n, score) in sorted(self.scores.items())]
-            self.ratings = fit_elo(pairs, list(dict.fromkeys(name for b, s, _, _ in pairs for name in (b, s)))).elo
+            self.ratings = fit_elo(pairs).elo
 
     async def _outs(self, session: Session, outs: list[Out]) -> None:
         """Send a session's frames to its seats, start the clock of a turn, finish a game (the

@@ -17,11 +17,11 @@ keeps the clock.
 
 What each seat is told is what its seat observes and nothing more: a blind seat gets the cells
 of its window and what they show, and the cells it may choose (those neither its own nor a mark
-it has been shown); a sighted seat gets the board and every move so far. A game's end says who won and why; the
-whole record is the server's to publish once the game is over. A frame that is not the seat's
-to send now (out of turn, a stale ply, another game's, a cell or placement out of range, a move
-when a window is to be chosen) is refused with one error frame to its sender, and the game is
-unchanged.
+it has been shown); a sighted seat gets the board and every move so far. A game's end says who
+won and why; the whole record is the server's to publish once the game is over. A ``resign``
+forfeits the sender's game at once. A frame that is not the seat's to send now (out of turn, a
+stale ply, another game's, a cell or placement out of range, a move when a window is to be
+chosen) is refused with one error frame to its sender, and the game is unchanged.
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ from dataclasses import dataclass
 from bots.play import GameRecord
 from rbt_arena.rules.game import SEATS, Game, Outcome, Seat
 from rbt_arena.rules.streams import Stream, chance_key
-from tournaments.server.protocol import Message, Move, Sense, ServerOp, error, frame
+from tournaments.server.protocol import Message, Move, Resign, Sense, ServerOp, error, frame
 
 
 @dataclass(frozen=True)
@@ -80,6 +80,8 @@ class Session:
         refusal = self._refusal(seat, message)
         if refusal is not None:
             return [Out(seat, error(*refusal), ServerOp.ERROR)]
+        if isinstance(message, Resign):
+            return self.forfeit(seat, f"{seat.value} bot resigned: {message.reason[:200]}")
         state = self.state
         if isinstance(message, Sense):
             state.sense(message.placement)
@@ -87,6 +89,10 @@ class Session:
         assert isinstance(message, Move)
         state.move(message.cell)
         return self._advance()
+
+    def accepts(self, seat: Seat, message: Message) -> bool:
+        """Whether :meth:`handle` would apply ``message`` from ``seat`` now (not refuse it)."""
+        return self._refusal(seat, message) is None
 
     def forfeit(self, seat: Seat, reason: str) -> list[Out]:
         """``seat`` forfeits (its clock ran out, it left, it broke the rules of the arena)."""
@@ -109,12 +115,14 @@ class Session:
     def _refusal(self, seat: Seat, message: Message) -> tuple[str, str] | None:
         """Why ``message`` from ``seat`` cannot be applied now, as (code, message); None if it can."""
         state = self.state
-        if not isinstance(message, (Move, Sense)):
+        if not isinstance(message, (Move, Sense, Resign)):
             return "not-in-game", f"{type(message).__name__.lower()} is not a game frame"
         if message.game != self.id:
             return "wrong-game", f"this seat plays game {self.id}, not {message.game}"
         if state.outcome is not None:
             return "game-over", f"game {self.id} is over"
+        if isinstance(message, Resign):  # either seat, at any time
+            return None
         waiting = state.to_move
         assert waiting is not None  # the game goes on
         if seat is not waiting:
