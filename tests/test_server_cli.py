@@ -153,6 +153,7 @@ def _node_websocket() -> list[str] | None:
     return None
 
 
+@pytest.mark.slow  # a server, Node.js and a Python client (5 s)
 def test_the_javascript_client_plays_a_python_one(tmp_path):
     """examples/arena_client.js, a bot in another language, plays ``rbt connect random``."""
     node = _node_websocket()
@@ -182,6 +183,7 @@ def test_the_javascript_client_plays_a_python_one(tmp_path):
         server.communicate(timeout=30)
 
 
+@pytest.mark.slow  # a server, a killed client, the grace (5 s)
 def test_a_client_killed_mid_game_forfeits_it_after_the_grace(tmp_path):
     """SIGKILL an ``rbt connect`` process while its game waits for the opponent: once its turn
     comes and the grace is over, it forfeits, and the game is stored so."""
@@ -227,6 +229,7 @@ class CrashBot(Bot):
 '''
 
 
+@pytest.mark.slow  # a server and two clients, one a bot process that dies (6 s)
 def test_a_bot_whose_process_dies_resigns_the_game_and_plays_the_next(tmp_path):
     """A bot given by file runs in a process of its own, as in tournaments: when it dies, the
     client resigns that game at once (not on the clock), starts it again for the next game, and
