@@ -16,9 +16,14 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from stable_baselines3.common.vec_env.base_vec_env import VecEnv
 
 from bots.vector import VectorEnv
+from rbt_arena.extras import missing
+
+try:
+    from stable_baselines3.common.vec_env.base_vec_env import VecEnv
+except ImportError as exc:
+    raise missing("rl", "bots.vector_sb3", exc) from None
 
 __all__ = ["SB3VecEnv"]
 

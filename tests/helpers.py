@@ -147,3 +147,33 @@ def clean_run(tmp_path: Path) -> str:
     rbt("tournament", "--bots", "gate.py,random", "--games", "400", "--seed", "7", "--jobs", "2",
         "--db", "clean.sqlite", "--out", "clean", cwd=tmp_path)
     return (tmp_path / "clean/results.json").read_text()
+
+
+def our_module_names() -> list[str]:
+    """Every module of the three packages, the packages first (``__main__`` modules left out)."""
+    import pkgutil
+
+    import bots
+    import rbt_arena
+    import tournaments
+
+    packages = (rbt_arena, bots, tournaments)
+    return [p.__name__ for p in packages] + [
+        info.name for pkg in packages for info in pkgutil.walk_packages(pkg.__path__, f"{pkg.__name__}.")
+        if not info.name.endswith("__main__")]
+
+
+def our_modules() -> list[Any]:
+    """Every module of the three packages that imports here: one that is wholly about an extra
+    not installed (it raises :class:`rbt_arena.extras.MissingExtra`) is left out."""
+    import importlib
+
+    from rbt_arena.extras import MissingExtra
+
+    modules = []
+    for name in our_module_names():
+        try:
+            modules.append(importlib.import_module(name))
+        except MissingExtra:
+            continue
+    return modules

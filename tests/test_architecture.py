@@ -7,18 +7,15 @@ import ast
 import importlib
 import importlib.util
 import inspect
-import pkgutil
 import re
 import subprocess
 import sys
 from pathlib import Path
-from types import ModuleType
 
 import pytest
 
-import bots
 import rbt_arena
-import tournaments
+from tests.helpers import our_modules
 
 ROOT = Path(__file__).resolve().parents[1]
 _spec = importlib.util.spec_from_file_location("import_graph", ROOT / "docs" / "import_graph.py")
@@ -98,19 +95,9 @@ def _has(obj: object, path: list[str]) -> bool:
     return True
 
 
-def _our_modules() -> list[ModuleType]:
-    names = [info.name for pkg in (rbt_arena, bots, tournaments)
-             for info in pkgutil.walk_packages(pkg.__path__, f"{pkg.__name__}.") if not info.name.endswith("__main__")]
-    if importlib.util.find_spec("pyspiel") is None:  # the openspiel extra is not installed
-        names = [n for n in names if not n.endswith("openspiel")]
-    if importlib.util.find_spec("starlette") is None:  # the server extra is not installed
-        names = [n for n in names if n != "tournaments.server.app"]
-    return [importlib.import_module(n) for n in [p.__name__ for p in (rbt_arena, bots, tournaments)] + names]
-
-
 def test_every_cross_reference_in_a_docstring_resolves():
     unresolved = []
-    for module in _our_modules():
+    for module in our_modules():
         classes = [c for _, c in inspect.getmembers(module, inspect.isclass)]
         for node in ast.walk(ast.parse(inspect.getsource(module))):
             if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)):
@@ -180,7 +167,7 @@ def test_every_module_level_container_that_grows_is_a_registered_memo():
     """A module-level dict or set that starts empty only grows: it must be made by rbt_arena.memo,
     so that memo.clear() forgets it."""
     found = []
-    for module in _our_modules():
+    for module in our_modules():
         for node in ast.parse(inspect.getsource(module)).body:
             value = node.value if isinstance(node, (ast.Assign, ast.AnnAssign)) else None
             target = node.targets[0] if isinstance(node, ast.Assign) else getattr(node, "target", None)

@@ -17,6 +17,7 @@ from hypothesis import strategies as st
 import bots
 import rbt_arena
 from bots.batch import play_games
+from bots.builtin.simple import KnownBoardBot
 from bots.play import play_game
 from rbt_arena.fully_observable.qvalues import maximisers, q_table
 from rbt_arena.rules.game import Game, geometry, parse_size
@@ -251,7 +252,7 @@ def test_play_games_batches_and_repeats_give_the_same_games():
     assert same_records(whole, pieces)
 
 
-class Picky(bots.builtin.simple.KnownBoardBot):
+class Picky(KnownBoardBot):
     """Random play, with a fault on some boards (the centre taken, the corner 0 free, three or
     more marks): raises, or takes too long."""
 
@@ -327,7 +328,7 @@ def test_play_games_plays_a_users_history_policy_bot_exactly(pair):
         assert same_records(fast, [play_game(load(pair[0]), load(pair[1]), game, s) for s in range(40)])
 
 
-class Dicey(bots.builtin.simple.KnownBoardBot):
+class Dicey(KnownBoardBot):
     symmetric = False
 
     def info_policy(self, state):

@@ -4,27 +4,17 @@ from __future__ import annotations
 
 import doctest
 import importlib
-import importlib.util
-import pkgutil
 
 import pytest
 
-import bots
-import rbt_arena
-import tournaments
+from tests.helpers import our_modules
 
 
 def _with_examples() -> list[str]:
-    """The modules whose own docstrings hold examples (the ones doctest would run)."""
-    names = sorted(info.name for pkg in (rbt_arena, bots, tournaments)
-                   for info in pkgutil.walk_packages(pkg.__path__, f"{pkg.__name__}.")
-                   if not info.name.endswith("__main__"))
-    if importlib.util.find_spec("pyspiel") is None:  # the openspiel extra is not installed
-        names.remove("rbt_arena.integrations.openspiel")
-    if importlib.util.find_spec("starlette") is None:  # the server extra is not installed
-        names.remove("tournaments.server.app")
+    """The modules whose own docstrings hold examples (the ones doctest would run); a module wholly
+    about an extra that is not installed is left out."""
     finder = doctest.DocTestFinder()
-    return [n for n in names if any(t.examples for t in finder.find(importlib.import_module(n)))]
+    return [m.__name__ for m in our_modules() if any(t.examples for t in finder.find(m))]
 
 
 HEAVY = {

@@ -205,7 +205,8 @@ def test_bad_openspiel_specs_are_one_line_errors(monkeypatch):
         bots.load("openspiel:ismcts:sims=3")
     assert bots.load("openspiel:bot=random").name == "random"
     monkeypatch.setitem(__import__("sys").modules, "pyspiel", None)
-    with pytest.raises(BotLoadError, match=r'needs open_spiel: pip install -e "\.\[openspiel\]"'):
+    missing = r'needs the extra .openspiel. \(pyspiel is not installed\): pip install -e "\.\[openspiel\]"'
+    with pytest.raises(BotLoadError, match=missing):
         bots.load("openspiel:random:simulations=5")
 
 

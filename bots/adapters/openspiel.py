@@ -23,19 +23,16 @@ import numpy as np
 
 from bots.base import Bot, board_of, window_of
 from rbt_arena.belief.exact import History
+from rbt_arena.extras import require
 from rbt_arena.rules.game import Game, Seat
 
-INSTALL = 'pip install -e ".[openspiel]"'
 NAMES = ("ismcts", "random")
 
 
 def _pyspiel() -> Any:
-    try:
-        import pyspiel
+    pyspiel = require("pyspiel", "openspiel", "the openspiel bot")
+    import rbt_arena.integrations.openspiel  # noqa: F401  (registers python_rbt)
 
-        import rbt_arena.integrations.openspiel  # noqa: F401  (registers python_rbt)
-    except ImportError:
-        raise ImportError(f"the openspiel bot needs open_spiel: {INSTALL}") from None
     return pyspiel
 
 

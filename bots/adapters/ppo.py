@@ -25,19 +25,15 @@ import numpy as np
 from bots.adapters.observed import ObservationBot
 from rbt_arena.envs.observation import shape
 from rbt_arena.errors import UnsupportedGame
+from rbt_arena.extras import require
 from rbt_arena.rules.game import Game, Seat
-
-INSTALL = 'pip install -e ".[rl]"'
 
 
 @lru_cache(maxsize=8)
 def _load(path: str, mtime: float) -> Any:
     """The model at ``path`` (keyed by its modification time too: a retrained file is reloaded)."""
-    try:
-        import torch
-        from sb3_contrib import MaskablePPO
-    except ImportError:
-        raise ImportError(f"the ppo bot needs torch and sb3-contrib: {INSTALL}") from None
+    torch = require("torch", "rl", "the ppo bot")
+    MaskablePPO = require("sb3_contrib", "rl", "the ppo bot").MaskablePPO
     torch.set_num_threads(1)  # a small MLP: one thread is quickest, and workers run side by side
     try:
         return MaskablePPO.load(path, device="cpu")

@@ -47,13 +47,18 @@ from functools import cache, lru_cache
 from typing import Any
 
 import numpy as np
-import pyspiel
 
 from rbt_arena.belief.exact import History, advance, initial, tracker
 from rbt_arena.belief.sets import SetTracker
 from rbt_arena.envs.observation import blind_observation, blind_turns, sighted_observation
+from rbt_arena.extras import missing
 from rbt_arena.rules.game import Game, Seat
 from rbt_arena.rules.positions import CHILD, GOES_ON, POSITIONS, RESULT
+
+try:
+    import pyspiel
+except ImportError as exc:
+    raise missing("openspiel", "rbt_arena.integrations.openspiel", exc) from None
 
 BLIND, SIGHTED = 0, 1
 

@@ -13,7 +13,6 @@ import sys
 import threading
 from collections.abc import Sequence
 
-from bots.play import note_ctrl_c
 from rbt_arena import __version__
 from rbt_arena.errors import RBTError
 from tournaments.cli import args as _args
@@ -41,6 +40,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(_args.join_dash_values(list(sys.argv[1:] if argv is None else argv)))
     handler = COMMANDS[args.command][2]
     if threading.current_thread() is threading.main_thread():
+        from bots.play import note_ctrl_c  # here: the bots load with a command, not with --version
+
         note_ctrl_c()  # a bot's own KeyboardInterrupt forfeits its game; a real Ctrl-C stops the command
     try:
         code = handler(args)

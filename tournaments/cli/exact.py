@@ -7,7 +7,6 @@ import json
 import time
 from typing import Any
 
-from rbt_arena.policies import as_blind_policy
 from tournaments.cli import args as types
 from tournaments.cli.args import Command, game_of, game_options
 from tournaments.cli.console import spinner, stderr, stdout
@@ -24,6 +23,7 @@ def _add_evaluate(p: argparse.ArgumentParser) -> None:
 
 def _evaluate(args: argparse.Namespace) -> int:
     from rbt_arena.exact.evaluation import evaluate
+    from rbt_arena.policies import as_blind_policy
     from tournaments.running.match import load_for_seat
 
     game = game_of(args)
@@ -60,6 +60,7 @@ def _add_exploit(p: argparse.ArgumentParser) -> None:
 
 def _exploit(args: argparse.Namespace) -> int:
     from rbt_arena.exact.best_response import best_response
+    from rbt_arena.policies import as_blind_policy
     from tournaments.running.match import load_for_seat
 
     game = game_of(args)

@@ -9,7 +9,6 @@ import time
 from pathlib import Path
 from typing import Any
 
-from bots.loading import split_specs
 from tournaments.cli import args as types
 from tournaments.cli.args import Command, game_of, game_options, referee_options
 from tournaments.cli.console import stderr, stdout
@@ -48,6 +47,7 @@ def _tournament(args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
+    from bots.loading import split_specs
     from tournaments import config as config_mod
     from tournaments.reports import report, tables
     from tournaments.tournament import run_tournament
@@ -174,7 +174,7 @@ def _add_sprt(p: argparse.ArgumentParser) -> None:
 
 
 def _sprt(args: argparse.Namespace) -> int:
-    from bots.loading import BotLoadError
+    from bots.loading import BotLoadError, split_specs
     from rbt_arena.rules.game import Seat
     from tournaments.running import runner
     from tournaments.running.paired import PAIRED, PairPlan, exact_difference, run_sprt

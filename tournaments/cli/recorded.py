@@ -8,7 +8,6 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from bots.loading import split_specs
 from tournaments.cli import args as types
 from tournaments.cli.args import Command
 from tournaments.storage.paths import check_writable_dir
@@ -24,7 +23,7 @@ def _game_choice(p: argparse.ArgumentParser) -> None:
 
 
 def _chosen(args: argparse.Namespace) -> Any:
-    from bots.loading import BotLoadError
+    from bots.loading import BotLoadError, split_specs
     from tournaments.storage.history import read
 
     pairing = None

@@ -8,15 +8,14 @@ import threading
 from typing import Any
 
 from rbt_arena.errors import RBTError
+from rbt_arena.extras import require
 from tournaments.cli import args as types
 from tournaments.cli.args import Command, game_of, game_options
 from tournaments.cli.console import stderr, stdout
 
-EXTRA = 'the arena needs the server extra: pip install -e ".[server]"'
 
-
-class ServerMissing(RBTError):
-    """The server extra is missing, or the bot cannot play as asked: one line, exit status 2."""
+class ConnectRefused(RBTError):
+    """The bot cannot play as asked: one line, exit status 2."""
 
 
 # --- rbt serve ---------------------------------------------------------------------------
@@ -56,13 +55,9 @@ def _serve(args: argparse.Namespace) -> int:
         finally:
             store.close()
         return 0
-    try:
-        import uvicorn
-
-        from tournaments.server.app import create_app
-        from tournaments.server.protocol import MAX_FRAME
-    except ImportError:
-        raise ServerMissing(EXTRA) from None
+    uvicorn = require("uvicorn", "server", "rbt serve")
+    from tournaments.server.app import create_app
+    from tournaments.server.protocol import MAX_FRAME
     app = create_app(args.db, game, seed=args.seed, move_timeout=args.move_timeout, concurrency=args.concurrency,
                      grace=args.grace)
     stderr().print(f"rbt serve: {game.describe()}, store {args.db}; bots connect to ws://{args.host}:PORT/bot")
@@ -84,15 +79,12 @@ def _add_connect(p: argparse.ArgumentParser) -> None:
 
 
 def _connect(args: argparse.Namespace) -> int:
-    try:
-        import websockets  # noqa: F401
-    except ImportError:
-        raise ServerMissing(EXTRA) from None
+    require("websockets", "server", "rbt connect")
     from tournaments.server.client import ConnectError, play
 
     seats = None if args.seats is None else tuple(s.strip() for s in args.seats.split(","))
     if seats is not None and (any(s not in ("blind", "sighted") for s in seats) or len(set(seats)) < len(seats)):
-        raise ServerMissing(f"--seats lists blind, sighted or both, got {args.seats!r}")
+        raise ConnectRefused(f"--seats lists blind, sighted or both, got {args.seats!r}")
     stop = threading.Event()
     err = stderr()
 
@@ -107,7 +99,7 @@ def _connect(args: argparse.Namespace) -> int:
         played = play(args.spec, args.server, args.token, seats, args.games, args.seed, lambda line: err.print(line),
                       stop)
     except ConnectError as exc:
-        raise ServerMissing(str(exc)) from None
+        raise ConnectRefused(str(exc)) from None
     finally:
         signal.signal(signal.SIGINT, previous)
     err.print(f"played {played} game{'s' if played != 1 else ''}")

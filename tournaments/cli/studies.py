@@ -103,7 +103,7 @@ def _samples(args: argparse.Namespace) -> int:
 
 
 def _add_scale(p: argparse.ArgumentParser) -> None:
-    from tournaments.studies import scale
+    from tournaments.studies import settings as scale
 
     p.add_argument("--boards", type=types.nonempty, default=scale.BOARDS,
                    help=f"boards RxC:k, comma separated (default {scale.BOARDS})")

@@ -48,12 +48,7 @@ from html import escape
 from pathlib import Path
 from typing import Any
 
-from starlette.applications import Starlette
-from starlette.requests import Request
-from starlette.responses import HTMLResponse, JSONResponse, Response
-from starlette.routing import Route, WebSocketRoute
-from starlette.websockets import WebSocket, WebSocketDisconnect
-
+from rbt_arena.extras import missing
 from rbt_arena.rules.game import Game
 from tournaments.reports import tables
 from tournaments.reports.html import PER_PAIRING, page
@@ -64,6 +59,15 @@ from tournaments.server.pages import bot_page, play_page
 from tournaments.server.protocol import Message, ProtocolError, error, parse
 from tournaments.storage.history import ReplayError, from_store
 from tournaments.storage.store import Store, store_identity
+
+try:
+    from starlette.applications import Starlette
+    from starlette.requests import Request
+    from starlette.responses import HTMLResponse, JSONResponse, Response
+    from starlette.routing import Route, WebSocketRoute
+    from starlette.websockets import WebSocket, WebSocketDisconnect
+except ImportError as exc:
+    raise missing("server", "tournaments.server.app", exc) from None
 
 AUTH_TIMEOUT = 10.0
 """Seconds a new connection has to authenticate."""

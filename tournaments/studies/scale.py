@@ -46,12 +46,8 @@ from tournaments.running.players import Referee
 from tournaments.running.schedule import Games
 from tournaments.statistics.stats import mean_ci
 from tournaments.storage.store import Store, store_identity
+from tournaments.studies.settings import AGAINST, BOARDS, BOTS, NS, WINDOWS
 
-BOARDS = "3x3:3,4x4:3,4x4:4,5x5:4,6x6:5"
-WINDOWS = "2x2,3x3"
-BOTS = "qmix,maxbelief,maxbelief:ties=sample,pomcp,minimax,random"
-AGAINST = "random,minimax"
-NS = (4, 16, 64, 256)
 FITS = 4096
 """The largest exact set (in random play) for which the particle count is studied."""
 EXACT = "qmix:belief=exact"
