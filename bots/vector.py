@@ -12,7 +12,8 @@ game seed that env would take (``tests/test_vector.py`` checks this step by step
 arguments are those of :class:`bots.SingleAgentEnv` (``seat``, ``opponent``, ``observation``,
 ``window``, ``rotate``, ``blind_first``, ``board``, ``k``), plus ``autoreset_mode``:
 ``"next_step"`` (Gymnasium's default: the step after a game ends resets that env and ignores
-its action) or ``"same_step"`` (the ending step returns the next game's first observation, the
+its action; the mask of a game that has ended allows every action, as pgx's does, so that it
+never empties) or ``"same_step"`` (the ending step returns the next game's first observation, the
 last one in ``infos["final_obs"]``, as Stable-Baselines3 expects).
 
 If the opponent fails in a game, that game is forfeited (the opponent loses) and the step raises
@@ -207,15 +208,17 @@ class VectorEnv(gymnasium.vector.VectorEnv):
 
 
     def action_masks(self) -> np.ndarray:
-        """Each env's action mask as booleans (all False in a game that is over)."""
+        """Each env's action mask as booleans; every action in a game that is over (its action is ignored)."""
         return self._mask().astype(bool)
 
     def _mask(self) -> np.ndarray:
-        games = self.games
+        # pgx's convention: at a terminal state every action is legal and ignored, so a row never
+        # empties and a masked sampler (MaskablePPO, a CleanRL-style PPO) never divides by zero.
+        games, full = self.games, self.game.geometry.full
         known = games.blind | (games.seen if self.seat is Seat.BLIND else games.sighted)
-        allowed = self.game.geometry.full & ~known
-        to_move = (games.outcome == 0) & (games.blind_to_move(np.arange(self.num_envs)) == (self.seat is Seat.BLIND))
-        return _bits(np.where(to_move, allowed, 0), self.cells)
+        to_move = games.blind_to_move(np.arange(self.num_envs)) == (self.seat is Seat.BLIND)
+        mask = np.where(to_move, full & ~known, 0)
+        return _bits(np.where(games.outcome != 0, full, mask), self.cells)
 
     def _observe(self) -> dict[str, np.ndarray]:
         games, n, game = self.games, self.cells, self.game

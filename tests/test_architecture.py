@@ -15,6 +15,7 @@ from pathlib import Path
 import pytest
 
 import rbt_arena
+from rbt_arena.extras import MissingExtra
 from tests.helpers import our_modules
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -79,6 +80,8 @@ def _resolves(name: str, scopes: list[object]) -> bool:
         for i in range(len(parts), 0, -1):
             try:
                 obj: object = importlib.import_module(".".join(parts[:i]))
+            except MissingExtra:  # a module about an extra that is not installed: it is there
+                return True
             except ImportError:
                 continue
             return _has(obj, parts[i:])
@@ -89,7 +92,11 @@ def _resolves(name: str, scopes: list[object]) -> bool:
 def _has(obj: object, path: list[str]) -> bool:
     for i, part in enumerate(path):
         fields = getattr(obj, "__dataclass_fields__", {})
-        if not hasattr(obj, part):
+        try:
+            found = hasattr(obj, part)
+        except MissingExtra:  # a package's submodule about an extra that is not installed
+            return True
+        if not found:
             return i == len(path) - 1 and (part in fields or part in getattr(obj, "__annotations__", {}))
         obj = getattr(obj, part)
     return True

@@ -105,6 +105,8 @@ def test_pomcp_beats_random_and_its_bad_parameters_are_errors():
 @pytest.mark.parametrize("args, message", [
     (["match", "qmix", "random", "--board", "7x7"], "the board must have 3 to 6 rows and columns, got 7x7"),
     (["match", "qmix", "random", "--board", "4x4", "--k", "5"], "k must be 3 to 4 on a 4x4 board, got 5"),
+    (["match", "qmix", "random", "--k", "4"], "k must be 3 on a 3x3 board, got 4"),
+    (["match", "qmix", "random", "--board", "3"], "argument --board: board must look like 'RxC'"),
     (["match", "qmix", "random", "--board", "4x4", "--window", "5x2"], "window 5x2 does not fit the 4x4 board"),
     (["match", "qmix:belief=sets", "random", "--board", "4x4"], "unknown belief 'sets'"),
     (["match", "qmix:q=negamax", "random", "--board", "4x4"], "unknown q 'negamax'"),

@@ -46,13 +46,15 @@ def _play(settings: dict, n: int, seed: int, steps: int, mode: str = "next_step"
                 expect, reward, done = single.reset()[0], 0.0, False
             else:
                 expect, reward, done, _, _ = single.step(int(actions[i]))
+                if done:  # a game that is over allows every action (pgx's convention)
+                    expect = {**expect, "action_mask": np.ones(envs.cells, dtype=np.int8)}
                 if done and mode == "same_step":
                     assert _same(infos["final_obs"][i], expect) and infos["_final_obs"][i]
                     expect = single.reset()[0]
             assert _same({k: v[i] for k, v in obs.items()}, expect), (i, single.aec.game_seed)
             assert (rewards[i], terminated[i]) == (reward, done)
             assert envs.seeds[i] == single.aec.game_seed
-            assert np.array_equal(envs.action_masks()[i], single.action_masks())
+            assert np.array_equal(envs.action_masks()[i], expect["action_mask"].astype(bool))
         finished += int(terminated.sum())
         ended = terminated if mode == "next_step" else np.zeros(n, dtype=bool)
     return finished
@@ -61,6 +63,32 @@ def _play(settings: dict, n: int, seed: int, steps: int, mode: str = "next_step"
 @pytest.mark.parametrize("settings", SETTINGS, ids=lambda s: "-".join(map(str, s.values())))
 def test_each_env_plays_single_agent_env_games(settings: dict) -> None:
     assert _play(settings, n=6, seed=11, steps=40) > 20  # many games, autoresets between them
+
+
+@pytest.mark.parametrize("seat", ["blind", "sighted"])
+def test_masks_never_empty_so_a_masked_sampler_runs_through_autoresets(seat: str) -> None:
+    """A masked categorical sampler (MaskablePPO's, CleanRL's) over 64 envs: -inf logits off the
+    mask, softmax, draw. An empty row would be 0/0; under next_step autoreset the row of a game that
+    has just ended allows every action, and that action is ignored."""
+    envs = VectorEnv(64, seat=seat, opponent="random", window="2x2")
+    obs, _ = envs.reset(seed=1)
+    rng, logits, games = np.random.default_rng(0), np.zeros((64, envs.cells)), np.zeros(64, dtype=int)
+    was_over = np.zeros(64, dtype=bool)
+    for _ in range(60):
+        masks = envs.action_masks()
+        assert np.array_equal(masks, obs["action_mask"].astype(bool)) and masks.any(axis=1).all()
+        assert masks[was_over].all()  # just ended: every action allowed
+        with np.errstate(divide="ignore"):
+            masked = logits + np.log(masks)
+        p = np.exp(masked - masked.max(axis=1, keepdims=True))
+        p /= p.sum(axis=1, keepdims=True)
+        assert np.isfinite(p).all()
+        actions = np.array([rng.choice(envs.cells, p=row) for row in p])
+        obs, rewards, terminated, _, _ = envs.step(actions)
+        assert not rewards[was_over].any() and not terminated[was_over].any()  # the ignored action
+        games += terminated
+        was_over = terminated
+    assert games.min() >= 3  # several autoresets in every env
 
 
 def test_same_step_autoreset_and_seeds_beyond_64_bits() -> None:

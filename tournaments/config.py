@@ -27,7 +27,7 @@ else:  # pragma: no cover
 
 from bots.isolation.isolated import LOAD_TIMEOUT
 from rbt_arena.errors import InvalidGame, RBTError
-from rbt_arena.rules.game import Game
+from rbt_arena.rules.game import Game, size_text
 from tournaments.running.players import Isolation
 from tournaments.storage.store import store_identity
 
@@ -40,6 +40,35 @@ MAX_MOVE_TIMEOUT = 86400.0
 
 class ConfigError(RBTError, ValueError):
     """A configuration file or value that cannot be used; the message says which and why."""
+
+
+def settings_name(game: Game, seed: int = 0, move_timeout: float = 5.0) -> str:
+    """The name of a tournament given no name: ``"default"`` for the default settings, else the
+    settings that differ from them, so that each setting has a store of its own.
+
+        >>> settings_name(Game.make(board="5x5", k=4)), settings_name(Game())
+        ('board5x5-k4', 'default')
+    """
+    paper, parts = Game(), []
+    if game.window != paper.window:
+        parts.append(f"window{size_text(game.window)}")
+    if game.rotate:
+        parts.append("rotate")
+    if not game.blind_first:
+        parts.append("sighted-first")
+    if (game.rows, game.cols) != (paper.rows, paper.cols):
+        parts.append(f"board{size_text((game.rows, game.cols))}")
+    if game.k != paper.k:
+        parts.append(f"k{game.k}")
+    if game.sensing is not paper.sensing:
+        parts.append(game.sensing.value)
+    if game.both_blind:
+        parts.append("both-blind")
+    if seed != 0:
+        parts.append(f"seed{seed}")
+    if move_timeout != 5.0:
+        parts.append(f"timeout{move_timeout:g}")
+    return "-".join(parts) or "default"
 
 
 @dataclass
@@ -126,7 +155,7 @@ def load(path: str | None, overrides: dict[str, Any]) -> TournamentConfig:
     """Defaults, then the TOML file at ``path`` (if any), then the non-None ``overrides``
     (the same keys; ``window`` and ``board`` may also be ``(rows, cols)`` pairs)."""
     settings: dict[str, Any] = {}
-    name = "default"
+    name = None
     if path is not None:
         try:
             data = tomllib.loads(Path(path).read_text())
@@ -153,7 +182,9 @@ def load(path: str | None, overrides: dict[str, Any]) -> TournamentConfig:
         game = Game.make(**game_settings)
     except InvalidGame as exc:
         raise ConfigError(str(exc)) from None
-    config = replace(TournamentConfig(name=name, game=game), **settings)
+    config = replace(TournamentConfig(game=game), **settings)
+    if "name" not in settings:  # a config file's name, else the settings' own (one store per setting)
+        config.name = name or settings_name(game, config.seed, config.move_timeout)
     if config.address is not None and config.backend != "ray":
         raise ConfigError("an address is for the ray backend: add --backend ray (backend = \"ray\")")
     if config.gauntlet is not None:
@@ -165,4 +196,4 @@ def load(path: str | None, overrides: dict[str, Any]) -> TournamentConfig:
     return config
 
 
-__all__ = ["ConfigError", "TournamentConfig", "load"]
+__all__ = ["ConfigError", "TournamentConfig", "load", "settings_name"]

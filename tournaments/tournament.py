@@ -77,8 +77,9 @@ def run_tournament(config: TournamentConfig, on_start: Callable[[int, int, int],
 
     ``on_start(stored, to_play, jobs)`` is called once play is about to start, ``on_played(n)``
     as each batch of ``n`` games is stored. The output directory is checked writable first, so
-    no long run ends in an error."""
+    no long run ends in an error, and so is the store."""
     check_writable_dir(config.out_dir, "the output")
+    Store.check(config.db_path, config.identity())  # a wrong store is refused before any bot loads
     referee = referee_of(config)
     seats = seats_of(config.bots, config.game, referee)
     pairs = schedule.pairings(config.bots, seats, config.gauntlet, config.game.both_blind)

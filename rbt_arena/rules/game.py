@@ -256,8 +256,9 @@ class Game:
         if self.rows not in BOARD_SIZES or self.cols not in BOARD_SIZES:
             raise InvalidGame(f"the board must have 3 to 6 rows and columns, got {self.rows}x{self.cols}")
         if not 3 <= self.k <= max(self.rows, self.cols):
-            raise InvalidGame(f"k must be 3 to {max(self.rows, self.cols)} on a {self.rows}x{self.cols} board, "
-                              f"got {self.k}")
+            most = max(self.rows, self.cols)
+            allowed = "3" if most == 3 else f"3 to {most}"
+            raise InvalidGame(f"k must be {allowed} on a {self.rows}x{self.cols} board, got {self.k}")
         window = parse_size(self.window)
         object.__setattr__(self, "window", window)
         object.__setattr__(self, "rotate", _flag(self.rotate, "rotate"))

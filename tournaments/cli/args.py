@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 import math
 from collections.abc import Callable
-from typing import NoReturn
+from typing import Any, NoReturn
 
 from rbt_arena.errors import InvalidGame
 from rbt_arena.rules.game import Game, parse_size
@@ -22,6 +22,17 @@ class Parser(argparse.ArgumentParser):
     def error(self, message: str) -> NoReturn:  # one line, status 2, as for every other user error
         self.exit(2, f"{self.prog}: error: {message}\n")
 
+    def parse_args(self, args: Any = None, namespace: Any = None) -> Any:
+        # argparse reports a subcommand's unknown flag as the top command's ("rbt: error"); the
+        # command whose flag it is not is the one to name ("rbt match: error").
+        parsed, extras = self.parse_known_args(args, namespace)
+        if extras:
+            command = getattr(parsed, "command", None)
+            subparsers = [a for a in self._actions if isinstance(a, argparse._SubParsersAction)]
+            where = subparsers[0].choices.get(command, self) if subparsers and command else self
+            where.error(f"unrecognized arguments: {' '.join(extras)}")
+        return parsed
+
 
 def join_dash_values(argv: list[str]) -> list[str]:
     """``["--window", "-1x2"]`` as ``["--window=-1x2"]``, so that argparse reads the value."""
@@ -36,11 +47,16 @@ def join_dash_values(argv: list[str]) -> list[str]:
     return out
 
 
-def size(text: str) -> tuple[int, int]:
+def size(text: str, what: str = "window") -> tuple[int, int]:
+    """A window's ``RxC`` (``board_size``: a board's)."""
     try:
-        return parse_size(text)
+        return parse_size(text, what)
     except InvalidGame as exc:
         raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def board_size(text: str) -> tuple[int, int]:
+    return size(text, "board")
 
 
 def positive(text: str) -> int:
@@ -98,7 +114,7 @@ def game_options(p: argparse.ArgumentParser, defaults: bool = True) -> None:
                    help="also draw the rotated (cols x rows) window placements")
     p.add_argument("--sighted-first", action="store_true", default=False if defaults else None,
                    help="the sighted seat moves first (and plays X)")
-    p.add_argument("--board", type=size, default=(3, 3) if defaults else None,
+    p.add_argument("--board", type=board_size, default=(3, 3) if defaults else None,
                    help="board RxC, 3 to 6 each (default 3x3)")
     p.add_argument("--k", type=whole, default=3 if defaults else None, help="marks in a row that win (default 3)")
     p.add_argument("--sensing", choices=["random", "chosen"], default="random" if defaults else None,

@@ -15,8 +15,9 @@ from tournaments.cli.console import spinner, stderr, stdout
 
 
 def _add_evaluate(p: argparse.ArgumentParser) -> None:
-    p.add_argument("blind")
-    p.add_argument("sighted")
+    p.add_argument("blind", help="a blind PolicyBot spec (qmix, maxbelief, optimal, random, minimax, yours)")
+    p.add_argument("sighted", help="a PolicyBot spec for the second seat: sighted (random, minimax, "
+                   "bestresponse:to=..., yours), or blind with --both-blind")
     game_options(p)
     p.add_argument("--json", action="store_true", help="print the result as JSON")
 

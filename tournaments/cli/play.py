@@ -38,19 +38,17 @@ def _add_tournament(p: argparse.ArgumentParser) -> None:
     p.add_argument("--db", type=types.nonempty, help="SQLite store (default results/<name>.sqlite)")
     p.add_argument("--out", type=types.nonempty, help="directory for results.json, CSVs, report.md and plots")
     referee_options(p, defaults=False)
-    p.add_argument("--name", type=types.nonempty, help="tournament name (default: the config's, or 'default')")
+    p.add_argument("--name", type=types.nonempty,
+                   help="tournament name, which names its store and output (default: the config file's, "
+                   "else 'default' for the default settings, else the settings changed, e.g. board5x5-k4)")
     p.add_argument("--gauntlet", type=types.nonempty, metavar="NEW",
                    help="NEW plays every other bot in every seat it can take; the others do not meet each other")
 
 
-def _tournament(args: argparse.Namespace) -> int:
-    from rich.console import Console
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
-
+def tournament_config(args: argparse.Namespace) -> Any:
+    """The :class:`tournaments.config.TournamentConfig` of parsed ``rbt tournament`` arguments."""
     from bots.loading import split_specs
     from tournaments import config as config_mod
-    from tournaments.reports import report, tables
-    from tournaments.tournament import run_tournament
 
     overrides = {
         "bots": [spec for text in args.bots for spec in split_specs(text)] if args.bots else None,
@@ -61,7 +59,17 @@ def _tournament(args: argparse.Namespace) -> int:
         "load_timeout": args.load_timeout, "isolate": args.isolate, "name": args.name, "gauntlet": args.gauntlet,
         "backend": args.backend, "address": args.address,
     }
-    cfg = config_mod.load(args.config, overrides)
+    return config_mod.load(args.config, overrides)
+
+
+def _tournament(args: argparse.Namespace) -> int:
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+    from tournaments.reports import report, tables
+    from tournaments.tournament import run_tournament
+
+    cfg = tournament_config(args)
     err = stderr()
     progress = Progress(TextColumn("games"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[rate]}"),
                         TimeRemainingColumn(), console=err, transient=True, disable=not err.is_terminal)

@@ -139,6 +139,15 @@ def _json_cells(cells: list) -> str:
     return text if _CELL_LIST_CHARS.issuperset(text) else json.dumps(cells)
 
 
+_UNWRITTEN = {"sensing": "random", "both_blind": False}
+"""The game settings that a store's settings leave out when they are the paper's, with their value."""
+
+
+def _shown(value: Any) -> str:
+    """A setting's value as the user writes it: ``true``, ``2x2``, ``5``."""
+    return json.dumps(value) if isinstance(value, bool) or value is None else str(value)
+
+
 def _canonical(config: dict[str, Any]) -> str:
     return json.dumps(config, sort_keys=True, separators=(",", ":"))
 
@@ -304,11 +313,28 @@ class Store:
                 raise ValueError
         except (TypeError, ValueError):
             raise StoreError(f"{path} is damaged: its tournament settings are not readable ({row[2]!r:.60})") from None
-        if {k: stored.get(k) for k in config} != json.loads(_canonical(config)):
-            diff = sorted(k for k in config if stored.get(k) != config.get(k))
-            details = "; ".join(f"{k}: store has {stored.get(k)!r}, asked {config.get(k)!r}" for k in diff)
+        # A game setting left out of the settings is the paper's (Game.to_dict): compare values.
+        keys = set(config) | (set(_UNWRITTEN) if "window" in config else set())
+        asked = json.loads(_canonical(config))
+        diff = sorted(k for k in keys if stored.get(k, _UNWRITTEN.get(k)) != asked.get(k, _UNWRITTEN.get(k)))
+        if diff:
+            details = "; ".join(f"{k}: store has {_shown(stored.get(k, _UNWRITTEN.get(k)))}, "
+                                f"asked {_shown(asked.get(k, _UNWRITTEN.get(k)))}" for k in diff)
             raise StoreError(f"{path} holds a different tournament ({details}); use another --db or the same settings")
         return stored
+
+    @classmethod
+    def check(cls, path: str | Path, config: dict[str, Any]) -> None:
+        """Refuse, without writing anything, a file at ``path`` that :meth:`open` would refuse
+        for ``config`` (no file is fine: :meth:`open` creates it). A run checks this before it
+        loads a bot, so that a wrong store costs nothing."""
+        path = Path(path)
+        if path.is_dir():
+            raise StoreError(f"{path} is a directory, not a tournament store")
+        if path.exists() and not path.is_file():
+            raise StoreError(f"{path} is not a regular file (a device or a pipe?), not a tournament store")
+        if path.is_file() and path.stat().st_size > 0:
+            cls._identify(path, config)
 
     # --- reading -------------------------------------------------------------------------
 
