@@ -177,3 +177,19 @@ def our_modules() -> list[Any]:
         except MissingExtra:
             continue
     return modules
+
+
+def serving_port(server: Any) -> int:
+    """The port of an ``rbt serve`` process (``stderr=PIPE, text=True``), read from its start
+    line, once the app has started (uvicorn's ``Application startup complete``)."""
+    import re
+
+    assert server.stderr is not None
+    port = None
+    for line in server.stderr:
+        found = re.search(r"bots connect to ws://[^ ]+:(\d+)/bot", line)
+        port = int(found.group(1)) if found else port
+        if "Application startup complete" in line:
+            assert port is not None, "rbt serve printed no start line"
+            return port
+    raise AssertionError(f"rbt serve ended before it started: {server.wait()}")

@@ -7,7 +7,7 @@ import shutil
 
 import pytest
 
-from tests.helpers import rbt_quiet
+from tests.helpers import rbt_quiet, serving_port
 from tournaments.reports.replay import plies
 from tournaments.storage.history import GameHistory, read
 
@@ -180,8 +180,7 @@ def test_the_arenas_pages_show_the_ladder_and_a_person_plays_a_game_on_it(tmp_pa
             return json.loads(reply.read())
 
     try:
-        assert server.stderr is not None
-        port = next(int(line.rsplit(":", 1)[1].split()[0]) for line in server.stderr if "Uvicorn running on" in line)
+        port = serving_port(server)
         base = f"http://127.0.0.1:{port}"
 
         def connect(spec, name, *more):
@@ -275,8 +274,7 @@ def test_a_person_chooses_the_windows_as_the_blind_seat_and_plays_the_sighted_on
     server = subprocess.Popen([*RBT, "serve", "--db", "l.sqlite", *game, "--port", "0"], cwd=tmp_path,
                               stderr=subprocess.PIPE, text=True)
     try:
-        assert server.stderr is not None
-        port = next(int(line.rsplit(":", 1)[1].split()[0]) for line in server.stderr if "Uvicorn running on" in line)
+        port = serving_port(server)
         base = f"http://127.0.0.1:{port}"
         opponent = subprocess.Popen([*RBT, "connect", "random", "--server", f"ws://127.0.0.1:{port}", "--token",
                                      tokens["bot"], "--games", "2"], cwd=tmp_path, stderr=subprocess.DEVNULL)

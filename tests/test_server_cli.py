@@ -10,7 +10,7 @@ import urllib.request
 
 import pytest
 
-from tests.helpers import RBT, rbt
+from tests.helpers import RBT, rbt, serving_port
 
 pytest.importorskip("uvicorn", reason="the server extra: pip install -e '.[server]'")
 
@@ -27,12 +27,7 @@ def test_serve_and_two_connected_bots_play_and_the_api_shows_their_games(tmp_pat
     server = subprocess.Popen([*RBT, "serve", "--db", "ladder.sqlite", "--port", "0"], cwd=tmp_path,
                               stderr=subprocess.PIPE, text=True)
     try:
-        port = None
-        for line in server.stderr:  # wait for the line uvicorn prints once it listens
-            if "Uvicorn running on" in line:
-                port = int(line.rsplit(":", 1)[1].split()[0])
-                break
-        assert port is not None
+        port = serving_port(server)
         url = f"ws://127.0.0.1:{port}"
         refused = rbt("connect", "qmix", "--server", url, "--token", alpha, "--seats", "sighted", "--games", "1",
                       cwd=tmp_path, check=False, timeout=60)
@@ -61,8 +56,8 @@ def test_a_bad_token_ends_the_client_with_one_line(tmp_path):
     server = subprocess.Popen([*RBT, "serve", "--db", "ladder.sqlite", "--port", "0"], cwd=tmp_path,
                               stderr=subprocess.PIPE, text=True)
     try:
-        port = next(int(line.rsplit(":", 1)[1].split()[0]) for line in server.stderr if "Uvicorn running on" in line)
-        proc = rbt("connect", "random", "--server", f"ws://127.0.0.1:{port}", "--token", "wrong", "--games", "1",
+        port = serving_port(server)  # the http:// address of the pages, as rbt serve prints it, is taken too
+        proc = rbt("connect", "random", "--server", f"http://127.0.0.1:{port}/", "--token", "wrong", "--games", "1",
                    cwd=tmp_path, check=False, timeout=60)
     finally:
         server.send_signal(signal.SIGINT)
@@ -82,8 +77,7 @@ def _free_port() -> int:
 def _serving(tmp_path, port):
     server = subprocess.Popen([*RBT, "serve", "--db", "ladder.sqlite", "--port", str(port)], cwd=tmp_path,
                               stderr=subprocess.PIPE, text=True)
-    assert server.stderr is not None
-    next(line for line in server.stderr if "Uvicorn running on" in line)
+    assert serving_port(server) == port
     return server
 
 
@@ -131,11 +125,7 @@ def _serve(tmp_path, *options):
     """``rbt serve`` on a free port, with ``options``: the process and its port (once it listens)."""
     server = subprocess.Popen([*RBT, "serve", "--db", "ladder.sqlite", "--port", "0", *options], cwd=tmp_path,
                               stderr=subprocess.PIPE, text=True)
-    assert server.stderr is not None
-    for line in server.stderr:  # the line uvicorn prints once it listens
-        if "Uvicorn running on" in line:
-            return server, int(line.rsplit(":", 1)[1].split()[0])
-    raise AssertionError(f"rbt serve ended: {server.wait()}")
+    return server, serving_port(server)
 
 
 def _node_websocket() -> list[str] | None:
@@ -255,3 +245,57 @@ def test_a_bot_whose_process_dies_resigns_the_game_and_plays_the_next(tmp_path):
     finally:
         server.send_signal(signal.SIGINT)
         server.communicate(timeout=30)
+
+
+def _listing(path):
+    return sorted(p.name for p in path.iterdir())
+
+
+def test_serve_refuses_a_store_a_port_or_a_port_in_use_in_one_line_and_writes_nothing(tmp_path):
+    import socket
+
+    (tmp_path / "notes.txt").write_text("my notes\n")
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        in_use = taken.getsockname()[1]
+        for args, message in ((["--db", "notes.txt", "--port", "0"], "notes.txt is not an RBT Arena store"),
+                              (["--port", "99999"], "argument --port: a port is 0 to 65535"),
+                              (["--port", str(in_use)], f"cannot listen on 127.0.0.1:{in_use}: Address already in use"),
+                              (["--host", "no.such.host.invalid", "--port", "0"], "cannot listen on no.such.host.invalid")):
+            proc = rbt("serve", *args, cwd=tmp_path, check=False, timeout=60)
+            assert proc.returncode == 2 and message in proc.stderr, (args, proc.stderr)
+            assert len(proc.stderr.strip().splitlines()) == 1, proc.stderr
+            assert _listing(tmp_path) == ["notes.txt"]
+    assert (tmp_path / "notes.txt").read_text() == "my notes\n"
+
+
+def test_connect_refuses_a_bad_url_or_bot_before_connecting(tmp_path):
+    for args, message in ((["random", "--server", "127.0.0.1:8000"], "--server must look like ws://HOST:PORT"),
+                          (["random", "--server", "ftp://127.0.0.1:8000"], "--server must look like ws://HOST:PORT"),
+                          (["random", "--server", "ws://127.0.0.1:80000"], "Port out of range"),
+                          (["nobody", "--server", "ws://127.0.0.1:1"], "unknown bot 'nobody'"),
+                          (["gone.py", "--server", "ws://127.0.0.1:1"], "bot file not found: 'gone.py'"),
+                          (["qmix", "--seats", "sighted", "--server", "ws://127.0.0.1:1"], "cannot sit sighted")):
+        proc = rbt("connect", *args, "--token", "t", cwd=tmp_path, check=False, timeout=60)  # port 1: none listens
+        assert proc.returncode == 2 and message in proc.stderr, (args, proc.stderr)
+        assert len(proc.stderr.strip().splitlines()) == 1, proc.stderr
+
+
+def test_connect_says_each_retry_and_its_wait(tmp_path):
+    import socket
+
+    with socket.socket() as bound:  # bound but not listening: every connection is refused
+        bound.bind(("127.0.0.1", 0))
+        port = bound.getsockname()[1]
+        client = subprocess.Popen([*RBT, "connect", "random", "--server", f"http://127.0.0.1:{port}", "--token", "t"],
+                                  cwd=tmp_path, stderr=subprocess.PIPE, text=True)
+        try:
+            assert client.stderr is not None
+            lines = [client.stderr.readline() for _ in range(2)]
+        finally:
+            client.kill()
+            client.wait(timeout=30)
+    assert lines[0].startswith(f"cannot reach ws://127.0.0.1:{port} (ConnectionRefusedError")
+    assert lines[0].rstrip().endswith("trying again in 1 s (attempt 1)")
+    assert lines[1].rstrip().endswith("trying again in 2 s (attempt 2)")

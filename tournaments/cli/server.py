@@ -14,8 +14,8 @@ from tournaments.cli.args import Command, game_of, game_options
 from tournaments.cli.console import stderr, stdout
 
 
-class ConnectRefused(RBTError):
-    """The bot cannot play as asked: one line, exit status 2."""
+class Refused(RBTError):
+    """A server that cannot start, or a bot that cannot play, as asked: one line, exit status 2."""
 
 
 # --- rbt serve ---------------------------------------------------------------------------
@@ -25,7 +25,7 @@ def _add_serve(p: argparse.ArgumentParser) -> None:
     p.add_argument("--db", type=types.nonempty, default="ladder.sqlite",
                    help="the SQLite store (default ladder.sqlite)")
     p.add_argument("--host", type=types.nonempty, default="127.0.0.1", help="address to listen on (default 127.0.0.1)")
-    p.add_argument("--port", type=types.whole, default=8000, help="port (default 8000; 0: any free port)")
+    p.add_argument("--port", type=types.port, default=8000, help="port (default 8000; 0: any free port)")
     game_options(p)
     p.add_argument("--seed", type=types.whole, default=0, help="game i has seed game_seed(SEED, i) (default 0)")
     p.add_argument("--concurrency", type=types.positive, default=8, help="games at once, at most (default 8)")
@@ -58,11 +58,44 @@ def _serve(args: argparse.Namespace) -> int:
     uvicorn = require("uvicorn", "server", "rbt serve")
     from tournaments.server.app import create_app
     from tournaments.server.protocol import MAX_FRAME
-    app = create_app(args.db, game, seed=args.seed, move_timeout=args.move_timeout, concurrency=args.concurrency,
-                     grace=args.grace)
-    stderr().print(f"rbt serve: {game.describe()}, store {args.db}; bots connect to ws://{args.host}:PORT/bot")
-    uvicorn.run(app, host=args.host, port=args.port, ws_max_size=MAX_FRAME, log_level="info")
+
+    identity = store_identity(game, args.seed, args.move_timeout)
+    Store.check(args.db, identity)  # a file that is not this ladder's store is refused untouched
+    sock = _listen(args.host, args.port)  # a port in use is refused before the store is made
+    try:
+        Store.open(args.db, identity).close()  # a store that cannot be made or written: one line, here
+        app = create_app(args.db, game, seed=args.seed, move_timeout=args.move_timeout,
+                         concurrency=args.concurrency, grace=args.grace)
+        host, port = sock.getsockname()[:2]
+        host = f"[{host}]" if ":" in host else host
+        stderr().print(f"rbt serve: {game.describe()}, store {args.db}; pages at http://{host}:{port}/, "
+                       f"bots connect to ws://{host}:{port}/bot", soft_wrap=True)
+        try:
+            uvicorn.Server(uvicorn.Config(app, ws_max_size=MAX_FRAME, log_level="info")).run(sockets=[sock])
+        except KeyboardInterrupt:  # uvicorn raises the Ctrl-C again once it has shut down (as uvicorn.run)
+            pass
+    finally:
+        sock.close()
     return 0
+
+
+def _listen(host: str, port: int) -> Any:
+    """A socket listening on ``host:port`` (uvicorn serves on it), or :class:`Refused`."""
+    import socket
+
+    try:
+        family = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM)[0][0]
+    except (OSError, UnicodeError) as exc:
+        raise Refused(f"cannot listen on {host}:{port}: {getattr(exc, 'strerror', None) or exc}") from None
+    sock = socket.socket(family, socket.SOCK_STREAM)
+    try:
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # as uvicorn does: not a port in use
+        sock.bind((host, port))
+        sock.listen(2048)
+    except OSError as exc:
+        sock.close()
+        raise Refused(f"cannot listen on {host}:{port}: {exc.strerror or exc}") from None
+    return sock
 
 
 # --- rbt connect -------------------------------------------------------------------------
@@ -70,7 +103,7 @@ def _serve(args: argparse.Namespace) -> int:
 
 def _add_connect(p: argparse.ArgumentParser) -> None:
     p.add_argument("spec", type=types.nonempty, help="the bot to play (a built-in spec, a file or a module)")
-    p.add_argument("--server", type=types.nonempty, required=True, help="the server, ws://HOST:PORT")
+    p.add_argument("--server", type=types.nonempty, required=True, help="the server, ws://HOST:PORT (or the http://HOST:PORT that rbt serve prints)")
     p.add_argument("--token", type=types.nonempty, required=True, help="the bot's token (rbt serve --add-bot)")
     p.add_argument("--seats", type=types.nonempty,
                    help="seats to play, comma separated: blind, sighted or both (default: every seat the bot plays)")
@@ -79,12 +112,24 @@ def _add_connect(p: argparse.ArgumentParser) -> None:
 
 
 def _connect(args: argparse.Namespace) -> int:
-    require("websockets", "server", "rbt connect")
-    from tournaments.server.client import ConnectError, play
+    from bots.loading import check_spec, is_builtin, seats_of
 
+    require("websockets", "server", "rbt connect")
+    from tournaments.server.client import BadServerURL, ConnectError, play, server_url
+
+    try:
+        url = server_url(args.server)
+    except BadServerURL as exc:
+        raise Refused(str(exc)) from None
+    check_spec(args.spec)  # before connecting: an unknown bot or a missing file is refused here
     seats = None if args.seats is None else tuple(s.strip() for s in args.seats.split(","))
     if seats is not None and (any(s not in ("blind", "sighted") for s in seats) or len(set(seats)) < len(seats)):
-        raise ConnectRefused(f"--seats lists blind, sighted or both, got {args.seats!r}")
+        raise Refused(f"--seats lists blind, sighted or both, got {args.seats!r}")
+    if seats is not None and is_builtin(args.spec):
+        plays = seats_of(args.spec)
+        refused = [s for s in seats if s not in plays]
+        if refused:
+            raise Refused(f"bot {args.spec!r} cannot sit {', '.join(refused)}; it plays {', '.join(plays)}")
     stop = threading.Event()
     err = stderr()
 
@@ -96,10 +141,10 @@ def _connect(args: argparse.Namespace) -> int:
 
     previous = signal.signal(signal.SIGINT, interrupted)
     try:
-        played = play(args.spec, args.server, args.token, seats, args.games, args.seed, lambda line: err.print(line),
+        played = play(args.spec, url, args.token, seats, args.games, args.seed, lambda line: err.print(line),
                       stop)
     except ConnectError as exc:
-        raise ConnectRefused(str(exc)) from None
+        raise Refused(str(exc)) from None
     finally:
         signal.signal(signal.SIGINT, previous)
     err.print(f"played {played} game{'s' if played != 1 else ''}")

@@ -27,10 +27,43 @@ from tournaments.running.players import Players, Referee
 from tournaments.server.protocol import MAX_FRAME
 
 BACKOFF = (1.0, 2.0, 4.0, 8.0, 16.0, 30.0)
+OPEN_TIMEOUT = 10.0
+"""Seconds to wait for a server to answer a new connection before trying again."""
+
+
+SCHEMES = {"ws": "ws", "wss": "wss", "http": "ws", "https": "wss"}
+"""The URL schemes ``--server`` takes: the page's ``http(s)://`` is the same server's ``ws(s)://``."""
 
 
 class ConnectError(RuntimeError):
     """The server refused the bot (a bad token, say): no retry helps."""
+
+
+class BadServerURL(ValueError):
+    """A ``--server`` that is not a server's URL; the message says what it must look like."""
+
+
+def server_url(text: str) -> str:
+    """The WebSocket URL of a server given as ``ws(s)://HOST:PORT`` or as the ``http(s)://``
+    address ``rbt serve`` prints (its pages' address), without a trailing ``/``.
+
+        >>> server_url("http://127.0.0.1:8000/"), server_url("wss://arena.example.org")
+        ('ws://127.0.0.1:8000', 'wss://arena.example.org')
+    """
+    from urllib.parse import urlsplit
+
+    try:
+        parts = urlsplit(text.strip())
+        port = parts.port  # reading it checks it: a port that is not a number 0-65535 raises here
+    except ValueError as exc:
+        raise BadServerURL(f"--server must look like ws://HOST:PORT, got {text!r} ({exc})") from None
+    if parts.scheme.lower() not in SCHEMES or not parts.hostname:
+        raise BadServerURL(f"--server must look like ws://HOST:PORT (or http://HOST:PORT, wss://, https://), "
+                           f"got {text!r}")
+    if parts.query or parts.fragment:
+        raise BadServerURL(f"--server is the server's address, without ?query or #fragment, got {text!r}")
+    host = f"[{parts.hostname}]" if ":" in parts.hostname else parts.hostname
+    return f"{SCHEMES[parts.scheme.lower()]}://{host}{'' if port is None else f':{port}'}{parts.path.rstrip('/')}"
 
 
 class _Table:
@@ -71,14 +104,17 @@ def play(spec: str, url: str, token: str, seats: tuple[str, ...] | None = None, 
     progress is over; the number of games played."""
     from websockets.sync.client import connect
 
+    url = server_url(url)
     players = Players(Referee())
     played = started = attempt = 0
     stop = stop or threading.Event()
     tables: list[_Table | None] = [None]  # the game in progress, kept across a reconnect
     try:
         while (games is None or played < games) and not stop.is_set():
+            connected = False
             try:
-                with connect(url.rstrip("/") + "/bot", max_size=MAX_FRAME) as ws:
+                with connect(url + "/bot", max_size=MAX_FRAME, open_timeout=OPEN_TIMEOUT) as ws:
+                    connected = True
                     played, started = _session(ws, spec, token, seats, games, seed, say, stop, players, played,
                                                started, url, tables)
                     attempt = 0
@@ -89,7 +125,8 @@ def play(spec: str, url: str, token: str, seats: tuple[str, ...] | None = None, 
                     raise
                 wait = BACKOFF[min(attempt, len(BACKOFF) - 1)]
                 attempt += 1
-                say(f"connection lost ({type(exc).__name__}); trying again in {wait:g} s")
+                what = "connection lost" if connected else f"cannot reach {url}"
+                say(f"{what} ({_why(exc)}); trying again in {wait:g} s (attempt {attempt})")
                 if stop.wait(wait):
                     break
     finally:
@@ -179,10 +216,16 @@ def _playable(players: Players, spec: str, seats: tuple[str, ...] | None, game: 
     return seats
 
 
+def _why(exc: BaseException) -> str:
+    """A dropped connection's cause in a few words: ``ConnectionRefusedError: [Errno 111] ...``."""
+    text = str(exc).strip()
+    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
+
+
 def _is_dropped(exc: BaseException) -> bool:
     """Whether ``exc`` is a connection that closed, dropped or could not be made (try again),
     rather than a bug."""
     return type(exc).__name__.startswith("ConnectionClosed") or isinstance(exc, (OSError, EOFError))
 
 
-__all__ = ["ConnectError", "play"]
+__all__ = ["BadServerURL", "ConnectError", "play", "server_url"]
