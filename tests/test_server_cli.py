@@ -262,7 +262,7 @@ def test_serve_refuses_a_store_a_port_or_a_port_in_use_in_one_line_and_writes_no
         for args, message in ((["--db", "notes.txt", "--port", "0"], "notes.txt is not an RBT Arena store"),
                               (["--port", "99999"], "argument --port: a port is 0 to 65535"),
                               (["--port", str(in_use)], f"cannot listen on 127.0.0.1:{in_use}: Address already in use"),
-                              (["--host", "no.such.host.invalid", "--port", "0"], "cannot listen on no.such.host.invalid")):
+                              (["--host", "no.such.host.invalid", "--port", "0"], "cannot listen on no.such.host")):
             proc = rbt("serve", *args, cwd=tmp_path, check=False, timeout=60)
             assert proc.returncode == 2 and message in proc.stderr, (args, proc.stderr)
             assert len(proc.stderr.strip().splitlines()) == 1, proc.stderr

@@ -103,7 +103,8 @@ def _listen(host: str, port: int) -> Any:
 
 def _add_connect(p: argparse.ArgumentParser) -> None:
     p.add_argument("spec", type=types.nonempty, help="the bot to play (a built-in spec, a file or a module)")
-    p.add_argument("--server", type=types.nonempty, required=True, help="the server, ws://HOST:PORT (or the http://HOST:PORT that rbt serve prints)")
+    p.add_argument("--server", type=types.nonempty, required=True,
+                   help="the server, ws://HOST:PORT (or the http://HOST:PORT that rbt serve prints)")
     p.add_argument("--token", type=types.nonempty, required=True, help="the bot's token (rbt serve --add-bot)")
     p.add_argument("--seats", type=types.nonempty,
                    help="seats to play, comma separated: blind, sighted or both (default: every seat the bot plays)")
