@@ -94,6 +94,10 @@ def test_two_bots_play_a_ladder_and_every_game_is_stored_once(arena):
         ladder = client.get("/api/standings").json()
         board = client.get("/")
     assert board.status_code == 200 and "alpha" in board.text and "beta" in board.text
+    since = sqlite3.connect(db).execute("SELECT min(finished) FROM games").fetchone()[0][:16]
+    title = re.search(r"<title>(.*?)</title>", board.text).group(1)
+    assert title == f"ladder: window 2x2, 6 games since {since} UTC"  # no games per pairing, no seed
+    assert "Ranked by Elo, not by win rate: each game counts against the seat it was played in" in board.text
     assert "default-src 'none'" in board.headers["content-security-policy"]
     assert "src=\"http" not in board.text and "href=\"http" not in board.text  # self-contained
     rows = {r["bot"]: r for r in ladder["standings"]}

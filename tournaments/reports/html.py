@@ -81,6 +81,7 @@ def page(results: dict[str, Any], games: list[dict[str, Any]], open_game: int | 
             "rows": game.rows, "cols": game.cols, "crosstable": tables.crosstable_rows(results),
             "pairings": [{"blind": p["blind"], "sighted": p["sighted"]} for p in results["pairings"]],
             "standings_header": tables.STANDINGS_HEADER, "standings": tables.standings_rows(results),
+            "seat_note": tables.seat_note(results),
             "per_pairing": PER_PAIRING, "games": game_data(games, game), "open": open_game, "bot_links": bot_links}
     return _PAGE.replace("__DATA__", _json(data)).replace("__TITLE__", _escape(title))
 
@@ -114,7 +115,7 @@ border:1px solid #999;background:#fff}
 <section id="ladder"><h2>Crosstable</h2><p class="muted">Rows: blind bot; columns: sighted bot; cells: blind wins-draws-losses and
 blind score. Click a cell for its games.</p><table id="crosstable"></table>
 <h2>Standings</h2><p class="muted">Self-play games are left out. Elo: a Bradley–Terry fit with a blind-seat
-term; ± is a 95 % interval.</p><table id="standings"></table></section>
+term; ± is a 95 % interval.</p><p id="seat-note"></p><table id="standings"></table></section>
 <section id="pairing" hidden><h2 id="pairing-title"></h2><p class="muted" id="pairing-note"></p><ul id="games"></ul></section>
 <section id="viewer" hidden>
 <h2 id="game-title"></h2>
@@ -149,6 +150,7 @@ table($("crosstable"), X[0], X.slice(1), (i, j, v) => {
   td.dataset.blind = X[i + 1][0]; td.dataset.sighted = X[0][j]; b.onclick = () => openPairing(td.dataset.blind, td.dataset.sighted);
   td.appendChild(b); return td;
 });
+$("seat-note").textContent = D.seat_note;
 table($("standings"), D.standings_header, D.standings, (i, j, v) => {
   if (j !== 1 || !D.bot_links) return el("td", v);
   const td = el("td"), a = el("a", v); a.href = "/bots/" + encodeURIComponent(v); td.appendChild(a); return td;

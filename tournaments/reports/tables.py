@@ -108,9 +108,25 @@ def standings_rows(results: dict[str, Any]) -> list[list[str]]:
 
 
 def title(results: dict[str, Any]) -> str:
+    """``paper: window 2x2, 100 games per pairing, seed 0, 1600 games``; a ladder's (whose games
+    are not per pairing, and whose seeds are its server's): ``ladder: window 2x2, 104 games since
+    2026-12-22 07:40 UTC``."""
     c = results["config"]
     game = Game.from_dict({key: c[key] for key in SETTINGS if key in c})
+    if c.get("ladder"):
+        since = f" since {c['since'][:16]} UTC" if c.get("since") else ""
+        return f"{c['name']}: {game.describe()}, {results['games']} games{since}"
     return f"{c['name']}: {game.describe()}, {c['games']} games per pairing, seed {c['seed']}, {results['games']} games"
+
+
+def seat_note(results: dict[str, Any]) -> str:
+    """One line on why the standings' order is not the win rates' order: the fit rates each game
+    against the seat it was played in."""
+    first, second = ("blind_0", "blind_1") if results["config"].get("both_blind") else ("blind", "sighted")
+    adv = results["blind_advantage"]["elo"]
+    return (f"Ranked by Elo, not by win rate: each game counts against the seat it was played in (here {first} "
+            f"is worth {adv:+.0f} Elo against {second}), so a bot that wins few games in the harder seat can rank "
+            f"above one that wins many in the easier.")
 
 
 def print_tables(results: dict[str, Any], console: Any) -> None:

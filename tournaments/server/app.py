@@ -244,7 +244,9 @@ def _results(store: Store) -> dict[str, Any] | None:
     if not counts:
         return None
     pairs = [(b, s) for b, s, _ in counts]
-    config = {**store.config, "name": "ladder", "games": max(n for _, _, n in counts)}  # the report's title
+    since = store.conn.execute("SELECT min(finished) FROM games").fetchone()[0]
+    config = {**store.config, "name": "ladder", "ladder": True, "since": since,  # the report's title
+              "games": max(n for _, _, n in counts)}
     return summarize(store.tallies(pairs, 2**62), pairs, config)
 
 
