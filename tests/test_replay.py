@@ -69,6 +69,32 @@ def test_replay_text_json_and_png(store, tmp_path, monkeypatch, capsys):
     assert (tmp_path / "b.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+def test_replay_sees_the_games_of_a_store_another_process_is_writing(store, tmp_path, monkeypatch, capsys):
+    """A live server's store: its latest games are in the -wal of a connection still open."""
+    import shutil
+    import sqlite3
+
+    live = tmp_path / "live.sqlite"
+    shutil.copy(store, live)
+    writer = sqlite3.connect(live, isolation_level=None)
+    try:
+        writer.execute("PRAGMA journal_mode=WAL")
+        writer.execute("PRAGMA wal_autocheckpoint=0")  # the new game stays in the -wal, as a server's does
+        columns = "blind, sighted, game_index, seed, moves, windows, reason, winner, blind_return, error, duration"
+        writer.execute(f"INSERT INTO games ({columns}) SELECT {columns.replace('game_index', 'game_index + 1000')} "
+                       "FROM games WHERE id = 1")
+        new_id = writer.execute("SELECT max(id) FROM games").fetchone()[0]
+        main_file = live.read_bytes()
+        code, out, err = rbt_here("replay", str(live), "--game", str(new_id), cwd=tmp_path, monkeypatch=monkeypatch,
+                                  capsys=capsys)
+        assert code == 0, err
+        assert rbt_here("replay", str(live), "--game", "1", cwd=tmp_path, monkeypatch=monkeypatch,
+                        capsys=capsys)[1].split("\n", 1)[1] == out.split("\n", 1)[1]  # the same game below its header
+        assert live.read_bytes() == main_file  # read only
+    finally:
+        writer.close()
+
+
 @pytest.mark.slow
 def test_playback_with_the_bot_that_played_finds_no_difference(store, tmp_path, monkeypatch, capsys):
     for g in all_games(store):

@@ -161,6 +161,21 @@ def _read_only(path: Path) -> sqlite3.Connection:
     return sqlite3.connect(uri, uri=True, timeout=30)
 
 
+def _reader(path: Path) -> sqlite3.Connection:
+    """A connection that reads every committed game, those still in a writer's -wal file too (a
+    live server's, or a killed program's): read-only, it cannot change the store. Where SQLite
+    cannot read the -wal so (a directory it may not write its index in), the main file alone."""
+    if not Path(f"{path}-wal").exists():
+        return _read_only(path)
+    uri = f"file:{urllib.parse.quote(str(path.resolve()))}?mode=ro"
+    try:
+        conn = sqlite3.connect(uri, uri=True, timeout=30)
+        conn.execute("SELECT count(*) FROM games").fetchone()
+        return conn
+    except sqlite3.Error:
+        return _read_only(path)
+
+
 @contextmanager
 def _reading(path: Path, what: str) -> Iterator[None]:
     """SQLite's errors while reading a store, as one line that names the file."""
@@ -230,15 +245,15 @@ class Store:
 
     @classmethod
     def read(cls, path: str | Path) -> Store:
-        """Open an existing store only to read it, whatever its tournament: nothing is written,
-        created or recovered (games a killed writer left in a ``-wal`` file are not seen until
-        the next writer folds them in)."""
+        """Open an existing store only to read it, whatever its tournament: nothing in it is
+        written, created or recovered. It sees every committed game, those of a store that
+        another process is writing (a live server's) included."""
         path = Path(path)
         if not path.is_file():
             raise StoreError(f"no store at {path}" if not path.exists() else f"{path} is not a tournament store")
         config = cls._identify(path, {})
         try:
-            conn = _read_only(path)
+            conn = _reader(path)
         except sqlite3.Error as exc:
             raise StoreError(f"cannot open {path}: {exc}") from None
         return cls(path, conn, config)
