@@ -185,3 +185,19 @@ def test_an_isolated_bot_senses_over_the_protocol_as_it_does_in_process(kwargs, 
     here = match(blind, sighted, game, games=12, seed=4, referee=Referee(isolate=Isolation.NONE))
     isolated = match(blind, sighted, game, games=12, seed=4, referee=Referee(isolate=Isolation.ALL))
     assert isolated == here and isolated.forfeit == 0
+
+
+@pytest.mark.parametrize("args", [
+    ("evaluate", "qmix:sense=voi", "random", "--window", "2x2"),
+    ("match", "maxbelief:sense=entropy", "random", "--games", "4"),
+    ("tournament", "--bots", "qmix:sense=voi,random", "--games", "2", "--db", "t.sqlite"),
+])
+def test_a_sense_rule_under_random_windows_is_an_error_not_silently_unused(args, tmp_path, monkeypatch, capsys):
+    from tests.helpers import rbt_here
+
+    code, _, err = rbt_here(*args, cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
+    assert code == 2 and "this game draws its windows at random: add --sensing chosen" in err, err
+    assert len(err.strip().splitlines()) == 1 and not (tmp_path / "t.sqlite").exists()
+    code, _, err = rbt_here(*args, "--sensing", "chosen", "--window", "2x2", cwd=tmp_path, monkeypatch=monkeypatch,
+                            capsys=capsys)
+    assert code == 0, err
