@@ -3,6 +3,8 @@ rules and against played games."""
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -91,6 +93,28 @@ def test_evaluate_takes_both_blind_games_and_a_walk_too_large_says_so():
     assert ev.expected_return == pytest.approx(0.676708, abs=1e-6)
     with pytest.raises(NotEvaluable, match="joint information states exceed 1,000"):
         evaluate_pair(bots.load("random"), bots.load("random"), both((2, 2)), limit=1000)
+
+
+def test_a_long_walk_reports_its_nodes_and_memory():
+    """The walk calls progress every PROGRESS_EVERY nodes; the command's display says how far it is
+    and what it holds (a line at a time where stderr is not a terminal)."""
+    import io
+
+    from rich.console import Console
+
+    from rbt_arena.exact.both_blind import PROGRESS_EVERY
+    from tournaments.cli.console import walk_progress
+
+    heard: list[int] = []
+    ev = evaluate_pair(bots.load("qmix"), bots.load("random"), both((3, 3)), progress=heard.append)
+    assert heard == list(range(PROGRESS_EVERY, ev.nodes + 1, PROGRESS_EVERY)) and heard
+    out = io.StringIO()
+    with walk_progress("exact walk", 2_000_000, Console(file=out, width=200), every=0.0) as progress:
+        evaluate_pair(bots.load("qmix"), bots.load("random"), both((3, 3)), progress=progress)
+    lines = out.getvalue().splitlines()
+    assert len(lines) == len(heard) and all(line.startswith("exact walk: ") for line in lines)
+    assert re.fullmatch(r"exact walk: 4,096 of at most 2,000,000 nodes, \d+\.\d\d GB \(\d+\.\d\d GB at most\)",
+                        lines[0]), lines[0]
 
 
 def test_rbt_evaluate_names_both_blind_seats(tmp_path, monkeypatch, capsys):

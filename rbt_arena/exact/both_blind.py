@@ -11,7 +11,8 @@ state is the board they know (``random``, ``minimax``: four bit masks in all) fi
 window, in a second or so; bots whose state is their whole history do not. The walk stops with
 :class:`~rbt_arena.errors.NotEvaluable` once it holds ``limit`` nodes (default 2,000,000, a few GB
 at most) rather than run out of memory; play such bots (``rbt match``) for a Monte Carlo
-estimate.
+estimate. A long walk reports how far it is through ``progress(nodes)``, called every
+:data:`PROGRESS_EVERY` nodes (``rbt evaluate`` shows it, with the memory it holds).
 
 The outcome row's columns keep their names (:mod:`rbt_arena.exact.outcomes`): "blind" is the first
 seat's (``blind_0``), "sighted" the second's (``blind_1``).
@@ -24,6 +25,7 @@ seat's (``blind_0``), "sighted" the second's (``blind_1``).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -43,6 +45,8 @@ from rbt_arena.rules.game import Game, Reason, Seat
 
 LIMIT = 2_000_000
 """The most nodes the walk holds before it gives up."""
+PROGRESS_EVERY = 4096
+"""How many new nodes between two calls of the walk's ``progress``."""
 
 # The column a move that ends the game adds to, by mover (0: the first seat) and reason.
 _ENDS = {(0, Reason.WIN): BLIND_WINS, (1, Reason.WIN): SIGHTED_WINS, (0, Reason.ILLEGAL): BLIND_ILLEGAL,
@@ -50,8 +54,9 @@ _ENDS = {(0, Reason.WIN): BLIND_WINS, (1, Reason.WIN): SIGHTED_WINS, (0, Reason.
 
 
 class _Walk:
-    def __init__(self, seats: tuple[BlindPolicy, BlindPolicy], game: Game, limit: int) -> None:
-        self.seats, self.game, self.limit = seats, game, limit
+    def __init__(self, seats: tuple[BlindPolicy, BlindPolicy], game: Game, limit: int,
+                 progress: Callable[[int], None] | None = None) -> None:
+        self.seats, self.game, self.limit, self.progress = seats, game, limit, progress
         self.cells = game.geometry.cells
         self.place = game.geometry.place
         self.placements = game.placements
@@ -106,19 +111,22 @@ class _Walk:
                 new_lasts = (a, lasts[1]) if s == 0 else (lasts[0], a)
                 row += w * self.node(new_marks, 1 - s, new_states, new_lasts)
         self.memo[key] = row
+        if self.progress is not None and len(self.memo) % PROGRESS_EVERY == 0:
+            self.progress(len(self.memo))
         return row
 
 
-def evaluate_pair(first: BlindPolicy, second: BlindPolicy, game: Game, limit: int = LIMIT) -> Evaluation:
+def evaluate_pair(first: BlindPolicy, second: BlindPolicy, game: Game, limit: int = LIMIT,
+                  progress: Callable[[int], None] | None = None) -> Evaluation:
     """Exact outcome probabilities of two blind policies in a both-blind ``game`` (the first seat,
     ``blind_0``, is "blind" in the row's names; ``second``, ``blind_1``, is "sighted"). Both are
-    reset for their seats first."""
+    reset for their seats first; ``progress(nodes)`` hears how many nodes the walk holds."""
     if not game.both_blind:
         raise ValueError("evaluate_pair plays both-blind games: Game(..., both_blind=True)")
     seats = as_blind_policy(first, game), as_blind_policy(second, game)
     reset_for_engine(seats[0], Seat.BLIND, game)
     reset_for_engine(seats[1], Seat.SIGHTED, game)
-    walk = _Walk(seats, game, limit)
+    walk = _Walk(seats, game, limit, progress)
     s = 0 if game.first is Seat.BLIND else 1
     try:
         row = walk.node((0, 0), s, (seats[0].info_start(), seats[1].info_start()), (None, None))
@@ -128,4 +136,4 @@ def evaluate_pair(first: BlindPolicy, second: BlindPolicy, game: Game, limit: in
     return Evaluation(bw, sw, dr, bi, si, nodes=len(walk.memo))
 
 
-__all__ = ["LIMIT", "evaluate_pair"]
+__all__ = ["LIMIT", "PROGRESS_EVERY", "evaluate_pair"]

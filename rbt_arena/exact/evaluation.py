@@ -22,6 +22,7 @@ placements (checked at every position, unless the sighted bot's class declares i
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any, cast
 
 import numpy as np
@@ -203,7 +204,7 @@ class _Evaluator:
 
 
 def evaluate(blind: BlindPolicy, sighted: SightedPolicy, game: Game = Game(), symmetry: bool = True,
-             layered: bool = True) -> Evaluation:
+             layered: bool = True, progress: Callable[[int], None] | None = None) -> Evaluation:
     """Exact outcome probabilities of ``blind`` against ``sighted`` (see :mod:`rbt_arena.policies`).
 
     Both are reset for ``game`` first (``reset(seat, rng, game)``, if they have it).
@@ -211,11 +212,12 @@ def evaluate(blind: BlindPolicy, sighted: SightedPolicy, game: Game = Game(), sy
     belief bot is evaluated a blind turn at a time (:mod:`rbt_arena.exact.layered_evaluation`) where
     that applies; ``layered=False`` walks its information states one by one instead (the
     reference, slower). In a both-blind game ``sighted`` is the second blind seat's policy
-    (:func:`rbt_arena.exact.both_blind.evaluate_pair`, on any board where it fits)."""
+    (:func:`rbt_arena.exact.both_blind.evaluate_pair`, on any board where it fits; its walk, which
+    can take minutes, reports the nodes it holds to ``progress``)."""
     if game.both_blind:
         from rbt_arena.exact.both_blind import evaluate_pair
 
-        return evaluate_pair(blind, cast(BlindPolicy, sighted), game)
+        return evaluate_pair(blind, cast(BlindPolicy, sighted), game, progress=progress)
     game.require_classic("exact evaluation", chosen=True)
     blind, sighted = as_blind_policy(blind, game), as_sighted_policy(sighted)
     reset_for_engine(blind, Seat.BLIND, game)

@@ -3,7 +3,11 @@ command that draws none starts quicker)."""
 
 from __future__ import annotations
 
+import os
 import sys
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
@@ -49,3 +53,49 @@ def stdout(width: int | None = None) -> Console:
             raise BrokenPipeError
 
     return Stdout(file=sys.stdout, width=width)
+
+
+def memory() -> int:
+    """This process's resident memory in bytes (0 where the system does not say)."""
+    try:
+        with open("/proc/self/statm") as fh:
+            return int(fh.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+    except (OSError, ValueError, IndexError):
+        return 0
+
+
+def _gb(n: float) -> str:
+    return f"{n / 1e9:.2f} GB"
+
+
+@contextmanager
+def walk_progress(what: str, limit: int, console: Console, every: float = 10.0) -> Iterator[Callable[[int], None]]:
+    """A ``progress(nodes)`` for a long exact walk that stops at ``limit`` nodes: a live line on a
+    terminal, else a line at most every ``every`` seconds, each with the memory held and what it
+    comes to at the limit (from the memory per node so far)."""
+    start, base, last = time.perf_counter(), memory(), [0.0]
+    bar = spinner("{task.description}", console)
+
+    def line(nodes: int) -> str:
+        held = memory()
+        per_node = max(held - base, 0) / max(nodes, 1)
+        return f"{what}: {nodes:,} of at most {limit:,} nodes, {_gb(held)} ({_gb(base + per_node * limit)} at most)"
+
+    task = bar.add_task(what)
+
+    def progress(nodes: int) -> None:
+        now = time.perf_counter()
+        if console.is_terminal:
+            bar.update(task, description=line(nodes))
+        elif now - last[0] >= every and now - start >= every:
+            last[0] = now
+            console.print(line(nodes), soft_wrap=True)
+
+    if not console.is_terminal:
+        yield progress
+        return
+    bar.start()
+    try:
+        yield progress
+    finally:
+        bar.stop()

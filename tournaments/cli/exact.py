@@ -5,11 +5,12 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from contextlib import nullcontext
 from typing import Any
 
 from tournaments.cli import args as types
 from tournaments.cli.args import Command, game_of, game_options
-from tournaments.cli.console import spinner, stderr, stdout
+from tournaments.cli.console import spinner, stderr, stdout, walk_progress
 
 # --- rbt evaluate ------------------------------------------------------------------------
 
@@ -23,13 +24,17 @@ def _add_evaluate(p: argparse.ArgumentParser) -> None:
 
 
 def _evaluate(args: argparse.Namespace) -> int:
+    from rbt_arena.exact.both_blind import LIMIT
     from rbt_arena.exact.evaluation import evaluate
     from rbt_arena.policies import as_blind_policy
     from tournaments.running.match import load_for_seat
 
     game = game_of(args)
     blind, sighted = load_for_seat(args.blind, "blind", game), load_for_seat(args.sighted, "sighted", game)
-    result = evaluate(as_blind_policy(blind), sighted, game)
+    # the both-blind walk can take minutes and GBs: it shows both; the others take a second at most
+    shown = walk_progress("exact walk", LIMIT, stderr()) if game.both_blind else nullcontext(None)
+    with shown as progress:
+        result = evaluate(as_blind_policy(blind), sighted, game, progress=progress)
     if args.json:
         print(json.dumps(result.to_dict()))
         return 0
