@@ -193,3 +193,14 @@ def serving_port(server: Any) -> int:
             assert port is not None, "rbt serve printed no start line"
             return port
     raise AssertionError(f"rbt serve ended before it started: {server.wait()}")
+
+
+def skip_without(extra: str) -> None:
+    """Skip this test module, in one line that names the extra, if ``extra`` is not installed
+    (found without importing it: collection stays quick)."""
+    import pytest
+
+    from rbt_arena.extras import install, installed
+
+    if not installed(extra):
+        pytest.skip(f"needs the {extra} extra: {install(extra)}", allow_module_level=True)

@@ -22,10 +22,15 @@ from rbt_arena.exact.evaluation import evaluate
 from rbt_arena.fully_observable.opponents import policy_table
 from rbt_arena.policies import as_blind_policy
 from rbt_arena.rules.game import Game
-from tests.helpers import examples, rbt_here, rbt_quiet
+from tests.helpers import (
+    examples,
+    rbt_here,
+    rbt_quiet,
+    skip_without,  # noqa: E402
+)
 from tournaments.studies.value import Bracket, bracket, tightened
 
-pytest.importorskip("scipy")
+skip_without("equilibrium")
 pytestmark = pytest.mark.xdist_group("equilibrium")  # one worker: the 3x3 LP is solved once per run
 
 GAMES = [Game((3, 3)), Game((3, 3), blind_first=False), Game((0, 0))]

@@ -8,7 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-pyspiel = pytest.importorskip("pyspiel")
+from tests.helpers import skip_without  # noqa: E402
+
+skip_without("openspiel")
+import pyspiel  # noqa: E402
 
 import bots  # noqa: E402
 import rbt_arena.integrations.openspiel  # noqa: E402, F401

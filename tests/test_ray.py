@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import os
 import select
 import signal
@@ -16,8 +15,9 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-if importlib.util.find_spec("ray") is None:  # found without importing it: collection stays quick
-    pytest.skip("the ray extra is not installed", allow_module_level=True)
+from tests.helpers import skip_without  # noqa: E402
+
+skip_without("ray")
 
 from tests.helpers import clean_run, examples, rbt, start_gated  # noqa: E402
 from tournaments import config as config_mod  # noqa: E402

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import re
 import subprocess
@@ -11,8 +10,9 @@ from pathlib import Path
 
 import pytest
 
-if importlib.util.find_spec("sb3_contrib") is None:  # found without importing torch: collection stays quick
-    pytest.skip("the rl extra is not installed", allow_module_level=True)
+from tests.helpers import skip_without  # noqa: E402
+
+skip_without("rl")
 
 import bots  # noqa: E402
 from bots.loading import BotLoadError  # noqa: E402

@@ -11,7 +11,9 @@ import threading
 import numpy as np
 import pytest
 
-pytest.importorskip("starlette", reason="the server extra: pip install -e '.[server]'")
+from tests.helpers import skip_without  # noqa: E402
+
+skip_without("server")
 
 from starlette.testclient import TestClient  # noqa: E402
 from starlette.websockets import WebSocketDisconnect  # noqa: E402

@@ -10,9 +10,9 @@ import urllib.request
 
 import pytest
 
-from tests.helpers import RBT, rbt, serving_port
+from tests.helpers import RBT, rbt, serving_port, skip_without
 
-pytest.importorskip("uvicorn", reason="the server extra: pip install -e '.[server]'")
+skip_without("server")
 
 
 def _token(tmp_path, name):

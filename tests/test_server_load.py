@@ -8,7 +8,9 @@ from pathlib import Path
 
 import pytest
 
-pytest.importorskip("uvicorn", reason="the server extra: pip install -e '.[server]'")
+from tests.helpers import skip_without  # noqa: E402
+
+skip_without("server")
 
 
 @pytest.mark.slow

@@ -154,7 +154,7 @@ def test_faulty_bots_forfeit_and_the_rest_finish(tmp_path):
         p = by_pair[(spec, "random")]
         assert p["games"] == 2 and p["forfeits"] == 2 and p["sighted_wins"] == 2, p
     assert by_pair[("qmix", "random")]["forfeits"] == 0 and by_pair[("qmix", "random")]["games"] == 2
-    errors = dict(sqlite3.connect(tmp_path / "results/default.sqlite").execute(
+    errors = dict(sqlite3.connect(tmp_path / "results/timeout0.3.sqlite").execute(  # named for its timeout
         "SELECT blind, error FROM games WHERE sighted = 'random' AND game_index = 0"))
     assert "RuntimeError: deliberate failure" in errors["faulty.py:Raises"]
     assert "got 42" in errors["faulty.py:FortyTwo"]
