@@ -60,6 +60,7 @@ def brute_exploit(spec: str) -> float:
 # random's history tree is the slow one; two in the quick tier
 @pytest.mark.parametrize("spec", [b if b in ("minimax", "qmix") else pytest.param(b, marks=pytest.mark.slow)
                                   for b in BLIND if b != "random"])
+@pytest.mark.slow  # 1.7 s: a 3x3-window best response per bot
 def test_with_the_whole_board_in_view_the_best_response_is_minimax_over_the_game_tree(spec):
     assert exploit(bots.load(spec), FULL).expected_return == pytest.approx(brute_exploit(spec), abs=1e-12)
 
@@ -110,6 +111,7 @@ def test_the_best_response_is_at_least_as_strong_as_every_built_in_sighted_bot(w
     assert worst < evaluate(bots.load("qmix"), bots.load("random"), game).expected_return
 
 
+@pytest.mark.slow  # 1.2 s of played games
 def test_the_bestresponse_bot_plays_what_the_exact_value_says(tmp_path):
     exact = exploit(bots.load("maxbelief:ties=sample"), Game(window=(3, 2))).expected_return
     out = json.loads(rbt_quiet("match", "maxbelief:ties=sample", "bestresponse:to=maxbelief:ties=sample",
@@ -205,12 +207,14 @@ def test_a_blind_bot_without_a_move_distribution_is_refused(tmp_path, monkeypatc
     assert code == 2 and "does not expose its move distribution" in err
 
 
+@pytest.mark.slow  # 1 s of best responses
 def test_the_best_response_needs_no_reset_by_the_caller():
     blind = bots.load("minimax")
     assert best_response(blind, Game(window=(3, 1))).evaluation().expected_return == pytest.approx(
         exploit(bots.load("minimax"), Game(window=(3, 1))).expected_return)
 
 
+@pytest.mark.slow  # 1.5 s: rbt exploit end to end; the exact values are checked quicker above
 def test_rbt_exploit_counts_the_decision_points_it_solved(tmp_path, monkeypatch, capsys):
     code, out, _ = rbt_here("exploit", "qmix", "--window", "2x2", cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
     points = best_response(bots.load("qmix"), Game(window=(2, 2))).evaluation(layered=False).nodes

@@ -100,6 +100,7 @@ def test_on_3x3_the_filter_draws_what_version_0_2_drew(games):
 
 @pytest.mark.parametrize("board, k, window, runs", [("4x4", 3, "2x2", 300),
                                                     pytest.param("4x4", 4, "1x1", 1500, marks=pytest.mark.slow)])
+@pytest.mark.slow  # 3 s: a 4x4 exact set
 def test_on_4x4_the_particles_are_drawn_from_the_exact_set(board, k, window, runs):
     """A chi-square test at blind turns where the exact set holds 4 to 60 boards: a particle of each
     of many independent runs of the filter (the particles of one run descend from few ancestors, so

@@ -62,7 +62,7 @@ def assert_agrees_with_played_games(first, second, game, games=1500):
 
 @pytest.mark.parametrize("window, first, second", [
     pytest.param((3, 2), "minimax", "minimax", marks=pytest.mark.slow),  # 45 s: windows hide marks, so moves lose
-    ((3, 3), "random", "minimax"), ((3, 3), "minimax", "random")])
+    ((3, 3), "random", "minimax"), pytest.param((3, 3), "minimax", "random", marks=pytest.mark.slow)])  # 1.7 s
 def test_the_exact_walk_agrees_with_a_brute_force_walk_of_the_rules(window, first, second):
     game = both(window)
     exact = evaluate_pair(bots.load(first), bots.load(second), game)
@@ -82,12 +82,14 @@ def test_the_second_seat_plays_first_when_the_first_seat_moves_second():
     assert a.blind_wins == pytest.approx(b.sighted_wins, abs=1e-12)  # the same X player wins as often
 
 
+@pytest.mark.slow  # 2.4 s: two both-blind walks
 def test_sensing_at_random_under_chosen_sensing_is_the_drawn_window_game():
     drawn = evaluate_pair(bots.load("minimax"), bots.load("random"), both((3, 2)))
     chosen = evaluate_pair(bots.load("minimax"), bots.load("random"), both((3, 2), sensing="chosen"))
     assert chosen.row == pytest.approx(drawn.row, abs=1e-12)
 
 
+@pytest.mark.slow  # 1.6 s: a 3x2 both-blind walk
 def test_evaluate_takes_both_blind_games_and_a_walk_too_large_says_so():
     ev = evaluate(bots.load("minimax"), bots.load("random"), both((3, 2)))
     assert ev.expected_return == pytest.approx(0.676708, abs=1e-6)
@@ -117,6 +119,7 @@ def test_a_long_walk_reports_its_nodes_and_memory():
                         lines[0]), lines[0]
 
 
+@pytest.mark.slow  # 1.3 s: rbt evaluate's 3x2 both-blind walk
 def test_rbt_evaluate_names_both_blind_seats(tmp_path, monkeypatch, capsys):
     from tests.helpers import rbt_here
 
@@ -200,6 +203,7 @@ def test_qmix_against_a_blind_opponent_agrees_with_played_games():
     assert exact.expected_return > evaluate_pair(bots.load("minimax"), bots.load("random"), game).expected_return
 
 
+@pytest.mark.slow  # 8 s: the minimax model's tables for a blind opponent
 @pytest.mark.parametrize("spec", ["qmix:opponent_model=bot:minimax", pytest.param("maxbelief", marks=pytest.mark.slow),
                                   pytest.param("qmix:sense=voi", marks=pytest.mark.slow)])
 def test_belief_bots_sit_either_blind_seat(spec):

@@ -185,6 +185,7 @@ def same_records(a, b) -> bool:
         {**r.to_dict(), "duration": 0, "move_times": None} for r in b]
 
 
+@pytest.mark.slow  # 2.2 s: every runner game by game
 @pytest.mark.parametrize("pair", [("qmix", "random"), ("random", "minimax"), ("maxbelief:ties=sample", "random")])
 def test_runners_match_the_wrapped_env(pair, request):
     """play_game (raw env) and play_games (the game model, batch draws) play the wrapped env's games."""

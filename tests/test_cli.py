@@ -30,6 +30,7 @@ def test_a_flag_a_command_does_not_take_is_its_error(tmp_path, monkeypatch, caps
     assert code == 2 and err == "rbt match: error: unrecognized arguments: --jobs 2\n"
 
 
+@pytest.mark.slow  # 1.1 s: three tournaments
 def test_each_setting_has_its_own_default_store(tmp_path, monkeypatch, capsys):
     def here(*args):
         return rbt_here("tournament", "--bots", "random", "--games", "2", "--jobs", "1", *args, cwd=tmp_path,

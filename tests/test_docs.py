@@ -20,6 +20,10 @@ def _with_examples() -> list[str]:
 HEAVY = {
     "rbt_arena.equilibrium.solve": "solves the sequence-form LP of the 3x3 window (4-5 s)",
     "tournaments.studies.value": "brackets the 3x3 window's value, the LP included (4 s)",
+    "rbt_arena.equilibrium.cfr": "CFR+ on a window's game tree (2 s)",
+    "bots.adapters.observed": "evaluates an observation-driven bot exactly (2 s)",
+    "rbt_arena.exact.both_blind": "a both-blind exact walk (1.2 s)",
+    "tournaments.studies.samples": "plays the samples study (1 s)",
 }
 """Modules whose examples run in the slow tier only, and why (the rest run in both tiers)."""
 

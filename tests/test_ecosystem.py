@@ -69,6 +69,7 @@ def test_the_helper_gives_the_env_s_observation(game, mode):
     assert seen > 1500
 
 
+@pytest.mark.slow  # 0.9 s
 def test_the_history_observation_is_enough_and_the_planes_are_not():
     """Over the blind turns of games the optimal bot plays: each history observation comes from
     one history (so no two histories that share it can need different moves), while some planes

@@ -44,6 +44,7 @@ def _value(tree: GameTree, x: np.ndarray, y: np.ndarray) -> float:
     return float(realization(tree.blind, x) @ tree.payoff() @ realization(tree.sighted, y))
 
 
+@pytest.mark.slow  # 0.9 s
 def test_the_tree_size_is_tic_tac_toe_with_the_whole_board_in_view():
     """The counts quoted in docs/performance.md; with the whole board in view the tree is
     tic-tac-toe's, 255,168 games, and the built tree has as many leaves as were counted."""
@@ -82,6 +83,7 @@ def _check_best_responses(game: Game) -> None:
 
 @pytest.mark.parametrize("game", [GAMES[0], *(pytest.param(g, marks=pytest.mark.slow) for g in GAMES[1:])],
                          ids=["3x3", "3x3 sighted first", "0x0"])
+@pytest.mark.slow  # 1.2 s
 def test_best_responses_in_the_tree_agree_with_the_other_engines(game):
     _check_best_responses(game)
 
@@ -141,6 +143,7 @@ def test_rbt_value_reports_the_equilibrium_where_the_tree_fits(tmp_path, monkeyp
     assert data["lower"] == data["upper"] == 0.0 and data["method"].endswith("then the sequence-form equilibrium")
 
 
+@pytest.mark.slow  # 0.8 s
 def test_where_the_tree_does_not_fit_the_bracket_says_why():
     bots_only = Bracket("", -1.0, 1.0, "best response to minimax", "optimal against minimax")
     b = tightened(bots_only, Game((2, 2)))

@@ -139,6 +139,7 @@ def rbt(*args):
     return subprocess.run([sys.executable, "-m", "tournaments.cli", *args], capture_output=True, text=True, timeout=300)
 
 
+@pytest.mark.slow  # 1.2 s: the real command twice
 def test_rbt_evaluate_json_and_text():
     proc = rbt("evaluate", "qmix", "random", "--window", "3x2", "--json")
     assert proc.returncode == 0, proc.stderr
@@ -221,6 +222,7 @@ class HistoryRandom(bots.PolicyBot):
         return np.bincount(free, minlength=9) / len(free)
 
 
+@pytest.mark.slow  # 1.3 s: the walk without tables
 def test_a_user_bot_with_only_a_history_policy_is_evaluated_exactly():
     mine = evaluate(HistoryRandom(), bots.load("minimax"), Game((3, 3)))
     builtin = evaluate(bots.load("random"), bots.load("minimax"), Game((3, 3)))

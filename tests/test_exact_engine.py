@@ -76,6 +76,7 @@ def test_the_value_equals_the_direct_implementation(window):
         direct.solve(direct.placements(*window)), abs=1e-12)
 
 
+@pytest.mark.slow  # 1.2 s
 def test_layers_hold_each_belief_once_up_to_symmetry():
     built, symmetries = layers.build(Game((2, 2))), Solver(Game((2, 2))).symmetries
     seen = set()
@@ -206,6 +207,7 @@ def test_a_users_belief_bot_gets_the_same_best_response_either_way():
     assert fast.nodes == slow.nodes
 
 
+@pytest.mark.slow  # 1.6 s
 def test_the_values_of_a_whole_layer_are_each_beliefs_values_solved_or_not():
     game = Game((3, 2))
     beliefs = layers.build(game).steps[2].beliefs

@@ -15,6 +15,7 @@ from rbt_arena.rules.game import Game
 @pytest.mark.parametrize("game", [Game(window=(3, 3)), Game(window=(3, 2)), Game(window=(2, 2)),
                                   Game(window=(1, 1), blind_first=False), Game(window=(0, 0)),
                                   Game(window=(2, 1), rotate=True)])
+@pytest.mark.slow  # 3 s of tree walks
 def test_the_general_count_is_the_paper_s_count_by_another_walk(game):
     assert general_tree.general_size(game) == size(game)
 
@@ -43,6 +44,7 @@ def test_the_whole_board_in_view_both_blind_is_tic_tac_toe_and_its_value_is_a_dr
     assert eq.exploitability < 1e-6
 
 
+@pytest.mark.slow  # 2 s: it counts the tree before refusing
 def test_a_tree_too_large_for_the_walk_is_refused_in_one_line():
     from rbt_arena.equilibrium.solve import unfit
     from rbt_arena.errors import NotEvaluable

@@ -152,6 +152,7 @@ def test_sleepers_spinners_and_signal_swallowers_lose_on_time_and_the_tournament
     assert "Traceback" not in proc.stderr
 
 
+@pytest.mark.slow  # 0.9 s: it waits for the load timeout
 def test_a_constructor_that_never_returns_is_a_bot_that_does_not_load(hostile):
     proc = rbt("tournament", "--bots", "hostile.py:HangsInInit,random", "--games", "1", "--load-timeout", "0.5",
                "--db", "t.sqlite", "--out", "out", cwd=hostile, check=False)

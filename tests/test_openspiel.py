@@ -32,6 +32,7 @@ def test_pyspiel_random_simulation_test_passes(params):
     pyspiel.random_sim_test(game, num_sims=30, serialize=True, verbose=False)
 
 
+@pytest.mark.slow  # 0.7 s
 def test_playthrough_matches_the_recorded_one():
     from absl import flags
     from open_spiel.python.algorithms import generate_playthrough
@@ -126,6 +127,7 @@ def _oracle(rbt_game, history):
 
 @pytest.mark.parametrize("params", [{"window": "2x2"}, pytest.param({"window": "1x1"}, marks=pytest.mark.slow),
                                     {"window": "2x2", "board": "4x4", "k": 3}], ids=["2x2", "1x1", "4x4"])
+@pytest.mark.slow  # 2.3 s of resampling
 def test_blind_resampling_draws_from_the_exact_posterior_over_histories(params):
     game = pyspiel.load_game("python_rbt", params)
     rng = np.random.default_rng(11)
@@ -179,6 +181,7 @@ def test_information_state_tensors_tell_apart_what_the_strings_do():
             assert seen.setdefault(key, text) == text
 
 
+@pytest.mark.slow  # 0.7 s of ISMCTS
 def test_ismcts_plays_both_seats_in_arena_games_and_games_replay():
     ismcts = "openspiel:ismcts:simulations=30"
     one = bots.play_games(bots.load(ismcts), bots.load("random"), Game(window=(2, 2)), range(2, 6))

@@ -76,6 +76,7 @@ def test_corrupt_or_truncated_cache_is_rebuilt(tmp_path, monkeypatch):
     assert cache.load(solver.cache_name, "some other table") is None  # stale: not for this
 
 
+@pytest.mark.slow  # 1.1 s: two solver processes
 def test_two_processes_solving_at_once_leave_a_valid_cache(tmp_path, monkeypatch):
     monkeypatch.setenv("RBT_CACHE_DIR", str(tmp_path))
     env = dict(os.environ)

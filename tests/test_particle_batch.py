@@ -77,7 +77,8 @@ def _compare(game: Game, n: int, model: str, seeds: list[int], compiled: bool, m
 @pytest.mark.parametrize("compiled", PATHS, ids=lambda c: "compiled" if c else "numpy")
 @pytest.mark.parametrize("window, blind_first, n, model", [
     ((2, 2), True, 16, "uniform"), ((1, 1), False, 8, "minimax"), ((3, 1), True, 64, "epsilon:0.3"),
-    ((0, 0), True, 4, "uniform"), ((2, 1), False, 1, "uniform"), ((3, 2), True, 32, "minimax"),
+    ((0, 0), True, 4, "uniform"), ((2, 1), False, 1, "uniform"),
+    pytest.param((3, 2), True, 32, "minimax", marks=pytest.mark.slow),  # 3 s: the minimax model's tables
     pytest.param((1, 1), True, 1024, "uniform", marks=pytest.mark.slow)])
 def test_a_batch_of_games_holds_the_particles_of_each_game_filtered_alone(window, blind_first, n, model, compiled,
                                                                           monkeypatch):
@@ -199,6 +200,7 @@ class _Watched(QMixBot):
         return cell
 
 
+@pytest.mark.slow  # 1.9 s: the study both ways
 @pytest.mark.parametrize("window, n", [((2, 2), 8), ((1, 1), 64)])
 def test_the_samples_study_in_batches_gives_its_game_by_game_numbers(window, n):
     """The reference is the study's code before batches: every particle bot game by play_game."""

@@ -104,6 +104,7 @@ def test_playback_with_the_bot_that_played_finds_no_difference(store, tmp_path, 
             assert code == 0 and "no ply differs" in out, (g, seat, out, err)
 
 
+@pytest.mark.slow  # 0.8 s
 def test_playback_of_a_paired_store_uses_its_streams(tmp_path, monkeypatch, capsys):
     rbt_quiet("sprt", "maxbelief:ties=sample", "maxbelief", "--max-pairs", "64", "--db", "s.sqlite", cwd=tmp_path)
     for game_id in range(1, 40):
@@ -182,6 +183,7 @@ def spawn(*args, cwd) -> pexpect.spawn:
     return pexpect.spawn(RBT[0], [*RBT[1:], *args], cwd=str(cwd), encoding="utf-8", timeout=60)
 
 
+@pytest.mark.slow  # 0.8 s: a terminal session
 def test_a_person_plays_with_bad_input_and_the_game_is_stored(tmp_path):
     child = spawn("play", "--seat", "blind", "--vs", "random", "--db", "h.sqlite", "--seed", "3", cwd=tmp_path)
     child.expect("your move")

@@ -100,6 +100,7 @@ def _brute_q(blind: int, sighted: int, a: int) -> float:
     return total / len(empty)
 
 
+@pytest.mark.slow  # 2.7 s of brute force
 def test_on_3x4_the_exact_values_are_a_brute_force_s():
     reply = retrograde.reply_values(G34, "uniform", "expectimax")
     rng = np.random.default_rng(5)

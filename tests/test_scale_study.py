@@ -12,6 +12,7 @@ SMALL = ["scale", "--boards", "3x4:3,5x4:4", "--windows", "2x2", "--bots", "qmix
          "--against", "random,minimax", "--games", "6", "--ns", "4,16", "--jobs", "2", "--json", "--out", "o"]
 
 
+@pytest.mark.slow  # 1.3 s: the study twice
 def test_the_study_writes_its_rows_and_files_and_resumes_to_the_same_rows(tmp_path, monkeypatch, capsys):
     code, out, err = rbt_here(*SMALL, cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
     assert code == 0, err
@@ -34,6 +35,7 @@ def test_the_study_writes_its_rows_and_files_and_resumes_to_the_same_rows(tmp_pa
     assert code == 0 and json.loads(again) == rows  # a second run plays nothing and reads the stores
 
 
+@pytest.mark.slow  # 0.8 s
 def test_the_paired_games_share_their_windows(tmp_path, monkeypatch, capsys):
     import sqlite3
 

@@ -56,6 +56,7 @@ def optimal_chosen_value(window):
 
 @pytest.mark.parametrize("window", [pytest.param(w, marks=pytest.mark.slow) if w in ((1, 1), (2, 1)) else w
                                     for w in PAPER_WINDOWS])
+@pytest.mark.slow  # 2.1 s over the windows
 def test_the_optimal_sense_is_worth_at_least_every_sense_rule_and_the_random_window(window):
     best = optimal_chosen_value(window)
     random_windows = Solver(Game(window=window), "uniform").value()

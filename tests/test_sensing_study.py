@@ -12,6 +12,7 @@ from tests.helpers import rbt_here
 from tournaments.studies import sensing
 
 
+@pytest.mark.slow  # 2.6 s: the study
 def test_the_study_writes_its_tables_and_its_answers(tmp_path, monkeypatch, capsys):
     code, out, _ = rbt_here("sensing", "--windows", "3x2", "--out", "out", "--json", cwd=tmp_path,
                             monkeypatch=monkeypatch, capsys=capsys)
@@ -54,6 +55,7 @@ def test_the_docs_show_the_whole_study_s_real_tables(tmp_path, monkeypatch, caps
     assert shown.group(1).strip() == written
 
 
+@pytest.mark.slow  # 4 s: the README's sensing commands
 def test_the_readme_shows_the_real_output_of_its_sensing_commands(tmp_path, monkeypatch, capsys):
     readme = (Path(__file__).parents[1] / "README.md").read_text()
     section = readme[readme.index("## Choosing where to look, and both seats blind"):]

@@ -186,6 +186,7 @@ def test_bad_frames_cost_one_error_each_and_the_game_goes_on(arena):
     assert len(sqlite3.connect(db).execute("SELECT id FROM games").fetchall()) == 1
 
 
+@pytest.mark.slow  # 1 s: it waits on the clock
 def test_a_silent_bot_forfeits_on_the_clock_and_a_vanished_one_after_the_grace(arena):
     db, tokens = arena
     with _app(db, tokens, concurrency=1, move_timeout=1.0, grace=0.05) as client:

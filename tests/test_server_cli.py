@@ -21,6 +21,7 @@ def _token(tmp_path, name):
     return proc.stdout.strip()
 
 
+@pytest.mark.slow  # 3 s: a server and three clients
 def test_serve_and_two_connected_bots_play_and_the_api_shows_their_games(tmp_path):
     alpha, beta = _token(tmp_path, "alpha"), _token(tmp_path, "beta")
     assert rbt("serve", "--db", "ladder.sqlite", "--add-bot", "alpha", cwd=tmp_path, check=False).returncode == 2
@@ -51,6 +52,7 @@ def test_serve_and_two_connected_bots_play_and_the_api_shows_their_games(tmp_pat
     assert replay.stdout.strip()
 
 
+@pytest.mark.slow  # 1.4 s: a server and a client
 def test_a_bad_token_ends_the_client_with_one_line(tmp_path):
     _token(tmp_path, "alpha")
     server = subprocess.Popen([*RBT, "serve", "--db", "ladder.sqlite", "--port", "0"], cwd=tmp_path,
@@ -251,6 +253,7 @@ def _listing(path):
     return sorted(p.name for p in path.iterdir())
 
 
+@pytest.mark.slow  # 1.4 s: four server starts
 def test_serve_refuses_a_store_a_port_or_a_port_in_use_in_one_line_and_writes_nothing(tmp_path):
     import socket
 
@@ -270,6 +273,7 @@ def test_serve_refuses_a_store_a_port_or_a_port_in_use_in_one_line_and_writes_no
     assert (tmp_path / "notes.txt").read_text() == "my notes\n"
 
 
+@pytest.mark.slow  # 2 s: six client starts
 def test_connect_refuses_a_bad_url_or_bot_before_connecting(tmp_path):
     for args, message in ((["random", "--server", "127.0.0.1:8000"], "--server must look like ws://HOST:PORT"),
                           (["random", "--server", "ftp://127.0.0.1:8000"], "--server must look like ws://HOST:PORT"),
@@ -282,6 +286,7 @@ def test_connect_refuses_a_bad_url_or_bot_before_connecting(tmp_path):
         assert len(proc.stderr.strip().splitlines()) == 1, proc.stderr
 
 
+@pytest.mark.slow  # 1.4 s: it waits a retry
 def test_connect_says_each_retry_and_its_wait(tmp_path):
     import socket
 

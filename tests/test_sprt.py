@@ -97,6 +97,7 @@ def test_a_bot_against_itself_rarely_accepts_h1():
     assert decisions.count("H1") <= 0.05 * 200, decisions.count("H1")
 
 
+@pytest.mark.slow  # 0.8 s of paired games
 def test_a_clearly_better_bot_is_accepted_quickly(tmp_path):
     data = json.loads(rbt_quiet("sprt", "qmix", "maxbelief:ties=sample", "--window", "2x2", "--json", "--jobs", "1",
                                 cwd=tmp_path)[1])
@@ -186,6 +187,7 @@ def a_store(tmp_path_factory) -> Path:
     (["qmix", "maxbelief", "--head-to-head"], "cannot sit sighted"),
     (["qmix", "qmix"], "the same spec"),
 ])
+@pytest.mark.slow  # 1.4 s
 def test_bad_sprt_bots_are_one_line_and_leave_the_store_alone(tmp_path, monkeypatch, capsys, bots_, message,
                                                               a_store):
     db = tmp_path / "kept.sqlite"

@@ -413,6 +413,7 @@ def math_finite(x: float) -> bool:
     return x == x and abs(x) < 1e6
 
 
+@pytest.mark.slow  # 1.7 s: the real default tournament
 def test_readme_shows_the_real_output_of_the_default_tournament(tmp_path):
     readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
     shown = readme.split("`rbt tournament` prints (tables on stdout; progress and file names on stderr):\n\n```\n")[1]
@@ -517,6 +518,7 @@ def test_a_referee_round_trips_through_its_dict_and_bad_ones_are_refused():
             Referee.from_dict(bad)
 
 
+@pytest.mark.slow  # 0.8 s of processes
 def test_the_crash_probe_replays_a_game_in_its_own_process_and_blames_the_seat(tmp_path, monkeypatch):
     """A game that kills its worker is replayed by ``python -m tournaments.running.probe``, which reads
     the referee from JSON: the seat that took the process down forfeits, and a game that does
