@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import signal
 import sqlite3
 import subprocess
@@ -50,7 +51,14 @@ def load(clients: int = 50, games: int = 2000, concurrency: int = 25, db: Path |
                                "--move-timeout", "30", "--concurrency", str(concurrency)],
                               stderr=subprocess.PIPE, text=True)
     assert server.stderr is not None
-    port = next(int(line.rsplit(":", 1)[1].split()[0]) for line in server.stderr if "Uvicorn running on" in line)
+    port = None
+    for line in server.stderr:  # the start line gives the port; uvicorn's next line, that it serves
+        found = re.search(r"bots connect to ws://[^ ]+:(\d+)/bot", line)
+        port = int(found.group(1)) if found else port
+        if "Application startup complete" in line:
+            break
+    if port is None:
+        raise RuntimeError(f"rbt serve did not start: exit status {server.wait()}")
     threading.Thread(target=server.stderr.read, daemon=True).start()  # drain its log
 
     lock, over, enough = threading.Lock(), [0], threading.Event()
