@@ -1,7 +1,10 @@
 """Games/s of the default tournament (four built-in bots, window 2x2) with 1 and 2 workers, and
 random-vs-random games/s of our game runner beside OpenSpiel's ``phantom_ttt`` (C++).
 
-    python benchmarks/tournament_throughput.py [--games 1000] [--rounds 7]
+    python benchmarks/tournament_throughput.py [--games 1000] [--rounds 7] [--target 1000,20000]
+
+First, the target: the default tournament, stored, ``--jobs 2``, at 1,000 and 20,000 games a
+pairing, side by side with OpenSpiel's random games/s (the two in turn each round).
 
 Each run plays every pairing into a fresh SQLite store in a temporary directory, exactly as
 ``rbt tournament --jobs J`` does; the clock covers playing and storing (worker start-up
@@ -121,12 +124,34 @@ def openspiel_random_games_per_second(games: int) -> float | None:
     return games / (time.perf_counter() - start)
 
 
+def against_openspiel(per_pairing: list[int], rounds: int, playouts: int) -> None:
+    """The target of issue 37: the default tournament, stored, ``--jobs 2``, against OpenSpiel's
+    random games/s, the two taking turns; the ratio is the median of the per-round ratios."""
+    for games in per_pairing:
+        ours, theirs = [], []
+        for _ in range(rounds):
+            ours.append(games_per_second(games, 2)[1])
+            theirs.append(openspiel_random_games_per_second(playouts))
+        if any(t is None for t in theirs):
+            print(f"{games:,} a pairing: --jobs 2 {statistics.median(ours):,.0f} games/s; pyspiel not installed")
+            continue
+        ratios = [a / b for a, b in zip(ours, theirs) if b is not None]
+        print(f"{games:>6,} a pairing, --jobs 2, stored {statistics.median(ours):10,.0f} games/s   "
+              f"pyspiel random {statistics.median(t for t in theirs if t is not None):10,.0f}   ratio "
+              f"{statistics.median(ratios):.2f} [{', '.join(f'{r:.2f}' for r in ratios)}]")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--games", type=int, default=1000, help="games per pairing")
     parser.add_argument("--rounds", type=int, default=7, help="runs of each setting, in turn")
     parser.add_argument("--playouts", type=int, default=20000, help="random games for the OpenSpiel comparison")
+    parser.add_argument("--target", type=str, default="1000,20000",
+                        help="games per pairing of the side-by-side with OpenSpiel (comma-separated; '' skips it)")
     args = parser.parse_args()
+    if args.target:
+        print("default tournament against OpenSpiel's random games, taking turns (median of the per-round ratios)")
+        against_openspiel([int(g) for g in args.target.split(",")], args.rounds, args.playouts)
     one, two, ceilings = [], [], []
     for _ in range(args.rounds):
         n, rate = games_per_second(args.games, 1)
