@@ -222,6 +222,13 @@ class PolicyBot(Bot):
         None, the default: no batch form."""
         return None
 
+    def info_policies(self, states: list[Any]) -> np.ndarray | None:
+        """:meth:`info_policy` of many information states at once, one row each, exactly the
+        floats it gives one by one; None, the default, when the bot has no batch form (the fast
+        runner then asks state by state). The fast runner asks it for the states a ply of a
+        chunk meets for the first time."""
+        return None
+
     def batch_info(self) -> Callable[[list, list, list, list], list] | None:
         """For a bot whose information states are drawn (a sampled belief: not a table bot), the
         batch form of :meth:`info_next`: a function from every game's state, last move (None

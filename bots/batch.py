@@ -45,7 +45,7 @@ from bots.play import (
     timed,
 )
 from rbt_arena import jit
-from rbt_arena.policies import checked_cdf
+from rbt_arena.policies import TOLERANCE, checked_cdf
 from rbt_arena.rules.batch import OUTCOMES, Games
 from rbt_arena.rules.game import Game, Seat
 from rbt_arena.rules.streams import GAMMA, Rng, bot_keys, mix64s, seed_words, uniform_at
@@ -148,6 +148,7 @@ class TableSeat:
         self.index = KeyIndex(5 if seat is Seat.BLIND else 2)
         self.start = -1
         self.batch_policy = bot.batch_policy()  # moves straight from the known board: no tables
+        self.batches = False  # whether a ply's new states get their cdfs in one call (set by of)
 
     @staticmethod
     def of(bot: Bot, seat: Seat, game: Game) -> TableSeat | None:
@@ -161,6 +162,7 @@ class TableSeat:
             return None  # play_game records the forfeit
         found = bot.__dict__.setdefault("_table_seats", {}).setdefault((seat, game), TableSeat(bot, seat, game))  # type: ignore[arg-type]
         found.start = found._number(start, played=False)
+        found.batches = seat is Seat.BLIND and bot.info_policies([]) is not None  # type: ignore[attr-defined]
         return found
 
     @property
@@ -186,11 +188,33 @@ class TableSeat:
                 self._table[number] = cdf
         return number
 
-    def _blind_step(self, key: list[int]) -> int:
+    def _blind_step(self, key: list[int], played: bool = True) -> int:
         number, last, p, own, shows = key
         cells = self.game.placements[p]
         obs = (cells, self.game.shown(own, shows, cells))
-        return self._number(self.bot.info_next(self.states[number], None if last == 0 else last - 1, obs))
+        return self._number(self.bot.info_next(self.states[number], None if last == 0 else last - 1, obs), played)
+
+    def _next_state(self, key: list[int]) -> int:
+        """:meth:`_blind_step` whose cdf :meth:`_fill_rows` adds, with those of the ply's other new states."""
+        return self._blind_step(key, played=False)
+
+    def _fill_rows(self, numbers: np.ndarray) -> None:
+        """The cdfs of the states ``numbers`` that have none yet, from one :meth:`info_policies`
+        call: the same floats as :func:`checked_cdf` of each :meth:`info_policy`."""
+        todo = [n for n in dict.fromkeys(numbers.tolist()) if self._rows[n] is None]
+        if not todo:
+            return
+        policies = self.bot.info_policies([self.states[n] for n in todo])
+        if policies is None:
+            for n in todo:
+                self._number(self.states[n])
+            return
+        cdfs = np.cumsum(policies, axis=1)  # in order, as accumulate adds: the same floats
+        good = (policies >= 0).all(axis=1) & np.isfinite(cdfs[:, -1]) & (np.abs(cdfs[:, -1] - 1.0) <= TOLERANCE)
+        for n, row, cdf, ok in zip(todo, policies, cdfs.tolist(), good.tolist()):
+            self._rows[n] = cdf if ok else checked_cdf(row, self.cells, self.name, self.states[n])  # raises
+            if n < len(self._table):
+                self._table[n] = cdf
 
     def _board_row(self, key: list[int]) -> int:
         blind, sighted = key
@@ -209,6 +233,8 @@ class TableSeat:
         if len(missing):
             new, where = np.unique(keys[missing], axis=0, return_inverse=True)
             step = self._blind_step if self.seat is Seat.BLIND else self._board_row
+            if self.seat is Seat.BLIND and self.batches:
+                step = self._next_state
             numbers = np.full(len(new), -1, dtype=np.int64)
             for j, key in enumerate(new.tolist()):
                 try:
@@ -219,6 +245,8 @@ class TableSeat:
                     message = _fault(self.seat, exc, move_timeout)
                     failed.update((int(i), message) for i in missing[where.reshape(-1) == j])
             good = numbers >= 0
+            if step == self._next_state:
+                self._fill_rows(numbers[good])
             self.index.add(new[good], numbers[good])
             found[missing] = numbers[where.reshape(-1)]
         return found, failed

@@ -138,3 +138,4 @@ def test_a_hash_collision_in_the_key_index_is_a_miss_never_a_wrong_state(monkeyp
     fast = play_games(bots.load("qmix"), bots.load("minimax"), game, range(60))
     slow = [play_game(bots.load("qmix"), bots.load("minimax"), game, s) for s in range(60)]
     assert [(r.moves, r.windows, r.outcome) for r in fast] == [(r.moves, r.windows, r.outcome) for r in slow]
+

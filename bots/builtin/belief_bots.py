@@ -367,6 +367,35 @@ class BeliefBot(PolicyBot):
             found = _DECISIONS[key] = self.decide_node(node, allowed_cells(own, seen))
         return found
 
+    batches = False
+    """Whether the rule's batch form (:meth:`belief_policies`) gives :meth:`decide`'s floats bit for
+    bit (``tests/test_batch.py`` checks every belief of every 3x3 window), so that the fast runner
+    may take a ply's new decisions in one call."""
+
+    def info_policies(self, states: list[Any]) -> np.ndarray | None:
+        # The 3x3 exact belief only: the tracker's nodes, one batch of the rule for those not yet decided.
+        if (not self.batches or self.blind_opponent is not None or self.filter is not None or self.sets is not None
+                or not self.game.is_classic or type(self).info_policy is not BeliefBot.info_policy):
+            return None
+        out = np.empty((len(states), 9))
+        todo = []
+        for i, state in enumerate(states):
+            found = _DECISIONS.get((self._key, state))
+            if found is None:
+                todo.append(i)
+            else:
+                out[i] = found
+        if todo:
+            beliefs = [self.tracker.beliefs[states[i][0]] for i in todo]
+            offsets = np.zeros(len(todo) + 1, dtype=np.int64)
+            np.cumsum([len(b) for b in beliefs], out=offsets[1:])
+            flat = Beliefs(offsets, np.concatenate([b.states for b in beliefs]),
+                           np.concatenate([b.probs for b in beliefs]))
+            rows = self.belief_policies(flat, np.array([allowed_cells(states[i][1], states[i][2]) for i in todo]))
+            for i, row in zip(todo, rows):
+                out[i] = _DECISIONS[(self._key, states[i])] = row
+        return out
+
     # --- chosen sensing ---------------------------------------------------------------------
 
     def info_sense(self, state, action) -> np.ndarray:
@@ -498,6 +527,10 @@ class QMixBot(BeliefBot):
 
     symmetric = True
 
+    @property
+    def batches(self) -> bool:  # type: ignore[override]
+        return self._own_rules(QMixBot) and type(self).belief_policies is QMixBot.belief_policies
+
     def decide_rows(self, q, probs, allowed):
         return uniform_over(maximisers(probs @ q, allowed), q.shape[1])
 
@@ -527,6 +560,12 @@ class MaxBeliefBot(BeliefBot):
 
     def extra_key(self) -> tuple:
         return (self.ties,)
+
+    @property
+    def batches(self) -> bool:  # type: ignore[override]
+        # sampled ties average their rows in another order in the batch: not bit for bit
+        return (self.ties == "average" and self._own_rules(MaxBeliefBot)
+                and type(self).belief_policies is MaxBeliefBot.belief_policies)
 
     def decide_rows(self, q, probs, allowed):
         top = q[probs >= probs.max() - 1e-9]  # the rows of S_max (most_probable's states, in order)
