@@ -27,7 +27,8 @@ def _blind_turns(game: Game, seed: int, blind: str = "random", sighted: str = "r
             yield state, state.blind_history()
 
 
-@pytest.mark.parametrize("model", ["uniform", "minimax", "epsilon:0.3"])
+@pytest.mark.parametrize("model", ["uniform", pytest.param("minimax", marks=pytest.mark.slow),  # each model's
+                                   pytest.param("epsilon:0.3", marks=pytest.mark.slow)])  # kernels: 6 s to compile
 @pytest.mark.parametrize("window, blind_first", [((2, 2), True), ((1, 1), False), ((0, 0), True)])
 def test_on_3x3_the_set_tracker_is_the_exact_belief(model, window, blind_first):
     """Against a random sighted player a minimax model is often wrong: both fall back alike."""

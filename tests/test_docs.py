@@ -24,6 +24,9 @@ HEAVY = {
     "bots.adapters.observed": "evaluates an observation-driven bot exactly (2 s)",
     "rbt_arena.exact.both_blind": "a both-blind exact walk (1.2 s)",
     "tournaments.studies.samples": "plays the samples study (1 s)",
+    "rbt_arena.fully_observable.search": "compiles the search kernels (3 s on a fresh clone)",
+    "rbt_arena.fully_observable.engine": "compiles the engine's kernels (1.7 s on a fresh clone)",
+    "rbt_arena.fully_observable.retrograde": "compiles the retrograde kernels (1.7 s on a fresh clone)",
 }
 """Modules whose examples run in the slow tier only, and why (the rest run in both tiers)."""
 

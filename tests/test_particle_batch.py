@@ -87,7 +87,8 @@ def test_a_batch_of_games_holds_the_particles_of_each_game_filtered_alone(window
 
 
 @pytest.mark.parametrize("compiled", PATHS, ids=lambda c: "compiled" if c else "numpy")
-@pytest.mark.parametrize("board, k, window", [("4x4", 3, "2x2"), ("4x4", 4, "1x1")])
+@pytest.mark.parametrize("board, k, window", [("4x4", 3, "2x2"),
+                                              pytest.param("4x4", 4, "1x1", marks=pytest.mark.slow)])  # 2 s compiling
 def test_beyond_3x3_too(board, k, window, compiled, monkeypatch):
     if not jit.AVAILABLE:
         pytest.skip("the 4x4 engine needs numba")
