@@ -309,6 +309,25 @@ def test_commands_that_create_one_store_at_once_make_one_and_all_succeed(tmp_pat
     assert sqlite3.connect(tmp_path / "new.sqlite").execute("SELECT count(*) FROM games").fetchone()[0] == 3
 
 
+def test_a_command_that_lost_the_race_to_create_the_store_leaves_the_winners_store_whole(tmp_path):
+    """Two commands see no store and both build one; the first links it into place and plays into
+    it. The second, building its own meanwhile, must not replace that store (its games would go
+    to a file the first no longer reads: once it printed tables of 0 games)."""
+    from tests.helpers import run_here
+    from tournaments.storage.store import Store
+
+    run_here(tmp_path, "race", bots=["random"], games=3, jobs=1)
+    db = tmp_path / "race.sqlite"
+    before = db.stat().st_ino
+    store = Store.read(db)
+    config = store.config
+    store.close()
+    Store._create(db, config)  # what the loser does once the winner's store is in place
+    assert db.stat().st_ino == before
+    assert sqlite3.connect(db).execute("SELECT count(*) FROM games").fetchone()[0] == 3
+    assert sorted(p.name for p in tmp_path.iterdir() if p.name.startswith(".race")) == []  # its build is gone
+
+
 @pytest.mark.parametrize("edit, message", [
     ("UPDATE games SET blind_return = 7 WHERE id = 1", "game id 1 has blind_return 7"),
     ("UPDATE games SET reason = 'won' WHERE id = 1", "ends with reason 'won'"),

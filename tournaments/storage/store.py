@@ -287,8 +287,11 @@ class Store:
                              (FORMAT, VERSION, _canonical(config)))
             finally:
                 conn.close()  # the last connection: SQLite checkpoints the WAL into the file
-            if path.exists():  # an empty file: nothing to keep
-                os.replace(tmp, path)
+            if path.exists():
+                # Only an empty file is replaced. A store that another command linked into place
+                # since this one looked (they race to create it) is whole and may hold games already.
+                if path.stat().st_size == 0:
+                    os.replace(tmp, path)
             else:
                 try:
                     os.link(tmp, path)  # atomic, and never over a store another command just made
