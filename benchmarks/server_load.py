@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import re
 import signal
 import sqlite3
 import subprocess
@@ -37,6 +36,7 @@ def load(clients: int = 50, games: int = 2000, concurrency: int = 25, db: Path |
     from websockets.sync.client import connect
 
     from rbt_arena.rules.game import Game
+    from tournaments.cli.server import STARTED
     from tournaments.server.accounts import add_bot
     from tournaments.server.protocol import MAX_FRAME
     from tournaments.storage.store import Store, store_identity
@@ -53,7 +53,7 @@ def load(clients: int = 50, games: int = 2000, concurrency: int = 25, db: Path |
     assert server.stderr is not None
     port = None
     for line in server.stderr:  # the start line gives the port; uvicorn's next line, that it serves
-        found = re.search(r"bots connect to ws://[^ ]+:(\d+)/bot", line)
+        found = STARTED.search(line)
         port = int(found.group(1)) if found else port
         if "Application startup complete" in line:
             break

@@ -225,7 +225,8 @@ class PolicyBot(Bot):
     def info_policies(self, states: list[Any]) -> np.ndarray | None:
         """:meth:`info_policy` of many information states at once, one row each, exactly the
         floats it gives one by one; None, the default, when the bot has no batch form (the fast
-        runner then asks state by state). The fast runner asks it for the states a ply of a
+        runner then asks state by state). The fast runner asks it with no states once per game
+        (whether there is a batch form: the answer is not None), then with the states a ply of a
         chunk meets for the first time."""
         return None
 

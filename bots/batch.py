@@ -45,7 +45,7 @@ from bots.play import (
     timed,
 )
 from rbt_arena import jit
-from rbt_arena.policies import TOLERANCE, checked_cdf
+from rbt_arena.policies import checked_cdf, checked_cdfs
 from rbt_arena.rules.batch import OUTCOMES, Games
 from rbt_arena.rules.game import Game, Seat
 from rbt_arena.rules.streams import GAMMA, Rng, bot_keys, mix64s, seed_words, uniform_at
@@ -148,7 +148,7 @@ class TableSeat:
         self.index = KeyIndex(5 if seat is Seat.BLIND else 2)
         self.start = -1
         self.batch_policy = bot.batch_policy()  # moves straight from the known board: no tables
-        self.batches = False  # whether a ply's new states get their cdfs in one call (set by of)
+        self.batches = False  # whether the bot gives a ply's new states their cdfs in one call (set by of)
 
     @staticmethod
     def of(bot: Bot, seat: Seat, game: Game) -> TableSeat | None:
@@ -195,7 +195,7 @@ class TableSeat:
         return self._number(self.bot.info_next(self.states[number], None if last == 0 else last - 1, obs), played)
 
     def _next_state(self, key: list[int]) -> int:
-        """:meth:`_blind_step` whose cdf :meth:`_fill_rows` adds, with those of the ply's other new states."""
+        """:meth:`_blind_step` without the cdf: :meth:`_fill_rows` adds those of a ply's new states."""
         return self._blind_step(key, played=False)
 
     def _fill_rows(self, numbers: np.ndarray) -> None:
@@ -204,15 +204,11 @@ class TableSeat:
         todo = [n for n in dict.fromkeys(numbers.tolist()) if self._rows[n] is None]
         if not todo:
             return
-        policies = self.bot.info_policies([self.states[n] for n in todo])
-        if policies is None:
-            for n in todo:
-                self._number(self.states[n])
-            return
-        cdfs = np.cumsum(policies, axis=1)  # in order, as accumulate adds: the same floats
-        good = (policies >= 0).all(axis=1) & np.isfinite(cdfs[:, -1]) & (np.abs(cdfs[:, -1] - 1.0) <= TOLERANCE)
-        for n, row, cdf, ok in zip(todo, policies, cdfs.tolist(), good.tolist()):
-            self._rows[n] = cdf if ok else checked_cdf(row, self.cells, self.name, self.states[n])  # raises
+        states = [self.states[n] for n in todo]
+        policies = self.bot.info_policies(states)
+        assert policies is not None  # a bot that has a batch form for a game has it for each of its states
+        for n, cdf in zip(todo, checked_cdfs(policies, self.cells, self.name, states)):
+            self._rows[n] = cdf
             if n < len(self._table):
                 self._table[n] = cdf
 
@@ -232,9 +228,8 @@ class TableSeat:
         failed: dict[int, str] = {}
         if len(missing):
             new, where = np.unique(keys[missing], axis=0, return_inverse=True)
-            step = self._blind_step if self.seat is Seat.BLIND else self._board_row
-            if self.seat is Seat.BLIND and self.batches:
-                step = self._next_state
+            batched = self.seat is Seat.BLIND and self.batches  # the new states' cdfs in one call, after
+            step = self._next_state if batched else self._blind_step if self.seat is Seat.BLIND else self._board_row
             numbers = np.full(len(new), -1, dtype=np.int64)
             for j, key in enumerate(new.tolist()):
                 try:
@@ -245,7 +240,7 @@ class TableSeat:
                     message = _fault(self.seat, exc, move_timeout)
                     failed.update((int(i), message) for i in missing[where.reshape(-1) == j])
             good = numbers >= 0
-            if step == self._next_state:
+            if batched:
                 self._fill_rows(numbers[good])
             self.index.add(new[good], numbers[good])
             found[missing] = numbers[where.reshape(-1)]

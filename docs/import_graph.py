@@ -25,7 +25,8 @@ PACKAGES = ("rbt_arena", "bots", "tournaments")
 LAYERS: dict[str, list[tuple[str, ...]]] = {
     "rbt_arena": [
         ("rbt_arena.errors", "rbt_arena.memo"),
-        ("rbt_arena.jit", "rbt_arena.cache", "rbt_arena.extras"),
+        ("rbt_arena.extras",),
+        ("rbt_arena.jit", "rbt_arena.cache"),
         ("rbt_arena.rules",),
         ("rbt_arena.policies",),
         ("rbt_arena.fully_observable", "rbt_arena.envs"),

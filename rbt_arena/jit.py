@@ -17,19 +17,19 @@ need speed say so with :func:`require`.
 from __future__ import annotations
 
 import functools
-import importlib.util
 import os
 import sys
 from collections.abc import Callable
 from typing import Any, TypeVar
 
 from rbt_arena.errors import UnsupportedGame
+from rbt_arena.extras import install, installed
 
 F = TypeVar("F", bound=Callable[..., Any])
-INSTALL = 'pip install -e ".[numba]"'
+INSTALL = install("numba")
 DISABLED = os.environ.get("RBT_NO_NUMBA", "") not in ("", "0")
 """``RBT_NO_NUMBA=1`` runs every kernel as Python (the reference: tests compare the two)."""
-AVAILABLE = not DISABLED and importlib.util.find_spec("numba") is not None
+AVAILABLE = not DISABLED and installed("numba")
 """Whether kernels are compiled."""
 
 

@@ -20,7 +20,7 @@ A player that cannot be evaluated is refused with :class:`~rbt_arena.errors.NotE
 from __future__ import annotations
 
 import math
-from collections.abc import Hashable
+from collections.abc import Hashable, Sequence
 from itertools import accumulate
 from typing import Any, Protocol, cast, runtime_checkable
 
@@ -165,6 +165,16 @@ def checked_cdf(probs: Any, cells: int, who: str, where: Any, what: str = "move"
         return cdf
     check_distribution(probs, cells, who, where, what)  # raises, naming what is wrong
     return cdf
+
+
+def checked_cdfs(probs: np.ndarray, cells: int, who: str, wheres: Sequence[Any]) -> list[list[float]]:
+    """:func:`checked_cdf` of each row of ``probs`` (row ``i`` at ``wheres[i]``), the same floats
+    (``np.cumsum`` along a row adds in order, as ``accumulate`` does), checked in one pass."""
+    cdfs = np.cumsum(probs, axis=1)
+    totals = cdfs[:, -1]
+    good = ((probs >= 0).all(axis=1) & np.isfinite(totals) & (np.abs(totals - 1.0) <= TOLERANCE)).tolist()
+    return [cdf if ok else checked_cdf(row, cells, who, where)  # raises, naming what is wrong
+            for cdf, ok, row, where in zip(cdfs.tolist(), good, probs, wheres)]
 
 
 def name_of(player: object) -> str:

@@ -182,12 +182,12 @@ def our_modules() -> list[Any]:
 def serving_port(server: Any) -> int:
     """The port of an ``rbt serve`` process (``stderr=PIPE, text=True``), read from its start
     line, once the app has started (uvicorn's ``Application startup complete``)."""
-    import re
+    from tournaments.cli.server import STARTED
 
     assert server.stderr is not None
     port = None
     for line in server.stderr:
-        found = re.search(r"bots connect to ws://[^ ]+:(\d+)/bot", line)
+        found = STARTED.search(line)
         port = int(found.group(1)) if found else port
         if "Application startup complete" in line:
             assert port is not None, "rbt serve printed no start line"

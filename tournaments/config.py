@@ -42,35 +42,6 @@ class ConfigError(RBTError, ValueError):
     """A configuration file or value that cannot be used; the message says which and why."""
 
 
-def settings_name(game: Game, seed: int = 0, move_timeout: float = 5.0) -> str:
-    """The name of a tournament given no name: ``"default"`` for the default settings, else the
-    settings that differ from them, so that each setting has a store of its own.
-
-        >>> settings_name(Game.make(board="5x5", k=4)), settings_name(Game())
-        ('board5x5-k4', 'default')
-    """
-    paper, parts = Game(), []
-    if game.window != paper.window:
-        parts.append(f"window{size_text(game.window)}")
-    if game.rotate:
-        parts.append("rotate")
-    if not game.blind_first:
-        parts.append("sighted-first")
-    if (game.rows, game.cols) != (paper.rows, paper.cols):
-        parts.append(f"board{size_text((game.rows, game.cols))}")
-    if game.k != paper.k:
-        parts.append(f"k{game.k}")
-    if game.sensing is not paper.sensing:
-        parts.append(game.sensing.value)
-    if game.both_blind:
-        parts.append("both-blind")
-    if seed != 0:
-        parts.append(f"seed{seed}")
-    if move_timeout != 5.0:
-        parts.append(f"timeout{move_timeout:g}")
-    return "-".join(parts) or "default"
-
-
 @dataclass
 class TournamentConfig:
     """Everything that defines a tournament. ``game`` holds the board and window settings."""
@@ -104,6 +75,35 @@ class TournamentConfig:
         one identity. The bots and the number of games are not part of it (a game's seed depends
         only on the tournament seed and its index), so a store can grow: more games, more bots."""
         return store_identity(self.game, self.seed, self.move_timeout)
+
+    def settings_name(self) -> str:
+        """The name of a tournament given none: ``"default"`` for the default settings, else the
+        settings that differ from them, so that each setting has a store of its own.
+
+            >>> TournamentConfig(game=Game.make(board="5x5", k=4)).settings_name(), TournamentConfig().settings_name()
+            ('board5x5-k4', 'default')
+        """
+        game, usual, parts = self.game, TournamentConfig(), []
+        paper = usual.game
+        if game.window != paper.window:
+            parts.append(f"window{size_text(game.window)}")
+        if game.rotate:
+            parts.append("rotate")
+        if not game.blind_first:
+            parts.append("sighted-first")
+        if (game.rows, game.cols) != (paper.rows, paper.cols):
+            parts.append(f"board{size_text((game.rows, game.cols))}")
+        if game.k != paper.k:
+            parts.append(f"k{game.k}")
+        if game.sensing is not paper.sensing:
+            parts.append(game.sensing.value)
+        if game.both_blind:
+            parts.append("both-blind")
+        if self.seed != usual.seed:
+            parts.append(f"seed{self.seed}")
+        if self.move_timeout != usual.move_timeout:
+            parts.append(f"timeout{self.move_timeout:g}")
+        return "-".join(parts) or "default"
 
     @property
     def db_path(self) -> Path:
@@ -184,7 +184,7 @@ def load(path: str | None, overrides: dict[str, Any]) -> TournamentConfig:
         raise ConfigError(str(exc)) from None
     config = replace(TournamentConfig(game=game), **settings)
     if "name" not in settings:  # a config file's name, else the settings' own (one store per setting)
-        config.name = name or settings_name(game, config.seed, config.move_timeout)
+        config.name = name or config.settings_name()
     if config.address is not None and config.backend != "ray":
         raise ConfigError("an address is for the ray backend: add --backend ray (backend = \"ray\")")
     if config.gauntlet is not None:
@@ -196,4 +196,4 @@ def load(path: str | None, overrides: dict[str, Any]) -> TournamentConfig:
     return config
 
 
-__all__ = ["ConfigError", "TournamentConfig", "load", "settings_name"]
+__all__ = ["ConfigError", "TournamentConfig", "load"]

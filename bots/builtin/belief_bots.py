@@ -369,7 +369,7 @@ class BeliefBot(PolicyBot):
 
     batches = False
     """Whether the rule's batch form (:meth:`belief_policies`) gives :meth:`decide`'s floats bit for
-    bit (``tests/test_batch.py`` checks every belief of every 3x3 window), so that the fast runner
+    bit (``tests/test_table_seats.py`` checks every belief of every paper window), so that the fast runner
     may take a ply's new decisions in one call."""
 
     def info_policies(self, states: list[Any]) -> np.ndarray | None:

@@ -290,17 +290,17 @@ class Game:
         rows, cols = parse_size(board, "board")
         return cls(window, rotate, blind_first, rows, cols, k, sensing, both_blind)
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self, full: bool = False) -> dict[str, Any]:
         """The settings as JSON-ready values (``Game(**...)`` is not the inverse: use
         :meth:`from_dict`). ``sensing`` and ``both_blind`` appear only when they are not the
-        paper's (so the settings of a paper game read as they always have)."""
+        paper's (so the settings of a paper game read as they always have), or with ``full``."""
         out: dict[str, Any] = {"window": size_text(self.window), "rotate": self.rotate,
                                "blind_first": self.blind_first, "board": size_text((self.rows, self.cols)),
                                "k": self.k}
-        if self.sensing is not Sensing.RANDOM:
+        if full or self.sensing is not Sensing.RANDOM:
             out["sensing"] = self.sensing.value
-        if self.both_blind:
-            out["both_blind"] = True
+        if full or self.both_blind:
+            out["both_blind"] = self.both_blind
         return out
 
     @classmethod

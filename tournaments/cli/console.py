@@ -73,7 +73,8 @@ def walk_progress(what: str, limit: int, console: Console, every: float = 10.0) 
     """A ``progress(nodes)`` for a long exact walk that stops at ``limit`` nodes: a live line on a
     terminal, else a line at most every ``every`` seconds, each with the memory held and what it
     comes to at the limit (from the memory per node so far)."""
-    start, base, last = time.perf_counter(), memory(), [0.0]
+    start, base = time.perf_counter(), memory()
+    last = start  # the last line printed (not on a terminal)
     bar = spinner("{task.description}", console)
 
     def line(nodes: int) -> str:
@@ -84,11 +85,12 @@ def walk_progress(what: str, limit: int, console: Console, every: float = 10.0) 
     task = bar.add_task(what)
 
     def progress(nodes: int) -> None:
+        nonlocal last
         now = time.perf_counter()
         if console.is_terminal:
             bar.update(task, description=line(nodes))
-        elif now - last[0] >= every and now - start >= every:
-            last[0] = now
+        elif now - last >= every:
+            last = now
             console.print(line(nodes), soft_wrap=True)
 
     if not console.is_terminal:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import re
 import signal
 import threading
 from typing import Any
@@ -12,6 +13,10 @@ from rbt_arena.extras import require
 from tournaments.cli import args as types
 from tournaments.cli.args import Command, game_of, game_options
 from tournaments.cli.console import stderr, stdout
+
+START = "rbt serve: {game}, store {db}; pages at http://{host}:{port}/, bots connect to ws://{host}:{port}/bot"
+"""The line ``rbt serve`` prints once it listens; :data:`STARTED` reads the port back from it."""
+STARTED = re.compile(r"bots connect to ws://\S+:(\d+)/bot")
 
 
 class Refused(RBTError):
@@ -68,8 +73,7 @@ def _serve(args: argparse.Namespace) -> int:
                          concurrency=args.concurrency, grace=args.grace)
         host, port = sock.getsockname()[:2]
         host = f"[{host}]" if ":" in host else host
-        stderr().print(f"rbt serve: {game.describe()}, store {args.db}; pages at http://{host}:{port}/, "
-                       f"bots connect to ws://{host}:{port}/bot", soft_wrap=True)
+        stderr().print(START.format(game=game.describe(), db=args.db, host=host, port=port), soft_wrap=True)
         try:
             uvicorn.Server(uvicorn.Config(app, ws_max_size=MAX_FRAME, log_level="info")).run(sockets=[sock])
         except KeyboardInterrupt:  # uvicorn raises the Ctrl-C again once it has shut down (as uvicorn.run)
@@ -113,7 +117,8 @@ def _add_connect(p: argparse.ArgumentParser) -> None:
 
 
 def _connect(args: argparse.Namespace) -> int:
-    from bots.loading import check_spec, is_builtin, seats_of
+    from bots.loading import check_spec, is_builtin
+    from tournaments.running.match import load_for_seat
 
     require("websockets", "server", "rbt connect")
     from tournaments.server.client import BadServerURL, ConnectError, play, server_url
@@ -126,11 +131,9 @@ def _connect(args: argparse.Namespace) -> int:
     seats = None if args.seats is None else tuple(s.strip() for s in args.seats.split(","))
     if seats is not None and (any(s not in ("blind", "sighted") for s in seats) or len(set(seats)) < len(seats)):
         raise Refused(f"--seats lists blind, sighted or both, got {args.seats!r}")
-    if seats is not None and is_builtin(args.spec):
-        plays = seats_of(args.spec)
-        refused = [s for s in seats if s not in plays]
-        if refused:
-            raise Refused(f"bot {args.spec!r} cannot sit {', '.join(refused)}; it plays {', '.join(plays)}")
+    if seats is not None and is_builtin(args.spec):  # a bot of ours loads here at no risk: its seats, now
+        for seat in seats:
+            load_for_seat(args.spec, seat)
     stop = threading.Event()
     err = stderr()
 

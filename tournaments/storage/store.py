@@ -33,9 +33,9 @@ from typing import Any
 
 from bots.batch import Played
 from bots.play import STORED
-from rbt_arena.errors import RBTError
+from rbt_arena.errors import InvalidGame, RBTError
 from rbt_arena.rules.batch import OUTCOMES
-from rbt_arena.rules.game import Game, Outcome
+from rbt_arena.rules.game import SETTINGS, Game, Outcome
 from tournaments.storage.paths import check_writable_dir
 
 FORMAT = "rbt-arena-store"
@@ -139,13 +139,21 @@ def _json_cells(cells: list) -> str:
     return text if _CELL_LIST_CHARS.issuperset(text) else json.dumps(cells)
 
 
-_UNWRITTEN = {"sensing": "random", "both_blind": False}
-"""The game settings that a store's settings leave out when they are the paper's, with their value."""
-
-
 def _shown(value: Any) -> str:
     """A setting's value as the user writes it: ``true``, ``2x2``, ``5``."""
     return json.dumps(value) if isinstance(value, bool) or value is None else str(value)
+
+
+def _in_full(config: dict[str, Any]) -> dict[str, Any]:
+    """Settings with their game's settings in full (``Game.to_dict`` leaves out the paper's
+    ``sensing`` and ``both_blind``), so that a setting left out compares as the paper's value."""
+    game = {k: config[k] for k in SETTINGS if k in config}
+    if not game:
+        return config
+    try:
+        return {**config, **Game.from_dict(game).to_dict(full=True)}
+    except InvalidGame:  # not a game's settings: compared as they are
+        return config
 
 
 def _canonical(config: dict[str, Any]) -> str:
@@ -161,6 +169,16 @@ def _read_only(path: Path) -> sqlite3.Connection:
     return sqlite3.connect(uri, uri=True, timeout=30)
 
 
+def _check_kind(path: Path) -> None:
+    """Refuse a directory, a device or a pipe where a store should be (no file is fine)."""
+    if path.exists():
+        kind = path.stat().st_mode
+        if stat.S_ISDIR(kind):
+            raise StoreError(f"{path} is a directory, not a tournament store")
+        if not stat.S_ISREG(kind):
+            raise StoreError(f"{path} is not a regular file (a device or a pipe?), not a tournament store")
+
+
 def _reader(path: Path) -> sqlite3.Connection:
     """A connection that reads every committed game, those still in a writer's -wal file too (a
     live server's, or a killed program's): read-only, it cannot change the store. Where SQLite
@@ -170,7 +188,7 @@ def _reader(path: Path) -> sqlite3.Connection:
     uri = f"file:{urllib.parse.quote(str(path.resolve()))}?mode=ro"
     try:
         conn = sqlite3.connect(uri, uri=True, timeout=30)
-        conn.execute("SELECT count(*) FROM games").fetchone()
+        conn.execute("SELECT 1 FROM games LIMIT 1").fetchone()  # reading the -wal works here
         return conn
     except sqlite3.Error:
         return _read_only(path)
@@ -214,12 +232,7 @@ class Store:
     def open(cls, path: str | Path, config: dict[str, Any]) -> Store:
         """Open (or create) the store at ``path`` for a tournament with ``config``."""
         path = Path(path)
-        if path.exists():
-            kind = path.stat().st_mode
-            if stat.S_ISDIR(kind):
-                raise StoreError(f"{path} is a directory, not a tournament store")
-            if not stat.S_ISREG(kind):
-                raise StoreError(f"{path} is not a regular file (a device or a pipe?), not a tournament store")
+        _check_kind(path)
         if not path.exists() or path.stat().st_size == 0:
             cls._create(path, config)
         cls._identify(path, config)
@@ -331,13 +344,10 @@ class Store:
                 raise ValueError
         except (TypeError, ValueError):
             raise StoreError(f"{path} is damaged: its tournament settings are not readable ({row[2]!r:.60})") from None
-        # A game setting left out of the settings is the paper's (Game.to_dict): compare values.
-        keys = set(config) | (set(_UNWRITTEN) if "window" in config else set())
-        asked = json.loads(_canonical(config))
-        diff = sorted(k for k in keys if stored.get(k, _UNWRITTEN.get(k)) != asked.get(k, _UNWRITTEN.get(k)))
+        asked, held = _in_full(json.loads(_canonical(config))), _in_full(stored)
+        diff = sorted(k for k in asked if held.get(k) != asked[k])
         if diff:
-            details = "; ".join(f"{k}: store has {_shown(stored.get(k, _UNWRITTEN.get(k)))}, "
-                                f"asked {_shown(asked.get(k, _UNWRITTEN.get(k)))}" for k in diff)
+            details = "; ".join(f"{k}: store has {_shown(held.get(k))}, asked {_shown(asked[k])}" for k in diff)
             raise StoreError(f"{path} holds a different tournament ({details}); use another --db or the same settings")
         return stored
 
@@ -347,11 +357,8 @@ class Store:
         for ``config`` (no file is fine: :meth:`open` creates it). A run checks this before it
         loads a bot, so that a wrong store costs nothing."""
         path = Path(path)
-        if path.is_dir():
-            raise StoreError(f"{path} is a directory, not a tournament store")
-        if path.exists() and not path.is_file():
-            raise StoreError(f"{path} is not a regular file (a device or a pipe?), not a tournament store")
-        if path.is_file() and path.stat().st_size > 0:
+        _check_kind(path)
+        if path.exists() and path.stat().st_size > 0:
             cls._identify(path, config)
 
     # --- reading -------------------------------------------------------------------------
