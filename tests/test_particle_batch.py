@@ -76,8 +76,7 @@ def _compare(game: Game, n: int, model: str, seeds: list[int], compiled: bool, m
 
 @pytest.mark.parametrize("compiled", PATHS, ids=lambda c: "compiled" if c else "numpy")
 @pytest.mark.parametrize("window, blind_first, n, model", [
-    ((2, 2), True, 16, "uniform"), ((3, 1), True, 64, "epsilon:0.3"),
-    pytest.param((1, 1), False, 8, "minimax", marks=pytest.mark.slow),  # 6 s compiling the model's kernels
+    ((2, 2), True, 16, "uniform"), ((1, 1), False, 8, "minimax"), ((3, 1), True, 64, "epsilon:0.3"),
     ((0, 0), True, 4, "uniform"), ((2, 1), False, 1, "uniform"),
     pytest.param((3, 2), True, 32, "minimax", marks=pytest.mark.slow),  # 3 s: the minimax model's tables
     pytest.param((1, 1), True, 1024, "uniform", marks=pytest.mark.slow)])

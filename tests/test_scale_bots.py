@@ -42,7 +42,6 @@ def test_every_built_in_bot_but_the_3x3_engines_plays_every_board(board, k, wind
             assert record.error is None, (sighted, record.error)
 
 
-@pytest.mark.slow  # 5 s on a fresh clone, compiling the search kernels; the 3x4 games above play them
 def test_a_scale_bot_replays_its_game_from_the_seed():
     game = Game.make(window="2x2", board="5x5", k=4)
     for spec in ("qmix", "maxbelief:ties=sample", "pomcp:simulations=30,particles=16", "minimax"):
