@@ -230,13 +230,23 @@ class PolicyBot(Bot):
         chunk meets for the first time."""
         return None
 
+    def info_dynamics(self) -> Hashable | None:
+        """What decides this bot's information states in its game and seat (:meth:`info_start`,
+        :meth:`info_next`), when other bots' states move the same way: bots that give equal keys
+        (and the same game and seat) meet the same states after the same steps, so the fast runner
+        numbers them once for all of them (:class:`bots.batch.Transitions`). None, the default:
+        the bot's states are its own."""
+        return None
+
     def batch_info(self) -> Callable[[list, list, list, list], list] | None:
-        """For a bot whose information states are drawn (a sampled belief: not a table bot), the
-        batch form of :meth:`info_next`: a function from every game's state, last move (None
-        before its first), next window and generator to the games' next states, each what
+        """The batch form of :meth:`info_next`: a function from every game's state, last move
+        (None before its first), next window and generator to the games' next states, each what
         ``info_next`` gives with ``self.rng`` that game's generator, drawing from it in the same
-        order. The fast runner then plays the bot a ply of every game at a time
-        (:class:`bots.batch.DrawnSeat`). None, the default: no batch form."""
+        order. For a bot whose information states are drawn (a sampled belief: not a table bot),
+        the fast runner then plays the bot a ply of every game at a time
+        (:class:`bots.batch.DrawnSeat`); a table bot's steps met for the first time in a ply are
+        taken in one call (its generators are None: its states must not draw), when its moves are
+        not timed one by one. None, the default: no batch form."""
         return None
 
     deterministic = True

@@ -44,14 +44,14 @@ from bots.play import (
     play_game,
     timed,
 )
-from rbt_arena import jit
+from rbt_arena import jit, memo
 from rbt_arena.policies import checked_cdf, checked_cdfs
 from rbt_arena.rules.batch import OUTCOMES, Games
 from rbt_arena.rules.game import Game, Seat
 from rbt_arena.rules.streams import GAMMA, Rng, bot_keys, mix64s, seed_words, uniform_at
 
-__all__ = ["DrawnSeat", "Played", "TableSeat", "draw_rows", "play_batch", "play_games", "play_tables", "records",
-           "table_seats"]
+__all__ = ["DrawnSeat", "Played", "TableSeat", "Transitions", "draw_rows", "play_batch", "play_games", "play_tables",
+           "records", "table_seats", "unique_rows"]
 
 CHUNK = 1 << 14
 """Games per batch: enough that numpy's per-call cost is spread thin, few enough that a batch's
@@ -131,24 +131,72 @@ class KeyIndex:
         return len(self.keys)
 
 
+def unique_rows(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``np.unique(keys, axis=0, return_inverse=True)`` for rows of integers, by a sort of the
+    columns (numpy sorts rows as opaque records, three times slower on the tables' keys).
+
+        >>> new, where = unique_rows(np.array([[2, 1], [1, 5], [2, 1]]))
+        >>> new.tolist(), where.tolist()
+        ([[1, 5], [2, 1]], [1, 0, 1])
+    """
+    order = np.lexsort(keys.T[::-1])
+    ranked = keys[order]
+    first = np.ones(len(keys), dtype=bool)
+    first[1:] = np.any(ranked[1:] != ranked[:-1], axis=1)
+    where = np.empty(len(keys), dtype=np.int64)
+    where[order] = np.cumsum(first) - 1
+    return ranked[first], where
+
+
+class Transitions:
+    """A blind seat's information states, numbered as games meet them, and the index of the steps
+    between them: ``(state, last move + 1, placement, own marks in it, opponent marks it shows)``
+    -> next state. Each table seat has its own, except that bots whose states move alike
+    (:meth:`bots.base.PolicyBot.info_dynamics`: ``qmix`` and ``maxbelief`` on one belief tracker)
+    share one, so a step one of them has taken costs the other a look-up."""
+
+    def __init__(self) -> None:
+        self.states: list[Any] = []
+        self.numbers: dict[Any, int] = {}
+        self.index = KeyIndex(5)
+
+    def number(self, state: Any) -> int:
+        """The number of an information state (a new one if it is new)."""
+        number = self.numbers.get(state)
+        if number is None:
+            number = self.numbers[state] = len(self.states)
+            self.states.append(state)
+        return number
+
+
+_SHARED: dict[tuple, Transitions] = memo.table("table seats' shared transitions")
+
+
 class TableSeat:
-    """A PolicyBot in one seat as tables: its information states (blind) or boards (sighted)
-    numbered as they are met, and each number's move cdf a row of :attr:`cdfs`."""
+    """A PolicyBot in one seat as tables: its information states (blind, :class:`Transitions`)
+    or boards (sighted) numbered as they are met, and each number's move cdf a row of :attr:`cdfs`."""
 
     def __init__(self, bot: PolicyBot, seat: Seat, game: Game) -> None:
         self.bot, self.seat, self.game = bot, seat, game
         self.name = name_of(bot)
         self.cells = game.geometry.cells
-        self.states: list[Any] = []  # blind: information state of each number
-        self.numbers: dict[Any, int] = {}
-        self._rows: list[list[float] | None] = []  # None: the start state, never played in
+        dynamics = bot.info_dynamics() if seat is Seat.BLIND else None
+        self.shared = dynamics is not None
+        if self.shared:
+            found = _SHARED.get((dynamics, seat, game))
+            self.transitions = found or _SHARED.setdefault((dynamics, seat, game), Transitions())
+        else:
+            self.transitions = Transitions()
+        self._rows: list[list[float] | None] = []  # None: no cdf yet (the start state is never played in)
+        self._filled = np.zeros(0, dtype=bool)  # whether each number has its cdf (blind seats)
         self._table = np.zeros((0, self.cells))  # the rows so far (grown, never rebuilt)
-        # blind: (state, last move + 1, placement, own marks in it, opponent marks it shows) -> state;
-        # sighted: (blind marks, sighted marks) -> row
-        self.index = KeyIndex(5 if seat is Seat.BLIND else 2)
+        # blind: the transitions' index; sighted: (blind marks, sighted marks) -> row
+        self.index = self.transitions.index if seat is Seat.BLIND else KeyIndex(2)
         self.start = -1
         self.batch_policy = bot.batch_policy()  # moves straight from the known board: no tables
         self.batches = False  # whether the bot gives a ply's new states their cdfs in one call (set by of)
+        self.steps = bot.batch_info() if seat is Seat.BLIND else None  # a ply's new steps in one call
+        self._observations: dict[tuple[int, int, int], tuple] = {}  # (placement, own, shows) -> window
 
     @staticmethod
     def of(bot: Bot, seat: Seat, game: Game) -> TableSeat | None:
@@ -160,14 +208,34 @@ class TableSeat:
             start = bot.info_start()  # type: ignore[attr-defined]
         except Exception:
             return None  # play_game records the forfeit
-        found = bot.__dict__.setdefault("_table_seats", {}).setdefault((seat, game), TableSeat(bot, seat, game))  # type: ignore[arg-type]
+        seats = bot.__dict__.setdefault("_table_seats", {})
+        found = seats.get((seat, game))
+        if found is None:
+            found = seats[seat, game] = TableSeat(bot, seat, game)  # type: ignore[arg-type]
         found.start = found._number(start, played=False)
         found.batches = seat is Seat.BLIND and bot.info_policies([]) is not None  # type: ignore[attr-defined]
+        if not found.batches:
+            found.shared = False  # each step's state and cdf in one timed call: no other seat's states
+            if found.transitions is _SHARED.get((bot.info_dynamics(), seat, game)):  # type: ignore[attr-defined]
+                found.transitions = Transitions()
+                found.index = found.transitions.index
+                found._rows, found._filled, found._table = [], np.zeros(0, dtype=bool), np.zeros((0, found.cells))
+                found.start = found._number(start, played=False)
         return found
+
+    @property
+    def states(self) -> list[Any]:
+        """Blind: the information state of each number."""
+        return self.transitions.states
+
+    def decisions(self) -> dict[Any, list[float]]:
+        """Blind: the cdf of each information state the seat has played in, by state."""
+        return {state: row for state, row in zip(self.states, self._rows) if row is not None}
 
     @property
     def cdfs(self) -> np.ndarray:
         """Row ``i`` is the cdf of information state (or board) number ``i``."""
+        self._grow()
         done = len(self._table)
         if done != len(self._rows):
             none = [0.0] * self.cells
@@ -175,17 +243,25 @@ class TableSeat:
             self._table = np.concatenate([self._table, new.reshape(-1, self.cells)])
         return self._table
 
+    def _grow(self) -> None:
+        """Rows (empty) for the states that shared transitions numbered since."""
+        if self.seat is Seat.BLIND and len(self._rows) < len(self.states):
+            more = len(self.states) - len(self._rows)
+            self._rows += [None] * more
+            self._filled = np.concatenate([self._filled, np.zeros(more, dtype=bool)])
+
+    def _set_row(self, number: int, cdf: list[float]) -> None:
+        self._rows[number] = cdf
+        self._filled[number] = True
+        if number < len(self._table):
+            self._table[number] = cdf
+
     def _number(self, state: Any, played: bool = True) -> int:
         """The number of an information state (with its cdf, if it is ``played`` in)."""
-        number = self.numbers.get(state)
-        if number is None:
-            number = self.numbers[state] = len(self.states)
-            self.states.append(state)
-            self._rows.append(None)
+        number = self.transitions.number(state)
+        self._grow()
         if played and self._rows[number] is None:
-            cdf = self._rows[number] = checked_cdf(self.bot.info_policy(state), self.cells, self.name, state)
-            if number < len(self._table):
-                self._table[number] = cdf
+            self._set_row(number, checked_cdf(self.bot.info_policy(state), self.cells, self.name, state))
         return number
 
     def _blind_step(self, key: list[int], played: bool = True) -> int:
@@ -198,19 +274,43 @@ class TableSeat:
         """:meth:`_blind_step` without the cdf: :meth:`_fill_rows` adds those of a ply's new states."""
         return self._blind_step(key, played=False)
 
+    def _steps(self, keys: np.ndarray) -> np.ndarray:
+        """The next state of each key (as :meth:`_next_state` gives it) from one call of the bot's
+        batch form of ``info_next``; all -1 if that call fails (the keys are then taken one by one,
+        where a fault is its game's own)."""
+        states, actions, observations = [], [], []
+        seen = self._observations
+        for number, last, p, own, shows in keys.tolist():
+            states.append(self.states[number])
+            actions.append(None if last == 0 else last - 1)
+            obs = seen.get((p, own, shows))
+            if obs is None:
+                cells = self.game.placements[p]
+                obs = seen[p, own, shows] = (cells, self.game.shown(own, shows, cells))
+            observations.append(obs)
+        try:
+            assert self.steps is not None
+            moved = self.steps(states, actions, observations, [None] * len(states))
+        except Exception as exc:
+            if not _bot_fault(exc):
+                raise
+            return np.full(len(keys), -1, dtype=np.int64)
+        number = self.transitions.number
+        return np.array([number(state) for state in moved], dtype=np.int64)
+
     def _fill_rows(self, numbers: np.ndarray) -> None:
         """The cdfs of the states ``numbers`` that have none yet, from one :meth:`info_policies`
         call: the same floats as :func:`checked_cdf` of each :meth:`info_policy`."""
-        todo = [n for n in dict.fromkeys(numbers.tolist()) if self._rows[n] is None]
-        if not todo:
+        self._grow()
+        numbers = numbers[~self._filled[numbers]]
+        if not len(numbers):
             return
+        todo = list(dict.fromkeys(numbers.tolist()))
         states = [self.states[n] for n in todo]
         policies = self.bot.info_policies(states)
         assert policies is not None  # a bot that has a batch form for a game has it for each of its states
         for n, cdf in zip(todo, checked_cdfs(policies, self.cells, self.name, states)):
-            self._rows[n] = cdf
-            if n < len(self._table):
-                self._table[n] = cdf
+            self._set_row(n, cdf)
 
     def _board_row(self, key: list[int]) -> int:
         blind, sighted = key
@@ -226,24 +326,28 @@ class TableSeat:
         found = self.index.find(keys)
         missing = np.flatnonzero(found < 0)
         failed: dict[int, str] = {}
+        batched = self.seat is Seat.BLIND and self.batches  # the new states' cdfs in one call, after
         if len(missing):
-            new, where = np.unique(keys[missing], axis=0, return_inverse=True)
-            batched = self.seat is Seat.BLIND and self.batches  # the new states' cdfs in one call, after
+            new, where = unique_rows(keys[missing])
             step = self._next_state if batched else self._blind_step if self.seat is Seat.BLIND else self._board_row
             numbers = np.full(len(new), -1, dtype=np.int64)
-            for j, key in enumerate(new.tolist()):
+            if batched and self.steps is not None and getattr(call, "seconds", None) is None:
+                numbers = self._steps(new)  # untimed: the ply's new steps in one call
+            for j, key in enumerate(new.tolist() if numbers.min(initial=0) < 0 else ()):
                 try:
                     numbers[j] = call(step, key)
                 except BaseException as exc:
                     if not _bot_fault(exc):
                         raise
                     message = _fault(self.seat, exc, move_timeout)
-                    failed.update((int(i), message) for i in missing[where.reshape(-1) == j])
+                    failed.update((int(i), message) for i in missing[where == j])
             good = numbers >= 0
-            if batched:
-                self._fill_rows(numbers[good])
             self.index.add(new[good], numbers[good])
-            found[missing] = numbers[where.reshape(-1)]
+            found[missing] = numbers[where]
+            if batched and not self.shared:
+                self._fill_rows(numbers[good])
+        if batched and self.shared:  # steps another seat took may lead to states this one has no cdf for
+            self._fill_rows(found[found >= 0])
         return found, failed
 
     def draw(self, rows: np.ndarray, u: np.ndarray, compiled: bool = False) -> np.ndarray:

@@ -194,6 +194,63 @@ def test_tracker_updates_equal_the_array_definition_bit_for_bit(model, window, b
         action = int(rng.choice(legal))
 
 
+def _true_plies(rng, games: int, window, blind_first: bool) -> list[list[tuple]]:
+    """Random games of a blind player against a random sighted one (the true boards): for each
+    ply of the blind seat, each live game's ``(game, last blind move or None, window)``."""
+    spots = placements(window, rotate=True)
+    boards = [0] * games
+    if not blind_first:
+        boards = [int(CHILD[0, rng.integers(9)]) for _ in range(games)]  # the sighted seat's opening
+    plies: list[list[tuple]] = []
+    last: list[int | None] = [None] * games
+    live = list(range(games))
+    while live:
+        ply = []
+        for g in live:
+            cells = spots[rng.integers(len(spots))]
+            ply.append((g, last[g], (cells, "".join(".XO"[v] for v in CELLS[boards[g], list(cells)]))))
+        plies.append(ply)
+        still = []
+        for g in live:
+            empty = np.flatnonzero(CHILD[boards[g]] >= 0)
+            last[g] = int(rng.choice(empty))
+            after = int(CHILD[boards[g], last[g]])
+            if OUTCOME[after] != ONGOING:
+                continue
+            boards[g] = int(CHILD[after, rng.choice(np.flatnonzero(CHILD[after] >= 0))])
+            if OUTCOME[boards[g]] == ONGOING:
+                still.append(g)
+        live = still
+    return plies
+
+
+@examples(40)
+@given(
+    model=st.sampled_from(MODELS),
+    window=st.sampled_from([(1, 1), (2, 1), (2, 2), (3, 1), (3, 2)]),
+    blind_first=st.booleans(),
+    seed=st.integers(0, 2**31),
+)
+def test_a_plys_steps_at_once_are_the_steps_one_by_one_bit_for_bit(model, window, blind_first, seed):
+    """Tracker.children, a ply of many games' steps at once, makes the nodes that child makes one
+    step at a time: the same numbers, beliefs, priors and fallbacks (a random opponent does what a
+    minimax model rules out)."""
+    batch, single = Tracker(model, blind_first), Tracker(model, blind_first)
+    rng = np.random.default_rng(seed)
+    plies = _true_plies(rng, 40, window, blind_first)
+    at_batch, at_single = [-1] * 40, [-1] * 40
+    for ply in plies:
+        got = batch.children([at_batch[g] for g, _, _ in ply], [a for _, a, _ in ply], [o for _, _, o in ply])
+        want = [single.child(at_single[g], a, o) for g, a, o in ply]
+        assert got == want
+        for (g, _, _), node in zip(ply, got):
+            at_batch[g] = at_single[g] = node
+    assert len(batch.beliefs) == len(single.beliefs) > 40
+    for one, other in zip(batch.beliefs, single.beliefs):
+        assert one.states.tobytes() == other.states.tobytes() and one.probs.tobytes() == other.probs.tobytes()
+    assert batch._priors == single._priors and batch._fallback_of == single._fallback_of
+
+
 @given(st.lists(st.floats(0, 1), max_size=300))
 def test_belief_sums_are_numpys_to_the_last_bit(values):
     assert _sum(values) == float(np.add.reduce(np.array(values, dtype=np.float64)))

@@ -3,8 +3,12 @@ bot's batch rule, where that gives its one-by-one floats bit for bit."""
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 import bots
 import bots.batch
@@ -54,19 +58,77 @@ def test_a_rule_batches_only_where_its_batch_gives_its_floats_bit_for_bit(monkey
         assert spec == "maxbelief:ties=sample"  # its rows average in another order: it asks belief by belief
 
 
+def _played(spec: str, batched: bool, before: str | None = None) -> tuple[list, dict]:
+    """300 games of ``spec`` against ``minimax`` from a fresh process state (after ``before``'s
+    games, if given, whose seat may share its states): the games and the seat's decisions."""
+    from rbt_arena import memo
+
+    memo.clear()
+    game, seeds = Game((2, 2)), list(range(300))
+    if before is not None:
+        bots.batch.play_games(bots.load(before), bots.load("minimax"), game, seeds)
+    bot: Any = bots.load(spec)
+    sighted = bots.load("minimax")
+    if not batched:
+        bot.info_policies = lambda states: None  # the state-by-state path
+        bot.batch_info = lambda: None
+    records = [r for c in range(0, 300, 64) for r in bots.batch.play_games(bot, sighted, game, seeds[c:c + 64])]
+    seat = bots.batch.TableSeat.of(bot, Seat.BLIND, game)
+    assert seat is not None and seat.batches is batched and (seat.steps is not None) is batched
+    beliefs = bot.tracker.beliefs  # a state by its belief's content: node numbers depend on the order met
+    decided = {(beliefs[node].fingerprint, own, seen): cdf for (node, own, seen), cdf in seat.decisions().items()}
+    return [(r.moves, r.windows, r.reason) for r in records], decided
+
+
 @pytest.mark.parametrize("spec", ["qmix", "maxbelief", "qmix:opponent_model=minimax"])
 def test_batched_first_visits_build_the_same_tables_and_games(spec):
-    """A table seat filled a ply at a time holds the same states and cdfs as one filled state by
-    state, and plays the same games."""
-    game, seeds = Game((2, 2)), list(range(300))
+    """A table seat filled a ply at a time (the new steps' beliefs, then their decisions, each in
+    one call) holds the same states and cdfs as one filled state by state, and plays the same games."""
+    games_a, decided_a = _played(spec, batched=True)
+    games_b, decided_b = _played(spec, batched=False)
+    assert games_a == games_b and decided_a == decided_b and len(decided_a) > 50
+
+
+@pytest.mark.parametrize("spec, before", [("maxbelief", "qmix"), ("qmix", "maxbelief"),
+                                          ("maxbelief:opponent_model=minimax", "qmix:opponent_model=minimax")])
+def test_bots_on_one_tracker_share_their_states_and_play_as_alone(spec, before):
+    """qmix and maxbelief move through the same information states (one tracker): the second
+    one's seat takes the first one's steps as its own, and plays the games it plays alone."""
+    game = Game((2, 2))
+    alone, decided_alone = _played(spec, batched=True)
+    after, decided_after = _played(spec, batched=True, before=before)
+    assert alone == after and decided_alone == decided_after
+    seat = bots.batch.TableSeat.of(bots.load(spec), Seat.BLIND, game)
+    other = bots.batch.TableSeat.of(bots.load(before), Seat.BLIND, game)
+    assert seat is not None and other is not None and seat.transitions is other.transitions
+    if "minimax" not in spec:  # another model, another tracker: other states
+        third = bots.batch.TableSeat.of(bots.load("qmix:opponent_model=minimax"), Seat.BLIND, game)
+        assert third is not None and third.transitions is not seat.transitions
+
+
+@given(st.lists(st.tuples(st.integers(-3, 3), st.integers(0, 2**40), st.integers(0, 4)), min_size=1, max_size=60))
+def test_unique_rows_is_numpys_unique_of_rows(rows):
+    keys = np.array(rows, dtype=np.int64)
+    new, where = bots.batch.unique_rows(keys)
+    want, inverse = np.unique(keys, axis=0, return_inverse=True)
+    assert np.array_equal(new, want) and np.array_equal(where, inverse.reshape(-1))
+
+
+@pytest.mark.parametrize("seat", [Seat.BLIND, Seat.SIGHTED])
+@pytest.mark.parametrize("board", [(3, 3, 3), (4, 3, 3)])
+def test_minimax_on_its_known_boards_plays_the_games_of_its_tables(seat, board):
+    """minimax's batch form (a row per known board, bots.builtin.simple.KnownRows) plays the
+    games that its information-state tables play."""
+    rows, cols, k = board
+    game, seeds = Game((2, 2), rows=rows, cols=cols, k=k), list(range(200))
     played = []
-    for batched in (True, False):
-        bot, sighted = bots.load(spec), bots.load("minimax")
-        if not batched:
-            bot.info_policies = lambda states: None  # the state-by-state path
-        records = [r for c in range(0, 300, 64) for r in bots.batch.play_games(bot, sighted, game, seeds[c:c + 64])]
-        seat = bots.batch.TableSeat.of(bot, Seat.BLIND, game)
-        assert seat is not None and seat.batches is batched
-        played.append(([(r.moves, r.windows, r.reason) for r in records], seat.states, seat.cdfs.copy()))
-    (games_a, states_a, cdfs_a), (games_b, states_b, cdfs_b) = played
-    assert games_a == games_b and states_a == states_b and np.array_equal(cdfs_a, cdfs_b)
+    for known_rows in (True, False):
+        bot = bots.load("minimax")
+        if not known_rows:
+            bot.batch_policy = lambda: None
+        other = bots.load("random")
+        pair = (bot, other) if seat is Seat.BLIND else (other, bot)
+        played.append([(r.moves, r.windows, r.reason) for r in bots.batch.play_games(*pair, game, seeds)])
+        table = bots.batch.TableSeat.of(bot, seat, game)
+        assert table is not None and (table.batch_policy is not None) is known_rows
+    assert played[0] == played[1]

@@ -218,10 +218,10 @@ def test_bots_that_share_a_belief_tracker_are_one_cache_group(tmp_path, monkeypa
 def test_chunks_get_smaller_toward_the_end_and_every_game_is_taken_once():
     from tournaments.running.runner import _Work
 
-    pending, games = _pending({("a", "x"): 700, ("b", "x"): 300})
-    work = _Work(pending, size=256, workers=2)
+    pending, games = _pending({("a", "x"): 7000, ("b", "x"): 3000})
+    work = _Work(pending, size=2048, workers=2)
     first = work.take(None, set())
-    assert first == games["a", "x"][:125]  # 1,000 games left: a quarter of them per worker
+    assert first == games["a", "x"][:1250]  # 10,000 games left: a quarter of them per worker
     taken, sizes, current = list(first), [], ("a", "x")
     while (chunk := work.take(current, {("b", "x")} if current == ("a", "x") else set())) is not None:
         taken += chunk
@@ -230,8 +230,8 @@ def test_chunks_get_smaller_toward_the_end_and_every_game_is_taken_once():
     assert sorted(taken, key=lambda t: (t.blind, t.index)) == games["a", "x"] + games["b", "x"]
     assert max(sizes[-6:]) < 2 * _Work.MIN_CHUNK < max(sizes)  # the last ones are small
     assert min(sizes) >= _Work.MIN_CHUNK  # and no sliver is left at a pairing's end
-    alone = _Work(_pending({("a", "x"): 700})[0], size=256, workers=1)
-    assert alone.take(None, set()) == games["a", "x"][:256]  # one worker: nothing to balance
+    alone = _Work(_pending({("a", "x"): 7000})[0], size=2048, workers=1)
+    assert alone.take(None, set()) == games["a", "x"][:2048]  # one worker: nothing to balance
 
 
 @given(st.lists(st.tuples(st.sampled_from("abcd"), st.sampled_from("xyz"), st.integers(1, 80)), min_size=1, max_size=8),

@@ -284,6 +284,14 @@ class BeliefBot(PolicyBot):
             return (belief, *known)
         return (self.tracker.child(node, action, obs), *known)
 
+    def info_dynamics(self) -> Any:
+        # The 3x3 exact belief: (tracker node, own marks, seen marks), whatever the decision rule.
+        if (self.blind_opponent is not None or self.filter is not None or self.sets is not None
+                or not self.game.is_classic or type(self).info_start is not BeliefBot.info_start
+                or type(self).info_next is not BeliefBot.info_next):
+            return None
+        return ("belief tracker", self.opponent_model, self.game.blind_first)
+
     @property
     def batch_games(self) -> int:
         """Games per batch for the fast runner (:class:`bots.batch.DrawnSeat`): about half a
@@ -291,10 +299,15 @@ class BeliefBot(PolicyBot):
         return max(64, (1 << 19) // (self.particles or 1))
 
     def batch_info(self) -> Any:
-        if self.blind_opponent is not None or (self.filter is None and self.sets is None) \
-                or type(self).info_next is not BeliefBot.info_next:
-            return None  # the 3x3 exact belief (a table bot), or a subclass that moves it otherwise
-        return self._next_many
+        if self.blind_opponent is not None or type(self).info_next is not BeliefBot.info_next:
+            return None  # a subclass that moves its belief otherwise
+        return self._next_many if self.filter is not None or self.sets is not None else self._next_exact
+
+    def _next_exact(self, states: list, actions: list, observations: list, rngs: list) -> list:
+        """:meth:`info_next` of many steps on the 3x3 exact belief: the tracker's children at once."""
+        nodes = self.tracker.children([s[0] for s in states], actions, observations)
+        return [(node, *next_known(own, seen, action, obs, self.game, self.seat))
+                for node, (_, own, seen), action, obs in zip(nodes, states, actions, observations)]
 
     def _next_many(self, states: list, actions: list, observations: list, rngs: list) -> list:
         """:meth:`info_next` of a batch of games: the particle beliefs of games at one turn in one

@@ -14,6 +14,7 @@ from rbt_arena.fully_observable import minimax
 from rbt_arena.fully_observable.engine import best_moves
 from rbt_arena.fully_observable.opponents import policy_table
 from rbt_arena.fully_observable.search import MINIMAX_DEPTH
+from rbt_arena.policies import checked_cdf
 from rbt_arena.rules.game import Game, Seat
 
 
@@ -26,6 +27,48 @@ def _uniform_cdfs_of(free: np.ndarray, cells: int) -> np.ndarray:
 def _uniform_cdfs(cells: int) -> np.ndarray:
     """Row ``m``: the uniform cdf over the cells of mask ``m`` (boards of up to 12 cells)."""
     return _uniform_cdfs_of(np.arange(1 << cells), cells)
+
+
+class KnownRows:
+    """The batch form of a bot whose move depends only on the board it knows (see
+    :meth:`bots.base.PolicyBot.batch_policy`) in one seat: a table of move cdfs that grows by one
+    row per known board the first time a batch meets it, each row what the bot's own
+    ``info_policy`` (blind) or ``policy`` (sighted) gives, through :func:`checked_cdf`, as the fast
+    runner's tables take it. A known board is looked up by its base-3 number (own mark 1, the
+    other's 2), so boards of up to 12 cells.
+
+        >>> import bots
+        >>> from rbt_arena.rules.game import Game, Seat
+        >>> bot = bots.load("minimax"); bot.reset(Seat.BLIND, None, Game())
+        >>> table, rows = KnownRows(bot, Seat.BLIND)(np.array([0b10000]), np.array([0b1]))
+        >>> table[rows[0]].tolist() == np.cumsum(bot.info_policy((0b10000, 0b1))).tolist()
+        True
+    """
+
+    def __init__(self, bot: PolicyBot, seat: Seat) -> None:
+        self.bot, self.seat, self.game = bot, seat, bot.game
+        cells = self.cells = bot.game.geometry.cells
+        self.name = bot.spec or type(bot).__name__
+        masks = np.arange(1 << cells)
+        self.base3 = ((masks[:, None] >> np.arange(cells) & 1) * 3 ** np.arange(cells)).sum(axis=1)
+        self.rows = np.full(3**cells, -1, dtype=np.int64)  # known board's number -> its row
+        self.table = np.zeros((0, cells))
+
+    def __call__(self, own: np.ndarray, known: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        codes = self.base3[own] + 2 * self.base3[known]
+        new, first = np.unique(codes[self.rows[codes] < 0], return_index=True)
+        if len(new):
+            at = np.flatnonzero(self.rows[codes] < 0)[first]
+            cdfs = [self._cdf(int(own[i]), int(known[i])) for i in at]
+            self.rows[new] = len(self.table) + np.arange(len(new))
+            self.table = np.concatenate([self.table, np.array(cdfs, dtype=np.float64)])
+        return self.table, self.rows[codes]
+
+    def _cdf(self, own: int, known: int) -> list[float]:
+        if self.seat is Seat.BLIND:
+            return checked_cdf(self.bot.info_policy((own, known)), self.cells, self.name, (own, known))
+        board = self.game.shown(known, own, range(self.cells))
+        return checked_cdf(self.bot.policy(board), self.cells, self.name, board)
 
 
 class KnownBoardBot(PolicyBot):
@@ -113,6 +156,12 @@ class MinimaxBot(KnownBoardBot):
         else:
             self.check(game)
             best_moves(game.geometry, 0, 0, 1)  # the exact tables, or the compiled search
+
+    def batch_policy(self) -> Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]] | None:
+        if any(getattr(type(self), name) is not getattr(MinimaxBot, name)
+               for name in ("info_start", "info_next", "info_policy", "policy")) or self.game.geometry.cells > 12:
+            return None  # a subclass that plays otherwise, or too many boards to number
+        return KnownRows(self, self.seat)
 
     def info_policy(self, state: Any) -> np.ndarray:
         if self.game.is_classic:

@@ -28,6 +28,7 @@ from rbt_arena.rules.game import MARKS
 from rbt_arena.rules.positions import (
     CELLS,
     CHILD,
+    N_POSITIONS,
     ONGOING,
     OUTCOME,
     POSITIONS,
@@ -152,6 +153,12 @@ class _Moves:
 @memo.function("belief transitions")
 def _moves(opponent_model: str) -> _Moves:
     return _Moves(opponent_model)
+
+
+@memo.function("belief model arrays")
+def _model_arrays(opponent_model: str) -> tuple[np.ndarray, np.ndarray]:
+    """The model's move table and whether each position goes on, for :meth:`Tracker.children`."""
+    return policy_table(opponent_model), OUTCOME == ONGOING
 
 
 def observe(belief: Belief, cells: Sequence[int], contents: str) -> Belief:
@@ -359,6 +366,77 @@ class Tracker:
                 found = self.intern(self._fallback.beliefs[fallback], fallback)
             kids[obs] = found
         return found
+
+    def children(self, nodes: Sequence[int], actions: Sequence[int | None],
+                 observations: Sequence[Observation]) -> list[int]:
+        """:meth:`child` of many steps at once, the same nodes (the same floats, interned in the
+        same order): the priors that are new and the windows' parts of them in whole-array passes,
+        each new belief then interned. What a ply of a batch of games meets for the first time."""
+        out: list[int] = [-1] * len(nodes)
+        todo: list[int] = []
+        for i, (node, action, obs) in enumerate(zip(nodes, actions, observations)):
+            found = self._kids.get((node, action), {}).get(obs)
+            if found is None:
+                todo.append(i)
+            else:
+                out[i] = found
+        if not todo:
+            return out
+        pairs = list(dict.fromkeys((nodes[i], actions[i]) for i in todo))
+        self._advance_many([p for p in pairs if p not in self._priors])
+        fallbacks: list[int | None] = [None] * len(todo)
+        if self._fallback is not None:
+            starts = [self._fallback_of[nodes[i]] if nodes[i] >= 0 else -1 for i in todo]
+            if None in starts:
+                raise ValueError("a belief node was interned without its fallback node")
+            fallbacks = list(self._fallback.children(starts, [actions[i] for i in todo],  # type: ignore[arg-type]
+                                                     [observations[i] for i in todo]))
+        for i, fallback in zip(todo, fallbacks):
+            node, action, obs = nodes[i], actions[i], observations[i]
+            kids = self._kids.setdefault((node, action), {})
+            found = kids.get(obs)  # an earlier step of this call may have made it
+            if found is None:
+                states, probs = self.prior(node, action)
+                cells, contents = obs
+                code, codes = _content_codes(len(cells)).get(contents), _window_codes(tuple(cells))
+                rows = [j for j, state in enumerate(states) if codes[state] == code]
+                if rows:
+                    found = self._node(*_part(states, probs, rows)[:2], fallback)
+                else:  # the model rules this window out: child() falls back, or names the window
+                    found = self.child(node, action, obs)
+                kids[obs] = found
+            out[i] = found
+        return out
+
+    def _advance_many(self, pairs: list[tuple[int, int | None]]) -> None:
+        """The priors of ``(node, action)`` pairs in one pass over their beliefs' states (each
+        what :func:`_advance` gives, to the last bit: every reply's weights are added in the same
+        order, state by state, by one ``np.bincount``)."""
+        starts = [p for p in pairs if p[0] < 0 or p[1] is None]
+        for pair in starts:
+            self._priors[pair] = self.start.lists()
+        pairs = [p for p in pairs if p[0] >= 0 and p[1] is not None]
+        if not pairs:
+            return
+        beliefs = [self.beliefs[node] for node, _ in pairs]
+        sizes = np.array([len(b) for b in beliefs])
+        owner = np.repeat(np.arange(len(pairs)), sizes)
+        states = np.concatenate([b.states for b in beliefs]).astype(np.int64)
+        probs = np.concatenate([b.probs for b in beliefs])
+        pi, ongoing = _model_arrays(self.opponent_model)
+        after = CHILD[states, np.array([a for _, a in pairs], dtype=np.int64)[owner]]
+        live = (after >= 0) & ongoing[np.maximum(after, 0)]
+        replies = CHILD[np.where(live, after, 0)]  # (entries, 9): the position after each reply
+        weights = probs[:, None] * pi[np.where(live, after, 0)]
+        keep = live[:, None] & (replies >= 0) & ongoing[np.maximum(replies, 0)] & (weights > 0)
+        entry, col = np.nonzero(keep)  # state by state, then reply by reply: _advance's order
+        key = owner[entry] * N_POSITIONS + replies[entry, col]
+        unique, inverse = np.unique(key, return_inverse=True)
+        sums = np.bincount(inverse, weights=weights[entry, col], minlength=len(unique))
+        cuts = np.searchsorted(unique // N_POSITIONS, np.arange(len(pairs) + 1)).tolist()
+        reply_list, sum_list = (unique % N_POSITIONS).tolist(), sums.tolist()
+        for k, pair in enumerate(pairs):
+            self._priors[pair] = reply_list[cuts[k]:cuts[k + 1]], sum_list[cuts[k]:cuts[k + 1]]
 
     def image(self, node: int, g: tuple[int, ...]) -> int:
         """The node of ``node``'s belief with every cell moved by the board symmetry ``g``

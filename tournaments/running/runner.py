@@ -246,10 +246,12 @@ class _Work:
     most games left; else the back of the pairing with the most games left.
 
     With several workers, chunks are cut smaller toward the end (at most a quarter of the games
-    left per worker, at least ``MIN_CHUNK``), so that the workers finish together; each chunk
-    costs ~1 ms (seeding its batch, a commit), so no smaller."""
+    left per worker, at least ``MIN_CHUNK``), so that the workers finish together. A chunk costs
+    ~3 ms whatever its size (the batched engine's numpy calls for each ply, seeding, a commit), and
+    256 warm games ~5 ms: smaller chunks at the end made the default tournament of 1,000 games a
+    pairing 20 % slower (benchmarks/tournament_throughput.py), so no smaller."""
 
-    MIN_CHUNK = 32
+    MIN_CHUNK = 256
 
     def __init__(self, pending: Sequence[Games], size: int, workers: int = 1,
                  groups: dict[str, Hashable] | None = None) -> None:
