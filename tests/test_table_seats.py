@@ -132,3 +132,31 @@ def test_minimax_on_its_known_boards_plays_the_games_of_its_tables(seat, board):
         table = bots.batch.TableSeat.of(bot, seat, game)
         assert table is not None and (table.batch_policy is not None) is known_rows
     assert played[0] == played[1]
+
+
+@pytest.mark.parametrize("blind_first", [True, False])
+@pytest.mark.parametrize("seat", [Seat.BLIND, Seat.SIGHTED])
+def test_minimax_rows_of_many_boards_are_its_rows_one_by_one_bit_for_bit(seat, blind_first):
+    """On 3x3, minimax's rows of many known boards at once are checked_cdf of its info_policy
+    (blind: every board with an empty cell) or policy (sighted: every position it moves in)."""
+    from bots.builtin.simple import KnownRows
+    from rbt_arena.rules.positions import MOVER, ONGOING, OUTCOME, POSITIONS
+
+    game = Game((2, 2), blind_first=blind_first)
+    bot: Any = bots.load("minimax")
+    bot.reset(seat, None, game)
+    if seat is Seat.BLIND:
+        masks = np.arange(512)
+        own, known = np.nonzero((masks[:, None] & masks[None, :]) == 0)
+        own, known = own[(own | known) != 511], known[(own | known) != 511]
+    else:
+        mover = 1 if game.mark(Seat.SIGHTED) == "X" else 2
+        moving = np.flatnonzero((OUTCOME == ONGOING) & (MOVER == mover))
+        x, o = np.array([POSITIONS[i] for i in moving]).T
+        own, known = (x, o) if mover == 1 else (o, x)
+    rows = KnownRows(bot, seat, bot._known_policies)
+    table, at = rows(own, known)
+    one_by_one = KnownRows(bot, seat)
+    for i in range(0, len(own), 7):  # a spread of them, one by one
+        assert table[at[i]].tolist() == one_by_one._cdf(int(own[i]), int(known[i]))
+    assert len(own) > 1000

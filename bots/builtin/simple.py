@@ -14,8 +14,9 @@ from rbt_arena.fully_observable import minimax
 from rbt_arena.fully_observable.engine import best_moves
 from rbt_arena.fully_observable.opponents import policy_table
 from rbt_arena.fully_observable.search import MINIMAX_DEPTH
-from rbt_arena.policies import checked_cdf
+from rbt_arena.policies import checked_cdf, checked_cdfs
 from rbt_arena.rules.game import Game, Seat
+from rbt_arena.rules.positions import position_numbers
 
 
 def _uniform_cdfs_of(free: np.ndarray, cells: int) -> np.ndarray:
@@ -45,8 +46,9 @@ class KnownRows:
         True
     """
 
-    def __init__(self, bot: PolicyBot, seat: Seat) -> None:
-        self.bot, self.seat, self.game = bot, seat, bot.game
+    def __init__(self, bot: PolicyBot, seat: Seat,
+                 many: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None) -> None:
+        self.bot, self.seat, self.game, self.many = bot, seat, bot.game, many
         cells = self.cells = bot.game.geometry.cells
         self.name = bot.spec or type(bot).__name__
         masks = np.arange(1 << cells)
@@ -59,7 +61,11 @@ class KnownRows:
         new, first = np.unique(codes[self.rows[codes] < 0], return_index=True)
         if len(new):
             at = np.flatnonzero(self.rows[codes] < 0)[first]
-            cdfs = [self._cdf(int(own[i]), int(known[i])) for i in at]
+            if self.many is not None:  # the bot's own rows of many boards at once: the same floats
+                wheres = [(int(own[i]), int(known[i])) for i in at]
+                cdfs = checked_cdfs(self.many(own[at], known[at]), self.cells, self.name, wheres)
+            else:
+                cdfs = [self._cdf(int(own[i]), int(known[i])) for i in at]
             self.rows[new] = len(self.table) + np.arange(len(new))
             self.table = np.concatenate([self.table, np.array(cdfs, dtype=np.float64)])
         return self.table, self.rows[codes]
@@ -161,7 +167,19 @@ class MinimaxBot(KnownBoardBot):
         if any(getattr(type(self), name) is not getattr(MinimaxBot, name)
                for name in ("info_start", "info_next", "info_policy", "policy")) or self.game.geometry.cells > 12:
             return None  # a subclass that plays otherwise, or too many boards to number
-        return KnownRows(self, self.seat)
+        return KnownRows(self, self.seat, self._known_policies if self.game.is_classic else None)
+
+    def _known_policies(self, own: np.ndarray, known: np.ndarray) -> np.ndarray:
+        """On the 3x3 board, :meth:`info_policy` (blind: own marks, seen ones) or :meth:`policy`
+        (sighted: own marks, the blind seat's) of many boards at once, the same floats."""
+        if self.seat is Seat.SIGHTED:  # policy(board) is the minimax table's row of the position
+            x, o = (known, own) if self.game.mark(Seat.BLIND) == "X" else (own, known)
+            return policy_table("minimax")[position_numbers(x, o)]
+        row = minimax.scores()[own, known]
+        best = row == row.max(axis=1, keepdims=True)
+        if (row.max(axis=1) == minimax.OCCUPIED).any():
+            raise ValueError("a known board with no empty cell")  # as minimax.best_moves
+        return np.where(best, 1.0 / best.sum(axis=1, keepdims=True), 0.0)  # uniform_over(best_moves)
 
     def info_policy(self, state: Any) -> np.ndarray:
         if self.game.is_classic:

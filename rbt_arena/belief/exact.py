@@ -220,6 +220,16 @@ def _content_codes(n: int) -> dict[str, int]:
     return {text: code for code, text in enumerate(code_texts(n))}
 
 
+def _sum_of(values: np.ndarray, start: int, stop: int) -> float:
+    """:func:`_sum` of ``values[start:stop]`` (a contiguous float64 array)."""
+    if stop - start >= 8:
+        return float(np.add.reduce(values[start:stop]))
+    total = 0.0
+    for v in values[start:stop].tolist():
+        total += v
+    return total
+
+
 def _sum(values: list[float]) -> float:
     """numpy's sum of ``values``, to the last bit: numpy adds fewer than 8 numbers in order (its
     pairwise summation starts at 8). Not ``sum()``, which compensates from Python 3.12 on."""
@@ -286,6 +296,7 @@ class Tracker:
         # (node, move) -> {window: child node}; node -1 with move None is the start.
         self._kids: dict[tuple, dict[Observation, int]] = {}
         self._priors: dict[tuple, tuple[list[int], list[float]]] = {}
+        self._arrays: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}  # the priors as arrays (children)
         self._moves = _moves(self.opponent_model)
         self._splits: dict[tuple, list] = {}  # (node, move, window cells) -> window_children
         self._images: dict[tuple, int] = {}  # (node, symmetry) -> node
@@ -391,22 +402,67 @@ class Tracker:
                 raise ValueError("a belief node was interned without its fallback node")
             fallbacks = list(self._fallback.children(starts, [actions[i] for i in todo],  # type: ignore[arg-type]
                                                      [observations[i] for i in todo]))
-        for i, fallback in zip(todo, fallbacks):
-            node, action, obs = nodes[i], actions[i], observations[i]
+        # Each distinct new step once, in the order met (the order child() would intern them in).
+        steps = list(dict.fromkeys(zip([nodes[i] for i in todo], [actions[i] for i in todo],
+                                       [observations[i] for i in todo], fallbacks)))
+        made = self._parts_many(steps)
+        for (node, action, obs, fallback), part in zip(steps, made):
             kids = self._kids.setdefault((node, action), {})
-            found = kids.get(obs)  # an earlier step of this call may have made it
-            if found is None:
-                states, probs = self.prior(node, action)
-                cells, contents = obs
-                code, codes = _content_codes(len(cells)).get(contents), _window_codes(tuple(cells))
-                rows = [j for j, state in enumerate(states) if codes[state] == code]
-                if rows:
-                    found = self._node(*_part(states, probs, rows)[:2], fallback)
-                else:  # the model rules this window out: child() falls back, or names the window
-                    found = self.child(node, action, obs)
+            if obs in kids:  # the fallback's own steps are in another tracker: only a repeat
+                continue
+            if part is None:  # the model rules this window out: child() falls back, or names the window
+                kids[obs] = self.child(node, action, obs)
+            else:
+                states, rounded, make = part
+                key = (states, rounded, fallback)
+                found = self._index.get(key)
+                if found is None:
+                    found = self._index[key] = len(self.beliefs)
+                    self.beliefs.append(make())
+                    self._fallback_of.append(fallback)
                 kids[obs] = found
-            out[i] = found
+        for i in todo:
+            out[i] = self._kids[(nodes[i], actions[i])][observations[i]]
         return out
+
+    def _parts_many(self, steps: list[tuple]) -> list[tuple | None]:
+        """For each step ``(node, action, window, fallback)``: the part of its prior that shows the
+        window, normalised (what :func:`_part` gives, to the last bit), as the key the tracker
+        interns it by and a maker of its :class:`Belief`; None where no state shows the window."""
+        priors = [self._prior_arrays(node, action) for node, action, _, _ in steps]
+        owner = np.repeat(np.arange(len(steps)), [len(states) for states, _ in priors])
+        states = np.concatenate([states for states, _ in priors])
+        weights = np.concatenate([weights for _, weights in priors])
+        windows = list(dict.fromkeys(obs[0] for _, _, obs, _ in steps))
+        table = np.stack([window_codes(tuple(cells)) for cells in windows])
+        at = {cells: k for k, cells in enumerate(windows)}
+        where = np.array([at[obs[0]] for _, _, obs, _ in steps], dtype=np.int64)
+        want = np.array([_content_codes(len(obs[0])).get(obs[1], -1) for _, _, obs, _ in steps], dtype=np.int64)
+        keep = table[where[owner], states] == want[owner]
+        states, weights, owner = states[keep], weights[keep], owner[keep]
+        cuts = np.searchsorted(owner, np.arange(len(steps) + 1)).tolist()
+        masses = [_sum_of(weights, a, b) for a, b in zip(cuts, cuts[1:])]
+        probs = weights / np.array(masses)[owner] if len(owner) else weights
+        rounded = np.rint(probs * 1e12).astype(np.int64).tolist()  # round(p * 1e12), as _node keys it
+        state_list = states.tolist()
+        kept32 = states.astype(np.int32)
+        out: list[tuple | None] = []
+        for a, b in zip(cuts, cuts[1:]):
+            if a == b:
+                out.append(None)
+                continue
+            out.append((tuple(state_list[a:b]), tuple(rounded[a:b]),
+                        lambda a=a, b=b: Belief(kept32[a:b].copy(), probs[a:b].copy())))
+        return out
+
+    def _prior_arrays(self, node: int, action: int | None) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`prior` as arrays (int64 states, float64 weights), kept beside it."""
+        found = self._arrays.get((node, action))
+        if found is None:
+            states, weights = self.prior(node, action)
+            found = self._arrays[(node, action)] = (np.array(states, dtype=np.int64),
+                                                    np.array(weights, dtype=np.float64))
+        return found
 
     def _advance_many(self, pairs: list[tuple[int, int | None]]) -> None:
         """The priors of ``(node, action)`` pairs in one pass over their beliefs' states (each
@@ -434,9 +490,12 @@ class Tracker:
         unique, inverse = np.unique(key, return_inverse=True)
         sums = np.bincount(inverse, weights=weights[entry, col], minlength=len(unique))
         cuts = np.searchsorted(unique // N_POSITIONS, np.arange(len(pairs) + 1)).tolist()
-        reply_list, sum_list = (unique % N_POSITIONS).tolist(), sums.tolist()
+        reply = unique % N_POSITIONS
+        reply_list, sum_list = reply.tolist(), sums.tolist()
         for k, pair in enumerate(pairs):
-            self._priors[pair] = reply_list[cuts[k]:cuts[k + 1]], sum_list[cuts[k]:cuts[k + 1]]
+            a, b = cuts[k], cuts[k + 1]
+            self._priors[pair] = reply_list[a:b], sum_list[a:b]
+            self._arrays[pair] = reply[a:b], sums[a:b]
 
     def image(self, node: int, g: tuple[int, ...]) -> int:
         """The node of ``node``'s belief with every cell moved by the board symmetry ``g``

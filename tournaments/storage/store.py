@@ -102,10 +102,10 @@ def insert_rows(conn: sqlite3.Connection, rows: list[tuple]) -> None:
     """:func:`insert` of rows already in the store's columns (:func:`row_of`, :func:`batch_rows`)."""
     with conn:
         conn.execute("BEGIN")
-        conn.executemany(
-            f"INSERT OR IGNORE INTO games ({', '.join(GAME_COLUMNS)}) VALUES ({', '.join('?' * len(GAME_COLUMNS))})",
-            rows,
-        )
+        # The rows finish together: SQLite's datetime('now') once, not once a row (a fifth of the insert).
+        (now,) = conn.execute("SELECT datetime('now')").fetchone()
+        conn.executemany(f"INSERT OR IGNORE INTO games ({', '.join(GAME_COLUMNS)}, finished) "
+                         f"VALUES ({', '.join('?' * len(GAME_COLUMNS))}, '{now}')", rows)
 
 
 def batch_rows(blind: str, sighted: str, indices: list[int], played: Played) -> list[tuple]:
