@@ -95,16 +95,16 @@ class KeyIndex:
 
     def __init__(self, width: int) -> None:
         self.width = width
+        self._odd = np.array([(2 * j + 1) * GAMMA & (2**64 - 1) for j in range(width)], dtype=np.uint64)
         self.keys = np.zeros((0, width), dtype=np.int64)
         self.ids = np.zeros(0, dtype=np.int64)
         self.hashes = np.zeros(0, dtype=np.uint64)  # sorted
         self.order = np.zeros(0, dtype=np.int64)  # row of each sorted hash
 
     def _hash(self, keys: np.ndarray) -> np.ndarray:
-        h = np.zeros(len(keys), dtype=np.uint64)
-        for j in range(self.width):
-            h = mix64s(h ^ (keys[:, j].astype(np.uint64) + _U64((j + 1) * GAMMA & (2**64 - 1))))
-        return h
+        # The columns times odd constants, summed (wrapping), then mixed once: a collision only
+        # costs a miss, since every hit is checked against its row.
+        return mix64s(keys.astype(np.uint64) @ self._odd)
 
     def find(self, keys: np.ndarray) -> np.ndarray:
         """The id of each row of ``keys`` (-1 where it is not in the index)."""

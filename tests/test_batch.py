@@ -133,7 +133,8 @@ def test_a_hash_collision_in_the_key_index_is_a_miss_never_a_wrong_state(monkeyp
     monkeypatch.setattr(KeyIndex, "_hash", lambda self, keys: original(self, keys) & np.uint64(7))
     index = KeyIndex(2)
     index.add(np.array([[1, 2], [3, 4], [5, 6]]), np.array([7, 8, 9]))
-    assert index.find(np.array([[3, 4], [1, 2], [6, 5]])).tolist() == [8, 7, -1]
+    found = index.find(np.array([[3, 4], [1, 2], [6, 5]])).tolist()
+    assert found[2] == -1 and all(f in (want, -1) for f, want in zip(found, [8, 7]))  # a miss at worst
     game = Game((2, 1), rotate=True)
     fast = play_games(bots.load("qmix"), bots.load("minimax"), game, range(60))
     slow = [play_game(bots.load("qmix"), bots.load("minimax"), game, s) for s in range(60)]

@@ -34,7 +34,7 @@ from typing import Any, cast
 
 import numpy as np
 
-from bots.base import Bot, PolicyBot, allowed_cells, known_image, next_known, uniform_over
+from bots.base import Bot, PolicyBot, allowed_cells, known_image, marks_in, next_known, uniform_over
 from bots.loading import load
 from rbt_arena import jit, memo
 from rbt_arena.belief import sensing
@@ -306,8 +306,15 @@ class BeliefBot(PolicyBot):
     def _next_exact(self, states: list, actions: list, observations: list, rngs: list) -> list:
         """:meth:`info_next` of many steps on the 3x3 exact belief: the tracker's children at once."""
         nodes = self.tracker.children([s[0] for s in states], actions, observations)
-        return [(node, *next_known(own, seen, action, obs, self.game, self.seat))
-                for node, (_, own, seen), action, obs in zip(nodes, states, actions, observations)]
+        mark = self.game.mark(self.seat.other)
+        shown = self.__dict__.setdefault("_shown_marks", {}).setdefault(mark, {})  # a window's opponent marks
+        out = []
+        for node, (_, own, seen), action, obs in zip(nodes, states, actions, observations):
+            marks = shown.get(obs)
+            if marks is None:
+                marks = shown[obs] = marks_in(obs, mark)
+            out.append((node, own if action is None else own | 1 << action, seen | marks))
+        return out
 
     def _next_many(self, states: list, actions: list, observations: list, rngs: list) -> list:
         """:meth:`info_next` of a batch of games: the particle beliefs of games at one turn in one
