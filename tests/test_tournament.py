@@ -589,6 +589,28 @@ def test_batch_rows_are_the_rows_of_the_records(blind, sighted, game):
     assert batch_rows(blind, sighted, indices, played) == from_records
 
 
+@pytest.mark.parametrize("first, then", [(150, 70), (64, 64), (1, 0), (0, 5)])
+def test_rows_are_stored_as_given_in_statements_of_many_and_a_game_stored_twice_keeps_its_first_row(
+        tmp_path, first, then):
+    """insert_rows writes 64 rows a statement: every row as given, in order of their ids, and a
+    row whose key is stored already is left as it was (a replay after a crash)."""
+    from tournaments.storage.store import GAME_COLUMNS, Store, connect, insert_rows
+
+    store = Store.open(tmp_path / "t.sqlite", {"window": "2x2", "seed": 0})
+    rows = [("qmix", "random", i, 1000 + i, f"[{i % 9}]", "[[0, 1, 3, 4]]", "win", "blind", 1, None, 0.5, None)
+            for i in range(first + then)]
+    conn = connect(store.path)
+    insert_rows(conn, rows[:first])
+    again = [(*row[:3], 0, "[]", "[]", "draw", None, 0, "replayed", 0.0, None) for row in rows[:first]]
+    insert_rows(conn, again[::-1] + rows[first:])
+    stored = conn.execute(f"SELECT {', '.join(GAME_COLUMNS)} FROM games ORDER BY id").fetchall()
+    assert stored == rows
+    finished = [f for (f,) in conn.execute("SELECT finished FROM games")]
+    assert all(re.fullmatch(r"\d{4}-\d\d-\d\d \d\d:\d\d:\d\d", f) for f in finished)  # datetime('now')
+    conn.close()
+    store.close()
+
+
 @pytest.mark.slow
 def test_readme_shows_the_real_output_of_a_million_game_match(tmp_path):
     readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()

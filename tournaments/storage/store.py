@@ -28,6 +28,7 @@ import tempfile
 import urllib.parse
 from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -102,10 +103,23 @@ def insert_rows(conn: sqlite3.Connection, rows: list[tuple]) -> None:
     """:func:`insert` of rows already in the store's columns (:func:`row_of`, :func:`batch_rows`)."""
     with conn:
         conn.execute("BEGIN")
-        # The rows finish together: SQLite's datetime('now') once, not once a row (a fifth of the insert).
+        # The rows finish together: SQLite's datetime('now') once, not once a row (a fifth of the
+        # insert); and 64 rows a statement (768 parameters: within SQLite's oldest limit of 999),
+        # a quarter quicker than a statement a row.
         (now,) = conn.execute("SELECT datetime('now')").fetchone()
-        conn.executemany(f"INSERT OR IGNORE INTO games ({', '.join(GAME_COLUMNS)}, finished) "
-                         f"VALUES ({', '.join('?' * len(GAME_COLUMNS))}, '{now}')", rows)
+        for start in range(0, len(rows), _ROWS_PER_INSERT):
+            part = rows[start:start + _ROWS_PER_INSERT]
+            conn.execute(_insert(len(part), now), [value for row in part for value in row])
+
+
+_ROWS_PER_INSERT = 64
+
+
+@lru_cache(maxsize=8)
+def _insert(rows: int, finished: str) -> str:
+    """The statement that inserts ``rows`` games that finished at ``finished`` (SQLite's text)."""
+    one = f"({', '.join('?' * len(GAME_COLUMNS))}, '{finished}')"
+    return f"INSERT OR IGNORE INTO games ({', '.join(GAME_COLUMNS)}, finished) VALUES {', '.join([one] * rows)}"
 
 
 def batch_rows(blind: str, sighted: str, indices: list[int], played: Played) -> list[tuple]:
