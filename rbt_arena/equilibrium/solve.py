@@ -144,13 +144,22 @@ def equilibrium_for(game: Game, use_cache: bool = True) -> Equilibrium:
 def solve(game: Game, max_leaves: int = MAX_LEAVES) -> Equilibrium:
     """Solve ``game``'s sequence-form program and certify it (see the module docstring).
     :class:`NotEvaluable` if the tree is too large or scipy is missing."""
+    start = time.perf_counter()
+    tree = tree_of(game, max_leaves)
+    found = solve_tree(tree)
+    return Equilibrium(tree, found.blind, found.sighted, found.lower, found.upper, time.perf_counter() - start)
+
+
+def solve_tree(tree: GameTree) -> Equilibrium:
+    """:func:`solve` on a tree already built (the whole one or a folded one,
+    :mod:`rbt_arena.equilibrium.folded`)."""
     try:
         from scipy import sparse
         from scipy.optimize import linprog
     except ImportError:
         raise NotEvaluable(f"the equilibrium solver needs scipy: {INSTALL}") from None
     start = time.perf_counter()
-    tree = tree_of(game, max_leaves)
+    game = tree.game
     blind, sighted = tree.blind, tree.sighted
     E, F = constraints(blind), constraints(sighted)
     nb, nq = blind.n_sequences, F.shape[0]
@@ -187,4 +196,4 @@ def solve_cfr(game: Game, seconds: float, target: float = 1e-3,
 
 
 __all__ = ["CFR_FITS", "CFR_SECONDS", "FITS", "INSTALL", "METHOD", "Equilibrium", "equilibrium_for", "leaves",
-           "solve", "solve_cfr", "tree_of", "unfit"]
+           "solve", "solve_cfr", "solve_tree", "tree_of", "unfit"]

@@ -1,0 +1,390 @@
+"""The sequence form folded by the board's symmetries: the same game value from a tree several
+times smaller.
+
+A symmetry ``g`` of the board that maps the game's set of window placements onto itself
+(:func:`rbt_arena.rules.positions.window_symmetries`: 8 for a square window on 3x3, 4 for 2x1
+and 3x1) maps histories to histories, each seat's information sets to its information sets,
+and keeps chance's probabilities and the payoffs. A zero-sum game has an equilibrium whose
+strategies are symmetric (average any equilibrium over the group), and a symmetric strategy's
+best response can be taken symmetric too (the average of the best responses' images is one). So
+the game's value, and every certificate, may be computed over symmetric strategies only, which
+live on the *orbits* of sequences. This module builds that folded game as an ordinary
+:class:`~rbt_arena.equilibrium.sequence_form.GameTree`, so that the LP, CFR+ and the exact best
+responses run on it unchanged:
+
+- a **history** is kept once per orbit: a node expands only one action (or window placement) of
+  each orbit of its stabiliser (the symmetries that fix its history), with the orbit's size as
+  its weight;
+- a seat's **information set** is kept once per orbit, in a canonical form: the smallest image,
+  element by element, of its content (the blind seat's windows and moves, the sighted seat's
+  moves). Each node carries its *frame*, a symmetry that takes its own information set to the
+  canonical one, and the set's stabiliser (the symmetries that fix the canonical form), so the
+  next set's canonical form is found from the last one's: the frames that keep it are the
+  stabiliser times the frame, and the next element is the smallest image under those;
+- an information set's **actions** are the orbits of its stabiliser on its allowed cells; a
+  sequence stands for an orbit of ``m`` actions, each of which a symmetric strategy plays with a
+  ``1/m`` share of the orbit's probability. With ``c(s)``, the product of those ``1/m`` along the
+  sequence ``s``, a symmetric realization plan is ``c(s)`` times a realization plan of the folded
+  seat, so each terminal entry carries ``c`` of its two sequences in its payoff.
+
+With the trivial group (a window whose placements no symmetry keeps) this is exactly
+:meth:`GameTree.build`'s tree, array for array (the tests check it).
+
+    >>> from rbt_arena.rules.game import Game
+    >>> tree = build(Game(window=(3, 3)))
+    >>> tree.n_leaves, GameTree.build(Game(window=(3, 3))).n_leaves   # 8 symmetries
+    (33137, 255168)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from rbt_arena.equilibrium.sequence_form import MAX_LEAVES, GameTree, Player, _groups, size
+from rbt_arena.errors import NotEvaluable
+from rbt_arena.rules.game import Game, Seat
+from rbt_arena.rules.positions import (
+    CHILD,
+    DRAWS,
+    EMPTY_CELLS,
+    GOES_ON,
+    ILLEGAL,
+    O_MASK,
+    RESULT,
+    WINS,
+    X_MASK,
+    mask_permutation,
+    position_permutation,
+    window_symmetries,
+)
+
+_POPCOUNT = np.array([bin(m).count("1") for m in range(256)], dtype=np.int64)  # of a set of at most 8 elements
+_BIG = np.int64(1) << 62  # larger than any code: a symmetry outside the coset never wins a minimum
+
+
+@dataclass(frozen=True)
+class Symmetries:
+    """A group of board symmetries as tables (element 0 is the identity): ``cell[k, c]`` is the
+    image of cell ``c`` under element ``k``, ``mask[k, m]`` of a cell mask, ``group[k, p]`` of
+    window placement group ``p``, ``position[k, i]`` of position ``i``; ``compose[a, b]`` is the
+    element "``b``, then ``a``". A set of elements is a bit mask over their indices."""
+
+    perms: tuple[tuple[int, ...], ...]
+    cell: np.ndarray
+    mask: np.ndarray
+    group: np.ndarray
+    position: np.ndarray
+    compose: np.ndarray
+
+    @classmethod
+    def of(cls, game: Game, perms: tuple[tuple[int, ...], ...] | None = None) -> Symmetries:
+        """The group of ``game`` (:func:`window_symmetries`), or the subgroup ``perms`` of it."""
+        perms = window_symmetries(game) if perms is None else perms
+        assert perms[0] == tuple(range(9)), "the identity comes first"
+        cells = _groups(game)[0]
+        index = {frozenset(c): i for i, c in enumerate(cells)}
+        group = np.array([[index[frozenset(g[c] for c in place)] for place in cells] for g in perms], dtype=np.int64)
+        at = {g: k for k, g in enumerate(perms)}
+        compose = np.array([[at[tuple(a[b[c]] for c in range(9))] for b in perms] for a in perms], dtype=np.int64)
+        return cls(perms, np.array(perms, dtype=np.int64),
+                   np.array([mask_permutation(g) for g in perms], dtype=np.int64), group,
+                   np.stack([position_permutation(g) for g in perms]).astype(np.int64), compose)
+
+    @property
+    def n(self) -> int:
+        return len(self.perms)
+
+    @cached_property
+    def everything(self) -> int:
+        return (1 << self.n) - 1
+
+    def members(self, sets: np.ndarray) -> list[tuple[int, np.ndarray]]:
+        """For each element ``k``: whether it is in each of the sets ``sets`` (bit masks)."""
+        return [(k, (sets >> k & 1).astype(bool)) for k in range(self.n)]
+
+    def smallest(self, sets: np.ndarray, frames: np.ndarray, image) -> tuple[np.ndarray, np.ndarray]:
+        """For each row: over the elements ``t ∘ frame`` with ``t`` in its set, the smallest
+        ``image(element)`` (an int64 code per row) and the first element that gives it."""
+        best = np.full(len(sets), _BIG, dtype=np.int64)
+        arg = np.zeros(len(sets), dtype=np.int64)
+        for t, inside in self.members(sets):
+            g = self.compose[t, frames]
+            code = np.where(inside, image(g), _BIG)
+            better = code < best
+            best, arg = np.where(better, code, best), np.where(better, g, arg)
+        return best, arg
+
+    def fixing(self, sets: np.ndarray, image) -> np.ndarray:
+        """For each row, the elements ``u`` of its set with ``image(u)`` true: with ``sets`` the
+        stabilisers of canonical forms and ``image(u)`` whether ``u`` keeps the element they are
+        extended by, the stabilisers of the extended forms."""
+        out = np.zeros(len(sets), dtype=np.int64)
+        for u, inside in self.members(sets):
+            out |= np.where(inside & image(u), 1 << u, 0)
+        return out
+
+    def orbits(self, sets: np.ndarray, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """For each row's cell ``actions[i]`` (-1: none): the smallest cell of its orbit under the
+        row's set of elements, and the orbit's size."""
+        low = actions.copy()
+        fixed = np.zeros(len(sets), dtype=np.int64)
+        count = np.zeros(len(sets), dtype=np.int64)
+        for k, inside in self.members(sets):
+            image = np.where(actions >= 0, self.cell[k, np.maximum(actions, 0)], -1)
+            low = np.where(inside, np.minimum(low, image), low)
+            fixed += inside & (image == actions)
+            count += inside
+        return low, count // np.maximum(fixed, 1)
+
+
+@dataclass(frozen=True)
+class FoldedTree(GameTree):
+    """A folded :class:`GameTree` and what maps it back to the game: the group, each sequence's
+    stabiliser (a bit mask over the group's elements) and its share ``c(s)`` (the product of
+    ``1/m`` along it, ``m`` the size of each action's orbit). A symmetric strategy plays a
+    folded sequence ``s`` with behaviour probability ``m(s)`` times that of each of its actions,
+    where ``m(s) = c(parent) / c(s)``."""
+
+    symmetries: Symmetries
+    blind_stab: np.ndarray
+    sighted_stab: np.ndarray
+    blind_share: np.ndarray
+    sighted_share: np.ndarray
+
+    def multiplicity(self, seat: Seat) -> np.ndarray:
+        """``m(s)`` of each of ``seat``'s sequences (1 for the empty one): how many of the game's
+        actions the sequence's action stands for."""
+        player, share = (self.blind, self.blind_share) if seat is Seat.BLIND else (self.sighted, self.sighted_share)
+        parent_share = share[player.parent[player.infoset]]
+        return np.concatenate([[1.0], np.rint(parent_share / share[1:])])
+
+
+def build(game: Game, max_leaves: int = MAX_LEAVES, symmetries: Symmetries | None = None) -> FoldedTree:
+    """The folded sequence form of ``game`` (see the module docstring):
+    :class:`~rbt_arena.errors.UnsupportedGame` unless the board is 3x3 with k=3 and the paper's
+    observation model; :class:`NotEvaluable` if the unfolded tree has more than ``max_leaves``
+    terminal histories times the number of symmetries. ``symmetries``: a subgroup to fold by
+    instead of the game's whole group (:meth:`Symmetries.of`)."""
+    game.require_classic("the equilibrium solver")
+    sym = symmetries or Symmetries.of(game)
+    leaves = size(game)[0]
+    if leaves > max_leaves * sym.n:
+        raise NotEvaluable(f"the game tree of {game.describe()} has {leaves:,} terminal histories, about "
+                           f"{leaves // sym.n:,} folded by its {sym.n} symmetries: over the solver's {max_leaves:,}")
+    return _Folder(game, sym).run()
+
+
+class _Seat:
+    """What the builder keeps of one seat: its information sets and sequences as they are
+    numbered (in the arrays of :class:`Player`), each sequence's stabiliser and its ``c``."""
+
+    def __init__(self, n: int) -> None:
+        self.sets: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []  # (parent, depth, position)
+        self.seqs: list[tuple[np.ndarray, np.ndarray]] = []  # (infoset, action)
+        self.keys: list[np.ndarray] = []
+        self.stab: list[np.ndarray] = [np.array([(1 << n) - 1])]  # the empty sequence: every symmetry fixes it
+        self.share: list[np.ndarray] = [np.ones(1)]  # c(s)
+        self.n_set, self.n_seq = 0, 1
+
+    def player(self) -> Player:
+        parent, depth, position = (np.concatenate(a) for a in zip(*self.sets))
+        infoset, action = (np.concatenate(a) for a in zip(*self.seqs))
+        first = np.searchsorted(infoset, np.arange(len(parent) + 1)) + 1
+        return Player(parent, first, action, infoset, depth, position)
+
+    @cached_property
+    def stab_all(self) -> np.ndarray:
+        return np.concatenate(self.stab)
+
+
+class _Folder:
+    """Builds the folded tree a turn at a time, as :class:`sequence_form._Builder` builds the whole
+    one. A frontier node is one history per orbit: its position, the cells the blind seat knows to be
+    occupied, its stabiliser, each seat's last sequence and frame, the blind seat's last move, and
+    its weight (the chance probability of the orbit's histories)."""
+
+    def __init__(self, game: Game, sym: Symmetries) -> None:
+        self.game, self.sym = game, sym
+        self.cells, self.masks, self.weights = _groups(game)
+        self.sighted_marks = O_MASK if game.mark(Seat.BLIND) == "X" else X_MASK
+        self.seats = {Seat.BLIND: _Seat(sym.n), Seat.SIGHTED: _Seat(sym.n)}
+        self.leaves: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+
+    def stab(self, seat: Seat, seqs: np.ndarray) -> np.ndarray:
+        """The stabilisers of ``seat``'s sequences ``seqs`` (numbered so far)."""
+        stabs = self.seats[seat].stab
+        if len(stabs) > 1:
+            self.seats[seat].stab = stabs = [np.concatenate(stabs)]
+        return stabs[0][seqs]
+
+    def run(self) -> FoldedTree:
+        one, zero = np.ones(1, dtype=np.int64), np.zeros(1, dtype=np.int64)
+        node = {"pos": zero, "known": zero, "hstab": one * self.sym.everything, "bseq": zero, "bframe": zero,
+                "sseq": zero, "sframe": zero, "last": zero - 1, "weight": np.ones(1)}
+        seat, depth = self.game.first, 0
+        while len(node["pos"]):
+            node = self.blind_turn(node, depth) if seat is Seat.BLIND else self.sighted_turn(node, depth)
+            if seat is not self.game.first:
+                depth += 1
+            seat = seat.other
+        blind, sighted = self.seats[Seat.BLIND], self.seats[Seat.SIGHTED]
+        leaf_blind, leaf_sighted, leaf_value = (np.concatenate(parts) for parts in zip(*self.leaves))
+        share_b, share_s = np.concatenate(blind.share), np.concatenate(sighted.share)
+        leaf_value = leaf_value * share_b[leaf_blind] * share_s[leaf_sighted]
+        return FoldedTree(self.game, blind.player(), sighted.player(), leaf_blind, leaf_sighted, leaf_value,
+                          np.concatenate(blind.keys), np.concatenate(sighted.keys), self.sym,
+                          np.concatenate(blind.stab), np.concatenate(sighted.stab), share_b, share_s)
+
+    def number(self, seat: Seat, keys: np.ndarray, parent: np.ndarray, depth: int, stab: np.ndarray,
+               allowed: np.ndarray, position: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Number the distinct ``keys`` (sorted) as new information sets of ``seat``, each with the
+        stabiliser ``stab`` and the allowed cells ``allowed`` (canonical frame) of its first node,
+        and the orbits of its allowed cells as its new sequences. Returns, per node and cell (in
+        the canonical frame), the sequence of the cell's orbit (-1: not allowed), and per node the
+        set's stabiliser."""
+        state = self.seats[seat]
+        order = np.argsort(keys, kind="stable")
+        sorted_keys = keys[order]
+        new = np.ones(len(keys), dtype=bool)
+        new[1:] = sorted_keys[1:] != sorted_keys[:-1]
+        local = np.empty(len(keys), dtype=np.int64)
+        local[order] = np.cumsum(new) - 1
+        firsts = order[new]
+        start = state.n_set
+        state.n_set += len(firsts)
+        state.sets.append((parent[firsts], np.full(len(firsts), depth, dtype=np.int64), position[firsts]))
+        state.keys.append(sorted_keys[new])
+        set_stab = stab[firsts]
+        lows = np.full((len(firsts), 9), -1, dtype=np.int64)
+        sizes = np.zeros((len(firsts), 9), dtype=np.int64)
+        for c in range(9):
+            cell = np.where(allowed[firsts, c], c, -1)
+            lows[:, c], sizes[:, c] = self.sym.orbits(set_stab, cell)
+        is_rep = allowed[firsts] & (lows == np.arange(9))  # each orbit's smallest cell is its sequence
+        count = is_rep.sum(axis=1)
+        offset = np.concatenate([[0], np.cumsum(count)[:-1]]) + state.n_seq
+        set_index, act = np.nonzero(is_rep)
+        state.seqs.append((set_index + start, act.astype(np.int64)))
+        seq_stab = np.zeros(len(act), dtype=np.int64)
+        for k, inside in self.sym.members(set_stab[set_index]):
+            seq_stab |= np.where(inside & (self.sym.cell[k, act] == act), 1 << k, 0)
+        state.stab.append(seq_stab)
+        parents = parent[firsts][set_index]
+        state.share.append(np.concatenate(state.share)[parents] / sizes[set_index, act])
+        state.n_seq += int(count.sum())
+        rank = np.cumsum(is_rep, axis=1) - 1
+        seq_of_rep = offset[:, None] + rank  # the sequence of each orbit's smallest cell
+        seq = np.take_along_axis(seq_of_rep, np.maximum(lows, 0), axis=1)
+        seq = np.where(allowed[firsts], seq, -1)
+        return seq[local], set_stab[local]
+
+    def expand(self, hstab: np.ndarray, allowed: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The cells a node plays, one per orbit of its stabiliser among its ``allowed`` cells:
+        (node row, cell, orbit size)."""
+        keep = np.zeros(allowed.shape, dtype=bool)
+        size_of = np.zeros(allowed.shape, dtype=np.int64)
+        for c in range(9):
+            cell = np.where(allowed[:, c], c, -1)
+            low, size_ = self.sym.orbits(hstab, cell)
+            keep[:, c] = allowed[:, c] & (low == c)
+            size_of[:, c] = size_
+        row, act = np.nonzero(keep)
+        return row, act, size_of[row, act]
+
+    def settle(self, frame: np.ndarray, stab: np.ndarray, act: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """A node's cell ``act`` in the canonical frame of its information set (``frame``), moved to
+        the smallest cell of its orbit under the set's stabiliser ``stab``: that cell, and the frame
+        that takes the node's sequence to its canonical one."""
+        sym = self.sym
+        return sym.smallest(stab, frame, lambda g: sym.cell[g, act])
+
+    def blind_turn(self, node: dict[str, np.ndarray], depth: int) -> dict[str, np.ndarray]:
+        sym, g = self.sym, len(self.cells)
+        n = len(node["pos"])
+        pick, group = np.repeat(np.arange(n), g), np.tile(np.arange(g), n)
+        # Chance: one placement group per orbit of the node's stabiliser, weighted by the orbit's size.
+        hstab = node["hstab"][pick]
+        low = group.copy()
+        fixed = np.zeros(len(group), dtype=np.int64)
+        for k, inside in sym.members(hstab):
+            image = sym.group[k, group]
+            low = np.where(inside, np.minimum(low, image), low)
+            fixed += inside & (image == group)
+        members = _POPCOUNT[hstab]
+        keep = low == group
+        pick, group, hstab = pick[keep], group[keep], hstab[keep]
+        orbit = (members // np.maximum(fixed, 1))[keep]
+        child_stab = np.zeros(len(group), dtype=np.int64)
+        for k, inside in sym.members(hstab):
+            child_stab |= np.where(inside & (sym.group[k, group] == group), 1 << k, 0)
+        pos = node["pos"][pick]
+        seen = self.sighted_marks[pos] & self.masks[group]
+        known = node["known"][pick] | seen
+        weight = node["weight"][pick] * self.weights[group] * orbit
+        # The window in the canonical frame: the smallest image under the frames that keep the sequence.
+        bseq, bframe = node["bseq"][pick], node["bframe"][pick]
+        seq_stab = self.stab(Seat.BLIND, bseq)
+
+        def observed(e: np.ndarray) -> np.ndarray:
+            return sym.group[e, group] * 512 + sym.mask[e, seen]
+
+        code, frame = sym.smallest(seq_stab, bframe, observed)
+        set_stab = sym.fixing(seq_stab, lambda u: sym.group[u, code // 512] * 512 + sym.mask[u, code % 512] == code)
+        keys = bseq * (64 * 512) + code  # sequence_form._blind_code of (sequence, window group, its marks)
+        allowed = (sym.mask[frame, known][:, None] >> np.arange(9) & 1) == 0  # canonical frame
+        seq, set_stab = self.number(Seat.BLIND, keys, bseq, depth, set_stab, allowed, np.full(len(keys), -1))
+        # The node's own cells (not known to be occupied), one per orbit of its stabiliser.
+        own_allowed = (known[:, None] >> np.arange(9) & 1) == 0
+        row, act, size_ = self.expand(child_stab, own_allowed)
+        canonical, new_frame = self.settle(frame[row], set_stab[row], act)
+        bseq_new = seq[row, sym.cell[frame[row], act]]
+        result = RESULT[pos[row], act]
+        sseq, p = node["sseq"][pick][row], weight[row] * size_
+        for code_, value in ((WINS, 1.0), (DRAWS, 0.0), (ILLEGAL, -1.0)):
+            hit = result == code_
+            self.leaves.append((bseq_new[hit], sseq[hit], p[hit] * value))
+        on = result == GOES_ON
+        r, a = row[on], act[on]
+        stab_after = np.zeros(len(r), dtype=np.int64)
+        for k, inside in sym.members(child_stab[r]):
+            stab_after |= np.where(inside & (sym.cell[k, a] == a), 1 << k, 0)
+        return {"pos": CHILD[pos[r], a].astype(np.int64), "known": known[r] | (1 << a), "hstab": stab_after,
+                "bseq": bseq_new[on], "bframe": new_frame[on], "sseq": sseq[on],
+                "sframe": node["sframe"][pick][r], "last": a, "weight": p[on]}
+
+    def sighted_turn(self, node: dict[str, np.ndarray], depth: int) -> dict[str, np.ndarray]:
+        sym = self.sym
+        pos, sseq, sframe, last = node["pos"], node["sseq"], node["sframe"], node["last"]
+        seq_stab = self.stab(Seat.SIGHTED, sseq)
+
+        def moved(e: np.ndarray) -> np.ndarray:
+            return np.where(last >= 0, sym.cell[e, np.maximum(last, 0)], -1)
+
+        code, frame = sym.smallest(seq_stab, sframe, moved)
+        set_stab = sym.fixing(seq_stab, lambda u: (code < 0) | (sym.cell[u, np.maximum(code, 0)] == code))
+        keys = sseq * 10 + code + 1  # every move so far: its last sequence and the blind move since
+        canonical_pos = sym.position[frame, pos]
+        seq, set_stab = self.number(Seat.SIGHTED, keys, sseq, depth, set_stab, EMPTY_CELLS[canonical_pos],
+                                    canonical_pos)
+        row, act, size_ = self.expand(node["hstab"], EMPTY_CELLS[pos])
+        canonical, new_frame = self.settle(frame[row], set_stab[row], act)
+        sseq_new = seq[row, sym.cell[frame[row], act]]
+        result = RESULT[pos[row], act]
+        bseq, p = node["bseq"][row], node["weight"][row] * size_
+        for code_, value in ((WINS, -1.0), (DRAWS, 0.0)):
+            hit = result == code_
+            self.leaves.append((bseq[hit], sseq_new[hit], p[hit] * value))
+        on = result == GOES_ON
+        r, a = row[on], act[on]
+        stab_after = np.zeros(len(r), dtype=np.int64)
+        for k, inside in sym.members(node["hstab"][r]):
+            stab_after |= np.where(inside & (sym.cell[k, a] == a), 1 << k, 0)
+        return {"pos": CHILD[pos[r], a].astype(np.int64), "known": node["known"][r], "hstab": stab_after,
+                "bseq": bseq[on], "bframe": node["bframe"][r], "sseq": sseq_new[on], "sframe": new_frame[on],
+                "last": np.full(len(r), -1, dtype=np.int64), "weight": p[on]}
+
+
+__all__ = ["FoldedTree", "Symmetries", "build"]

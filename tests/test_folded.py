@@ -1,0 +1,91 @@
+"""The sequence form folded by the board's symmetries (rbt_arena.equilibrium.folded): the same tree
+with no symmetry, the same values with them."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from rbt_arena.equilibrium import folded
+from rbt_arena.equilibrium.plans import behaviour, best_response_value, realization
+from rbt_arena.equilibrium.sequence_form import GameTree
+from rbt_arena.fully_observable.opponents import policy_table
+from rbt_arena.rules.game import Game, Seat
+
+GAMES = [Game(window=(3, 3)), Game(window=(3, 3), blind_first=False), Game(window=(0, 0)),
+         pytest.param(Game(window=(3, 2), blind_first=False), marks=pytest.mark.slow)]  # 4.7 M histories: 10 s
+
+
+@pytest.mark.parametrize("game", GAMES, ids=str)
+def test_folding_by_the_identity_alone_is_the_whole_tree_array_for_array(game):
+    identity = folded.Symmetries.of(game, (tuple(range(9)),))
+    tree, whole = folded.build(game, symmetries=identity), GameTree.build(game)
+    for name in ("parent", "first", "action", "infoset", "depth", "position"):
+        for seat in ("blind", "sighted"):
+            assert np.array_equal(getattr(getattr(tree, seat), name), getattr(getattr(whole, seat), name)), (seat, name)
+    for name in ("leaf_blind", "leaf_sighted", "leaf_value", "blind_keys", "sighted_keys"):
+        assert np.array_equal(getattr(tree, name), getattr(whole, name)), name
+
+
+def test_the_groups_are_the_windows_symmetries():
+    assert [folded.Symmetries.of(Game(window=w)).n for w in ((3, 3), (2, 2), (0, 0), (3, 1), (2, 1), (1, 1), (3, 2))] \
+        == [8, 8, 8, 4, 4, 8, 4]
+
+
+def _symmetric_blind_uniform(tree) -> np.ndarray:
+    """The blind seat's uniform random play over its allowed cells, on the folded sequences: an
+    orbit of m cells gets m times one cell's share."""
+    m = tree.multiplicity(Seat.BLIND)
+    return realization(tree.blind, behaviour(tree.blind, m))
+
+
+def _minimax_sighted(tree) -> np.ndarray:
+    """The sighted minimax policy (a symmetric one) on the folded sequences: m times a cell's
+    probability at the set's canonical position."""
+    s = tree.sighted
+    probs = policy_table("minimax")[s.position[s.infoset], s.action] * tree.multiplicity(Seat.SIGHTED)[1:]
+    return realization(s, np.concatenate([[1.0], probs]))
+
+
+@pytest.mark.parametrize("game", GAMES, ids=str)
+def test_best_responses_to_symmetric_strategies_are_the_whole_trees(game):
+    """A symmetric strategy's best response is worth the same on the folded tree as on the whole
+    one: uniform blind play, and the minimax sighted seat."""
+    tree, whole = folded.build(game), GameTree.build(game)
+    assert tree.n_leaves < whole.n_leaves / 3
+    uniform = realization(whole.blind, behaviour(whole.blind, np.ones(whole.blind.n_sequences)))
+    assert best_response_value(tree, blind_plan=_symmetric_blind_uniform(tree)) == pytest.approx(
+        best_response_value(whole, blind_plan=uniform), abs=1e-12)
+    table = policy_table("minimax")
+    minimax = realization(whole.sighted, np.concatenate([[1.0], table[whole.sighted.position[whole.sighted.infoset],
+                                                                       whole.sighted.action]]))
+    assert best_response_value(tree, sighted_plan=_minimax_sighted(tree)) == pytest.approx(
+        best_response_value(whole, sighted_plan=minimax), abs=1e-12)
+
+
+def test_a_folded_strategy_is_a_distribution_at_every_set():
+    """m(s) counts the cells a folded sequence stands for: they add up to the set's allowed cells."""
+    tree = folded.build(Game(window=(0, 0)))
+    for seat, player in ((Seat.BLIND, tree.blind), (Seat.SIGHTED, tree.sighted)):
+        m = tree.multiplicity(seat)
+        per_set = np.add.reduceat(m[1:], player.first[:-1] - 1)
+        assert per_set.min() >= 1 and per_set.max() <= 9 and np.all(m[1:] >= 1)
+
+
+@pytest.mark.slow  # 2-5 s each: the LP
+@pytest.mark.parametrize("game, value", [(Game(window=(3, 3)), 0.0), (Game(window=(0, 0)), -97 / 113)], ids=str)
+def test_the_folded_lp_gives_the_games_value(game, value):
+    pytest.importorskip("scipy")
+    from rbt_arena.equilibrium.solve import solve_tree
+
+    eq = solve_tree(folded.build(game))
+    assert eq.lower == pytest.approx(value, abs=1e-9) and eq.upper == pytest.approx(value, abs=1e-9)
+
+
+@pytest.mark.slow  # 35 s: the LP on 1.2 million folded terminal histories
+def test_the_folded_lp_gives_the_value_at_3x2_sighted_first():
+    pytest.importorskip("scipy")
+    from rbt_arena.equilibrium.solve import solve_tree
+
+    eq = solve_tree(folded.build(Game(window=(3, 2), blind_first=False)))
+    assert eq.lower == pytest.approx(-0.25, abs=1e-9) and eq.upper == pytest.approx(-0.25, abs=1e-9)
