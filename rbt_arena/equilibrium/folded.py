@@ -33,7 +33,7 @@ With the trivial group (a window whose placements no symmetry keeps) this is exa
     >>> from rbt_arena.rules.game import Game
     >>> tree = build(Game(window=(3, 3)))
     >>> tree.n_leaves, GameTree.build(Game(window=(3, 3))).n_leaves   # 8 symmetries
-    (33137, 255168)
+    (31896, 255168)
 """
 
 from __future__ import annotations
@@ -201,10 +201,10 @@ class _Seat:
 
 
 class _Folder:
-    """Builds the folded tree a turn at a time, as :class:`sequence_form._Builder` builds the whole
-    one. A frontier node is one history per orbit: its position, the cells the blind seat knows to be
-    occupied, its stabiliser, each seat's last sequence and frame, the blind seat's last move, and
-    its weight (the chance probability of the orbit's histories)."""
+    """Builds the folded tree a turn at a time, as ``GameTree.build`` builds the whole one. A
+    frontier node is one history per orbit: its position, the cells the blind seat knows to be
+    occupied, its stabiliser, each seat's last sequence and frame, the blind seat's last move,
+    and its weight (the chance probability of the orbit's histories)."""
 
     def __init__(self, game: Game, sym: Symmetries) -> None:
         self.game, self.sym = game, sym
