@@ -64,3 +64,14 @@ def test_a_checkpoint_resumes_only_its_own_solve(tmp_path):
 def test_an_unknown_method_is_named():
     with pytest.raises(InvalidValue, match="unknown method 'cfr'; the methods are"):
         Solver(folded.build(Game(window=(3, 3))), "cfr")
+
+
+def test_run_saves_its_last_state_whenever_it_stops(tmp_path):
+    """A run that stops at its iteration budget leaves its last state in the checkpoint, even
+    between the timed saves: resuming it is continuing it."""
+    tree = folded.build(Game(window=(0, 0)))
+    solver = Solver(tree, "pcfr+")
+    solver.run(target=0.0, check_every=5, max_iterations=12, checkpoint=tmp_path / "s.npz", save_every=3600)
+    assert solver.iterations == 12 and Solver.load(tree, tmp_path / "s.npz", "pcfr+").iterations == 12
+    solver.run(target=0.0, check_every=5, max_iterations=20, checkpoint=tmp_path / "s.npz", save_every=3600)
+    assert Solver.load(tree, tmp_path / "s.npz", "pcfr+").iterations == 20

@@ -150,12 +150,13 @@ class Solver:
 
     def run(self, target: float = 1e-3, check_every: int = 50, max_iterations: int | None = None,
             max_seconds: float | None = None, on_check: Callable[[Solver, float, float], None] | None = None,
-            checkpoint: str | os.PathLike | None = None) -> tuple[float, float]:
+            checkpoint: str | os.PathLike | None = None, save_every: float = 300.0) -> tuple[float, float]:
         """Iterate until the certified gap is at most ``target`` (checked every ``check_every``
         iterations), or ``max_iterations`` in all or ``max_seconds`` more pass; save to
-        ``checkpoint`` after each check. Returns the last bracket."""
-        start = time.perf_counter()
-        lower, upper = -np.inf, np.inf
+        ``checkpoint`` at the first check after each ``save_every`` seconds, and at the end.
+        Returns the last bracket."""
+        start = saved = time.perf_counter()
+        lower, upper, unsaved = -np.inf, np.inf, False
         while True:
             todo = check_every if max_iterations is None else min(check_every, max_iterations - self.iterations)
             if todo <= 0:
@@ -164,10 +165,15 @@ class Solver:
             lower, upper = self.bracket()
             if on_check:
                 on_check(self, lower, upper)
-            if checkpoint is not None:
+            done = upper - lower <= target or (max_seconds is not None and time.perf_counter() - start > max_seconds)
+            unsaved = True
+            if checkpoint is not None and (done or time.perf_counter() - saved >= save_every):
                 self.save(checkpoint)
-            if upper - lower <= target or (max_seconds is not None and time.perf_counter() - start > max_seconds):
+                saved, unsaved = time.perf_counter(), False
+            if done:
                 break
+        if checkpoint is not None and unsaved:
+            self.save(checkpoint)
         return lower, upper
 
     # --- checkpoints ------------------------------------------------------------------------------

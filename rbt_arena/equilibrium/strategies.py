@@ -1,0 +1,127 @@
+"""Solved strategies as files: both seats' behaviour on a folded tree, compact, and certified again
+whenever they are read.
+
+A file holds, per seat, the behaviour probability of each sequence of the folded tree
+(:mod:`rbt_arena.equilibrium.folded`) of its game, rounded to a multiple of 1/65535 and stored as
+16-bit integers, with the sets the seat's own strategy never reaches left out (their behaviour is
+uniform: it changes no value). The tree is not stored: it is rebuilt from the game, and the file
+names the tree it was solved on (a checksum), so a file is refused on any other tree. What is read
+is certified as it is read (:func:`certify`): each seat's strategy is scored by the exact best
+response to it, so the bracket holds for the strategies in the file, however they were rounded.
+
+    >>> from rbt_arena.equilibrium import folded
+    >>> from rbt_arena.equilibrium.solver import Solver
+    >>> from rbt_arena.rules.game import Game
+    >>> tree = folded.build(Game(window=(3, 3)))
+    >>> solver = Solver(tree, "dcfr"); _ = solver.run(target=1e-2)
+    >>> blind, sighted = rounded(tree, *solver.averages())
+    >>> lower, upper = certify(tree, blind, sighted)
+    >>> lower <= 0.0 <= upper and upper - lower <= 1e-2
+    True
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from rbt_arena.equilibrium.plans import behaviour, best_response_value, realization
+from rbt_arena.equilibrium.sequence_form import GameTree, Player
+from rbt_arena.errors import InvalidValue
+
+FORMAT = "rbt-arena-strategies 1"
+LEVELS = 65535
+"""Behaviour probabilities are stored as multiples of ``1 / LEVELS`` (16 bits)."""
+
+
+def tree_checksum(tree: GameTree) -> str:
+    """A checksum of the tree's structure and payoffs (what a strategy file was solved on)."""
+    h = hashlib.sha256(tree.game.to_text().encode())
+    for array in (tree.blind.first, tree.blind.parent, tree.blind.action, tree.sighted.first, tree.sighted.parent,
+                  tree.sighted.action, tree.leaf_blind, tree.leaf_sighted):
+        h.update(np.ascontiguousarray(array, dtype=np.int64).data)
+    h.update(np.ascontiguousarray(np.round(tree.leaf_value, 15)).data)
+    return h.hexdigest()
+
+
+def _quantised(player: Player, probs: np.ndarray) -> np.ndarray:
+    """Behaviour probabilities as integers 0..LEVELS per sequence whose sets each sum to LEVELS
+    (the largest remainders round up), so the rounded strategy is a strategy."""
+    scaled = probs[1:] * LEVELS
+    floor = np.floor(scaled).astype(np.int64)
+    short = LEVELS - np.add.reduceat(floor, player.first[:-1] - 1)  # units each set still needs
+    remainder = scaled - floor
+    owner = player.infoset
+    # Within each set, the sequences in order of their remainders, largest first: the first `short` get one more.
+    order = np.lexsort((-remainder, owner))
+    rank = np.empty(len(order), dtype=np.int64)
+    rank[order] = np.arange(len(order)) - (player.first[owner[order]] - 1)
+    floor += rank < short[owner]
+    return floor
+
+
+def rounded(tree: GameTree, blind_plan: np.ndarray, sighted_plan: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Both seats' realization plans (a solver's averages) as the behaviour a file stores: rounded to
+    multiples of ``1/LEVELS``, and uniform at the sets the seat's own plan never reaches."""
+    out = []
+    for player, plan in ((tree.blind, blind_plan), (tree.sighted, sighted_plan)):
+        levels = _quantised(player, behaviour(player, plan))
+        out.append(np.concatenate([[1.0], levels / LEVELS]))
+    return out[0], out[1]
+
+
+def certify(tree: GameTree, blind: np.ndarray, sighted: np.ndarray) -> tuple[float, float]:
+    """The certified bracket of a pair of behaviour strategies: each one's value against its exact
+    best response (``lower <= V <= upper``)."""
+    return (best_response_value(tree, blind_plan=realization(tree.blind, blind)),
+            best_response_value(tree, sighted_plan=realization(tree.sighted, sighted)))
+
+
+def save(path: str | os.PathLike, tree: GameTree, blind: np.ndarray, sighted: np.ndarray, note: str = "") -> None:
+    """Write both seats' behaviour (as :func:`rounded` gives it) to ``path``, compressed: only the
+    sets each seat's own strategy reaches."""
+    path = Path(path)
+    arrays: dict[str, np.ndarray] = {}
+    for name, player, probs in (("blind", tree.blind, blind), ("sighted", tree.sighted, sighted)):
+        plan = realization(player, probs)
+        reached = plan[player.parent] > 0  # per set
+        levels = np.rint(probs[1:] * LEVELS).astype(np.uint16)
+        arrays[f"{name}_reached"] = np.packbits(reached)
+        arrays[f"{name}_levels"] = levels[np.repeat(reached, player.width)]
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            arrays.update(format=np.array(FORMAT), game=np.array(tree.game.to_text()),
+                          tree=np.array(tree_checksum(tree)), note=np.array(note))
+            np.savez_compressed(f, **arrays)  # type: ignore[arg-type]
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def load(path: str | os.PathLike, tree: GameTree) -> tuple[np.ndarray, np.ndarray]:
+    """Both seats' behaviour strategies from the file at ``path``, on ``tree`` (the tree it was
+    solved on, or :class:`InvalidValue` naming what differs)."""
+    with np.load(path) as saved:
+        if str(saved["format"]) != FORMAT:
+            raise InvalidValue(f"{path} is not a strategies file of this version ({FORMAT})")
+        if str(saved["game"]) != tree.game.to_text() or str(saved["tree"]) != tree_checksum(tree):
+            raise InvalidValue(f"{path} holds strategies of {saved['game']}'s tree, not of this tree of "
+                               f"{tree.game.to_text()}")
+        out = []
+        for name, player in (("blind", tree.blind), ("sighted", tree.sighted)):
+            reached = np.unpackbits(saved[f"{name}_reached"], count=player.n_infosets).astype(bool)
+            levels = np.zeros(player.n_sequences - 1)
+            levels[np.repeat(reached, player.width)] = saved[f"{name}_levels"]
+            probs = levels / LEVELS
+            probs[np.repeat(~reached, player.width)] = np.repeat(1.0 / player.width[~reached], player.width[~reached])
+            out.append(np.concatenate([[1.0], probs]))
+    return out[0], out[1]
+
+
+__all__ = ["FORMAT", "LEVELS", "certify", "load", "rounded", "save", "tree_checksum"]
