@@ -192,12 +192,13 @@ def test_equilibrium_bots_play_each_other_and_the_sighted_one_tracks_the_moves()
 
 
 def test_the_equilibrium_bot_refuses_a_game_too_large_in_one_line(tmp_path):
-    code, _, err = rbt_quiet("match", "equilibrium", "random", "--window", "2x2", "--games", "1", cwd=tmp_path,
+    code, _, err = rbt_quiet("match", "equilibrium", "random", "--window", "2x1", "--games", "1", cwd=tmp_path,
                              check=False)
     assert code == 2
     assert err.strip().splitlines() == [
-        "rbt match: error: the equilibrium bot cannot play window 2x2: its game tree has 350,804,992 terminal "
-        "histories, over the 35,000,000 CFR+ holds"], err
+        "rbt match: error: the equilibrium bot cannot play window 2x1: its game tree has 3,520,821,600 terminal "
+        "histories, about 880,205,400 folded by its 4 symmetries: over the 60,000,000 PCFR+ on the folded tree "
+        "holds"], err
 
 
 @pytest.mark.slow  # 4 s; the quick tier runs CFR+ on the 3x3 window (rbt_arena.equilibrium.cfr's example)
@@ -226,12 +227,13 @@ def test_rbt_value_runs_cfr_plus_where_the_lp_does_not_fit(tmp_path, monkeypatch
         code, out, _ = rbt_here("value", "--window", "3x3", "--cfr", "60", "--json", cwd=tmp_path,
                                 monkeypatch=monkeypatch, capsys=capsys)
         data = json.loads(out)
-        assert code == 0 and data["equilibrium"]["method"].startswith("CFR+, ")
+        assert code == 0 and data["equilibrium"]["method"].startswith("PCFR+, ")
         assert data["equilibrium"]["lower"] <= 0.0 <= data["equilibrium"]["upper"]
         assert data["equilibrium"]["exploitability"] <= 1e-3 and data["lower"] == data["upper"] == 0.0
         code, out, _ = rbt_here("value", "--window", "3x3", "--json", cwd=tmp_path, monkeypatch=monkeypatch,
                                 capsys=capsys)
-        assert json.loads(out)["equilibrium_note"].endswith("--cfr SECONDS runs CFR+ on it (up to 35,000,000)")
+        assert json.loads(out)["equilibrium_note"].endswith(
+            "--cfr SECONDS runs PCFR+ on its folded tree for that long, --solve to a gap")
     finally:
         module.unfit.cache_clear()
 
@@ -248,7 +250,7 @@ def test_the_equilibrium_bot_plays_cfr_plus_where_the_lp_does_not_fit(monkeypatc
     game = Game((3, 3), blind_first=False)
     try:
         eq = equilibrium_for(game, use_cache=False)
-        assert eq.method.startswith("CFR+, ") and eq.exploitability <= 1e-3 and eq.lower <= 0.0 <= eq.upper
+        assert eq.method.startswith("PCFR+, ") and eq.exploitability <= 1e-3 and eq.lower <= 0.0 <= eq.upper
         assert exploit(bots.load("equilibrium"), game).expected_return == pytest.approx(eq.lower, abs=1e-9)
         records = bots.play_games(bots.load("random"), bots.load("equilibrium"), game, range(10))
         assert all(r.error is None for r in records)

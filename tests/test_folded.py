@@ -89,3 +89,52 @@ def test_the_folded_lp_gives_the_value_at_3x2_sighted_first():
 
     eq = solve_tree(folded.build(Game(window=(3, 2), blind_first=False)))
     assert eq.lower == pytest.approx(-0.25, abs=1e-9) and eq.upper == pytest.approx(-0.25, abs=1e-9)
+
+
+def _solved_on_folded_tree(monkeypatch, game):
+    """The equilibrium bot's equilibrium for ``game`` made a folded one (PCFR+, a few hundred
+    iterations), as the shipped strategies are."""
+    import rbt_arena.equilibrium.solve as solve
+    from rbt_arena.equilibrium.solver import Solver
+    from rbt_arena.equilibrium.strategies import certify, rounded
+
+    tree = folded.build(game)
+    solver = Solver(tree, "pcfr+")
+    solver.run(target=1e-3, check_every=50)
+    blind, sighted = rounded(tree, *solver.averages())
+    eq = solve.Equilibrium(tree, blind, sighted, *certify(tree, blind, sighted), 0.0, "pcfr+ (test)")
+    monkeypatch.setitem(solve._SOLVED, game, eq)
+    return eq
+
+
+@pytest.mark.parametrize("game", [Game(window=(3, 3)), Game(window=(3, 3), blind_first=False)], ids=str)
+def test_the_equilibrium_bot_on_a_folded_tree_plays_its_strategies_exactly(monkeypatch, game):
+    """On a folded tree the bot finds its sets through frames: its exact value (the game's exact
+    engine, playing every cell of every set) against minimax and against its best response are the
+    folded tree's own (the realization plans on the orbits)."""
+    import bots
+    from rbt_arena.exact.best_response import best_response
+    from rbt_arena.exact.evaluation import evaluate
+
+    eq = _solved_on_folded_tree(monkeypatch, game)
+    plan = realization(eq.tree.blind, eq.blind)
+    against_minimax = float(plan @ (eq.tree.payoff() @ _minimax_sighted(eq.tree)))
+    assert evaluate(bots.load("equilibrium"), bots.load("minimax"), game).expected_return == pytest.approx(
+        against_minimax, abs=1e-9)
+    assert best_response(bots.load("equilibrium"), game).evaluation().expected_return == pytest.approx(
+        eq.lower, abs=1e-9)
+
+
+def test_the_sighted_equilibrium_bot_on_a_folded_tree_plays_in_every_frame(monkeypatch):
+    """Sighted, the bot follows the moves through frames: against uniform random play its
+    average return is the folded tree's (many games: a frame gone wrong plays another strategy)."""
+    import bots
+
+    game = Game(window=(3, 3))
+    eq = _solved_on_folded_tree(monkeypatch, game)
+    records = bots.play_games(bots.load("random"), bots.load("equilibrium"), game, range(4000))
+    assert all(r.error is None for r in records)
+    mean = np.mean([r.outcome.blind_return for r in records])
+    sighted_plan = realization(eq.tree.sighted, eq.sighted)
+    expected = float(_symmetric_blind_uniform(eq.tree) @ (eq.tree.payoff() @ sighted_plan))
+    assert abs(mean - expected) < 4 * 1.0 / np.sqrt(4000)

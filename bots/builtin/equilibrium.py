@@ -10,13 +10,15 @@ the solution's certified exploitability (``rbt value`` prints both bounds).
     >>> import bots
     >>> bot = bots.load("equilibrium")
 
-It plays the games whose tree the solvers hold (``rbt value`` says which): the LP's exact
-equilibrium up to 5 million terminal histories (the 3x3 and 0x0 windows, the 3x2 window with the
-sighted seat first), CFR+'s up to 35 million (the 3x1 window, sighted first: exploitability
-below 1e-3). The first use of a game solves it (5 s to 8 minutes) and keeps the strategies in
-the solver cache. The blind seat can be evaluated exactly (``rbt evaluate``, ``rbt exploit``);
-the sighted seat plays by move sequence, not by board, so it has no board policy for the exact
-engines.
+It plays the games whose tree the solvers hold (``rbt value`` says which): the strategies shipped
+with RBT Arena at the paper's windows (2x2 in both orders, 3x1 blind first: certified within 1e-3
+of V, checked again when they are read), the LP's exact equilibrium up to 5 million terminal
+histories (the 3x3 and 0x0 windows, the 3x2 window with the sighted seat first), PCFR+'s on the
+tree folded by the board's symmetries up to 60 million folded terminal histories (the first use
+of such a game solves it for up to 10 minutes and keeps the strategies in the solver cache). On a
+folded tree it finds its information sets through frames (:mod:`rbt_arena.equilibrium.folded`).
+The blind seat can be evaluated exactly (``rbt evaluate``, ``rbt exploit``); the sighted seat
+plays by move sequence, not by board, so it has no board policy for the exact engines.
 """
 
 from __future__ import annotations
@@ -31,7 +33,6 @@ from rbt_arena.rules.game import Game, Seat
 from rbt_arena.rules.positions import CHILD, changed_cell
 
 if TYPE_CHECKING:
-    from rbt_arena.equilibrium.sequence_form import Player
     from rbt_arena.equilibrium.solve import Equilibrium
 
 
@@ -43,8 +44,7 @@ class EquilibriumBot(PolicyBot):
     def check(self, game: Game) -> None:
         from rbt_arena.equilibrium.solve import unfit  # the solvers load with the bot's first game
 
-        game.require_classic("the equilibrium bot (the 3x3 board where its game tree fits: windows 3x3 and 0x0,"
-                              " and 3x2 and 3x1 with the sighted seat first)")
+        game.require_classic("the equilibrium bot (the 3x3 board, where its game tree fits)")
         why = unfit(game, cfr=True)
         if why is not None:
             raise UnsupportedGame(f"the equilibrium bot cannot play {game.describe()}: {why}")
@@ -61,24 +61,25 @@ class EquilibriumBot(PolicyBot):
         self.check(game)
         self.eq: Equilibrium = equilibrium_for(game)
         super().reset(seat, rng, game)
-        self.sequence = 0  # the sighted seat's last sequence (0: the empty one)
+        self.sequence, self.frame = 0, 0  # the sighted seat's last sequence (0: the empty one) and its frame
         self.after = 0  # the position after the sighted seat's last move (the empty board first)
 
-    # --- blind: the information state is the tree's information set --------------------------
+    # --- blind: the information state is the tree's information set and its frame --------------
 
     def info_start(self) -> Any:
-        return -1  # before the first window: no information set yet
+        return None  # before the first window: no information set yet
 
     def info_next(self, state: Any, action: int | None, obs: Any) -> Any:
         tree = self.eq.tree
-        sequence = 0 if action is None else tree.blind.sequence(state, action)
-        found = tree.blind_infoset(sequence, obs[0], marks_in(obs, self.game.mark(Seat.SIGHTED)))
-        if found < 0:
+        sequence, frame = (0, 0) if action is None else tree.play(Seat.BLIND, state[0], state[1], action)
+        found = tree.enter(Seat.BLIND, sequence, frame, (tuple(obs[0]), marks_in(obs, self.game.mark(Seat.SIGHTED))))
+        if found[0] < 0:
             raise RuntimeError(f"equilibrium: no information set after move {action} and window {obs}")
         return found
 
     def info_policy(self, state: Any) -> np.ndarray:
-        return self._spread(self.eq.tree.blind, self.eq.blind, state)
+        infoset, frame = state
+        return self._spread(self.eq.tree.distribution(Seat.BLIND, infoset, frame, self.eq.blind))
 
     def blind_policy(self, history: Any) -> np.ndarray:
         return self.info_policy(self.info_of(history))
@@ -91,16 +92,13 @@ class EquilibriumBot(PolicyBot):
         board = position(board_of(observation, self.game))
         moved = None if board == self.after else changed_cell(self.after, board)  # the blind seat's move since
         tree = self.eq.tree
-        infoset = tree.sighted_infoset(self.sequence, moved)
-        cell = self._draw(self._spread(tree.sighted, self.eq.sighted, infoset), board)
-        self.sequence = tree.sighted.sequence(infoset, cell)
+        infoset, frame = tree.enter(Seat.SIGHTED, self.sequence, self.frame, moved)
+        cell = self._draw(self._spread(tree.distribution(Seat.SIGHTED, infoset, frame, self.eq.sighted)), board)
+        self.sequence, self.frame = tree.play(Seat.SIGHTED, infoset, frame, cell)
         self.after = int(CHILD[board, cell])
         return cell
 
     @staticmethod
-    def _spread(player: Player, probs: np.ndarray, infoset: int) -> np.ndarray:
-        """The behaviour probabilities of ``infoset``'s sequences as a distribution over the cells."""
-        lo, hi = int(player.first[infoset]), int(player.first[infoset + 1])
-        cells = np.zeros(9)
-        cells[player.action[lo - 1:hi - 1]] = probs[lo:hi]
+    def _spread(cells: np.ndarray) -> np.ndarray:
+        """A set's behaviour over the cells, normalised (its probabilities are rounded or averaged)."""
         return cells / cells.sum()

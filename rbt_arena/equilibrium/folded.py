@@ -43,7 +43,7 @@ from functools import cached_property
 
 import numpy as np
 
-from rbt_arena.equilibrium.sequence_form import MAX_LEAVES, GameTree, Player, _groups, size
+from rbt_arena.equilibrium.sequence_form import MAX_LEAVES, GameTree, Player, _find, _groups, size
 from rbt_arena.errors import NotEvaluable
 from rbt_arena.rules.game import Game, Seat
 from rbt_arena.rules.positions import (
@@ -153,6 +153,73 @@ class FoldedTree(GameTree):
     sighted_stab: np.ndarray
     blind_share: np.ndarray
     sighted_share: np.ndarray
+    blind_set_stab: np.ndarray
+    sighted_set_stab: np.ndarray
+
+    # --- a game played on the folded tree: each seat's information set and its frame -----------
+
+    def enter(self, seat: Seat, sequence: int, frame: int, seen: tuple[tuple[int, ...], int] | int | None
+              ) -> tuple[int, int]:
+        """The information set ``seat`` reaches after its sequence ``sequence`` (in ``frame``) and
+        what it learnt since: the blind seat a window (its cells and the sighted marks in them),
+        the sighted seat the blind seat's move (None before there was one). Returns the set and
+        the frame that takes the seat's own information set to it; (-1, 0) if the tree has none."""
+        sym = self.symmetries
+        stab = int((self.blind_stab if seat is Seat.BLIND else self.sighted_stab)[sequence])
+        best, arg = None, 0
+        for t in range(sym.n):
+            if not stab >> t & 1:
+                continue
+            g = int(sym.compose[t, frame])
+            if seat is Seat.BLIND:
+                assert isinstance(seen, tuple)
+                cells, marks = seen
+                group = _groups(self.game)[0].index(tuple(cells))
+                code = int(sym.group[g, group]) * 512 + int(sym.mask[g, marks])
+            else:
+                code = -1 if seen is None else int(sym.cell[g, seen])
+            if best is None or code < best:
+                best, arg = code, g
+        assert best is not None
+        if seat is Seat.BLIND:
+            found = _find(self.blind_keys, sequence * 64 * 512 + best)
+        else:
+            found = _find(self.sighted_keys, sequence * 10 + best + 1)
+        return (found, arg) if found >= 0 else (-1, 0)
+
+    def play(self, seat: Seat, infoset: int, frame: int, cell: int) -> tuple[int, int]:
+        """The sequence of ``cell`` at ``seat``'s information set ``infoset`` (in ``frame``) and its
+        frame; (-1, 0) if the cell is not one of the set's actions."""
+        sym, player = self.symmetries, self.blind if seat is Seat.BLIND else self.sighted
+        stab = int((self.blind_set_stab if seat is Seat.BLIND else self.sighted_set_stab)[infoset])
+        best, arg = None, 0
+        for t in range(sym.n):
+            if stab >> t & 1:
+                g = int(sym.compose[t, frame])
+                c = int(sym.cell[g, cell])
+                if best is None or c < best:
+                    best, arg = c, g
+        assert best is not None
+        sequence = player.sequence(infoset, best)
+        return (sequence, arg) if sequence >= 0 else (-1, 0)
+
+    def distribution(self, seat: Seat, infoset: int, frame: int, probs: np.ndarray) -> np.ndarray:
+        """The behaviour ``probs`` (per folded sequence) at ``seat``'s information set ``infoset``
+        in ``frame``, as a distribution over the board's cells: each cell gets its orbit's
+        probability over the orbit's size."""
+        sym, player = self.symmetries, self.blind if seat is Seat.BLIND else self.sighted
+        share = self.blind_share if seat is Seat.BLIND else self.sighted_share
+        lo, hi = int(player.first[infoset]), int(player.first[infoset + 1])
+        stab = int((self.blind_set_stab if seat is Seat.BLIND else self.sighted_set_stab)[infoset])
+        back = inverse_of(sym, frame)
+        out = np.zeros(9)
+        parent = share[player.parent[infoset]]
+        for s in range(lo, hi):
+            rep, m = int(player.action[s - 1]), parent / share[s]
+            orbit = {int(sym.cell[t, rep]) for t in range(sym.n) if stab >> t & 1}  # canonical cells
+            for canonical in orbit:  # back to the game's cells: the frame's inverse
+                out[int(sym.cell[back, canonical])] = probs[s] / m
+        return out
 
     def multiplicity(self, seat: Seat) -> np.ndarray:
         """``m(s)`` of each of ``seat``'s sequences (1 for the empty one): how many of the game's
@@ -160,6 +227,11 @@ class FoldedTree(GameTree):
         player, share = (self.blind, self.blind_share) if seat is Seat.BLIND else (self.sighted, self.sighted_share)
         parent_share = share[player.parent[player.infoset]]
         return np.concatenate([[1.0], np.rint(parent_share / share[1:])])
+
+
+def inverse_of(sym: Symmetries, k: int) -> int:
+    """The element that undoes element ``k``."""
+    return int(np.flatnonzero(sym.compose[:, k] == 0)[0])
 
 
 def build(game: Game, max_leaves: int = MAX_LEAVES, symmetries: Symmetries | None = None) -> FoldedTree:
@@ -186,6 +258,7 @@ class _Seat:
         self.seqs: list[tuple[np.ndarray, np.ndarray]] = []  # (infoset, action)
         self.keys: list[np.ndarray] = []
         self.stab: list[np.ndarray] = [np.array([(1 << n) - 1])]  # the empty sequence: every symmetry fixes it
+        self.set_stab: list[np.ndarray] = []
         self.share: list[np.ndarray] = [np.ones(1)]  # c(s)
         self.n_set, self.n_seq = 0, 1
 
@@ -236,7 +309,8 @@ class _Folder:
         leaf_value = leaf_value * share_b[leaf_blind] * share_s[leaf_sighted]
         return FoldedTree(self.game, blind.player(), sighted.player(), leaf_blind, leaf_sighted, leaf_value,
                           np.concatenate(blind.keys), np.concatenate(sighted.keys), self.sym,
-                          np.concatenate(blind.stab), np.concatenate(sighted.stab), share_b, share_s)
+                          np.concatenate(blind.stab), np.concatenate(sighted.stab), share_b, share_s,
+                          np.concatenate(blind.set_stab), np.concatenate(sighted.set_stab))
 
     def number(self, seat: Seat, keys: np.ndarray, parent: np.ndarray, depth: int, stab: np.ndarray,
                allowed: np.ndarray, position: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -258,6 +332,7 @@ class _Folder:
         state.sets.append((parent[firsts], np.full(len(firsts), depth, dtype=np.int64), position[firsts]))
         state.keys.append(sorted_keys[new])
         set_stab = stab[firsts]
+        state.set_stab.append(set_stab)
         lows = np.full((len(firsts), 9), -1, dtype=np.int64)
         sizes = np.zeros((len(firsts), 9), dtype=np.int64)
         for c in range(9):

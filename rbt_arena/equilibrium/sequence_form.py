@@ -159,6 +159,33 @@ class GameTree:
         since (None if there was none: the sighted seat's first turn); -1 if the tree has none."""
         return _find(self.sighted_keys, sequence * 10 + (-1 if blind_move is None else blind_move) + 1)
 
+    # --- a game played on the tree (a folded tree adds frames: rbt_arena.equilibrium.folded) -------
+
+    def enter(self, seat: Seat, sequence: int, frame: int, seen: tuple[tuple[int, ...], int] | int | None
+              ) -> tuple[int, int]:
+        """The information set ``seat`` reaches after its sequence ``sequence`` and what it learnt
+        since (the blind seat: a window's cells and the sighted marks in them; the sighted seat:
+        the blind seat's move, None before there was one), with its frame (here always 0, the
+        identity); (-1, 0) if the tree has none."""
+        if seat is Seat.BLIND:
+            assert isinstance(seen, tuple)
+            return self.blind_infoset(sequence, *seen), 0
+        assert not isinstance(seen, tuple)
+        return self.sighted_infoset(sequence, seen), 0
+
+    def play(self, seat: Seat, infoset: int, frame: int, cell: int) -> tuple[int, int]:
+        """The sequence of ``cell`` at ``seat``'s ``infoset`` and its frame; (-1, 0) if the cell is
+        not one of the set's actions."""
+        return (self.blind if seat is Seat.BLIND else self.sighted).sequence(infoset, cell), 0
+
+    def distribution(self, seat: Seat, infoset: int, frame: int, probs: np.ndarray) -> np.ndarray:
+        """The behaviour ``probs`` at ``seat``'s ``infoset`` as a distribution over the cells."""
+        player = self.blind if seat is Seat.BLIND else self.sighted
+        lo, hi = int(player.first[infoset]), int(player.first[infoset + 1])
+        cells = np.zeros(9)
+        cells[player.action[lo - 1:hi - 1]] = probs[lo:hi]
+        return cells
+
 
 def _find(keys: np.ndarray, key: int) -> int:
     at = int(np.searchsorted(keys, key))

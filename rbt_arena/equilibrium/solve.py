@@ -23,9 +23,11 @@ and ``upper - lower`` is the pair's exploitability, whatever the solver's tolera
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -33,17 +35,22 @@ from rbt_arena import memo
 from rbt_arena.equilibrium import general_tree
 from rbt_arena.equilibrium.plans import behaviour, best_response_value, constraints, realization
 from rbt_arena.equilibrium.sequence_form import MAX_LEAVES, GameTree, size
-from rbt_arena.errors import NotEvaluable
+from rbt_arena.errors import InvalidValue, NotEvaluable
 from rbt_arena.rules.game import Game
+from rbt_arena.rules.positions import window_symmetries
 
 INSTALL = 'pip install -e ".[equilibrium]"'
 FITS = 5_000_000
 """The most terminal histories the LP solves in about 10 minutes and 8 GB on 2 cores (measured:
 4,706,262 at the 3x2 window, sighted first, take 110–145 s and 5.1 GB; 9,105,120 at 3x2, blind
 first, 470 s and 11.1 GB)."""
-CFR_FITS = 35_000_000
-"""The most terminal histories :func:`solve_cfr` takes: CFR+ needs the tree and a few arrays over
-the sequences, 3.8 GB at its peak for the 31,241,826 of the 3x1 window, sighted first."""
+CFR_FITS = 60_000_000
+"""The most terminal histories :func:`solve_cfr` takes, after folding by the board's symmetries
+(:mod:`rbt_arena.equilibrium.folded`; the tree's terminal histories over the number of
+symmetries): PCFR+ needs the folded tree and a few arrays over its sequences (4.3 GB at the peak
+for the 24,152,589 of the 3x1 window, blind first)."""
+SOLVED = Path(__file__).with_name("solved")
+"""The shipped strategies (:mod:`rbt_arena.equilibrium.strategies`), one file per game."""
 METHOD = "highs-ipm"
 """scipy's linprog method: the interior-point method, twice as fast as dual simplex on the 0x0 window (45 s
 vs 89 s) and 107 s on the 3x2 window, sighted first."""
@@ -85,15 +92,45 @@ def tree_of(game: Game, max_leaves: int = MAX_LEAVES) -> GameTree:
 
 @memo.function("equilibrium fits")
 def unfit(game: Game, cfr: bool = False) -> str | None:
-    """Why ``game``'s tree is too large for the LP (for CFR+ if ``cfr``); None if it fits. Beyond
-    the paper's observation model, the general builder's limit caps both."""
+    """Why ``game``'s tree is too large for the LP (for PCFR+ on the folded tree if ``cfr``); None
+    if it fits. Beyond the paper's observation model, the general builder's limit caps both."""
     n, limit = leaves(game), CFR_FITS if cfr else FITS
-    what = "CFR+" if cfr else "the LP"
+    what = "PCFR+ on the folded tree" if cfr else "the LP"
     if not game.paper_model and general_tree.MAX_LEAVES < limit:
         limit, what = general_tree.MAX_LEAVES, "the general tree builder"
+    if cfr and game.paper_model:
+        symmetries = len(window_symmetries(game))
+        if n // symmetries <= limit:
+            return None
+        return (f"its game tree has {n:,} terminal histories, about {n // symmetries:,} folded by its {symmetries} "
+                f"symmetries: over the {limit:,} {what} holds")
     if n <= limit:
         return None
     return f"its game tree has {n:,} terminal histories, over the {limit:,} {what} holds"
+
+
+def shipped_name(game: Game) -> str:
+    """The file name of ``game``'s shipped strategies in :data:`SOLVED`."""
+    return (f"{game.window[0]}x{game.window[1]}{'-rotate' if game.rotate else ''}"
+            f"-{'blind' if game.blind_first else 'sighted'}first.npz")
+
+
+def shipped(game: Game) -> Equilibrium | None:
+    """The shipped strategies of ``game`` on its folded tree, certified again now by the exact
+    best responses to them (:func:`rbt_arena.equilibrium.strategies.certify`); None if there are none."""
+    path = SOLVED / shipped_name(game)
+    if not game.paper_model or not path.exists():
+        return None
+    from rbt_arena.equilibrium import folded, strategies
+
+    start = time.perf_counter()
+    tree = folded.build(game, max_leaves=CFR_FITS)
+    blind, sighted = strategies.load(path, tree)
+    lower, upper = strategies.certify(tree, blind, sighted)
+    with np.load(path) as saved:
+        note = str(saved["note"])
+    return Equilibrium(tree, blind, sighted, lower, upper, time.perf_counter() - start,
+                       f"{note}, shipped; certified now")
 
 
 _SOLVED: dict[Game, Equilibrium] = memo.table("equilibria")
@@ -112,6 +149,10 @@ def equilibrium_for(game: Game, use_cache: bool = True) -> Equilibrium:
     (0.3–14 s)."""
     found = _SOLVED.get(game)
     if found is not None:
+        return found
+    found = shipped(game)
+    if found is not None:
+        _SOLVED[game] = found
         return found
     why = unfit(game, cfr=True)
     if why is not None:
@@ -180,20 +221,35 @@ def solve_tree(tree: GameTree) -> Equilibrium:
     return Equilibrium(tree, x, y, lower, upper, time.perf_counter() - start)
 
 
-def solve_cfr(game: Game, seconds: float, target: float = 1e-3,
-              on_check: Callable[[int, float, float], None] | None = None) -> Equilibrium:
-    """CFR+ (:mod:`rbt_arena.equilibrium.cfr`) on ``game``'s tree for at most about ``seconds`` (or until the
-    exploitability is at most ``target``), certified like the LP; for trees up to
-    :data:`CFR_FITS` terminal histories, which need no scipy."""
-    from rbt_arena.equilibrium.cfr import cfr_plus
+def solve_cfr(game: Game, seconds: float | None = None, target: float = 1e-3,
+              on_check: Callable[[int, float, float], None] | None = None, method: str = "pcfr+",
+              checkpoint: str | os.PathLike | None = None, resume: bool = False) -> Equilibrium:
+    """PCFR+ (:mod:`rbt_arena.equilibrium.solver`; or another ``method``) on ``game``'s folded tree
+    (the general tree beyond the paper's observation model) until the certified gap is at most
+    ``target`` (or for at most about ``seconds``), certified like the LP; for trees of up to
+    :data:`CFR_FITS` folded terminal histories, which need no scipy. The strategies are rounded as
+    a file stores them (:func:`rbt_arena.equilibrium.strategies.rounded`) and the bracket is
+    theirs. With a ``checkpoint`` path the solve is saved there as it goes; ``resume`` continues
+    the solve saved there (else an existing checkpoint is an error, never overwritten)."""
+    from rbt_arena.equilibrium import folded, strategies
+    from rbt_arena.equilibrium.solver import METHODS, Solver
 
+    if checkpoint is not None and Path(checkpoint).exists() and not resume:
+        raise InvalidValue(f"{checkpoint} holds a solve already: --resume continues it, or remove it to start again")
+    if checkpoint is not None and resume and not Path(checkpoint).exists():
+        raise InvalidValue(f"nothing to resume: {checkpoint} does not exist")
     start = time.perf_counter()
-    tree = tree_of(game, CFR_FITS)
-    left = max(0.0, seconds - (time.perf_counter() - start))
-    run = cfr_plus(tree, target=target, max_seconds=left, on_check=on_check)
-    return Equilibrium(tree, behaviour(tree.blind, run.blind_plan), behaviour(tree.sighted, run.sighted_plan),
-                       run.lower, run.upper, time.perf_counter() - start, f"CFR+, {run.iterations:,} iterations")
+    tree = folded.build(game, max_leaves=CFR_FITS) if game.paper_model else tree_of(game, CFR_FITS)
+    solver = Solver.load(tree, checkpoint, method) if resume and checkpoint is not None else Solver(tree, method)
+    left = None if seconds is None else max(0.0, seconds - (time.perf_counter() - start))
+    solver.run(target=target, check_every=25, max_seconds=left, checkpoint=checkpoint,
+               on_check=None if on_check is None else lambda s, lo, hi: on_check(s.iterations, lo, hi))
+    blind, sighted = strategies.rounded(tree, *solver.averages())
+    lower, upper = strategies.certify(tree, blind, sighted)
+    name = {"cfr+": "CFR+", "dcfr": "DCFR", "pcfr+": "PCFR+"}[METHODS[method].name]
+    return Equilibrium(tree, blind, sighted, lower, upper, time.perf_counter() - start,
+                       f"{name}, {solver.iterations:,} iterations")
 
 
-__all__ = ["CFR_FITS", "CFR_SECONDS", "FITS", "INSTALL", "METHOD", "Equilibrium", "equilibrium_for", "leaves",
-           "solve", "solve_cfr", "solve_tree", "tree_of", "unfit"]
+__all__ = ["CFR_FITS", "CFR_SECONDS", "FITS", "INSTALL", "METHOD", "SOLVED", "Equilibrium", "equilibrium_for", "leaves",
+           "shipped", "shipped_name", "solve", "solve_cfr", "solve_tree", "tree_of", "unfit"]

@@ -98,6 +98,7 @@ def save(path: str | os.PathLike, tree: GameTree, blind: np.ndarray, sighted: np
             arrays.update(format=np.array(FORMAT), game=np.array(tree.game.to_text()),
                           tree=np.array(tree_checksum(tree)), note=np.array(note))
             np.savez_compressed(f, **arrays)  # type: ignore[arg-type]
+        os.chmod(tmp, 0o644)  # a file to ship: readable by all, as a checkout's files are
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

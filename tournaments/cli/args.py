@@ -94,6 +94,14 @@ def seconds(text: str) -> float:
     return value
 
 
+def gap(text: str) -> float:
+    """A certified gap to solve to: a number above 0."""
+    value = number(text)
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"a gap is a number above 0 (1e-3, say), got {text!r}")
+    return value
+
+
 def number(text: str) -> float:
     try:
         value = float(text)

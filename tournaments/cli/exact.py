@@ -92,19 +92,36 @@ def _add_value(p: argparse.ArgumentParser) -> None:
     game_options(p)
     p.add_argument("--json", action="store_true", help="print the bracket and every row as one JSON object")
     p.add_argument("--cfr", type=types.seconds, metavar="SECONDS",
-                   help="where the game tree is too large for the LP but fits CFR+, run CFR+ for about this long")
+                   help="where there are no shipped strategies and the tree is too large for the LP, run PCFR+ "
+                        "on the folded tree for about this long")
+    p.add_argument("--solve", action="store_true",
+                   help="solve the game again (PCFR+ on the folded tree), to --target, instead of reading its "
+                        "shipped strategies")
+    p.add_argument("--method", choices=("pcfr+", "dcfr", "cfr+"), default="pcfr+", help="--solve's method (default pcfr+)")
+    p.add_argument("--target", type=types.gap, default=1e-3, metavar="GAP",
+                   help="--solve stops once the certified gap is at most this (default 1e-3)")
+    p.add_argument("--checkpoint", metavar="PATH", help="--solve saves its state here every few minutes")
+    p.add_argument("--resume", action="store_true", help="--solve continues the solve saved at --checkpoint")
+    p.add_argument("--save", metavar="PATH", help="--solve writes the certified strategies here (.npz)")
 
 
 def _value(args: argparse.Namespace) -> int:
     from rich.table import Table
 
-    from tournaments.studies.value import bracket
+    from tournaments.config import ConfigError
+    from tournaments.studies.value import Solve, bracket
 
     game = game_of(args)
+    if not args.solve and (args.resume or args.checkpoint or args.save):
+        raise ConfigError("--checkpoint, --resume and --save go with --solve")
+    if args.resume and not args.checkpoint:
+        raise ConfigError("--resume continues the solve saved at --checkpoint PATH: give the path")
+    solve = Solve(args.method, args.target, args.checkpoint, args.resume, args.save) if args.solve else None
     start = time.perf_counter()
     with spinner("{task.description}", stderr()) as progress:
         task = progress.add_task("value", total=None)
-        result = bracket(game, lambda step: progress.update(task, description=step), cfr_seconds=args.cfr)
+        result = bracket(game, lambda step: progress.update(task, description=step), cfr_seconds=args.cfr,
+                         solve=solve)
     seconds = time.perf_counter() - start
     if args.json:
         print(json.dumps({**result.to_dict(), "seconds": round(seconds, 3)}))

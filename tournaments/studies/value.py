@@ -8,11 +8,14 @@ its opponent model) is an upper bound:
 
     lower = max over blind bots B of exploit(B)  ≤  V  ≤  min over sighted bots S of optimal-vs-S = upper
 
-Where the game tree fits an equilibrium solver (:mod:`rbt_arena.equilibrium.solve`: the sequence-form
-LP up to :data:`~rbt_arena.equilibrium.solve.FITS` terminal histories; CFR+, given ``cfr_seconds``, up to
-:data:`~rbt_arena.equilibrium.solve.CFR_FITS`), the bracket is then tightened by the equilibrium's
-strategies, each certified by the exact best response to it. A bound names what gave it
-(``lower_by``, ``upper_by``).
+The bracket is then tightened by the game's equilibrium, each seat's strategy certified by the
+exact best response to it: the strategies shipped with RBT Arena where there are some
+(:data:`~rbt_arena.equilibrium.solve.SOLVED`: the paper's 2x2 and 3x1 windows), else the
+sequence-form LP's where the tree fits it (:data:`~rbt_arena.equilibrium.solve.FITS` terminal
+histories), else, given ``cfr_seconds``, PCFR+'s on the tree folded by the board's symmetries
+(up to :data:`~rbt_arena.equilibrium.solve.CFR_FITS` folded terminal histories). ``solve``
+(:class:`Solve`) solves it again, to a certified gap. A bound names what gave it (``lower_by``,
+``upper_by``).
 
     >>> b = bracket(Game(window=(3, 3)), blind=("minimax",), sighted=("minimax",))
     >>> b.lower, b.upper                        # the whole board in view: tic-tac-toe, a draw
@@ -27,7 +30,7 @@ from dataclasses import asdict, dataclass, field, replace
 import bots
 from bots.builtin.belief_bots import model_for
 from bots.builtin.optimal import solver_for
-from rbt_arena.equilibrium.solve import CFR_FITS, Equilibrium, equilibrium_for, leaves, solve_cfr, unfit
+from rbt_arena.equilibrium.solve import SOLVED, Equilibrium, equilibrium_for, leaves, shipped_name, solve_cfr, unfit
 from rbt_arena.errors import NotEvaluable
 from rbt_arena.exact.best_response import best_response
 from rbt_arena.exact.evaluation import evaluate
@@ -110,7 +113,7 @@ def sighted_row(spec: str, game: Game) -> SightedRow:
 
 def bracket(game: Game, on_step: Callable[[str], None] | None = None,
             blind: tuple[str, ...] = BLIND, sighted: tuple[str, ...] = SIGHTED, equilibrium: bool = True,
-            cfr_seconds: float | None = None) -> Bracket:
+            cfr_seconds: float | None = None, solve: Solve | None = None) -> Bracket:
     """The bracket of the game's value from the best responses of and to ``blind`` and ``sighted``,
     tightened by the equilibrium (if ``equilibrium``; see :func:`tightened`). Both seats blind,
     no engine gives a best response to the second blind seat, so the bracket is the equilibrium's
@@ -119,7 +122,7 @@ def bracket(game: Game, on_step: Callable[[str], None] | None = None,
     if game.both_blind:
         found = Bracket(f"{game.window[0]}x{game.window[1]}", -1.0, 1.0, "no bound (both seats blind)",
                         "no bound (both seats blind)", method="both seats blind: the equilibrium only")
-        return tightened(found, game, on_step, cfr_seconds) if equilibrium else found
+        return tightened(found, game, on_step, cfr_seconds, solve) if equilibrium else found
     rows, columns = [], []
     for spec in blind:
         if on_step:
@@ -133,14 +136,47 @@ def bracket(game: Game, on_step: Callable[[str], None] | None = None,
     high = min(columns, key=lambda c: c.blind_best_response)
     found = Bracket(f"{game.window[0]}x{game.window[1]}", low.best_response, high.blind_best_response,
                     f"best response to {low.bot}", f"optimal against {high.bot}", rows, columns)
-    return tightened(found, game, on_step, cfr_seconds) if equilibrium else found
+    return tightened(found, game, on_step, cfr_seconds, solve) if equilibrium else found
 
 
-def _equilibrium(game: Game, on_step: Callable[[str], None] | None, cfr_seconds: float | None) -> Equilibrium | str:
-    """The game's equilibrium (the LP's; CFR+'s for ``cfr_seconds`` where only CFR+ fits), or why
-    there is none."""
+@dataclass(frozen=True)
+class Solve:
+    """How ``rbt value --solve`` solves the game again: the solver's method, the certified gap
+    it stops at, its checkpoint (and whether to continue it) and where to write the strategies."""
+
+    method: str = "pcfr+"
+    target: float = 1e-3
+    checkpoint: str | None = None
+    resume: bool = False
+    save: str | None = None
+
+
+def _equilibrium(game: Game, on_step: Callable[[str], None] | None, cfr_seconds: float | None,
+                 solve: Solve | None = None) -> Equilibrium | str:
+    """The game's equilibrium, or why there is none: the shipped strategies where there are some
+    (certified again now), else the LP's where the tree fits it, else PCFR+'s on the folded tree
+    for ``cfr_seconds``; with ``solve``, the solver's from scratch (or from its checkpoint)."""
     n = leaves(game)
     try:
+        if solve is not None:
+            why = unfit(game, cfr=True)
+            if why is not None:
+                return why
+            if on_step:
+                on_step(f"the equilibrium: {solve.method} on the folded tree of {n:,} terminal histories")
+            eq = solve_cfr(game, target=solve.target, method=solve.method, checkpoint=solve.checkpoint,
+                           resume=solve.resume,
+                           on_check=None if on_step is None else
+                           lambda it, lo, hi: on_step(f"{solve.method}: {it:,} iterations, gap {hi - lo:.2e}"))
+            if solve.save is not None:
+                from rbt_arena.equilibrium import strategies
+
+                strategies.save(solve.save, eq.tree, eq.blind, eq.sighted, note=eq.method)
+            return eq
+        if game.paper_model and (SOLVED / shipped_name(game)).exists():
+            if on_step:
+                on_step("the equilibrium: the shipped strategies, certified by exact best responses")
+            return equilibrium_for(game)
         if unfit(game) is None:
             if on_step:
                 on_step(f"the equilibrium: the LP on {n:,} terminal histories")
@@ -149,19 +185,18 @@ def _equilibrium(game: Game, on_step: Callable[[str], None] | None, cfr_seconds:
         if why is not None:
             return why
         if cfr_seconds is None:
-            return f"{unfit(game)}; --cfr SECONDS runs CFR+ on it (up to {CFR_FITS:,})"
+            return f"{unfit(game)}; --cfr SECONDS runs PCFR+ on its folded tree for that long, --solve to a gap"
         if on_step:
-            on_step(f"the equilibrium: CFR+ on {n:,} terminal histories for {cfr_seconds:g} s")
+            on_step(f"the equilibrium: PCFR+ on the folded tree of {n:,} terminal histories for {cfr_seconds:g} s")
         return solve_cfr(game, cfr_seconds)
     except NotEvaluable as exc:  # scipy is missing
         return str(exc)
 
 
 def tightened(found: Bracket, game: Game, on_step: Callable[[str], None] | None = None,
-              cfr_seconds: float | None = None) -> Bracket:
-    """``found`` tightened by the game's equilibrium: the LP where the tree fits it; else, given
-    ``cfr_seconds``, CFR+ for that long where the tree fits CFR+."""
-    eq = _equilibrium(game, on_step, cfr_seconds)
+              cfr_seconds: float | None = None, solve: Solve | None = None) -> Bracket:
+    """``found`` tightened by the game's equilibrium (see :func:`_equilibrium`)."""
+    eq = _equilibrium(game, on_step, cfr_seconds, solve)
     if isinstance(eq, str):
         return replace(found, equilibrium_note=f"no equilibrium: {eq}")
     row = EquilibriumRow(eq.lower, eq.upper, eq.exploitability, round(eq.seconds, 3), eq.method)
@@ -175,4 +210,4 @@ def tightened(found: Bracket, game: Game, on_step: Callable[[str], None] | None 
                    method=found.method + ", then the sequence-form equilibrium")
 
 
-__all__ = ["BLIND", "SIGHTED", "BlindRow", "Bracket", "EquilibriumRow", "SightedRow", "bracket", "tightened"]
+__all__ = ["BLIND", "SIGHTED", "BlindRow", "Bracket", "EquilibriumRow", "SightedRow", "Solve", "bracket", "tightened"]

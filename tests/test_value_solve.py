@@ -1,0 +1,74 @@
+"""``rbt value`` at the paper's windows: the shipped strategies certified again, ``--solve`` with
+its checkpoint, ``--resume`` and ``--save``, and the mistakes it refuses."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from rbt_arena.equilibrium import folded, strategies
+from rbt_arena.equilibrium.solve import SOLVED, shipped_name
+from rbt_arena.rules.game import Game
+from tests.helpers import rbt_here
+
+SHIPPED = {Game(window=(2, 2)): (-0.0917, -0.0916), Game(window=(2, 2), blind_first=False): (-0.5122, -0.5120),
+           Game(window=(3, 1)): (-0.1531, -0.1529)}
+"""The shipped strategies' certified brackets (docs/reproduction.md), rounded outwards."""
+
+
+def test_every_shipped_file_is_a_paper_game_and_small():
+    names = sorted(p.name for p in SOLVED.glob("*.npz"))
+    assert set(names) >= {shipped_name(g) for g in SHIPPED}
+    assert sum(p.stat().st_size for p in SOLVED.glob("*.npz")) <= 50 * 2**20  # the issue's budget: 50 MB in all
+
+
+@pytest.mark.slow  # about a minute: the folded tree of 90 million terminal histories, and the bots' best responses
+def test_rbt_value_certifies_the_shipped_strategies(tmp_path, monkeypatch, capsys):
+    code, out, _ = rbt_here("value", "--window", "2x2", "--sighted-first", "--json", cwd=tmp_path,
+                            monkeypatch=monkeypatch, capsys=capsys)
+    data = json.loads(out)
+    low, high = SHIPPED[Game(window=(2, 2), blind_first=False)]
+    assert code == 0 and low <= data["lower"] <= data["upper"] <= high and data["upper"] - data["lower"] <= 1e-3
+    assert data["lower_by"] == "equilibrium (blind)" and data["upper_by"] == "equilibrium (sighted)"
+    assert "shipped; certified now" in data["equilibrium"]["method"]
+
+
+@pytest.mark.slow  # 10-20 s: the bots' best responses on 3x3, three times
+def test_solve_checkpoints_resumes_and_saves(tmp_path, monkeypatch, capsys):
+    run = ("value", "--window", "3x3", "--solve", "--checkpoint", "ck.npz", "--json")
+    code, out, _ = rbt_here(*run, "--target", "1e-2", cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
+    first = json.loads(out)["equilibrium"]
+    assert code == 0 and first["exploitability"] <= 1e-2 and (tmp_path / "ck.npz").exists()
+    code, _, err = rbt_here(*run, cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
+    assert code != 0 and "ck.npz holds a solve already: --resume continues it" in err
+    code, out, _ = rbt_here(*run, "--resume", "--target", "1e-4", "--save", "s.npz", cwd=tmp_path,
+                            monkeypatch=monkeypatch, capsys=capsys)
+    again = json.loads(out)["equilibrium"]
+    before, after = (int(m["method"].split(", ")[1].split()[0].replace(",", "")) for m in (first, again))
+    assert code == 0 and after > before and again["exploitability"] <= 1e-4  # continued, not restarted
+    tree = folded.build(Game(window=(3, 3)))
+    assert strategies.certify(tree, *strategies.load(tmp_path / "s.npz", tree)) == pytest.approx(
+        (again["lower"], again["upper"]), abs=1e-12)
+
+
+@pytest.mark.parametrize("extra, message", [
+    (("--resume",), "--checkpoint, --resume and --save go with --solve"),
+    (("--save", "x.npz"), "--checkpoint, --resume and --save go with --solve"),
+    (("--solve", "--resume"), "--resume continues the solve saved at --checkpoint PATH"),
+    (("--solve", "--target", "0"), "a gap is a number above 0"),
+    (("--solve", "--method", "cfr"), "invalid choice: 'cfr'"),
+])
+def test_mistakes_are_named_before_any_work(tmp_path, monkeypatch, capsys, extra, message):
+    code, _, err = rbt_here("value", "--window", "3x3", *extra, cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
+    assert code != 0 and message in err and not list(tmp_path.iterdir())
+
+
+def test_nothing_to_resume_is_an_error(tmp_path):
+    from rbt_arena.equilibrium.solve import solve_cfr
+    from rbt_arena.errors import InvalidValue
+
+    with pytest.raises(InvalidValue, match="nothing to resume"):
+        solve_cfr(Game(window=(3, 3)), checkpoint=tmp_path / "none.npz", resume=True)
+    assert np.isfinite(solve_cfr(Game(window=(3, 3)), target=1e-2).exploitability)
