@@ -98,10 +98,11 @@ def main() -> None:
             start = time.perf_counter()
             out = run_one(method, window, blind_first, args.seconds, args.check)
             per = out["seconds"] / max(out["iterations"], 1)
+            last = out["trace"][-1] if out["trace"] else (0, 0, float("nan"), float("nan"))
             print(f"{r + 1:>5} {method:>8} {out['leaves']:>11,} {out['built']:>7.1f} {per:>7.3f} {out['rss']:>5.1f} "
                   + " ".join(f"{gap_at(out['trace'], m):>9}" for m in marks) + " "
                   + " ".join(f"{reached(out['trace'], g):>8}" for g in GAPS)
-                  + f"   ({time.perf_counter() - start:.0f} s in all)", flush=True)
+                  + f"   [{last[2]:.6f}, {last[3]:.6f}] ({time.perf_counter() - start:.0f} s in all)", flush=True)
 
 
 if __name__ == "__main__":

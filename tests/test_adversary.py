@@ -182,7 +182,8 @@ def test_rbt_exploit_prints_the_evaluate_format(tmp_path, monkeypatch, capsys):
     code, out, _ = rbt_here("exploit", "qmix", "--window", "3x2", "--json", cwd=tmp_path, monkeypatch=monkeypatch,
                             capsys=capsys)
     data = json.loads(out)
-    assert code == 0 and set(data) == {"expected_return", "win", "draw", "loss", "illegal", "seconds"}
+    assert code == 0 and set(data) == {"expected_return", "win", "draw", "loss", "illegal", "seconds",
+                                       "exploitability"}
     assert data["expected_return"] == pytest.approx(exploit(bots.load("qmix"), Game(window=(3, 2))).expected_return)
 
 

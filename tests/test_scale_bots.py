@@ -120,7 +120,8 @@ def test_bad_scale_input_is_one_line_and_exit_2(tmp_path, monkeypatch, capsys, a
     assert code == 2 and message in err and len(err.strip().splitlines()) == 1, err
     assert not (tmp_path / "t.sqlite").exists()
     if args[0] == "tournament":  # each refusal names what its bot supports
-        for supported in ("the 3x3 board, every window", "windows 3x3 and 0x0", "every window of the 3x3 board"):
+        for supported in ("the 3x3 board, every window", "the 3x3 board, where its game tree fits",
+                          "every window of the 3x3 board"):
             assert supported in err
 
 

@@ -75,3 +75,10 @@ def test_run_saves_its_last_state_whenever_it_stops(tmp_path):
     assert solver.iterations == 12 and Solver.load(tree, tmp_path / "s.npz", "pcfr+").iterations == 12
     solver.run(target=0.0, check_every=5, max_iterations=20, checkpoint=tmp_path / "s.npz", save_every=3600)
     assert Solver.load(tree, tmp_path / "s.npz", "pcfr+").iterations == 20
+
+
+@pytest.mark.slow  # 20-40 s: PCFR+ on 1.2 million folded terminal histories
+def test_pcfr_plus_certifies_the_lps_value_at_3x2_sighted_first():
+    """The LP's V = -1/4 (RBT Arena 0.2), reproduced by the scalable solver to a gap of 1e-6."""
+    lower, upper = Solver(folded.build(Game(window=(3, 2), blind_first=False)), "pcfr+").run(target=1e-6)
+    assert lower <= -0.25 + 1e-12 and -0.25 - 1e-12 <= upper and upper - lower <= 1e-6

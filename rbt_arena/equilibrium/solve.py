@@ -115,6 +115,28 @@ def shipped_name(game: Game) -> str:
             f"-{'blind' if game.blind_first else 'sighted'}first.npz")
 
 
+def known_value(game: Game) -> tuple[float, float, str] | None:
+    """The certified bracket of ``game``'s value without solving: the shipped strategies' (as
+    written with them; ``rbt value`` certifies them again) or the solver cache's (an equilibrium
+    this machine solved before); None if neither has it."""
+    path = SOLVED / shipped_name(game)
+    if game.paper_model and path.exists():
+        from rbt_arena.equilibrium import strategies
+
+        lower, upper, note = strategies.claimed(path)
+        return lower, upper, f"certified: the shipped strategies, {note}"
+    found = _SOLVED.get(game)
+    if found is not None:
+        return found.lower, found.upper, found.method
+    from rbt_arena import cache
+
+    arrays = cache.load(_cache_name(game), f"{_CACHE_META} {game.to_text()}")
+    if arrays is not None:
+        lower, upper = (float(v) for v in arrays["bracket"])
+        return lower, upper, f"{arrays['method']}, from the cache"
+    return None
+
+
 def shipped(game: Game) -> Equilibrium | None:
     """The shipped strategies of ``game`` on its folded tree, certified again now by the exact
     best responses to them (:func:`rbt_arena.equilibrium.strategies.certify`); None if there are none."""
@@ -135,6 +157,12 @@ def shipped(game: Game) -> Equilibrium | None:
 
 _SOLVED: dict[Game, Equilibrium] = memo.table("equilibria")
 _CACHE_META = "equilibrium v2"
+
+
+def _cache_name(game: Game) -> str:
+    return (f"equilibrium-{game.window[0]}x{game.window[1]}{'-rotate' if game.rotate else ''}"
+            f"-{'blind' if game.blind_first else 'sighted'}first{'-chosen' if game.chosen else ''}"
+            f"{'-bothblind' if game.both_blind else ''}.npz")
 
 
 CFR_SECONDS = 600.0
@@ -159,9 +187,7 @@ def equilibrium_for(game: Game, use_cache: bool = True) -> Equilibrium:
         raise NotEvaluable(f"no equilibrium of {game.describe()}: {why}")
     from rbt_arena import cache
 
-    name = (f"equilibrium-{game.window[0]}x{game.window[1]}{'-rotate' if game.rotate else ''}"
-            f"-{'blind' if game.blind_first else 'sighted'}first{'-chosen' if game.chosen else ''}"
-            f"{'-bothblind' if game.both_blind else ''}.npz")
+    name = _cache_name(game)
     meta = f"{_CACHE_META} {game.to_text()}"
     arrays = cache.load(name, meta) if use_cache else None
     if arrays is not None:
@@ -251,5 +277,5 @@ def solve_cfr(game: Game, seconds: float | None = None, target: float = 1e-3,
                        f"{name}, {solver.iterations:,} iterations")
 
 
-__all__ = ["CFR_FITS", "CFR_SECONDS", "FITS", "INSTALL", "METHOD", "SOLVED", "Equilibrium", "equilibrium_for", "leaves",
-           "shipped", "shipped_name", "solve", "solve_cfr", "solve_tree", "tree_of", "unfit"]
+__all__ = ["CFR_FITS", "CFR_SECONDS", "FITS", "INSTALL", "METHOD", "SOLVED", "Equilibrium", "equilibrium_for",
+           "known_value", "leaves", "shipped", "shipped_name", "solve", "solve_cfr", "solve_tree", "tree_of", "unfit"]

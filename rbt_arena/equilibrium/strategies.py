@@ -83,9 +83,10 @@ def certify(tree: GameTree, blind: np.ndarray, sighted: np.ndarray) -> tuple[flo
 
 def save(path: str | os.PathLike, tree: GameTree, blind: np.ndarray, sighted: np.ndarray, note: str = "") -> None:
     """Write both seats' behaviour (as :func:`rounded` gives it) to ``path``, compressed: only the
-    sets each seat's own strategy reaches."""
+    sets each seat's own strategy reaches; and their certified bracket (:func:`certify`), which
+    :func:`claimed` reads without the tree."""
     path = Path(path)
-    arrays: dict[str, np.ndarray] = {}
+    arrays: dict[str, np.ndarray] = {"bracket": np.array(certify(tree, blind, sighted))}
     for name, player, probs in (("blind", tree.blind, blind), ("sighted", tree.sighted, sighted)):
         plan = realization(player, probs)
         reached = plan[player.parent] > 0  # per set
@@ -103,6 +104,14 @@ def save(path: str | os.PathLike, tree: GameTree, blind: np.ndarray, sighted: np
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def claimed(path: str | os.PathLike) -> tuple[float, float, str]:
+    """The bracket a file's strategies were certified with when it was written, and its note,
+    without building the tree (:func:`load` and :func:`certify` check it: ``rbt value`` does)."""
+    with np.load(path) as saved:
+        lower, upper = (float(v) for v in saved["bracket"])
+        return lower, upper, str(saved["note"])
 
 
 def load(path: str | os.PathLike, tree: GameTree) -> tuple[np.ndarray, np.ndarray]:
@@ -125,4 +134,4 @@ def load(path: str | os.PathLike, tree: GameTree) -> tuple[np.ndarray, np.ndarra
     return out[0], out[1]
 
 
-__all__ = ["FORMAT", "LEVELS", "certify", "load", "rounded", "save", "tree_checksum"]
+__all__ = ["FORMAT", "LEVELS", "certify", "claimed", "load", "rounded", "save", "tree_checksum"]

@@ -18,8 +18,8 @@ from rbt_arena.errors import RBTError
 from tournaments.cli import args as _args
 from tournaments.cli import exact, play, recorded, server, studies
 
-ORDER = ("tournament", "match", "evaluate", "exploit", "value", "sprt", "replay", "playback", "play", "reproduce",
-         "solve", "samples", "scale", "sensing", "serve", "connect")
+ORDER = ("tournament", "match", "evaluate", "exploit", "nashconv", "value", "sprt", "replay", "playback", "play",
+         "reproduce", "solve", "samples", "scale", "sensing", "serve", "connect")
 COMMANDS: dict[str, _args.Command] = {
     name: group.COMMANDS[name] for name in ORDER for group in (play, exact, recorded, studies, server)
     if name in group.COMMANDS

@@ -75,14 +75,67 @@ def _exploit(args: argparse.Namespace) -> int:
     response = best_response(as_blind_policy(blind), game)
     result = response.evaluation()
     seconds = time.perf_counter() - start
+    distance = _distance(game, result.expected_return)
     if args.json:
-        print(json.dumps({**result.to_dict(), "seconds": round(seconds, 3)}))
+        print(json.dumps({**result.to_dict(), "seconds": round(seconds, 3), "exploitability": distance}))
         return 0
     print(f"{args.blind} (blind) vs its best response (sighted), {game.describe()}: exact, "
           f"{result.nodes:,} sighted decision points, {seconds:.1f} s")
     _print_outcome(result)
+    if distance is None:
+        print("exploitability: the game's value is not known here (rbt value computes it)")
+    else:
+        low, high = distance["lower"], distance["upper"]
+        shown = f"{low:.4f}" if f"{low:.4f}" == f"{high:.4f}" else f"{low:.4f} to {high:.4f}"
+        print(f"exploitability (V minus its worst case): {shown}, with {distance['value'][0]:+.5f} <= V <= "
+              f"{distance['value'][1]:+.5f} ({distance['by']})")
     return 0
 
+
+def _distance(game: Any, worst: float) -> dict[str, Any] | None:
+    """A blind bot's exploitability, V minus its value against its best response, as the bracket
+    of V that is known without solving allows (see :func:`rbt_arena.equilibrium.solve.known_value`)."""
+    from rbt_arena.equilibrium.solve import known_value
+
+    if not game.is_classic:
+        return None
+    known = known_value(game)
+    if known is None:
+        return None
+    lower, upper, by = known
+    return {"lower": max(0.0, lower - worst), "upper": max(0.0, upper - worst), "value": [lower, upper], "by": by}
+
+
+
+# --- rbt nashconv ------------------------------------------------------------------------
+
+
+def _add_nashconv(p: argparse.ArgumentParser) -> None:
+    p.add_argument("blind", help="a blind PolicyBot spec (qmix, ppo:model=..., yours)")
+    p.add_argument("sighted", help="a sighted bot spec with a board policy (random, minimax, ppo:..., yours)")
+    game_options(p)
+    p.add_argument("--json", action="store_true", help="print the result as one JSON object")
+
+
+def _nashconv(args: argparse.Namespace) -> int:
+    from tournaments.running.match import load_for_seat
+    from tournaments.studies.nashconv import nashconv
+
+    game = game_of(args)
+    load_for_seat(args.blind, "blind", game)  # a bot that cannot sit its seat is named before any work
+    load_for_seat(args.sighted, "sighted", game)
+    start = time.perf_counter()
+    result = nashconv(args.blind, args.sighted, game)
+    seconds = time.perf_counter() - start
+    if args.json:
+        print(json.dumps({**result.to_dict(), "seconds": round(seconds, 3)}))
+        return 0
+    print(f"{args.blind} (blind) and {args.sighted} (sighted), {game.describe()}: exact, {seconds:.1f} s")
+    print(f"value of the pair                  {result.value:+.6f}")
+    print(f"blind best response (optimal)      {result.blind_best_response:+.6f}   gain {result.blind_gain:.6f}")
+    print(f"sighted best response              {result.sighted_best_response:+.6f}   gain {result.sighted_gain:.6f}")
+    print(f"NashConv                           {result.nashconv:.6f}")
+    return 0
 
 
 # --- rbt value ---------------------------------------------------------------------------
@@ -97,7 +150,8 @@ def _add_value(p: argparse.ArgumentParser) -> None:
     p.add_argument("--solve", action="store_true",
                    help="solve the game again (PCFR+ on the folded tree), to --target, instead of reading its "
                         "shipped strategies")
-    p.add_argument("--method", choices=("pcfr+", "dcfr", "cfr+"), default="pcfr+", help="--solve's method (default pcfr+)")
+    p.add_argument("--method", choices=("pcfr+", "dcfr", "cfr+"), default="pcfr+",
+                   help="--solve's method (default pcfr+)")
     p.add_argument("--target", type=types.gap, default=1e-3, metavar="GAP",
                    help="--solve stops once the certified gap is at most this (default 1e-3)")
     p.add_argument("--checkpoint", metavar="PATH", help="--solve saves its state here every few minutes")
@@ -128,10 +182,17 @@ def _value(args: argparse.Namespace) -> int:
         return 0
     console = stdout(120)
     table = Table(title=f"{game.describe()}: blind bots, exact expected return", title_justify="left")
-    for name in ("blind bot", "vs random", "vs minimax", "vs its best response"):
+    names = ["blind bot", "vs random", "vs minimax", "vs its best response"]
+    if result.equilibrium is not None:
+        names.append("exploitability")
+    for name in names:
         table.add_column(name, justify="left" if name == "blind bot" else "right")
     for row in result.blind:
-        table.add_row(row.bot, f"{row.random:+.4f}", f"{row.minimax:+.4f}", f"{row.best_response:+.4f}")
+        cells = [row.bot, f"{row.random:+.4f}", f"{row.minimax:+.4f}", f"{row.best_response:+.4f}"]
+        if row.exploitability is not None:
+            low, high = (f"{v:.4f}" for v in row.exploitability)
+            cells.append(low if low == high else f"{low}–{high}")
+        table.add_row(*cells)
     console.print(table)
     for col in result.sighted:
         console.print(f"blind best response (optimal) against sighted {col.bot}: {col.blind_best_response:+.4f}")
@@ -180,6 +241,8 @@ def _solve(args: argparse.Namespace) -> int:
 COMMANDS: dict[str, Command] = {
     "evaluate": ("exact evaluation of a blind bot against a sighted bot", _add_evaluate, _evaluate),
     "exploit": ("exact value of a blind bot against the sighted seat that knows it", _add_exploit, _exploit),
+    "nashconv": ("exact NashConv of a blind and a sighted bot: each seat's best-response gain", _add_nashconv,
+                 _nashconv),
     "value": ("the game's value: exact best responses, then the equilibrium where it fits", _add_value, _value),
     "solve": ("solve the belief-MDP: the optimal blind value", _add_solve, _solve),
 }

@@ -46,12 +46,15 @@ SIGHTED = ("random", "minimax")
 
 @dataclass(frozen=True)
 class BlindRow:
-    """A blind bot's exact value against ``random``, ``minimax`` and its best response."""
+    """A blind bot's exact value against ``random``, ``minimax`` and its best response, and, once
+    the game's value is certified, its exploitability: V minus its best-response value, as the
+    bracket of V allows (lowest, highest)."""
 
     bot: str
     random: float
     minimax: float
     best_response: float
+    exploitability: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -206,8 +209,10 @@ def tightened(found: Bracket, game: Game, on_step: Callable[[str], None] | None 
         (found.lower, found.lower_by)
     upper, upper_by = (eq.upper, f"equilibrium ({second})") if eq.upper < found.upper - 1e-12 else \
         (found.upper, found.upper_by)
+    rows = [replace(r, exploitability=(max(0.0, lower - r.best_response), max(0.0, upper - r.best_response)))
+            for r in found.blind]
     return replace(found, lower=lower, upper=upper, lower_by=lower_by, upper_by=upper_by, equilibrium=row,
-                   method=found.method + ", then the sequence-form equilibrium")
+                   blind=rows, method=found.method + ", then the sequence-form equilibrium")
 
 
 __all__ = ["BLIND", "SIGHTED", "BlindRow", "Bracket", "EquilibriumRow", "SightedRow", "Solve", "bracket", "tightened"]
