@@ -72,3 +72,13 @@ def test_nothing_to_resume_is_an_error(tmp_path):
     with pytest.raises(InvalidValue, match="nothing to resume"):
         solve_cfr(Game(window=(3, 3)), checkpoint=tmp_path / "none.npz", resume=True)
     assert np.isfinite(solve_cfr(Game(window=(3, 3)), target=1e-2).exploitability)
+
+
+def test_solving_without_compiled_kernels_names_the_extra(monkeypatch):
+    from rbt_arena import jit
+    from rbt_arena.equilibrium.solve import solve_cfr
+    from rbt_arena.errors import UnsupportedGame
+
+    monkeypatch.setattr(jit, "AVAILABLE", False)
+    with pytest.raises(UnsupportedGame, match=r"PCFR\+ on compiled passes\) needs compiled kernels .*\[numba\]"):
+        solve_cfr(Game(window=(3, 3)))

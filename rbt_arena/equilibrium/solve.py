@@ -257,9 +257,11 @@ def solve_cfr(game: Game, seconds: float | None = None, target: float = 1e-3,
     a file stores them (:func:`rbt_arena.equilibrium.strategies.rounded`) and the bracket is
     theirs. With a ``checkpoint`` path the solve is saved there as it goes; ``resume`` continues
     the solve saved there (else an existing checkpoint is an error, never overwritten)."""
+    from rbt_arena import jit
     from rbt_arena.equilibrium import folded, strategies
     from rbt_arena.equilibrium.solver import METHODS, Solver
 
+    jit.require(f"solving {game.describe()} (PCFR+ on compiled passes)")  # as Python, hours where numba takes minutes
     if checkpoint is not None and Path(checkpoint).exists() and not resume:
         raise InvalidValue(f"{checkpoint} holds a solve already: --resume continues it, or remove it to start again")
     if checkpoint is not None and resume and not Path(checkpoint).exists():
