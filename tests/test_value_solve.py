@@ -32,7 +32,7 @@ def test_rbt_value_certifies_the_shipped_strategies(tmp_path, monkeypatch, capsy
     low, high = SHIPPED[Game(window=(2, 2), blind_first=False)]
     assert code == 0 and low <= data["lower"] <= data["upper"] <= high and data["upper"] - data["lower"] <= 1e-3
     assert data["lower_by"] == "equilibrium (blind)" and data["upper_by"] == "equilibrium (sighted)"
-    assert "shipped; certified now" in data["equilibrium"]["method"]
+    assert data["equilibrium"]["method"].endswith(", shipped")
 
 
 @pytest.mark.slow  # 10-20 s: the bots' best responses on 3x3, three times

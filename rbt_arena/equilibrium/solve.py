@@ -151,8 +151,7 @@ def shipped(game: Game) -> Equilibrium | None:
     lower, upper = strategies.certify(tree, blind, sighted)
     with np.load(path) as saved:
         note = str(saved["note"])
-    return Equilibrium(tree, blind, sighted, lower, upper, time.perf_counter() - start,
-                       f"{note}, shipped; certified now")
+    return Equilibrium(tree, blind, sighted, lower, upper, time.perf_counter() - start, f"{note}, shipped")
 
 
 _SOLVED: dict[Game, Equilibrium] = memo.table("equilibria")
