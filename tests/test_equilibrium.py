@@ -146,13 +146,15 @@ def test_rbt_value_reports_the_equilibrium_where_the_tree_fits(tmp_path, monkeyp
 @pytest.mark.slow  # 0.8 s
 def test_where_the_tree_does_not_fit_the_bracket_says_why():
     bots_only = Bracket("", -1.0, 1.0, "best response to minimax", "optimal against minimax")
-    b = tightened(bots_only, Game((2, 2)))
+    b = tightened(bots_only, Game((2, 1)))
     assert b.equilibrium is None and (b.lower, b.upper) == (-1.0, 1.0)
-    assert b.equilibrium_note == ("no equilibrium: its game tree has 350,804,992 terminal histories, over the "
-                                  "35,000,000 CFR+ holds")
-    b = tightened(bots_only, Game((3, 1), blind_first=False))
+    assert b.equilibrium_note == ("no equilibrium: its game tree has 3,520,821,600 terminal histories, about "
+                                  "880,205,400 folded by its 4 symmetries: over the 60,000,000 PCFR+ on the folded "
+                                  "tree holds")
+    b = tightened(bots_only, Game((3, 1), blind_first=False))  # no shipped strategies there: the time it takes
     assert b.equilibrium_note == ("no equilibrium: its game tree has 31,241,826 terminal histories, over the "
-                                  "5,000,000 the LP holds; --cfr SECONDS runs CFR+ on it (up to 35,000,000)")
+                                  "5,000,000 the LP holds; --cfr SECONDS runs PCFR+ on its folded tree for that "
+                                  "long, --solve to a gap")
 
 
 @pytest.mark.slow  # the 3x3 LP
