@@ -174,7 +174,8 @@ def test_at_3x2_the_bracket_closes_the_game_is_worth_0():
     knows it, and minimax concedes nothing to the blind seat's best response: V = 0 exactly."""
     from tournaments.studies.value import bracket
 
-    b = bracket(Game(window=(3, 2)), blind=("optimal:opponent_model=epsilon:0.01",), sighted=("minimax",))
+    b = bracket(Game(window=(3, 2)), blind=("optimal:opponent_model=epsilon:0.01",), sighted=("minimax",),
+                equilibrium=False)  # the bots alone
     assert b.lower == pytest.approx(0.0, abs=1e-12) and b.upper == pytest.approx(0.0, abs=1e-12)
 
 

@@ -107,6 +107,7 @@ def _solved_on_folded_tree(monkeypatch, game):
     return eq
 
 
+@pytest.mark.slow  # 4 s each: the exact engines over the bot's information sets
 @pytest.mark.parametrize("game", [Game(window=(3, 3)), Game(window=(3, 3), blind_first=False)], ids=str)
 def test_the_equilibrium_bot_on_a_folded_tree_plays_its_strategies_exactly(monkeypatch, game):
     """On a folded tree the bot finds its sets through frames: its exact value (the game's exact
@@ -125,6 +126,7 @@ def test_the_equilibrium_bot_on_a_folded_tree_plays_its_strategies_exactly(monke
         eq.lower, abs=1e-9)
 
 
+@pytest.mark.slow  # 3-4 s: 4,000 games
 def test_the_sighted_equilibrium_bot_on_a_folded_tree_plays_in_every_frame(monkeypatch):
     """Sighted, the bot follows the moves through frames: against uniform random play its
     average return is the folded tree's (many games: a frame gone wrong plays another strategy)."""
@@ -138,3 +140,14 @@ def test_the_sighted_equilibrium_bot_on_a_folded_tree_plays_in_every_frame(monke
     sighted_plan = realization(eq.tree.sighted, eq.sighted)
     expected = float(_symmetric_blind_uniform(eq.tree) @ (eq.tree.payoff() @ sighted_plan))
     assert abs(mean - expected) < 4 * 1.0 / np.sqrt(4000)
+
+
+def test_the_equilibrium_bot_finds_every_set_of_a_folded_tree_in_either_seat(monkeypatch):
+    """The quick sibling of the two above: games in both seats through the frames, none failing."""
+    import bots
+
+    game = Game(window=(3, 3))
+    _solved_on_folded_tree(monkeypatch, game)
+    for blind, sighted in (("equilibrium", "random"), ("random", "equilibrium")):
+        records = bots.play_games(bots.load(blind), bots.load(sighted), game, range(200))
+        assert all(r.error is None for r in records)

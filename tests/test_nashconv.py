@@ -18,7 +18,11 @@ from tests.helpers import rbt_here
 from tournaments.studies.nashconv import nashconv
 
 
-@pytest.mark.parametrize("blind, sighted", [("qmix", "minimax"), ("random", "random"), ("maxbelief", "random")])
+@pytest.mark.parametrize("blind, sighted", [
+    ("qmix", "minimax"),
+    pytest.param("random", "random", marks=pytest.mark.slow),  # 2-6 s each: random's best responses are wide
+    pytest.param("maxbelief", "random", marks=pytest.mark.slow),
+])
 def test_nashconv_is_the_two_best_response_gains(blind, sighted):
     game = Game(window=(3, 2))
     nc = nashconv(blind, sighted, game)
@@ -38,16 +42,23 @@ def test_an_equilibrium_pair_has_no_gain():
     assert nc.nashconv == 0.0 and nc.value == 0.0
 
 
-def test_rbt_nashconv_prints_both_gains_and_refuses_a_sighted_bot_without_a_board_policy(tmp_path, monkeypatch,
-                                                                                         capsys):
+@pytest.mark.slow  # 4 s: the 2x2 window's exact engines
+def test_rbt_nashconv_prints_both_gains(tmp_path, monkeypatch, capsys):
     code, out, _ = rbt_here("nashconv", "qmix", "minimax", "--window", "2x2", "--json", cwd=tmp_path,
                             monkeypatch=monkeypatch, capsys=capsys)
     data = json.loads(out)
     assert code == 0 and data["nashconv"] == pytest.approx(data["blind_gain"] + data["sighted_gain"], abs=1e-12)
     assert data["value"] == pytest.approx(-0.839844, abs=1e-6) and data["sighted_gain"] == 0.0  # minimax is its BR
+
+
+@pytest.mark.slow  # 4 s: the equilibrium's LP at 3x3, before the refusal
+def test_rbt_nashconv_refuses_a_sighted_bot_without_a_board_policy(tmp_path, monkeypatch, capsys):
     code, _, err = rbt_here("nashconv", "qmix", "equilibrium", "--window", "3x3", cwd=tmp_path,
                             monkeypatch=monkeypatch, capsys=capsys)
     assert code == 2 and "NashConv needs a sighted bot with a board policy" in err
+
+
+def test_rbt_nashconv_refuses_a_bot_in_the_wrong_seat(tmp_path, monkeypatch, capsys):
     code, _, err = rbt_here("nashconv", "minimax", "qmix", cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
     assert code == 2 and "qmix" in err and "sighted" in err
 

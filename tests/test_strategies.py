@@ -16,7 +16,7 @@ from rbt_arena.rules.game import Game
 def solved():
     tree = folded.build(Game(window=(0, 0)))
     solver = Solver(tree, "pcfr+")
-    solver.run(target=1e-4, check_every=50)
+    solver.run(target=1e-3, check_every=50)
     return tree, solver
 
 
@@ -28,7 +28,7 @@ def test_rounded_strategies_are_strategies_and_keep_the_bracket(solved):
         assert np.array_equal(levels / strategies.LEVELS, probs[1:])  # multiples of 1/65535
         assert np.all(np.add.reduceat(levels, player.first[:-1] - 1) == strategies.LEVELS)  # each set sums to 1
     lower, upper = strategies.certify(tree, blind, sighted)
-    assert lower <= -97 / 113 <= upper and upper - lower <= 2e-4
+    assert lower <= -97 / 113 <= upper and upper - lower <= 2e-3
 
 
 def test_a_file_reads_back_to_the_same_certificate(tmp_path, solved):

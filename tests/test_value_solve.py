@@ -14,7 +14,8 @@ from rbt_arena.rules.game import Game
 from tests.helpers import rbt_here
 
 SHIPPED = {Game(window=(2, 2)): (-0.0917, -0.0916), Game(window=(2, 2), blind_first=False): (-0.5122, -0.5120),
-           Game(window=(3, 1)): (-0.1531, -0.1529)}
+           Game(window=(3, 1)): (-0.1531, -0.1529), Game(window=(3, 1), blind_first=False): (-0.67609, -0.67606),
+           Game(window=(3, 2)): (-1e-5, 1e-5)}
 """The shipped strategies' certified brackets (docs/reproduction.md), rounded outwards."""
 
 
@@ -22,6 +23,18 @@ def test_every_shipped_file_is_a_paper_game_and_small():
     names = sorted(p.name for p in SOLVED.glob("*.npz"))
     assert set(names) >= {shipped_name(g) for g in SHIPPED}
     assert sum(p.stat().st_size for p in SOLVED.glob("*.npz")) <= 50 * 2**20  # the issue's budget: 50 MB in all
+
+
+def test_every_shipped_file_claims_a_gap_below_1e_3_around_the_known_values():
+    """Each shipped file's bracket (as written with it; rbt value certifies it again) is at most
+    1e-3 wide, and holds the values known otherwise: 0 at 3x2 (the bots prove it), -1/4 at 3x2
+    sighted first (the LP)."""
+    known = {"3x2-blindfirst.npz": 0.0, "3x2-sightedfirst.npz": -0.25}
+    for path in SOLVED.glob("*.npz"):
+        lower, upper, note = strategies.claimed(path)
+        assert lower <= upper <= lower + 1e-3 and note.startswith("PCFR+, "), path.name
+        if path.name in known:
+            assert lower - 1e-12 <= known[path.name] <= upper + 1e-12, path.name
 
 
 @pytest.mark.slow  # about a minute: the folded tree of 90 million terminal histories, and the bots' best responses
