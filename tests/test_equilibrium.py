@@ -144,14 +144,19 @@ def test_rbt_value_reports_the_equilibrium_where_the_tree_fits(tmp_path, monkeyp
 
 
 @pytest.mark.slow  # 0.8 s
-def test_where_the_tree_does_not_fit_the_bracket_says_why():
+def test_where_the_tree_does_not_fit_the_bracket_says_why(tmp_path, monkeypatch):
+    import rbt_arena.equilibrium.solve as solve
+    import tournaments.studies.value as value
+
+    for module in (solve, value):  # as if nothing were shipped
+        monkeypatch.setattr(module, "SOLVED", tmp_path)
     bots_only = Bracket("", -1.0, 1.0, "best response to minimax", "optimal against minimax")
     b = tightened(bots_only, Game((2, 1)))
     assert b.equilibrium is None and (b.lower, b.upper) == (-1.0, 1.0)
     assert b.equilibrium_note == ("no equilibrium: its game tree has 3,520,821,600 terminal histories, about "
                                   "880,205,400 folded by its 4 symmetries: over the 60,000,000 PCFR+ on the folded "
                                   "tree holds")
-    b = tightened(bots_only, Game((3, 1), blind_first=False))  # no shipped strategies there: the time it takes
+    b = tightened(bots_only, Game((3, 1), blind_first=False))
     assert b.equilibrium_note == ("no equilibrium: its game tree has 31,241,826 terminal histories, over the "
                                   "5,000,000 the LP holds; --cfr SECONDS runs PCFR+ on its folded tree for that "
                                   "long, --solve to a gap")
