@@ -12,7 +12,9 @@ from rbt_arena.equilibrium.sequence_form import GameTree
 from rbt_arena.fully_observable.opponents import policy_table
 from rbt_arena.rules.game import Game, Seat
 
-GAMES = [Game(window=(3, 3)), Game(window=(3, 3), blind_first=False), Game(window=(0, 0)),
+GAMES = [Game(window=(3, 3)),
+         pytest.param(Game(window=(3, 3), blind_first=False), marks=pytest.mark.slow),  # 1 s each
+         pytest.param(Game(window=(0, 0)), marks=pytest.mark.slow),
          pytest.param(Game(window=(3, 2), blind_first=False), marks=pytest.mark.slow)]  # 4.7 M histories: 10 s
 
 

@@ -16,7 +16,8 @@ from rbt_arena.rules.game import Game
 NO_WINDOW = -97 / 113  # the LP's value of the game with no window (docs/reproduction.md)
 
 
-@pytest.mark.parametrize("method", sorted(METHODS))
+@pytest.mark.parametrize("method", [pytest.param(m, marks=pytest.mark.slow) if m != "pcfr+" else m
+                                    for m in sorted(METHODS)])  # about a second each but PCFR+'s
 def test_each_method_certifies_a_bracket_of_the_value(method):
     solver = Solver(folded.build(Game(window=(0, 0))), method)
     lower, upper = solver.run(target=1e-2, check_every=50, max_iterations=2000)
@@ -24,6 +25,7 @@ def test_each_method_certifies_a_bracket_of_the_value(method):
     assert solver.iterations < 2000
 
 
+@pytest.mark.slow  # 1 s
 def test_the_whole_tree_and_the_folded_one_bracket_the_same_value():
     game = Game(window=(3, 3), blind_first=False)
     for tree in (GameTree.build(game), folded.build(game)):
