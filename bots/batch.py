@@ -180,13 +180,13 @@ class TableSeat:
         self.bot, self.seat, self.game = bot, seat, game
         self.name = name_of(bot)
         self.cells = game.geometry.cells
-        dynamics = bot.info_dynamics() if seat is Seat.BLIND else None
+        # whether the bot gives a ply's new states their cdfs in one call
+        self.batches = seat is Seat.BLIND and bot.info_policies([]) is not None
+        # Shared with the seats of bots whose states move alike, where a state's cdf is asked apart
+        # from its step (batches): else each step's state and cdf are one timed call of its own.
+        dynamics = bot.info_dynamics() if self.batches else None
         self.shared = dynamics is not None
-        if self.shared:
-            found = _SHARED.get((dynamics, seat, game))
-            self.transitions = found or _SHARED.setdefault((dynamics, seat, game), Transitions())
-        else:
-            self.transitions = Transitions()
+        self.transitions = _SHARED.setdefault((dynamics, seat, game), Transitions()) if self.shared else Transitions()
         self._rows: list[list[float] | None] = []  # None: no cdf yet (the start state is never played in)
         self._filled = np.zeros(0, dtype=bool)  # whether each number has its cdf (blind seats)
         self._table = np.zeros((0, self.cells))  # the rows so far (grown, never rebuilt)
@@ -194,7 +194,6 @@ class TableSeat:
         self.index = self.transitions.index if seat is Seat.BLIND else KeyIndex(2)
         self.start = -1
         self.batch_policy = bot.batch_policy()  # moves straight from the known board: no tables
-        self.batches = False  # whether the bot gives a ply's new states their cdfs in one call (set by of)
         self.steps = bot.batch_info() if seat is Seat.BLIND else None  # a ply's new steps in one call
         self._observations: dict[tuple[int, int, int], tuple] = {}  # (placement, own, shows) -> window
 
@@ -213,14 +212,6 @@ class TableSeat:
         if found is None:
             found = seats[seat, game] = TableSeat(bot, seat, game)  # type: ignore[arg-type]
         found.start = found._number(start, played=False)
-        found.batches = seat is Seat.BLIND and bot.info_policies([]) is not None  # type: ignore[attr-defined]
-        if not found.batches:
-            found.shared = False  # each step's state and cdf in one timed call: no other seat's states
-            if found.transitions is _SHARED.get((bot.info_dynamics(), seat, game)):  # type: ignore[attr-defined]
-                found.transitions = Transitions()
-                found.index = found.transitions.index
-                found._rows, found._filled, found._table = [], np.zeros(0, dtype=bool), np.zeros((0, found.cells))
-                found.start = found._number(start, played=False)
         return found
 
     @property

@@ -146,10 +146,8 @@ def test_rbt_value_reports_the_equilibrium_where_the_tree_fits(tmp_path, monkeyp
 @pytest.mark.slow  # 0.8 s
 def test_where_the_tree_does_not_fit_the_bracket_says_why(tmp_path, monkeypatch):
     import rbt_arena.equilibrium.solve as solve
-    import tournaments.studies.value as value
 
-    for module in (solve, value):  # as if nothing were shipped
-        monkeypatch.setattr(module, "SOLVED", tmp_path)
+    monkeypatch.setattr(solve, "SOLVED", tmp_path)  # as if nothing were shipped
     bots_only = Bracket("", -1.0, 1.0, "best response to minimax", "optimal against minimax")
     b = tightened(bots_only, Game((2, 1)))
     assert b.equilibrium is None and (b.lower, b.upper) == (-1.0, 1.0)

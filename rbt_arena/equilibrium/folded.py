@@ -163,45 +163,31 @@ class FoldedTree(GameTree):
         """The information set ``seat`` reaches after its sequence ``sequence`` (in ``frame``) and
         what it learnt since: the blind seat a window (its cells and the sighted marks in them),
         the sighted seat the blind seat's move (None before there was one). Returns the set and
-        the frame that takes the seat's own information set to it; (-1, 0) if the tree has none."""
+        the frame that takes the seat's own information set to it; (-1, 0) if the tree has none.
+        (The builder's step for one history: :meth:`Symmetries.smallest` over the sequence's frames.)"""
         sym = self.symmetries
-        stab = int((self.blind_stab if seat is Seat.BLIND else self.sighted_stab)[sequence])
-        best, arg = None, 0
-        for t in range(sym.n):
-            if not stab >> t & 1:
-                continue
-            g = int(sym.compose[t, frame])
-            if seat is Seat.BLIND:
-                assert isinstance(seen, tuple)
-                cells, marks = seen
-                group = _groups(self.game)[0].index(tuple(cells))
-                code = int(sym.group[g, group]) * 512 + int(sym.mask[g, marks])
-            else:
-                code = -1 if seen is None else int(sym.cell[g, seen])
-            if best is None or code < best:
-                best, arg = code, g
-        assert best is not None
+        stab = np.array([(self.blind_stab if seat is Seat.BLIND else self.sighted_stab)[sequence]])
         if seat is Seat.BLIND:
-            found = _find(self.blind_keys, sequence * 64 * 512 + best)
+            assert isinstance(seen, tuple)
+            group, marks = _groups(self.game)[0].index(tuple(seen[0])), seen[1]
+            code, frames = sym.smallest(stab, np.array([frame]),
+                                        lambda g: sym.group[g, group] * 512 + sym.mask[g, marks])
+            found = _find(self.blind_keys, sequence * 64 * 512 + int(code[0]))
         else:
-            found = _find(self.sighted_keys, sequence * 10 + best + 1)
-        return (found, arg) if found >= 0 else (-1, 0)
+            assert not isinstance(seen, tuple)
+            code, frames = sym.smallest(stab, np.array([frame]),
+                                        lambda g: np.full(len(g), -1) if seen is None else sym.cell[g, seen])
+            found = _find(self.sighted_keys, sequence * 10 + int(code[0]) + 1)
+        return (found, int(frames[0])) if found >= 0 else (-1, 0)
 
     def play(self, seat: Seat, infoset: int, frame: int, cell: int) -> tuple[int, int]:
         """The sequence of ``cell`` at ``seat``'s information set ``infoset`` (in ``frame``) and its
         frame; (-1, 0) if the cell is not one of the set's actions."""
         sym, player = self.symmetries, self.blind if seat is Seat.BLIND else self.sighted
-        stab = int((self.blind_set_stab if seat is Seat.BLIND else self.sighted_set_stab)[infoset])
-        best, arg = None, 0
-        for t in range(sym.n):
-            if stab >> t & 1:
-                g = int(sym.compose[t, frame])
-                c = int(sym.cell[g, cell])
-                if best is None or c < best:
-                    best, arg = c, g
-        assert best is not None
-        sequence = player.sequence(infoset, best)
-        return (sequence, arg) if sequence >= 0 else (-1, 0)
+        stab = np.array([(self.blind_set_stab if seat is Seat.BLIND else self.sighted_set_stab)[infoset]])
+        best, frames = sym.smallest(stab, np.array([frame]), lambda g: sym.cell[g, cell])
+        sequence = player.sequence(infoset, int(best[0]))
+        return (sequence, int(frames[0])) if sequence >= 0 else (-1, 0)
 
     def distribution(self, seat: Seat, infoset: int, frame: int, probs: np.ndarray) -> np.ndarray:
         """The behaviour ``probs`` (per folded sequence) at ``seat``'s information set ``infoset``
@@ -414,7 +400,7 @@ class _Folder:
         # The node's own cells (not known to be occupied), one per orbit of its stabiliser.
         own_allowed = (known[:, None] >> np.arange(9) & 1) == 0
         row, act, size_ = self.expand(child_stab, own_allowed)
-        canonical, new_frame = self.settle(frame[row], set_stab[row], act)
+        _, new_frame = self.settle(frame[row], set_stab[row], act)
         bseq_new = seq[row, sym.cell[frame[row], act]]
         result = RESULT[pos[row], act]
         sseq, p = node["sseq"][pick][row], weight[row] * size_
@@ -445,7 +431,7 @@ class _Folder:
         seq, set_stab = self.number(Seat.SIGHTED, keys, sseq, depth, set_stab, EMPTY_CELLS[canonical_pos],
                                     canonical_pos)
         row, act, size_ = self.expand(node["hstab"], EMPTY_CELLS[pos])
-        canonical, new_frame = self.settle(frame[row], set_stab[row], act)
+        _, new_frame = self.settle(frame[row], set_stab[row], act)
         sseq_new = seq[row, sym.cell[frame[row], act]]
         result = RESULT[pos[row], act]
         bseq, p = node["bseq"][row], node["weight"][row] * size_

@@ -115,12 +115,18 @@ def shipped_name(game: Game) -> str:
             f"-{'blind' if game.blind_first else 'sighted'}first.npz")
 
 
+def shipped_path(game: Game) -> Path | None:
+    """The file of ``game``'s shipped strategies, if there is one."""
+    path = SOLVED / shipped_name(game)
+    return path if game.paper_model and path.exists() else None
+
+
 def known_value(game: Game) -> tuple[float, float, str] | None:
     """The certified bracket of ``game``'s value without solving: the shipped strategies' (as
     written with them; ``rbt value`` certifies them again) or the solver cache's (an equilibrium
     this machine solved before); None if neither has it."""
-    path = SOLVED / shipped_name(game)
-    if game.paper_model and path.exists():
+    path = shipped_path(game)
+    if path is not None:
         from rbt_arena.equilibrium import strategies
 
         lower, upper, note = strategies.claimed(path)
@@ -140,8 +146,8 @@ def known_value(game: Game) -> tuple[float, float, str] | None:
 def shipped(game: Game) -> Equilibrium | None:
     """The shipped strategies of ``game`` on its folded tree, certified again now by the exact
     best responses to them (:func:`rbt_arena.equilibrium.strategies.certify`); None if there are none."""
-    path = SOLVED / shipped_name(game)
-    if not game.paper_model or not path.exists():
+    path = shipped_path(game)
+    if path is None:
         return None
     from rbt_arena.equilibrium import folded, strategies
 
@@ -258,7 +264,7 @@ def solve_cfr(game: Game, seconds: float | None = None, target: float = 1e-3,
     the solve saved there (else an existing checkpoint is an error, never overwritten)."""
     from rbt_arena import jit
     from rbt_arena.equilibrium import folded, strategies
-    from rbt_arena.equilibrium.solver import METHODS, Solver
+    from rbt_arena.equilibrium.solver import Solver
 
     jit.require(f"solving {game.describe()} (PCFR+ on compiled passes)")  # as Python, hours where numba takes minutes
     if checkpoint is not None and Path(checkpoint).exists() and not resume:
@@ -273,10 +279,10 @@ def solve_cfr(game: Game, seconds: float | None = None, target: float = 1e-3,
                on_check=None if on_check is None else lambda s, lo, hi: on_check(s.iterations, lo, hi))
     blind, sighted = strategies.rounded(tree, *solver.averages())
     lower, upper = strategies.certify(tree, blind, sighted)
-    name = {"cfr+": "CFR+", "dcfr": "DCFR", "pcfr+": "PCFR+"}[METHODS[method].name]
     return Equilibrium(tree, blind, sighted, lower, upper, time.perf_counter() - start,
-                       f"{name}, {solver.iterations:,} iterations")
+                       f"{solver.method.label}, {solver.iterations:,} iterations")
 
 
 __all__ = ["CFR_FITS", "CFR_SECONDS", "FITS", "INSTALL", "METHOD", "SOLVED", "Equilibrium", "equilibrium_for",
-           "known_value", "leaves", "shipped", "shipped_name", "solve", "solve_cfr", "solve_tree", "tree_of", "unfit"]
+           "known_value", "leaves", "shipped", "shipped_name",
+           "shipped_path", "solve", "solve_cfr", "solve_tree", "tree_of", "unfit"]

@@ -48,10 +48,12 @@ from rbt_arena.errors import InvalidValue
 
 @dataclass(frozen=True)
 class Method:
-    """A CFR variant: regret discounts (``alpha``, ``beta``: None for none), whether regrets are
-    floored at 0, whether strategies use the prediction, and the averaging exponent ``gamma``."""
+    """A CFR variant: its name and how results name it (``label``), regret discounts (``alpha``,
+    ``beta``: None for none), whether regrets are floored at 0, whether strategies use the
+    prediction, and the averaging exponent ``gamma``."""
 
     name: str
+    label: str
     alpha: float | None
     beta: float | None
     floor: bool
@@ -60,9 +62,9 @@ class Method:
 
 
 METHODS = {
-    "cfr+": Method("cfr+", None, None, True, False, 1.0),
-    "dcfr": Method("dcfr", 1.5, 0.0, False, False, 2.0),
-    "pcfr+": Method("pcfr+", None, None, True, True, 2.0),
+    "cfr+": Method("cfr+", "CFR+", None, None, True, False, 1.0),
+    "dcfr": Method("dcfr", "DCFR", 1.5, 0.0, False, False, 2.0),
+    "pcfr+": Method("pcfr+", "PCFR+", None, None, True, True, 2.0),
 }
 """The solver's methods by name."""
 

@@ -10,7 +10,7 @@ its opponent model) is an upper bound:
 
 The bracket is then tightened by the game's equilibrium, each seat's strategy certified by the
 exact best response to it: the strategies shipped with RBT Arena where there are some
-(:data:`~rbt_arena.equilibrium.solve.SOLVED`: the paper's 2x2 and 3x1 windows), else the
+(:data:`~rbt_arena.equilibrium.solve.SOLVED`: 2x2 and 3x1 in both orders, 3x2), else the
 sequence-form LP's where the tree fits it (:data:`~rbt_arena.equilibrium.solve.FITS` terminal
 histories), else, given ``cfr_seconds``, PCFR+'s on the tree folded by the board's symmetries
 (up to :data:`~rbt_arena.equilibrium.solve.CFR_FITS` folded terminal histories). ``solve``
@@ -30,7 +30,7 @@ from dataclasses import asdict, dataclass, field, replace
 import bots
 from bots.builtin.belief_bots import model_for
 from bots.builtin.optimal import solver_for
-from rbt_arena.equilibrium.solve import SOLVED, Equilibrium, equilibrium_for, leaves, shipped_name, solve_cfr, unfit
+from rbt_arena.equilibrium.solve import Equilibrium, equilibrium_for, leaves, shipped_path, solve_cfr, unfit
 from rbt_arena.errors import NotEvaluable
 from rbt_arena.exact.best_response import best_response
 from rbt_arena.exact.evaluation import evaluate
@@ -176,7 +176,7 @@ def _equilibrium(game: Game, on_step: Callable[[str], None] | None, cfr_seconds:
 
                 strategies.save(solve.save, eq.tree, eq.blind, eq.sighted, note=eq.method)
             return eq
-        if game.paper_model and (SOLVED / shipped_name(game)).exists():
+        if shipped_path(game) is not None:
             if on_step:
                 on_step("the equilibrium: the shipped strategies, certified by exact best responses")
             return equilibrium_for(game)
