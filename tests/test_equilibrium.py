@@ -152,7 +152,7 @@ def test_where_the_tree_does_not_fit_the_bracket_says_why(tmp_path, monkeypatch)
     b = tightened(bots_only, Game((2, 1)))
     assert b.equilibrium is None and (b.lower, b.upper) == (-1.0, 1.0)
     assert b.equilibrium_note == ("no equilibrium: its game tree has 3,520,821,600 terminal histories, about "
-                                  "880,205,400 folded by its 4 symmetries: over the 60,000,000 PCFR+ on the folded "
+                                  "880,205,400 folded by its 4 symmetries: over the 150,000,000 PCFR+ on the folded "
                                   "tree holds")
     b = tightened(bots_only, Game((3, 1), blind_first=False))
     assert b.equilibrium_note == ("no equilibrium: its game tree has 31,241,826 terminal histories, over the "
@@ -202,7 +202,7 @@ def test_the_equilibrium_bot_refuses_a_game_too_large_in_one_line(tmp_path):
     assert code == 2
     assert err.strip().splitlines() == [
         "rbt match: error: the equilibrium bot cannot play window 2x1: its game tree has 3,520,821,600 terminal "
-        "histories, about 880,205,400 folded by its 4 symmetries: over the 60,000,000 PCFR+ on the folded tree "
+        "histories, about 880,205,400 folded by its 4 symmetries: over the 150,000,000 PCFR+ on the folded tree "
         "holds"], err
 
 

@@ -21,12 +21,34 @@ GAMES = [Game(window=(3, 3)),
 @pytest.mark.parametrize("game", GAMES, ids=str)
 def test_folding_by_the_identity_alone_is_the_whole_tree_array_for_array(game):
     identity = folded.Symmetries.of(game, (tuple(range(9)),))
-    tree, whole = folded.build(game, symmetries=identity), GameTree.build(game)
+    tree, whole = folded.build(game, symmetries=identity, chunk=10**9), GameTree.build(game)  # one part: the same order
     for name in ("parent", "first", "action", "infoset", "depth", "position"):
         for seat in ("blind", "sighted"):
             assert np.array_equal(getattr(getattr(tree, seat), name), getattr(getattr(whole, seat), name)), (seat, name)
     for name in ("leaf_blind", "leaf_sighted", "leaf_value", "blind_keys", "sighted_keys"):
         assert np.array_equal(getattr(tree, name), getattr(whole, name)), name
+
+
+@pytest.mark.parametrize("game, chunk", [(Game(window=(3, 3)), 2000),
+                                         pytest.param(Game(window=(3, 2), blind_first=False), 20_000,
+                                                      marks=pytest.mark.slow)], ids=str)
+def test_a_tree_built_in_parts_is_the_same_tree(game, chunk):
+    """A turn expands its frontier a range of sequences at a time: the same sets and sequences,
+    numbered the same, and the same terminal entries (in another order, so the same checksum)."""
+    from rbt_arena.equilibrium.strategies import tree_checksum
+
+    whole, parts = folded.build(game, chunk=10**9), folded.build(game, chunk=chunk)
+    for seat in ("blind", "sighted"):
+        for name in ("parent", "first", "action", "infoset", "depth", "position"):
+            assert np.array_equal(getattr(getattr(whole, seat), name), getattr(getattr(parts, seat), name))
+    for name in ("blind_keys", "sighted_keys", "blind_stab", "sighted_stab", "blind_share", "sighted_share",
+                 "blind_set_stab", "sighted_set_stab"):
+        assert np.array_equal(getattr(whole, name), getattr(parts, name)), name
+    entries = [np.lexsort((t.leaf_value, t.leaf_sighted, t.leaf_blind)) for t in (whole, parts)]
+    assert not np.array_equal(whole.leaf_blind, parts.leaf_blind)  # the parts did reorder them
+    for name in ("leaf_blind", "leaf_sighted", "leaf_value"):
+        assert np.array_equal(getattr(whole, name)[entries[0]], getattr(parts, name)[entries[1]]), name
+    assert tree_checksum(whole) == tree_checksum(parts)
 
 
 def test_the_groups_are_the_windows_symmetries():

@@ -46,3 +46,19 @@ def test_a_file_is_refused_on_another_tree(tmp_path, solved):
     other = folded.build(Game(window=(3, 3)))
     with pytest.raises(InvalidValue, match="not of this tree"):
         strategies.load(tmp_path / "s.npz", other)
+
+
+def test_the_tree_checksum_counts_the_entries_as_a_set(solved):
+    """Reordered entries are the same tree; one payoff changed is another."""
+    from dataclasses import replace
+
+    from rbt_arena.equilibrium.strategies import tree_checksum
+
+    tree = solved[0]
+    order = np.random.default_rng(0).permutation(tree.n_leaves)
+    shuffled = replace(tree, leaf_blind=tree.leaf_blind[order], leaf_sighted=tree.leaf_sighted[order],
+                       leaf_value=tree.leaf_value[order])
+    assert tree_checksum(shuffled) == tree_checksum(tree)
+    value = tree.leaf_value.copy()
+    value[np.flatnonzero(value)[0]] *= 0.5
+    assert tree_checksum(replace(tree, leaf_value=value)) != tree_checksum(tree)

@@ -11,10 +11,10 @@ the solution's certified exploitability (``rbt value`` prints both bounds).
     >>> bot = bots.load("equilibrium")
 
 It plays the games whose tree the solvers hold (``rbt value`` says which): the strategies shipped
-with RBT Arena at the paper's windows (2x2 and 3x1 in both orders, 3x2 blind first: certified
-within 1e-4 of V, checked again when they are read), the LP's exact equilibrium up to 5 million terminal
+with RBT Arena at the paper's windows (2x2 and 3x1 in both orders, 2x1 sighted first, 3x2 blind
+first: certified within 1e-4 of V, 7e-4 at 2x1, checked again when they are read), the LP's exact equilibrium up to 5 million terminal
 histories (the 3x3 and 0x0 windows, the 3x2 window with the sighted seat first), PCFR+'s on the
-tree folded by the board's symmetries up to 60 million folded terminal histories (the first use
+tree folded by the board's symmetries up to 150 million folded terminal histories (the first use
 of such a game solves it for up to 10 minutes and keeps the strategies in the solver cache). On a
 folded tree it finds its information sets through frames (:mod:`rbt_arena.equilibrium.folded`).
 The blind seat can be evaluated exactly (``rbt evaluate``, ``rbt exploit``); the sighted seat

@@ -38,6 +38,7 @@ With the trivial group (a window whose placements no symmetry keeps) this is exa
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -215,24 +216,102 @@ class FoldedTree(GameTree):
         return np.concatenate([[1.0], np.rint(parent_share / share[1:])])
 
 
+CHUNK = 1 << 16
+"""The most frontier nodes a turn of the builder expands at once (more when one sequence has more):
+its temporaries stay a few hundred MB whatever the tree's size."""
+_FRONTIER = {"pos": np.int16, "known": np.int16, "hstab": np.int16, "bseq": np.int32, "bframe": np.int8,
+             "sseq": np.int32, "sframe": np.int8, "last": np.int8, "weight": np.float64}
+"""How the frontier is kept between turns (25 bytes a node); a turn computes on int64."""
+
+
+def _compact(node: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    assert all(len(node[k]) == 0 or node[k].max() < 2**31 for k in ("bseq", "sseq")), "sequences fit int32"
+    return {name: node[name].astype(dtype) for name, dtype in _FRONTIER.items()}
+
+
+def _wide(node: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    return {name: values if name == "weight" else values.astype(np.int64) for name, values in node.items()}
+
+
+def _chunks(node: dict[str, np.ndarray], key: str, size: int) -> Iterator[dict[str, np.ndarray]]:
+    """The frontier in parts of about ``size`` nodes, each a range of the sequences ``node[key]``,
+    in increasing order: the information sets a turn numbers are named by those sequences first,
+    so numbering the parts one after the other numbers them as the whole frontier at once would."""
+    seq = node[key]
+    if len(seq) <= size:
+        yield node
+        return
+    width = max(1, (int(seq.max()) + 1) >> 16)  # a histogram of 65,536 ranges of sequences
+    counts = np.cumsum(np.bincount(seq // width))
+    ends = np.unique(np.searchsorted(counts, np.arange(size, counts[-1], size), side="left"))
+    bounds = [0, *((ends + 1) * width).tolist(), int(seq.max()) + 1]
+    for lo, hi in zip(bounds, bounds[1:]):
+        if hi > lo:
+            rows = np.flatnonzero((seq >= lo) & (seq < hi))
+            if len(rows):
+                yield {name: values[rows] for name, values in node.items()}
+
+
+def _concatenate_freeing(parts: list[np.ndarray]) -> np.ndarray:
+    """``np.concatenate(parts)``, emptying ``parts`` as it copies (the parts of a large tree's
+    leaves are not all held twice)."""
+    out = np.empty(sum(len(p) for p in parts), dtype=parts[0].dtype if parts else np.float64)
+    at = 0
+    for part in parts:
+        out[at:at + len(part)] = part
+        at += len(part)
+    parts.clear()
+    return out
+
+
 def inverse_of(sym: Symmetries, k: int) -> int:
     """The element that undoes element ``k``."""
     return int(np.flatnonzero(sym.compose[:, k] == 0)[0])
 
 
-def build(game: Game, max_leaves: int = MAX_LEAVES, symmetries: Symmetries | None = None) -> FoldedTree:
+def build(game: Game, max_leaves: int = MAX_LEAVES, symmetries: Symmetries | None = None,
+          chunk: int = CHUNK) -> FoldedTree:
     """The folded sequence form of ``game`` (see the module docstring):
     :class:`~rbt_arena.errors.UnsupportedGame` unless the board is 3x3 with k=3 and the paper's
     observation model; :class:`NotEvaluable` if the unfolded tree has more than ``max_leaves``
     terminal histories times the number of symmetries. ``symmetries``: a subgroup to fold by
-    instead of the game's whole group (:meth:`Symmetries.of`)."""
+    instead of the game's whole group (:meth:`Symmetries.of`). ``chunk``: the most frontier
+    nodes a turn expands at once (:data:`CHUNK`; the tree is the same whatever it is, up to the
+    order of its terminal entries)."""
     game.require_classic("the equilibrium solver")
     sym = symmetries or Symmetries.of(game)
     leaves = size(game)[0]
     if leaves > max_leaves * sym.n:
         raise NotEvaluable(f"the game tree of {game.describe()} has {leaves:,} terminal histories, about "
                            f"{leaves // sym.n:,} folded by its {sym.n} symmetries: over the solver's {max_leaves:,}")
-    return _Folder(game, sym).run()
+    return _Folder(game, sym, chunk).run()
+
+
+class _Column:
+    """A 1-d array that grows by appends (amortised: its buffer grows by half), read as a view:
+    the builder reads what it numbered so far many times a turn, so it must not concatenate."""
+
+    def __init__(self, dtype: type, first: np.ndarray | None = None) -> None:
+        self.data: np.ndarray = np.empty(1 << 10, dtype=dtype)
+        self.n = 0
+        if first is not None:
+            self.extend(first)
+
+    def extend(self, values: np.ndarray) -> None:
+        end = self.n + len(values)
+        if end > len(self.data):
+            grown = np.empty(max(end, len(self.data) * 3 // 2), dtype=self.data.dtype)
+            grown[:self.n] = self.data[:self.n]
+            self.data = grown
+        self.data[self.n:end] = values
+        self.n = end
+
+    @property
+    def view(self) -> np.ndarray:
+        return self.data[:self.n]
+
+    def final(self) -> np.ndarray:
+        return self.data[:self.n].copy()
 
 
 class _Seat:
@@ -243,9 +322,9 @@ class _Seat:
         self.sets: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []  # (parent, depth, position)
         self.seqs: list[tuple[np.ndarray, np.ndarray]] = []  # (infoset, action)
         self.keys: list[np.ndarray] = []
-        self.stab: list[np.ndarray] = [np.array([(1 << n) - 1])]  # the empty sequence: every symmetry fixes it
+        self.stab = _Column(np.int16, np.array([(1 << n) - 1]))  # the empty sequence: every symmetry fixes it
         self.set_stab: list[np.ndarray] = []
-        self.share: list[np.ndarray] = [np.ones(1)]  # c(s)
+        self.share = _Column(np.float64, np.ones(1))  # c(s)
         self.n_set, self.n_seq = 0, 1
 
     def player(self) -> Player:
@@ -254,10 +333,6 @@ class _Seat:
         first = np.searchsorted(infoset, np.arange(len(parent) + 1)) + 1
         return Player(parent, first, action, infoset, depth, position)
 
-    @cached_property
-    def stab_all(self) -> np.ndarray:
-        return np.concatenate(self.stab)
-
 
 class _Folder:
     """Builds the folded tree a turn at a time, as ``GameTree.build`` builds the whole one. A
@@ -265,38 +340,43 @@ class _Folder:
     occupied, its stabiliser, each seat's last sequence and frame, the blind seat's last move,
     and its weight (the chance probability of the orbit's histories)."""
 
-    def __init__(self, game: Game, sym: Symmetries) -> None:
-        self.game, self.sym = game, sym
+    def __init__(self, game: Game, sym: Symmetries, chunk: int = CHUNK) -> None:
+        self.game, self.sym, self.chunk = game, sym, chunk
         self.cells, self.masks, self.weights = _groups(game)
         self.sighted_marks = O_MASK if game.mark(Seat.BLIND) == "X" else X_MASK
         self.seats = {Seat.BLIND: _Seat(sym.n), Seat.SIGHTED: _Seat(sym.n)}
-        self.leaves: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+        self.leaves: tuple[list[np.ndarray], list[np.ndarray], list[np.ndarray]] = ([], [], [])  # blind, sighted, value
 
     def stab(self, seat: Seat, seqs: np.ndarray) -> np.ndarray:
         """The stabilisers of ``seat``'s sequences ``seqs`` (numbered so far)."""
-        stabs = self.seats[seat].stab
-        if len(stabs) > 1:
-            self.seats[seat].stab = stabs = [np.concatenate(stabs)]
-        return stabs[0][seqs]
+        return self.seats[seat].stab.view[seqs].astype(np.int64)
 
     def run(self) -> FoldedTree:
         one, zero = np.ones(1, dtype=np.int64), np.zeros(1, dtype=np.int64)
-        node = {"pos": zero, "known": zero, "hstab": one * self.sym.everything, "bseq": zero, "bframe": zero,
-                "sseq": zero, "sframe": zero, "last": zero - 1, "weight": np.ones(1)}
+        node = _compact({"pos": zero, "known": zero, "hstab": one * self.sym.everything, "bseq": zero,
+                         "bframe": zero, "sseq": zero, "sframe": zero, "last": zero - 1, "weight": np.ones(1)})
         seat, depth = self.game.first, 0
         while len(node["pos"]):
-            node = self.blind_turn(node, depth) if seat is Seat.BLIND else self.sighted_turn(node, depth)
+            turn, key = (self.blind_turn, "bseq") if seat is Seat.BLIND else (self.sighted_turn, "sseq")
+            parts = [_compact(turn(_wide(part), depth)) for part in _chunks(node, key, self.chunk)]
+            del node
+            node = {name: np.concatenate([part.pop(name) for part in parts]) for name in list(parts[0])}
             if seat is not self.game.first:
                 depth += 1
             seat = seat.other
         blind, sighted = self.seats[Seat.BLIND], self.seats[Seat.SIGHTED]
-        leaf_blind, leaf_sighted, leaf_value = (np.concatenate(parts) for parts in zip(*self.leaves))
-        share_b, share_s = np.concatenate(blind.share), np.concatenate(sighted.share)
-        leaf_value = leaf_value * share_b[leaf_blind] * share_s[leaf_sighted]
+        leaf_blind, leaf_sighted, leaf_value = (_concatenate_freeing(parts) for parts in self.leaves)
+        share_b, share_s = blind.share.final(), sighted.share.final()
+        leaf_value *= share_b[leaf_blind]
+        leaf_value *= share_s[leaf_sighted]
         return FoldedTree(self.game, blind.player(), sighted.player(), leaf_blind, leaf_sighted, leaf_value,
                           np.concatenate(blind.keys), np.concatenate(sighted.keys), self.sym,
-                          np.concatenate(blind.stab), np.concatenate(sighted.stab), share_b, share_s,
-                          np.concatenate(blind.set_stab), np.concatenate(sighted.set_stab))
+                          blind.stab.final().astype(np.int64), sighted.stab.final().astype(np.int64), share_b,
+                          share_s, np.concatenate(blind.set_stab), np.concatenate(sighted.set_stab))
+
+    def leaf(self, bseq: np.ndarray, sseq: np.ndarray, value: np.ndarray) -> None:
+        for parts, part, dtype in zip(self.leaves, (bseq, sseq, value), (np.int32, np.int32, np.float64)):
+            parts.append(part.astype(dtype))
 
     def number(self, seat: Seat, keys: np.ndarray, parent: np.ndarray, depth: int, stab: np.ndarray,
                allowed: np.ndarray, position: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -332,9 +412,9 @@ class _Folder:
         seq_stab = np.zeros(len(act), dtype=np.int64)
         for k, inside in self.sym.members(set_stab[set_index]):
             seq_stab |= np.where(inside & (self.sym.cell[k, act] == act), 1 << k, 0)
-        state.stab.append(seq_stab)
+        state.stab.extend(seq_stab)
         parents = parent[firsts][set_index]
-        state.share.append(np.concatenate(state.share)[parents] / sizes[set_index, act])
+        state.share.extend(state.share.view[parents] / sizes[set_index, act])
         state.n_seq += int(count.sum())
         rank = np.cumsum(is_rep, axis=1) - 1
         seq_of_rep = offset[:, None] + rank  # the sequence of each orbit's smallest cell
@@ -406,7 +486,7 @@ class _Folder:
         sseq, p = node["sseq"][pick][row], weight[row] * size_
         for code_, value in ((WINS, 1.0), (DRAWS, 0.0), (ILLEGAL, -1.0)):
             hit = result == code_
-            self.leaves.append((bseq_new[hit], sseq[hit], p[hit] * value))
+            self.leaf(bseq_new[hit], sseq[hit], p[hit] * value)
         on = result == GOES_ON
         r, a = row[on], act[on]
         stab_after = np.zeros(len(r), dtype=np.int64)
@@ -437,7 +517,7 @@ class _Folder:
         bseq, p = node["bseq"][row], node["weight"][row] * size_
         for code_, value in ((WINS, -1.0), (DRAWS, 0.0)):
             hit = result == code_
-            self.leaves.append((bseq[hit], sseq_new[hit], p[hit] * value))
+            self.leaf(bseq[hit], sseq_new[hit], p[hit] * value)
         on = result == GOES_ON
         r, a = row[on], act[on]
         stab_after = np.zeros(len(r), dtype=np.int64)

@@ -44,11 +44,12 @@ FITS = 5_000_000
 """The most terminal histories the LP solves in about 10 minutes and 8 GB on 2 cores (measured:
 4,706,262 at the 3x2 window, sighted first, take 110–145 s and 5.1 GB; 9,105,120 at 3x2, blind
 first, 470 s and 11.1 GB)."""
-CFR_FITS = 60_000_000
+CFR_FITS = 150_000_000
 """The most terminal histories :func:`solve_cfr` takes, after folding by the board's symmetries
 (:mod:`rbt_arena.equilibrium.folded`; the tree's terminal histories over the number of
-symmetries): PCFR+ needs the folded tree and a few arrays over its sequences (4.3 GB at the peak
-for the 24,152,589 of the 3x1 window, blind first)."""
+symmetries): PCFR+ needs the folded tree and a few arrays over its sequences (8.0 GB at the peak
+for the 142,639,586 of the 2x1 window, sighted first; the next window, 1x1 sighted first, has
+about 419 million)."""
 SOLVED = Path(__file__).with_name("solved")
 """The shipped strategies (:mod:`rbt_arena.equilibrium.strategies`), one file per game."""
 METHOD = "highs-ipm"

@@ -91,8 +91,10 @@ class Solver:
             raise InvalidValue(f"unknown method {method!r}; the methods are {', '.join(METHODS)}")
         self.tree, self.method = tree, METHODS[method]
         self.blind, self.sighted = _Seat(tree.blind), _Seat(tree.sighted)
-        self.leaf_blind = tree.leaf_blind.astype(np.int32 if tree.blind.n_sequences < 2**31 else np.int64)
-        self.leaf_sighted = tree.leaf_sighted.astype(np.int32 if tree.sighted.n_sequences < 2**31 else np.int64)
+        # the folded tree's entries are int32 already: no copy of its largest arrays
+        self.leaf_blind = tree.leaf_blind.astype(np.int32 if tree.blind.n_sequences < 2**31 else np.int64, copy=False)
+        self.leaf_sighted = tree.leaf_sighted.astype(np.int32 if tree.sighted.n_sequences < 2**31 else np.int64,
+                                                     copy=False)
         self.leaf_value = tree.leaf_value
         self.iterations, self.weight, self.seconds = 0, 0.0, 0.0
         self.threads = max(1, threads)

@@ -39,13 +39,41 @@ LEVELS = 65535
 
 
 def tree_checksum(tree: GameTree) -> str:
-    """A checksum of the tree's structure and payoffs (what a strategy file was solved on)."""
+    """A checksum of the tree's structure and payoffs (what a strategy file was solved on). The
+    terminal entries count as a set (:func:`_entries_digest`): the builder's order of them is not
+    part of the tree."""
     h = hashlib.sha256(tree.game.to_text().encode())
     for array in (tree.blind.first, tree.blind.parent, tree.blind.action, tree.sighted.first, tree.sighted.parent,
-                  tree.sighted.action, tree.leaf_blind, tree.leaf_sighted):
+                  tree.sighted.action):
         h.update(np.ascontiguousarray(array, dtype=np.int64).data)
-    h.update(np.ascontiguousarray(np.round(tree.leaf_value, 15)).data)
+    h.update(_entries_digest(tree).to_bytes(8, "little"))
     return h.hexdigest()
+
+
+_M1, _M2 = np.uint64(0xBF58476D1CE4E5B9), np.uint64(0x94D049BB133111EB)
+
+
+def _mixed(z: np.ndarray) -> np.ndarray:
+    """splitmix64's finaliser, elementwise (uint64 arithmetic wraps)."""
+    z ^= z >> np.uint64(30)
+    z *= _M1
+    z ^= z >> np.uint64(27)
+    z *= _M2
+    z ^= z >> np.uint64(31)
+    return z
+
+
+def _entries_digest(tree: GameTree, part: int = 1 << 22) -> int:
+    """The sum modulo 2^64 of a hash of each terminal entry (its two sequences and its payoff,
+    rounded to 15 decimals): the same for the same entries in any order, a few at a time."""
+    total = 0
+    for lo in range(0, tree.n_leaves, part):
+        z = _mixed(tree.leaf_blind[lo:lo + part].astype(np.uint64))
+        z ^= tree.leaf_sighted[lo:lo + part].astype(np.uint64)
+        z = _mixed(z)
+        z ^= np.round(tree.leaf_value[lo:lo + part], 15).view(np.uint64)
+        total += int(_mixed(z).sum(dtype=np.uint64))
+    return total % (1 << 64)
 
 
 def _quantised(player: Player, probs: np.ndarray) -> np.ndarray:
