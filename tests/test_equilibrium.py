@@ -149,10 +149,10 @@ def test_where_the_tree_does_not_fit_the_bracket_says_why(tmp_path, monkeypatch)
 
     monkeypatch.setattr(solve, "SOLVED", tmp_path)  # as if nothing were shipped
     bots_only = Bracket("", -1.0, 1.0, "best response to minimax", "optimal against minimax")
-    b = tightened(bots_only, Game((2, 1)))
+    b = tightened(bots_only, Game((2, 1), rotate=True))  # every window of the paper fits: not this one
     assert b.equilibrium is None and (b.lower, b.upper) == (-1.0, 1.0)
-    assert b.equilibrium_note == ("no equilibrium: its game tree has 3,520,821,600 terminal histories, about "
-                                  "880,205,400 folded by its 4 symmetries: over the 150,000,000 PCFR+ on the folded "
+    assert b.equilibrium_note == ("no equilibrium: its game tree has 107,507,590,272 terminal histories, about "
+                                  "817,274,930 folded by its 8 symmetries: over the 250,000,000 PCFR+ on the folded "
                                   "tree holds")
     b = tightened(bots_only, Game((3, 1), blind_first=False))
     assert b.equilibrium_note == ("no equilibrium: its game tree has 31,241,826 terminal histories, over the "
@@ -196,14 +196,15 @@ def test_equilibrium_bots_play_each_other_and_the_sighted_one_tracks_the_moves()
     assert all(r.error is None and r.winner != "blind" for r in records)
 
 
+@pytest.mark.slow  # 4 s: counting the rotated 2x1 window's tree
 def test_the_equilibrium_bot_refuses_a_game_too_large_in_one_line(tmp_path):
-    code, _, err = rbt_quiet("match", "equilibrium", "random", "--window", "2x1", "--games", "1", cwd=tmp_path,
-                             check=False)
+    code, _, err = rbt_quiet("match", "equilibrium", "random", "--window", "2x1", "--rotate", "--games", "1",
+                             cwd=tmp_path, check=False)
     assert code == 2
     assert err.strip().splitlines() == [
-        "rbt match: error: the equilibrium bot cannot play window 2x1: its game tree has 3,520,821,600 terminal "
-        "histories, about 880,205,400 folded by its 4 symmetries: over the 150,000,000 PCFR+ on the folded tree "
-        "holds"], err
+        "rbt match: error: the equilibrium bot cannot play window 2x1 rotate: its game tree has 107,507,590,272 "
+        "terminal histories, about 817,274,930 folded by its 8 symmetries: over the 250,000,000 PCFR+ on the "
+        "folded tree holds"], err
 
 
 @pytest.mark.slow  # 4 s; the quick tier runs CFR+ on the 3x3 window (rbt_arena.equilibrium.cfr's example)

@@ -21,7 +21,8 @@ GAMES = [Game(window=(3, 3)),
 @pytest.mark.parametrize("game", GAMES, ids=str)
 def test_folding_by_the_identity_alone_is_the_whole_tree_array_for_array(game):
     identity = folded.Symmetries.of(game, (tuple(range(9)),))
-    tree, whole = folded.build(game, symmetries=identity, chunk=10**9), GameTree.build(game)  # one part: the same order
+    tree = folded.build(game, symmetries=identity, chunk=10**9, merge=False)  # one part: the same order
+    whole = GameTree.build(game)
     for name in ("parent", "first", "action", "infoset", "depth", "position"):
         for seat in ("blind", "sighted"):
             assert np.array_equal(getattr(getattr(tree, seat), name), getattr(getattr(whole, seat), name)), (seat, name)
@@ -85,6 +86,30 @@ def test_best_responses_to_symmetric_strategies_are_the_whole_trees(game):
                                                                        whole.sighted.action]]))
     assert best_response_value(tree, sighted_plan=_minimax_sighted(tree)) == pytest.approx(
         best_response_value(whole, sighted_plan=minimax), abs=1e-12)
+
+
+@pytest.mark.slow  # 15 s: four trees of 1-8 million folded terminal histories
+@pytest.mark.parametrize("game", [Game(window=(3, 2)), Game(window=(3, 1), blind_first=False)], ids=str)
+def test_windows_that_tell_nothing_made_one_keep_every_best_response(game):
+    """Windows that show only cells whose content the blind seat knows are one observation: the
+    blind seat's best response loses nothing by it (against minimax and uniform random sighted
+    play), and neither does the sighted seat's, and the tree has as many entries as
+    fewer terminal histories by ``size(merge=True)``'s count too."""
+    from rbt_arena.equilibrium.sequence_form import size
+
+    merged, apart = folded.build(game), folded.build(game, merge=False)
+    assert merged.merged and merged.n_leaves < apart.n_leaves
+    assert size(game, merge=True)[0] < size(game)[0]
+
+    def uniform_sighted(tree):
+        m = tree.multiplicity(Seat.SIGHTED)
+        return realization(tree.sighted, behaviour(tree.sighted, m))
+
+    for sighted in (_minimax_sighted, uniform_sighted):
+        assert best_response_value(merged, sighted_plan=sighted(merged)) == pytest.approx(
+            best_response_value(apart, sighted_plan=sighted(apart)), abs=1e-12)
+    assert best_response_value(merged, blind_plan=_symmetric_blind_uniform(merged)) == pytest.approx(
+        best_response_value(apart, blind_plan=_symmetric_blind_uniform(apart)), abs=1e-12)
 
 
 def test_a_folded_strategy_is_a_distribution_at_every_set():
@@ -173,5 +198,19 @@ def test_the_equilibrium_bot_finds_every_set_of_a_folded_tree_in_either_seat(mon
     game = Game(window=(3, 3))
     _solved_on_folded_tree(monkeypatch, game)
     for blind, sighted in (("equilibrium", "random"), ("random", "equilibrium")):
+        records = bots.play_games(bots.load(blind), bots.load(sighted), game, range(200))
+        assert all(r.error is None for r in records)
+
+
+@pytest.mark.slow  # 8 s: PCFR+ on 1.1 million folded terminal histories, then 600 games
+def test_the_equilibrium_bot_finds_its_sets_where_windows_that_tell_nothing_are_one(monkeypatch):
+    """At 3x2 blind first the two windows of the empty board are one observation: the blind bot
+    enters it from either, and both seats play whole games."""
+    import bots
+
+    game = Game(window=(3, 2))
+    eq = _solved_on_folded_tree(monkeypatch, game)
+    assert eq.tree.merged and eq.tree.n_leaves < folded.build(game, merge=False).n_leaves * 0.6
+    for blind, sighted in (("equilibrium", "random"), ("equilibrium", "minimax"), ("random", "equilibrium")):
         records = bots.play_games(bots.load(blind), bots.load(sighted), game, range(200))
         assert all(r.error is None for r in records)

@@ -13,9 +13,10 @@ from rbt_arena.equilibrium.solve import SOLVED, shipped_name
 from rbt_arena.rules.game import Game
 from tests.helpers import rbt_here
 
-SHIPPED = {Game(window=(2, 2)): (-0.0917, -0.0916), Game(window=(2, 2), blind_first=False): (-0.5122, -0.5120),
+SHIPPED = {Game(window=(2, 2)): (-0.0918, -0.0916), Game(window=(2, 2), blind_first=False): (-0.5122, -0.5120),
            Game(window=(3, 1)): (-0.1531, -0.1529), Game(window=(3, 1), blind_first=False): (-0.67609, -0.67606),
-           Game(window=(3, 2)): (-1e-5, 1e-5)}
+           Game(window=(3, 2)): (-1e-5, 1e-5), Game(window=(2, 1), blind_first=False): (-0.8107, -0.8097),
+           Game(window=(1, 1)): (-0.5636, -0.5626)}
 """The shipped strategies' certified brackets (docs/reproduction.md), rounded outwards."""
 
 
@@ -35,6 +36,34 @@ def test_every_shipped_file_claims_a_gap_below_1e_3_around_the_known_values():
         assert lower <= upper <= lower + 1e-3 and note.startswith("PCFR+, "), path.name
         if path.name in known:
             assert lower - 1e-12 <= known[path.name] <= upper + 1e-12, path.name
+
+
+KNOWN = {("0x0", True): -97 / 113, ("0x0", False): -0.977011, ("3x2", False): -0.25, ("3x3", True): 0.0,
+         ("3x3", False): 0.0}
+"""Values the LP gives exactly (docs/reproduction.md; 0x0 sighted first to its 6 decimals)."""
+WIDER = [("0x0", "1x1"), ("1x1", "2x1"), ("2x1", "2x2"), ("2x1", "3x1"), ("2x2", "3x2"), ("3x1", "3x2"),
+         ("3x2", "3x3")]
+"""Pairs (smaller, larger) where the larger window can show what the smaller one shows: draw one
+of its placements, then one of the smaller window's placements inside it (with the chances that
+make the smaller one uniform: 2x2 holds the 1x1 centre in all four placements, so it picks the
+centre with 1/9 and a corner with 4/9). So the larger window is worth at least as much to the
+blind seat, whoever moves first."""
+
+
+def test_the_values_grow_with_what_the_window_shows():
+    """An independent check of every shipped bracket: V(smaller) <= V(larger) must be possible for
+    each pair of :data:`WIDER`, in both orders."""
+    def bracket(window: str, blind_first: bool) -> tuple[float, float]:
+        if (window, blind_first) in KNOWN:
+            v = KNOWN[(window, blind_first)]
+            return v - 1e-6, v + 1e-6
+        path = SOLVED / f"{window}-{'blind' if blind_first else 'sighted'}first.npz"
+        lower, upper, _ = strategies.claimed(path)
+        return lower, upper
+
+    for blind_first in (True, False):
+        for small, large in WIDER:
+            assert bracket(small, blind_first)[0] <= bracket(large, blind_first)[1], (small, large, blind_first)
 
 
 @pytest.mark.slow  # about a minute: the folded tree of 90 million terminal histories, and the bots' best responses

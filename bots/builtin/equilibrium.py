@@ -11,13 +11,14 @@ the solution's certified exploitability (``rbt value`` prints both bounds).
     >>> bot = bots.load("equilibrium")
 
 It plays the games whose tree the solvers hold (``rbt value`` says which): the strategies shipped
-with RBT Arena at the paper's windows (2x2 and 3x1 in both orders, 2x1 sighted first, 3x2 blind
-first: certified within 1e-4 of V, 7e-4 at 2x1, checked again when they are read), the LP's exact equilibrium up to 5 million terminal
-histories (the 3x3 and 0x0 windows, the 3x2 window with the sighted seat first), PCFR+'s on the
-tree folded by the board's symmetries up to 150 million folded terminal histories (the first use
-of such a game solves it for up to 10 minutes and keeps the strategies in the solver cache). On a
-folded tree it finds its information sets through frames (:mod:`rbt_arena.equilibrium.folded`).
-The blind seat can be evaluated exactly (``rbt evaluate``, ``rbt exploit``); the sighted seat
+with RBT Arena at every window of the paper in both orders (certified, and checked again when
+they are read; docs/reproduction.md has their gaps), the LP's exact equilibrium up to 5 million
+terminal histories (the 3x3 and 0x0 windows, the 3x2 window with the sighted seat first), PCFR+'s
+on the tree folded by the board's symmetries up to 250 million folded terminal histories (the
+first use of such a game solves it for up to 10 minutes and keeps the strategies in the solver
+cache). On a folded tree it finds its information sets through frames
+(:mod:`rbt_arena.equilibrium.folded`), and it makes the windows that tell it nothing one, as the
+tree does. The blind seat can be evaluated exactly (``rbt evaluate``, ``rbt exploit``); the sighted seat
 plays by move sequence, not by board, so it has no board policy for the exact engines.
 """
 
@@ -71,14 +72,19 @@ class EquilibriumBot(PolicyBot):
 
     def info_next(self, state: Any, action: int | None, obs: Any) -> Any:
         tree = self.eq.tree
-        sequence, frame = (0, 0) if action is None else tree.play(Seat.BLIND, state[0], state[1], action)
-        found = tree.enter(Seat.BLIND, sequence, frame, (tuple(obs[0]), marks_in(obs, self.game.mark(Seat.SIGHTED))))
+        if action is None:
+            sequence, frame, known = 0, 0, 0
+        else:
+            sequence, frame = tree.play(Seat.BLIND, state[0], state[1], action)
+            known = state[2] | 1 << action
+        marks = marks_in(obs, self.game.mark(Seat.SIGHTED))
+        found = tree.enter(Seat.BLIND, sequence, frame, (tuple(obs[0]), marks), known)
         if found[0] < 0:
             raise RuntimeError(f"equilibrium: no information set after move {action} and window {obs}")
-        return found
+        return (*found, known | marks)  # and the cells it knows to be occupied, for the next window
 
     def info_policy(self, state: Any) -> np.ndarray:
-        infoset, frame = state
+        infoset, frame, _ = state
         return self._spread(self.eq.tree.distribution(Seat.BLIND, infoset, frame, self.eq.blind))
 
     def blind_policy(self, history: Any) -> np.ndarray:

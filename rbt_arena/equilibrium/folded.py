@@ -27,8 +27,17 @@ responses run on it unchanged:
   sequence ``s``, a symmetric realization plan is ``c(s)`` times a realization plan of the folded
   seat, so each terminal entry carries ``c`` of its two sequences in its payoff.
 
-With the trivial group (a window whose placements no symmetry keeps) this is exactly
-:meth:`GameTree.build`'s tree, array for array (the tests check it).
+A window that shows only cells whose content the blind seat knows (its own marks, the sighted
+marks it has seen, and any cell of the empty board before the sighted seat's first move) tells it
+nothing: which of those windows was drawn is independent of everything else, and the sighted seat
+never sees it, so the blind seat could draw it itself. The folded tree makes all of them one
+observation, with their chances added (``merge``). That keeps the value, and every best response
+(a strategy that ignores such a window is a strategy of the game, and a best response may ignore
+it), and it removes most of the tree where windows are small: the 1x1 window, blind first, has
+31.8 billion terminal histories, 1.3 billion once they are merged, and about 165 million folded.
+
+With the trivial group (a window whose placements no symmetry keeps) and ``merge=False`` this is
+exactly :meth:`GameTree.build`'s tree, array for array (the tests check it).
 
     >>> from rbt_arena.rules.game import Game
     >>> tree = build(Game(window=(3, 3)))
@@ -51,6 +60,7 @@ from rbt_arena.rules.positions import (
     CHILD,
     DRAWS,
     EMPTY_CELLS,
+    FULL,
     GOES_ON,
     ILLEGAL,
     O_MASK,
@@ -70,7 +80,8 @@ _BIG = np.int64(1) << 62  # larger than any code: a symmetry outside the coset n
 class Symmetries:
     """A group of board symmetries as tables (element 0 is the identity): ``cell[k, c]`` is the
     image of cell ``c`` under element ``k``, ``mask[k, m]`` of a cell mask, ``group[k, p]`` of
-    window placement group ``p``, ``position[k, i]`` of position ``i``; ``compose[a, b]`` is the
+    window placement group ``p`` (the last column: the window that tells nothing, kept by all),
+    ``position[k, i]`` of position ``i``; ``compose[a, b]`` is the
     element "``b``, then ``a``". A set of elements is a bit mask over their indices."""
 
     perms: tuple[tuple[int, ...], ...]
@@ -88,6 +99,7 @@ class Symmetries:
         cells = _groups(game)[0]
         index = {frozenset(c): i for i, c in enumerate(cells)}
         group = np.array([[index[frozenset(g[c] for c in place)] for place in cells] for g in perms], dtype=np.int64)
+        group = np.c_[group, np.full(len(perms), len(cells))]  # the window that tells nothing (BLANK) stays itself
         at = {g: k for k, g in enumerate(perms)}
         compose = np.array([[at[tuple(a[b[c]] for c in range(9))] for b in perms] for a in perms], dtype=np.int64)
         return cls(perms, np.array(perms, dtype=np.int64),
@@ -156,21 +168,29 @@ class FoldedTree(GameTree):
     sighted_share: np.ndarray
     blind_set_stab: np.ndarray
     sighted_set_stab: np.ndarray
+    merged: bool = False
+    """Whether the windows that show only cells the blind seat knows to be occupied are one
+    observation (:func:`build`'s ``merge``)."""
 
     # --- a game played on the folded tree: each seat's information set and its frame -----------
 
-    def enter(self, seat: Seat, sequence: int, frame: int, seen: tuple[tuple[int, ...], int] | int | None
-              ) -> tuple[int, int]:
+    def enter(self, seat: Seat, sequence: int, frame: int, seen: tuple[tuple[int, ...], int] | int | None,
+              known: int = 0) -> tuple[int, int]:
         """The information set ``seat`` reaches after its sequence ``sequence`` (in ``frame``) and
-        what it learnt since: the blind seat a window (its cells and the sighted marks in them),
-        the sighted seat the blind seat's move (None before there was one). Returns the set and
-        the frame that takes the seat's own information set to it; (-1, 0) if the tree has none.
+        what it learnt since: the blind seat a window (its cells and the sighted marks in them;
+        ``known``, the cells it knew to be occupied before it), the sighted seat the blind seat's
+        move (None before there was one). Returns the set and the frame that takes the seat's own
+        information set to it; (-1, 0) if the tree has none.
         (The builder's step for one history: :meth:`Symmetries.smallest` over the sequence's frames.)"""
         sym = self.symmetries
         stab = np.array([(self.blind_stab if seat is Seat.BLIND else self.sighted_stab)[sequence]])
         if seat is Seat.BLIND:
             assert isinstance(seen, tuple)
-            group, marks = _groups(self.game)[0].index(tuple(seen[0])), seen[1]
+            cells = _groups(self.game)[0]
+            group, marks = cells.index(tuple(seen[0])), seen[1]
+            certain = FULL if sequence == 0 and self.game.blind_first else known  # the empty board, at first
+            if self.merged and not sum(1 << c for c in seen[0]) & ~certain:
+                group, marks = len(cells), 0  # a window that tells nothing
             code, frames = sym.smallest(stab, np.array([frame]),
                                         lambda g: sym.group[g, group] * 512 + sym.mask[g, marks])
             found = _find(self.blind_keys, sequence * 64 * 512 + int(code[0]))
@@ -270,21 +290,24 @@ def inverse_of(sym: Symmetries, k: int) -> int:
 
 
 def build(game: Game, max_leaves: int = MAX_LEAVES, symmetries: Symmetries | None = None,
-          chunk: int = CHUNK) -> FoldedTree:
+          chunk: int = CHUNK, merge: bool = True) -> FoldedTree:
     """The folded sequence form of ``game`` (see the module docstring):
     :class:`~rbt_arena.errors.UnsupportedGame` unless the board is 3x3 with k=3 and the paper's
-    observation model; :class:`NotEvaluable` if the unfolded tree has more than ``max_leaves``
-    terminal histories times the number of symmetries. ``symmetries``: a subgroup to fold by
+    observation model; :class:`NotEvaluable` if the unfolded tree (its windows that tell nothing
+    made one, as here) has more than ``max_leaves`` terminal histories times the number of
+    symmetries. ``symmetries``: a subgroup to fold by
     instead of the game's whole group (:meth:`Symmetries.of`). ``chunk``: the most frontier
     nodes a turn expands at once (:data:`CHUNK`; the tree is the same whatever it is, up to the
-    order of its terminal entries)."""
+    order of its terminal entries). ``merge``: make the windows that show only cells the blind
+    seat knows to be occupied one observation (see the module docstring); ``False`` keeps them
+    apart, as :meth:`GameTree.build` does."""
     game.require_classic("the equilibrium solver")
     sym = symmetries or Symmetries.of(game)
-    leaves = size(game)[0]
+    leaves = size(game, merge)[0]
     if leaves > max_leaves * sym.n:
         raise NotEvaluable(f"the game tree of {game.describe()} has {leaves:,} terminal histories, about "
                            f"{leaves // sym.n:,} folded by its {sym.n} symmetries: over the solver's {max_leaves:,}")
-    return _Folder(game, sym, chunk).run()
+    return _Folder(game, sym, chunk, merge).run()
 
 
 class _Column:
@@ -340,9 +363,10 @@ class _Folder:
     occupied, its stabiliser, each seat's last sequence and frame, the blind seat's last move,
     and its weight (the chance probability of the orbit's histories)."""
 
-    def __init__(self, game: Game, sym: Symmetries, chunk: int = CHUNK) -> None:
-        self.game, self.sym, self.chunk = game, sym, chunk
-        self.cells, self.masks, self.weights = _groups(game)
+    def __init__(self, game: Game, sym: Symmetries, chunk: int = CHUNK, merge: bool = True) -> None:
+        self.game, self.sym, self.chunk, self.merge = game, sym, chunk, merge
+        self.cells, masks, self.weights = _groups(game)
+        self.masks = np.append(masks, 0)  # BLANK shows no cell
         self.sighted_marks = O_MASK if game.mark(Seat.BLIND) == "X" else X_MASK
         self.seats = {Seat.BLIND: _Seat(sym.n), Seat.SIGHTED: _Seat(sym.n)}
         self.leaves: tuple[list[np.ndarray], list[np.ndarray], list[np.ndarray]] = ([], [], [])  # blind, sighted, value
@@ -372,7 +396,7 @@ class _Folder:
         return FoldedTree(self.game, blind.player(), sighted.player(), leaf_blind, leaf_sighted, leaf_value,
                           np.concatenate(blind.keys), np.concatenate(sighted.keys), self.sym,
                           blind.stab.final().astype(np.int64), sighted.stab.final().astype(np.int64), share_b,
-                          share_s, np.concatenate(blind.set_stab), np.concatenate(sighted.set_stab))
+                          share_s, np.concatenate(blind.set_stab), np.concatenate(sighted.set_stab), self.merge)
 
     def leaf(self, bseq: np.ndarray, sseq: np.ndarray, value: np.ndarray) -> None:
         for parts, part, dtype in zip(self.leaves, (bseq, sseq, value), (np.int32, np.int32, np.float64)):
@@ -442,6 +466,24 @@ class _Folder:
         sym = self.sym
         return sym.smallest(stab, frame, lambda g: sym.cell[g, act])
 
+    def merged(self, known: np.ndarray, pick: np.ndarray, group: np.ndarray, hstab: np.ndarray, chance: np.ndarray
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The windows of each node (rows: node ``pick``, placement group ``group``) with those that
+        show only cells whose content the blind seat knows (``known``) made one: the group
+        the last one (``len(self.cells)``), with their chances added. Which of them was drawn is independent of
+        everything else, so it is worth nothing to the blind seat and unseen by the other."""
+        blank = (self.masks[group] & ~known[pick]) == 0
+        if not blank.any():
+            return pick, group, hstab, chance
+        rows = np.flatnonzero(blank)
+        first = rows[np.r_[True, pick[rows[1:]] != pick[rows[:-1]]]]  # rows are in node order
+        total = np.bincount(pick[rows], weights=chance[rows], minlength=len(known))
+        keep = ~blank
+        keep[first] = True
+        group, chance = group.copy(), chance.copy()
+        group[first], chance[first] = len(self.cells), total[pick[first]]
+        return pick[keep], group[keep], hstab[keep], chance[keep]
+
     def blind_turn(self, node: dict[str, np.ndarray], depth: int) -> dict[str, np.ndarray]:
         sym, g = self.sym, len(self.cells)
         n = len(node["pos"])
@@ -457,14 +499,17 @@ class _Folder:
         members = _POPCOUNT[hstab]
         keep = low == group
         pick, group, hstab = pick[keep], group[keep], hstab[keep]
-        orbit = (members // np.maximum(fixed, 1))[keep]
+        chance = self.weights[group] * (members // np.maximum(fixed, 1))[keep]  # the orbit's placements
+        if self.merge:  # before the sighted seat's first move the blind seat knows every cell: empty
+            certain = np.where(node["sseq"] == 0, FULL, node["known"])
+            pick, group, hstab, chance = self.merged(certain, pick, group, hstab, chance)
         child_stab = np.zeros(len(group), dtype=np.int64)
         for k, inside in sym.members(hstab):
             child_stab |= np.where(inside & (sym.group[k, group] == group), 1 << k, 0)
         pos = node["pos"][pick]
         seen = self.sighted_marks[pos] & self.masks[group]
         known = node["known"][pick] | seen
-        weight = node["weight"][pick] * self.weights[group] * orbit
+        weight = node["weight"][pick] * chance
         # The window in the canonical frame: the smallest image under the frames that keep the sequence.
         bseq, bframe = node["bseq"][pick], node["bframe"][pick]
         seq_stab = self.stab(Seat.BLIND, bseq)

@@ -161,12 +161,13 @@ class GameTree:
 
     # --- a game played on the tree (a folded tree adds frames: rbt_arena.equilibrium.folded) -------
 
-    def enter(self, seat: Seat, sequence: int, frame: int, seen: tuple[tuple[int, ...], int] | int | None
-              ) -> tuple[int, int]:
+    def enter(self, seat: Seat, sequence: int, frame: int, seen: tuple[tuple[int, ...], int] | int | None,
+              known: int = 0) -> tuple[int, int]:
         """The information set ``seat`` reaches after its sequence ``sequence`` and what it learnt
         since (the blind seat: a window's cells and the sighted marks in them; the sighted seat:
         the blind seat's move, None before there was one), with its frame (here always 0, the
-        identity); (-1, 0) if the tree has none."""
+        identity); (-1, 0) if the tree has none. ``known`` (the cells the blind seat knew to be
+        occupied) matters on a folded tree only."""
         if seat is Seat.BLIND:
             assert isinstance(seen, tuple)
             return self.blind_infoset(sequence, *seen), 0
@@ -193,11 +194,13 @@ def _find(keys: np.ndarray, key: int) -> int:
 
 
 @memo.function("game tree sizes")  # the bots' checks and rbt value ask for it often; 0.2-1 s a game
-def size(game: Game) -> tuple[int, int, int]:
+def size(game: Game, merge: bool = False) -> tuple[int, int, int]:
     """``(terminal histories, blind decision nodes, sighted decision nodes)`` of ``game``'s tree,
     counted without building it (a memoised recursion on the position and the cells the blind seat
     knows to be occupied, which is all the rest of a history depends on for counting). Placements
-    that show the same cells are one chance outcome, as in the tree.
+    that show the same cells are one chance outcome, as in the tree; with ``merge``, so are all
+    those that show only cells the blind seat knows to be occupied, as in the folded tree
+    (:func:`rbt_arena.equilibrium.folded.build`).
 
         >>> size(Game(window=(3, 3)))
         (255168, 180361, 114417)
@@ -208,7 +211,12 @@ def size(game: Game) -> tuple[int, int, int]:
     @cache
     def blind(position: int, known: int) -> tuple[int, int, int]:
         leaves = blind_nodes = sighted_nodes = 0
+        blank = 0
         for cells in placements:  # a window is drawn, then the blind seat moves
+            if merge and (position == 0 or all(known >> c & 1 for c in cells)):  # it tells nothing
+                blank += 1
+                if blank > 1:
+                    continue  # the same observation as the first such window
             seen = known | sum(1 << c for c in cells if CELLS[position, c] == theirs)
             blind_nodes += 1
             for a in range(9):

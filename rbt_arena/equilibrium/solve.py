@@ -44,12 +44,13 @@ FITS = 5_000_000
 """The most terminal histories the LP solves in about 10 minutes and 8 GB on 2 cores (measured:
 4,706,262 at the 3x2 window, sighted first, take 110–145 s and 5.1 GB; 9,105,120 at 3x2, blind
 first, 470 s and 11.1 GB)."""
-CFR_FITS = 150_000_000
+CFR_FITS = 250_000_000
 """The most terminal histories :func:`solve_cfr` takes, after folding by the board's symmetries
-(:mod:`rbt_arena.equilibrium.folded`; the tree's terminal histories over the number of
-symmetries): PCFR+ needs the folded tree and a few arrays over its sequences (8.0 GB at the peak
-for the 142,639,586 of the 2x1 window, sighted first; the next window, 1x1 sighted first, has
-about 419 million)."""
+(:mod:`rbt_arena.equilibrium.folded`: the tree's terminal histories, its windows that tell
+nothing made one, over the number of symmetries). Every window of the paper fits: the largest,
+1x1 with the sighted seat first, has about 247 million. PCFR+ needs the folded tree and a few
+arrays over its sequences (8.0 GB at the peak for the 142,639,586 of the 2x1 window, sighted
+first, before its windows were merged)."""
 SOLVED = Path(__file__).with_name("solved")
 """The shipped strategies (:mod:`rbt_arena.equilibrium.strategies`), one file per game."""
 METHOD = "highs-ipm"
@@ -100,11 +101,11 @@ def unfit(game: Game, cfr: bool = False) -> str | None:
     if not game.paper_model and general_tree.MAX_LEAVES < limit:
         limit, what = general_tree.MAX_LEAVES, "the general tree builder"
     if cfr and game.paper_model:
-        symmetries = len(window_symmetries(game))
-        if n // symmetries <= limit:
+        symmetries, merged = len(window_symmetries(game)), size(game, merge=True)[0]
+        if merged // symmetries <= limit:
             return None
-        return (f"its game tree has {n:,} terminal histories, about {n // symmetries:,} folded by its {symmetries} "
-                f"symmetries: over the {limit:,} {what} holds")
+        return (f"its game tree has {n:,} terminal histories, about {merged // symmetries:,} folded by its "
+                f"{symmetries} symmetries: over the {limit:,} {what} holds")
     if n <= limit:
         return None
     return f"its game tree has {n:,} terminal histories, over the {limit:,} {what} holds"
