@@ -92,8 +92,8 @@ def test_best_responses_to_symmetric_strategies_are_the_whole_trees(game):
 @pytest.mark.parametrize("game", [Game(window=(3, 2)), Game(window=(3, 1), blind_first=False)], ids=str)
 def test_windows_that_tell_nothing_made_one_keep_every_best_response(game):
     """Windows that show only cells whose content the blind seat knows are one observation: the
-    blind seat's best response loses nothing by it (against minimax and uniform random sighted
-    play), and neither does the sighted seat's, and the tree has as many entries as
+    blind seat's best response loses nothing by it (against minimax, uniform random and a
+    random history-dependent sighted strategy), and neither does the sighted seat's, and the tree has as many entries as
     fewer terminal histories by ``size(merge=True)``'s count too."""
     from rbt_arena.equilibrium.sequence_form import size
 
@@ -105,7 +105,16 @@ def test_windows_that_tell_nothing_made_one_keep_every_best_response(game):
         m = tree.multiplicity(Seat.SIGHTED)
         return realization(tree.sighted, behaviour(tree.sighted, m))
 
-    for sighted in (_minimax_sighted, uniform_sighted):
+    # the sighted seat never sees a window: its sequences are the same in both trees, so any of
+    # its strategies is one of both, history-dependent ones too
+    assert np.array_equal(merged.sighted.first, apart.sighted.first)
+    assert np.array_equal(merged.sighted.action, apart.sighted.action)
+    weights = np.random.default_rng(7).random(merged.sighted.n_sequences) ** 4  # far from uniform
+
+    def random_sighted(tree):
+        return realization(tree.sighted, behaviour(tree.sighted, weights * tree.multiplicity(Seat.SIGHTED)))
+
+    for sighted in (_minimax_sighted, uniform_sighted, random_sighted):
         assert best_response_value(merged, sighted_plan=sighted(merged)) == pytest.approx(
             best_response_value(apart, sighted_plan=sighted(apart)), abs=1e-12)
     assert best_response_value(merged, blind_plan=_symmetric_blind_uniform(merged)) == pytest.approx(
