@@ -16,7 +16,8 @@ from tests.helpers import rbt_here
 SHIPPED = {Game(window=(2, 2)): (-0.0918, -0.0916), Game(window=(2, 2), blind_first=False): (-0.5122, -0.5120),
            Game(window=(3, 1)): (-0.1531, -0.1529), Game(window=(3, 1), blind_first=False): (-0.67609, -0.67606),
            Game(window=(3, 2)): (-1e-5, 1e-5), Game(window=(2, 1), blind_first=False): (-0.8107, -0.8097),
-           Game(window=(1, 1)): (-0.5636, -0.5626)}
+           Game(window=(1, 1)): (-0.5636, -0.5626), Game(window=(2, 1)): (-0.3407, -0.3396),
+           Game(window=(1, 1), blind_first=False): (-0.9122, -0.9113)}
 """The shipped strategies' certified brackets (docs/reproduction.md), rounded outwards."""
 
 
@@ -36,6 +37,9 @@ def test_every_shipped_file_claims_a_gap_below_1e_3_around_the_known_values():
         assert lower <= upper <= lower + 1e-3 and note.startswith("PCFR+, "), path.name
         if path.name in known:
             assert lower - 1e-12 <= known[path.name] <= upper + 1e-12, path.name
+    for game, (low, high) in SHIPPED.items():  # the values docs/reproduction.md gives
+        lower, upper, _ = strategies.claimed(SOLVED / shipped_name(game))
+        assert low <= lower <= upper <= high, game
 
 
 KNOWN = {("0x0", True): -97 / 113, ("0x0", False): -0.977011, ("3x2", False): -0.25, ("3x3", True): 0.0,

@@ -11,8 +11,8 @@ the solution's certified exploitability (``rbt value`` prints both bounds).
     >>> bot = bots.load("equilibrium")
 
 It plays the games whose tree the solvers hold (``rbt value`` says which): the strategies shipped
-with RBT Arena at every window of the paper in both orders (certified, and checked again when
-they are read; docs/reproduction.md has their gaps), the LP's exact equilibrium up to 5 million
+with RBT Arena at the paper's windows in both orders (certified, and checked again when they
+are read; docs/reproduction.md has their gaps), the LP's exact equilibrium up to 5 million
 terminal histories (the 3x3 and 0x0 windows, the 3x2 window with the sighted seat first), PCFR+'s
 on the tree folded by the board's symmetries up to 250 million folded terminal histories (the
 first use of such a game solves it for up to 10 minutes and keeps the strategies in the solver

@@ -10,7 +10,7 @@ its opponent model) is an upper bound:
 
 The bracket is then tightened by the game's equilibrium, each seat's strategy certified by the
 exact best response to it: the strategies shipped with RBT Arena where there are some
-(:data:`~rbt_arena.equilibrium.solve.SOLVED`: 2x2 and 3x1 in both orders, 3x2), else the
+(:data:`~rbt_arena.equilibrium.solve.SOLVED`: the paper's windows in both orders, but 3x2 sighted first), else the
 sequence-form LP's where the tree fits it (:data:`~rbt_arena.equilibrium.solve.FITS` terminal
 histories), else, given ``cfr_seconds``, PCFR+'s on the tree folded by the board's symmetries
 (up to :data:`~rbt_arena.equilibrium.solve.CFR_FITS` folded terminal histories). ``solve``
