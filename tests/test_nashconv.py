@@ -77,6 +77,9 @@ def test_rbt_exploit_gives_the_distance_to_the_certified_value(tmp_path, monkeyp
     assert data["exploitability"]["upper"] == pytest.approx(upper - worst, abs=1e-12)
     assert 0.74 < data["exploitability"]["lower"] <= data["exploitability"]["upper"] < 0.75 and "shipped" in by
     code, out, _ = rbt_here("exploit", "qmix", "--window", "2x1", cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
+    assert code == 0 and "exploitability (V minus its worst case): 0.6321 to 0.6331" in out  # every paper window
+    code, out, _ = rbt_here("exploit", "qmix", "--window", "3x1", "--rotate", cwd=tmp_path, monkeypatch=monkeypatch,
+                            capsys=capsys)
     assert code == 0 and "exploitability: the game's value is not known here (rbt value computes it)" in out
 
 
