@@ -33,7 +33,6 @@ from rbt_arena import memo
 from rbt_arena.errors import NotEvaluable
 from rbt_arena.rules.game import Game, Seat
 from rbt_arena.rules.positions import (
-    CELLS,
     CHILD,
     DRAWS,
     EMPTY_CELLS,
@@ -43,8 +42,6 @@ from rbt_arena.rules.positions import (
     RESULT,
     WINS,
     X_MASK,
-    O,
-    X,
 )
 
 MAX_LEAVES = 40_000_000
@@ -205,42 +202,45 @@ def size(game: Game, merge: bool = False) -> tuple[int, int, int]:
         >>> size(Game(window=(3, 3)))
         (255168, 180361, 114417)
     """
-    placements = _groups(game)[0]
-    theirs = O if game.blind_first else X
+    masks = [sum(1 << c for c in cells) for cells in _groups(game)[0]]
+    theirs = (O_MASK if game.mark(Seat.BLIND) == "X" else X_MASK).tolist()  # the sighted marks, per position
+    result, child, empty = RESULT.tolist(), CHILD.tolist(), EMPTY_CELLS.tolist()
+
+    def add(a: tuple[int, int, int], b: tuple[int, int, int]) -> tuple[int, int, int]:
+        return a[0] + b[0], a[1] + b[1], a[2] + b[2]
+
+    @cache
+    def moves(position: int, seen: int) -> tuple[int, int, int]:
+        """The blind seat's decision node after a window: ``seen``, the cells it knows occupied."""
+        found = (0, 1, 0)
+        for a in range(9):
+            if seen >> a & 1:
+                continue  # known to be occupied: it never plays there
+            if result[position][a] != GOES_ON:
+                found = add(found, (1, 0, 0))  # illegal, a win or a full board
+                continue
+            found = add(found, sighted(child[position][a], seen | 1 << a))
+        return found
 
     @cache
     def blind(position: int, known: int) -> tuple[int, int, int]:
-        leaves = blind_nodes = sighted_nodes = 0
-        blank = 0
-        for cells in placements:  # a window is drawn, then the blind seat moves
-            if merge and (position == 0 or all(known >> c & 1 for c in cells)):  # it tells nothing
-                blank += 1
-                if blank > 1:
+        found, blank = (0, 0, 0), False
+        for mask in masks:  # a window is drawn, then the blind seat moves
+            if merge and (position == 0 or not mask & ~known):  # it tells nothing
+                if blank:
                     continue  # the same observation as the first such window
-            seen = known | sum(1 << c for c in cells if CELLS[position, c] == theirs)
-            blind_nodes += 1
-            for a in range(9):
-                if seen >> a & 1:
-                    continue  # known to be occupied: it never plays there
-                if RESULT[position, a] != GOES_ON:
-                    leaves += 1  # illegal, a win or a full board
-                    continue
-                lv, bn, sn = sighted(int(CHILD[position, a]), seen | 1 << a)
-                leaves, blind_nodes, sighted_nodes = leaves + lv, blind_nodes + bn, sighted_nodes + sn
-        return leaves, blind_nodes, sighted_nodes
+                blank = True
+            found = add(found, moves(position, known | theirs[position] & mask))
+        return found
 
     @cache
     def sighted(position: int, known: int) -> tuple[int, int, int]:
-        leaves, blind_nodes, sighted_nodes = 0, 0, 1
+        found = (0, 0, 1)
         for c in range(9):
-            if CELLS[position, c] != 0:
+            if not empty[position][c]:
                 continue
-            if RESULT[position, c] != GOES_ON:
-                leaves += 1
-                continue
-            lv, bn, sn = blind(int(CHILD[position, c]), known)
-            leaves, blind_nodes, sighted_nodes = leaves + lv, blind_nodes + bn, sighted_nodes + sn
-        return leaves, blind_nodes, sighted_nodes
+            found = add(found, (1, 0, 0) if result[position][c] != GOES_ON else blind(child[position][c], known))
+        return found
 
     limit = sys.getrecursionlimit()
     sys.setrecursionlimit(max(limit, 10_000))
