@@ -196,7 +196,6 @@ def test_equilibrium_bots_play_each_other_and_the_sighted_one_tracks_the_moves()
     assert all(r.error is None and r.winner != "blind" for r in records)
 
 
-@pytest.mark.slow  # 4 s: counting the rotated 2x1 window's tree
 def test_the_equilibrium_bot_refuses_a_game_too_large_in_one_line(tmp_path):
     code, _, err = rbt_quiet("match", "equilibrium", "random", "--window", "2x1", "--rotate", "--games", "1",
                              cwd=tmp_path, check=False)
