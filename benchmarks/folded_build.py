@@ -52,7 +52,7 @@ def main() -> None:
     print(f"{'round':>5} {'side':<26} {'leaves':>13} {'seconds':>8} {'peak GB':>8}")
     for r in range(1, args.rounds + 1):
         for side, chunk in (SIDES.items() if r % 2 else reversed(SIDES.items())):
-            row = run_one(window, not args.sighted_first, chunk)  # type: ignore[arg-type]
+            row = run_one(window, not args.sighted_first, chunk)
             found[side].append(row)
             print(f"{r:>5} {side:<26} {row['leaves']:>13,} {row['seconds']:>8.1f} {row['rss']:>8.2f}", flush=True)
     med = {side: (statistics.median(r["seconds"] for r in rows), statistics.median(r["rss"] for r in rows))
