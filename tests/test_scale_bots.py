@@ -102,6 +102,32 @@ def test_pomcp_beats_random_and_its_bad_parameters_are_errors():
             bots.load(spec)
 
 
+def _digest(games) -> str:
+    import hashlib
+
+    h = hashlib.sha256()
+    for spec, opponent, game, seed in games:
+        r = play_game(bots.load(spec), bots.load(opponent), game, seed)
+        h.update(repr((r.moves, r.winner)).encode())
+    return h.hexdigest()
+
+
+def test_pomcp_plays_the_games_it_played_before_it_called_the_rule():
+    """pomcp's search steps through Geometry.place now, not a copy of the rule: the same games,
+    move for move (the digest was taken before the change)."""
+    games = [("pomcp:simulations=60,particles=32", "random", Game(window=(1, 1)), s) for s in range(4)]
+    assert _digest(games) == "441b588fa90010d2c4f8e83dcc08c625f960ad52b168756d467decaeb1bf8bc5"
+
+
+@pytest.mark.slow  # 5 s: the minimax model on 4x4
+def test_pomcp_plays_the_games_it_played_before_it_called_the_rule_with_either_model_and_board():
+    games = [(spec, opponent, game, s) for game in (Game(window=(1, 1)), Game(rows=4, cols=4, k=3, window=(2, 2)))
+             for spec, opponent in (("pomcp:simulations=60,particles=32", "random"),
+                                    ("pomcp:simulations=60,particles=32,opponent_model=minimax", "minimax"))
+             for s in range(3)]
+    assert _digest(games) == "2cdb42c06a0b03b254040fcd8890e469871ed970f983067642e74c0affbd467f"
+
+
 @pytest.mark.parametrize("args, message", [
     (["match", "qmix", "random", "--board", "7x7"], "the board must have 3 to 6 rows and columns, got 7x7"),
     (["match", "qmix", "random", "--board", "4x4", "--k", "5"], "k must be 3 to 4 on a 4x4 board, got 5"),

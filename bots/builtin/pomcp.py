@@ -30,7 +30,12 @@ from bots.base import Bot, window_of
 from rbt_arena import jit
 from rbt_arena.belief.particles import ParticleBelief, ParticleFilter
 from rbt_arena.fully_observable.engine import engine_for, scale_model
-from rbt_arena.rules.game import Game, Seat
+from rbt_arena.rules.game import Game, Reason, Seat
+
+_BLIND_RETURN = {Reason.ILLEGAL: -1.0, Reason.WIN: 1.0, Reason.DRAW: 0.0}
+"""The blind seat's return when its own move ends the game."""
+_SIGHTED_WINS_OR_DRAWS = {Reason.WIN: -1.0, Reason.DRAW: 0.0}
+"""... and when the model's reply does (it plays an empty cell, never an illegal move)."""
 
 
 class _Node:
@@ -76,9 +81,8 @@ class POMCPBot(Bot):
         if getattr(self, "_filter_game", None) != game:
             self.filter = ParticleFilter(game, self.particles, self.opponent_model)
             self._filter_game = game
-            g = game.geometry
-            self._through = [list(g.lines_through[c]) for c in range(g.cells)]
-            self._masks = [sum(1 << c for c in cells) for cells in game.placements]
+            self._place = game.geometry.place  # the rule of a move, from the one place it lives
+            self._masks = game.placement_masks
         self.belief: ParticleBelief | None = None
         self.last: int | None = None
         self.seen = 0  # the sighted marks any window has shown
@@ -108,9 +112,6 @@ class POMCPBot(Bot):
 
     # --- the search ------------------------------------------------------------------------
 
-    def _wins(self, mask: int, cell: int) -> bool:
-        return any(mask & line == line for line in self._through[cell])
-
     def _reply(self, own: int, sighted: int) -> int:
         """The opponent model's reply on a board (the sighted seat to move)."""
         if self.opponent_model == "uniform":
@@ -122,21 +123,12 @@ class POMCPBot(Bot):
     def _step(self, own: int, sighted: int, cell: int) -> tuple[float | None, int, int]:
         """The blind move ``cell`` and the model's reply: the return if the game ended, and the
         boards after."""
-        full = self.game.geometry.full
-        bit = 1 << cell
-        if (own | sighted) & bit:
-            return -1.0, own, sighted  # onto a hidden mark: the blind seat loses
-        own |= bit
-        if self._wins(own, cell):
-            return 1.0, own, sighted
-        if own | sighted == full:
-            return 0.0, own, sighted
-        reply = self._reply(own, sighted)
-        sighted |= 1 << reply
-        if self._wins(sighted, reply):
-            return -1.0, own, sighted
-        if own | sighted == full:
-            return 0.0, own, sighted
+        own, ended = self._place(own, sighted, cell)
+        if ended is not None:  # onto a hidden mark the blind seat loses; k in a row wins
+            return _BLIND_RETURN[ended], own, sighted
+        sighted, ended = self._place(sighted, own, self._reply(own, sighted))
+        if ended is not None:
+            return _SIGHTED_WINS_OR_DRAWS[ended], own, sighted
         return None, own, sighted
 
     def _simulate(self, node: _Node, own: int, sighted: int, seen: int, depth: int) -> float:
