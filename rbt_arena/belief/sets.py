@@ -30,8 +30,8 @@ import numpy as np
 from rbt_arena.errors import ImpossibleObservation, InvalidValue
 from rbt_arena.fully_observable.engine import Engine, engine_for
 from rbt_arena.jit import njit
-from rbt_arena.rules.game import Game, Seat
-from rbt_arena.rules.kernels import board_arrays, completes_line
+from rbt_arena.rules.game import GOES_ON_CODE, Game, Seat
+from rbt_arena.rules.kernels import board_arrays, completes_line, place
 
 Observation = tuple[tuple[int, ...], str]
 
@@ -74,9 +74,9 @@ def _replies(own: np.ndarray, sighted: np.ndarray, probs: np.ndarray, pi: np.nda
             w = probs[i] * pi[i, c]
             if w <= 0.0 or occupied >> c & 1:
                 continue
-            after = sighted[i] | (1 << c)
-            if completes_line(after, c, through_start, through_lines) or occupied | (1 << c) == full:
-                continue
+            after, result = place(sighted[i], own[i], c, full, through_start, through_lines)
+            if result != GOES_ON_CODE:
+                continue  # the reply won or filled the board
             boards[count] = after
             weights[count] = w
             count += 1

@@ -34,8 +34,8 @@ import numpy as np
 from rbt_arena import memo
 from rbt_arena.errors import InvalidValue
 from rbt_arena.jit import njit
-from rbt_arena.rules.game import Geometry
-from rbt_arena.rules.kernels import board_arrays, completes_line
+from rbt_arena.rules.game import GOES_ON_CODE, Geometry
+from rbt_arena.rules.kernels import ENDS, board_arrays, completes_line, place
 
 MAX_CELLS = 16
 """The largest board solved exactly: 3**16 codes."""
@@ -323,14 +323,10 @@ def _q_rows(mover: np.ndarray, other: np.ndarray, n: int, full: int, through_sta
     pow3 = 3 ** np.arange(n)
     out = np.empty((mover.shape[0], n))
     for i in range(mover.shape[0]):
-        occupied = mover[i] | other[i]
         for a in range(n):
-            if occupied >> a & 1:
-                out[i, a] = -1.0
-            elif completes_line(mover[i] | (1 << a), a, through_start, through_lines):
-                out[i, a] = 1.0
-            elif occupied | (1 << a) == full:
-                out[i, a] = 0.0
+            result = place(mover[i], other[i], a, full, through_start, through_lines)[1]
+            if result != GOES_ON_CODE:
+                out[i, a] = ENDS[result]  # an occupied cell loses at once, a line wins, a full board draws
             else:
                 out[i, a] = reply[codes[i] + digits[i] * pow3[a]]
     return out

@@ -34,8 +34,9 @@ import numpy as np
 
 from rbt_arena.errors import InvalidValue
 from rbt_arena.jit import njit
-from rbt_arena.rules.game import Geometry
-from rbt_arena.rules.kernels import board_arrays, completes_line
+from rbt_arena.rules.game import DRAW_CODE, GOES_ON_CODE, ILLEGAL_CODE, WIN_CODE, Geometry
+from rbt_arena.rules.kernels import ENDS as _ENDS
+from rbt_arena.rules.kernels import board_arrays, completes_line, place
 
 DEPTH = 2
 """The default depth of the blind seat's values: its move and the model's reply."""
@@ -147,18 +148,18 @@ def _move_scores(mover: int, other: int, depth: int, n: int, full: int, lines: n
     occupied = mover | other
     empties = n - _bits(occupied)
     for a in range(n):
-        bit = 1 << a
         out[a] = -np.inf
-        if occupied & bit:
+        after, result = place(mover, other, a, full, through_start, through_lines)
+        if result == ILLEGAL_CODE:
             continue
-        if completes_line(mover | bit, a, through_start, through_lines):
+        if result == WIN_CODE:
             out[a] = _WIN + empties - 1
-        elif occupied | bit == full:
+        elif result == DRAW_CODE:
             out[a] = 0.0
         elif depth <= 1:
-            out[a] = -heuristic(other, mover | bit, lines, k)
+            out[a] = -heuristic(other, after, lines, k)
         else:
-            out[a] = -_negamax(other, mover | bit, depth - 1, n, full, lines, k, through_start, through_lines)
+            out[a] = -_negamax(other, after, depth - 1, n, full, lines, k, through_start, through_lines)
 
 
 @njit
@@ -280,17 +281,12 @@ def _q_rows(blind: np.ndarray, sighted: np.ndarray, depth: int, n: int, full: in
             adversarial: bool, nodes: np.ndarray) -> np.ndarray:
     out = np.empty((blind.shape[0], n))
     for i in range(blind.shape[0]):
-        occupied = blind[i] | sighted[i]
         for a in range(n):
-            bit = 1 << a
-            if occupied & bit:
-                out[i, a] = -1.0
-            elif completes_line(blind[i] | bit, a, through_start, through_lines):
-                out[i, a] = 1.0
-            elif occupied | bit == full:
-                out[i, a] = 0.0
+            after, result = place(blind[i], sighted[i], a, full, through_start, through_lines)
+            if result != GOES_ON_CODE:
+                out[i, a] = _ENDS[result]  # an occupied cell loses at once, a line wins, a full board draws
             else:
-                out[i, a] = _value(blind[i] | bit, sighted[i], False, depth - 1, n, full, lines, k, through_start,
+                out[i, a] = _value(after, sighted[i], False, depth - 1, n, full, lines, k, through_start,
                                    through_lines, model, eps, model_depth, adversarial, nodes)
     return out
 

@@ -22,6 +22,12 @@ import numpy as np
 from rbt_arena.jit import njit
 from rbt_arena.rules.game import DRAW_CODE, GOES_ON_CODE, ILLEGAL_CODE, WIN_CODE, Geometry
 
+ENDS = np.zeros(4)
+"""The mover's return by the result code of a move that ends the game (:data:`~rbt_arena.rules.game.MOVE_RESULTS`):
+a line wins (+1), a full board draws (0), an occupied cell loses at once (-1)."""
+ENDS[WIN_CODE], ENDS[DRAW_CODE], ENDS[ILLEGAL_CODE] = 1.0, 0.0, -1.0
+ENDS.flags.writeable = False
+
 
 @dataclass(frozen=True, eq=False)
 class BoardArrays:
@@ -92,4 +98,4 @@ def popcount(mask: int) -> int:
     return count
 
 
-__all__ = ["BoardArrays", "board_arrays", "completes_line", "holds_line", "place", "popcount"]
+__all__ = ["ENDS", "BoardArrays", "board_arrays", "completes_line", "holds_line", "place", "popcount"]
