@@ -34,8 +34,8 @@ import numpy as np
 from rbt_arena import memo
 from rbt_arena.errors import InvalidValue
 from rbt_arena.jit import njit
-from rbt_arena.rules.game import GOES_ON_CODE, Geometry
-from rbt_arena.rules.kernels import ENDS, board_arrays, completes_line, place
+from rbt_arena.rules.game import DRAW_CODE, GOES_ON_CODE, ILLEGAL_CODE, WIN_CODE, Geometry
+from rbt_arena.rules.kernels import ENDS, board_arrays, place
 
 MAX_CELLS = 16
 """The largest board solved exactly: 3**16 codes."""
@@ -141,16 +141,16 @@ def _scores(n: int, full: int, through_start: np.ndarray, through_lines: np.ndar
         for k in range(starts[d], starts[d + 1]):
             code = order[k]
             x, o, nx, no = _decode(code, n)
-            mine, digit = (x, 1) if nx == no else (o, 2)
+            mine, other, digit = (x, o, 1) if nx == no else (o, x, 2)
             empties = n - d
             best = -128
             for a in range(n):
-                bit = 1 << a
-                if (x | o) & bit:
+                result = place(mine, other, a, full, through_start, through_lines)[1]
+                if result == ILLEGAL_CODE:
                     continue
-                if completes_line(mine | bit, a, through_start, through_lines):
+                if result == WIN_CODE:
                     score = empties
-                elif x | o | bit == full:
+                elif result == DRAW_CODE:
                     score = 0
                 else:
                     score = -table[code + digit * pow3[a]]
@@ -183,15 +183,16 @@ def _model(x: int, o: int, nx: int, no: int, code: int, n: int, full: int, pow3:
         for c in range(n):
             out[c] = 0.0 if occupied >> c & 1 else 1.0 / empty
         return
-    mine, digit = (x, 1) if nx == no else (o, 2)
+    mine, other, digit = (x, o, 1) if nx == no else (o, x, 2)
     best = -128
     for c in range(n):
         out[c] = -200.0
-        if occupied >> c & 1:
+        result = place(mine, other, c, full, through_start, through_lines)[1]
+        if result == ILLEGAL_CODE:
             continue
-        if completes_line(mine | (1 << c), c, through_start, through_lines):
+        if result == WIN_CODE:
             score = empty
-        elif occupied | (1 << c) == full:
+        elif result == DRAW_CODE:
             score = 0
         else:
             score = -table[code + digit * pow3[c]]
@@ -225,19 +226,17 @@ def _values(n: int, full: int, through_start: np.ndarray, through_lines: np.ndar
         for k in range(starts[d], starts[d + 1]):
             code = order[k]
             x, o, nx, no = _decode(code, n)
-            mine, digit = (x, 1) if nx == no else (o, 2)
-            occupied = x | o
+            mine, other, digit = (x, o, 1) if nx == no else (o, x, 2)
             # W: each reply of the model, then the blind seat's value after it (V one mark deeper)
             _model(x, o, nx, no, code, n, full, pow3, through_start, through_lines, table, model, eps, p)
             worst = np.inf
             for c in range(n):
                 terms[c] = 0.0
-                if occupied >> c & 1:
+                result = place(mine, other, c, full, through_start, through_lines)[1]
+                if result == ILLEGAL_CODE:
                     continue
-                if completes_line(mine | (1 << c), c, through_start, through_lines):
-                    value = -1.0
-                elif occupied | (1 << c) == full:
-                    value = 0.0
+                if result != GOES_ON_CODE:
+                    value = -1.0 if result == WIN_CODE else 0.0  # the model's line or a full board
                 else:
                     value = blind[code + digit * pow3[c]]
                 terms[c] = p[c] * value
@@ -247,12 +246,11 @@ def _values(n: int, full: int, through_start: np.ndarray, through_lines: np.ndar
             # V: the blind seat's best move, then the model's reply (W one mark deeper)
             best = -1.0
             for a in range(n):
-                if occupied >> a & 1:
+                result = place(mine, other, a, full, through_start, through_lines)[1]
+                if result == ILLEGAL_CODE:
                     continue
-                if completes_line(mine | (1 << a), a, through_start, through_lines):
-                    value = 1.0
-                elif occupied | (1 << a) == full:
-                    value = 0.0
+                if result != GOES_ON_CODE:
+                    value = ENDS[result]
                 else:
                     value = reply[code + digit * pow3[a]]
                 if value > best:

@@ -36,7 +36,7 @@ from rbt_arena.errors import InvalidValue
 from rbt_arena.jit import njit
 from rbt_arena.rules.game import DRAW_CODE, GOES_ON_CODE, ILLEGAL_CODE, WIN_CODE, Geometry
 from rbt_arena.rules.kernels import ENDS as _ENDS
-from rbt_arena.rules.kernels import board_arrays, completes_line, place
+from rbt_arena.rules.kernels import board_arrays, place
 
 DEPTH = 2
 """The default depth of the blind seat's values: its move and the model's reply."""
@@ -99,13 +99,13 @@ def _negamax(mover: int, other: int, depth: int, n: int, full: int, lines: np.nd
             occupied = m | o
             a = nxt[sp]
             while a < n:
-                bit = 1 << a
-                if not occupied & bit:
-                    if completes_line(m | bit, a, through_start, through_lines):
+                after, result = place(m, o, a, full, through_start, through_lines)
+                if result != ILLEGAL_CODE:
+                    if result == WIN_CODE:
                         v = _WIN + n - _bits(occupied) - 1  # nothing beats winning now
                         done = True
                         break
-                    if occupied | bit == full:
+                    if result == DRAW_CODE:
                         value = 0.0
                         if value > best[sp]:
                             best[sp] = value
@@ -115,7 +115,7 @@ def _negamax(mover: int, other: int, depth: int, n: int, full: int, lines: np.nd
                             break
                     else:
                         nxt[sp] = a + 1
-                        movers[sp + 1], others[sp + 1] = o, m | bit
+                        movers[sp + 1], others[sp + 1] = o, after
                         nxt[sp + 1], best[sp + 1] = 0, -np.inf
                         alpha[sp + 1], beta[sp + 1] = -beta[sp], -alpha[sp]
                         sp += 1
@@ -224,32 +224,33 @@ def _value(blind: int, sighted: int, blind_to_move: bool, depth: int, n: int, fu
             pushed = done = False
             a = nxt[sp]
             while a < n:
-                bit = 1 << a
                 if turn[sp]:
-                    if not occupied & bit:
-                        if completes_line(b | bit, a, through_start, through_lines):
+                    after, result = place(b, s, a, full, through_start, through_lines)
+                    if result != ILLEGAL_CODE:
+                        if result == WIN_CODE:
                             v = 1.0
                             done = True
                             break
-                        if occupied | bit == full:
+                        if result == DRAW_CODE:
                             if 0.0 > acc[sp]:
                                 acc[sp] = 0.0
                         else:
                             nxt[sp], cell[sp] = a + 1, a
-                            blinds[sp + 1], sighteds[sp + 1], turn[sp + 1] = b | bit, s, False
+                            blinds[sp + 1], sighteds[sp + 1], turn[sp + 1] = after, s, False
                             sp += 1
                             nodes[0] += 1
                             pushed = True
                             break
-                elif not occupied & bit and (adversarial or p[sp, a] != 0.0):
-                    if completes_line(s | bit, a, through_start, through_lines) or occupied | bit == full:
-                        value = -1.0 if completes_line(s | bit, a, through_start, through_lines) else 0.0
+                elif not occupied >> a & 1 and (adversarial or p[sp, a] != 0.0):
+                    after, result = place(s, b, a, full, through_start, through_lines)
+                    if result != GOES_ON_CODE:  # the reply won or filled the board (0.0, never -0.0)
+                        value = -1.0 if result == WIN_CODE else 0.0
                         acc[sp] += p[sp, a] * value
                         if value < worst[sp]:
                             worst[sp] = value
                     else:
                         nxt[sp], cell[sp] = a + 1, a
-                        blinds[sp + 1], sighteds[sp + 1], turn[sp + 1] = b, s | bit, True
+                        blinds[sp + 1], sighteds[sp + 1], turn[sp + 1] = b, after, True
                         sp += 1
                         nodes[0] += 1
                         pushed = True
