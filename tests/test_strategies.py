@@ -11,6 +11,8 @@ from rbt_arena.equilibrium.solver import Solver
 from rbt_arena.errors import InvalidValue
 from rbt_arena.rules.game import Game
 
+pytestmark = pytest.mark.xdist_group("strategies")  # one worker: the 0x0 solve of the fixture runs once
+
 
 @pytest.fixture(scope="module")
 def solved():
