@@ -30,12 +30,7 @@ from bots.base import Bot, window_of
 from rbt_arena import jit
 from rbt_arena.belief.particles import ParticleBelief, ParticleFilter
 from rbt_arena.fully_observable.engine import engine_for, scale_model
-from rbt_arena.rules.game import Game, Reason, Seat
-
-_BLIND_RETURN = {Reason.ILLEGAL: -1.0, Reason.WIN: 1.0, Reason.DRAW: 0.0}
-"""The blind seat's return when its own move ends the game."""
-_SIGHTED_WINS_OR_DRAWS = {Reason.WIN: -1.0, Reason.DRAW: 0.0}
-"""... and when the model's reply does (it plays an empty cell, never an illegal move)."""
+from rbt_arena.rules.game import MOVER_RETURN, Game, Seat
 
 
 class _Node:
@@ -125,10 +120,10 @@ class POMCPBot(Bot):
         boards after."""
         own, ended = self._place(own, sighted, cell)
         if ended is not None:  # onto a hidden mark the blind seat loses; k in a row wins
-            return _BLIND_RETURN[ended], own, sighted
+            return MOVER_RETURN[ended], own, sighted
         sighted, ended = self._place(sighted, own, self._reply(own, sighted))
         if ended is not None:
-            return _SIGHTED_WINS_OR_DRAWS[ended], own, sighted
+            return 0.0 - MOVER_RETURN[ended], own, sighted  # the model's return, negated (0.0, not -0.0)
         return None, own, sighted
 
     def _simulate(self, node: _Node, own: int, sighted: int, seen: int, depth: int) -> float:

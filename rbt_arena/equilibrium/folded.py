@@ -53,14 +53,13 @@ from functools import cached_property
 
 import numpy as np
 
-from rbt_arena.equilibrium.sequence_form import MAX_LEAVES, GameTree, Player, _find, _groups, size
+from rbt_arena.equilibrium.sequence_form import MAX_LEAVES, GameTree, Player, _find, _groups, known_content, size
 from rbt_arena.errors import NotEvaluable
 from rbt_arena.rules.game import Game, Seat
 from rbt_arena.rules.positions import (
     CHILD,
     DRAWS,
     EMPTY_CELLS,
-    FULL,
     GOES_ON,
     ILLEGAL,
     O_MASK,
@@ -99,7 +98,7 @@ class Symmetries:
         cells = _groups(game)[0]
         index = {frozenset(c): i for i, c in enumerate(cells)}
         group = np.array([[index[frozenset(g[c] for c in place)] for place in cells] for g in perms], dtype=np.int64)
-        group = np.c_[group, np.full(len(perms), len(cells))]  # the window that tells nothing (BLANK) stays itself
+        group = np.c_[group, np.full(len(perms), len(cells))]  # the window that tells nothing stays itself
         at = {g: k for k, g in enumerate(perms)}
         compose = np.array([[at[tuple(a[b[c]] for c in range(9))] for b in perms] for a in perms], dtype=np.int64)
         return cls(perms, np.array(perms, dtype=np.int64),
@@ -169,8 +168,8 @@ class FoldedTree(GameTree):
     blind_set_stab: np.ndarray
     sighted_set_stab: np.ndarray
     merged: bool = False
-    """Whether the windows that show only cells the blind seat knows to be occupied are one
-    observation (:func:`build`'s ``merge``)."""
+    """Whether the windows that tell the blind seat nothing are one observation (:func:`build`'s
+    ``merge``; :func:`~rbt_arena.equilibrium.sequence_form.known_content`)."""
 
     # --- a game played on the folded tree: each seat's information set and its frame -----------
 
@@ -188,7 +187,7 @@ class FoldedTree(GameTree):
             assert isinstance(seen, tuple)
             cells = _groups(self.game)[0]
             group, marks = cells.index(tuple(seen[0])), seen[1]
-            certain = FULL if sequence == 0 and self.game.blind_first else known  # the empty board, at first
+            certain = known_content(known, sequence != 0 or not self.game.blind_first)
             if self.merged and not sum(1 << c for c in seen[0]) & ~certain:
                 group, marks = len(cells), 0  # a window that tells nothing
             code, frames = sym.smallest(stab, np.array([frame]),
@@ -273,14 +272,15 @@ def _chunks(node: dict[str, np.ndarray], key: str, size: int) -> Iterator[dict[s
 
 
 def _concatenate_freeing(parts: list[np.ndarray]) -> np.ndarray:
-    """``np.concatenate(parts)``, emptying ``parts`` as it copies (the parts of a large tree's
-    leaves are not all held twice)."""
+    """``np.concatenate(parts)``, emptying ``parts`` as it copies: each part is let go once it is
+    copied, so a large tree's terminal entries are not all held twice."""
     out = np.empty(sum(len(p) for p in parts), dtype=parts[0].dtype if parts else np.float64)
     at = 0
-    for part in parts:
+    parts.reverse()
+    while parts:
+        part = parts.pop()
         out[at:at + len(part)] = part
         at += len(part)
-    parts.clear()
     return out
 
 
@@ -298,9 +298,9 @@ def build(game: Game, max_leaves: int = MAX_LEAVES, symmetries: Symmetries | Non
     symmetries. ``symmetries``: a subgroup to fold by
     instead of the game's whole group (:meth:`Symmetries.of`). ``chunk``: the most frontier
     nodes a turn expands at once (:data:`CHUNK`; the tree is the same whatever it is, up to the
-    order of its terminal entries). ``merge``: make the windows that show only cells the blind
-    seat knows to be occupied one observation (see the module docstring); ``False`` keeps them
-    apart, as :meth:`GameTree.build` does."""
+    order of its terminal entries). ``merge``: make the windows that tell the blind seat nothing
+    one observation (see the module docstring); ``False`` keeps them apart, as
+    :meth:`GameTree.build` does."""
     game.require_classic("the equilibrium solver")
     sym = symmetries or Symmetries.of(game)
     leaves = size(game, merge)[0]
@@ -366,7 +366,7 @@ class _Folder:
     def __init__(self, game: Game, sym: Symmetries, chunk: int = CHUNK, merge: bool = True) -> None:
         self.game, self.sym, self.chunk, self.merge = game, sym, chunk, merge
         self.cells, masks, self.weights = _groups(game)
-        self.masks = np.append(masks, 0)  # BLANK shows no cell
+        self.masks = np.append(masks, 0)  # the merged window (the last group) shows no new cell
         self.sighted_marks = O_MASK if game.mark(Seat.BLIND) == "X" else X_MASK
         self.seats = {Seat.BLIND: _Seat(sym.n), Seat.SIGHTED: _Seat(sym.n)}
         self.leaves: tuple[list[np.ndarray], list[np.ndarray], list[np.ndarray]] = ([], [], [])  # blind, sighted, value
@@ -468,9 +468,9 @@ class _Folder:
 
     def merged(self, known: np.ndarray, pick: np.ndarray, group: np.ndarray, hstab: np.ndarray, chance: np.ndarray
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """The windows of each node (rows: node ``pick``, placement group ``group``) with those that
-        show only cells whose content the blind seat knows (``known``) made one: the group
-        the last one (``len(self.cells)``), with their chances added. Which of them was drawn is independent of
+        """The windows of each node (rows: node ``pick``, placement group ``group``), those that show
+        only cells whose content the blind seat knows (``known``, per node) made one: the last group,
+        ``len(self.cells)``, with their chances added. Which of them was drawn is independent of
         everything else, so it is worth nothing to the blind seat and unseen by the other."""
         blank = (self.masks[group] & ~known[pick]) == 0
         if not blank.any():
@@ -500,8 +500,8 @@ class _Folder:
         keep = low == group
         pick, group, hstab = pick[keep], group[keep], hstab[keep]
         chance = self.weights[group] * (members // np.maximum(fixed, 1))[keep]  # the orbit's placements
-        if self.merge:  # before the sighted seat's first move the blind seat knows every cell: empty
-            certain = np.where(node["sseq"] == 0, FULL, node["known"])
+        if self.merge:
+            certain = known_content(node["known"], node["sseq"] != 0)
             pick, group, hstab, chance = self.merged(certain, pick, group, hstab, chance)
         child_stab = np.zeros(len(group), dtype=np.int64)
         for k, inside in sym.members(hstab):

@@ -26,6 +26,7 @@ from __future__ import annotations
 import sys
 from dataclasses import dataclass
 from functools import cache, cached_property
+from typing import overload
 
 import numpy as np
 
@@ -36,6 +37,7 @@ from rbt_arena.rules.positions import (
     CHILD,
     DRAWS,
     EMPTY_CELLS,
+    FULL,
     GOES_ON,
     ILLEGAL,
     O_MASK,
@@ -190,6 +192,20 @@ def _find(keys: np.ndarray, key: int) -> int:
     return at if at < len(keys) and keys[at] == key else -1
 
 
+@overload
+def known_content(known: int, sighted_moved: bool) -> int: ...
+@overload
+def known_content(known: np.ndarray, sighted_moved: np.ndarray) -> np.ndarray: ...
+def known_content(known: int | np.ndarray, sighted_moved: bool | np.ndarray) -> int | np.ndarray:
+    """The cells whose content the blind seat knows: those it knows to be occupied (``known``),
+    and, before the sighted seat's first move, every cell (the board is empty). A window that shows
+    only these tells it nothing (:func:`rbt_arena.equilibrium.folded.build` merges such windows).
+    Elementwise on arrays; on a scalar without numpy (:func:`size` asks it at every node)."""
+    if isinstance(sighted_moved, np.ndarray):
+        return np.where(sighted_moved, known, FULL)
+    return known if sighted_moved else FULL
+
+
 @memo.function("game tree sizes")  # the bots' checks and rbt value ask for it often; 0.2-1 s a game
 def size(game: Game, merge: bool = False) -> tuple[int, int, int]:
     """``(terminal histories, blind decision nodes, sighted decision nodes)`` of ``game``'s tree,
@@ -225,8 +241,9 @@ def size(game: Game, merge: bool = False) -> tuple[int, int, int]:
     @cache
     def blind(position: int, known: int) -> tuple[int, int, int]:
         found, blank = (0, 0, 0), False
+        certain = known_content(known, position != 0)  # the empty board: no sighted move yet
         for mask in masks:  # a window is drawn, then the blind seat moves
-            if merge and (position == 0 or not mask & ~known):  # it tells nothing
+            if merge and not mask & ~certain:  # it tells nothing
                 if blank:
                     continue  # the same observation as the first such window
                 blank = True
@@ -373,4 +390,4 @@ class _Builder:
                 "sseq": sseq[on], "last": np.full(int(on.sum()), -1, dtype=np.int64), "chance": p[on]}
 
 
-__all__ = ["MAX_LEAVES", "GameTree", "Player", "size"]
+__all__ = ["MAX_LEAVES", "GameTree", "Player", "known_content", "size"]

@@ -538,6 +538,9 @@ MOVE_RESULTS: tuple[Reason | None, ...] = (None, Reason.WIN, Reason.DRAW, Reason
 """What a move does, by code (:meth:`Geometry.place_many`): the game goes on, the mover wins, the
 board is full, the cell was occupied."""
 GOES_ON_CODE, WIN_CODE, DRAW_CODE, ILLEGAL_CODE = range(4)
+MOVER_RETURN = {Reason.WIN: 1.0, Reason.DRAW: 0.0, Reason.ILLEGAL: -1.0}
+"""The mover's return when its move ends the game: a line wins, a full board draws, an occupied
+cell loses at once."""
 
 
 @cache

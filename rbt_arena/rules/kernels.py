@@ -20,12 +20,11 @@ from functools import cache
 import numpy as np
 
 from rbt_arena.jit import njit
-from rbt_arena.rules.game import DRAW_CODE, GOES_ON_CODE, ILLEGAL_CODE, WIN_CODE, Geometry
+from rbt_arena.rules.game import DRAW_CODE, GOES_ON_CODE, ILLEGAL_CODE, MOVE_RESULTS, MOVER_RETURN, WIN_CODE, Geometry
 
-ENDS = np.zeros(4)
-"""The mover's return by the result code of a move that ends the game (:data:`~rbt_arena.rules.game.MOVE_RESULTS`):
-a line wins (+1), a full board draws (0), an occupied cell loses at once (-1)."""
-ENDS[WIN_CODE], ENDS[DRAW_CODE], ENDS[ILLEGAL_CODE] = 1.0, 0.0, -1.0
+ENDS = np.array([0.0 if r is None else MOVER_RETURN[r] for r in MOVE_RESULTS])
+""":data:`~rbt_arena.rules.game.MOVER_RETURN` by the result code of a move that ends the game
+(:data:`~rbt_arena.rules.game.MOVE_RESULTS`), for the kernels."""
 ENDS.flags.writeable = False
 
 
