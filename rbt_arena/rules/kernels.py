@@ -3,7 +3,7 @@ what the engines beyond the 3x3 board compute on.
 
 A board's :class:`BoardArrays` are its line masks and, for each cell, the lines through it (in
 CSR form); :func:`place` is ``Geometry.place`` for a kernel (codes of
-:data:`~rbt_arena.rules.game.MOVE_RESULTS`), and ``tests/test_kernels.py`` checks the two agree
+:data:`~rbt_arena.rules.game.MOVE_RESULTS`), and ``tests/test_scale_engine.py`` checks the two agree
 on random positions of every board. Masks are ``int64`` (36 cells at most).
 
     >>> from rbt_arena.rules.game import geometry
@@ -20,7 +20,7 @@ from functools import cache
 import numpy as np
 
 from rbt_arena.jit import njit
-from rbt_arena.rules.game import DRAW_CODE, GOES_ON_CODE, ILLEGAL_CODE, MOVE_RESULTS, MOVER_RETURN, WIN_CODE, Geometry
+from rbt_arena.rules.board import DRAW_CODE, GOES_ON_CODE, ILLEGAL_CODE, MOVE_RESULTS, MOVER_RETURN, WIN_CODE, Geometry
 
 ENDS = np.array([0.0 if r is None else MOVER_RETURN[r] for r in MOVE_RESULTS])
 """:data:`~rbt_arena.rules.game.MOVER_RETURN` by the result code of a move that ends the game
