@@ -139,3 +139,47 @@ def test_the_samples_study_writes_its_table_and_plots(tmp_path, monkeypatch, cap
         assert (tmp_path / "s" / name).stat().st_size > 0
     text = (tmp_path / "s" / "samples.md").read_text()
     assert "| 3x2 | 2 |" in text and "| 3x2 | 64 |" in text
+
+
+def _particles_digest(game: Game, n: int, model: str, seeds: list[int]) -> str:
+    """A digest of every particle belief of the filter along recorded games, game by game."""
+    import hashlib
+
+    from rbt_arena.rules.game import replay as replay_states
+
+    h = hashlib.sha256()
+    f = ParticleFilter(game, n, model)
+    for i, s in enumerate(seeds):
+        rec = play_game(bots.load("random"), bots.load("random"), game, s)
+        rng, belief = np.random.default_rng(i), None
+        for state in replay_states(game, rec.moves, rec.windows):
+            if state.to_move is Seat.BLIND and not state.needs_window:
+                history = state.blind_history()
+                belief = f.start(rng, history[-1]) if belief is None else f.update(belief, rng, history[-2],
+                                                                                    history[-1])
+                h.update(belief.boards.astype("<i8").tobytes() + belief.weights.astype("<f8").tobytes())
+                h.update(f"{belief.own} {belief.regenerations} {belief.regenerated}".encode())
+                if game.is_classic:
+                    states, probs = belief.distribution()
+                    h.update(states.astype("<i4").tobytes() + probs.astype("<f8").tobytes())
+    return h.hexdigest()[:16]
+
+
+@pytest.mark.parametrize("window, blind_first, n, model, digest", [
+    ((2, 2), True, 16, "uniform", "486c2ed8de6617c0"), ((1, 1), False, 8, "minimax", "f1a4a4c7fbb0deb4"),
+    ((3, 1), True, 64, "epsilon:0.3", "26096adc4edef0c0"), ((0, 0), True, 4, "uniform", "9d8438c98013572f"),
+    ((2, 1), False, 1, "uniform", "b2e770a86d614b24"), ((1, 1), True, 3, "minimax", "1c9df7eb7e14efc0")])
+def test_the_filter_draws_the_particles_it_always_drew(window, blind_first, n, model, digest):
+    """Golden digests of the particles along 30 games, taken before the filter became one engine
+    for one game and for a batch: a change in what it draws, or in what order, fails here."""
+    seeds = [game_seed(11, i) for i in range(30)]
+    assert _particles_digest(Game(window, blind_first=blind_first), n, model, seeds) == digest
+
+
+def test_the_filter_draws_the_particles_it_always_drew_beyond_3x3():
+    from rbt_arena import jit
+
+    if not jit.AVAILABLE:
+        pytest.skip("the 4x4 engine needs numba")
+    game = Game.make(window="2x2", board="4x4")
+    assert _particles_digest(game, 8, "uniform", [game_seed(12, i) for i in range(12)]) == "ccc9800c0bd4fd89"

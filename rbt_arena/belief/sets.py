@@ -31,7 +31,7 @@ from rbt_arena.errors import ImpossibleObservation, InvalidValue
 from rbt_arena.fully_observable.engine import Engine, engine_for
 from rbt_arena.jit import njit
 from rbt_arena.rules.game import GOES_ON_CODE, Game, Seat
-from rbt_arena.rules.kernels import board_arrays, completes_line, place
+from rbt_arena.rules.kernels import board_arrays, place
 
 Observation = tuple[tuple[int, ...], str]
 
@@ -136,13 +136,12 @@ class SetTracker:
     def moved(self, belief: BoardSet, action: int) -> tuple[int, np.ndarray, np.ndarray]:
         """The blind move ``action`` on every board: the blind seat's marks after it, and the boards
         where the game goes on with their (unnormalised) probabilities."""
-        bit = 1 << action
-        own = belief.own | bit
-        if belief.own & bit or completes_line(own, action, self.arrays.through_start, self.arrays.through_lines):
+        geometry = self.game.geometry
+        own, ends = geometry.place(belief.own, 0, action)  # on its own marks: onto one of them, or a line
+        if ends is not None:
             raise InvalidValue(f"after move {action} the game does not go on: there is no next window")
-        legal = (belief.sighted & bit) == 0
-        legal &= (own | belief.sighted) != self.game.geometry.full
-        return own, belief.sighted[legal], belief.probs[legal]
+        goes_on = geometry.place_many(belief.own, belief.sighted, action)[1] == GOES_ON_CODE
+        return own, belief.sighted[goes_on], belief.probs[goes_on]
 
     def _observe(self, own: int, sighted: np.ndarray, weights: np.ndarray, obs: Observation,
                  history: tuple) -> BoardSet:

@@ -1,12 +1,15 @@
-"""The public arena's server, for bots that play from anywhere (begun: the protocol and the referee).
+"""The public arena's server, for bots that play from anywhere (``rbt serve``, ``rbt connect``).
 
 - :mod:`tournaments.server.protocol`: the wire protocol, JSON frames, parsed into small value
   types with one error per bad frame;
 - :mod:`tournaments.server.session`: one game between two remote seats, the referee with no
   I/O: it draws the windows, applies the rules, and says what each seat may be told;
 - :mod:`tournaments.server.accounts`: bot accounts, a name and a token of which only the hash
-  is kept.
-
-The transport (an ASGI app with WebSocket endpoints), the ladder, the client and the pages are
-to come on top of these (issue #30).
+  is kept;
+- :mod:`tournaments.server.arena`: the live state: connections, the queue and the ladder's
+  pairing, the games in progress and their clocks, the finished games stored;
+- :mod:`tournaments.server.app`: the ASGI app (Starlette): the WebSocket endpoints, the pages
+  and the JSON API;
+- :mod:`tournaments.server.pages`: a bot's page and the play page;
+- :mod:`tournaments.server.client`: ``rbt connect``, a local bot playing on a server.
 """

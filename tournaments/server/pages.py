@@ -38,7 +38,6 @@ def bot_page(name: str, standing: list[str] | None, games: list[dict[str, Any]])
     else:
         head = "".join(f"<th>{escape(h)}</th>" for h in STANDINGS_HEADER)
         cells = "".join(f"<td>{escape(v)}</td>" for v in standing)
-        cells = "".join(f"<td>{escape(v)}</td>" for v in standing)
         ladder = f'<table id="standing"><tr>{head}</tr><tr>{cells}</tr></table>'
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>{escape(name)} · RBT Arena</title><style>{_STYLE}</style></head>
@@ -129,7 +128,6 @@ function draw() {
   for (let c = 0; c < cells; c++) {
     const ch = view[c], b = document.createElement(allowed.has(c) ? "button" : "div");
     b.className = "sq" + (ch === "?" ? " hidden" : "") + (win.has(c) ? " win" : "") +
-      (allowed.has(c) ? " allowed" : "");
       (allowed.has(c) ? " allowed" : "");
     b.textContent = ch === "." ? "" : ch; if (ch === "X" || ch === "O") b.classList.add(ch);
     b.dataset.cell = c;
