@@ -4,7 +4,7 @@
 
 Each case plays ``--games`` games of a belief bot against ``random``: by ``bots.play_games``,
 which plays a ply of every game at once (the particle filter over the batch,
-rbt_arena.belief.particle_batch; exact board sets game by game inside the batch), and by
+ParticleFilter.update_many; exact board sets game by game inside the batch), and by
 ``bots.play_game`` one game at a time. The records are checked equal each round. Rounds alternate
 the sides; medians (games/s) and their ratio are printed.
 """

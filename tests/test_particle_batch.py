@@ -1,6 +1,6 @@
-"""The particle filter over a batch of games: the same particles as game by game, on numpy and
-on the compiled loop; the fast runner's drawn seats play the same games as ``play_game``; and the
-samples study gives the same numbers as its one-game-at-a-time form."""
+"""The particle filter over a batch of games: the same particles as each game filtered alone (a
+batch of one), on numpy and on the compiled loop; the fast runner's drawn seats play the same
+games as ``play_game``; and the samples study gives the same numbers as its one-game-at-a-time form."""
 
 from __future__ import annotations
 
@@ -14,9 +14,8 @@ from bots.batch import DrawnSeat, play_games
 from bots.builtin.belief_bots import QMixBot
 from bots.play import play_game
 from rbt_arena import jit
-from rbt_arena.belief import particle_batch
+from rbt_arena.belief import regeneration
 from rbt_arena.belief.exact import tracker
-from rbt_arena.belief.particle_batch import start_many, update_many
 from rbt_arena.belief.particles import ParticleFilter, total_variation
 from rbt_arena.rules.game import Game, Seat, replay
 from rbt_arena.rules.streams import game_seed
@@ -39,7 +38,7 @@ def _histories(game: Game, seeds: list[int], blind: str = "random") -> list[list
 
 def _compare(game: Game, n: int, model: str, seeds: list[int], compiled: bool, monkeypatch) -> int:
     """Run the filter game by game and in batches turn by turn; assert they agree; the beliefs compared."""
-    monkeypatch.setattr(particle_batch, "COMPILED", compiled)
+    monkeypatch.setattr(regeneration, "COMPILED", compiled)
     f = ParticleFilter(game, n, model)
     games = _histories(game, seeds)
     one = []
@@ -57,9 +56,9 @@ def _compare(game: Game, n: int, model: str, seeds: list[int], compiled: bool, m
         if not live:
             return compared
         if turn == 0:
-            out = start_many(f, [rngs[i] for i in live], [games[i][0][-1] for i in live])
+            out = f.start_many([rngs[i] for i in live], [games[i][0][-1] for i in live])
         else:
-            out = update_many(f, [now[i] for i in live], [rngs[i] for i in live],
+            out = f.update_many([now[i] for i in live], [rngs[i] for i in live],
                               [games[i][turn][-2] for i in live], [games[i][turn][-1] for i in live])
         for i, b in zip(live, out):
             a = one[i][turn]
@@ -121,13 +120,13 @@ def test_a_batch_needs_a_generator_per_game_and_one_turn():
     rng = np.random.default_rng(0)
     obs = ((0, 1, 3, 4), "....")
     with pytest.raises(ValueError, match="each game needs its own generator"):
-        start_many(f, [rng, rng], [obs, obs])
+        f.start_many([rng, rng], [obs, obs])
     with pytest.raises(ValueError, match="2 generators for 3 games"):
-        start_many(f, [rng, np.random.default_rng(1)], [obs, obs, obs])
-    a, b = start_many(f, [np.random.default_rng(2), np.random.default_rng(3)], [obs, obs])
-    (a2,) = update_many(f, [a], [np.random.default_rng(4)], [2], [((4, 5, 7, 8), "....")])
+        f.start_many([rng, np.random.default_rng(1)], [obs, obs, obs])
+    a, b = f.start_many([np.random.default_rng(2), np.random.default_rng(3)], [obs, obs])
+    (a2,) = f.update_many([a], [np.random.default_rng(4)], [2], [((4, 5, 7, 8), "....")])
     with pytest.raises(ValueError, match="same blind turn"):
-        update_many(f, [a2, b], [np.random.default_rng(5), np.random.default_rng(6)], [6, 2], [obs, obs])
+        f.update_many([a2, b], [np.random.default_rng(5), np.random.default_rng(6)], [6, 2], [obs, obs])
 
 
 @pytest.mark.parametrize("spec, game", [

@@ -13,6 +13,8 @@ from hypothesis import strategies as st
 
 import bots
 from bots.play import play_game
+from rbt_arena import jit
+from rbt_arena.belief import regeneration
 from rbt_arena.belief.exact import tracker
 from rbt_arena.belief.particles import ParticleFilter, total_variation
 from rbt_arena.errors import NotEvaluable
@@ -169,16 +171,19 @@ def _particles_digest(game: Game, n: int, model: str, seeds: list[int]) -> str:
     ((2, 2), True, 16, "uniform", "486c2ed8de6617c0"), ((1, 1), False, 8, "minimax", "f1a4a4c7fbb0deb4"),
     ((3, 1), True, 64, "epsilon:0.3", "26096adc4edef0c0"), ((0, 0), True, 4, "uniform", "9d8438c98013572f"),
     ((2, 1), False, 1, "uniform", "b2e770a86d614b24"), ((1, 1), True, 3, "minimax", "1c9df7eb7e14efc0")])
-def test_the_filter_draws_the_particles_it_always_drew(window, blind_first, n, model, digest):
+@pytest.mark.parametrize("compiled", [False, True] if jit.AVAILABLE else [False], ids=["numpy", "compiled"][:2])
+def test_the_filter_draws_the_particles_it_always_drew(window, blind_first, n, model, digest, compiled, monkeypatch):
     """Golden digests of the particles along 30 games, taken before the filter became one engine
     for one game and for a batch: a change in what it draws, or in what order, fails here."""
+    monkeypatch.setattr(regeneration, "COMPILED", compiled)
+    if compiled:
+        regeneration.particle_kernels()  # loaded: one game's filter runs on the compiled loops too
+    assert regeneration.compiled(1) is compiled
     seeds = [game_seed(11, i) for i in range(30)]
     assert _particles_digest(Game(window, blind_first=blind_first), n, model, seeds) == digest
 
 
 def test_the_filter_draws_the_particles_it_always_drew_beyond_3x3():
-    from rbt_arena import jit
-
     if not jit.AVAILABLE:
         pytest.skip("the 4x4 engine needs numba")
     game = Game.make(window="2x2", board="4x4")

@@ -41,7 +41,6 @@ from rbt_arena.belief import sensing
 from rbt_arena.belief.blind_opponent import BlindOpponentTracker, JointBelief
 from rbt_arena.belief.exact import Belief, History, advance, initial, tracker
 from rbt_arena.belief.layers import Beliefs
-from rbt_arena.belief.particle_batch import start_many, update_many
 from rbt_arena.belief.particles import ParticleBelief, ParticleFilter, systematic
 from rbt_arena.belief.sets import BoardSet, SetTracker
 from rbt_arena.errors import UnsupportedGame
@@ -318,7 +317,7 @@ class BeliefBot(PolicyBot):
 
     def _next_many(self, states: list, actions: list, observations: list, rngs: list) -> list:
         """:meth:`info_next` of a batch of games: the particle beliefs of games at one turn in one
-        call of :mod:`rbt_arena.belief.particle_batch`, exact sets (beyond 3x3) game by game."""
+        call of :meth:`~rbt_arena.belief.particles.ParticleFilter.update_many`, exact sets (beyond 3x3) game by game."""
         out: list[Any] = [None] * len(states)
         starts: list[int] = []
         turns: dict[int, list[int]] = {}  # particle beliefs by turn: update_many takes one turn
@@ -335,12 +334,12 @@ class BeliefBot(PolicyBot):
                     self.rng = rng
         if starts:
             assert self.filter is not None
-            for i, b in zip(starts, start_many(self.filter, [rngs[i] for i in starts],
+            for i, b in zip(starts, self.filter.start_many([rngs[i] for i in starts],
                                                [observations[i] for i in starts])):
                 out[i] = (b, *next_known(0, 0, None, observations[i], self.game, self.seat))
         for group in turns.values():
             assert self.filter is not None
-            moved = update_many(self.filter, [states[i][0] for i in group], [rngs[i] for i in group],
+            moved = self.filter.update_many([states[i][0] for i in group], [rngs[i] for i in group],
                                 [actions[i] for i in group], [observations[i] for i in group])
             for i, b in zip(group, moved):
                 _, own, seen = states[i]

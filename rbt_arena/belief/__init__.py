@@ -7,10 +7,10 @@
 - :mod:`rbt_arena.belief.sets`: the exact belief on any board, as arrays of board sets;
 - :mod:`rbt_arena.belief.blind_opponent`: the exact belief about a blind opponent (both seats blind);
 - :mod:`rbt_arena.belief.sensing`: where to look, the sense rules as functions of a belief;
-- :mod:`rbt_arena.belief.particles`: a sampled belief that never depletes;
-- :mod:`rbt_arena.belief.particle_batch`: that filter over a batch of games at once (the same
-  particles, game by game), its sampler's inner loops compiled in
-  :mod:`rbt_arena.belief.particle_kernels`.
+- :mod:`rbt_arena.belief.particles`: a sampled belief that never depletes, filtered for one game
+  or a batch of games at once (the same particles, game by game);
+- :mod:`rbt_arena.belief.regeneration`: its particles drawn afresh from a history, its inner
+  loops compiled in :mod:`rbt_arena.belief.particle_kernels`.
 
 It builds on :mod:`rbt_arena.rules` and :mod:`rbt_arena.fully_observable` (the opponent models).
 """

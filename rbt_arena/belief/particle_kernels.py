@@ -1,5 +1,5 @@
 """The sighted ply of the particle filter's regeneration sampler as one compiled loop (numba):
-:func:`rbt_arena.belief.particle_batch._numpy_step`, the reference, is some twenty numpy passes
+:func:`rbt_arena.belief.regeneration._numpy_step`, the reference, is some twenty numpy passes
 over the samples; this is one.
 
 It computes the same numbers: a row's total is summed as numpy's pairwise sum adds it
@@ -72,7 +72,7 @@ def sighted_step(boards: np.ndarray, own: np.ndarray, alive: np.ndarray, table: 
 @njit
 def replies(boards: np.ndarray, own: np.ndarray, table: np.ndarray, rows: np.ndarray, u: np.ndarray, full: int,
             through_start: np.ndarray, through_lines: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The filter's replies (``particle_batch._replies``): board i's reply drawn from the model
+    """The filter's replies (``ParticleFilter._replies``): board i's reply drawn from the model
     row ``table[rows[i]]`` with the uniform ``u[i]``; the boards after it, and which go on."""
     m, cells = boards.shape[0], table.shape[1]
     out = np.empty(m, dtype=np.int64)

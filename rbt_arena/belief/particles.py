@@ -34,6 +34,14 @@ particles are drawn under the uniform model, as the exact belief falls back to i
 posterior; they are mixed in proportion to their numbers and resampled (systematically) to ``n``
 particles of equal weight.
 
+**One engine for one game and for many.** :meth:`ParticleFilter.start_many` and
+:meth:`ParticleFilter.update_many` filter a batch of games at the same blind turn at once, each
+game drawing from its own generator in the order one game draws (the replies, then each
+regeneration round, then the resampling): a batch holds, game by game, the particles of each
+game filtered alone, and :meth:`~ParticleFilter.start` and :meth:`~ParticleFilter.update` are a
+batch of one. The regeneration lives in :mod:`rbt_arena.belief.regeneration`, its inner loops
+compiled in :mod:`rbt_arena.belief.particle_kernels` where numba is installed.
+
 On the 3x3 board the opponent model is read from its table (:mod:`rbt_arena.fully_observable.opponents`,
 any model, ``bot:<spec>`` ones too), and the filter draws the same numbers as RBT Arena 0.2's,
 which kept 3x3 position numbers; beyond, the models are those of
@@ -42,18 +50,21 @@ which kept 3x3 position numbers; beyond, the models are those of
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from functools import cached_property
-from typing import Any
 
 import numpy as np
 
+from rbt_arena.belief import regeneration
+from rbt_arena.belief.regeneration import Plans, particle_kernels, search
 from rbt_arena.fully_observable.engine import engine_for
 from rbt_arena.fully_observable.opponents import canonical, policy_table
-from rbt_arena.rules.game import GOES_ON_CODE, Game, Geometry, Seat
+from rbt_arena.rules.game import GOES_ON_CODE, Game
+from rbt_arena.rules.history import Observation, window_masks
+from rbt_arena.rules.kernels import board_arrays
 from rbt_arena.rules.positions import position_numbers
 
-Observation = tuple[tuple[int, ...], str]
+__all__ = ["Observation", "ParticleBelief", "ParticleFilter", "systematic", "total_variation"]
 
 
 @dataclass(frozen=True)
@@ -69,48 +80,38 @@ class ParticleBelief:
     """Particles drawn afresh so far this game (the number of updates that needed it is ``regenerations``)."""
     own: int = 0
     game: Game | None = field(default=None, compare=False)
+    positions: tuple[np.ndarray, np.ndarray] | None = field(default=None, compare=False, repr=False)
+    """On the 3x3 board, :meth:`distribution` as the filter computed it (None: computed when asked)."""
 
     def masks(self) -> tuple[np.ndarray, np.ndarray]:
         """Distinct sighted masks (sorted) and their total weights."""
         masks, inverse = np.unique(self.boards, return_inverse=True)
         return masks, np.bincount(inverse.reshape(-1), weights=self.weights)
 
-    @cached_property
-    def _distribution(self) -> tuple[np.ndarray, np.ndarray]:  # rbt_arena.belief.particle_batch fills it in batches
-        positions = _positions(self.game, self.own, self.boards)  # type: ignore[arg-type]
-        if len(positions) <= 64:  # np.unique's fixed cost dwarfs a few particles: the same sums in Python
-            totals: dict[int, float] = {}
-            for p, w in zip(positions.tolist(), self.weights.tolist()):
-                totals[p] = totals.get(p, 0.0) + w  # bincount's order: particle by particle
-            states = sorted(totals)
-            return np.array(states, dtype=np.int32), np.array([totals[p] for p in states], dtype=np.float64)
-        found, inverse = np.unique(positions, return_inverse=True)
-        return found.astype(np.int32), np.bincount(inverse.reshape(-1), weights=self.weights)
-
     def distribution(self) -> tuple[np.ndarray, np.ndarray]:
         """On the 3x3 board: distinct boards as position numbers (sorted, as
-        :class:`rbt_arena.belief.exact.Belief` holds them) and their total weights (computed once)."""
+        :class:`rbt_arena.belief.exact.Belief` holds them) and their total weights."""
         if self.game is None or not self.game.is_classic:
             raise ValueError("position numbers are the 3x3 board's: use masks() on other boards")
-        states, probs = self._distribution
+        states, probs = self.positions or _distributions(self.game, [self.own], [self.boards], [self.weights])[0]
         return states.copy(), probs.copy()
 
 
-def _positions(game: Game, own: int, sighted: np.ndarray) -> np.ndarray:
-    """The 3x3 position number of each board."""
-    if game.blind_first:
-        return position_numbers(np.full(len(sighted), own), sighted)
-    return position_numbers(sighted, np.full(len(sighted), own))
-
-
-def _results(mover: np.ndarray, other: np.ndarray, geometry: Geometry, cells: np.ndarray | None = None) -> np.ndarray:
-    """What the mover playing each cell (every cell, or ``cells[i]`` for board i) does: the codes of
-    :data:`~rbt_arena.rules.game.MOVE_RESULTS`, by :meth:`~rbt_arena.rules.game.Geometry.place_many`."""
-    mover, other = mover.astype(np.int64), other.astype(np.int64)
-    if cells is None:
-        mover, other = mover[:, None], other[:, None]
-        cells = np.arange(geometry.cells)[None, :]
-    return geometry.place_many(mover, other, cells)[1]
+def _distributions(game: Game, owns: Sequence[int], boards: Sequence[np.ndarray],
+                   weights: Sequence[np.ndarray]) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Each game's distinct 3x3 position numbers and their total weights, all in one sort: the
+    distinct (game, position number) pairs, each one's weights summed particle by particle in
+    the game's order, as ``np.bincount`` sums one game's."""
+    counts = [len(b) for b in boards]
+    mine = np.repeat(np.asarray(owns, dtype=np.int64), counts)
+    sighted = np.concatenate(boards)
+    numbers = position_numbers(*((mine, sighted) if game.blind_first else (sighted, mine)))
+    keys = np.repeat(np.arange(len(boards), dtype=np.int64), counts) << 32 | numbers
+    distinct, inverse = np.unique(keys, return_inverse=True)
+    totals = np.bincount(inverse.reshape(-1), weights=np.concatenate(weights))
+    bounds = np.searchsorted(distinct >> 32, np.arange(len(boards) + 1))
+    states = (distinct & 0xFFFFFFFF).astype(np.int32)
+    return [(states[bounds[i]:bounds[i + 1]], totals[bounds[i]:bounds[i + 1]]) for i in range(len(boards))]
 
 
 @dataclass
@@ -128,280 +129,160 @@ class ParticleFilter:
         if not self.game.is_classic:
             self._engine = engine_for(self.game.geometry, self.opponent_model)
             self._uniform_engine = engine_for(self.game.geometry, "uniform")
-        self._geometry = self.game.geometry
-        self._cells = self.game.geometry.cells
-        self._sighted_mark = self.game.mark(Seat.SIGHTED)
-        self._blind_mark = self.game.mark(Seat.BLIND)
 
-    # --- the opponent model --------------------------------------------------------------
-
-    def _pi(self, model: str, own: int, sighted: np.ndarray) -> np.ndarray:
-        """The model's reply distribution at each board (the sighted seat to move)."""
-        if self.game.is_classic and not len(sighted):
-            return np.zeros((0, 9))
-        return self._pi_rows(model, np.full(len(sighted), own, dtype=np.int64), sighted)
-
-    def _pi_rows(self, model: str, own: np.ndarray, sighted: np.ndarray) -> np.ndarray:
-        """:meth:`_pi` with the blind marks of each board (``own[i]``)."""
+    def model_rows(self, model: str, own: np.ndarray, sighted: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The model's reply distributions at the boards (the sighted seat to move; the blind
+        marks ``own[i]``, the sighted ``sighted[i]``) as a table and each board's row in it: on
+        3x3 the model's whole table by position number, beyond the boards' own rows
+        (:data:`~rbt_arena.belief.regeneration.ModelRows`)."""
         if self.game.is_classic:
             x, o = (own, sighted) if self.game.blind_first else (sighted, own)
-            return policy_table(model)[position_numbers(x, o)]
+            return policy_table(model), position_numbers(x, o) if len(sighted) else np.zeros(0, dtype=np.int64)
+        if not len(sighted):
+            return np.zeros((1, self.game.geometry.cells)), np.zeros(0, dtype=np.int64)
         engine = self._engine if model == self.opponent_model else self._uniform_engine
-        return engine.model_rows(sighted, own)
+        return engine.model_rows(sighted, own), np.arange(len(sighted))
 
-    # --- the two steps -------------------------------------------------------------------
+    # --- the two steps, of one game and of a batch -----------------------------------------
 
     def start(self, rng: np.random.Generator, obs: Observation) -> ParticleBelief:
         """The belief at the blind seat's first turn, after its first window ``obs``."""
-        boards = np.zeros(self.n, dtype=np.int64)
-        if not self.game.blind_first:
-            boards, alive = self._replies(rng, 0, boards, self.opponent_model)
-            boards = boards[alive]
-        return self._settle(rng, 0, boards, (obs,), obs, regenerations=0, regenerated=0)
+        return self.start_many([rng], [obs])[0]
 
     def update(self, belief: ParticleBelief, rng: np.random.Generator, action: int,
                obs: Observation) -> ParticleBelief:
         """The belief after the blind seat's ``action``, the sighted reply and the window ``obs``."""
-        boards = belief.boards
-        moved = _results(np.full(len(boards), belief.own), boards, self._geometry,
-                         np.full(len(boards), action)) == GOES_ON_CODE
-        own = belief.own | 1 << action
-        replies, alive = self._replies(rng, own, boards[moved], self.opponent_model)
-        return self._settle(rng, own, replies[alive], belief.history + (action, obs), obs,
-                            belief.regenerations, belief.regenerated)
+        return self.update_many([belief], [rng], [action], [obs])[0]
 
-    # --- inside --------------------------------------------------------------------------
+    def start_many(self, rngs: Sequence[np.random.Generator], observations: Sequence[Observation]
+                   ) -> list[ParticleBelief]:
+        """:meth:`start` of each game: ``rngs[i]`` is game i's own generator, and
+        ``observations[i]`` its first window."""
+        g = _check(rngs, len(observations))
+        owns = np.zeros(g, dtype=np.int64)
+        counts = np.full(g, self.n, dtype=np.int64)
+        boards = np.zeros(int(counts.sum()), dtype=np.int64)
+        seg = np.repeat(np.arange(g), counts)
+        if not self.game.blind_first:
+            boards, alive = self._replies(rngs, owns, boards, seg, counts, regeneration.compiled(g))
+            boards, seg = boards[alive], seg[alive]
+        zero = [0] * g
+        return self._settle(rngs, owns, boards, seg, [(o,) for o in observations], list(observations), zero, zero)
 
-    def _replies(self, rng: np.random.Generator, own: int, boards: np.ndarray,
-                 model: str) -> tuple[np.ndarray, np.ndarray]:
-        """One reply per board drawn from the model: the boards after it, and which go on."""
-        if not len(boards):
-            return boards, np.zeros(0, dtype=bool)
-        cdf = np.cumsum(self._pi(model, own, boards), axis=1)
-        u = rng.random(len(boards)) * cdf[:, -1]
-        cells = np.minimum((cdf <= u[:, None]).sum(axis=1), self._cells - 1)
-        result = _results(boards, np.full(len(boards), own), self._geometry, cells)
-        return boards | np.left_shift(np.int64(1), cells), (result == GOES_ON_CODE) & (cdf[:, -1] > 0)
-
-    def _shows(self, own: int, boards: np.ndarray, obs: Observation) -> np.ndarray:
-        """Which boards show ``obs`` through its window."""
-        window, own_shown, shown = _masks(obs, self._blind_mark, self._sighted_mark)
-        if own & window != own_shown:
-            return np.zeros(len(boards), dtype=bool)
-        return (boards & window) == shown
-
-    def _settle(self, rng: np.random.Generator, own: int, boards: np.ndarray, history: tuple, obs: Observation,
-                regenerations: int, regenerated: int) -> ParticleBelief:
-        """Keep the boards that show ``obs``, regenerate the missing ones, resample to ``n``."""
-        if obs[0]:
-            boards = boards[self._shows(own, boards, obs)]
-        kept = len(boards)
-        weights = np.full(kept, 1.0 / self.n) if kept else np.zeros(0)
-        if kept < self.n:
-            fresh, fresh_weights = self.regenerate(rng, history, self.n - kept)
-            weights = np.concatenate([weights, fresh_weights * ((self.n - kept) / self.n)])
-            boards = np.concatenate([boards, fresh])
-            regenerations, regenerated = regenerations + 1, regenerated + len(fresh)
-        weights = weights / weights.sum()
-        picks = systematic(rng, weights, self.n)
-        return ParticleBelief(boards[picks].astype(np.int64), np.full(self.n, 1.0 / self.n), history,
-                              regenerations, regenerated, own, self.game)
+    def update_many(self, beliefs: Sequence[ParticleBelief], rngs: Sequence[np.random.Generator],
+                    actions: Sequence[int], observations: Sequence[Observation]) -> list[ParticleBelief]:
+        """:meth:`update` of each game: its belief, generator, the blind move and the next window.
+        The beliefs must be at the same turn (histories of one length)."""
+        g = _check(rngs, len(beliefs), len(actions), len(observations))
+        if len({len(b.history) for b in beliefs}) > 1:
+            raise ValueError("update_many takes games at the same blind turn: their histories differ in length")
+        counts = np.array([len(b.boards) for b in beliefs], dtype=np.int64)
+        boards = np.concatenate([b.boards for b in beliefs]) if g else np.zeros(0, dtype=np.int64)
+        seg = np.repeat(np.arange(g), counts)
+        moves = np.asarray(actions, dtype=np.int64)
+        owns = np.array([b.own for b in beliefs], dtype=np.int64)
+        fast = regeneration.compiled(g)
+        moved = regeneration.goes_on(self.game, owns[seg], boards, moves[seg], fast)
+        owns = owns | np.left_shift(np.int64(1), moves)
+        boards, seg = boards[moved], seg[moved]
+        replies, alive = self._replies(rngs, owns, boards, seg, np.bincount(seg, minlength=g), fast)
+        histories = [b.history + (a, o) for b, a, o in zip(beliefs, actions, observations)]
+        return self._settle(rngs, owns, replies[alive], seg[alive], histories, list(observations),
+                            [b.regenerations for b in beliefs], [b.regenerated for b in beliefs])
 
     def regenerate(self, rng: np.random.Generator, history: tuple, count: int) -> tuple[np.ndarray, np.ndarray]:
         """``count`` boards drawn afresh so as to agree with every window of ``history``, and
         their importance weights (summing to 1); see the module docstring."""
-        for model in (self.opponent_model, "uniform"):
-            boards, weights = self._sample(rng, history, count, model)
-            if len(boards):
-                return boards, weights / weights.sum()
-        board = self._search(history)  # the true history exists: some board is consistent
-        return np.full(count, board, dtype=np.int64), np.full(count, 1.0 / count)
+        found = regeneration.regenerate(self.game, self.model_rows, self.opponent_model, [rng], [history],
+                                        np.zeros(1, dtype=np.int64), np.array([count], dtype=np.int64))
+        return found[0]
 
-    def _sample(self, rng: np.random.Generator, history: tuple, count: int,
-                model: str) -> tuple[np.ndarray, np.ndarray]:
-        """Constrained sequential sampling, all samples at once; dead ends drawn again, up to
-        ``100 count`` tries in all."""
-        plan = _Plan(self.game, history)
-        got_boards: list[np.ndarray] = []
-        got_weights: list[np.ndarray] = []
-        tries, have = 0, 0
-        while have < count and tries < 100 * count:
-            m = max(2 * (count - have), 8)
-            tries += m
-            boards = np.zeros(m, dtype=np.int64)
-            logw = np.zeros(m)
-            alive = np.ones(m, dtype=bool)
-            own = 0
-            for step in plan.steps:
-                if step.blind is not None:
-                    alive &= _results(np.full(m, own), boards, self._geometry, np.full(m, step.blind)) == GOES_ON_CODE
-                    own |= 1 << step.blind
-                    boards = np.where(alive, boards, 0)
-                    continue
-                pi = np.zeros((m, self._cells))  # dead samples keep zero rows: nothing of theirs is used
-                pi[alive] = self._pi(model, own, boards[alive])
-                free = (boards | own)[:, None] >> np.arange(self._cells) & 1 == 0
-                allowed = (pi > 0) & (_results(boards, np.full(m, own), self._geometry) == GOES_ON_CODE) \
-                    & ~step.forbidden[None, :]
-                forced = step.required & free
-                n_forced = forced.sum(axis=1)
-                alive &= n_forced <= 1
-                choice_mask = np.where((n_forced == 1)[:, None], forced & allowed, allowed)
-                weights = np.where(choice_mask, pi, 0.0)
-                total = weights.sum(axis=1)
-                alive &= total > 0
-                cdf = np.cumsum(weights, axis=1)
-                u = rng.random(m) * total
-                cells = np.minimum((cdf <= u[:, None]).sum(axis=1), self._cells - 1)
-                chosen = pi[np.arange(m), cells]
-                # importance weight of this ply: model probability over sampler probability
-                logw += np.where(alive, np.log(np.where(alive, np.where(n_forced == 1, chosen, total), 1.0)), 0.0)
-                alive &= free[np.arange(m), cells]
-                boards = np.where(alive, boards | np.left_shift(np.int64(1), cells), 0)
-            ok = alive & plan.consistent(boards)
-            got_boards.append(boards[ok])
-            got_weights.append(np.exp(logw[ok]))
-            have += int(ok.sum())
-        if not have:
-            return np.zeros(0, dtype=np.int64), np.zeros(0)
-        boards, weights = np.concatenate(got_boards)[:count], np.concatenate(got_weights)[:count]
-        return boards, weights
+    # --- inside --------------------------------------------------------------------------
 
-    def _search(self, history: tuple) -> int:
-        """A board consistent with ``history``, by depth-first search over the sighted moves."""
-        plan = _Plan(self.game, history)
-        geometry = self._geometry
+    def _replies(self, rngs: Sequence[np.random.Generator], owns: np.ndarray, boards: np.ndarray, seg: np.ndarray,
+                 counts: np.ndarray, fast: bool) -> tuple[np.ndarray, np.ndarray]:
+        """One reply per board (``seg``: each board's game) drawn from the model: the boards
+        after it, and which go on."""
+        if not len(boards):
+            return boards, np.zeros(0, dtype=bool)
+        own = owns[seg]
+        table, rows = self.model_rows(self.opponent_model, own, boards)
+        u = _uniforms(rngs, counts)
+        if fast:
+            arrays = board_arrays(self.game.geometry)
+            return particle_kernels().replies(boards, own, table, rows, u, arrays.full, arrays.through_start,
+                                              arrays.through_lines)
+        cdf = np.cumsum(table[rows], axis=1)
+        cells = np.minimum((cdf <= (u * cdf[:, -1])[:, None]).sum(axis=1), self.game.geometry.cells - 1)
+        result = self.game.geometry.place_many(boards, own, cells)[1]
+        return boards | np.left_shift(np.int64(1), cells), (result == GOES_ON_CODE) & (cdf[:, -1] > 0)
 
-        def walk(own: int, board: int, at: int) -> int | None:
-            if at == len(plan.steps):
-                return board if plan.consistent(np.array([board]))[0] else None
-            step = plan.steps[at]
-            if step.blind is not None:
-                if not _goes_on(own, board, step.blind, geometry):
-                    return None
-                return walk(own | 1 << step.blind, board, at + 1)
-            empty = [c for c in range(geometry.cells) if not (own | board) >> c & 1]
-            required = [c for c in np.flatnonzero(step.required).tolist() if c in empty]
-            if len(required) > 1:
-                return None
-            for c in required or [c for c in empty if not step.forbidden[c]]:
-                if not step.forbidden[c] and _goes_on(board, own, c, geometry):
-                    found = walk(own, board | 1 << c, at + 1)
-                    if found is not None:
-                        return found
-            return None
-
-        found = walk(0, 0, 0)
-        if found is None:
-            raise ValueError("no board agrees with this history: it cannot have happened")
-        return found
+    def _settle(self, rngs: Sequence[np.random.Generator], owns: np.ndarray, boards: np.ndarray, seg: np.ndarray,
+                histories: list[tuple], observations: list[Observation], regenerations: list[int],
+                regenerated: list[int]) -> list[ParticleBelief]:
+        """Keep each game's boards that show its window, regenerate the missing ones, resample to ``n``."""
+        g, n = len(rngs), self.n
+        masks = np.array([window_masks(self.game, o) for o in observations], dtype=np.int64)
+        window, own_shown, shown = masks.reshape(g, 3).T
+        looked = np.array([bool(o[0]) for o in observations], dtype=bool)
+        fits = (owns & window) == own_shown
+        keep = ~looked[seg] | (fits[seg] & ((boards & window[seg]) == shown[seg]))
+        boards, seg = boards[keep], seg[keep]
+        off = np.concatenate([[0], np.cumsum(np.bincount(seg, minlength=g))])
+        kept = np.diff(off)
+        need = np.flatnonzero(kept < n)
+        fresh = regeneration.regenerate(self.game, self.model_rows, self.opponent_model, rngs, histories, need,
+                                        n - kept[need], regeneration.compiled(g))
+        # A game that kept all n particles resamples equal weights: one cdf for all of them, and
+        # one uniform each (systematic's), in one search.
+        whole = np.flatnonzero(kept == n)
+        equal = np.full(n, 1.0 / n)
+        picked = np.minimum(np.searchsorted(np.cumsum(equal / equal.sum()), (
+            np.array([rngs[i].random() for i in whole.tolist()])[:, None] + np.arange(n)) / n, side="right"), n - 1)
+        picks_of = dict(zip(whole.tolist(), picked.reshape(len(whole), n)))
+        settled, counters = [], []
+        for i in range(g):
+            b, k = boards[off[i]:off[i + 1]], int(kept[i])
+            regens, drawn = regenerations[i], regenerated[i]
+            if k == n:
+                settled.append(b[picks_of[i]])
+            else:
+                fb, fw = fresh[i]
+                weights = np.concatenate([np.full(k, 1.0 / n) if k else np.zeros(0), fw * ((n - k) / n)])
+                b = np.concatenate([b, fb])
+                regens, drawn = regens + 1, drawn + len(fb)
+                settled.append(b[systematic(rngs[i], weights / weights.sum(), n)].astype(np.int64))
+            counters.append((regens, drawn))
+        equal_weights = [np.full(n, 1.0 / n) for _ in range(g)]
+        positions: list = [None] * g
+        if self.game.is_classic and g:
+            positions = _distributions(self.game, owns.tolist(), settled, equal_weights)
+        return [ParticleBelief(settled[i], equal_weights[i], histories[i], *counters[i], int(owns[i]), self.game,
+                               positions[i]) for i in range(g)]
 
     # --- checks ----------------------------------------------------------------------------
 
     def consistent(self, belief: ParticleBelief) -> np.ndarray:
         """For each particle, whether a history of sighted moves leads to it that agrees with every
         window the blind seat saw and with its own moves (the property the filter keeps)."""
-        return np.array([self._agrees(int(b), belief.history) for b in belief.boards])
-
-    def _agrees(self, board: int, history: tuple) -> bool:
-        plan = _Plan(self.game, history)
-        if not plan.consistent(np.array([board]))[0]:
-            return False
-        return _reaches(plan, board, self._geometry)
+        plans = Plans(self.game, [belief.history])
+        return np.array([search(self.game, plans, int(b)) is not None for b in belief.boards])
 
 
-def _goes_on(mover: int, other: int, cell: int, geometry: Geometry) -> bool:
-    """Whether the mover playing ``cell`` leaves the game going on (:meth:`Geometry.place`)."""
-    return geometry.place(mover, other, cell)[1] is None
+def _check(rngs: Sequence[np.random.Generator], *lengths: int) -> int:
+    if any(n != len(rngs) for n in lengths):
+        raise ValueError(f"one generator, belief, move and window per game: got {len(rngs)} generators "
+                         f"for {max(lengths)} games")
+    if len({id(r) for r in rngs}) != len(rngs):
+        raise ValueError("each game needs its own generator: one object given for two games would draw "
+                         "their numbers in another order than game by game")
+    return len(rngs)
 
 
-def _masks(obs: Observation, blind_mark: str, sighted_mark: str) -> tuple[int, int, int]:
-    """A window's cells, the blind marks and the sighted marks it shows, as masks."""
-    window = own = shown = 0
-    for c, ch in zip(*obs):
-        window |= 1 << c
-        own |= (ch == blind_mark) << c
-        shown |= (ch == sighted_mark) << c
-    return window, own, shown
-
-
-@dataclass
-class _Step:
-    blind: int | None = None  # a blind move, or a sighted ply (None) with its constraints
-    forbidden: Any = None  # cells no sighted mark may take at this ply
-    required: Any = None  # cells the next window shows holding the sighted mark
-
-
-class _Plan:
-    """The plies of a history in order, with what each sighted ply must respect."""
-
-    def __init__(self, game: Game, history: tuple) -> None:
-        self.game = game
-        n = game.geometry.cells
-        observations = list(history[0::2])
-        moves = list(history[1::2])
-        sighted_mark = game.mark(Seat.SIGHTED)
-        # turn t: window observations[t] is shown before the blind seat's move t (if any)
-        shown_empty = [np.zeros(n, dtype=bool) for _ in observations]
-        shown_mark = [np.zeros(n, dtype=bool) for _ in observations]
-        for t, (cells, contents) in enumerate(observations):
-            for c, ch in zip(cells, contents):
-                shown_empty[t][c] = ch == "."
-                shown_mark[t][c] = ch == sighted_mark
-        self.observations = observations
-        self.last = _masks(observations[-1], game.mark(Seat.BLIND), sighted_mark) if observations else None
-        self.steps: list[_Step] = []
-        plies = []
-        if not game.blind_first:
-            plies.append(("s", 0))  # the sighted ply before window 0
-        for t, move in enumerate(moves):
-            plies.append(("b", move))
-            plies.append(("s", t + 1))  # the sighted ply before window t+1
-        for kind, value in plies:
-            if kind == "b":
-                self.steps.append(_Step(blind=value))
-                continue
-            t = value  # the window this ply comes before
-            later_empty = np.zeros(n, dtype=bool)
-            for u in range(t, len(observations)):
-                later_empty |= shown_empty[u]
-            later_moves = np.zeros(n, dtype=bool)
-            for u in range(t, len(moves)):
-                later_moves[moves[u]] = True
-            self.steps.append(_Step(forbidden=later_empty | later_moves, required=shown_mark[t]))
-
-    def consistent(self, boards: np.ndarray) -> np.ndarray:
-        """Whether each final board shows the last window's sighted marks (and nothing in an empty
-        cell it showed): the boards a valid history of these plies can end on."""
-        if self.last is None:
-            return np.ones(len(boards), dtype=bool)
-        window, _, shown = self.last
-        return (np.asarray(boards, dtype=np.int64) & window) == shown
-
-
-def _reaches(plan: _Plan, board: int, geometry: Geometry) -> bool:
-    """Whether some history of sighted moves through ``plan`` ends on ``board`` (a search over the
-    sighted marks of ``board``, placed in the plies the windows allow)."""
-
-    def walk(own: int, current: int, at: int) -> bool:
-        if at == len(plan.steps):
-            return current == board
-        step = plan.steps[at]
-        if step.blind is not None:
-            return _goes_on(own, current, step.blind, geometry) and walk(own | 1 << step.blind, current,
-                                                                                     at + 1)
-        empty = [c for c in range(geometry.cells) if not (own | current) >> c & 1]
-        required = [c for c in np.flatnonzero(step.required).tolist() if c in empty]
-        if len(required) > 1:
-            return False
-        for c in required or [c for c in empty if board >> c & 1]:
-            if step.forbidden[c] or not _goes_on(current, own, c, geometry) or not board >> c & 1:
-                continue
-            if walk(own, current | 1 << c, at + 1):
-                return True
-        return False
-
-    return walk(0, 0, 0)
+def _uniforms(rngs: Sequence[np.random.Generator], counts: np.ndarray) -> np.ndarray:
+    """``rngs[j].random(counts[j])`` of each game j, concatenated."""
+    parts = [rngs[j].random(int(c)) for j, c in enumerate(counts.tolist()) if c]
+    return np.concatenate(parts) if parts else np.zeros(0)
 
 
 def systematic(rng: np.random.Generator, weights: np.ndarray, n: int) -> np.ndarray:

@@ -10,7 +10,7 @@ belief, whether the particle bot's move is one exact ``qmix`` would never make t
 bot's time per move.
 
 The particle bot's games are played in batches by the fast runner (:class:`bots.batch.DrawnSeat`
-and :mod:`rbt_arena.belief.particle_batch`): the same games as one by one (``batched=False``), so
+and :meth:`rbt_arena.belief.particles.ParticleFilter.update_many`): the same games as one by one (``batched=False``), so
 the same table, ten times sooner; ``us_per_move`` is then a batch's time over its moves.
 
     >>> rows = study([(2, 2)], [4], episodes=20, seed=0)
