@@ -30,9 +30,10 @@ from typing import Any
 import numpy as np
 
 from rbt_arena import jit
-from rbt_arena.belief.particles import Observation, ParticleBelief, ParticleFilter, _masks, systematic
+from rbt_arena.belief.particles import Observation, ParticleBelief, ParticleFilter, systematic
 from rbt_arena.fully_observable.opponents import policy_table
 from rbt_arena.rules.game import GOES_ON_CODE
+from rbt_arena.rules.history import window_masks
 from rbt_arena.rules.kernels import board_arrays
 from rbt_arena.rules.positions import position_numbers
 
@@ -130,7 +131,7 @@ def _settle(f: ParticleFilter, rngs: Sequence[np.random.Generator], owns: np.nda
             regenerated: list[int]) -> list[ParticleBelief]:
     """``ParticleFilter._settle`` of every game."""
     g, n = len(rngs), f.n
-    masks = np.array([_masks(o, f._blind_mark, f._sighted_mark) for o in observations], dtype=np.int64)
+    masks = np.array([window_masks(f.game, o) for o in observations], dtype=np.int64)
     window, own_shown, shown = masks.reshape(g, 3).T
     looked = np.array([bool(o[0]) for o in observations], dtype=bool)
     fits = (owns & window) == own_shown
@@ -228,7 +229,7 @@ class _Plans:
                         empty[i, t] |= 1 << c
                     elif ch == sighted_mark:
                         marks[i, t] |= 1 << c
-        self.last_window = np.array([_masks(h[-1], f._blind_mark, sighted_mark)[0] for h in histories], dtype=np.int64)
+        self.last_window = np.array([window_masks(f.game, h[-1])[0] for h in histories], dtype=np.int64)
         self.last_shown = marks[:, -1].copy()
         # what windows t.. showed empty and what the blind seat plays from move t on
         later = np.zeros((g, t_obs + 1), dtype=np.int64)

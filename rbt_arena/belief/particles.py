@@ -51,9 +51,8 @@ import numpy as np
 from rbt_arena.fully_observable.engine import engine_for
 from rbt_arena.fully_observable.opponents import canonical, policy_table
 from rbt_arena.rules.game import GOES_ON_CODE, Game, Geometry, Seat
+from rbt_arena.rules.history import Observation, window_masks
 from rbt_arena.rules.positions import position_numbers
-
-Observation = tuple[tuple[int, ...], str]
 
 
 @dataclass(frozen=True)
@@ -185,7 +184,7 @@ class ParticleFilter:
 
     def _shows(self, own: int, boards: np.ndarray, obs: Observation) -> np.ndarray:
         """Which boards show ``obs`` through its window."""
-        window, own_shown, shown = _masks(obs, self._blind_mark, self._sighted_mark)
+        window, own_shown, shown = window_masks(self.game, obs)
         if own & window != own_shown:
             return np.zeros(len(boards), dtype=bool)
         return (boards & window) == shown
@@ -315,16 +314,6 @@ def _goes_on(mover: int, other: int, cell: int, geometry: Geometry) -> bool:
     return geometry.place(mover, other, cell)[1] is None
 
 
-def _masks(obs: Observation, blind_mark: str, sighted_mark: str) -> tuple[int, int, int]:
-    """A window's cells, the blind marks and the sighted marks it shows, as masks."""
-    window = own = shown = 0
-    for c, ch in zip(*obs):
-        window |= 1 << c
-        own |= (ch == blind_mark) << c
-        shown |= (ch == sighted_mark) << c
-    return window, own, shown
-
-
 @dataclass
 class _Step:
     blind: int | None = None  # a blind move, or a sighted ply (None) with its constraints
@@ -349,7 +338,7 @@ class _Plan:
                 shown_empty[t][c] = ch == "."
                 shown_mark[t][c] = ch == sighted_mark
         self.observations = observations
-        self.last = _masks(observations[-1], game.mark(Seat.BLIND), sighted_mark) if observations else None
+        self.last = window_masks(game, observations[-1]) if observations else None
         self.steps: list[_Step] = []
         plies = []
         if not game.blind_first:

@@ -31,9 +31,8 @@ from rbt_arena.errors import ImpossibleObservation, InvalidValue
 from rbt_arena.fully_observable.engine import Engine, engine_for
 from rbt_arena.jit import njit
 from rbt_arena.rules.game import GOES_ON_CODE, Game, Seat
+from rbt_arena.rules.history import Observation, window_masks
 from rbt_arena.rules.kernels import board_arrays, place
-
-Observation = tuple[tuple[int, ...], str]
 
 
 @dataclass(frozen=True, eq=False)
@@ -87,21 +86,6 @@ def merged(sighted: np.ndarray, weights: np.ndarray) -> tuple[np.ndarray, np.nda
     """Equal boards as one, their weights added (sorted by mask)."""
     unique, inverse = np.unique(sighted, return_inverse=True)
     return unique, np.bincount(inverse.reshape(-1), weights=weights, minlength=len(unique))
-
-
-def window_masks(game: Game, obs: Observation) -> tuple[int, int, int]:
-    """The window's cells, the blind marks it shows and the sighted marks it shows, as masks."""
-    cells, contents = obs
-    if len(contents) != len(cells) or set(contents) - set(".XO") or any(
-            not isinstance(c, int) or not 0 <= c < game.geometry.cells for c in cells):
-        raise InvalidValue(f"a window is cells of the board and as many characters over '.XO', got {obs!r}")
-    blind, sighted = game.mark(Seat.BLIND), game.mark(Seat.SIGHTED)
-    window = own = other = 0
-    for c, ch in zip(cells, contents):
-        window |= 1 << c
-        own |= (ch == blind) << c
-        other |= (ch == sighted) << c
-    return window, own, other
 
 
 class SetTracker:

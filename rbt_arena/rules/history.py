@@ -10,9 +10,12 @@ from __future__ import annotations
 
 from collections.abc import Iterator, Sequence
 
-from rbt_arena.errors import IllegalAction
+from rbt_arena.errors import IllegalAction, InvalidValue
 from rbt_arena.rules.enums import BLIND, Seat
 from rbt_arena.rules.settings import Settings
+
+Observation = tuple[tuple[int, ...], str]
+"""What a window shows a blind seat: its cells and their contents over ``.XO``, in the order of the cells."""
 
 
 def _events_text(game: Settings, moves: Sequence[int], windows: Sequence[tuple[int, ...]]) -> Iterator[str]:
@@ -69,3 +72,23 @@ def blind_history(game: Settings, moves: Sequence[int], windows: Sequence[Sequen
         board[move] = own_mark if mover is seat else other_mark
         mover = mover.other
     return history
+
+
+def window_masks(game: Settings, obs: Observation) -> tuple[int, int, int]:
+    """A window's cells, the blind marks it shows and the sighted marks it shows, as masks.
+
+        >>> from rbt_arena.rules.game import Game
+        >>> window_masks(Game(), ((0, 1, 3, 4), "X..O"))
+        (27, 1, 16)
+    """
+    cells, contents = obs
+    if len(contents) != len(cells) or set(contents) - set(".XO") or any(
+            not isinstance(c, int) or not 0 <= c < game.geometry.cells for c in cells):
+        raise InvalidValue(f"a window is cells of the board and as many characters over '.XO', got {obs!r}")
+    blind, sighted = game.mark(Seat.BLIND), game.mark(Seat.SIGHTED)
+    window = own = other = 0
+    for c, ch in zip(cells, contents):
+        window |= 1 << c
+        own |= (ch == blind) << c
+        other |= (ch == sighted) << c
+    return window, own, other
