@@ -52,6 +52,8 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
+from itertools import accumulate
 
 import numpy as np
 
@@ -81,7 +83,8 @@ class ParticleBelief:
     own: int = 0
     game: Game | None = field(default=None, compare=False)
     positions: tuple[np.ndarray, np.ndarray] | None = field(default=None, compare=False, repr=False)
-    """On the 3x3 board, :meth:`distribution` as the filter computed it (None: computed when asked)."""
+    """On the 3x3 board, :meth:`distribution` as a batch's filter computed it for all its games
+    in one sort (None: computed when first asked)."""
 
     def masks(self) -> tuple[np.ndarray, np.ndarray]:
         """Distinct sighted masks (sorted) and their total weights."""
@@ -93,8 +96,23 @@ class ParticleBelief:
         :class:`rbt_arena.belief.exact.Belief` holds them) and their total weights."""
         if self.game is None or not self.game.is_classic:
             raise ValueError("position numbers are the 3x3 board's: use masks() on other boards")
-        states, probs = self.positions or _distributions(self.game, [self.own], [self.boards], [self.weights])[0]
+        states, probs = self.positions or self._distribution
         return states.copy(), probs.copy()
+
+    @cached_property
+    def _distribution(self) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`distribution` of this belief alone, the same sums as :func:`_distributions`."""
+        assert self.game is not None
+        owns = np.full(len(self.boards), self.own, dtype=np.int64)
+        positions = position_numbers(*((owns, self.boards) if self.game.blind_first else (self.boards, owns)))
+        if len(positions) <= 64:  # np.unique's fixed cost dwarfs a few particles: the same sums in Python
+            totals: dict[int, float] = {}
+            for p, w in zip(positions.tolist(), self.weights.tolist()):
+                totals[p] = totals.get(p, 0.0) + w  # bincount's order: particle by particle
+            states = sorted(totals)
+            return np.array(states, dtype=np.int32), np.array([totals[p] for p in states], dtype=np.float64)
+        found, inverse = np.unique(positions, return_inverse=True)
+        return found.astype(np.int32), np.bincount(inverse.reshape(-1), weights=self.weights)
 
 
 def _distributions(game: Game, owns: Sequence[int], boards: Sequence[np.ndarray],
@@ -228,21 +246,25 @@ class ParticleFilter:
         fits = (owns & window) == own_shown
         keep = ~looked[seg] | (fits[seg] & ((boards & window[seg]) == shown[seg]))
         boards, seg = boards[keep], seg[keep]
-        off = np.concatenate([[0], np.cumsum(np.bincount(seg, minlength=g))])
-        kept = np.diff(off)
-        need = np.flatnonzero(kept < n)
-        fresh = regeneration.regenerate(self.game, self.model_rows, self.opponent_model, rngs, histories, need,
-                                        n - kept[need], regeneration.compiled(g))
+        kept = np.bincount(seg, minlength=g).tolist()  # (Python lists: most batches are small, many of one game)
+        off = list(accumulate(kept, initial=0))
+        need = [i for i, k in enumerate(kept) if k < n]
+        fresh = regeneration.regenerate(self.game, self.model_rows, self.opponent_model, rngs, histories,
+                                        np.array(need, dtype=np.int64),
+                                        np.array([n - kept[i] for i in need], dtype=np.int64),
+                                        regeneration.compiled(g)) if need else {}
         # A game that kept all n particles resamples equal weights: one cdf for all of them, and
         # one uniform each (systematic's), in one search.
-        whole = np.flatnonzero(kept == n)
-        equal = np.full(n, 1.0 / n)
-        picked = np.minimum(np.searchsorted(np.cumsum(equal / equal.sum()), (
-            np.array([rngs[i].random() for i in whole.tolist()])[:, None] + np.arange(n)) / n, side="right"), n - 1)
-        picks_of = dict(zip(whole.tolist(), picked.reshape(len(whole), n)))
+        whole = [i for i, k in enumerate(kept) if k == n]
+        picks_of = {}
+        if whole:
+            equal = np.full(n, 1.0 / n)
+            picked = np.minimum(np.searchsorted(np.cumsum(equal / equal.sum()), (
+                np.array([rngs[i].random() for i in whole])[:, None] + np.arange(n)) / n, side="right"), n - 1)
+            picks_of = dict(zip(whole, picked))
         settled, counters = [], []
         for i in range(g):
-            b, k = boards[off[i]:off[i + 1]], int(kept[i])
+            b, k = boards[off[i]:off[i + 1]], kept[i]
             regens, drawn = regenerations[i], regenerated[i]
             if k == n:
                 settled.append(b[picks_of[i]])
@@ -255,7 +277,7 @@ class ParticleFilter:
             counters.append((regens, drawn))
         equal_weights = [np.full(n, 1.0 / n) for _ in range(g)]
         positions: list = [None] * g
-        if self.game.is_classic and g:
+        if self.game.is_classic and g > 1:  # one sort for every game (one game's is done when asked)
             positions = _distributions(self.game, owns.tolist(), settled, equal_weights)
         return [ParticleBelief(settled[i], equal_weights[i], histories[i], *counters[i], int(owns[i]), self.game,
                                positions[i]) for i in range(g)]
@@ -281,8 +303,8 @@ def _check(rngs: Sequence[np.random.Generator], *lengths: int) -> int:
 
 def _uniforms(rngs: Sequence[np.random.Generator], counts: np.ndarray) -> np.ndarray:
     """``rngs[j].random(counts[j])`` of each game j, concatenated."""
-    parts = [rngs[j].random(int(c)) for j, c in enumerate(counts.tolist()) if c]
-    return np.concatenate(parts) if parts else np.zeros(0)
+    parts = [rngs[j].random(c) for j, c in enumerate(counts.tolist()) if c]
+    return parts[0] if len(parts) == 1 else np.concatenate(parts) if parts else np.zeros(0)
 
 
 def systematic(rng: np.random.Generator, weights: np.ndarray, n: int) -> np.ndarray:

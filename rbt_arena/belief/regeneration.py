@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import sys
 from collections.abc import Callable, Sequence
+from itertools import accumulate
 from typing import Any
 
 import numpy as np
@@ -204,7 +205,7 @@ def _sample(game: Game, model_rows: ModelRows, rngs: Sequence[np.random.Generato
             s += 1
         ok = alive & plans.consistent(boards, act[seg])
         weights = np.exp(logw)
-        off = np.concatenate([[0], np.cumsum(m)])
+        off = list(accumulate(m.tolist(), initial=0))
         for j, a in enumerate(act.tolist()):
             mine = ok[off[j]:off[j + 1]]
             got[a].append(boards[off[j]:off[j + 1]][mine])
@@ -233,8 +234,9 @@ def _numpy_step(game: Game, model_rows: ModelRows, model: str, boards: np.ndarra
     pi[alive] = table[rows]
     free = (boards | own)[:, None] >> bits & 1 == 0
     goes = game.geometry.place_many(boards[:, None], own[:, None], bits[None, :])[1] == GOES_ON_CODE
-    allowed = (pi > 0) & goes & ~((forbidden[seg][:, None] >> bits & 1) == 1)
-    forced = ((required[seg][:, None] >> bits & 1) == 1) & free
+    # each game's cells as booleans first, then gathered per sample
+    allowed = (pi > 0) & goes & ~((forbidden[:, None] >> bits & 1) == 1)[seg]
+    forced = ((required[:, None] >> bits & 1) == 1)[seg] & free
     n_forced = forced.sum(axis=1)
     alive = alive & (n_forced <= 1)
     choice_mask = np.where((n_forced == 1)[:, None], forced & allowed, allowed)
