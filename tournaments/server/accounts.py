@@ -10,8 +10,8 @@
 
 A token is ``rbt_`` and 32 random bytes (``secrets.token_urlsafe``; the prefix keeps a token
 that begins with ``-`` from reading as an option on a command line, and says what it is), shown
-once when the account is made. The
-table (``arena_bots``, in the server's SQLite file beside its games) holds its SHA-256: a token
+once when the account is made. The table (``arena_bots``, in the server's SQLite file beside its
+games: :mod:`tournaments.storage.arena`) holds its SHA-256: a token
 is random and long, so a fast hash suffices, as for API tokens elsewhere, and a stolen file
 gives no token. A token is looked up by its hash, so how long that takes says nothing about the
 token, and the hashes are compared in constant time. A revoked account keeps
@@ -29,17 +29,11 @@ import sqlite3
 from dataclasses import dataclass
 
 from rbt_arena.errors import RBTError
+from tournaments.storage import arena as tables
 
 NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,39}")
 """A bot's name: 1 to 40 letters, digits, ``_``, ``.`` or ``-``, starting with a letter or digit
 (it appears in pages, URLs and the store's rows)."""
-
-_TABLE = """CREATE TABLE IF NOT EXISTS arena_bots (
-    name TEXT PRIMARY KEY,
-    token_hash TEXT NOT NULL UNIQUE,
-    created TEXT NOT NULL DEFAULT (datetime('now')),
-    revoked TEXT
-)"""
 
 
 class AccountError(RBTError):
@@ -61,10 +55,6 @@ def _hash(token: str) -> str:
     return hashlib.sha256(token.encode()).hexdigest()
 
 
-def _table(conn: sqlite3.Connection) -> None:
-    conn.execute(_TABLE)
-
-
 def check_name(name: str) -> str:
     """``name`` if it is a valid bot name, else :class:`AccountError` saying what a name is."""
     if not isinstance(name, str) or not NAME.fullmatch(name):
@@ -80,46 +70,37 @@ def add_bot(conn: sqlite3.Connection, name: str) -> str:
     """Make the account ``name`` (or give a revoked one a new token) and return its token, the
     only time it is ever shown."""
     check_name(name)
-    _table(conn)
     token = TOKEN_PREFIX + secrets.token_urlsafe(32)
-    with conn:
-        row = conn.execute("SELECT revoked FROM arena_bots WHERE name = ?", (name,)).fetchone()
-        if row is not None and row[0] is None:
-            raise AccountError(f"bot {name!r} already has an account; revoke it first to issue a new token")
-        if row is None:
-            conn.execute("INSERT INTO arena_bots (name, token_hash) VALUES (?, ?)", (name, _hash(token)))
-        else:
-            conn.execute("UPDATE arena_bots SET token_hash = ?, revoked = NULL, created = datetime('now') "
-                         "WHERE name = ?", (_hash(token), name))
+    if not tables.issue_token(conn, name, _hash(token)):
+        raise AccountError(f"bot {name!r} already has an account; revoke it first to issue a new token")
     return token
 
 
 def revoke(conn: sqlite3.Connection, name: str) -> None:
     """Revoke ``name``'s token (its games stay)."""
-    _table(conn)
-    with conn:
-        done = conn.execute("UPDATE arena_bots SET revoked = datetime('now') WHERE name = ? AND revoked IS NULL",
-                            (name,)).rowcount
-    if not done:
-        known = conn.execute("SELECT 1 FROM arena_bots WHERE name = ?", (name,)).fetchone()
-        raise AccountError(f"bot {name!r} is already revoked" if known else f"no bot {name!r} has an account")
+    done = tables.revoke_token(conn, name)
+    if done != "revoked":
+        raise AccountError(f"bot {name!r} is already revoked" if done == "already"
+                           else f"no bot {name!r} has an account")
 
 
 def authenticate(conn: sqlite3.Connection, token: str) -> str | None:
     """The name of the active account whose token is ``token``, else None."""
     if not isinstance(token, str) or not token:
         return None
-    _table(conn)
     wanted = _hash(token)
-    row = conn.execute("SELECT name, token_hash FROM arena_bots WHERE token_hash = ? AND revoked IS NULL",
-                       (wanted,)).fetchone()
-    return row[0] if row is not None and hmac.compare_digest(row[1], wanted) else None
+    found = tables.token_owner(conn, wanted)
+    return found[0] if found is not None and hmac.compare_digest(found[1], wanted) else None
+
+
+def exists(conn: sqlite3.Connection, name: str) -> bool:
+    """Whether ``name`` has an account (active or revoked: a revoked bot's games still name it)."""
+    return tables.has_account(conn, name)
 
 
 def accounts(conn: sqlite3.Connection) -> list[Account]:
     """Every account, by name."""
-    _table(conn)
-    return [Account(*row) for row in conn.execute("SELECT name, created, revoked FROM arena_bots ORDER BY name")]
+    return [Account(*row) for row in tables.account_rows(conn)]
 
 
-__all__ = ["NAME", "Account", "AccountError", "accounts", "add_bot", "authenticate", "check_name", "revoke"]
+__all__ = ["NAME", "Account", "AccountError", "accounts", "add_bot", "authenticate", "check_name", "exists", "revoke"]

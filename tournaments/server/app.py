@@ -42,8 +42,10 @@ from __future__ import annotations
 
 import asyncio
 import time
-from collections.abc import AsyncIterator, Callable
+from collections.abc import AsyncIterator, Awaitable, Callable
 from contextlib import asynccontextmanager
+from dataclasses import dataclass
+from enum import IntEnum
 from html import escape
 from pathlib import Path
 from typing import Any
@@ -52,11 +54,12 @@ from rbt_arena.extras import missing
 from rbt_arena.rules.game import Game
 from tournaments.reports import tables
 from tournaments.reports.html import PER_PAIRING, page
-from tournaments.reports.tables import summarize
+from tournaments.server import accounts
 from tournaments.server.accounts import AccountError, check_name
-from tournaments.server.arena import Arena
+from tournaments.server.arena import Arena, Client
 from tournaments.server.pages import bot_page, play_page
 from tournaments.server.protocol import Message, ProtocolError, error, parse
+from tournaments.storage import arena as arena_tables
 from tournaments.storage.history import ReplayError, from_store
 from tournaments.storage.store import Store, store_identity
 
@@ -75,6 +78,40 @@ RATE, BURST = 50.0, 100
 """Frames a second a bot may send on average, and in a burst, besides its answers to the turns it
 is given (those are paced by the server); beyond, frames are dropped (one ``rate-limited``
 error a second says so)."""
+CONNECTS_PER_MINUTE, CONNECTS_BURST = 6.0, 10
+"""How often one token may authenticate: bursts of 10, then 6 a minute (``rbt connect``'s
+backoff stays below that); beyond, the connection is refused (:attr:`Close.TOO_MANY_CONNECTS`)."""
+MAX_UNAUTHENTICATED = 256
+"""Connections that have not authenticated yet, at most, at once; beyond, a new one is closed at
+once (:attr:`Close.TRY_LATER`), so a flood of idle sockets cannot hold the server."""
+
+
+@dataclass(frozen=True)
+class Limits:
+    """What the server allows a connection: frames a second on average and in a burst (answers
+    to turns aside), connections waiting to authenticate at once, a token's authentications a
+    minute and in a burst, and the seconds a new connection has to authenticate."""
+
+    rate: float = RATE
+    burst: int = BURST
+    unauthenticated: int = MAX_UNAUTHENTICATED
+    connects_per_minute: float = CONNECTS_PER_MINUTE
+    connects_burst: int = CONNECTS_BURST
+    auth_timeout: float = AUTH_TIMEOUT
+
+
+class Close(IntEnum):
+    """Why the server closed a connection (the 4000s are the application's codes)."""
+
+    UNAUTHORIZED = 4401
+    """The first frame was not ``auth`` with a valid token."""
+    FOREIGN_ORIGIN = 4403
+    """The play page's socket, opened from a page of another site."""
+    AUTH_TOO_SLOW = 4408
+    ALREADY_CONNECTED = 4409
+    TOO_MANY_CONNECTS = 4429
+    TRY_LATER = 1013
+    """Too many connections wait to authenticate: try again later."""
 
 
 class _Bucket:
@@ -100,18 +137,6 @@ class _Bucket:
             return True
         return False
 
-CONNECTS_PER_MINUTE, CONNECTS_BURST = 6.0, 10
-"""How often one token may authenticate: bursts of 10, then 6 a minute (``rbt connect``'s
-backoff stays below that); beyond, the connection is refused (close code 4429)."""
-MAX_UNAUTHENTICATED = 256
-"""Connections that have not authenticated yet, at most, at once; beyond, a new one is closed at
-once (close code 1013, try again later), so a flood of idle sockets cannot hold the server."""
-
-# Close codes (the 4000s are the application's): why a connection was closed.
-UNAUTHORIZED, ALREADY_CONNECTED, AUTH_TOO_SLOW, TOO_MANY_CONNECTS, TRY_LATER = 4401, 4409, 4408, 4429, 1013
-FOREIGN_ORIGIN = 4403
-
-
 def create_app(db: str | Path, game: Game, seed: int = 0, move_timeout: float = 10.0, rate: float = RATE,
                burst: int = BURST, on_start: Callable[[Arena], None] | None = None,
                unauthenticated: int = MAX_UNAUTHENTICATED, connects: tuple[float, int] = (CONNECTS_PER_MINUTE,
@@ -119,15 +144,15 @@ def create_app(db: str | Path, game: Game, seed: int = 0, move_timeout: float = 
                **arena: Any) -> Starlette:
     """The app over the store at ``db``; ``rate`` and ``burst`` limit each bot's frames,
     ``unauthenticated`` the connections yet to authenticate and ``connects`` (per minute, burst)
-    each token's authentications; ``on_start`` is told the arena once the app has started;
-    ``arena`` are :class:`Arena`'s other options."""
+    each token's authentications (together the app's :class:`Limits`); ``on_start`` is told the
+    arena once the app has started; ``arena`` are :class:`Arena`'s other options."""
+    limits = Limits(rate, burst, unauthenticated, *connects)
 
     @asynccontextmanager
     async def lifespan(app: Starlette) -> AsyncIterator[None]:
         store = Store.open(db, store_identity(game, seed, move_timeout))
-        app.state.store, app.state.limits = store, (rate, burst)
-        app.state.pending, app.state.unauthenticated = 0, unauthenticated
-        app.state.connects, app.state.buckets = connects, {}
+        app.state.store, app.state.limits = store, limits
+        app.state.pending, app.state.buckets = 0, {}
         app.state.arena = Arena(store, game, seed=seed, move_timeout=move_timeout, **arena)
         if on_start is not None:
             on_start(app.state.arena)
@@ -156,23 +181,33 @@ async def _receive(ws: WebSocket) -> str | None:
 
 
 async def _bot(ws: WebSocket) -> None:
+    """A bot's connection: admitted (authenticated within the limits), then served."""
+    admitted = await _admit(ws)
+    if admitted is not None:
+        await _serve(ws, *admitted)
+
+
+async def _admit(ws: WebSocket) -> tuple[Client, Callable[[str], Awaitable[None]]] | None:
+    """Accept the connection, read its ``auth`` within the time allowed, check the token and how
+    often it connects, and hand the bot to the arena: its client and how to send to it; None
+    (the connection closed, with its :class:`Close` code) if it is not admitted."""
     arena: Arena = ws.app.state.arena
-    state = ws.app.state
-    if state.pending >= state.unauthenticated:  # a flood of sockets: refused before the handshake
-        await ws.close(TRY_LATER)
-        return
+    state, limits = ws.app.state, ws.app.state.limits
+    if state.pending >= limits.unauthenticated:  # a flood of sockets: refused before the handshake
+        await ws.close(Close.TRY_LATER)
+        return None
     state.pending += 1
     try:
         await ws.accept()
-        first = await asyncio.wait_for(_receive(ws), AUTH_TIMEOUT)
+        first = await asyncio.wait_for(_receive(ws), limits.auth_timeout)
     except asyncio.TimeoutError:
-        await ws.send_text(error("auth-timeout", f"authenticate within {AUTH_TIMEOUT:g} s"))
-        await ws.close(AUTH_TOO_SLOW)
-        return
+        await ws.send_text(error("auth-timeout", f"authenticate within {limits.auth_timeout:g} s"))
+        await ws.close(Close.AUTH_TOO_SLOW)
+        return None
     finally:
         state.pending -= 1
     if first is None:
-        return
+        return None
 
     async def send(text: str) -> None:
         await ws.send_text(text)
@@ -183,24 +218,31 @@ async def _bot(ws: WebSocket) -> None:
         name = None
     if name is None:  # the same answer for a bad frame, a wrong token and a revoked one
         await send(error("unauthorized", "the first frame must be auth with a valid token"))
-        await ws.close(UNAUTHORIZED)
-        return
-    per_minute, connect_burst = state.connects
-    bucket_of = state.buckets.setdefault(name, _Bucket(per_minute / 60, connect_burst))
-    if not bucket_of.take():
-        await send(error("too-many-connections", f"a bot may connect {connect_burst} times, then "
-                                                 f"{per_minute:g} times a minute"))
-        await ws.close(TOO_MANY_CONNECTS)
-        return
+        await ws.close(Close.UNAUTHORIZED)
+        return None
+    connects = state.buckets.setdefault(name, _Bucket(limits.connects_per_minute / 60, limits.connects_burst))
+    if not connects.take():
+        await send(error("too-many-connections", f"a bot may connect {limits.connects_burst} times, then "
+                                                 f"{limits.connects_per_minute:g} times a minute"))
+        await ws.close(Close.TOO_MANY_CONNECTS)
+        return None
+
     async def close() -> None:
         await ws.close()
 
     client = await arena.connected(name, send, close)
     if client is None:
-        await ws.close(ALREADY_CONNECTED)
-        return
-    rate, burst = ws.app.state.limits
-    bucket = _Bucket(rate, burst)
+        await ws.close(Close.ALREADY_CONNECTED)
+        return None
+    return client, send
+
+
+async def _serve(ws: WebSocket, client: Client, send: Callable[[str], Awaitable[None]]) -> None:
+    """An admitted bot's frames, each parsed and handed to the arena, within its frame rate,
+    until the connection closes or the arena drops it."""
+    arena: Arena = ws.app.state.arena
+    limits: Limits = ws.app.state.limits
+    bucket = _Bucket(limits.rate, limits.burst)
     try:
         while True:
             text = await _receive(ws)
@@ -214,8 +256,9 @@ async def _bot(ws: WebSocket) -> None:
             # pace of those (a fast pair of bots plays many games a second); every other frame is.
             if (message is None or not arena.expects(client, message)) and not bucket.take():
                 if bucket.warn():
-                    await send(error("rate-limited", f"at most {rate:g} frames a second (bursts of {burst}), "
-                                                     "answers to turns aside; frames beyond are dropped"))
+                    await send(error("rate-limited", f"at most {limits.rate:g} frames a second (bursts of "
+                                                     f"{limits.burst}), answers to turns aside; frames beyond are "
+                                                     "dropped"))
                 continue
             if message is None:
                 await send(refusal)
@@ -233,21 +276,15 @@ async def _browser(ws: WebSocket) -> None:
     another site that a person has open cannot play here in their name)."""
     origin, host = ws.headers.get("origin"), ws.headers.get("host")
     if origin is None or host is None or origin.split("://", 1)[-1] != host:
-        await ws.close(FOREIGN_ORIGIN)
+        await ws.close(Close.FOREIGN_ORIGIN)
         return
     await _bot(ws)
 
 
-def _results(store: Store) -> dict[str, Any] | None:
+def _results(request: Request) -> dict[str, Any] | None:
     """The ladder as a tournament's results (None before its first game)."""
-    counts = store.conn.execute("SELECT blind, sighted, count(*) FROM games GROUP BY 1, 2 ORDER BY 1, 2").fetchall()
-    if not counts:
-        return None
-    pairs = [(b, s) for b, s, _ in counts]
-    since = store.conn.execute("SELECT min(finished) FROM games").fetchone()[0]
-    config = {**store.config, "name": "ladder", "ladder": True, "since": since,  # the report's title
-              "games": max(n for _, _, n in counts)}
-    return summarize(store.tallies(pairs, 2**62), pairs, config)
+    arena: Arena = request.app.state.arena
+    return arena.standings()
 
 
 async def _arena(request: Request) -> JSONResponse:
@@ -255,7 +292,7 @@ async def _arena(request: Request) -> JSONResponse:
 
 
 async def _standings(request: Request) -> JSONResponse:
-    results = _results(request.app.state.store)
+    results = _results(request)
     if results is None:
         return JSONResponse({"standings": [], "blind_advantage": None})
     return JSONResponse({"standings": results["standings"], "blind_advantage": results["blind_advantage"]})
@@ -269,7 +306,7 @@ async def _index(request: Request) -> Response:
     """The leaderboard: the tournament report's page of the ladder (standings, crosstable, and
     each pairing's games in the replay viewer, with the blind seat's beliefs)."""
     store: Store = request.app.state.store
-    results = _results(store)
+    results = _results(request)
     if results is None:
         text = "<!doctype html><title>RBT Arena</title><p>No games yet: the ladder starts with the first game."
     else:
@@ -282,15 +319,6 @@ def _html(text: str, policy: str = PAGE_POLICY, status: int = 200) -> HTMLRespon
     return HTMLResponse(text, status, headers={"Content-Security-Policy": policy, "X-Content-Type-Options": "nosniff"})
 
 
-def _game_rows(store: Store, bot: str | None) -> list[dict[str, Any]]:
-    """The finished games (of ``bot``), newest first, at most 1,000."""
-    where, args = ("WHERE blind = ? OR sighted = ?", (bot, bot)) if bot else ("", ())
-    rows = store.conn.execute(f"SELECT id, blind, sighted, reason, winner, blind_return FROM games {where} "
-                              "ORDER BY id DESC LIMIT 1000", args).fetchall()
-    return [{"id": i, "blind": b, "sighted": s, "reason": r, "winner": w, "blind_return": br}
-            for i, b, s, r, w, br in rows]
-
-
 async def _games(request: Request) -> JSONResponse:
     bot = request.query_params.get("bot")
     if bot is not None:
@@ -298,7 +326,7 @@ async def _games(request: Request) -> JSONResponse:
             check_name(bot)
         except AccountError as exc:
             return JSONResponse({"error": str(exc)}, status_code=400)
-    return JSONResponse(_game_rows(request.app.state.store, bot))
+    return JSONResponse(arena_tables.finished_games(request.app.state.store.conn, bot))
 
 
 async def _bot_page(request: Request) -> Response:
@@ -309,13 +337,12 @@ async def _bot_page(request: Request) -> Response:
         check_name(name)
     except AccountError as exc:
         return _html(f"<!doctype html><title>RBT Arena</title><p>{escape(str(exc))}", status=400)
-    known = store.conn.execute("SELECT 1 FROM arena_bots WHERE name = ?", (name,)).fetchone()
-    if known is None:
+    if not accounts.exists(store.conn, name):
         return _html(f"<!doctype html><title>RBT Arena</title><p>no bot {escape(name)}", status=404)
-    results = _results(store)
+    results = _results(request)
     rows = tables.standings_rows(results) if results is not None else []
     standing = next((r for r in rows if r[1] == name), None)
-    return _html(bot_page(name, standing, _game_rows(store, name)))
+    return _html(bot_page(name, standing, arena_tables.finished_games(store.conn, name)))
 
 
 async def _game_page(request: Request) -> Response:
@@ -323,7 +350,7 @@ async def _game_page(request: Request) -> Response:
     store: Store = request.app.state.store
     game_id = int(request.path_params["game_id"])
     row = store.game(game_id)
-    results = _results(store)
+    results = _results(request)
     if row is None or results is None:
         return _html(f"<!doctype html><title>RBT Arena</title><p>no finished game {game_id}", status=404)
     return _html(page(results, [row], open_game=game_id, bot_links=True))
@@ -346,4 +373,4 @@ async def _game(request: Request) -> JSONResponse:
     return JSONResponse(history.to_dict())
 
 
-__all__ = ["AUTH_TIMEOUT", "create_app"]
+__all__ = ["AUTH_TIMEOUT", "Close", "Limits", "create_app"]

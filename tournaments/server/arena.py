@@ -26,14 +26,14 @@ from collections.abc import Awaitable, Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-from bots.play import STORED
 from rbt_arena.rules.game import Game, Seat
 from rbt_arena.rules.streams import game_seed
 from tournaments.server import accounts
+from tournaments.server.ladder import Ladder
 from tournaments.server.protocol import Auth, Join, Leave, Message, Move, Ping, Resign, Sense, ServerOp, error, frame
 from tournaments.server.session import Out, Session
-from tournaments.statistics.stats import fit_elo
-from tournaments.storage.store import GAME_COLUMNS, Store, row_of
+from tournaments.storage import arena as tables
+from tournaments.storage.store import Store
 
 Send = Callable[[str], Awaitable[None]]
 
@@ -46,10 +46,10 @@ class Client:
     name: str
     send: Send | None
     close: Callable[[], Awaitable[None]] | None = None
-    seats: tuple[str, ...] = ()
+    seats: tuple[Seat, ...] = ()
     session: Session | None = None
     seat: Seat | None = None
-    played: dict[str, int] = field(default_factory=lambda: {"blind": 0, "sighted": 0})
+    played: dict[Seat, int] = field(default_factory=lambda: {Seat.BLIND: 0, Seat.SIGHTED: 0})
     pending: str | None = None  # the last turn frame sent, resent after a reconnect
 
 
@@ -62,17 +62,6 @@ class _Clock:
     started: float = 0.0
     times: list[float] = field(default_factory=list)
     began: float = field(default_factory=time.perf_counter)
-
-
-# A game is written to arena_live when it starts and taken out in the transaction that stores it,
-# so a server that is killed leaves its unfinished games there; the next start records them as
-# aborted. A game is never half-written: it is in games (whole), in arena_live, or in arena_aborted.
-_LIVE = """CREATE TABLE IF NOT EXISTS arena_live (
-    id INTEGER PRIMARY KEY, blind TEXT NOT NULL, sighted TEXT NOT NULL, seed INTEGER NOT NULL,
-    started TEXT NOT NULL DEFAULT (datetime('now')))"""
-_ABORTED = """CREATE TABLE IF NOT EXISTS arena_aborted (
-    id INTEGER PRIMARY KEY, blind TEXT NOT NULL, sighted TEXT NOT NULL, seed INTEGER NOT NULL,
-    started TEXT NOT NULL, reason TEXT NOT NULL)"""
 
 
 async def _within(seconds: float, step: Awaitable[None]) -> None:
@@ -105,34 +94,21 @@ class Arena:
         self.latencies: deque[float] = deque(maxlen=100_000)
         """Seconds the server took over each move it applied: from the frame's arrival to the
         next frames sent (the latency the server adds to a game; the last 100,000 moves)."""
-        with store.conn:
-            store.conn.execute(_LIVE)
-            store.conn.execute(_ABORTED)
-        self.aborted = self._abort_leftovers()
+        self.aborted, self._next = tables.open_tables(store.conn)
         """Games a previous run of the server left unfinished (it was stopped or killed), now recorded
         in ``arena_aborted``."""
-        known = [store.conn.execute(f"SELECT coalesce(max(id), 0) FROM {t}").fetchone()[0]
-                 for t in ("games", "arena_aborted")]
-        self._next = 1 + max(known)
-        self.scores: dict[tuple[str, str], list[float]] = {
-            (b, s): [n, score] for b, s, n, score in store.conn.execute(
-                "SELECT blind, sighted, count(*), sum((blind_return + 1) / 2.0) FROM games GROUP BY 1, 2")}
-        """Each (blind, sighted) pairing's games and blind score (wins + draws / 2): the fit's data."""
-        self.ratings: dict[str, float] = {}
-        """Each bot's Elo, the tournaments' Bradley–Terry fit with its blind-seat term (the
-        standings' Elo), refitted as games finish, at most every ``refit`` seconds."""
-        self._fitted, self._refit_due = -float("inf"), False
-        self._fit()
+        pairs = tables.pairings(store.conn)
+        self.ladder = Ladder({**store.config, "name": "ladder", "ladder": True,
+                              "since": tables.first_finished(store.conn)}, store.tallies(pairs, 2**62))
+        """The ladder of every finished game, refitted as games finish, at most every ``refit``
+        seconds: its standings are the leaderboard's, its ratings the pairing's."""
+        self._fitted, self._refit_due = time.monotonic(), False
 
-    def _abort_leftovers(self) -> int:
-        conn = self.store.conn
-        with conn:
-            conn.execute("BEGIN")
-            n = conn.execute("INSERT INTO arena_aborted (id, blind, sighted, seed, started, reason) "
-                             "SELECT id, blind, sighted, seed, started, 'the server stopped during the game' "
-                             "FROM arena_live").rowcount
-            conn.execute("DELETE FROM arena_live")
-        return n
+    @property
+    def ratings(self) -> dict[str, float]:
+        """Each bot's Elo, the tournaments' Bradley–Terry fit with its blind-seat term (the
+        standings' Elo), as of the ladder's last fit."""
+        return self.ladder.ratings
 
     # --- connections ---------------------------------------------------------------------------
 
@@ -233,43 +209,33 @@ class Arena:
             game_id, self._next = self._next, self._next + 1
             session = Session(game_id, self.game, game_seed(self.seed, game_id),
                               {Seat.BLIND: blind.name, Seat.SIGHTED: sighted.name})
-            with self.store.conn:
-                self.store.conn.execute("INSERT INTO arena_live (id, blind, sighted, seed) VALUES (?, ?, ?, ?)",
-                                        (game_id, blind.name, sighted.name, session.seed))
+            tables.start_game(self.store.conn, game_id, blind.name, sighted.name, session.seed)
             self.sessions[game_id], self.clocks[game_id] = session, _Clock()
             blind.session, blind.seat = session, Seat.BLIND
             sighted.session, sighted.seat = session, Seat.SIGHTED
             await self._outs(session, session.start())
 
     def _pair(self) -> tuple[Client, Client] | None:
-        """The next game, seated (None if no two waiting bots can play each other): the bot that
-        has waited longest, against the waiting bot nearest to it in rating (the longer waiting of
-        two as near); each bot in the seat it has played less."""
+        """The next game of the connected bots in the queue, seated by the ladder (None if no two
+        of them can play each other)."""
         waiting = [self.clients[n] for n in self.queue if self.clients.get(n) and self.clients[n].send]
-        for i, a in enumerate(waiting):
-            best = None
-            for b in waiting[i + 1:]:
-                options = [(x, y) for x, y in ((a, b), (b, a)) if "blind" in x.seats and "sighted" in y.seats]
-                if not options:
-                    continue
-                gap = abs(self.rating(a.name) - self.rating(b.name))
-                seated = min(options, key=lambda p: p[0].played["blind"] + p[1].played["sighted"])
-                if best is None or gap < best[0]:
-                    best = (gap, seated)
-            if best is not None:
-                return best[1]
-        return None
+        return self.ladder.pair(waiting)
+
+    def standings(self) -> dict[str, Any] | None:
+        """The ladder as a tournament's results (None before its first game), with every game
+        finished so far: refitted first if games finished since the last fit."""
+        if self.ladder.stale:
+            self._fit()
+        return self.ladder.results
 
     def rating(self, name: str) -> float:
         """A bot's Elo on the ladder (1500, the mean, before its first game)."""
-        return self.ratings.get(name, 1500.0)
+        return self.ladder.rating(name)
 
     def _fit(self) -> None:
-        """Refit the ratings from the pairings' scores (the standings' fit)."""
+        """Refit the ladder (its standings and ratings)."""
         self._fitted, self._refit_due = time.monotonic(), False
-        if self.scores:
-            pairs = [(b, s, int(n), score) for (b, s), (n, score) in sorted(self.scores.items())]
-            self.ratings = fit_elo(pairs).elo
+        self.ladder.fit()
 
     async def _outs(self, session: Session, outs: list[Out]) -> None:
         """Send a session's frames to its seats, start the clock of a turn, finish a game (the
@@ -328,7 +294,7 @@ class Arena:
             if client is None or client.session is not session:
                 continue
             client.session, client.seat, client.pending = None, None, None
-            client.played[seat.value] += 1
+            client.played[seat] += 1
             if client.send is None:
                 self.clients.pop(client.name, None)
             elif client.seats:
@@ -338,24 +304,11 @@ class Arena:
     def store_game(self, session: Session, duration: float, move_times: list[float]) -> None:
         """The finished game in the store (the tournaments' format: ``rbt replay`` reads it)."""
         rec = session.record(duration, move_times if len(move_times) == len(session.state.moves) else None)
-        blind, sighted = rec.blind, rec.sighted
-        index = self.store.conn.execute("SELECT count(*) FROM games WHERE blind = ? AND sighted = ?",
-                                        (blind, sighted)).fetchone()[0]
-        outcome = rec.outcome
-        assert outcome is not None
-        reason, winner = STORED[outcome]
-        row = row_of({"blind": blind, "sighted": sighted, "game_index": index, "seed": rec.seed, "moves": rec.moves,
-                      "windows": rec.windows, "reason": reason, "winner": winner, "blind_return": outcome.blind_return,
-                      "error": rec.error, "duration": rec.duration, "move_times": rec.move_times})
-        conn = self.store.conn
-        with conn:  # one transaction: the game is stored and no longer live, or neither
-            conn.execute("BEGIN")
-            conn.execute(f"INSERT INTO games (id, {', '.join(GAME_COLUMNS)}) VALUES "
-                         f"({', '.join('?' * (len(GAME_COLUMNS) + 1))})", (session.id, *row))
-            conn.execute("DELETE FROM arena_live WHERE id = ?", (session.id,))
-        tally = self.scores.setdefault((blind, sighted), [0, 0.0])
-        tally[0] += 1
-        tally[1] += (outcome.blind_return + 1) / 2
+        assert rec.outcome is not None
+        tables.finish_game(self.store.conn, session.id, rec.to_dict())  # stored and no longer live, or neither
+        if self.ladder.config.get("since") is None:
+            self.ladder.config["since"] = tables.first_finished(self.store.conn)
+        self.ladder.record(rec.blind, rec.sighted, rec.outcome)
         if time.monotonic() - self._fitted >= self.refit:
             self._fit()
         elif not self._refit_due:  # refit once the interval is up, even if no other game ends

@@ -29,6 +29,8 @@ from dataclasses import dataclass
 from enum import Enum
 from typing import Any
 
+from rbt_arena.rules.game import Seat
+
 MAX_FRAME = 4096
 """The largest frame, in bytes, either side accepts."""
 
@@ -60,7 +62,7 @@ class Auth:
 
 @dataclass(frozen=True)
 class Join:
-    seats: tuple[str, ...]
+    seats: tuple[Seat, ...]
 
 
 @dataclass(frozen=True)
@@ -148,7 +150,7 @@ def _checked(name: str, kind: str, value: Any) -> Any:
         return value
     if not isinstance(value, list) or not value or any(s not in SEATS for s in value) or len(set(value)) < len(value):
         raise ProtocolError("bad-field", f"{name!r} must list one or both of {', '.join(SEATS)}, got {value!r}")
-    return tuple(value)
+    return tuple(Seat(s) for s in value)
 
 
 def frame(op: ServerOp, **fields: Any) -> str:
