@@ -74,6 +74,9 @@ def blind_history(game: Settings, moves: Sequence[int], windows: Sequence[Sequen
     return history
 
 
+_CONTENTS = frozenset(".XO")
+
+
 def window_masks(game: Settings, obs: Observation) -> tuple[int, int, int]:
     """A window's cells, the blind marks it shows and the sighted marks it shows, as masks.
 
@@ -82,13 +85,17 @@ def window_masks(game: Settings, obs: Observation) -> tuple[int, int, int]:
         (27, 1, 16)
     """
     cells, contents = obs
-    if len(contents) != len(cells) or set(contents) - set(".XO") or any(
-            not isinstance(c, int) or not 0 <= c < game.geometry.cells for c in cells):
+    n = game.geometry.cells
+    if len(contents) != len(cells) or not _CONTENTS.issuperset(contents) or not all(
+            type(c) is int and 0 <= c < n for c in cells):
         raise InvalidValue(f"a window is cells of the board and as many characters over '.XO', got {obs!r}")
-    blind, sighted = game.mark(Seat.BLIND), game.mark(Seat.SIGHTED)
+    blind, sighted = game.seat_marks  # (a filter's hot path: once per update)
     window = own = other = 0
     for c, ch in zip(cells, contents):
-        window |= 1 << c
-        own |= (ch == blind) << c
-        other |= (ch == sighted) << c
+        bit = 1 << c
+        window |= bit
+        if ch == blind:
+            own |= bit
+        elif ch == sighted:
+            other |= bit
     return window, own, other
