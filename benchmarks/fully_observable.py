@@ -70,7 +70,7 @@ def us_per_row(board: tuple[int, int, int], batch: tuple[np.ndarray, np.ndarray]
         engine.q_rows(*batch)
         return 1e6 * (time.perf_counter() - start) / len(batch[0]), None
     nodes = np.zeros(1, dtype=np.int64)
-    search.q_rows(g, "uniform", "expectimax", search.DEPTH, *batch, nodes=nodes)
+    search.searched_q_rows(g, "uniform", "expectimax", search.DEPTH, *batch, nodes=nodes)
     seconds = time.perf_counter() - start
     return 1e6 * seconds / len(batch[0]), float(nodes[0]) / seconds
 

@@ -55,7 +55,7 @@ def test_the_compiled_move_rule_is_geometry_place(board, data):
 @pytest.mark.parametrize("kind", ["expectimax", "minimax"])
 def test_on_3x3_the_retrograde_values_are_the_tables_to_the_last_bit(model, kind):
     reply = retrograde.reply_values(CLASSIC, model, kind)
-    assert np.array_equal(retrograde.q_rows(CLASSIC, reply, MOVER_MASK, OTHER_MASK), q_table(model, kind)[ROWS])
+    assert np.array_equal(retrograde.exact_q_rows(CLASSIC, reply, MOVER_MASK, OTHER_MASK), q_table(model, kind)[ROWS])
 
 
 @pytest.mark.parametrize("model", MODELS)
@@ -109,7 +109,7 @@ def test_on_3x4_the_exact_values_are_a_brute_force_s():
         blind, sighted = sum(1 << int(c) for c in cells[0::2]), sum(1 << int(c) for c in cells[1::2])
         if _won(blind) or _won(sighted):
             continue
-        row = retrograde.q_rows(G34, reply, [blind], [sighted])[0]
+        row = retrograde.exact_q_rows(G34, reply, [blind], [sighted])[0]
         for a in range(G34.cells):
             expected = -1.0 if (blind | sighted) >> a & 1 else _brute_q(blind, sighted, a)
             assert row[a] == pytest.approx(expected, abs=1e-12)
@@ -126,8 +126,8 @@ def test_a_search_to_the_end_of_the_game_is_the_exact_value(model, kind):
     rng = np.random.default_rng(1)
     picks = rng.choice(len(ROWS), 60, replace=False)
     blind, sighted = MOVER_MASK[picks], OTHER_MASK[picks]
-    exact = retrograde.q_rows(CLASSIC, retrograde.reply_values(CLASSIC, model, kind), blind, sighted)
-    searched = search.q_rows(CLASSIC, model, kind, 9, blind, sighted, model_depth=9)
+    exact = retrograde.exact_q_rows(CLASSIC, retrograde.reply_values(CLASSIC, model, kind), blind, sighted)
+    searched = search.searched_q_rows(CLASSIC, model, kind, 9, blind, sighted, model_depth=9)
     np.testing.assert_allclose(searched, exact, rtol=0, atol=1e-12)
 
 
@@ -140,10 +140,10 @@ def test_the_search_takes_a_win_and_blocks_a_loss_on_a_large_board():
     g = geometry(6, 6, 5)
     blind = sum(1 << c for c in (1, 2, 3, 4))  # four in the top row: 0 or 5 wins
     sighted = sum(1 << (12 + c) for c in (0, 1, 2, 3))
-    q = search.q_rows(g, "uniform", "expectimax", 2, [blind], [sighted])[0]
+    q = search.searched_q_rows(g, "uniform", "expectimax", 2, [blind], [sighted])[0]
     assert set(np.flatnonzero(q == 1.0).tolist()) == {0, 5}
     assert search.best_moves(g, sighted, blind, 3) == (4 + 12,)  # the sighted seat wins too: it takes it
-    threatened = search.q_rows(g, "uniform", "minimax", 2, [sum(1 << c for c in (1, 2))], [sighted])[0]
+    threatened = search.searched_q_rows(g, "uniform", "minimax", 2, [sum(1 << c for c in (1, 2))], [sighted])[0]
     assert int(threatened.argmax()) == 16  # else the sighted seat completes its five there
 
 
@@ -246,7 +246,7 @@ def test_the_compiled_search_is_a_plain_recursion_s(board, depth, seed, model):
     cells = rng.permutation(g.cells)[: 2 * int(rng.integers(0, 4))]
     blind, sighted = sum(1 << int(c) for c in cells[0::2]), sum(1 << int(c) for c in cells[1::2])
     assume(not g.has_line(blind) and not g.has_line(sighted))
-    q = search.q_rows(g, model, "expectimax", depth, [blind], [sighted])[0]
+    q = search.searched_q_rows(g, model, "expectimax", depth, [blind], [sighted])[0]
     for a in range(g.cells):
         if (blind | sighted) >> a & 1:
             continue
@@ -276,3 +276,23 @@ def test_a_game_sent_to_a_worker_finds_its_board_s_tables_again():
     assert sent.geometry is game.geometry is geometry(3, 4, 3)
     reply = retrograde.reply_values(game.geometry, "uniform")
     assert retrograde.reply_values(sent.geometry, "uniform") is reply
+
+
+@examples(100)
+@given(kind=st.sampled_from(["uniform", "minimax", "epsilon"]), e=st.floats(0.0, 1.0))
+def test_an_opponent_model_is_parsed_once_into_a_value_whose_name_parses_back(kind, e):
+    from rbt_arena.fully_observable.models import ModelKind, OpponentModel
+
+    model = OpponentModel.parse(f"epsilon:{e!r}" if kind == "epsilon" else kind)
+    assert model.kind is ModelKind[kind.upper()] and OpponentModel.parse(model) is model
+    assert OpponentModel.parse(model.name).kind is model.kind
+    assert model.epsilon == (e if kind == "epsilon" else 0.0)
+
+
+@pytest.mark.parametrize("name", ["epsilon:x", "bot:random", "nope"])
+def test_a_model_the_engines_do_not_know_is_refused_naming_the_engine(name):
+    from rbt_arena.errors import InvalidValue
+    from rbt_arena.fully_observable.models import OpponentModel
+
+    with pytest.raises(InvalidValue, match=f"the search beyond 16 cells takes the opponent models.*not '{name}'"):
+        OpponentModel.parse(name, "the search beyond 16 cells")

@@ -27,6 +27,7 @@ import numpy as np
 from rbt_arena import jit, memo
 from rbt_arena.errors import InvalidValue, UnsupportedGame
 from rbt_arena.fully_observable import retrograde, search
+from rbt_arena.fully_observable.models import OpponentModel
 from rbt_arena.fully_observable.opponents import canonical
 from rbt_arena.fully_observable.qvalues import check_q
 from rbt_arena.rules.game import Geometry
@@ -57,6 +58,7 @@ class Engine:
 
     def __post_init__(self) -> None:
         self.opponent_model = scale_model(self.opponent_model)
+        self.model = OpponentModel.parse(self.opponent_model)  # once: every call below takes it parsed
         self.q = check_q(self.q)
         if not isinstance(self.depth, int) or isinstance(self.depth, bool) or self.depth < 1:
             raise InvalidValue(f"depth is a whole number of plies of at least 1, got {self.depth!r}")
@@ -74,15 +76,15 @@ class Engine:
         cell); one row per board."""
         blind, sighted = np.asarray(blind, dtype=np.int64), np.asarray(sighted, dtype=np.int64)
         if self.exact:
-            reply = retrograde.reply_values(self.geometry, self.opponent_model, self.q)
-            return retrograde.q_rows(self.geometry, reply, blind, sighted)
+            reply = retrograde.reply_values(self.geometry, self.model, self.q)
+            return retrograde.exact_q_rows(self.geometry, reply, blind, sighted)
         keys = list(zip(blind.tolist(), sighted.tolist()))
         missing = [i for i, key in enumerate(keys) if key not in self._rows]
         if missing:
             if len(self._rows) + len(missing) > MAX_KEPT:
                 self._rows.clear()
-            found = search.q_rows(self.geometry, self.opponent_model, self.q, self.depth, blind[missing],
-                                  sighted[missing])
+            found = search.searched_q_rows(self.geometry, self.model, self.q, self.depth, blind[missing],
+                                           sighted[missing])
             for i, row in zip(missing, found):
                 self._rows[keys[i]] = row
         return np.array([self._rows[key] for key in keys]).reshape(len(keys), self.geometry.cells)
@@ -90,8 +92,8 @@ class Engine:
     def model_rows(self, mover: np.ndarray | list[int], other: np.ndarray | list[int]) -> np.ndarray:
         """The opponent model's move distribution at each board, its seat to move holding ``mover``."""
         if self.exact:
-            return retrograde.model_rows(self.geometry, self.opponent_model, mover, other)
-        return search.model_rows(self.geometry, self.opponent_model, mover, other)
+            return retrograde.model_rows(self.geometry, self.model, mover, other)
+        return search.model_rows(self.geometry, self.model, mover, other)
 
     def best_moves(self, mover: int, other: int) -> tuple[int, ...]:
         """:func:`best_moves` of the mover, searched at least as deep as this engine's Q."""

@@ -16,13 +16,13 @@ tables' to the last bit (``tests/test_scale_engine.py``).
   expectation over the model's reply) or ``q="minimax"`` (its worst reply).
 
 The blind seat's Q row at a position it is to move in is then one look-up per cell
-(:func:`q_rows`), and the opponent model's move distribution one row of scores
+(:func:`exact_q_rows`), and the opponent model's move distribution one row of scores
 (:func:`model_rows`). A 4x4 board has 3**16 = 43 million codes: ``S`` is 43 MB, each ``W`` 344 MB,
 and a solve takes seconds with compiled kernels (:mod:`rbt_arena.jit`).
 
     >>> from rbt_arena.rules.game import geometry
     >>> board = geometry(3, 3, 3)
-    >>> q = q_rows(board, reply_values(board, "uniform", "expectimax"), [0], [0])[0]   # the empty board
+    >>> q = exact_q_rows(board, reply_values(board, "uniform", "expectimax"), [0], [0])[0]   # the empty board
     >>> round(float(q.max()), 4)
     0.9948
 """
@@ -33,13 +33,17 @@ import numpy as np
 
 from rbt_arena import memo
 from rbt_arena.errors import InvalidValue
+from rbt_arena.fully_observable.models import ModelKind, OpponentModel
 from rbt_arena.jit import njit
 from rbt_arena.rules.game import DRAW_CODE, GOES_ON_CODE, ILLEGAL_CODE, WIN_CODE, Geometry
-from rbt_arena.rules.kernels import ENDS, board_arrays, place
+from rbt_arena.rules.kernels import ENDS, board_arrays, place, popcount
+
+_UNIFORM, _MINIMAX, _EPSILON = (int(k) for k in ModelKind)  # the kinds as the kernels compare them (frozen ints)
 
 MAX_CELLS = 16
 """The largest board solved exactly: 3**16 codes."""
-MODELS = ("uniform", "minimax", "epsilon")
+MODELS = tuple(kind.name.lower() for kind in ModelKind)
+_WHAT = "the exact engine beyond the 3x3 board"
 KINDS = ("expectimax", "minimax")
 
 
@@ -179,7 +183,7 @@ def _model(x: int, o: int, nx: int, no: int, code: int, n: int, full: int, pow3:
     occupied cells), computed as :func:`rbt_arena.fully_observable.opponents.policy_table` does."""
     occupied = x | o
     empty = n - nx - no
-    if model == 0:  # uniform
+    if model == _UNIFORM:  # uniform
         for c in range(n):
             out[c] = 0.0 if occupied >> c & 1 else 1.0 / empty
         return
@@ -205,7 +209,7 @@ def _model(x: int, o: int, nx: int, no: int, code: int, n: int, full: int, pow3:
             count += 1
     for c in range(n):
         out[c] = 1.0 / count if out[c] == best else 0.0
-    if model == 2:  # epsilon: (1 - eps) minimax + eps uniform, normalised again
+    if model == _EPSILON:  # epsilon: (1 - eps) minimax + eps uniform, normalised again
         for c in range(n):
             out[c] = (1 - eps) * out[c] + eps * (0.0 if occupied >> c & 1 else 1.0 / empty)
         total = pairwise_sum(out, n)
@@ -259,27 +263,18 @@ def _values(n: int, full: int, through_start: np.ndarray, through_lines: np.ndar
     return reply
 
 
-def _model_code(model: str) -> tuple[int, float]:
-    if model in ("uniform", "minimax"):
-        return MODELS.index(model), 0.0
-    if model.startswith("epsilon:"):
-        return 2, float(model.split(":", 1)[1])
-    raise InvalidValue(f"the exact engine beyond the 3x3 board takes the opponent models uniform, minimax and "
-                       f"epsilon:<e>, not {model!r}")
-
-
 @memo.function("retrograde reply values")
-def reply_values(geometry: Geometry, model: str, kind: str = "expectimax") -> np.ndarray:
+def reply_values(geometry: Geometry, model: OpponentModel | str, kind: str = "expectimax") -> np.ndarray:
     """``W[code]`` for ``model`` (a canonical name: ``uniform``, ``minimax``, ``epsilon:<e>``) and
     ``kind`` (``expectimax`` or ``minimax``); read-only."""
-    model_id, eps = _model_code(model)
+    opponent = OpponentModel.parse(model, _WHAT)
     if kind not in KINDS:
         raise InvalidValue(f"unknown q {kind!r}; choose one of: {', '.join(KINDS)}")
     order, starts = layers(geometry)
     arrays = board_arrays(geometry)
-    table = scores(geometry) if model_id else np.zeros(1, dtype=np.int8)
+    table = scores(geometry) if opponent.kind else np.zeros(1, dtype=np.int8)
     values = _values(geometry.cells, geometry.full, arrays.through_start, arrays.through_lines, order, starts,
-                     table, model_id, eps, kind == "minimax")
+                     table, int(opponent.kind), opponent.epsilon, kind == "minimax")
     values.flags.writeable = False
     return values
 
@@ -291,7 +286,7 @@ def _codes(mover: np.ndarray, other: np.ndarray, n: int) -> tuple[np.ndarray, np
     digits = np.empty(mover.shape[0], dtype=np.int64)
     for i in range(mover.shape[0]):
         m, t = mover[i], other[i]
-        mover_is_x = _count(m) == _count(t)
+        mover_is_x = popcount(m) == popcount(t)
         digit = 1 if mover_is_x else 2
         code = 0
         power = 1
@@ -303,15 +298,6 @@ def _codes(mover: np.ndarray, other: np.ndarray, n: int) -> tuple[np.ndarray, np
             power *= 3
         codes[i], digits[i] = code, digit
     return codes, digits
-
-
-@njit
-def _count(mask: int) -> int:
-    count = 0
-    while mask:
-        mask &= mask - 1
-        count += 1
-    return count
 
 
 @njit
@@ -330,7 +316,7 @@ def _q_rows(mover: np.ndarray, other: np.ndarray, n: int, full: int, through_sta
     return out
 
 
-def q_rows(geometry: Geometry, reply: np.ndarray, mover: np.ndarray | list[int],
+def exact_q_rows(geometry: Geometry, reply: np.ndarray, mover: np.ndarray | list[int],
            other: np.ndarray | list[int]) -> np.ndarray:
     """The blind seat's Q row at each ongoing position where it is to move, holding ``mover``
     against ``other`` (masks): −1 on an occupied cell, +1 for a win, 0 for a full board, else the
@@ -349,23 +335,24 @@ def _model_rows(mover: np.ndarray, other: np.ndarray, n: int, full: int, through
     row = np.zeros(n)
     for i in range(mover.shape[0]):
         m, t = mover[i], other[i]
-        x, o = (m, t) if _count(m) == _count(t) else (t, m)
-        _model(x, o, _count(x), _count(o), codes[i], n, full, pow3, through_start, through_lines, table, model,
+        x, o = (m, t) if popcount(m) == popcount(t) else (t, m)
+        _model(x, o, popcount(x), popcount(o), codes[i], n, full, pow3, through_start, through_lines, table, model,
                eps, row)
         out[i, :] = row
     return out
 
 
-def model_rows(geometry: Geometry, model: str, mover: np.ndarray | list[int],
+def model_rows(geometry: Geometry, model: OpponentModel | str, mover: np.ndarray | list[int],
                other: np.ndarray | list[int]) -> np.ndarray:
     """The opponent model's move distribution at each ongoing position, its mover holding ``mover``
     against ``other``."""
-    model_id, eps = _model_code(model)
+    opponent = OpponentModel.parse(model, _WHAT)
     arrays = board_arrays(geometry)
-    table = scores(geometry) if model_id else np.zeros(1, dtype=np.int8)
+    table = scores(geometry) if opponent.kind else np.zeros(1, dtype=np.int8)
     return _model_rows(np.asarray(mover, dtype=np.int64), np.asarray(other, dtype=np.int64), geometry.cells,
-                       geometry.full, arrays.through_start, arrays.through_lines, table, model_id, eps)
+                       geometry.full, arrays.through_start, arrays.through_lines, table, int(opponent.kind),
+                       opponent.epsilon)
 
 
-__all__ = ["KINDS", "MAX_CELLS", "MODELS", "fits", "layers", "model_rows", "pairwise_sum", "q_rows",
+__all__ = ["KINDS", "MAX_CELLS", "MODELS", "fits", "layers", "model_rows", "pairwise_sum", "exact_q_rows",
            "reply_values", "scores"]

@@ -21,7 +21,7 @@ deterministic: ties are left to the caller's stream.
 
     >>> from rbt_arena.rules.game import geometry
     >>> board = geometry(5, 5, 4)
-    >>> q = q_rows(board, "uniform", "expectimax", 2, [0b1110], [0b11 << 10])[0]   # 1, 2, 3 held
+    >>> q = searched_q_rows(board, "uniform", "expectimax", 2, [0b1110], [0b11 << 10])[0]   # 1, 2, 3 held
     >>> int(q.argmax()) in (0, 4)                                                  # complete the four
     True
 """
@@ -33,10 +33,13 @@ import math
 import numpy as np
 
 from rbt_arena.errors import InvalidValue
+from rbt_arena.fully_observable.models import ModelKind, OpponentModel
 from rbt_arena.jit import njit
 from rbt_arena.rules.game import DRAW_CODE, GOES_ON_CODE, ILLEGAL_CODE, WIN_CODE, Geometry
 from rbt_arena.rules.kernels import ENDS as _ENDS
-from rbt_arena.rules.kernels import board_arrays, place
+from rbt_arena.rules.kernels import board_arrays, place, popcount
+
+_UNIFORM, _MINIMAX, _EPSILON = (int(k) for k in ModelKind)  # the kinds as the kernels compare them (frozen ints)
 
 DEPTH = 2
 """The default depth of the blind seat's values: its move and the model's reply."""
@@ -58,19 +61,10 @@ def heuristic(blind: int, sighted: int, lines: np.ndarray, k: int) -> float:
         mine = blind & line
         theirs = sighted & line
         if theirs == 0 and mine != 0:
-            total += 3.0 ** _bits(mine)
+            total += 3.0 ** popcount(mine)
         elif mine == 0 and theirs != 0:
-            total -= 3.0 ** _bits(theirs)
+            total -= 3.0 ** popcount(theirs)
     return math.tanh(total / 3.0 ** (k - 1))
-
-
-@njit
-def _bits(mask: int) -> int:
-    count = 0
-    while mask:
-        mask &= mask - 1
-        count += 1
-    return count
 
 
 @njit
@@ -102,7 +96,7 @@ def _negamax(mover: int, other: int, depth: int, n: int, full: int, lines: np.nd
                 after, result = place(m, o, a, full, through_start, through_lines)
                 if result != ILLEGAL_CODE:
                     if result == WIN_CODE:
-                        v = _WIN + n - _bits(occupied) - 1  # nothing beats winning now
+                        v = _WIN + n - popcount(occupied) - 1  # nothing beats winning now
                         done = True
                         break
                     if result == DRAW_CODE:
@@ -146,7 +140,7 @@ def _move_scores(mover: int, other: int, depth: int, n: int, full: int, lines: n
     """Each empty cell's negamax score for the mover (``-inf`` on occupied cells), into ``out``:
     exact full-window searches, so that equal moves tie."""
     occupied = mover | other
-    empties = n - _bits(occupied)
+    empties = n - popcount(occupied)
     for a in range(n):
         out[a] = -np.inf
         after, result = place(mover, other, a, full, through_start, through_lines)
@@ -168,8 +162,8 @@ def _model(mover: int, other: int, n: int, full: int, lines: np.ndarray, k: int,
            out: np.ndarray) -> None:
     """The opponent model's distribution at a position where it is to move, into ``out``."""
     occupied = mover | other
-    empty = n - _bits(occupied)
-    if model == 0:
+    empty = n - popcount(occupied)
+    if model == _UNIFORM:
         for c in range(n):
             out[c] = 0.0 if occupied >> c & 1 else 1.0 / empty
         return
@@ -185,7 +179,7 @@ def _model(mover: int, other: int, n: int, full: int, lines: np.ndarray, k: int,
     for c in range(n):
         mm = 1.0 / count if scores[c] >= best - 1e-9 else 0.0
         uni = 0.0 if occupied >> c & 1 else 1.0 / empty
-        out[c] = mm if model == 1 else (1 - eps) * mm + eps * uni
+        out[c] = mm if model == _MINIMAX else (1 - eps) * mm + eps * uni
 
 
 @njit
@@ -292,33 +286,25 @@ def _q_rows(blind: np.ndarray, sighted: np.ndarray, depth: int, n: int, full: in
     return out
 
 
-def _model_code(model: str) -> tuple[int, float]:
-    if model in ("uniform", "minimax"):
-        return ("uniform", "minimax").index(model), 0.0
-    if model.startswith("epsilon:"):
-        return 2, float(model.split(":", 1)[1])
-    raise InvalidValue(f"the search beyond 16 cells takes the opponent models uniform, minimax and epsilon:<e>, "
-                       f"not {model!r}")
-
-
 def _check_depth(depth: int) -> int:
     if not isinstance(depth, int) or isinstance(depth, bool) or depth < 1:
         raise InvalidValue(f"a search depth is a whole number of plies of at least 1, got {depth!r}")
     return depth
 
 
-def q_rows(geometry: Geometry, model: str, kind: str, depth: int, blind: np.ndarray | list[int],
-           sighted: np.ndarray | list[int], model_depth: int = MODEL_DEPTH,
-           nodes: np.ndarray | None = None) -> np.ndarray:
+def searched_q_rows(geometry: Geometry, model: OpponentModel | str, kind: str, depth: int,
+                    blind: np.ndarray | list[int], sighted: np.ndarray | list[int], model_depth: int = MODEL_DEPTH,
+                    nodes: np.ndarray | None = None) -> np.ndarray:
     """The blind seat's Q row at each position (the blind seat to move, holding ``blind`` against
     ``sighted``), searched ``depth`` plies deep (see the module docstring). ``nodes``, a one-element
     int64 array, counts the positions searched (the opponent model's own search aside)."""
-    model_id, eps = _model_code(model)
+    opponent = OpponentModel.parse(model, "the search beyond 16 cells")
     arrays = board_arrays(geometry)
     counter = np.zeros(1, dtype=np.int64) if nodes is None else nodes
     return _q_rows(np.asarray(blind, dtype=np.int64), np.asarray(sighted, dtype=np.int64), _check_depth(depth),
                    geometry.cells, geometry.full, arrays.lines, geometry.k, arrays.through_start,
-                   arrays.through_lines, model_id, eps, _check_depth(model_depth), kind == "minimax", counter)
+                   arrays.through_lines, int(opponent.kind), opponent.epsilon, _check_depth(model_depth),
+                   kind == "minimax", counter)
 
 
 @njit
@@ -334,14 +320,14 @@ def _model_rows(mover: np.ndarray, other: np.ndarray, n: int, full: int, lines: 
     return out
 
 
-def model_rows(geometry: Geometry, model: str, mover: np.ndarray | list[int], other: np.ndarray | list[int],
-               model_depth: int = MODEL_DEPTH) -> np.ndarray:
+def model_rows(geometry: Geometry, model: OpponentModel | str, mover: np.ndarray | list[int],
+               other: np.ndarray | list[int], model_depth: int = MODEL_DEPTH) -> np.ndarray:
     """The opponent model's move distribution at each position, its mover holding ``mover``."""
-    model_id, eps = _model_code(model)
+    opponent = OpponentModel.parse(model, "the search beyond 16 cells")
     arrays = board_arrays(geometry)
     return _model_rows(np.asarray(mover, dtype=np.int64), np.asarray(other, dtype=np.int64), geometry.cells,
-                       geometry.full, arrays.lines, geometry.k, arrays.through_start, arrays.through_lines, model_id,
-                       eps, _check_depth(model_depth))
+                       geometry.full, arrays.lines, geometry.k, arrays.through_start, arrays.through_lines,
+                       int(opponent.kind), opponent.epsilon, _check_depth(model_depth))
 
 
 def move_scores(geometry: Geometry, mover: int, other: int, depth: int = MINIMAX_DEPTH) -> np.ndarray:
@@ -363,4 +349,4 @@ def best_moves(geometry: Geometry, mover: int, other: int, depth: int = MINIMAX_
 
 
 __all__ = ["DEPTH", "MINIMAX_DEPTH", "MODEL_DEPTH", "best_moves", "heuristic", "model_rows", "move_scores",
-           "q_rows"]
+           "searched_q_rows"]
