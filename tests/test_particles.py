@@ -176,9 +176,6 @@ def test_the_filter_draws_the_particles_it_always_drew(window, blind_first, n, m
     """Golden digests of the particles along 30 games, taken before the filter became one engine
     for one game and for a batch: a change in what it draws, or in what order, fails here."""
     monkeypatch.setattr(regeneration, "COMPILED", compiled)
-    if compiled:
-        regeneration.particle_kernels()  # loaded: one game's filter runs on the compiled loops too
-    assert regeneration.compiled(1) is compiled
     seeds = [game_seed(11, i) for i in range(30)]
     assert _particles_digest(Game(window, blind_first=blind_first), n, model, seeds) == digest
 

@@ -182,7 +182,7 @@ class ParticleFilter:
         boards = np.zeros(int(counts.sum()), dtype=np.int64)
         seg = np.repeat(np.arange(g), counts)
         if not self.game.blind_first:
-            boards, alive = self._replies(rngs, owns, boards, seg, counts, regeneration.compiled(g))
+            boards, alive = self._replies(rngs, owns, boards, seg, counts, regeneration.COMPILED)
             boards, seg = boards[alive], seg[alive]
         zero = [0] * g
         return self._settle(rngs, owns, boards, seg, [(o,) for o in observations], list(observations), zero, zero)
@@ -199,7 +199,7 @@ class ParticleFilter:
         seg = np.repeat(np.arange(g), counts)
         moves = np.asarray(actions, dtype=np.int64)
         owns = np.array([b.own for b in beliefs], dtype=np.int64)
-        fast = regeneration.compiled(g)
+        fast = regeneration.COMPILED
         moved = regeneration.goes_on(self.game, owns[seg], boards, moves[seg], fast)
         owns = owns | np.left_shift(np.int64(1), moves)
         boards, seg = boards[moved], seg[moved]
@@ -252,7 +252,7 @@ class ParticleFilter:
         fresh = regeneration.regenerate(self.game, self.model_rows, self.opponent_model, rngs, histories,
                                         np.array(need, dtype=np.int64),
                                         np.array([n - kept[i] for i in need], dtype=np.int64),
-                                        regeneration.compiled(g)) if need else {}
+                                        regeneration.COMPILED) if need else {}
         # A game that kept all n particles resamples equal weights: one cdf for all of them, and
         # one uniform each (systematic's), in one search.
         whole = [i for i, k in enumerate(kept) if k == n]

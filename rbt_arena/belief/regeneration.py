@@ -24,7 +24,6 @@ are numpy's).
 
 from __future__ import annotations
 
-import sys
 from collections.abc import Callable, Sequence
 from itertools import accumulate
 from typing import Any
@@ -40,15 +39,10 @@ ModelRows = Callable[[str, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray
 (the blind marks ``own[i]``, the sighted ``sighted[i]``) is ``table[rows[i]]``."""
 
 COMPILED = jit.AVAILABLE
-"""Whether the filter's inner loops may run compiled (the numpy path gives the same particles;
-tests compare the two)."""
-
-
-def compiled(games: int) -> bool:
-    """Whether a batch of ``games`` games runs on the compiled loops: where numba is installed,
-    for a batch of several games, or for one once the loops are loaded (loading numba and the
-    cached loops takes 0.7 s, which one game's filter alone would not win back)."""
-    return COMPILED and (games > 1 or "rbt_arena.belief.particle_kernels" in sys.modules)
+"""Whether the filter's inner loops run compiled: wherever numba is installed, one game's filter
+too (loading numba and the cached loops costs 0.7 s once a process; a particle bot's moves are
+then 1.2-1.7x as fast as on numpy, ``benchmarks/particles.py``). The numpy path gives the same
+particles; tests compare the two."""
 
 
 class Plans:
@@ -171,24 +165,28 @@ def _sample(game: Game, model_rows: ModelRows, rngs: Sequence[np.random.Generato
     plans = Plans(game, histories)
     got: list[list[np.ndarray]] = [[] for _ in range(k)]
     got_w: list[list[np.ndarray]] = [[] for _ in range(k)]
-    tries, have = np.zeros(k, dtype=np.int64), np.zeros(k, dtype=np.int64)
+    want = counts.tolist()
+    tries, have = [0] * k, [0] * k  # (the bookkeeping in Python: a batch is often one game)
     step = _kernel_step if fast else _numpy_step
     while True:
-        act = np.flatnonzero((have < counts) & (tries < 100 * counts))
-        if not len(act):
+        active = [j for j in range(k) if have[j] < want[j] and tries[j] < 100 * want[j]]
+        if not active:
             break
-        m = np.maximum(2 * (counts[act] - have[act]), 8)
-        tries[act] += m
-        seg = np.repeat(np.arange(len(act)), m)
-        total_m = int(m.sum())
+        sizes = [max(2 * (want[j] - have[j]), 8) for j in active]
+        for j, size in zip(active, sizes):
+            tries[j] += size
+        act = np.array(active, dtype=np.int64)
+        seg = np.repeat(np.arange(len(active)), sizes)
+        total_m = len(seg)
         # a round's draws: one rng.random(m) per sighted ply, back to back (one call, reshaped)
-        rows = [rngs[int(games[a])].random(int(mm) * plans.sighted).reshape(plans.sighted, int(mm))
-                for a, mm in zip(act.tolist(), m.tolist())]
-        uniforms = np.concatenate(rows, axis=1) if plans.sighted else np.zeros((0, total_m))
+        rows = [rngs[int(games[j])].random(size * plans.sighted).reshape(plans.sighted, size)
+                for j, size in zip(active, sizes)]
+        uniforms = (rows[0] if len(rows) == 1 else np.concatenate(rows, axis=1)) if plans.sighted else np.zeros(
+            (0, total_m))
         boards = np.zeros(total_m, dtype=np.int64)
         logw = np.zeros(total_m)
         alive = np.ones(total_m, dtype=bool)
-        own_g = np.zeros(len(act), dtype=np.int64)
+        own_g = np.zeros(len(active), dtype=np.int64)
         s = 0
         for blind, forbidden, required in plans.steps:
             own = own_g[seg]
@@ -205,8 +203,8 @@ def _sample(game: Game, model_rows: ModelRows, rngs: Sequence[np.random.Generato
             s += 1
         ok = alive & plans.consistent(boards, act[seg])
         weights = np.exp(logw)
-        off = list(accumulate(m.tolist(), initial=0))
-        for j, a in enumerate(act.tolist()):
+        off = list(accumulate(sizes, initial=0))
+        for j, a in enumerate(active):
             mine = ok[off[j]:off[j + 1]]
             got[a].append(boards[off[j]:off[j + 1]][mine])
             got_w[a].append(weights[off[j]:off[j + 1]][mine])
@@ -216,7 +214,7 @@ def _sample(game: Game, model_rows: ModelRows, rngs: Sequence[np.random.Generato
         if not have[j]:
             out.append((np.zeros(0, dtype=np.int64), np.zeros(0)))
         else:
-            c = int(counts[j])
+            c = want[j]
             out.append((np.concatenate(got[j])[:c], np.concatenate(got_w[j])[:c]))
     return out
 
@@ -279,4 +277,4 @@ def particle_kernels() -> Any:
     return kernels
 
 
-__all__ = ["COMPILED", "ModelRows", "Plans", "compiled", "goes_on", "regenerate", "search"]
+__all__ = ["COMPILED", "ModelRows", "Plans", "goes_on", "regenerate", "search"]
