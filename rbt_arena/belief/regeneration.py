@@ -99,7 +99,7 @@ def regenerate(game: Game, model_rows: ModelRows, opponent_model: str, rngs: Seq
     ``rngs[games[j]]``) drawn afresh so as to agree with every window of its history, and their
     importance weights (summing to 1): under ``opponent_model``, then under the uniform model for
     the games it rules out, then (the true history exists) a board found by :func:`search`.
-    ``fast``: on the compiled loops (:func:`compiled`)."""
+    ``fast``: on the compiled loops (:data:`COMPILED`)."""
     out: dict[int, tuple[np.ndarray, np.ndarray]] = {}
     todo, want = games, counts
     for model in (opponent_model, "uniform"):
