@@ -38,11 +38,20 @@ from bots.base import Bot, PolicyBot, allowed_cells, known_image, marks_in, next
 from bots.loading import load
 from rbt_arena import jit, memo
 from rbt_arena.belief import sensing
-from rbt_arena.belief.blind_opponent import BlindOpponentTracker, JointBelief
-from rbt_arena.belief.exact import Belief, History, advance, initial, tracker
+from rbt_arena.belief.blind_opponent import BlindOpponentTracker
+from rbt_arena.belief.exact import History, tracker
 from rbt_arena.belief.layers import Beliefs
-from rbt_arena.belief.particles import ParticleBelief, ParticleFilter, systematic
-from rbt_arena.belief.sets import BoardSet, SetTracker
+from rbt_arena.belief.particles import ParticleBelief, ParticleFilter
+from rbt_arena.belief.sets import SetTracker
+from rbt_arena.belief.trackers import (
+    BeliefTracker,
+    BlindOpponentBeliefs,
+    ExactTracker,
+    Particles,
+    SetBeliefs,
+    SetsThenParticles,
+    step,
+)
 from rbt_arena.errors import UnsupportedGame
 from rbt_arena.fully_observable.engine import TABLE_MODELS, Engine, engine_for
 from rbt_arena.fully_observable.opponents import canonical, invariant, register, sighted_table
@@ -154,15 +163,14 @@ class BeliefBot(PolicyBot):
             self.model_bot, self.model_error = None, str(exc)
         self.opponent_model = opponent_model if self.model_bot or self.model_error else canonical(opponent_model)
         self.q_model = self.opponent_model
-        self.blind_opponent: BlindOpponentTracker | None = None
         self.q = check_q(q)
         self.belief, self.particles = _belief_kind(belief)
         if not isinstance(depth, int) or isinstance(depth, bool) or depth < 1:
             raise ValueError(f"depth is a whole number of plies of at least 1, got {depth!r}")
         self.depth = depth
         self.deterministic = self.belief != "particles"  # a sampled belief is not a function of the history
-        self.filter: ParticleFilter | None = None
-        self.sets: SetTracker | None = None
+        self.beliefs: BeliefTracker | None = None
+        """The belief the bot tracks in its game (chosen by :meth:`reset`)."""
 
     def check(self, game: Game) -> None:
         who = f"the {self.spec or type(self).__name__} bot"
@@ -208,28 +216,34 @@ class BeliefBot(PolicyBot):
         self.check(game)
         self.resolve_model(game)
         if game.both_blind:
-            self.blind_opponent = blind_opponent(self.blind_model(), game, Seat.parse(seat))
-            self.filter = self.sets = None
+            self.beliefs = BlindOpponentBeliefs(blind_opponent(self.blind_model(), game, Seat.parse(seat)))
             self.deterministic = True
             PolicyBot.reset(self, seat, rng, game)
             self._key: tuple = (type(self).__name__, "both blind", self.model_spec, self.q, game, self.seat,
                                 self.extra_key())
             return
-        self.blind_opponent = None
-        scale = not game.is_classic
-        if self.particles is not None and (self.belief == "particles" or scale) and (
-                self.filter is None or self.filter.game != game):
-            self.filter = ParticleFilter(game, self.particles, self.opponent_model)
-        if scale and self.belief != "particles" and (self.sets is None or self.sets.game != game):
-            self.sets = SetTracker(game, self.opponent_model)
-        if not scale:  # the 3x3 board's exact belief is the tracker's (a bot reused from a larger board)
-            self.sets = None
-            if self.belief != "particles":
-                self.filter = None
-        self.deterministic = self.belief == "exact" or self.belief == "auto" and not scale
+        self.beliefs = self._tracking(game)
+        self.deterministic = self.beliefs.deterministic
         super().reset(seat, rng, game)
         self.tracker = tracker(self.opponent_model, game.blind_first)
         self._key = (type(self).__name__, self.opponent_model, self.q, game.blind_first, self.extra_key())
+
+    def _tracking(self, game: Game) -> BeliefTracker:
+        """The belief of ``belief=`` in ``game`` (its particle filter and board sets kept from the
+        last game of the same settings)."""
+        previous = self.beliefs
+        if game.is_classic and self.belief != "particles":  # the 3x3 board's exact belief is the tracker's
+            return ExactTracker(tracker(self.opponent_model, game.blind_first))
+        if isinstance(previous, (Particles, SetBeliefs, SetsThenParticles)) and previous.game == game:
+            return previous
+        if self.belief == "particles":
+            assert self.particles is not None
+            return Particles(ParticleFilter(game, self.particles, self.opponent_model))
+        sets = SetTracker(game, self.opponent_model)
+        if self.belief == "exact":
+            return SetBeliefs(sets)
+        assert self.particles is not None
+        return SetsThenParticles(sets, ParticleFilter(game, self.particles, self.opponent_model))
 
     @property
     def Q(self) -> np.ndarray:
@@ -257,36 +271,23 @@ class BeliefBot(PolicyBot):
     def extra_key(self) -> tuple:
         return ()
 
-    # Information state: (belief node of the tracker, own marks, seen opponent marks); with a
-    # particle belief, the ParticleBelief in place of the node, beyond 3x3 the BoardSet while it
-    # is exact (None before the first window).
+    # Information state: (belief, own marks, seen opponent marks), the belief the tracker's own
+    # value (rbt_arena.belief.trackers): a node of the 3x3 tracker, a BoardSet, a ParticleBelief,
+    # a JointBelief; before the first window the tracker's ``before``.
     def info_start(self):
-        if self.blind_opponent is not None:
-            return (None, 0, 0)
-        return (-1, 0, 0) if self.filter is None and self.sets is None else (None, 0, 0)
+        assert self.beliefs is not None
+        return (self.beliefs.before, 0, 0)
 
     def info_next(self, state, action, obs):
         node, own, seen = state
-        known = next_known(own, seen, action, obs, self.game, self.seat)
-        if self.blind_opponent is not None:
-            t = self.blind_opponent
-            return (t.observe(t.start() if node is None else t.moved(node, own, action), obs), *known)
-        if isinstance(node, ParticleBelief) or self.sets is None and self.filter is not None:
-            assert self.filter is not None  # drawn from the bot's own seeded generator
-            if node is None:
-                return (self.filter.start(self.rng, obs), *known)
-            return (self.filter.update(node, self.rng, action, obs), *known)
-        if self.sets is not None:
-            belief = self.sets.start(obs) if node is None else self.sets.update(node, action, obs)
-            if self.belief == "auto" and self.particles is not None and len(belief) > self.particles:
-                return (self._to_particles(belief), *known)
-            return (belief, *known)
-        return (self.tracker.child(node, action, obs), *known)
+        assert self.beliefs is not None  # a sampled belief draws from the bot's own seeded generator
+        return (step(self.beliefs, node, own, action, obs, self.rng),
+                *next_known(own, seen, action, obs, self.game, self.seat))
 
     def info_dynamics(self) -> Any:
         # The 3x3 exact belief: (tracker node, own marks, seen marks), whatever the decision rule.
-        if (self.blind_opponent is not None or self.filter is not None or self.sets is not None
-                or not self.game.is_classic or type(self).info_start is not BeliefBot.info_start
+        if (not isinstance(self.beliefs, ExactTracker) or not self.game.is_classic
+                or type(self).info_start is not BeliefBot.info_start
                 or type(self).info_next is not BeliefBot.info_next):
             return None
         return ("belief tracker", self.opponent_model, self.game.blind_first)
@@ -298,9 +299,9 @@ class BeliefBot(PolicyBot):
         return max(64, (1 << 19) // (self.particles or 1))
 
     def batch_info(self) -> Any:
-        if self.blind_opponent is not None or type(self).info_next is not BeliefBot.info_next:
+        if isinstance(self.beliefs, BlindOpponentBeliefs) or type(self).info_next is not BeliefBot.info_next:
             return None  # a subclass that moves its belief otherwise
-        return self._next_many if self.filter is not None or self.sets is not None else self._next_exact
+        return self._next_exact if isinstance(self.beliefs, ExactTracker) else self._next_many
 
     def _next_exact(self, states: list, actions: list, observations: list, rngs: list) -> list:
         """:meth:`info_next` of many steps on the 3x3 exact belief: the tracker's children at once."""
@@ -317,14 +318,18 @@ class BeliefBot(PolicyBot):
 
     def _next_many(self, states: list, actions: list, observations: list, rngs: list) -> list:
         """:meth:`info_next` of a batch of games: the particle beliefs of games at one turn in one
-        call of :meth:`~rbt_arena.belief.particles.ParticleFilter.update_many`, exact sets (beyond 3x3) game by game."""
+        call of :meth:`~rbt_arena.belief.particles.ParticleFilter.update_many`, exact sets (beyond
+        3x3) game by game."""
+        beliefs = self.beliefs
+        particles = beliefs if isinstance(beliefs, Particles) else beliefs.particles if isinstance(
+            beliefs, SetsThenParticles) else None
         out: list[Any] = [None] * len(states)
         starts: list[int] = []
         turns: dict[int, list[int]] = {}  # particle beliefs by turn: update_many takes one turn
         for i, (node, _, _) in enumerate(states):
             if isinstance(node, ParticleBelief):
                 turns.setdefault(len(node.history), []).append(i)
-            elif node is None and self.sets is None:
+            elif node is None and isinstance(beliefs, Particles):
                 starts.append(i)
             else:
                 rng, self.rng = self.rng, rngs[i]
@@ -333,25 +338,18 @@ class BeliefBot(PolicyBot):
                 finally:
                     self.rng = rng
         if starts:
-            assert self.filter is not None
-            for i, b in zip(starts, self.filter.start_many([rngs[i] for i in starts],
-                                               [observations[i] for i in starts])):
+            assert particles is not None
+            for i, b in zip(starts, particles.filter.start_many([rngs[i] for i in starts],
+                                                                [observations[i] for i in starts])):
                 out[i] = (b, *next_known(0, 0, None, observations[i], self.game, self.seat))
         for group in turns.values():
-            assert self.filter is not None
-            moved = self.filter.update_many([states[i][0] for i in group], [rngs[i] for i in group],
-                                [actions[i] for i in group], [observations[i] for i in group])
+            assert particles is not None
+            moved = particles.filter.update_many([states[i][0] for i in group], [rngs[i] for i in group],
+                                                 [actions[i] for i in group], [observations[i] for i in group])
             for i, b in zip(group, moved):
                 _, own, seen = states[i]
                 out[i] = (b, *next_known(own, seen, actions[i], observations[i], self.game, self.seat))
         return out
-
-    def _to_particles(self, belief: BoardSet) -> ParticleBelief:
-        """The exact belief, grown too large, as particles drawn from it (systematically)."""
-        assert self.filter is not None and self.particles is not None
-        picks = systematic(self.rng, belief.probs, self.particles)
-        return ParticleBelief(belief.sighted[picks], np.full(self.particles, 1.0 / self.particles), belief.history,
-                              own=belief.own, game=self.game)
 
     def invariant(self, g: tuple[int, ...]) -> bool:
         """Whether the bot's play is unchanged by the board symmetry ``g`` (its opponent model is)."""
@@ -362,28 +360,23 @@ class BeliefBot(PolicyBot):
         return (self.tracker.image(node, g), *known_image(own, seen, g))
 
     def info_policy(self, state) -> np.ndarray:
-        if self.blind_opponent is not None:
-            key = (self._key, state)
-            found = _DECISIONS.get(key)
-            if found is None:
-                belief, own, seen = state
-                _, states, probs = self._positions(own, belief)
-                found = _DECISIONS[key] = self.decide(states, probs, allowed_cells(own, seen))
-            return found
+        beliefs = self.beliefs
+        assert beliefs is not None
+        belief, own, seen = state
         if not self.game.is_classic:
-            belief, own, seen = state
-            boards, probs = belief.masks() if isinstance(belief, ParticleBelief) else (belief.sighted, belief.probs)
+            boards, probs = beliefs.masks(belief, own)
             rows = self.engine(self.game).q_rows(np.full(len(boards), own, dtype=np.int64), boards)
             return self.decide_rows(rows, probs, allowed_cells(own, seen, self.game.geometry.cells))
-        if self.filter is not None:
-            belief, own, seen = state
-            states, probs = belief.distribution()
-            return self.decide(states, probs, allowed_cells(own, seen))
+        if not beliefs.deterministic:
+            return self.decide(*beliefs.positions(belief, own), allowed_cells(own, seen))
         key = (self._key, state)
         found = _DECISIONS.get(key)
         if found is None:
-            node, own, seen = state
-            found = _DECISIONS[key] = self.decide_node(node, allowed_cells(own, seen))
+            if isinstance(beliefs, ExactTracker):
+                found = self.decide_node(belief, allowed_cells(own, seen))
+            else:
+                found = self.decide(*beliefs.positions(belief, own), allowed_cells(own, seen))
+            _DECISIONS[key] = found
         return found
 
     batches = False
@@ -393,7 +386,7 @@ class BeliefBot(PolicyBot):
 
     def info_policies(self, states: list[Any]) -> np.ndarray | None:
         # The 3x3 exact belief only: the tracker's nodes, one batch of the rule for those not yet decided.
-        if (not self.batches or self.blind_opponent is not None or self.filter is not None or self.sets is not None
+        if (not self.batches or not isinstance(self.beliefs, ExactTracker)
                 or not self.game.is_classic or type(self).info_policy is not BeliefBot.info_policy):
             return None
         out = np.empty((len(states), 9))
@@ -423,7 +416,8 @@ class BeliefBot(PolicyBot):
         n = len(self.game.placements)
         if self.sense_rule == "random":
             return sensing.uniform(n)
-        exact_node = self.game.is_classic and self.filter is None
+        assert self.beliefs is not None
+        exact_node = self.game.is_classic and self.beliefs.deterministic
         key = (self._key, "sense", self.sense_rule, self.game, state[0], action) if exact_node else None
         found = _DECISIONS.get(key) if key is not None else None
         if found is None:
@@ -455,50 +449,15 @@ class BeliefBot(PolicyBot):
         """The bot's (unnormalised) value of a sub-belief, for ``voi``: the Q-mixture's."""
         return sensing.mixture_value(q, weights)
 
-    def _positions(self, own: int, belief: JointBelief) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """A blind opponent's belief as the opponent's marks on each board, the boards' 3x3
-        position numbers and their probabilities."""
-        assert self.blind_opponent is not None
-        boards, probs = belief.boards()
-        positions = np.array([self.blind_opponent.position(own, int(b)) for b in boards], dtype=np.int64)
-        return boards, positions, probs
-
     def predictive(self, state, action) -> tuple[int, np.ndarray, np.ndarray, Any]:
         """The belief after ``action`` and the model's reply, before the window: the bot's marks,
         the opponent's marks on each board, the weights (unnormalised), and a function giving
         the boards' Q rows."""
         node, own, seen = state
-        if self.blind_opponent is not None:
-            t = self.blind_opponent
-            joint = t.start() if node is None else t.moved(node, own, action)
-            own = own if action is None else own | 1 << action
-            boards, states, weights = self._positions(own, joint)
+        assert self.beliefs is not None
+        own, boards, weights, states = self.beliefs.predictive(node, own, action)
+        if states is not None:  # the 3x3 board: the Q table's rows by position number
             return own, boards, weights, lambda: self.Q[states]
-        if action is not None:
-            own |= 1 << action
-        if self.game.is_classic:
-            if action is None:
-                belief = initial(self.opponent_model, self.game.blind_first)
-                states, weights = belief.states, belief.probs
-            elif isinstance(node, ParticleBelief):
-                states, weights = node.distribution()
-                moved = advance(Belief(np.asarray(states, dtype=np.int32), np.asarray(weights)), action,
-                                self.opponent_model)
-                states, weights = moved.states, moved.probs
-            else:
-                listed = self.tracker.prior(node, action)
-                states, weights = np.asarray(listed[0], dtype=np.int64), np.asarray(listed[1])
-            theirs = O_MASK if self.game.blind_first else X_MASK
-            return own, theirs[states].astype(np.int64), np.asarray(weights), lambda: self.Q[states]
-        sets = self.sets or SetTracker(self.game, self.opponent_model)
-        if action is None:
-            boards, weights = (np.zeros(1, dtype=np.int64), np.ones(1)) if self.game.blind_first else sets.opening()
-        else:
-            if isinstance(node, ParticleBelief):
-                boards, probs = node.masks()
-                node = BoardSet(node.own, boards, probs, node.history)
-            own, boards, probs = sets.moved(node, action)
-            boards, weights = sets.replies(own, boards, probs)
         engine = self.engine(self.game)
         return own, boards, weights, lambda: engine.q_rows(np.full(len(boards), own, dtype=np.int64), boards)
 
