@@ -147,7 +147,7 @@ def test_optimal_is_the_blind_best_response_to_any_sighted_policy_bot(tmp_path, 
     sighted = bots.load(path)
     optimal = bots.load(f"optimal:opponent_model=bot:{path}")
     best = evaluate(optimal, sighted, game).expected_return
-    from bots.builtin.belief_bots import model_for
+    from bots.builtin.belief_options import model_for
     from bots.builtin.optimal import solver_for
 
     assert solver_for(game, model_for(bots.load(path), game)).value() == pytest.approx(best, abs=1e-12)

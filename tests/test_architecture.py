@@ -207,8 +207,8 @@ def test_clearing_the_memos_forgets_everything_and_changes_no_result(tmp_path, m
     assert q_table.cache_info().currsize > 0
     memo.clear()
     assert q_table.cache_info().currsize == 0
-    from bots.builtin import belief_bots, optimal
-    assert not belief_bots._DECISIONS and not optimal._SOLVERS and not belief_bots._MODELS
+    from bots.builtin import belief_bots, belief_options, optimal
+    assert not belief_bots._DECISIONS and not optimal._SOLVERS and not belief_options._MODELS
     assert results() == before
     assert {"belief trackers", "optimal solvers", "worker bots", "opponent models"} <= set(memo.names())
 

@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 import bots
-from bots.builtin.belief_bots import QMixBot, model_for
+from bots.builtin.belief_bots import QMixBot
+from bots.builtin.belief_options import model_for
 from rbt_arena.belief import layers
 from rbt_arena.errors import BadPolicy
 from rbt_arena.exact import layered_evaluation

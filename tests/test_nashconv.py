@@ -8,7 +8,7 @@ import json
 import pytest
 
 import bots
-from bots.builtin.belief_bots import model_for
+from bots.builtin.belief_options import model_for
 from bots.builtin.optimal import solver_for
 from rbt_arena.exact.best_response import exploit
 from rbt_arena.exact.evaluation import evaluate

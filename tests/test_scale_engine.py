@@ -161,7 +161,7 @@ def test_an_engine_is_exact_up_to_16_cells_and_searches_beyond():
         Engine(geometry(5, 5, 4), depth=0)
     with pytest.raises(ValueError, match="bot:<spec>"):
         import bots
-        from bots.builtin.belief_bots import model_for
+        from bots.builtin.belief_options import model_for
 
         Engine(geometry(5, 5, 4), model_for(bots.load("minimax"), Game()))
 

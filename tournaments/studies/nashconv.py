@@ -19,7 +19,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 
 import bots
-from bots.builtin.belief_bots import model_for
+from bots.builtin.belief_options import model_for
 from bots.builtin.optimal import solver_for
 from rbt_arena.errors import UnsupportedGame
 from rbt_arena.exact.best_response import best_response

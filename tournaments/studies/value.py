@@ -28,7 +28,7 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, replace
 
 import bots
-from bots.builtin.belief_bots import model_for
+from bots.builtin.belief_options import model_for
 from bots.builtin.optimal import solver_for
 from rbt_arena.equilibrium.solve import Equilibrium, equilibrium_for, leaves, shipped_path, solve_cfr, unfit
 from rbt_arena.errors import NotEvaluable
