@@ -29,6 +29,7 @@ import numpy as np
 from bots.base import Bot, window_of
 from rbt_arena import jit
 from rbt_arena.belief.particles import ParticleBelief, ParticleFilter
+from rbt_arena.belief.trackers import Particles, step
 from rbt_arena.fully_observable.engine import engine_for, scale_model
 from rbt_arena.rules.game import MOVER_RETURN, Game, Seat
 
@@ -74,7 +75,7 @@ class POMCPBot(Bot):
         self.check(game)
         super().reset(seat, rng, game)
         if getattr(self, "_filter_game", None) != game:
-            self.filter = ParticleFilter(game, self.particles, self.opponent_model)
+            self.beliefs = Particles(ParticleFilter(game, self.particles, self.opponent_model))
             self._filter_game = game
             self._place = game.geometry.place  # the rule of a move, from the one place it lives
             self._masks = game.placement_masks
@@ -86,10 +87,8 @@ class POMCPBot(Bot):
 
     def act(self, observation: dict, info: dict) -> int:
         obs = window_of(observation, info, self.game)
-        if self.belief is None or self.last is None:
-            self.belief = self.filter.start(self.rng, obs)
-        else:
-            self.belief = self.filter.update(self.belief, self.rng, self.last, obs)
+        own = 0 if self.belief is None else self.belief.own
+        self.belief = step(self.beliefs, self.belief, own, None if self.belief is None else self.last, obs, self.rng)
         window = sum(1 << c for c in obs[0])
         self.seen |= int(self.belief.boards[0]) & window  # every particle shows the window's marks
         own = self.belief.own
