@@ -27,7 +27,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
-from typing import Any, cast
+from typing import Any, Protocol, cast
 
 import numpy as np
 
@@ -172,6 +172,22 @@ class Transitions:
 _SHARED: dict[tuple, Transitions] = memo.table("table seats' shared transitions")
 
 
+class BatchSeat(Protocol):
+    """A seat of the fast runner: a :class:`TableSeat` or a :class:`DrawnSeat`. :func:`play_batch`
+    and the vector env drive both through the same two calls."""
+
+    @property
+    def name(self) -> str:
+        """The bot's name in records."""
+
+    def begin(self, keys: np.ndarray, move_timeout: float | None = None) -> None:
+        """A new batch of games, the bot's stream key in each."""
+
+    def moves_in(self, games: Games, part: np.ndarray) -> tuple[np.ndarray, dict[int, str]]:
+        """The seat's moves in the games ``part`` (it is to move in each; a blind seat is shown its
+        window first): the cells, -1 where the bot failed, and each failure's error by game row."""
+
+
 class TableSeat:
     """A PolicyBot in one seat as tables: its information states (blind, :class:`Transitions`)
     or boards (sighted) numbered as they are met, and each number's move cdf a row of :attr:`cdfs`."""
@@ -196,6 +212,26 @@ class TableSeat:
         self.batch_policy = bot.batch_policy()  # moves straight from the known board: no tables
         self.steps = bot.batch_info() if seat is Seat.BLIND else None  # a ply's new steps in one call
         self._observations: dict[tuple[int, int, int], tuple] = {}  # (placement, own, shows) -> window
+        self.begin(np.zeros(0, dtype=np.uint64))
+
+    # --- the seat's two calls (a drawn seat has them too) --------------------------------------
+
+    def begin(self, keys: np.ndarray, move_timeout: float | None = None) -> None:
+        """A new batch of games: the bot's stream key in each, and the clock of its moves; a
+        blind seat's information states start."""
+        self.keys = np.array(keys, dtype=np.uint64)
+        self.info = np.full(len(self.keys), self.start, dtype=np.int64)
+        self.last = np.zeros(len(self.keys), dtype=np.int64)  # the last move + 1 (0: none yet)
+        self.clock = Clock(self, move_timeout)
+
+    def restart(self, index: np.ndarray, keys: np.ndarray) -> None:
+        """New games in the batch's rows ``index``, with these stream keys (a vector env's resets)."""
+        self.keys[index], self.info[index], self.last[index] = keys, self.start, 0
+
+    def moves_in(self, games: Games, part: np.ndarray) -> tuple[np.ndarray, dict[int, str]]:
+        """The seat's moves in the games ``part`` (see :func:`seat_moves`): the cells, -1 where the
+        bot failed, and each failure's error by game row."""
+        return seat_moves(self, games, part, self.info, self.last, self.keys, self.clock)
 
     @staticmethod
     def of(bot: Bot, seat: Seat, game: Game) -> TableSeat | None:
@@ -394,11 +430,18 @@ class DrawnSeat:
         except Exception:
             return None  # play_game records the forfeit
 
-    def begin(self, keys: np.ndarray) -> None:
-        """A new batch of games, the bot's stream key in each."""
+    def begin(self, keys: np.ndarray, move_timeout: float | None = None) -> None:
+        """A new batch of games, the bot's stream key in each (a drawn seat is never timed move by
+        move: :meth:`of` leaves a timed bot to the game-by-game runner)."""
+        self.keys = keys
         self.rngs = [Rng(k) for k in keys.tolist()]
         self.states = [self.bot.info_start()] * len(keys)
         self.last: list[int | None] = [None] * len(keys)
+
+    def moves_in(self, games: Games, part: np.ndarray) -> tuple[np.ndarray, dict[int, str]]:
+        """The seat's moves in the games ``part`` (:meth:`play`); a bot fault plays the batch
+        again game by game, so no move fails here."""
+        return self.play(games, part, self.keys), {}
 
     def play(self, games: Games, part: np.ndarray, keys: np.ndarray) -> np.ndarray:
         """The moves in the games ``part`` (the bot to move in each), after showing their windows."""
@@ -499,18 +542,14 @@ def seat_moves(seat: TableSeat, games: Games, part: np.ndarray, info: np.ndarray
     return cells, {int(part[i]): message for i, message in failed.items()}
 
 
-def play_batch(blind: TableSeat | DrawnSeat, sighted: TableSeat, game: Game, seeds: Sequence[int],
+def play_batch(blind: BatchSeat, sighted: BatchSeat, game: Game, seeds: Sequence[int],
                streams: tuple[str, str], move_timeout: float | None = None, compiled: bool | None = None) -> Played:
     """Play one game per seed, every ply of every game at once (see the module docstring)."""
     start = time.perf_counter()
     words = seed_words(seeds)  # once, for the three streams of each game
     games = Games(game, words, compiled=compiled_for(len(seeds)) if compiled is None else compiled)
-    keys = bot_keys(words, Seat.BLIND.value, streams[0]), bot_keys(words, Seat.SIGHTED.value, streams[1])
-    if isinstance(blind, DrawnSeat):
-        blind.begin(keys[0])
-    clocks = Clock(blind, move_timeout), Clock(sighted, move_timeout)
-    info = np.full(games.n, blind.start if isinstance(blind, TableSeat) else -1, dtype=np.int64)
-    last = np.zeros(games.n, dtype=np.int64)  # the blind seat's last move + 1 (0: none yet)
+    blind.begin(bot_keys(words, Seat.BLIND.value, streams[0]), move_timeout)
+    sighted.begin(bot_keys(words, Seat.SIGHTED.value, streams[1]), move_timeout)
     errors: dict[int, str] = {}
     times: list[list[float]] | None = [[] for _ in range(games.n)] if isinstance(blind, DrawnSeat) else None
     while True:
@@ -523,14 +562,11 @@ def play_batch(blind: TableSeat | DrawnSeat, sighted: TableSeat, game: Game, see
             if not len(part):
                 continue
             ply_start = time.perf_counter()
-            if isinstance(seat, DrawnSeat):
-                games.move(part, seat.play(games, part, keys[s]))
-            else:
-                cells, failed = seat_moves(seat, games, part, info, last, keys[s], clocks[s])
-                if failed:
-                    errors.update(failed)
-                    games.forfeit(part[cells < 0], np.full(len(failed), s == 0))
-                games.move(part[cells >= 0], cells[cells >= 0])
+            cells, failed = seat.moves_in(games, part)
+            if failed:
+                errors.update(failed)
+                games.forfeit(part[cells < 0], np.full(len(failed), s == 0))
+            games.move(part[cells >= 0], cells[cells >= 0])
             if times is not None:
                 share = (time.perf_counter() - ply_start) / len(part)
                 for g in part.tolist():

@@ -42,7 +42,7 @@ from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
 from bots.base import role
-from bots.batch import Clock, TableSeat, seat_moves
+from bots.batch import TableSeat
 from bots.isolation.faults import BotFailed
 from bots.play import name_of
 from bots.single import _as_bot
@@ -100,7 +100,7 @@ class VectorEnv(gymnasium.vector.VectorEnv):
         if table is None:
             raise ValueError(f"opponent {name_of(self.opponent)!r} is not a table bot (bots.batch), so it does not "
                              "play in batches; use vectorization_mode='sync'")
-        self.table, self.clock = table, Clock(table, None)
+        self.table = table
         agent = self.game.agent(self.seat)
         self.single_observation_space = single.observation_space(agent)
         self.single_action_space = single.action_space(agent)
@@ -111,9 +111,7 @@ class VectorEnv(gymnasium.vector.VectorEnv):
         self.seeds: list[int] = [0] * num_envs  # each env's game seed
         self._episodes = np.zeros(num_envs, dtype=np.uint64)  # each env's stream of next game seeds
         self._played = np.zeros(num_envs, dtype=np.int64)  # words taken from it
-        self._keys = np.zeros(num_envs, dtype=np.uint64)  # the opponent's stream in each game
-        self._info = np.zeros(num_envs, dtype=np.int64)
-        self._last = np.zeros(num_envs, dtype=np.int64)
+        table.begin(np.zeros(num_envs, dtype=np.uint64))  # the opponent's stream in each game: set at each start
         self._ended = np.zeros(num_envs, dtype=bool)  # next_step mode: ended last step, resets at this one
         self._started = False
 
@@ -125,8 +123,7 @@ class VectorEnv(gymnasium.vector.VectorEnv):
         for i, seed in zip(index.tolist(), seeds):
             self.seeds[i] = seed
         games.reset(index, seeds)
-        self._keys[index] = bot_keys(seeds, self.other.value, self.table.name)
-        self._info[index], self._last[index] = self.table.start, 0
+        self.table.restart(index, bot_keys(seeds, self.other.value, self.table.name))
         self._respond(index)
 
     def _respond(self, index: np.ndarray) -> None:
@@ -138,7 +135,7 @@ class VectorEnv(gymnasium.vector.VectorEnv):
         part = index[games.blind_to_move(index) == opponent_blind]
         failed: dict[int, str] = {}
         if len(part):
-            cells, failed = seat_moves(self.table, games, part, self._info, self._last, self._keys, self.clock)
+            cells, failed = self.table.moves_in(games, part)
             games.forfeit(part[cells < 0], np.full(int(np.sum(cells < 0)), opponent_blind))
             games.move(part[cells >= 0], cells[cells >= 0])
         if self.seat is Seat.BLIND:
