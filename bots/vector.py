@@ -47,18 +47,20 @@ from bots.isolation.faults import BotFailed
 from bots.play import name_of
 from bots.single import _as_bot
 from rbt_arena.envs.aec import raw_env
-from rbt_arena.envs.observation import blind_turns, check_mode
+from rbt_arena.envs.observation import (
+    blind_history_rows,
+    blind_turns,
+    cells_of,
+    check_mode,
+    planes,
+    sighted_history_rows,
+)
 from rbt_arena.errors import IllegalAction, InvalidGame
 from rbt_arena.rules.batch import RETURNS, Games
 from rbt_arena.rules.game import Game, Seat
 from rbt_arena.rules.streams import bot_keys, fresh_seed, label, mix64s, seed_words, word_at
 
 __all__ = ["VectorEnv"]
-
-
-def _bits(masks: np.ndarray, cells: int) -> np.ndarray:
-    """The 0/1 cells of each mask: shape ``masks.shape + (cells,)``."""
-    return ((masks[..., None] >> np.arange(cells)) & 1).astype(np.int8)
 
 
 def _autoreset_mode(value: Any) -> AutoresetMode:
@@ -215,34 +217,25 @@ class VectorEnv(gymnasium.vector.VectorEnv):
         known = games.blind | (games.seen if self.seat is Seat.BLIND else games.sighted)
         to_move = games.blind_to_move(np.arange(self.num_envs)) == (self.seat is Seat.BLIND)
         mask = np.where(to_move, full & ~known, 0)
-        return _bits(np.where(games.outcome != 0, full, mask), self.cells)
+        return cells_of(np.where(games.outcome != 0, full, mask), self.cells)
 
     def _observe(self) -> dict[str, np.ndarray]:
-        games, n, game = self.games, self.cells, self.game
+        games, game = self.games, self.game
         if self.observation_mode == "planes":
             if self.seat is Seat.BLIND:
                 window = np.where(games.placement >= 0, games.masks[games.placement], 0)
                 masks = np.stack([games.blind, games.visible, window, games.seen], axis=1)
             else:
                 masks = np.stack([games.sighted, games.blind], axis=1)
-            planes = _bits(masks, n).transpose(0, 2, 1)
-            observation = planes.reshape(self.num_envs, game.rows, game.cols, -1)
+            observation = planes(masks, game)
         elif self.seat is Seat.BLIND:
             turns = blind_turns(game, Seat.BLIND)
-            out = np.zeros((self.num_envs, turns, 3, n), dtype=np.int8)
             shown_turns = np.arange(turns)[None, :] < games.turns[:, None]
             windows = np.where(shown_turns, games.masks[np.maximum(games.windows[:, :turns], 0)], 0)
-            out[:, :, 0], out[:, :, 1] = _bits(windows, n), _bits(games.shown[:, :turns], n)
             own = games.moves[:, games.blind_parity::2][:, :turns].astype(np.int64)
-            rows, ts = np.nonzero(own >= 0)
-            out[rows, ts, 2, own[rows, ts]] = 1
-            observation = out.reshape(self.num_envs, -1)
+            observation = blind_history_rows(windows, games.shown[:, :turns], own, game)
         else:
-            out = np.zeros((self.num_envs, n, n), dtype=np.int8)
-            moves = games.moves.astype(np.int64)
-            rows, ms = np.nonzero(moves >= 0)
-            out[rows, ms, moves[rows, ms]] = 1
-            observation = out.reshape(self.num_envs, -1)
+            observation = sighted_history_rows(games.moves.astype(np.int64), game)
         return {"observation": observation, "action_mask": self._mask()}
 
     def close_extras(self, **kwargs: Any) -> None:

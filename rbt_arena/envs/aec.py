@@ -88,7 +88,7 @@ from pettingzoo import AECEnv
 from pettingzoo.utils import wrappers
 
 from rbt_arena.envs import render as _render
-from rbt_arena.envs.observation import blind_turns, check_mode
+from rbt_arena.envs.observation import blind_turns, cells_of, check_mode
 from rbt_arena.envs.observation import shape as obs_shape
 from rbt_arena.envs.registry import register_envs
 from rbt_arena.errors import IllegalAction
@@ -96,17 +96,6 @@ from rbt_arena.rules.game import AGENTS, BLIND, SEATS, Game, Seat, State, mask_o
 from rbt_arena.rules.streams import Stream, chance_key, fresh_seed, label, mix64, seed_word
 
 BLIND_AGENT, SIGHTED_AGENT = AGENTS
-
-# _PLANE[mask] is the 9-cell 0/1 plane of a 3x3 mask; observations are then table look-ups.
-_PLANE = np.array([[m >> c & 1 for c in range(9)] for m in range(512)], dtype=np.int8)
-
-
-def _planes(masks: list[int], cells: int) -> np.ndarray:
-    """One 0/1 row per mask (shape ``(len(masks), cells)``)."""
-    if cells == 9:
-        return _PLANE[masks]
-    return ((np.array(masks, dtype=np.int64)[:, None] >> np.arange(cells)) & 1).astype(np.int8)
-
 
 def check_action(agent: str, action: Any, cells: int = 9, first: int = 0, what: str = "cell") -> int:
     """``action`` as an integer ``first .. first + cells - 1`` (a cell, by default), or an error
@@ -271,19 +260,19 @@ class raw_env(AECEnv):
         if mode == "history":
             return {"observation": self._history(seat), "action_mask": self._mask(seat)}
         if seat is BLIND:
-            planes = _planes([state.blind, state.visible, self._window_mask(state.window), state.seen], n) \
-                if not self.game.both_blind and not self.game.chosen else self._blind_planes(seat)
+            planes = cells_of([state.blind, state.visible, self._window_mask(state.window), state.seen], n) \
+                if not self.game.both_blind and not self.game.chosen else self._blindcells_of(seat)
         elif self.game.both_blind:
-            planes = self._blind_planes(seat)
+            planes = self._blindcells_of(seat)
         else:
-            planes = _planes([state.sighted, state.blind], n)
+            planes = cells_of([state.sighted, state.blind], n)
         return {"observation": planes.T.reshape(self.game.rows, self.game.cols, -1), "action_mask": self._mask(seat)}
 
-    def _blind_planes(self, seat: Seat) -> np.ndarray:
+    def _blindcells_of(self, seat: Seat) -> np.ndarray:
         """A blind seat's planes from its own last window (another seat may have sensed since)."""
         state = self.game_state
         window, visible = self._last[seat]
-        return _planes([state.marks(seat), visible, self._window_mask(window), state.seen_of(seat)],
+        return cells_of([state.marks(seat), visible, self._window_mask(window), state.seen_of(seat)],
                        self.game.geometry.cells)
 
     def _mask(self, seat: Seat) -> np.ndarray:
@@ -293,9 +282,9 @@ class raw_env(AECEnv):
         if state.to_sense is seat:
             return self._sense_mask.copy()
         if n == 9 and self.n_actions == 9:
-            return _PLANE[state.allowed(seat)].copy()  # one row: a view, then a copy
+            return cells_of(state.allowed(seat), 9).copy()  # one row of the table: a view, then a copy
         mask = self._zero_mask.copy()
-        mask[:n] = _planes([state.allowed(seat)], n)[0]
+        mask[:n] = cells_of([state.allowed(seat)], n)[0]
         return mask
 
     def _history(self, seat: Seat) -> np.ndarray:
@@ -307,7 +296,7 @@ class raw_env(AECEnv):
             blind_moves = state.moves[first::2]
             for t, (cells, shown) in enumerate(zip(windows_of(self.game, seat, state.windows), self._shown[seat])):
                 out[t, 0, list(cells)] = 1
-                out[t, 1] = _planes([shown], n)[0]
+                out[t, 1] = cells_of([shown], n)[0]
                 if t < len(blind_moves):
                     out[t, 2, blind_moves[t]] = 1
             return out.reshape(-1)

@@ -65,12 +65,57 @@ def action_mask(game: Game, allowed: int, phase: str = "move") -> np.ndarray:
     if phase == "sense":
         mask[n:] = 1
     else:
-        mask[:n] = _bits(allowed, n)
+        mask[:n] = cells_of(allowed, n)
     return mask
 
 
-def _bits(mask: int, n: int) -> np.ndarray:
-    return ((mask >> np.arange(n)) & 1).astype(np.int8)
+# _PLANE[mask] is the 9-cell 0/1 row of a 3x3 mask: there an encoding is a table look-up.
+_PLANE = np.array([[m >> c & 1 for c in range(9)] for m in range(512)], dtype=np.int8)
+_PLANE.flags.writeable = False
+
+
+def cells_of(masks: Any, cells: int) -> np.ndarray:
+    """The 0/1 cells of each mask, int8, of shape ``masks.shape + (cells,)`` (the encoders below,
+    the env's and the vector env's, are made of it)."""
+    if cells == 9:
+        return _PLANE[masks]
+    return ((np.asarray(masks, dtype=np.int64)[..., None] >> np.arange(cells)) & 1).astype(np.int8)
+
+
+def planes(masks: Any, game: Game) -> np.ndarray:
+    """The planes observation of masks ``(..., k)``: shape ``(..., rows, cols, k)``, plane ``j``
+    the cells of mask ``j``."""
+    bits = cells_of(masks, game.geometry.cells)  # (..., k, cells)
+    return np.swapaxes(bits, -1, -2).reshape(*bits.shape[:-2], game.rows, game.cols, bits.shape[-2])
+
+
+def blind_history_rows(windows: np.ndarray, shown: np.ndarray, moves: np.ndarray, game: Game) -> np.ndarray:
+    """The history observation of blind seats, one row per game: each turn's window mask
+    ``windows[g, t]`` (0 for the turns to come), the opponent marks it showed ``shown[g, t]`` and
+    the move then made ``moves[g, t]`` (-1 for none), as ``(games, turns * 3 * cells)``."""
+    n = game.geometry.cells
+    g, turns = windows.shape
+    out = np.zeros((g, turns, 3, n), dtype=np.int8)
+    out[:, :, 0], out[:, :, 1] = cells_of(windows, n), cells_of(shown, n)
+    rows, ts = np.nonzero(moves >= 0)
+    out[rows, ts, 2, moves[rows, ts]] = 1
+    return out.reshape(g, -1)
+
+
+def sighted_history_rows(moves: np.ndarray, game: Game) -> np.ndarray:
+    """The history observation of sighted seats, one row per game: row ``m`` one-hot at the
+    cell of the game's ``m``-th move ``moves[g, m]`` (-1 for none), as ``(games, cells * cells)``."""
+    n = game.geometry.cells
+    out = np.zeros((len(moves), n, n), dtype=np.int8)
+    rows, ms = np.nonzero(moves >= 0)
+    out[rows, ms, moves[rows, ms]] = 1
+    return out.reshape(len(moves), -1)
+
+
+def _padded(values: Sequence[int], length: int, fill: int) -> np.ndarray:
+    out = np.full((1, length), fill, dtype=np.int64)
+    out[0, :len(values)] = values[:length]
+    return out
 
 
 def blind_observation(history: Sequence[Any], game: Game, mode: str = "planes", to_move: bool = True,
@@ -94,15 +139,11 @@ def blind_observation(history: Sequence[Any], game: Game, mode: str = "planes", 
     if not to_move:
         mask[:] = 0
     if mode == "planes":
-        planes = np.stack([_bits(m, n) for m in (own, visible, window, seen)], axis=1)
-        return {"observation": planes.reshape(game.rows, game.cols, 4), "action_mask": mask}
-    out = np.zeros((blind_turns(game, seat), 3, n), dtype=np.int8)
-    moves = list(history[1::2])
-    for t, (window_t, shown_t) in enumerate(per_turn):
-        out[t, 0], out[t, 1] = _bits(window_t, n), _bits(shown_t, n)
-        if t < len(moves):
-            out[t, 2, moves[t]] = 1
-    return {"observation": out.reshape(-1), "action_mask": mask}
+        return {"observation": planes([own, visible, window, seen], game), "action_mask": mask}
+    turns = blind_turns(game, seat)
+    rows = blind_history_rows(_padded([w for w, _ in per_turn], turns, 0), _padded([s for _, s in per_turn], turns, 0),
+                              _padded(list(history[1::2]), turns, -1), game)
+    return {"observation": rows[0], "action_mask": mask}
 
 
 def sighted_observation(moves: Sequence[int], game: Game, mode: str = "planes", to_move: bool = True
@@ -117,12 +158,9 @@ def sighted_observation(moves: Sequence[int], game: Game, mode: str = "planes", 
     if not to_move:
         mask[:] = 0
     if mode == "planes":
-        planes = np.stack([_bits(own, n), _bits(other, n)], axis=1)
-        return {"observation": planes.reshape(game.rows, game.cols, 2), "action_mask": mask}
-    out = np.zeros((n, n), dtype=np.int8)
-    for i, c in enumerate(moves):
-        out[i, c] = 1
-    return {"observation": out.reshape(-1), "action_mask": mask}
+        return {"observation": planes([own, other], game), "action_mask": mask}
+    return {"observation": sighted_history_rows(_padded(list(moves), n, -1), game)[0], "action_mask": mask}
 
 
-__all__ = ["MODES", "action_mask", "blind_observation", "blind_turns", "check_mode", "shape", "sighted_observation"]
+__all__ = ["MODES", "action_mask", "blind_history_rows", "blind_observation", "blind_turns", "cells_of", "check_mode",
+           "planes", "shape", "sighted_history_rows", "sighted_observation"]
