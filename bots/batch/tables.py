@@ -1,74 +1,32 @@
-"""PolicyBots played in batches: the fast runner, :func:`play_games`, on the batched engine.
+"""The fast runner's table seats: a PolicyBot whose information states recur, as tables of its
+states (numbered as games meet them) and of each number's move distribution, played a ply of a
+whole batch at a time (see :mod:`bots.batch`).
 
     >>> import bots
-    >>> recs = play_games(bots.load("random"), bots.load("random"), Game(), range(100))
-    >>> recs[7].moves == bots.play_game(bots.load("random"), bots.load("random"), Game(), 7).moves
-    True
-
-A :class:`~bots.base.PolicyBot` whose information states recur (``random``, ``minimax``, the
-belief bots on 3x3: see :func:`bots.play.fast_playable`) is a *table bot* here: its information
-states are numbered as games meet them, and each number's move distribution is a row of a table
-(a :class:`TableSeat`). A batch of games (:class:`rbt_arena.rules.batch.Games`) then moves one
-ply at a time: the window from each game's chance stream, the next information state of every
-game from an array look-up of ``(state, last move, window, what it showed)``, the move drawn
-from its row with the ``t``-th uniform of the bot's stream, exactly as
-:meth:`bots.base.PolicyBot.act` draws it. Only transitions met for the first time call the bot
-(``info_next``/``info_policy``/``policy``, under the move clock).
-
-A blind PolicyBot whose information states are drawn from its generator (a particle belief)
-but that has a batch form of them (:meth:`bots.base.PolicyBot.batch_info`) is a *drawn seat*
-(:class:`DrawnSeat`) against a table bot: each game keeps its own state and generator, a ply of
-every game moves them all in one call, and the moves are drawn as ``PolicyBot.act`` draws them.
-Any other bot, and any game outside the paper's model, is played by :func:`bots.play_game`.
+    >>> from rbt_arena.rules.game import Game, Seat
+    >>> seat = TableSeat.of(bots.load("random"), Seat.BLIND, Game())
+    >>> seat.name
+    'random'
 """
 
 from __future__ import annotations
 
-import time
-from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass
-from typing import Any, Protocol, cast
+from collections.abc import Callable
+from typing import Any, Protocol
 
 import numpy as np
 
 from bots.base import Bot, PolicyBot
-from bots.play import (
-    GameRecord,
-    _bot_fault,
-    _can_interrupt,
-    _fault,
-    call_with_timeout,
-    collector_paused,
-    fast_playable,
-    name_of,
-    play_game,
-    timed,
-)
-from rbt_arena import jit, memo
+from bots.play import _bot_fault, _can_interrupt, _fault, call_with_timeout, fast_playable, name_of, timed
+from rbt_arena import memo
 from rbt_arena.policies import checked_cdf, checked_cdfs
-from rbt_arena.rules.batch import OUTCOMES, Games
+from rbt_arena.rules.batch import Games
 from rbt_arena.rules.game import Game, Seat
-from rbt_arena.rules.streams import GAMMA, Rng, bot_keys, mix64s, seed_words, uniform_at
-
-__all__ = ["DrawnSeat", "Played", "TableSeat", "Transitions", "draw_rows", "play_batch", "play_games", "play_tables",
-           "records", "table_seats", "unique_rows"]
+from rbt_arena.rules.streams import GAMMA, mix64s, uniform_at
 
 CHUNK = 1 << 14
 """Games per batch: enough that numpy's per-call cost is spread thin, few enough that a batch's
 arrays stay in the processor's caches (16,384 was the quickest of 8,192 to 65,536 here)."""
-
-_U64 = np.uint64
-COMPILED = jit.AVAILABLE
-"""Whether batches may run on the compiled kernels (:mod:`rbt_arena.rules.batch_kernels`); the
-numpy path gives the same games (tests compare the two)."""
-COMPILE_AT = 2_000_000
-"""A run of fewer games uses numpy unless the kernels are loaded already: loading them costs
-≈ 0.9 s (numba's own start), and they save 0.3–0.8 µs a game on 3x3 (benchmarks/batch_throughput.py)."""
-
-
-def compiled_for(games: int) -> bool:
-    """Whether a run of ``games`` games uses the compiled kernels (see :data:`COMPILE_AT`)."""
-    return COMPILED and (games >= COMPILE_AT or _kernels().loaded())
 
 
 def _kernels() -> Any:
@@ -173,8 +131,8 @@ _SHARED: dict[tuple, Transitions] = memo.table("table seats' shared transitions"
 
 
 class BatchSeat(Protocol):
-    """A seat of the fast runner: a :class:`TableSeat` or a :class:`DrawnSeat`. :func:`play_batch`
-    and the vector env drive both through the same two calls."""
+    """A seat of the fast runner: a :class:`TableSeat` or a :class:`~bots.batch.drawn.DrawnSeat`.
+    :func:`~bots.batch.play_batch` and the vector env drive both through the same two calls."""
 
     @property
     def name(self) -> str:
@@ -392,92 +350,6 @@ def draw_rows(table: np.ndarray, rows: np.ndarray, u: np.ndarray, compiled: bool
     return np.minimum(cells, table.shape[1] - 1)
 
 
-class DrawnSeat:
-    """A blind PolicyBot whose information states are drawn from its generator (a sampled
-    belief, so not a table bot) with a batch form of them (:meth:`bots.base.PolicyBot.batch_info`):
-    each game keeps its state and its own generator, seeded as :func:`bots.play_game` seeds it,
-    and a ply of every game moves them all in one call; the moves are drawn from each state's
-    ``info_policy`` with the bot's stream, as ``PolicyBot.act`` draws them. ``watch(rows, states,
-    cells)``, if given, sees each ply: the games' rows in the batch, their new states and moves."""
-
-    seat = Seat.BLIND
-
-    def __init__(self, bot: PolicyBot, game: Game, watch: Callable[[np.ndarray, list, np.ndarray], None] | None = None
-                 ) -> None:
-        self.bot, self.game, self.watch = bot, game, watch
-        self.name = name_of(bot)
-        self.cells = game.geometry.cells
-        bot.reset(Seat.BLIND, _NoRandom(), game)  # type: ignore[arg-type]
-        batch = bot.batch_info()
-        if batch is None:
-            raise ValueError(f"{self.name} has no batch form of its information states (batch_info)")
-        self.next_states = batch
-        self.seconds, self.moves = 0.0, 0  # the bot's time in its calls, and the moves it made
-        self.chunk = min(CHUNK, max(1, int(getattr(bot, "batch_games", CHUNK))))
-        """Games per batch: the bot's ``batch_games`` if it says (a belief of many particles
-        fills memory sooner), else :data:`CHUNK`."""
-        self.states: list[Any] = []
-
-    @staticmethod
-    def of(bot: Bot, game: Game, move_timeout: float | None = None) -> DrawnSeat | None:
-        """The bot's drawn seat for ``game``; None if it has no batch form there, or if its moves
-        must be timed one by one (a ``move_timeout`` on a bot the runners time)."""
-        if not (isinstance(bot, PolicyBot) and type(bot).act is PolicyBot.act and type(bot).game_over is Bot.game_over
-                and game.paper_model and not fast_playable(bot, game)) or (move_timeout is not None and timed(bot)):
-            return None
-        try:
-            return DrawnSeat(bot, game)
-        except Exception:
-            return None  # play_game records the forfeit
-
-    def begin(self, keys: np.ndarray, move_timeout: float | None = None) -> None:
-        """A new batch of games, the bot's stream key in each (a drawn seat is never timed move by
-        move: :meth:`of` leaves a timed bot to the game-by-game runner)."""
-        self.keys = keys
-        self.rngs = [Rng(k) for k in keys.tolist()]
-        self.states = [self.bot.info_start()] * len(keys)
-        self.last: list[int | None] = [None] * len(keys)
-
-    def moves_in(self, games: Games, part: np.ndarray) -> tuple[np.ndarray, dict[int, str]]:
-        """The seat's moves in the games ``part`` (:meth:`play`); a bot fault plays the batch
-        again game by game, so no move fails here."""
-        return self.play(games, part, self.keys), {}
-
-    def play(self, games: Games, part: np.ndarray, keys: np.ndarray) -> np.ndarray:
-        """The moves in the games ``part`` (the bot to move in each), after showing their windows."""
-        games.sense(part)
-        u = _uniforms(keys[part], games.turns[part] - 1, games.compiled)
-        rows = part.tolist()
-        observations = [self._observation(games, g) for g in rows]
-        start = time.perf_counter()
-        try:
-            new = self.next_states([self.states[g] for g in rows], [self.last[g] for g in rows], observations,
-                                   [self.rngs[g] for g in rows])
-            cdfs = np.array([checked_cdf(self.bot.info_policy(s), self.cells, self.name, s) for s in new])
-        except BaseException as exc:
-            if not _bot_fault(exc):
-                raise
-            raise _GameByGame from exc
-        self.seconds += time.perf_counter() - start
-        self.moves += len(rows)
-        cells = draw_rows(cdfs.reshape(len(rows), self.cells), np.arange(len(rows)), u, games.compiled)
-        for g, state, cell in zip(rows, new, cells.tolist()):
-            self.states[g], self.last[g] = state, cell
-        if self.watch is not None:
-            self.watch(part, new, cells)
-        return cells
-
-    def _observation(self, games: Games, g: int) -> tuple:
-        p = int(games.placement[g])
-        cells = self.game.placements[p]
-        return cells, self.game.shown(int(games.blind[g]) & int(games.masks[p]), int(games.visible[g]), cells)
-
-
-class _GameByGame(Exception):
-    """A drawn seat's batch call failed: its games are played again one by one, where the fault
-    is the game's own (the same games, the same records as :func:`bots.play_game`)."""
-
-
 class _NoRandom:
     """Given to bots played on tables in place of a generator: the runner draws their moves, so
     information-state functions that draw would silently change the game."""
@@ -487,23 +359,10 @@ class _NoRandom:
                            "the runner draws its moves from their distributions")
 
 
-@dataclass
-class Played:
-    """A batch of games played on tables: the engine's arrays and each forfeit's error."""
-
-    games: Games
-    errors: dict[int, str]
-    seconds: float
-    seeds: list[int]
-    move_times: list[list[float]] | None = None
-    """With a drawn seat: each game's time per ply, its share of the batch's call for that ply
-    (table bots' batches time no single move)."""
-
-
 class Clock:
     """The move clock of a table seat: its bot's calls, timed as :func:`bots.play_game` times a move."""
 
-    def __init__(self, seat: TableSeat | DrawnSeat, move_timeout: float | None) -> None:
+    def __init__(self, seat: TableSeat, move_timeout: float | None) -> None:
         self.seconds = move_timeout if timed(seat.bot) else None
         self.move_timeout = move_timeout
         self.interrupt = self.seconds is not None and _can_interrupt()
@@ -542,101 +401,5 @@ def seat_moves(seat: TableSeat, games: Games, part: np.ndarray, info: np.ndarray
     return cells, {int(part[i]): message for i, message in failed.items()}
 
 
-def play_batch(blind: BatchSeat, sighted: BatchSeat, game: Game, seeds: Sequence[int],
-               streams: tuple[str, str], move_timeout: float | None = None, compiled: bool | None = None) -> Played:
-    """Play one game per seed, every ply of every game at once (see the module docstring)."""
-    start = time.perf_counter()
-    words = seed_words(seeds)  # once, for the three streams of each game
-    games = Games(game, words, compiled=compiled_for(len(seeds)) if compiled is None else compiled)
-    blind.begin(bot_keys(words, Seat.BLIND.value, streams[0]), move_timeout)
-    sighted.begin(bot_keys(words, Seat.SIGHTED.value, streams[1]), move_timeout)
-    errors: dict[int, str] = {}
-    times: list[list[float]] | None = [[] for _ in range(games.n)] if isinstance(blind, DrawnSeat) else None
-    while True:
-        index = games.active()
-        if not len(index):
-            break
-        to_blind = games.blind_to_move(index)
-        for s, seat in enumerate((blind, sighted)):
-            part = index[to_blind] if s == 0 else index[~to_blind]
-            if not len(part):
-                continue
-            ply_start = time.perf_counter()
-            cells, failed = seat.moves_in(games, part)
-            if failed:
-                errors.update(failed)
-                games.forfeit(part[cells < 0], np.full(len(failed), s == 0))
-            games.move(part[cells >= 0], cells[cells >= 0])
-            if times is not None:
-                share = (time.perf_counter() - ply_start) / len(part)
-                for g in part.tolist():
-                    times[g].append(share)
-    return Played(games, errors, time.perf_counter() - start, list(seeds), times)
-
-
-def records(played: Played, names: tuple[str, str], seeds: Sequence[int]) -> list[GameRecord]:
-    """The :class:`~bots.play.GameRecord` of each game of a batch (its share of the batch's
-    time as its duration)."""
-    games = played.games
-    places = [list(p) for p in games.game.placements]
-    moves, windows = games.moves.tolist(), games.windows.tolist()
-    plies, turns = games.plies.tolist(), games.turns.tolist()
-    outcomes, errors = [OUTCOMES[c] for c in games.outcome.tolist()], played.errors
-    each = played.seconds / max(games.n, 1)
-    blind, sighted = names
-    times = played.move_times
-    return [GameRecord(blind, sighted, seed, moves[i][:plies[i]], [places[p][:] for p in windows[i][:turns[i]]],
-                       outcomes[i], errors.get(i), each if times is None else sum(times[i]),
-                       None if times is None else times[i])
-            for i, seed in enumerate(seeds)]
-
-
-def table_seats(blind: Bot, sighted: Bot, game: Game) -> tuple[TableSeat, TableSeat] | None:
-    """Both bots as table seats for ``game``, or None if either is not a table bot there."""
-    seats = TableSeat.of(blind, Seat.BLIND, game), TableSeat.of(sighted, Seat.SIGHTED, game)
-    if seats[0] is None or seats[1] is None or blind is sighted:
-        return None
-    return seats[0], seats[1]
-
-
-def play_tables(seats: tuple[TableSeat | DrawnSeat, TableSeat], game: Game, seeds: Sequence[int],
-                move_timeout: float | None = None, streams: str | None = None) -> Iterator[Played]:
-    """The games of ``seeds`` in batches of :data:`CHUNK`, as arrays (see :func:`play_games`)."""
-    names = seats[0].name, seats[1].name
-    keys = (streams or names[0], streams or names[1])
-    compiled = compiled_for(len(seeds))
-    chunk = seats[0].chunk if isinstance(seats[0], DrawnSeat) else CHUNK
-    with collector_paused():
-        for first in range(0, len(seeds), chunk):
-            yield play_batch(seats[0], seats[1], game, seeds[first:first + chunk], keys, move_timeout, compiled)
-
-
-def play_games(blind: Bot, sighted: Bot, game: Game, seeds: Sequence[int], move_timeout: float | None = None,
-               streams: str | None = None) -> list[GameRecord]:
-    """Play one game per seed: the same records as ``[play_game(blind, sighted, game, s,
-    move_timeout, streams) for s in seeds]`` (durations aside), many times faster when both bots
-    are table bots (see the module docstring); any other pairing is played by
-    :func:`bots.play_game`, game by game."""
-    seeds = list(seeds)
-    seats: tuple[TableSeat | DrawnSeat, TableSeat] | None = table_seats(blind, sighted, game)
-    if seats is None:
-        drawn, table = DrawnSeat.of(blind, game, move_timeout), TableSeat.of(sighted, Seat.SIGHTED, game)
-        seats = (drawn, table) if drawn is not None and table is not None and blind is not sighted else None
-    if seats is None:
-        return [play_game(blind, sighted, game, s, move_timeout, streams) for s in seeds]
-    names = seats[0].name, seats[1].name
-    out: list[GameRecord] = []
-    first = 0
-    chunks = play_tables(seats, game, seeds, move_timeout, streams)
-    while first < len(seeds):
-        try:
-            played = next(chunks)
-        except _GameByGame:  # a drawn seat's bot failed in this batch: its games one by one
-            rest = seeds[first:first + cast(DrawnSeat, seats[0]).chunk]
-            out += [play_game(blind, sighted, game, s, move_timeout, streams) for s in rest]
-            first += len(rest)
-            chunks = play_tables(seats, game, seeds[first:], move_timeout, streams)
-            continue
-        out += records(played, names, seeds[first:first + played.games.n])
-        first += played.games.n
-    return out
+__all__ = ["CHUNK", "BatchSeat", "Clock", "KeyIndex", "TableSeat", "Transitions", "draw_rows", "seat_moves",
+           "unique_rows"]
