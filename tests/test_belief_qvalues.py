@@ -9,7 +9,8 @@ from hypothesis import strategies as st
 
 import bots
 from bots.base import allowed_cells, uniform_over
-from rbt_arena.belief.exact import Belief, Tracker, _sum, permuted, posterior
+from rbt_arena.belief.exact import Belief, _sum, permuted, posterior
+from rbt_arena.belief.nodes import Tracker
 from rbt_arena.fully_observable.opponents import policy_table
 from rbt_arena.fully_observable.qvalues import maximisers, q_table
 from rbt_arena.rules.positions import (

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import bots
-from rbt_arena.belief.exact import tracker
+from rbt_arena.belief.nodes import tracker
 from rbt_arena.belief.particles import ParticleFilter
 from rbt_arena.belief.sets import SetTracker
 from rbt_arena.errors import ImpossibleObservation

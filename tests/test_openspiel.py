@@ -16,7 +16,7 @@ import pyspiel  # noqa: E402
 import bots  # noqa: E402
 import rbt_arena.integrations.openspiel  # noqa: E402, F401
 from bots.loading import BotLoadError  # noqa: E402
-from rbt_arena.belief.exact import tracker  # noqa: E402
+from rbt_arena.belief.nodes import tracker  # noqa: E402
 from rbt_arena.belief.sets import SetTracker  # noqa: E402
 from rbt_arena.rules.game import Game, Seat  # noqa: E402
 from rbt_arena.rules.positions import POSITIONS  # noqa: E402

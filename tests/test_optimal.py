@@ -11,7 +11,8 @@ import pytest
 
 import bots
 from rbt_arena import cache
-from rbt_arena.belief.exact import Belief, tracker
+from rbt_arena.belief.exact import Belief
+from rbt_arena.belief.nodes import tracker
 from rbt_arena.exact.belief_mdp import Solver
 from rbt_arena.exact.evaluation import evaluate
 from rbt_arena.rules.game import Game

@@ -15,7 +15,7 @@ from bots.builtin.belief_bots import QMixBot
 from bots.play import play_game
 from rbt_arena import jit
 from rbt_arena.belief import regeneration
-from rbt_arena.belief.exact import tracker
+from rbt_arena.belief.nodes import tracker
 from rbt_arena.belief.particles import ParticleFilter, total_variation
 from rbt_arena.rules.game import Game, Seat, replay
 from rbt_arena.rules.streams import game_seed

@@ -15,7 +15,7 @@ import bots
 from bots.play import play_game
 from rbt_arena import jit
 from rbt_arena.belief import regeneration
-from rbt_arena.belief.exact import tracker
+from rbt_arena.belief.nodes import tracker
 from rbt_arena.belief.particles import ParticleFilter, total_variation
 from rbt_arena.errors import NotEvaluable
 from rbt_arena.exact.evaluation import evaluate

@@ -38,8 +38,9 @@ from bots.base import PolicyBot, allowed_cells, known_image, marks_in, next_know
 from bots.builtin.belief_options import _belief_kind, blind_opponent, model_bot, model_for
 from rbt_arena import jit, memo
 from rbt_arena.belief import sensing
-from rbt_arena.belief.exact import History, tracker
+from rbt_arena.belief.exact import History
 from rbt_arena.belief.layers import Beliefs
+from rbt_arena.belief.nodes import tracker
 from rbt_arena.belief.particles import ParticleBelief, ParticleFilter
 from rbt_arena.belief.sets import SetTracker
 from rbt_arena.belief.trackers import (
@@ -191,7 +192,7 @@ class BeliefBot(PolicyBot):
         tracker(self.opponent_model, game.blind_first)  # and the tracker (its move lists are made on first use)
 
     def cache_group(self) -> tuple:
-        return ("belief tracker", self.opponent_model)  # the one of rbt_arena.belief.exact.tracker()
+        return ("belief tracker", self.opponent_model)  # the one of rbt_arena.belief.nodes.tracker()
 
     def extra_key(self) -> tuple:
         return ()

@@ -17,8 +17,9 @@ from bots.base import uniform_over
 from bots.builtin.belief_bots import BeliefBot
 from rbt_arena import memo
 from rbt_arena.belief import sensing
-from rbt_arena.belief.exact import group_by_window, tracker
+from rbt_arena.belief.exact import group_by_window
 from rbt_arena.belief.layers import Beliefs
+from rbt_arena.belief.nodes import tracker
 from rbt_arena.exact.belief_mdp import Solver
 from rbt_arena.fully_observable.qvalues import maximisers, uniform_over_maximisers
 from rbt_arena.rules.game import Game, Seat

@@ -21,7 +21,7 @@ move it, as the game does:
 
 When the opponent does what its model rules out (a ``minimax`` model meeting a random player),
 the belief has no board left; as the 3x3 tracker of one blind seat does
-(:class:`rbt_arena.belief.exact.Tracker`), it then falls back to the posterior under the uniform
+(:class:`rbt_arena.belief.nodes.Tracker`), it then falls back to the posterior under the uniform
 model (the ``random`` bot, which gives every legal history positive probability), tracked
 alongside, and goes on with that model for the rest of the game.
 

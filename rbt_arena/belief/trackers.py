@@ -4,7 +4,7 @@ A tracker moves a belief along a blind seat's history and says what the belief h
 of belief implements it:
 
 - :class:`ExactTracker`: the exact belief on the 3x3 board, as nodes of
-  :class:`rbt_arena.belief.exact.Tracker` (a belief is a function of the history);
+  :class:`rbt_arena.belief.nodes.Tracker` (a belief is a function of the history);
 - :class:`SetBeliefs`: the exact set of boards on any board (:mod:`rbt_arena.belief.sets`);
 - :class:`Particles`: the particle filter (:mod:`rbt_arena.belief.particles`);
 - :class:`SetsThenParticles`: the exact set while it holds at most ``n`` boards, then ``n``
@@ -17,7 +17,7 @@ calls. Every call is told the seat's own marks ``own`` (before the move, for :me
 :meth:`predictive`) and the seat's generator ``rng`` (used by the sampled beliefs only).
 
     >>> import numpy as np
-    >>> from rbt_arena.belief.exact import tracker
+    >>> from rbt_arena.belief.nodes import tracker
     >>> beliefs = ExactTracker(tracker("uniform", True))
     >>> node = beliefs.start(((0, 1, 3, 4), "...."), np.random.default_rng(0))
     >>> node = beliefs.update(node, 0, 4, ((1, 2, 4, 5), "..X."), np.random.default_rng(0))
@@ -33,7 +33,8 @@ from typing import Any, Protocol
 import numpy as np
 
 from rbt_arena.belief.blind_opponent import BlindOpponentTracker, JointBelief
-from rbt_arena.belief.exact import Belief, Tracker, advance, initial
+from rbt_arena.belief.exact import Belief, advance, initial
+from rbt_arena.belief.nodes import Tracker
 from rbt_arena.belief.particles import ParticleBelief, ParticleFilter, systematic
 from rbt_arena.belief.sets import BoardSet, SetTracker
 from rbt_arena.rules.game import Game
@@ -87,7 +88,7 @@ def _theirs(game_blind_first: bool) -> np.ndarray:
 
 
 class ExactTracker:
-    """The exact belief on the 3x3 board: nodes of the shared :class:`~rbt_arena.belief.exact.Tracker`
+    """The exact belief on the 3x3 board: nodes of the shared :class:`~rbt_arena.belief.nodes.Tracker`
     (node −1 is the start)."""
 
     before = -1

@@ -12,7 +12,7 @@ so this is the exact solution. The solver computes it for every reachable belief
 blind turn at a time with whole-array operations (:mod:`rbt_arena.belief.layers`), and keeps the action
 values per belief up to the board's symmetries. A belief met later (a tracker node in play) is
 looked up by its canonical key; one not in the table is solved by memoised recursion on the
-interned belief nodes of :class:`rbt_arena.belief.exact.Tracker`, the reference implementation.
+interned belief nodes of :class:`rbt_arena.belief.nodes.Tracker`, the reference implementation.
 
     >>> round(Solver(Game(window=(3, 2))).value(), 4)
     0.9831
@@ -25,7 +25,8 @@ from collections.abc import Callable
 import numpy as np
 
 from rbt_arena.belief import layers
-from rbt_arena.belief.exact import Belief, Tracker
+from rbt_arena.belief.exact import Belief
+from rbt_arena.belief.nodes import Tracker
 from rbt_arena.fully_observable.opponents import canonical, invariant, policy_table
 from rbt_arena.rules.game import Game
 from rbt_arena.rules.positions import CHILD, GOES_ON, ILLEGAL, RESULT, WINS, window_symmetries

@@ -48,7 +48,8 @@ from typing import Any
 
 import numpy as np
 
-from rbt_arena.belief.exact import History, advance, initial, tracker
+from rbt_arena.belief.exact import History, advance, initial
+from rbt_arena.belief.nodes import tracker
 from rbt_arena.belief.sets import SetTracker
 from rbt_arena.envs.observation import blind_observation, blind_turns, sighted_observation
 from rbt_arena.extras import missing

@@ -218,7 +218,7 @@ def _add_solve(p: argparse.ArgumentParser) -> None:
 
 
 def _solve(args: argparse.Namespace) -> int:
-    from rbt_arena.belief.exact import tracker
+    from rbt_arena.belief.nodes import tracker
     from rbt_arena.cache import cache_dir
     from rbt_arena.exact.belief_mdp import Solver
     from rbt_arena.fully_observable.opponents import canonical

@@ -35,7 +35,7 @@ def _json(data: Any) -> str:
 def game_data(games: list[dict[str, Any]], game: Game) -> list[dict[str, Any]]:
     """The records the page embeds: each stored game, with the blind seat's belief at each of its
     plies (on the 3x3 board)."""
-    from rbt_arena.belief.exact import tracker
+    from rbt_arena.belief.nodes import tracker
     from rbt_arena.rules.positions import POSITIONS, board_to_text
     from tournaments.reports.replay import deciding
 

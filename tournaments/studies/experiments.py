@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from bots.base import allowed_cells, known_board
-from rbt_arena.belief.exact import tracker
+from rbt_arena.belief.nodes import tracker
 from rbt_arena.fully_observable.qvalues import maximisers, mixture_values, most_probable, q_table
 from rbt_arena.rules.game import Game, Seat, replay
 from tournaments.running import runner

@@ -184,7 +184,7 @@ def plot_metrics(metrics: list[StepMetrics], path: Path) -> Path:
 
 def pick_belief(games: list[dict[str, Any]], t: int = 2):
     """A game whose belief at blind step ``t`` is multimodal but small enough to draw."""
-    from rbt_arena.belief.exact import tracker
+    from rbt_arena.belief.nodes import tracker
     from tournaments.studies.experiments import blind_histories
 
     track = tracker("uniform", True)

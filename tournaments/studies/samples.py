@@ -34,7 +34,7 @@ from bots.batch import DrawnSeat, TableSeat, play_games, play_tables
 from bots.builtin.belief_bots import QMixBot
 from bots.play import play_game
 from rbt_arena import memo
-from rbt_arena.belief.exact import tracker
+from rbt_arena.belief.nodes import tracker
 from rbt_arena.belief.particles import total_variation
 from rbt_arena.exact.evaluation import evaluate
 from rbt_arena.policies import as_blind_policy
