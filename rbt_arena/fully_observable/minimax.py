@@ -18,7 +18,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from rbt_arena.rules.game import geometry
+from rbt_arena.rules.game import DRAW_CODE, WIN_CODE, geometry
 
 OCCUPIED = -128
 """The score table's entry for a cell that is not empty."""
@@ -31,7 +31,6 @@ def scores() -> np.ndarray:
     table = np.full((512, 512, 9), OCCUPIED, dtype=np.int8)
     value = np.zeros((512, 512), dtype=np.int8)
     board = geometry(3, 3, 3)
-    full, is_line = board.full, np.array([board.has_line(m) for m in range(512)])
     masks = np.arange(512)
     empties = 9 - np.array([bin(m).count("1") for m in range(512)])
     mine, theirs = np.nonzero((masks[:, None] & masks[None, :]) == 0)  # every disjoint pair
@@ -41,8 +40,8 @@ def scores() -> np.ndarray:
         for c in range(9):
             free = ((m | t) >> c & 1) == 0
             mc, tc = m[free], t[free]
-            after = mc | 1 << c
-            score = np.where(is_line[after], e, np.where((after | tc) == full, 0, -value[tc, after]))
+            after, code = board.place_many(mc, tc, c)  # the rule of a move, from the one place it lives
+            score = np.where(code == WIN_CODE, e, np.where(code == DRAW_CODE, 0, -value[tc, after]))
             table[mc, tc, c] = score
         value[m, t] = table[m, t].max(axis=1)
     table.flags.writeable = False
