@@ -70,10 +70,12 @@ _DECISIONS: dict[tuple, np.ndarray] = memo.table("belief bot decisions")
 
 
 class BeliefBot(PolicyBot):
-    """A blind bot that tracks the exact belief and decides from fully observable Q-values.
+    """A blind bot that tracks a belief and decides from fully observable Q-values.
 
-    Decisions are cached per information state (the belief is a function of the history), so a
-    bot pays for each distinct history once per process.
+    The belief is one :class:`~rbt_arena.belief.trackers.BeliefTracker`, chosen by :meth:`reset`
+    from ``belief=`` and the game; a subclass gives only its rule (:meth:`decide_rows`). Where the
+    belief is a function of the history, decisions are cached per information state, so a bot
+    pays for each distinct history once per process.
     """
 
     seats = ("blind",)
