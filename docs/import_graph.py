@@ -41,6 +41,8 @@ LAYERS: dict[str, list[tuple[str, ...]]] = {
         ("bots.loading",),
         ("bots.builtin", "bots.adapters", "bots.isolation.isolated"),
         ("bots.play",),
+        ("bots.table_seats",),
+        ("bots.drawn_seats",),
         ("bots.batch",),
         ("bots.single",),
         ("bots.vector",),

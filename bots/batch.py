@@ -32,8 +32,9 @@ from typing import cast
 import numpy as np
 
 from bots.base import Bot
-from bots.batch.drawn import DrawnSeat, _GameByGame
-from bots.batch.tables import (
+from bots.drawn_seats import DrawnSeat, _GameByGame
+from bots.play import GameRecord, collector_paused, play_game
+from bots.table_seats import (
     CHUNK,
     BatchSeat,
     Clock,
@@ -45,7 +46,6 @@ from bots.batch.tables import (
     seat_moves,
     unique_rows,
 )
-from bots.play import GameRecord, collector_paused, play_game
 from rbt_arena import jit
 from rbt_arena.rules.batch import OUTCOMES, Games
 from rbt_arena.rules.game import Game, Seat

@@ -131,7 +131,7 @@ _SHARED: dict[tuple, Transitions] = memo.table("table seats' shared transitions"
 
 
 class BatchSeat(Protocol):
-    """A seat of the fast runner: a :class:`TableSeat` or a :class:`~bots.batch.drawn.DrawnSeat`.
+    """A seat of the fast runner: a :class:`TableSeat` or a :class:`~bots.drawn_seats.DrawnSeat`.
     :func:`~bots.batch.play_batch` and the vector env drive both through the same two calls."""
 
     @property

@@ -11,8 +11,8 @@ from typing import Any
 import numpy as np
 
 from bots.base import Bot, PolicyBot
-from bots.batch.tables import CHUNK, _NoRandom, _uniforms, draw_rows
 from bots.play import _bot_fault, fast_playable, name_of, timed
+from bots.table_seats import CHUNK, _NoRandom, _uniforms, draw_rows
 from rbt_arena.policies import checked_cdf
 from rbt_arena.rules.batch import Games
 from rbt_arena.rules.game import Game, Seat
