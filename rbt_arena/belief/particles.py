@@ -103,16 +103,16 @@ class ParticleBelief:
     def _distribution(self) -> tuple[np.ndarray, np.ndarray]:
         """:meth:`distribution` of this belief alone, the same sums as :func:`_distributions`."""
         assert self.game is not None
+        if len(self.boards) > 64:
+            return _distributions(self.game, [self.own], [self.boards], [self.weights])[0]
+        # np.unique's fixed cost dwarfs a few particles: the same sums in Python
         owns = np.full(len(self.boards), self.own, dtype=np.int64)
         positions = position_numbers(*((owns, self.boards) if self.game.blind_first else (self.boards, owns)))
-        if len(positions) <= 64:  # np.unique's fixed cost dwarfs a few particles: the same sums in Python
-            totals: dict[int, float] = {}
-            for p, w in zip(positions.tolist(), self.weights.tolist()):
-                totals[p] = totals.get(p, 0.0) + w  # bincount's order: particle by particle
-            states = sorted(totals)
-            return np.array(states, dtype=np.int32), np.array([totals[p] for p in states], dtype=np.float64)
-        found, inverse = np.unique(positions, return_inverse=True)
-        return found.astype(np.int32), np.bincount(inverse.reshape(-1), weights=self.weights)
+        totals: dict[int, float] = {}
+        for p, w in zip(positions.tolist(), self.weights.tolist()):
+            totals[p] = totals.get(p, 0.0) + w  # bincount's order: particle by particle
+        states = sorted(totals)
+        return np.array(states, dtype=np.int32), np.array([totals[p] for p in states], dtype=np.float64)
 
 
 def _distributions(game: Game, owns: Sequence[int], boards: Sequence[np.ndarray],

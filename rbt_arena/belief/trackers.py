@@ -87,6 +87,18 @@ def _theirs(game_blind_first: bool) -> np.ndarray:
     return O_MASK if game_blind_first else X_MASK
 
 
+def _on_3x3(own: int, states: np.ndarray, weights: np.ndarray, blind_first: bool
+            ) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
+    """A 3x3 predictive belief of position numbers as :meth:`BeliefTracker.predictive` gives it."""
+    return own, _theirs(blind_first)[states].astype(np.int64), np.asarray(weights), states
+
+
+def _start_prior(own: int, opponent_model: str, blind_first: bool) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
+    """The 3x3 predictive belief before the first window: the boards the game starts on."""
+    start = initial(opponent_model, blind_first)
+    return _on_3x3(own, start.states, start.probs, blind_first)
+
+
 class ExactTracker:
     """The exact belief on the 3x3 board: nodes of the shared :class:`~rbt_arena.belief.nodes.Tracker`
     (node −1 is the start)."""
@@ -96,7 +108,6 @@ class ExactTracker:
 
     def __init__(self, tracker: Tracker) -> None:
         self.tracker = tracker
-        self._theirs = _theirs(tracker.blind_first)
 
     def start(self, obs: Observation, rng: Generator) -> int:
         return self.tracker.child(-1, None, obs)
@@ -106,7 +117,7 @@ class ExactTracker:
 
     def masks(self, belief: int, own: int) -> tuple[np.ndarray, np.ndarray]:
         states, probs = self.positions(belief, own)
-        return self._theirs[states].astype(np.int64), probs
+        return _theirs(self.tracker.blind_first)[states].astype(np.int64), probs
 
     def positions(self, belief: int, own: int) -> tuple[np.ndarray, np.ndarray]:
         found = self.tracker.beliefs[belief]
@@ -114,14 +125,11 @@ class ExactTracker:
 
     def predictive(self, belief: int, own: int, action: int | None) -> tuple[int, np.ndarray, np.ndarray,
                                                                                np.ndarray | None]:
+        t = self.tracker
         if action is None:
-            start = initial(self.tracker.opponent_model, self.tracker.blind_first)
-            states, weights = start.states, start.probs
-        else:
-            own |= 1 << action
-            listed = self.tracker.prior(belief, action)
-            states, weights = np.asarray(listed[0], dtype=np.int64), np.asarray(listed[1])
-        return own, self._theirs[states].astype(np.int64), np.asarray(weights), states
+            return _start_prior(own, t.opponent_model, t.blind_first)
+        states, weights = t.prior(belief, action)
+        return _on_3x3(own | 1 << action, np.asarray(states, dtype=np.int64), np.asarray(weights), t.blind_first)
 
 
 class SetBeliefs:
@@ -192,14 +200,12 @@ class Particles:
                    ) -> tuple[int, np.ndarray, np.ndarray, np.ndarray | None]:
         model = self.filter.opponent_model
         if self.game.is_classic:
-            theirs = _theirs(self.game.blind_first)
             if action is None:
-                start = initial(model, self.game.blind_first)
-                return own, theirs[start.states].astype(np.int64), np.asarray(start.probs), start.states
+                return _start_prior(own, model, self.game.blind_first)
             assert belief is not None
             states, weights = belief.distribution()
             moved = advance(Belief(np.asarray(states, dtype=np.int32), np.asarray(weights)), action, model)
-            return own | 1 << action, theirs[moved.states].astype(np.int64), np.asarray(moved.probs), moved.states
+            return _on_3x3(own | 1 << action, moved.states, moved.probs, self.game.blind_first)
         if self._sets is None:
             self._sets = SetTracker(self.game, model)
         if action is None:

@@ -25,7 +25,6 @@ has played less.
 
 from __future__ import annotations
 
-from collections import Counter
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol, TypeVar
@@ -70,8 +69,8 @@ class Ladder:
                  ) -> None:
         self.config = dict(config)
         """The settings the standings report (the store's, and what names the ladder)."""
-        self.tallies: dict[tuple[str, str], Counter[Outcome]] = {
-            pair: Counter(counts) for pair, counts in (tallies or {}).items()}
+        self.tallies: dict[tuple[str, str], dict[Outcome, int]] = {
+            pair: dict(counts) for pair, counts in (tallies or {}).items()}
         self.results: dict[str, Any] | None = None
         """The standings as a tournament's results (None before the first game), as of the last fit."""
         self.ratings: dict[str, float] = {}
@@ -82,7 +81,8 @@ class Ladder:
 
     def record(self, blind: str, sighted: str, outcome: Outcome) -> None:
         """A finished game (counted at the next :meth:`fit`)."""
-        self.tallies.setdefault((blind, sighted), Counter())[outcome] += 1
+        counts = self.tallies.setdefault((blind, sighted), {})
+        counts[outcome] = counts.get(outcome, 0) + 1
         self.stale = True
 
     def fit(self) -> None:
@@ -93,7 +93,7 @@ class Ladder:
             self.results, self.ratings = None, {}
             return
         config = {**self.config, "games": max(sum(c.values()) for c in self.tallies.values())}
-        self.results = summarize({p: dict(c) for p, c in self.tallies.items()}, pairs, config)
+        self.results = summarize(self.tallies, pairs, config)
         self.ratings = {row["bot"]: row["elo"] for row in self.results["standings"]}
 
     def rating(self, name: str) -> float:
