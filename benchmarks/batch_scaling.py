@@ -2,7 +2,8 @@
 
     python benchmarks/batch_scaling.py [--rounds 3]
 
-Random against random (window 2x2; k = 3 on 3x3 and 4x4, k = 4 beyond), one process: games/s of
+Random against random (window 2x2; k = 3 on 3x3 and 4x4, 4 on 5x5 and 6x6, 5 on 7x7 and 8x8), one
+process: games/s of
 :func:`bots.batch.play_tables` (the outcomes in arrays) for batches of 1,024 to 65,536 games, and
 of :func:`bots.play_game` (one game at a time through the env) on the same board, in turn, with
 the ratio of the best batch to it. Then the numpy path (no numba) at 16,384 on each board.
@@ -21,7 +22,8 @@ from bots.play import play_game
 from rbt_arena.rules.game import Game
 
 BOARDS = {"3x3": Game.make(window="2x2"), "4x4": Game.make(window="2x2", board="4x4"),
-          "5x5": Game.make(window="2x2", board="5x5", k=4), "6x6": Game.make(window="2x2", board="6x6", k=4)}
+          "5x5": Game.make(window="2x2", board="5x5", k=4), "6x6": Game.make(window="2x2", board="6x6", k=4),
+          "7x7": Game.make(window="2x2", board="7x7", k=5), "8x8": Game.make(window="2x2", board="8x8", k=5)}
 SIZES = (1024, 4096, 16384, 65536)
 
 

@@ -23,7 +23,8 @@ from bots.play import play_game
 from rbt_arena.rules.game import Game
 
 SETTINGS = [("3x3", 3, "2x2", None), ("4x4", 3, "2x2", 10.0), ("4x4", 4, "2x2", None), ("5x5", 4, "3x3", 50.0),
-            ("5x5", 4, "2x2", None), ("6x6", 5, "3x3", None), ("6x6", 5, "2x2", None)]
+            ("5x5", 4, "2x2", None), ("6x6", 5, "3x3", None), ("6x6", 5, "2x2", None), ("7x7", 5, "3x3", None),
+            ("8x8", 5, "3x3", None), ("8x8", 5, "2x2", None)]
 
 
 def ms_per_move(spec: str, game: Game, seeds: range) -> list[float]:

@@ -21,7 +21,7 @@ from bots.play import _bot_fault, _can_interrupt, _fault, call_with_timeout, fas
 from rbt_arena import memo
 from rbt_arena.policies import checked_cdf, checked_cdfs
 from rbt_arena.rules.batch import Games
-from rbt_arena.rules.game import Game, Seat
+from rbt_arena.rules.game import MASK, Game, Seat
 from rbt_arena.rules.streams import GAMMA, mix64s, uniform_at
 
 CHUNK = 1 << 14
@@ -41,8 +41,9 @@ def _uniforms(keys: np.ndarray, index: np.ndarray, compiled: bool) -> np.ndarray
 
 
 class KeyIndex:
-    """Rows of ``width`` int64 numbers -> ids, looked up for a whole batch at once: a sorted array
-    of the rows' hashes, each hit checked against the row itself (so a hash collision is a miss,
+    """Rows of ``width`` unsigned 64-bit numbers (masks, state numbers) -> ids, looked up for a
+    whole batch at once: a sorted array of the rows' hashes, each hit checked against the row
+    itself (so a hash collision is a miss,
     never a wrong id).
 
         >>> index = KeyIndex(2)
@@ -54,7 +55,7 @@ class KeyIndex:
     def __init__(self, width: int) -> None:
         self.width = width
         self._odd = np.array([(2 * j + 1) * GAMMA & (2**64 - 1) for j in range(width)], dtype=np.uint64)
-        self.keys = np.zeros((0, width), dtype=np.int64)
+        self.keys = np.zeros((0, width), dtype=np.uint64)
         self.ids = np.zeros(0, dtype=np.int64)
         self.hashes = np.zeros(0, dtype=np.uint64)  # sorted
         self.order = np.zeros(0, dtype=np.int64)  # row of each sorted hash
@@ -68,6 +69,7 @@ class KeyIndex:
         """The id of each row of ``keys`` (-1 where it is not in the index)."""
         if not len(self.hashes):
             return np.full(len(keys), -1, dtype=np.int64)
+        keys = keys.astype(np.uint64)
         h = self._hash(keys)
         pos = np.minimum(np.searchsorted(self.hashes, h), len(self.hashes) - 1)
         row = self.order[pos]
@@ -77,7 +79,7 @@ class KeyIndex:
     def add(self, keys: np.ndarray, ids: np.ndarray) -> None:
         """Add rows (not already in the index) with their ids."""
         start = len(self.keys)
-        self.keys = np.concatenate([self.keys, keys.astype(np.int64)])
+        self.keys = np.concatenate([self.keys, keys.astype(np.uint64)])
         self.ids = np.concatenate([self.ids, ids.astype(np.int64)])
         hashes = self._hash(keys)
         sort = np.argsort(hashes, kind="stable")
@@ -389,7 +391,8 @@ def seat_moves(seat: TableSeat, games: Games, part: np.ndarray, info: np.ndarray
         return draw_rows(table, rows, u, games.compiled), {}
     if blind:
         p = games.placement[part]
-        lookup = np.stack([info[part], last[part], p, games.blind[part] & games.masks[p], games.visible[part]], 1)
+        lookup = np.stack([info[part].astype(MASK), last[part].astype(MASK), p.astype(MASK),
+                           games.blind[part] & games.masks[p], games.visible[part]], 1)
     else:
         lookup = np.stack([games.blind[part], games.sighted[part]], 1)
     rows, failed = seat.look_up(lookup, clock, clock.move_timeout)

@@ -58,7 +58,8 @@ GAMES = [Game(), Game(window=(1, 1)), Game(window=(3, 2), rotate=True), Game(win
          Game(window=(2, 2), blind_first=False), Game(window=(3, 3)),
          Game.make(window="2x2", board="4x4"), Game.make(window="3x1", rotate=True, board="4x4", blind_first=False),
          Game.make(window="2x2", board="5x5", k=4), Game.make(window="3x3", board="6x6", k=4),
-         Game.make(window="1x2", board="3x5", rotate=True), Game.make(window="2x3", board="6x4", k=3)]
+         Game.make(window="1x2", board="3x5", rotate=True), Game.make(window="2x3", board="6x4", k=3),
+         Game.make(window="3x3", board="8x8", k=5), Game.make(window="2x2", board="7x8", k=4, blind_first=False)]
 
 
 @pytest.mark.parametrize("game", GAMES, ids=lambda g: f"{g.rows}x{g.cols}k{g.k} {g.describe()}")
@@ -68,7 +69,7 @@ def test_games_equal_states_game_by_game(game: Game) -> None:
 
 
 @settings(max_examples=40, deadline=None)
-@given(rows=st.integers(3, 6), cols=st.integers(3, 6), data=st.data())
+@given(rows=st.integers(3, 8), cols=st.integers(3, 8), data=st.data())
 def test_any_board_window_rotation_and_order(rows: int, cols: int, data: st.DataObject) -> None:
     k = data.draw(st.integers(3, max(rows, cols)))
     wr, wc = data.draw(st.integers(0, min(rows, cols))), data.draw(st.integers(0, min(rows, cols)))

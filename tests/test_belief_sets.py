@@ -131,3 +131,32 @@ def test_on_4x4_the_particles_are_drawn_from_the_exact_set(board, k, window, run
             checked += 1
             break
     assert checked == 3
+
+
+@pytest.mark.parametrize("board, k, window, blind_first", [("8x8", 5, "3x3", True), ("7x8", 4, "2x2", False)])
+def test_on_the_largest_boards_sets_and_particles_hold_the_true_board(board, k, window, blind_first):
+    """Masks of 56 and 64 cells (the last cell is bit 63, a uint64's top bit): while the exact set
+    is small, it holds the true board, and every particle of the filter is one of its boards."""
+    game = Game.make(window=window, board=board, k=k, blind_first=blind_first)
+    sets, f = SetTracker(game), ParticleFilter(game, 64)
+    top, checked = 1 << (game.geometry.cells - 1), 0
+    high = False  # the top cell marked in a board the test checked
+    for i in range(40):
+        belief = particles = None
+        rng = np.random.default_rng(i)
+        for state, history in _blind_turns(game, game_seed(5, i)):
+            if belief is not None and len(belief) > 5000:
+                break
+            if belief is None:
+                belief, particles = sets.start(history[-1]), f.start(rng, history[-1])
+            else:
+                belief = sets.update(belief, history[-2], history[-1])
+                particles = f.update(particles, rng, history[-2], history[-1])
+            assert belief.sighted.dtype == np.uint64 and particles.boards.dtype == np.uint64
+            assert state.sighted in belief.sighted.tolist()
+            assert set(particles.boards.tolist()) <= set(belief.sighted.tolist())
+            high |= bool((state.blind | state.sighted) & top)
+            checked += 1
+        if high and checked > 30:
+            break
+    assert high and checked > 30

@@ -22,7 +22,8 @@ CONFIGS = [
     {"window": w} for w in ["0x0", *PAPER_WINDOWS, "3x3"]
 ] + [{"window": "2x1", "rotate": True}, {"window": "3x2", "rotate": True}, {"blind_first": False},
      {"board": "4x4"}, {"board": "4x4", "k": 4, "window": "1x3", "rotate": True},
-     {"board": "6x5", "k": 4, "window": "2x3", "blind_first": False}, {"board": "3x6", "k": 6, "window": "3x1"}]
+     {"board": "6x5", "k": 4, "window": "2x3", "blind_first": False}, {"board": "3x6", "k": 6, "window": "3x1"},
+     {"board": "8x8", "k": 5, "window": "3x3"}, {"board": "7x8", "k": 4, "window": "2x2", "blind_first": False}]
 
 
 @pytest.mark.parametrize("kwargs", CONFIGS, ids=lambda k: ",".join(f"{a}={b}" for a, b in k.items()))
@@ -305,7 +306,7 @@ def test_step_before_reset_is_a_clear_error():
     ({"window": (-1, 2)}, "window must be 'RxC' or a (rows, cols) pair"),
     ({"window": "1x4", "board": "3x4", "rotate": True}, "window 4x1 (rotated) does not fit the 3x4 board"),
     ({"render_mode": "pygame"}, "render_mode"),
-    ({"board": "7x3"}, "3 to 6 rows and columns"),
+    ({"board": "9x3"}, "3 to 8 rows and columns"),
     ({"board": "4x4", "k": 5}, "k must be 3 to 4"),
     ({"board": "4x4", "k": 2}, "k must be 3 to 4"),
     ({"rotate": "no"}, "rotate must be True or False, got 'no'"),

@@ -37,7 +37,15 @@ def brute_won(mask: int, rows: int, cols: int, k: int) -> bool:
     return False
 
 
-GEOMETRIES = [(3, 3, 3), (4, 4, 3), (4, 4, 4), (3, 5, 4), (6, 6, 5), (5, 3, 3), (3, 6, 6), (6, 4, 6)]
+GEOMETRIES = [(3, 3, 3), (4, 4, 3), (4, 4, 4), (3, 5, 4), (6, 6, 5), (5, 3, 3), (3, 6, 6), (6, 4, 6), (8, 8, 5),
+              (7, 8, 4), (8, 3, 3)]
+
+
+def masks_of(n: int) -> st.SearchStrategy[int]:
+    """Masks of an n-cell board: dense ones (any bits) and sparse ones (a few cells, the high
+    cells often among them), so that the large boards' boards of play are drawn too."""
+    cells = st.one_of(st.integers(0, n - 1), st.integers(max(0, n - 4), n - 1))
+    return st.one_of(st.integers(0, 2**n - 1), st.sets(cells, max_size=10).map(lambda cs: sum(1 << c for c in cs)))
 
 
 @pytest.mark.parametrize("rows, cols, k", GEOMETRIES)
@@ -187,8 +195,7 @@ def test_the_vectorised_rule_is_the_rule(geo, data):
 
     game = Game(rows=geo[0], cols=geo[1], k=geo[2])
     n = game.geometry.cells
-    boards = data.draw(st.lists(st.tuples(st.integers(0, 2**n - 1), st.integers(0, 2**n - 1), st.integers(0, n - 1)),
-                                min_size=1, max_size=30))
+    boards = data.draw(st.lists(st.tuples(masks_of(n), masks_of(n), st.integers(0, n - 1)), min_size=1, max_size=30))
     boards = [(a & ~b, b, c) for a, b, c in boards]  # boards of play: neither side already holds a line
     boards = [(a, b, c) for a, b, c in boards if not brute_won(a, *geo) and not brute_won(b, *geo)] or [(0, 0, 0)]
     own = [a for a, _, _ in boards]

@@ -31,9 +31,13 @@ def _games(board: str, k: int, window: str, blind: str, sighted: str, n: int = 2
     return [play_game(bots.load(blind), bots.load(sighted), game, seed) for seed in range(n)]
 
 
-@pytest.mark.parametrize("board, k, window", QUICK + [pytest.param(*b, marks=pytest.mark.slow) for b in SOLVED])
+LARGEST = [("8x8", 5, "3x3"), ("7x8", 4, "2x2")]  # 64 and 56 cells: the masks' top bits in play
+
+
+@pytest.mark.parametrize("board, k, window", QUICK + [pytest.param(*b, marks=pytest.mark.slow)
+                                                      for b in SOLVED + LARGEST])
 def test_every_built_in_bot_but_the_3x3_engines_plays_every_board(board, k, window):
-    big = board == "6x6"  # there, the minimax model's and IS-MCTS's searches take seconds a game
+    big = board in ("6x6", "8x8", "7x8")  # there, the minimax model's and IS-MCTS's searches take seconds a game
     for blind in BLIND if not big else [b for b in BLIND if "opponent_model=minimax" not in b and "ismcts" not in b]:
         for record in _games(board, k, window, blind, "random"):
             assert record.error is None and record.outcome is not None, (blind, record.error)
@@ -129,7 +133,7 @@ def test_pomcp_plays_the_games_it_played_before_it_called_the_rule_with_either_m
 
 
 @pytest.mark.parametrize("args, message", [
-    (["match", "qmix", "random", "--board", "7x7"], "the board must have 3 to 6 rows and columns, got 7x7"),
+    (["match", "qmix", "random", "--board", "9x9"], "the board must have 3 to 8 rows and columns, got 9x9"),
     (["match", "qmix", "random", "--board", "4x4", "--k", "5"], "k must be 3 to 4 on a 4x4 board, got 5"),
     (["match", "qmix", "random", "--k", "4"], "k must be 3 on a 3x3 board, got 4"),
     (["match", "qmix", "random", "--board", "3"], "argument --board: board must look like 'RxC'"),

@@ -45,7 +45,7 @@ def test_the_compiled_move_rule_is_geometry_place(board, data):
     assume(not g.has_line(own) and not g.has_line(other))  # the rule is for boards of play
     cell = data.draw(st.integers(0, g.cells - 1))
     arrays = board_arrays(g)
-    after, code = place(own, other, cell, arrays.full, arrays.through_start, arrays.through_lines)
+    after, code = place(np.uint64(own), np.uint64(other), cell, arrays.full, arrays.through_start, arrays.through_lines)
     rule_after, reason = g.place(own, other, cell)
     assert int(after) == rule_after
     assert int(code) == (0, 1, 2, 3)[[None, "win", "draw", "illegal"].index(None if reason is None else reason.value)]

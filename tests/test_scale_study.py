@@ -48,7 +48,7 @@ def test_the_paired_games_share_their_windows(tmp_path, monkeypatch, capsys):
 
 
 @pytest.mark.parametrize("args, message", [
-    (["--boards", "7x7:3"], "the board must have 3 to 6 rows and columns, got 7x7"),
+    (["--boards", "9x9:3"], "the board must have 3 to 8 rows and columns, got 9x9"),
     (["--boards", "4x4"], "a board of the study is RxC:k"),
     (["--boards", "4x4:5"], "k must be 3 to 4 on a 4x4 board, got 5"),
     (["--boards", "3x3:3", "--windows", "4x2"], "window 4x2 does not fit the 3x3 board"),

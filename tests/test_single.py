@@ -11,7 +11,8 @@ from bots import SingleAgentEnv
 
 
 @pytest.mark.parametrize("seat", ["blind", "sighted"])
-@pytest.mark.parametrize("kwargs", [{}, {"window": "1x1", "blind_first": False}, {"window": "3x2", "rotate": True}])
+@pytest.mark.parametrize("kwargs", [{}, {"window": "1x1", "blind_first": False}, {"window": "3x2", "rotate": True},
+                                    {"board": "8x8", "k": 5, "window": "3x3"}])
 def test_check_env_passes(seat, kwargs):
     check_env(SingleAgentEnv(seat=seat, opponent="random", **kwargs), skip_render_check=True)
 

@@ -17,6 +17,8 @@ SETTINGS: list[dict] = [
     dict(seat="sighted", opponent="qmix", observation="planes", window="2x2"),
     dict(seat="sighted", opponent="random", observation="history", window="1x1", blind_first=False),
     dict(seat="blind", opponent="random", observation="history", window="2x2", board="4x4"),
+    dict(seat="blind", opponent="random", observation="planes", window="3x3", board="8x8", k=5),
+    dict(seat="sighted", opponent="random", observation="history", window="2x2", board="8x7", k=4),
     dict(seat="blind", opponent="minimax", observation="planes", window="2x2", blind_first=False),
 ]
 
@@ -62,7 +64,8 @@ def _play(settings: dict, n: int, seed: int, steps: int, mode: str = "next_step"
 
 @pytest.mark.parametrize("settings", SETTINGS, ids=lambda s: "-".join(map(str, s.values())))
 def test_each_env_plays_single_agent_env_games(settings: dict) -> None:
-    assert _play(settings, n=6, seed=11, steps=40) > 20  # many games, autoresets between them
+    long = settings.get("board", "3x3") in ("8x8", "8x7")  # games of up to 32 turns a seat
+    assert _play(settings, n=6, seed=11, steps=120 if long else 40) > 20  # many games, autoresets between them
 
 
 @pytest.mark.parametrize("seat", ["blind", "sighted"])

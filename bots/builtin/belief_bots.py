@@ -62,7 +62,7 @@ from rbt_arena.fully_observable.qvalues import (
     uniform_over_maximisers,
 )
 from rbt_arena.fully_observable.search import DEPTH
-from rbt_arena.rules.game import Game, Seat
+from rbt_arena.rules.game import MASK, Game, Seat
 from rbt_arena.rules.positions import O_MASK, X_MASK
 
 # (bot key, information state) -> move distribution
@@ -293,7 +293,7 @@ class BeliefBot(PolicyBot):
         belief, own, seen = state
         if not self.game.is_classic:
             boards, probs = beliefs.masks(belief, own)
-            rows = self.engine(self.game).q_rows(np.full(len(boards), own, dtype=np.int64), boards)
+            rows = self.engine(self.game).q_rows(np.full(len(boards), own, dtype=MASK), boards)
             return self.decide_rows(rows, probs, allowed_cells(own, seen, self.game.geometry.cells))
         if not beliefs.deterministic:
             return self.decide(*beliefs.positions(belief, own), allowed_cells(own, seen))
@@ -371,7 +371,7 @@ class BeliefBot(PolicyBot):
             return sensing.uniform(len(self.game.placements))
         theirs = O_MASK if self.game.blind_first else X_MASK
         own = int((X_MASK if self.game.blind_first else O_MASK)[states[0]]) if len(states) else 0
-        return self.sense_from(own, theirs[states].astype(np.int64), np.asarray(weights), lambda: self.Q[states])
+        return self.sense_from(own, theirs[states].astype(MASK), np.asarray(weights), lambda: self.Q[states])
 
     def belief_value(self, own: int, boards: np.ndarray, weights: np.ndarray, q: np.ndarray) -> Any:
         """The bot's (unnormalised) value of a sub-belief, for ``voi``: the Q-mixture's."""
@@ -387,7 +387,7 @@ class BeliefBot(PolicyBot):
         if states is not None:  # the 3x3 board: the Q table's rows by position number
             return own, boards, weights, lambda: self.Q[states]
         engine = self.engine(self.game)
-        return own, boards, weights, lambda: engine.q_rows(np.full(len(boards), own, dtype=np.int64), boards)
+        return own, boards, weights, lambda: engine.q_rows(np.full(len(boards), own, dtype=MASK), boards)
 
     def decide_node(self, node: int, allowed: np.ndarray) -> np.ndarray:
         """The move distribution at a belief node of the tracker."""

@@ -16,11 +16,12 @@ from rbt_arena.fully_observable.opponents import policy_table
 from rbt_arena.fully_observable.search import MINIMAX_DEPTH
 from rbt_arena.policies import checked_cdf, checked_cdfs
 from rbt_arena.rules.game import Game, Seat
+from rbt_arena.rules.kernels import bits
 from rbt_arena.rules.positions import position_numbers
 
 
 def _uniform_cdfs_of(free: np.ndarray, cells: int) -> np.ndarray:
-    allowed = (free[:, None] >> np.arange(cells)) & 1
+    allowed = bits(free, cells)
     return np.cumsum(allowed * (1.0 / np.maximum(allowed.sum(axis=1), 1))[:, None], axis=1)
 
 

@@ -43,7 +43,7 @@ from typing import Any
 import numpy as np
 
 from rbt_arena.policies import BlindPolicy, check_distribution, name_of, reset_for_engine, sense_weights
-from rbt_arena.rules.game import Game, Reason, Seat
+from rbt_arena.rules.game import MASK, Game, Reason, Seat
 from rbt_arena.rules.positions import INDEX
 
 Hidden = tuple[int, Hashable, Any]
@@ -90,7 +90,7 @@ class JointBelief:
         for (marks, _, _), p in self.items:
             out[marks] = out.get(marks, 0.0) + p
         keys = sorted(out)
-        return np.array(keys, dtype=np.int64), np.array([out[k] for k in keys])
+        return np.array(keys, dtype=MASK), np.array([out[k] for k in keys])
 
 
 class BlindOpponentTracker:

@@ -21,7 +21,7 @@ from rbt_arena.rules.kernels import place, popcount
 
 @njit
 def sighted_step(boards: np.ndarray, own: np.ndarray, alive: np.ndarray, table: np.ndarray, rows: np.ndarray,
-                 seg: np.ndarray, forbidden: np.ndarray, required: np.ndarray, u: np.ndarray, full: int,
+                 seg: np.ndarray, forbidden: np.ndarray, required: np.ndarray, u: np.ndarray, full: np.uint64,
                  through_start: np.ndarray, through_lines: np.ndarray
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """One sighted ply for every sample: the boards after it, which samples its weight counts
@@ -29,7 +29,7 @@ def sighted_step(boards: np.ndarray, own: np.ndarray, alive: np.ndarray, table: 
     Sample i's model row is ``table[rows[i]]`` if it is alive (a dead one's is all zeros), and
     its game's masks of forbidden and required cells are ``forbidden[seg[i]]``, ``required[seg[i]]``."""
     m, cells = boards.shape[0], table.shape[1]
-    out_boards = np.zeros(m, dtype=np.int64)
+    out_boards = np.zeros(m, dtype=np.uint64)
     weighed = np.zeros(m, dtype=np.bool_)
     after = np.zeros(m, dtype=np.bool_)
     arg = np.zeros(m, dtype=np.float64)
@@ -45,10 +45,10 @@ def sighted_step(boards: np.ndarray, own: np.ndarray, alive: np.ndarray, table: 
         banned, needed = forbidden[seg[i]], required[seg[i]] & ~taken
         n_forced = popcount(needed)
         for c in range(cells):
-            ok = pi[c] > 0 and not (banned >> c) & 1
+            ok = pi[c] > 0 and not (banned >> np.uint64(c)) & np.uint64(1)
             if ok:
                 ok = place(board, mine, c, full, through_start, through_lines)[1] == GOES_ON_CODE
-            if n_forced == 1 and not (needed >> c) & 1:
+            if n_forced == 1 and not (needed >> np.uint64(c)) & np.uint64(1):
                 ok = False
             weights[c] = pi[c] if ok else 0.0
         total = pairwise_sum(weights, cells)
@@ -63,19 +63,19 @@ def sighted_step(boards: np.ndarray, own: np.ndarray, alive: np.ndarray, table: 
         cell = min(cell, cells - 1)
         arg[i] = pi[cell] if n_forced == 1 else total
         weighed[i] = live
-        lands = live and not (taken >> cell) & 1
+        lands = live and not (taken >> np.uint64(cell)) & np.uint64(1)
         after[i] = lands
-        out_boards[i] = board | (np.int64(1) << cell) if lands else 0
+        out_boards[i] = board | (np.uint64(1) << np.uint64(cell)) if lands else np.uint64(0)
     return out_boards, weighed, after, arg
 
 
 @njit
-def replies(boards: np.ndarray, own: np.ndarray, table: np.ndarray, rows: np.ndarray, u: np.ndarray, full: int,
+def replies(boards: np.ndarray, own: np.ndarray, table: np.ndarray, rows: np.ndarray, u: np.ndarray, full: np.uint64,
             through_start: np.ndarray, through_lines: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The filter's replies (``ParticleFilter._replies``): board i's reply drawn from the model
     row ``table[rows[i]]`` with the uniform ``u[i]``; the boards after it, and which go on."""
     m, cells = boards.shape[0], table.shape[1]
-    out = np.empty(m, dtype=np.int64)
+    out = np.empty(m, dtype=np.uint64)
     goes_on = np.empty(m, dtype=np.bool_)
     for i in range(m):
         r = rows[i]
@@ -90,13 +90,13 @@ def replies(boards: np.ndarray, own: np.ndarray, table: np.ndarray, rows: np.nda
             if cdf <= x:
                 cell = c + 1
         cell = min(cell, cells - 1)
-        out[i] = boards[i] | (np.int64(1) << cell)
+        out[i] = boards[i] | (np.uint64(1) << np.uint64(cell))
         goes_on[i] = total > 0 and place(boards[i], own[i], cell, full, through_start, through_lines)[1] == GOES_ON_CODE
     return out, goes_on
 
 
 @njit
-def goes_on(mover: np.ndarray, other: np.ndarray, cell: np.ndarray, full: int, through_start: np.ndarray,
+def goes_on(mover: np.ndarray, other: np.ndarray, cell: np.ndarray, full: np.uint64, through_start: np.ndarray,
             through_lines: np.ndarray) -> np.ndarray:
     """Whether the mover playing ``cell[i]`` leaves game i going on (``Geometry.place_many``'s code)."""
     out = np.empty(mover.shape[0], dtype=np.bool_)

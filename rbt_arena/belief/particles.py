@@ -11,7 +11,8 @@ bot plays the same games.
     >>> round(float(b.weights.sum()), 12), len(b.boards) == 64
     (1.0, True)
 
-A particle is the sighted seat's marks, one ``int64`` mask: the blind seat knows its own.
+A particle is the sighted seat's marks, one ``uint64`` mask (:data:`~rbt_arena.rules.board.MASK`):
+the blind seat knows its own.
 
 **The update.** Each particle plays the blind move; the ones where it was illegal or ended the
 game are dropped (the game went on). Each survivor draws the sighted reply from the opponent
@@ -61,9 +62,9 @@ from rbt_arena.belief import regeneration
 from rbt_arena.belief.regeneration import Plans, particle_kernels, search
 from rbt_arena.fully_observable.engine import engine_for
 from rbt_arena.fully_observable.opponents import canonical, policy_table
-from rbt_arena.rules.game import GOES_ON_CODE, Game
+from rbt_arena.rules.game import GOES_ON_CODE, MASK, Game
 from rbt_arena.rules.history import Observation, window_masks
-from rbt_arena.rules.kernels import board_arrays
+from rbt_arena.rules.kernels import bit, board_arrays
 from rbt_arena.rules.positions import position_numbers
 
 __all__ = ["Observation", "ParticleBelief", "ParticleFilter", "systematic", "total_variation"]
@@ -106,7 +107,7 @@ class ParticleBelief:
         if len(self.boards) > 64:
             return _distributions(self.game, [self.own], [self.boards], [self.weights])[0]
         # np.unique's fixed cost dwarfs a few particles: the same sums in Python
-        owns = np.full(len(self.boards), self.own, dtype=np.int64)
+        owns = np.full(len(self.boards), self.own, dtype=MASK)
         positions = position_numbers(*((owns, self.boards) if self.game.blind_first else (self.boards, owns)))
         totals: dict[int, float] = {}
         for p, w in zip(positions.tolist(), self.weights.tolist()):
@@ -121,7 +122,7 @@ def _distributions(game: Game, owns: Sequence[int], boards: Sequence[np.ndarray]
     distinct (game, position number) pairs, each one's weights summed particle by particle in
     the game's order, as ``np.bincount`` sums one game's."""
     counts = [len(b) for b in boards]
-    mine = np.repeat(np.asarray(owns, dtype=np.int64), counts)
+    mine = np.repeat(np.asarray(owns, dtype=MASK), counts)
     sighted = np.concatenate(boards)
     numbers = position_numbers(*((mine, sighted) if game.blind_first else (sighted, mine)))
     keys = np.repeat(np.arange(len(boards), dtype=np.int64), counts) << 32 | numbers
@@ -177,9 +178,9 @@ class ParticleFilter:
         """:meth:`start` of each game: ``rngs[i]`` is game i's own generator, and
         ``observations[i]`` its first window."""
         g = _check(rngs, len(observations))
-        owns = np.zeros(g, dtype=np.int64)
+        owns = np.zeros(g, dtype=MASK)
         counts = np.full(g, self.n, dtype=np.int64)
-        boards = np.zeros(int(counts.sum()), dtype=np.int64)
+        boards = np.zeros(int(counts.sum()), dtype=MASK)
         seg = np.repeat(np.arange(g), counts)
         if not self.game.blind_first:
             boards, alive = self._replies(rngs, owns, boards, seg, counts, regeneration.COMPILED)
@@ -195,13 +196,13 @@ class ParticleFilter:
         if len({len(b.history) for b in beliefs}) > 1:
             raise ValueError("update_many takes games at the same blind turn: their histories differ in length")
         counts = np.array([len(b.boards) for b in beliefs], dtype=np.int64)
-        boards = np.concatenate([b.boards for b in beliefs]) if g else np.zeros(0, dtype=np.int64)
+        boards = np.concatenate([b.boards for b in beliefs]) if g else np.zeros(0, dtype=MASK)
         seg = np.repeat(np.arange(g), counts)
         moves = np.asarray(actions, dtype=np.int64)
-        owns = np.array([b.own for b in beliefs], dtype=np.int64)
+        owns = np.array([b.own for b in beliefs], dtype=MASK)
         fast = regeneration.COMPILED
         moved = regeneration.goes_on(self.game, owns[seg], boards, moves[seg], fast)
-        owns = owns | np.left_shift(np.int64(1), moves)
+        owns = owns | bit(moves)
         boards, seg = boards[moved], seg[moved]
         replies, alive = self._replies(rngs, owns, boards, seg, np.bincount(seg, minlength=g), fast)
         histories = [b.history + (a, o) for b, a, o in zip(beliefs, actions, observations)]
@@ -233,14 +234,14 @@ class ParticleFilter:
         cdf = np.cumsum(table[rows], axis=1)
         cells = np.minimum((cdf <= (u * cdf[:, -1])[:, None]).sum(axis=1), self.game.geometry.cells - 1)
         result = self.game.geometry.place_many(boards, own, cells)[1]
-        return boards | np.left_shift(np.int64(1), cells), (result == GOES_ON_CODE) & (cdf[:, -1] > 0)
+        return boards | bit(cells), (result == GOES_ON_CODE) & (cdf[:, -1] > 0)
 
     def _settle(self, rngs: Sequence[np.random.Generator], owns: np.ndarray, boards: np.ndarray, seg: np.ndarray,
                 histories: list[tuple], observations: list[Observation], regenerations: list[int],
                 regenerated: list[int]) -> list[ParticleBelief]:
         """Keep each game's boards that show its window, regenerate the missing ones, resample to ``n``."""
         g, n = len(rngs), self.n
-        masks = np.array([window_masks(self.game, o) for o in observations], dtype=np.int64)
+        masks = np.array([window_masks(self.game, o) for o in observations], dtype=MASK)
         window, own_shown, shown = masks.reshape(g, 3).T
         looked = np.array([bool(o[0]) for o in observations], dtype=bool)
         fits = (owns & window) == own_shown
@@ -273,7 +274,7 @@ class ParticleFilter:
                 weights = np.concatenate([np.full(k, 1.0 / n) if k else np.zeros(0), fw * ((n - k) / n)])
                 b = np.concatenate([b, fb])
                 regens, drawn = regens + 1, drawn + len(fb)
-                settled.append(b[systematic(rngs[i], weights / weights.sum(), n)].astype(np.int64))
+                settled.append(b[systematic(rngs[i], weights / weights.sum(), n)])
             counters.append((regens, drawn))
         equal_weights = [np.full(n, 1.0 / n) for _ in range(g)]
         positions: list = [None] * g

@@ -31,8 +31,8 @@ from typing import Any
 import numpy as np
 
 from rbt_arena import jit
-from rbt_arena.rules.game import GOES_ON_CODE, Game, Seat
-from rbt_arena.rules.kernels import board_arrays
+from rbt_arena.rules.game import GOES_ON_CODE, MASK, Game, Seat
+from rbt_arena.rules.kernels import bit, bits, board_arrays
 
 ModelRows = Callable[[str, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
 """``(model, own, sighted) -> (table, rows)``: the reply distribution of ``model`` at board i
@@ -55,9 +55,9 @@ class Plans:
     def __init__(self, game: Game, histories: Sequence[tuple]) -> None:
         g = len(histories)
         t_obs = len(histories[0][0::2])
-        empty = np.zeros((g, t_obs), dtype=np.int64)
-        marks = np.zeros((g, t_obs), dtype=np.int64)
-        window = np.zeros((g, t_obs), dtype=np.int64)
+        empty = np.zeros((g, t_obs), dtype=MASK)
+        marks = np.zeros((g, t_obs), dtype=MASK)
+        window = np.zeros((g, t_obs), dtype=MASK)
         moves = np.array([h[1::2] for h in histories], dtype=np.int64).reshape(g, t_obs - 1)
         sighted_mark = game.mark(Seat.SIGHTED)
         for i, h in enumerate(histories):
@@ -70,9 +70,9 @@ class Plans:
                         marks[i, t] |= 1 << c
         self.last_window = window[:, -1].copy()
         self.last_shown = marks[:, -1].copy()
-        later = np.zeros((g, t_obs + 1), dtype=np.int64)
+        later = np.zeros((g, t_obs + 1), dtype=MASK)
         for t in range(t_obs - 1, -1, -1):
-            played = np.left_shift(np.int64(1), moves[:, t]) if t < t_obs - 1 else 0
+            played = bit(moves[:, t]) if t < t_obs - 1 else 0
             later[:, t] = later[:, t + 1] | empty[:, t] | played
         self.steps: list[tuple[np.ndarray | None, np.ndarray | None, np.ndarray | None]] = []
         plies = [("s", 0)] if not game.blind_first else []
@@ -88,7 +88,7 @@ class Plans:
     def consistent(self, boards: np.ndarray, games: np.ndarray | int = 0) -> np.ndarray:
         """Whether each final board (of game ``games[i]``) shows the last window's sighted marks and
         nothing in a cell it showed empty: the boards a valid history of these plies can end on."""
-        boards = np.asarray(boards, dtype=np.int64)
+        boards = np.asarray(boards, dtype=MASK)
         return (boards & self.last_window[games]) == self.last_shown[games]
 
 
@@ -118,7 +118,7 @@ def regenerate(game: Game, model_rows: ModelRows, opponent_model: str, rngs: Seq
         board = search(game, Plans(game, [histories[g]]))
         if board is None:
             raise ValueError("no board agrees with this history: it cannot have happened")
-        out[g] = np.full(count, board, dtype=np.int64), np.full(count, 1.0 / count)
+        out[g] = np.full(count, board, dtype=MASK), np.full(count, 1.0 / count)
     return out
 
 
@@ -183,16 +183,16 @@ def _sample(game: Game, model_rows: ModelRows, rngs: Sequence[np.random.Generato
                 for j, size in zip(active, sizes)]
         uniforms = (rows[0] if len(rows) == 1 else np.concatenate(rows, axis=1)) if plans.sighted else np.zeros(
             (0, total_m))
-        boards = np.zeros(total_m, dtype=np.int64)
+        boards = np.zeros(total_m, dtype=MASK)
         logw = np.zeros(total_m)
         alive = np.ones(total_m, dtype=bool)
-        own_g = np.zeros(len(active), dtype=np.int64)
+        own_g = np.zeros(len(active), dtype=MASK)
         s = 0
         for blind, forbidden, required in plans.steps:
             own = own_g[seg]
             if blind is not None:
                 alive &= goes_on(game, own, boards, blind[act][seg], fast)
-                own_g |= np.left_shift(np.int64(1), blind[act])
+                own_g |= bit(blind[act])
                 boards = np.where(alive, boards, 0)
                 continue
             assert forbidden is not None and required is not None
@@ -212,7 +212,7 @@ def _sample(game: Game, model_rows: ModelRows, rngs: Sequence[np.random.Generato
     out = []
     for j in range(k):
         if not have[j]:
-            out.append((np.zeros(0, dtype=np.int64), np.zeros(0)))
+            out.append((np.zeros(0, dtype=MASK), np.zeros(0)))
         else:
             c = want[j]
             out.append((np.concatenate(got[j])[:c], np.concatenate(got_w[j])[:c]))
@@ -226,15 +226,14 @@ def _numpy_step(game: Game, model_rows: ModelRows, model: str, boards: np.ndarra
     and required cells are ``forbidden``, ``required``): the boards after it, which samples its
     weight counts for, which live on, and the probability in its weight."""
     m, cells = len(boards), game.geometry.cells
-    bits = np.arange(cells)
     pi = np.zeros((m, cells))  # dead samples keep zero rows: nothing of theirs is used
     table, rows = model_rows(model, own[alive], boards[alive])
     pi[alive] = table[rows]
-    free = (boards | own)[:, None] >> bits & 1 == 0
-    goes = game.geometry.place_many(boards[:, None], own[:, None], bits[None, :])[1] == GOES_ON_CODE
+    free = bits(boards | own, cells) == 0
+    goes = game.geometry.place_many(boards[:, None], own[:, None], np.arange(cells)[None, :])[1] == GOES_ON_CODE
     # each game's cells as booleans first, then gathered per sample
-    allowed = (pi > 0) & goes & ~((forbidden[:, None] >> bits & 1) == 1)[seg]
-    forced = ((required[:, None] >> bits & 1) == 1)[seg] & free
+    allowed = (pi > 0) & goes & ~(bits(forbidden, cells) == 1)[seg]
+    forced = (bits(required, cells) == 1)[seg] & free
     n_forced = forced.sum(axis=1)
     alive = alive & (n_forced <= 1)
     choice_mask = np.where((n_forced == 1)[:, None], forced & allowed, allowed)
@@ -246,7 +245,7 @@ def _numpy_step(game: Game, model_rows: ModelRows, model: str, boards: np.ndarra
     chosen = pi[np.arange(m), chosen_cells]
     arg = np.where(n_forced == 1, chosen, total)
     after = alive & free[np.arange(m), chosen_cells]
-    return np.where(after, boards | np.left_shift(np.int64(1), chosen_cells), 0), alive, after, arg
+    return np.where(after, boards | bit(chosen_cells), 0), alive, after, arg
 
 
 def _kernel_step(game: Game, model_rows: ModelRows, model: str, boards: np.ndarray, own: np.ndarray,

@@ -30,6 +30,8 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from rbt_arena.rules.board import MASK
+
 RULES = ("random", "entropy", "voi")
 """The sense rules of the belief bots (``sense=...``)."""
 
@@ -46,7 +48,7 @@ def check_rule(rule: str) -> str:
 def groups(boards: np.ndarray, mask: int) -> tuple[np.ndarray, int]:
     """Which boards a placement (its cell ``mask``) cannot tell apart: a group number per board
     (numbered in order of first appearance is not promised) and the number of groups."""
-    _, inverse = np.unique(np.asarray(boards, dtype=np.int64) & np.int64(mask), return_inverse=True)
+    _, inverse = np.unique(np.asarray(boards, dtype=MASK) & np.uint64(mask), return_inverse=True)
     inverse = inverse.reshape(-1)
     return inverse, int(inverse.max()) + 1 if len(inverse) else 0
 

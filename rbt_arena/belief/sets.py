@@ -2,12 +2,13 @@
 with what it has seen, weighted by the opponent model.
 
 The blind seat knows its own marks; a board of its belief is the sighted seat's marks, one
-``int64`` mask. An update is the paper's (Eq. 2), as :mod:`rbt_arena.belief.exact` does it on the
-3x3 position tables: play the blind move on every board (dropping those where it was illegal or
-ended the game), spread each board over the opponent model's replies (dropping those that ended
-it), keep the boards that show what the window showed, merge equal boards and renormalise. On the
-3x3 board it is that belief (``tests/test_belief_sets.py``); beyond, it is what the bots keep while
-it is small (``belief=auto``), and what the particle filter is checked against.
+``uint64`` mask (:data:`~rbt_arena.rules.board.MASK`). An update is the paper's (Eq. 2), as
+:mod:`rbt_arena.belief.exact` does it on the 3x3 position tables: play the blind move on every board
+(dropping those where it was illegal or ended the game), spread each board over the opponent model's
+replies (dropping those that ended it), keep the boards that show what the window showed, merge
+equal boards and renormalise. On the 3x3 board it is that belief (``tests/test_belief_sets.py``);
+beyond, it is what the bots keep while it is small (``belief=auto``), and what the particle filter
+is checked against.
 
     >>> from rbt_arena.rules.game import Game
     >>> tracker = SetTracker(Game.make(window="2x2", board="4x4"))
@@ -30,9 +31,9 @@ import numpy as np
 from rbt_arena.errors import ImpossibleObservation, InvalidValue
 from rbt_arena.fully_observable.engine import Engine, engine_for
 from rbt_arena.jit import njit
-from rbt_arena.rules.game import GOES_ON_CODE, Game, Seat
+from rbt_arena.rules.game import GOES_ON_CODE, MASK, Game, Seat
 from rbt_arena.rules.history import Observation, window_masks
-from rbt_arena.rules.kernels import board_arrays, place
+from rbt_arena.rules.kernels import bits, board_arrays, place
 
 
 @dataclass(frozen=True, eq=False)
@@ -59,19 +60,19 @@ class BoardSet:
 
 
 @njit
-def _replies(own: np.ndarray, sighted: np.ndarray, probs: np.ndarray, pi: np.ndarray, full: int,
+def _replies(own: np.ndarray, sighted: np.ndarray, probs: np.ndarray, pi: np.ndarray, full: np.uint64,
              through_start: np.ndarray, through_lines: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Every board after each reply the model gives it a chance, where the game goes on, with
     its weight (unmerged)."""
     n = pi.shape[1]
-    boards = np.empty(sighted.shape[0] * n, dtype=np.int64)
+    boards = np.empty(sighted.shape[0] * n, dtype=np.uint64)
     weights = np.empty(sighted.shape[0] * n)
     count = 0
     for i in range(sighted.shape[0]):
         occupied = own[i] | sighted[i]
         for c in range(n):
             w = probs[i] * pi[i, c]
-            if w <= 0.0 or occupied >> c & 1:
+            if w <= 0.0 or (occupied >> np.uint64(c)) & np.uint64(1):
                 continue
             after, result = place(sighted[i], own[i], c, full, through_start, through_lines)
             if result != GOES_ON_CODE:
@@ -101,21 +102,20 @@ class SetTracker:
     def _pi(self, own: int, sighted: np.ndarray) -> np.ndarray:
         """The model's reply distribution at each board (the sighted seat to move)."""
         if self.opponent_model == "uniform":
-            occupied = (np.int64(own) | sighted)[:, None] >> np.arange(self.game.geometry.cells) & 1
-            empty = (1 - occupied).astype(np.float64)
+            empty = 1.0 - bits(np.uint64(own) | sighted, self.game.geometry.cells)
             return empty / empty.sum(axis=1, keepdims=True)
-        return self.engine.model_rows(sighted, np.full(len(sighted), own, dtype=np.int64))
+        return self.engine.model_rows(sighted, np.full(len(sighted), own, dtype=MASK))
 
     def replies(self, own: int, sighted: np.ndarray, probs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Every board after the model's reply, where the game goes on, merged, with its weight
         (unnormalised: the weights sum to the probability that the game goes on)."""
-        boards, weights = _replies(np.full(len(sighted), own, dtype=np.int64), sighted, probs, self._pi(own, sighted),
-                                   self.game.geometry.full, self.arrays.through_start, self.arrays.through_lines)
+        boards, weights = _replies(np.full(len(sighted), own, dtype=MASK), sighted, probs, self._pi(own, sighted),
+                                   self.arrays.full, self.arrays.through_start, self.arrays.through_lines)
         return merged(boards, weights)
 
     def opening(self) -> tuple[np.ndarray, np.ndarray]:
         """The boards after the sighted seat's opening move (when it moves first), with their weights."""
-        return self.replies(0, np.zeros(1, dtype=np.int64), np.ones(1))
+        return self.replies(0, np.zeros(1, dtype=MASK), np.ones(1))
 
     def moved(self, belief: BoardSet, action: int) -> tuple[int, np.ndarray, np.ndarray]:
         """The blind move ``action`` on every board: the blind seat's marks after it, and the boards
@@ -146,7 +146,7 @@ class SetTracker:
 
     def start(self, obs: Observation) -> BoardSet:
         """The belief at the blind seat's first turn, after its first window ``obs``."""
-        sighted, weights = np.zeros(1, dtype=np.int64), np.ones(1)
+        sighted, weights = np.zeros(1, dtype=MASK), np.ones(1)
         if not self.game.blind_first:  # the sighted seat opened on the empty board
             sighted, weights = self.opening()
         try:

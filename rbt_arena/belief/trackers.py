@@ -37,7 +37,7 @@ from rbt_arena.belief.exact import Belief, advance, initial
 from rbt_arena.belief.nodes import Tracker
 from rbt_arena.belief.particles import ParticleBelief, ParticleFilter, systematic
 from rbt_arena.belief.sets import BoardSet, SetTracker
-from rbt_arena.rules.game import Game
+from rbt_arena.rules.game import MASK, Game
 from rbt_arena.rules.history import Observation
 from rbt_arena.rules.positions import O_MASK, X_MASK
 
@@ -63,7 +63,8 @@ class BeliefTracker(Protocol):
         the window ``obs`` is shown."""
 
     def masks(self, belief: Any, own: int) -> tuple[np.ndarray, np.ndarray]:
-        """The opponent's marks on each board the belief holds (int64 masks) and their probabilities."""
+        """The opponent's marks on each board the belief holds (:data:`~rbt_arena.rules.board.MASK`
+        masks) and their probabilities."""
 
     def positions(self, belief: Any, own: int) -> tuple[np.ndarray, np.ndarray]:
         """On the 3x3 board: the belief's boards as position numbers (sorted) and their probabilities."""
@@ -90,7 +91,7 @@ def _theirs(game_blind_first: bool) -> np.ndarray:
 def _on_3x3(own: int, states: np.ndarray, weights: np.ndarray, blind_first: bool
             ) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
     """A 3x3 predictive belief of position numbers as :meth:`BeliefTracker.predictive` gives it."""
-    return own, _theirs(blind_first)[states].astype(np.int64), np.asarray(weights), states
+    return own, _theirs(blind_first)[states].astype(MASK), np.asarray(weights), states
 
 
 def _start_prior(own: int, opponent_model: str, blind_first: bool) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
@@ -117,7 +118,7 @@ class ExactTracker:
 
     def masks(self, belief: int, own: int) -> tuple[np.ndarray, np.ndarray]:
         states, probs = self.positions(belief, own)
-        return _theirs(self.tracker.blind_first)[states].astype(np.int64), probs
+        return _theirs(self.tracker.blind_first)[states].astype(MASK), probs
 
     def positions(self, belief: int, own: int) -> tuple[np.ndarray, np.ndarray]:
         found = self.tracker.beliefs[belief]

@@ -19,7 +19,7 @@ agent must keep a belief over the boards it cannot see. The rules, with examples
 
 **Arguments.** ``window="2x2"`` (``"RxC"`` or ``(rows, cols)``: every placement fully inside the
 board is equally likely; ``"0x0"`` shows nothing), ``rotate=False`` (also the ``cols x rows``
-placements), ``blind_first=True``, ``board="3x3"`` (3 to 6 rows and columns), ``k=3`` (marks in
+placements), ``blind_first=True``, ``board="3x3"`` (3 to 8 rows and columns), ``k=3`` (marks in
 a row that win), ``render_mode=None`` (``"human"``, ``"ansi"`` or ``"rgb_array"``),
 ``observation="planes"`` (or ``"history"``, below), ``sensing="random"`` (or ``"chosen"``,
 below), ``both_blind=False``. Booleans must be ``True`` or ``False``. See

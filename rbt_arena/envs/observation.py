@@ -31,6 +31,7 @@ import numpy as np
 
 from rbt_arena.errors import InvalidValue
 from rbt_arena.rules.game import Game, Seat
+from rbt_arena.rules.kernels import bits
 
 MODES = ("planes", "history")
 
@@ -79,7 +80,7 @@ def cells_of(masks: Any, cells: int) -> np.ndarray:
     the env's and the vector env's, are made of it)."""
     if cells == 9:
         return _PLANE[masks]
-    return ((np.asarray(masks, dtype=np.int64)[..., None] >> np.arange(cells)) & 1).astype(np.int8)
+    return bits(masks, cells).astype(np.int8)
 
 
 def planes(masks: Any, game: Game) -> np.ndarray:

@@ -30,7 +30,7 @@ from rbt_arena.fully_observable import retrograde, search
 from rbt_arena.fully_observable.models import OpponentModel
 from rbt_arena.fully_observable.opponents import canonical
 from rbt_arena.fully_observable.qvalues import check_q
-from rbt_arena.rules.game import Geometry
+from rbt_arena.rules.game import MASK, Geometry
 
 TABLE_MODELS = ("a sighted bot as the opponent model (bot:<spec>) needs the 3x3 board; beyond it the models are "
                 "uniform, minimax and epsilon:<e>")
@@ -74,7 +74,7 @@ class Engine:
     def q_rows(self, blind: np.ndarray | list[int], sighted: np.ndarray | list[int]) -> np.ndarray:
         """The blind seat's action values at each board, the blind seat to move (−1 on an occupied
         cell); one row per board."""
-        blind, sighted = np.asarray(blind, dtype=np.int64), np.asarray(sighted, dtype=np.int64)
+        blind, sighted = np.asarray(blind, dtype=MASK), np.asarray(sighted, dtype=MASK)
         if self.exact:
             reply = retrograde.reply_values(self.geometry, self.model, self.q)
             return retrograde.exact_q_rows(self.geometry, reply, blind, sighted)

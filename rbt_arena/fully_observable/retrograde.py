@@ -35,8 +35,8 @@ from rbt_arena import memo
 from rbt_arena.errors import InvalidValue
 from rbt_arena.fully_observable.models import ModelKind, OpponentModel
 from rbt_arena.jit import njit
-from rbt_arena.rules.game import DRAW_CODE, GOES_ON_CODE, ILLEGAL_CODE, WIN_CODE, Geometry
-from rbt_arena.rules.kernels import ENDS, board_arrays, place, popcount
+from rbt_arena.rules.game import DRAW_CODE, GOES_ON_CODE, ILLEGAL_CODE, MASK, WIN_CODE, Geometry
+from rbt_arena.rules.kernels import ENDS, board_arrays, is_set, place, popcount
 
 _UNIFORM, _MINIMAX, _EPSILON = (int(k) for k in ModelKind)  # the kinds as the kernels compare them (frozen ints)
 
@@ -84,21 +84,22 @@ def pairwise_sum(values: np.ndarray, n: int) -> float:
 @njit
 def _decode(code: int, n: int) -> tuple[int, int, int, int]:
     """``(x mask, o mask, x count, o count)`` of a code."""
-    x = o = nx = no = 0
+    x = o = np.uint64(0)
+    nx = no = 0
     for c in range(n):
         digit = code % 3
         code //= 3
         if digit == 1:
-            x |= 1 << c
+            x |= np.uint64(1) << np.uint64(c)
             nx += 1
         elif digit == 2:
-            o |= 1 << c
+            o |= np.uint64(1) << np.uint64(c)
             no += 1
     return x, o, nx, no
 
 
 @njit
-def _layers(n: int, full: int, lines: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _layers(n: int, full: np.uint64, lines: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The codes of every ongoing position (legal counts, no line, not full), sorted by number of
     marks, and where each number of marks starts."""
     total = 3 ** n
@@ -133,11 +134,11 @@ def layers(geometry: Geometry) -> tuple[np.ndarray, np.ndarray]:
     if not fits(geometry):
         raise InvalidValue(f"a {geometry.rows}x{geometry.cols} board has too many positions to solve exactly")
     arrays = board_arrays(geometry)
-    return _layers(geometry.cells, geometry.full, arrays.lines)
+    return _layers(geometry.cells, arrays.full, arrays.lines)
 
 
 @njit
-def _scores(n: int, full: int, through_start: np.ndarray, through_lines: np.ndarray, order: np.ndarray,
+def _scores(n: int, full: np.uint64, through_start: np.ndarray, through_lines: np.ndarray, order: np.ndarray,
             starts: np.ndarray) -> np.ndarray:
     pow3 = 3 ** np.arange(n)
     table = np.zeros(3 ** n, dtype=np.int8)
@@ -170,13 +171,13 @@ def scores(geometry: Geometry) -> np.ndarray:
     docstring); read-only."""
     order, starts = layers(geometry)
     arrays = board_arrays(geometry)
-    table = _scores(geometry.cells, geometry.full, arrays.through_start, arrays.through_lines, order, starts)
+    table = _scores(geometry.cells, arrays.full, arrays.through_start, arrays.through_lines, order, starts)
     table.flags.writeable = False
     return table
 
 
 @njit
-def _model(x: int, o: int, nx: int, no: int, code: int, n: int, full: int, pow3: np.ndarray,
+def _model(x: int, o: int, nx: int, no: int, code: int, n: int, full: np.uint64, pow3: np.ndarray,
            through_start: np.ndarray, through_lines: np.ndarray, table: np.ndarray, model: int, eps: float,
            out: np.ndarray) -> None:
     """The opponent model's move distribution at an ongoing position, into ``out[:n]`` (0 on
@@ -185,7 +186,7 @@ def _model(x: int, o: int, nx: int, no: int, code: int, n: int, full: int, pow3:
     empty = n - nx - no
     if model == _UNIFORM:  # uniform
         for c in range(n):
-            out[c] = 0.0 if occupied >> c & 1 else 1.0 / empty
+            out[c] = 0.0 if is_set(occupied, c) else 1.0 / empty
         return
     mine, other, digit = (x, o, 1) if nx == no else (o, x, 2)
     best = -128
@@ -211,14 +212,14 @@ def _model(x: int, o: int, nx: int, no: int, code: int, n: int, full: int, pow3:
         out[c] = 1.0 / count if out[c] == best else 0.0
     if model == _EPSILON:  # epsilon: (1 - eps) minimax + eps uniform, normalised again
         for c in range(n):
-            out[c] = (1 - eps) * out[c] + eps * (0.0 if occupied >> c & 1 else 1.0 / empty)
+            out[c] = (1 - eps) * out[c] + eps * (0.0 if is_set(occupied, c) else 1.0 / empty)
         total = pairwise_sum(out, n)
         for c in range(n):
             out[c] = out[c] / total
 
 
 @njit
-def _values(n: int, full: int, through_start: np.ndarray, through_lines: np.ndarray, order: np.ndarray,
+def _values(n: int, full: np.uint64, through_start: np.ndarray, through_lines: np.ndarray, order: np.ndarray,
             starts: np.ndarray, table: np.ndarray, model: int, eps: float, adversarial: bool) -> np.ndarray:
     pow3 = 3 ** np.arange(n)
     total = 3 ** n
@@ -273,7 +274,7 @@ def reply_values(geometry: Geometry, model: OpponentModel | str, kind: str = "ex
     order, starts = layers(geometry)
     arrays = board_arrays(geometry)
     table = scores(geometry) if opponent.kind else np.zeros(1, dtype=np.int8)
-    values = _values(geometry.cells, geometry.full, arrays.through_start, arrays.through_lines, order, starts,
+    values = _values(geometry.cells, arrays.full, arrays.through_start, arrays.through_lines, order, starts,
                      table, int(opponent.kind), opponent.epsilon, kind == "minimax")
     values.flags.writeable = False
     return values
@@ -291,9 +292,9 @@ def _codes(mover: np.ndarray, other: np.ndarray, n: int) -> tuple[np.ndarray, np
         code = 0
         power = 1
         for c in range(n):
-            if m >> c & 1:
+            if is_set(m, c):
                 code += digit * power
-            elif t >> c & 1:
+            elif is_set(t, c):
                 code += (3 - digit) * power
             power *= 3
         codes[i], digits[i] = code, digit
@@ -301,7 +302,7 @@ def _codes(mover: np.ndarray, other: np.ndarray, n: int) -> tuple[np.ndarray, np
 
 
 @njit
-def _q_rows(mover: np.ndarray, other: np.ndarray, n: int, full: int, through_start: np.ndarray,
+def _q_rows(mover: np.ndarray, other: np.ndarray, n: int, full: np.uint64, through_start: np.ndarray,
             through_lines: np.ndarray, reply: np.ndarray) -> np.ndarray:
     codes, digits = _codes(mover, other, n)
     pow3 = 3 ** np.arange(n)
@@ -322,12 +323,12 @@ def exact_q_rows(geometry: Geometry, reply: np.ndarray, mover: np.ndarray | list
     against ``other`` (masks): −1 on an occupied cell, +1 for a win, 0 for a full board, else the
     value of the model's reply (``reply`` from :func:`reply_values`)."""
     arrays = board_arrays(geometry)
-    return _q_rows(np.asarray(mover, dtype=np.int64), np.asarray(other, dtype=np.int64), geometry.cells,
-                   geometry.full, arrays.through_start, arrays.through_lines, reply)
+    return _q_rows(np.asarray(mover, dtype=MASK), np.asarray(other, dtype=MASK), geometry.cells,
+                   arrays.full, arrays.through_start, arrays.through_lines, reply)
 
 
 @njit
-def _model_rows(mover: np.ndarray, other: np.ndarray, n: int, full: int, through_start: np.ndarray,
+def _model_rows(mover: np.ndarray, other: np.ndarray, n: int, full: np.uint64, through_start: np.ndarray,
                 through_lines: np.ndarray, table: np.ndarray, model: int, eps: float) -> np.ndarray:
     codes, _ = _codes(mover, other, n)
     pow3 = 3 ** np.arange(n)
@@ -349,8 +350,8 @@ def model_rows(geometry: Geometry, model: OpponentModel | str, mover: np.ndarray
     opponent = OpponentModel.parse(model, _WHAT)
     arrays = board_arrays(geometry)
     table = scores(geometry) if opponent.kind else np.zeros(1, dtype=np.int8)
-    return _model_rows(np.asarray(mover, dtype=np.int64), np.asarray(other, dtype=np.int64), geometry.cells,
-                       geometry.full, arrays.through_start, arrays.through_lines, table, int(opponent.kind),
+    return _model_rows(np.asarray(mover, dtype=MASK), np.asarray(other, dtype=MASK), geometry.cells,
+                       arrays.full, arrays.through_start, arrays.through_lines, table, int(opponent.kind),
                        opponent.epsilon)
 
 

@@ -35,9 +35,9 @@ import numpy as np
 from rbt_arena.errors import InvalidValue
 from rbt_arena.fully_observable.models import ModelKind, OpponentModel
 from rbt_arena.jit import njit
-from rbt_arena.rules.game import DRAW_CODE, GOES_ON_CODE, ILLEGAL_CODE, WIN_CODE, Geometry
+from rbt_arena.rules.game import DRAW_CODE, GOES_ON_CODE, ILLEGAL_CODE, MASK, WIN_CODE, Geometry
 from rbt_arena.rules.kernels import ENDS as _ENDS
-from rbt_arena.rules.kernels import board_arrays, place, popcount
+from rbt_arena.rules.kernels import board_arrays, is_set, place, popcount
 
 _UNIFORM, _MINIMAX, _EPSILON = (int(k) for k in ModelKind)  # the kinds as the kernels compare them (frozen ints)
 
@@ -68,15 +68,15 @@ def heuristic(blind: int, sighted: int, lines: np.ndarray, k: int) -> float:
 
 
 @njit
-def _negamax(mover: int, other: int, depth: int, n: int, full: int, lines: np.ndarray, k: int,
+def _negamax(mover: int, other: int, depth: int, n: int, full: np.uint64, lines: np.ndarray, k: int,
              through_start: np.ndarray, through_lines: np.ndarray) -> float:
     """The mover's negamax value with alpha-beta pruning, ``depth`` plies deep (a win scores
     ``_WIN`` plus the empty cells left after it; the heuristic at the leaves, in (−1, 1)).
 
     The search is a loop over an explicit stack, a frame per ply: numba cannot cache a kernel
     that calls itself."""
-    movers = np.empty(depth + 1, dtype=np.int64)
-    others = np.empty(depth + 1, dtype=np.int64)
+    movers = np.empty(depth + 1, dtype=np.uint64)
+    others = np.empty(depth + 1, dtype=np.uint64)
     nxt = np.zeros(depth + 1, dtype=np.int64)
     best = np.empty(depth + 1)
     alpha = np.empty(depth + 1)
@@ -135,7 +135,7 @@ def _negamax(mover: int, other: int, depth: int, n: int, full: int, lines: np.nd
 
 
 @njit
-def _move_scores(mover: int, other: int, depth: int, n: int, full: int, lines: np.ndarray, k: int,
+def _move_scores(mover: int, other: int, depth: int, n: int, full: np.uint64, lines: np.ndarray, k: int,
                  through_start: np.ndarray, through_lines: np.ndarray, out: np.ndarray) -> None:
     """Each empty cell's negamax score for the mover (``-inf`` on occupied cells), into ``out``:
     exact full-window searches, so that equal moves tie."""
@@ -157,7 +157,7 @@ def _move_scores(mover: int, other: int, depth: int, n: int, full: int, lines: n
 
 
 @njit
-def _model(mover: int, other: int, n: int, full: int, lines: np.ndarray, k: int, through_start: np.ndarray,
+def _model(mover: int, other: int, n: int, full: np.uint64, lines: np.ndarray, k: int, through_start: np.ndarray,
            through_lines: np.ndarray, model: int, eps: float, model_depth: int, scores: np.ndarray,
            out: np.ndarray) -> None:
     """The opponent model's distribution at a position where it is to move, into ``out``."""
@@ -165,7 +165,7 @@ def _model(mover: int, other: int, n: int, full: int, lines: np.ndarray, k: int,
     empty = n - popcount(occupied)
     if model == _UNIFORM:
         for c in range(n):
-            out[c] = 0.0 if occupied >> c & 1 else 1.0 / empty
+            out[c] = 0.0 if is_set(occupied, c) else 1.0 / empty
         return
     _move_scores(mover, other, model_depth, n, full, lines, k, through_start, through_lines, scores)
     best = -np.inf
@@ -178,18 +178,18 @@ def _model(mover: int, other: int, n: int, full: int, lines: np.ndarray, k: int,
             count += 1
     for c in range(n):
         mm = 1.0 / count if scores[c] >= best - 1e-9 else 0.0
-        uni = 0.0 if occupied >> c & 1 else 1.0 / empty
+        uni = 0.0 if is_set(occupied, c) else 1.0 / empty
         out[c] = mm if model == _MINIMAX else (1 - eps) * mm + eps * uni
 
 
 @njit
-def _value(blind: int, sighted: int, blind_to_move: bool, depth: int, n: int, full: int, lines: np.ndarray, k: int,
-           through_start: np.ndarray, through_lines: np.ndarray, model: int, eps: float, model_depth: int,
+def _value(blind: int, sighted: int, blind_to_move: bool, depth: int, n: int, full: np.uint64, lines: np.ndarray,
+           k: int, through_start: np.ndarray, through_lines: np.ndarray, model: int, eps: float, model_depth: int,
            adversarial: bool, nodes: np.ndarray) -> float:
     """The blind seat's value, ``depth`` plies deep, with the blind seat or the opponent model to
     move; a loop over an explicit stack, as :func:`_negamax`."""
-    blinds = np.empty(depth + 1, dtype=np.int64)
-    sighteds = np.empty(depth + 1, dtype=np.int64)
+    blinds = np.empty(depth + 1, dtype=np.uint64)
+    sighteds = np.empty(depth + 1, dtype=np.uint64)
     turn = np.empty(depth + 1, dtype=np.bool_)
     nxt = np.zeros(depth + 1, dtype=np.int64)
     cell = np.zeros(depth + 1, dtype=np.int64)
@@ -235,7 +235,7 @@ def _value(blind: int, sighted: int, blind_to_move: bool, depth: int, n: int, fu
                             nodes[0] += 1
                             pushed = True
                             break
-                elif not occupied >> a & 1 and (adversarial or p[sp, a] != 0.0):
+                elif not is_set(occupied, a) and (adversarial or p[sp, a] != 0.0):
                     after, result = place(s, b, a, full, through_start, through_lines)
                     if result != GOES_ON_CODE:  # the reply won or filled the board (0.0, never -0.0)
                         value = -1.0 if result == WIN_CODE else 0.0
@@ -271,7 +271,7 @@ def _value(blind: int, sighted: int, blind_to_move: bool, depth: int, n: int, fu
 
 
 @njit
-def _q_rows(blind: np.ndarray, sighted: np.ndarray, depth: int, n: int, full: int, lines: np.ndarray, k: int,
+def _q_rows(blind: np.ndarray, sighted: np.ndarray, depth: int, n: int, full: np.uint64, lines: np.ndarray, k: int,
             through_start: np.ndarray, through_lines: np.ndarray, model: int, eps: float, model_depth: int,
             adversarial: bool, nodes: np.ndarray) -> np.ndarray:
     out = np.empty((blind.shape[0], n))
@@ -301,14 +301,14 @@ def searched_q_rows(geometry: Geometry, model: OpponentModel | str, kind: str, d
     opponent = OpponentModel.parse(model, "the search beyond 16 cells")
     arrays = board_arrays(geometry)
     counter = np.zeros(1, dtype=np.int64) if nodes is None else nodes
-    return _q_rows(np.asarray(blind, dtype=np.int64), np.asarray(sighted, dtype=np.int64), _check_depth(depth),
-                   geometry.cells, geometry.full, arrays.lines, geometry.k, arrays.through_start,
+    return _q_rows(np.asarray(blind, dtype=MASK), np.asarray(sighted, dtype=MASK), _check_depth(depth),
+                   geometry.cells, arrays.full, arrays.lines, geometry.k, arrays.through_start,
                    arrays.through_lines, int(opponent.kind), opponent.epsilon, _check_depth(model_depth),
                    kind == "minimax", counter)
 
 
 @njit
-def _model_rows(mover: np.ndarray, other: np.ndarray, n: int, full: int, lines: np.ndarray, k: int,
+def _model_rows(mover: np.ndarray, other: np.ndarray, n: int, full: np.uint64, lines: np.ndarray, k: int,
                 through_start: np.ndarray, through_lines: np.ndarray, model: int, eps: float,
                 model_depth: int) -> np.ndarray:
     out = np.zeros((mover.shape[0], n))
@@ -325,8 +325,8 @@ def model_rows(geometry: Geometry, model: OpponentModel | str, mover: np.ndarray
     """The opponent model's move distribution at each position, its mover holding ``mover``."""
     opponent = OpponentModel.parse(model, "the search beyond 16 cells")
     arrays = board_arrays(geometry)
-    return _model_rows(np.asarray(mover, dtype=np.int64), np.asarray(other, dtype=np.int64), geometry.cells,
-                       geometry.full, arrays.lines, geometry.k, arrays.through_start, arrays.through_lines,
+    return _model_rows(np.asarray(mover, dtype=MASK), np.asarray(other, dtype=MASK), geometry.cells,
+                       arrays.full, arrays.lines, geometry.k, arrays.through_start, arrays.through_lines,
                        int(opponent.kind), opponent.epsilon, _check_depth(model_depth))
 
 
@@ -334,7 +334,7 @@ def move_scores(geometry: Geometry, mover: int, other: int, depth: int = MINIMAX
     """Each cell's negamax score for the mover, ``depth`` plies deep (``-inf`` where occupied)."""
     arrays = board_arrays(geometry)
     out = np.empty(geometry.cells)
-    _move_scores(int(mover), int(other), _check_depth(depth), geometry.cells, geometry.full, arrays.lines,
+    _move_scores(np.uint64(mover), np.uint64(other), _check_depth(depth), geometry.cells, arrays.full, arrays.lines,
                  geometry.k, arrays.through_start, arrays.through_lines, out)
     return out
 

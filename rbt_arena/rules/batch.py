@@ -35,6 +35,7 @@ from rbt_arena.rules.game import (
     DRAW_CODE,
     GOES_ON_CODE,
     ILLEGAL_CODE,
+    MASK,
     SIGHTED,
     WIN_CODE,
     Game,
@@ -55,12 +56,13 @@ RETURNS = {seat: np.array([0.0 if o is None else float(o.returns(seat)) for o in
 class Games:
     """``n`` games of ``game`` (the paper's model) as arrays; see the module docstring.
 
-    Arrays, one entry per game, named as :class:`State`'s attributes: ``blind``, ``sighted``
-    (marks), ``needs_window``, ``placement`` (the last window shown, -1 before the first),
-    ``visible`` (the sighted marks it showed), ``seen`` (every sighted mark shown so far),
-    ``plies`` (moves made), ``turns`` (windows shown), ``outcome`` (a code of :data:`OUTCOMES`),
-    ``moves`` (``n x cells``, -1 past the last), ``windows`` (``n x turns``: placement numbers)
-    and ``shown`` (``n x turns``: what each window showed), -1 and 0 past the last.
+    Arrays, one entry per game, named as :class:`State`'s attributes: ``blind``, ``sighted`` (marks,
+    as :data:`~rbt_arena.rules.board.MASK`), ``needs_window``, ``placement`` (the last window shown,
+    -1 before the first), ``visible`` (the sighted marks it showed), ``seen`` (every sighted mark
+    shown so far), ``plies`` (moves made), ``turns`` (windows shown), ``outcome`` (a code of
+    :data:`OUTCOMES`), ``moves`` (``n x cells``, -1 past the last), ``windows`` (``n x turns``:
+    placement numbers) and ``shown`` (``n x turns``: what each window showed), -1 and 0 past the
+    last.
     """
 
     def __init__(self, game: Game, seeds: Sequence[int] | np.ndarray | None = None, n: int | None = None,
@@ -78,21 +80,20 @@ class Games:
             self._kernels, self._board = batch_kernels, board_arrays(game.geometry)
         geo = game.geometry
         self.cells = geo.cells
-        self.masks = np.array(game.placement_masks, dtype=np.int64)
+        self.masks = np.array(game.placement_masks, dtype=MASK)
         self.count = len(game.placements)
         self.max_turns = (geo.cells + 1) // 2 if game.blind_first else geo.cells // 2
         self.blind_parity = 0 if game.blind_first else 1  # plies % 2 of the blind seat's moves
         size = len(seeds) if seeds is not None else int(n or 0)
         self.n = size
-        z64 = np.zeros(size, dtype=np.int64)
-        self.blind, self.sighted, self.visible, self.seen = z64.copy(), z64.copy(), z64.copy(), z64.copy()
+        self.blind, self.sighted, self.visible, self.seen = (np.zeros(size, dtype=MASK) for _ in range(4))
         self.placement = np.full(size, -1, dtype=np.int64)
         self.needs_window = np.zeros(size, dtype=bool)
-        self.plies, self.turns = z64.copy(), z64.copy()
+        self.plies, self.turns = np.zeros(size, dtype=np.int64), np.zeros(size, dtype=np.int64)
         self.outcome = np.zeros(size, dtype=np.int8)
         self.moves = np.full((size, geo.cells), -1, dtype=np.int8)
         self.windows = np.full((size, max(self.max_turns, 1)), -1, dtype=np.int8)
-        self.shown = np.zeros((size, max(self.max_turns, 1)), dtype=np.int64)
+        self.shown = np.zeros((size, max(self.max_turns, 1)), dtype=MASK)
         self.keys = np.zeros(size, dtype=np.uint64)
         if seeds is not None:  # the arrays are those of new games already
             self.keys[:] = chance_keys(seeds)

@@ -56,7 +56,7 @@ def sense(index: np.ndarray, keys: np.ndarray, count: int, masks: np.ndarray, si
 @njit
 def move(index: np.ndarray, cells: np.ndarray, blind: np.ndarray, sighted: np.ndarray, plies: np.ndarray,
          parity: int, moves: np.ndarray, outcome: np.ndarray, needs_window: np.ndarray, outcome_of: np.ndarray,
-         full: int, through_start: np.ndarray, through_lines: np.ndarray) -> None:
+         full: np.uint64, through_start: np.ndarray, through_lines: np.ndarray) -> None:
     """``Games.move`` of the games ``index`` (checked by the caller)."""
     for i in range(index.shape[0]):
         g, cell = index[i], cells[i]

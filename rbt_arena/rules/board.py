@@ -4,7 +4,8 @@
 draws) on one pair of masks, :meth:`Geometry.place_many` the same rule on arrays of them, and
 :func:`rbt_arena.rules.kernels.place` the same rule for compiled kernels; ``tests/test_game.py``
 and ``tests/test_kernels.py`` check that the three agree. Cells are numbered row-major from the
-top left, ``r * cols + c``; a mask holds one bit per cell.
+top left, ``r * cols + c``; a mask holds one bit per cell: a Python ``int`` here, a
+:data:`MASK` (``uint64``) in arrays and kernels, wide enough for the 64 cells of an 8x8 board.
 
     >>> geometry(3, 3, 3).place(0b011, 0b11000, 2)
     (7, <Reason.WIN: 'win'>)
@@ -76,8 +77,8 @@ class Geometry:
         of the exact engines are built with it)."""
         import numpy as np
 
-        own, other = np.asarray(own, dtype=np.int64), np.asarray(other, dtype=np.int64)
-        bit = np.left_shift(np.int64(1), np.asarray(cell, dtype=np.int64))
+        own, other = np.asarray(own, dtype=MASK), np.asarray(other, dtype=MASK)
+        bit = np.left_shift(np.uint64(1), np.asarray(cell, dtype=MASK))
         occupied = ((own | other) & bit) != 0
         after = np.where(occupied, own, own | bit)
         if self._has_line is not None:
@@ -88,8 +89,8 @@ class Geometry:
         else:
             won = np.zeros(after.shape, dtype=bool)
             for line in self.lines:
-                won |= (after & line) == line
-        full = (after | other) == self.full
+                won |= (after & np.uint64(line)) == np.uint64(line)
+        full = (after | other) == np.uint64(self.full)
         code = np.where(occupied, ILLEGAL_CODE, np.where(won, WIN_CODE, np.where(full, DRAW_CODE, GOES_ON_CODE)))
         return after, code
 
@@ -98,6 +99,9 @@ class Geometry:
         return [c for c in range(self.cells) if mask >> c & 1]
 
 
+MASK = "uint64"
+"""The numpy dtype of bit masks in arrays and kernels: unsigned, so that cell 63 (an 8x8 board's
+last) is a bit like any other, and a Python ``int`` mask converts to it as it is."""
 _WIN, _DRAW, _ILLEGAL = Reason.WIN, Reason.DRAW, Reason.ILLEGAL
 MOVE_RESULTS: tuple[Reason | None, ...] = (None, Reason.WIN, Reason.DRAW, Reason.ILLEGAL)
 """What a move does, by code (:meth:`Geometry.place_many`): the game goes on, the mover wins, the

@@ -28,6 +28,7 @@ from rbt_arena.rules.board import (
     DRAW_CODE,
     GOES_ON_CODE,
     ILLEGAL_CODE,
+    MASK,
     MOVE_RESULTS,
     MOVER_RETURN,
     WIN_CODE,
@@ -68,7 +69,7 @@ class Game(Settings):
 
 __all__ = [
     "AGENTS", "BLIND", "BOARD_SIZES", "BOTH_BLIND_AGENTS", "DRAW_CODE", "GOES_ON_CODE", "ILLEGAL_CODE",
-    "MARKS", "MOVER_RETURN", "MOVE_RESULTS", "SEATS", "SETTINGS", "SIGHTED", "WIN_CODE", "Game", "Geometry",
+    "MARKS", "MASK", "MOVER_RETURN", "MOVE_RESULTS", "SEATS", "SETTINGS", "SIGHTED", "WIN_CODE", "Game", "Geometry",
     "Outcome", "Reason", "Seat", "Sensing", "Settings", "State", "blind_history", "geometry", "mask_of", "parse_size",
     "placements", "replay", "size_text", "windows_of",
 ]

@@ -65,6 +65,7 @@ def _enumerate() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.nda
         x_moves = depth % 2 == 0  # X moves first
         own, other = (x, o) if x_moves else (o, x)
         after, code = _GEO.place_many(own[:, None], other[:, None], cells[None, :])
+        after = after.astype(np.int64)  # 9-bit masks, used as table indices below
         ongoing = _status(x, o) == ONGOING
         code = np.where(ongoing[:, None], code, ILLEGAL)
         layers_code.append(code)

@@ -22,7 +22,7 @@ SETTINGS = ("window", "rotate", "blind_first", "board", "k", "sensing", "both_bl
 """The keys of a game's settings (:meth:`Settings.to_dict`)."""
 
 _SIZE_RE = re.compile(r"^\s*(\d+)\s*[xX×]\s*(\d+)\s*$")
-BOARD_SIZES = range(3, 7)
+BOARD_SIZES = range(3, 9)
 """Rows and columns a board may have."""
 
 
@@ -71,7 +71,7 @@ class Settings:
 
     ``window`` is ``(rows, cols)`` (or ``"RxC"``): every placement of that rectangle fully inside
     the board is equally likely; ``rotate`` adds the ``(cols, rows)`` placements. The first mover
-    plays X. The board is ``rows`` x ``cols`` (3 to 6 each), won by ``k`` marks in a row,
+    plays X. The board is ``rows`` x ``cols`` (3 to 8 each), won by ``k`` marks in a row,
     column or diagonal (3 <= k <= max(rows, cols)). ``sensing`` says who places a blind seat's
     window: ``"random"`` (drawn uniformly: the paper's game) or ``"chosen"`` (the seat chooses one
     placement before each of its moves). With ``both_blind`` the second seat is blind too, with a
@@ -109,7 +109,7 @@ class Settings:
                 raise InvalidGame(f"{name} must be a whole number, got {value!r}")
             object.__setattr__(self, name, int(value))
         if self.rows not in BOARD_SIZES or self.cols not in BOARD_SIZES:
-            raise InvalidGame(f"the board must have 3 to 6 rows and columns, got {self.rows}x{self.cols}")
+            raise InvalidGame(f"the board must have 3 to 8 rows and columns, got {self.rows}x{self.cols}")
         if not 3 <= self.k <= max(self.rows, self.cols):
             most = max(self.rows, self.cols)
             allowed = "3" if most == 3 else f"3 to {most}"

@@ -43,8 +43,8 @@ M64 = (1 << 64) - 1
 GAMMA = 0x9E3779B97F4A7C15
 C1, C2 = 0xBF58476D1CE4E5B9, 0x94D049BB133111EB
 """SplitMix64's two multipliers (with :data:`GAMMA`, its increment)."""
-MAX_TURNS = 18
-"""The most turns any seat has on the largest board (6x6): enough words for any game."""
+MAX_TURNS = 32
+"""The most turns any seat has on the largest board (8x8): enough words for any game."""
 
 
 def mix64(z: int) -> int:

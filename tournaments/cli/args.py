@@ -131,7 +131,7 @@ def game_options(p: argparse.ArgumentParser, defaults: bool = True) -> None:
     p.add_argument("--sighted-first", action="store_true", default=False if defaults else None,
                    help="the sighted seat moves first (and plays X)")
     p.add_argument("--board", type=board_size, default=(3, 3) if defaults else None,
-                   help="board RxC, 3 to 6 each (default 3x3)")
+                   help="board RxC, 3 to 8 each (default 3x3)")
     p.add_argument("--k", type=whole, default=3 if defaults else None, help="marks in a row that win (default 3)")
     p.add_argument("--sensing", choices=["random", "chosen"], default="random" if defaults else None,
                    help="who places a blind seat's window: drawn at random, or chosen by the seat (default random)")
