@@ -19,21 +19,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cache
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from rbt_arena.jit import njit
-from rbt_arena.rules.board import (
-    DRAW_CODE,
-    GOES_ON_CODE,
-    ILLEGAL_CODE,
-    MASK,
-    MOVE_RESULTS,
-    MOVER_RETURN,
-    WIN_CODE,
-    Geometry,
-)
+from rbt_arena.rules.board import DRAW_CODE, GOES_ON_CODE, ILLEGAL_CODE, MASK, MOVE_RESULTS, MOVER_RETURN, WIN_CODE
+
+if TYPE_CHECKING:
+    from rbt_arena.rules.board import Geometry
 
 ENDS = np.array([0.0 if r is None else MOVER_RETURN[r] for r in MOVE_RESULTS])
 """:data:`~rbt_arena.rules.game.MOVER_RETURN` by the result code of a move that ends the game
