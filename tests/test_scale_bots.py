@@ -19,7 +19,8 @@ from tests.helpers import rbt_here
 
 OPENSPIEL = importlib.util.find_spec("pyspiel") is not None
 BLIND = ["random", "minimax", "qmix", "maxbelief", "maxbelief:ties=sample", "qmix:q=minimax,opponent_model=minimax",
-         "pomcp:simulations=40,particles=32"] + (["openspiel:ismcts:simulations=20"] if OPENSPIEL else [])
+         "pomcp:simulations=40,particles=32", "pomcp:leaf=q,simulations=40,particles=32,leaf_particles=8"] + (
+    ["openspiel:ismcts:simulations=20"] if OPENSPIEL else [])
 # (the minimax model searches at each of its replies: on 6x6 with particles that is seconds a game)
 SIGHTED = ["random", "minimax"] + (["openspiel:ismcts:simulations=20"] if OPENSPIEL else [])
 QUICK = [("3x4", 3, "2x2"), ("5x5", 4, "3x3"), ("6x6", 5, "2x2")]

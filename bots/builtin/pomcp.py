@@ -13,9 +13,24 @@ and unlike the Q-mixture it values what a move lets the bot see.
 The belief is the particle filter of :mod:`rbt_arena.belief.particles` (``particles`` boards; it
 never depletes), so the tree is built afresh each move from particles that agree with everything
 seen. Parameters: ``simulations`` (per move, default 1000), ``particles`` (default 256),
-``c`` (UCB1's exploration constant, default 1), ``opponent_model`` (``uniform``, ``minimax``,
+``c`` (the exploration constant, default 1), ``opponent_model`` (``uniform``, ``minimax``,
 ``epsilon:<e>``). Every draw comes from the bot's own generator, so a seed replays a game; ties
 between equally visited moves are broken by the bot's stream.
+
+**The fully observable Q in the search** (``pomcp:leaf=q``). With ``leaf=q`` every history of the
+tree holds particles: the root the belief's, a new history the boards of its parent's particles
+after its move, one reply each from the model, and its window
+(:meth:`~rbt_arena.belief.particles.ParticleFilter.propagate`), at most ``leaf_particles``
+(default 16) with the simulated board among them. Their mean Q row is the history's Q-mixture,
+and it values the tree's edge instead of a random rollout: a move's first visit returns its
+Q-mixture, and a new history returns the best Q-mixture of its moves not known to be taken (the
+QMDP value of its particles, so what the next window will show counts). ``prior=q`` (the default
+with ``leaf=q``) chooses moves by PUCT, as AlphaZero does: ``mean(a) + c P(a) sqrt(N) / (1 +
+n(a))``, with ``P`` the softmax (temperature ``tau``, default 0.1) of the Q-mixture over the moves
+not known to be taken, and a move not yet tried scored by its Q-mixture; ``prior=none`` keeps
+UCB1 (untried moves first). The Q is the engine's (:mod:`rbt_arena.fully_observable.engine`:
+exact tables up to 16 cells, the depth-2 search beyond) for ``opponent_model`` and ``q``
+(``expectimax`` or ``minimax``). ``leaf=rollout``, the default, is the POMCP above, draw for draw.
 """
 
 from __future__ import annotations
@@ -31,19 +46,31 @@ from rbt_arena import jit
 from rbt_arena.belief.particles import ParticleBelief, ParticleFilter
 from rbt_arena.belief.trackers import Particles, step
 from rbt_arena.fully_observable.engine import engine_for, scale_model
-from rbt_arena.rules.game import MOVER_RETURN, Game, Seat
+from rbt_arena.fully_observable.qvalues import check_q, q_table
+from rbt_arena.rules.game import MASK, MOVER_RETURN, Game, Seat
+from rbt_arena.rules.positions import position_numbers
+
+LEAVES = ("rollout", "q")
+"""How the tree's edge is valued (``leaf=``): a random rollout, or the fully observable Q."""
+PRIORS = ("q", "none")
+"""The tree policy (``prior=``): PUCT with the Q-mixture's softmax as the prior, or UCB1."""
 
 
 class _Node:
-    """A history of the search tree: its visits, and per move its visits and summed return."""
+    """A history of the search tree: its visits, per move its visits and summed return, and
+    (with ``leaf=q`` or ``prior=q``) its particles and their Q-mixture."""
 
-    __slots__ = ("visits", "counts", "totals", "children")
+    __slots__ = ("visits", "counts", "totals", "children", "boards", "mixture")
 
-    def __init__(self) -> None:
+    def __init__(self, boards: np.ndarray | None = None, mixture: np.ndarray | None = None) -> None:
         self.visits = 0
         self.counts: dict[int, int] = {}
         self.totals: dict[int, float] = {}
         self.children: dict[tuple[int, int, int], _Node] = {}
+        self.boards = boards
+        """The sighted marks the history may have led to (the root's: the belief's particles)."""
+        self.mixture = mixture
+        """Their mean fully observable Q row: the Q-mixture of each move."""
 
 
 class POMCPBot(Bot):
@@ -52,24 +79,39 @@ class POMCPBot(Bot):
     seats = ("blind",)
 
     def __init__(self, simulations: int = 1000, particles: int = 256, c: float = 1.0,
-                 opponent_model: str = "uniform") -> None:
-        for name, value in (("simulations", simulations), ("particles", particles)):
+                 opponent_model: str = "uniform", leaf: str = "rollout", prior: str | None = None,
+                 q: str = "expectimax", tau: float = 0.1, leaf_particles: int = 16) -> None:
+        for name, value in (("simulations", simulations), ("particles", particles), ("leaf_particles", leaf_particles)):
             if not isinstance(value, int) or isinstance(value, bool) or value < 1:
                 raise ValueError(f"{name} is a whole number of at least 1, got {value!r}")
-        if not (isinstance(c, (int, float)) and math.isfinite(c) and c >= 0):
-            raise ValueError(f"c is a number of at least 0, got {c!r}")
-        self.simulations, self.particles, self.c = simulations, particles, float(c)
+        for name, number, low in (("c", c, 0.0), ("tau", tau, None)):
+            if not (isinstance(number, (int, float)) and not isinstance(number, bool) and math.isfinite(number)
+                    and (number >= 0 if low is not None else number > 0)):
+                raise ValueError(f"{name} is a number {'of at least 0' if low is not None else 'above 0'}, "
+                                 f"got {number!r}")
+        if leaf not in LEAVES:
+            raise ValueError(f"unknown leaf {leaf!r}; choose one of: {', '.join(LEAVES)}")
+        prior = ("q" if leaf == "q" else "none") if prior is None else prior
+        if prior not in PRIORS:
+            raise ValueError(f"unknown prior {prior!r}; choose one of: {', '.join(PRIORS)}")
+        self.simulations, self.particles, self.c, self.tau = simulations, particles, float(c), float(tau)
         self.opponent_model = scale_model(opponent_model)
+        self.leaf, self.prior, self.q, self.leaf_particles = leaf, prior, check_q(q), leaf_particles
+        self.uses_q = leaf == "q" or prior == "q"
 
     def check(self, game: Game) -> None:
         game.require_observation("the pomcp bot", chosen=True)
         if not game.is_classic and self.opponent_model != "uniform":
             jit.require(f"the pomcp bot's {self.opponent_model} model on the {game.rows}x{game.cols} board")
+        if not game.is_classic and self.uses_q:
+            jit.require(f"the pomcp bot's fully observable Q on the {game.rows}x{game.cols} board")
 
     def prepare(self, game: Game) -> None:
         self.check(game)
         if self.opponent_model != "uniform" and not game.is_classic:
             engine_for(game.geometry, self.opponent_model).model_rows([0], [0])
+        if self.uses_q:
+            self._q_rows(game, np.zeros(1, dtype=MASK), np.zeros(1, dtype=MASK))  # tables solved before workers fork
 
     def reset(self, seat: Seat | str, rng: np.random.Generator, game: Game) -> None:
         self.check(game)
@@ -93,9 +135,11 @@ class POMCPBot(Bot):
         self.seen |= int(self.belief.boards[0]) & window  # every particle shows the window's marks
         own = self.belief.own
         allowed = [c for c in range(self.game.geometry.cells) if not (own | self.seen) >> c & 1]
-        root = _Node()
+        root = self._node(own, self.belief.boards) if self.uses_q else _Node()
         boards = self.belief.boards.tolist()
         self._random = random.Random(int(self.rng.integers(2**63)))  # the search's draws, from the bot's generator
+        if self.uses_q:  # the particles' replies, drawn from the bot's generator too
+            self._replies = np.random.default_rng(int(self.rng.integers(2**63)))
         for _ in range(self.simulations):
             self._simulate(root, own, boards[self._random.randrange(len(boards))], self.seen, 0)
         most = max(root.counts.get(c, 0) for c in allowed)
@@ -125,17 +169,65 @@ class POMCPBot(Bot):
             return 0.0 - MOVER_RETURN[ended], own, sighted  # the model's return, negated (0.0, not -0.0)
         return None, own, sighted
 
+    def _q_rows(self, game: Game, own: np.ndarray, sighted: np.ndarray) -> np.ndarray:
+        """The blind seat's fully observable Q rows at boards (the blind seat to move)."""
+        if game.is_classic:
+            x, o = (own, sighted) if game.blind_first else (sighted, own)
+            return q_table(self.opponent_model, self.q)[position_numbers(x, o)]
+        return engine_for(game.geometry, self.opponent_model, self.q).q_rows(own, sighted)
+
+    def _node(self, own: int, boards: np.ndarray) -> _Node:
+        """A history holding particles ``boards`` (the blind seat holding ``own``, to move)."""
+        return _Node(boards, self._q_rows(self.game, np.full(len(boards), own, dtype=MASK), boards).mean(axis=0))
+
+    def _child(self, parent: _Node, own: int, cell: int, placement: int, shown: int, sighted: int) -> _Node:
+        """The history after ``parent``'s move ``cell`` and the window ``placement`` showing
+        ``shown``, where the simulation's board is ``sighted``: its particles are the parent's
+        propagated through them, the simulation's board first, at most ``leaf_particles``."""
+        assert parent.boards is not None
+        after = self.beliefs.filter.propagate(self._replies, own, parent.boards, cell, self._masks[placement], shown)
+        boards = np.concatenate([np.array([sighted], dtype=MASK), after[: self.leaf_particles - 1]])
+        return self._node(own | 1 << cell, boards)
+
+    def _puct(self, node: _Node, allowed: list[int]) -> int:
+        """PUCT's move: the mean return (an untried move: its Q-mixture) plus the prior's bonus."""
+        assert node.mixture is not None
+        mixture = node.mixture[allowed].tolist()
+        top = max(mixture)
+        weights = [math.exp((v - top) / self.tau) for v in mixture]
+        scale = self.c * math.sqrt(node.visits) / sum(weights)
+        best, cell = -math.inf, allowed[0]
+        for c, v, w in zip(allowed, mixture, weights):
+            n = node.counts.get(c, 0)
+            score = (node.totals[c] / n if n else v) + scale * w / (1 + n)
+            if score > best:
+                best, cell = score, c
+        return cell
+
     def _simulate(self, node: _Node, own: int, sighted: int, seen: int, depth: int) -> float:
         cells = self.game.geometry.cells
         allowed = [c for c in range(cells) if not (own | seen) >> c & 1]
-        untried = [c for c in allowed if c not in node.counts]
-        if untried:  # the tree's edge: try a new move, then roll out
-            cell = untried[self._random.randrange(len(untried))]
-            value = self._rollout_from(own, sighted, seen, cell)
+        if self.leaf == "q" and depth and not node.visits:  # a new history: the QMDP value of its particles
+            assert node.mixture is not None
+            node.visits = 1
+            return float(node.mixture[allowed].max())
+        if self.prior == "q":
+            cell = self._puct(node, allowed)
         else:
-            log_n = math.log(node.visits)
-            cell = max(allowed, key=lambda c: node.totals[c] / node.counts[c]
-                       + self.c * math.sqrt(log_n / node.counts[c]))
+            untried = [c for c in allowed if c not in node.counts]
+            if untried:
+                cell = untried[self._random.randrange(len(untried))]
+            else:
+                log_n = math.log(node.visits)
+                cell = max(allowed, key=lambda c: node.totals[c] / node.counts[c]
+                           + self.c * math.sqrt(log_n / node.counts[c]))
+        if cell not in node.counts:  # the tree's edge: the move's first value
+            if self.leaf == "q":
+                assert node.mixture is not None
+                value = float(node.mixture[cell])
+            else:
+                value = self._rollout_from(own, sighted, seen, cell)
+        else:
             ended, own2, sighted2 = self._step(own, sighted, cell)
             if ended is not None:
                 value = ended
@@ -145,7 +237,8 @@ class POMCPBot(Bot):
                 key = (cell, placement, shown)
                 child = node.children.get(key)
                 if child is None:
-                    child = node.children[key] = _Node()
+                    child = node.children[key] = (self._child(node, own, cell, placement, shown, sighted2)
+                                                  if self.uses_q else _Node())
                 value = self._simulate(child, own2, sighted2, seen | shown, depth + 1)
         node.visits += 1
         node.counts[cell] = node.counts.get(cell, 0) + 1
