@@ -20,7 +20,8 @@ from tournaments.server.session import Session
 
 NAMES = {Seat.BLIND: "blind-bot", Seat.SIGHTED: "sighted-bot"}
 GAMES = [Game((2, 2)), Game((1, 1), blind_first=False), Game.make(window="2x2", board="4x4"),
-         Game.make(window="2x2", sensing="chosen"), Game((1, 1), both_blind=True)]
+         Game.make(window="2x2", sensing="chosen"), Game((1, 1), both_blind=True),
+         Game.make(window="3x3", board="8x8", k=5)]
 
 
 @pytest.mark.parametrize("text, code", [
