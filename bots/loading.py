@@ -26,6 +26,7 @@ BUILTIN: dict[str, str] = {
     "minimax": "bots.builtin.simple:MinimaxBot",
     "qmix": "bots.builtin.belief_bots:QMixBot",
     "maxbelief": "bots.builtin.belief_bots:MaxBeliefBot",
+    "fib": "bots.builtin.fib:FIBBot",
     "optimal": "bots.builtin.optimal:OptimalBot",
     "bestresponse": "bots.builtin.best_response:BestResponseBot",
     "equilibrium": "bots.builtin.equilibrium:EquilibriumBot",

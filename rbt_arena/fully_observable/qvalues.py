@@ -44,7 +44,7 @@ def q_table(opponent_model: str = "uniform", q: str = "expectimax") -> np.ndarra
     for depth in range(8, -1, -1):
         rows = np.flatnonzero((DEPTH == depth) & (OUTCOME == ONGOING))
         result = RESULT[rows]  # (r, 9): what the blind move does
-        values = _FINAL[result]
+        values = FINAL[result]
         live = result == GOES_ON
         values[live] = _reply_values(CHILD[rows][live], pi, V, kind)
         Q[rows], V[rows] = values, values.max(axis=1)
@@ -52,9 +52,9 @@ def q_table(opponent_model: str = "uniform", q: str = "expectimax") -> np.ndarra
     return Q
 
 
-_FINAL = np.array([0.0, 1.0, 0.0, -1.0])
+FINAL = np.array([0.0, 1.0, 0.0, -1.0])
 """A move's value to its mover by its RESULT code, where it ends the game (GOES_ON: filled in)."""
-_AFTER_REPLY = np.array([0.0, -1.0, 0.0, 0.0])
+AFTER_REPLY = np.array([0.0, -1.0, 0.0, 0.0])
 """The blind seat's value when the sighted reply ends the game, by the reply's RESULT code."""
 
 
@@ -62,7 +62,7 @@ def _reply_values(positions: np.ndarray, pi: np.ndarray, V: np.ndarray, kind: st
     """The blind seat's value after the sighted seat replies at each of ``positions``."""
     replies, result = CHILD[positions], RESULT[positions]  # (m, 9)
     legal = result != ILLEGAL
-    value = np.where(result == GOES_ON, V[np.where(legal, replies, 0)], _AFTER_REPLY[result])
+    value = np.where(result == GOES_ON, V[np.where(legal, replies, 0)], AFTER_REPLY[result])
     if kind == "minimax":
         return np.where(legal, value, np.inf).min(axis=1)
     return (np.where(legal, pi[positions] * value, 0.0)).sum(axis=1)
