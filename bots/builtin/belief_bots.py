@@ -53,7 +53,8 @@ from rbt_arena.belief.trackers import (
     step,
 )
 from rbt_arena.errors import UnsupportedGame
-from rbt_arena.fully_observable.engine import TABLE_MODELS, Engine, engine_for
+from rbt_arena.fully_observable import network
+from rbt_arena.fully_observable.engine import TABLE_MODELS, QSource, engine_for, q_source
 from rbt_arena.fully_observable.opponents import canonical, invariant
 from rbt_arena.fully_observable.qvalues import (
     check_q,
@@ -114,6 +115,9 @@ class BeliefBot(PolicyBot):
             return
         if self.model_error:
             raise UnsupportedGame(f"{self.model_error}; a blind bot is an opponent model in both-blind games only")
+        path = network.parse_q(self.q)
+        if path is not None:  # a learned Q is for one board and move order
+            network.fitted(path, game)
         game.require_observation(who, chosen=True)
         if game.is_classic:
             return
@@ -178,9 +182,10 @@ class BeliefBot(PolicyBot):
         """The fully observable Q table the bot mixes on the 3x3 board (computed once per process)."""
         return q_table(self.q_model, self.q)
 
-    def engine(self, game: Game) -> Engine:
-        """The fully observable engine the bot mixes on a board beyond 3x3 (one per process)."""
-        return engine_for(game.geometry, self.opponent_model, self.q, self.depth)
+    def engine(self, game: Game) -> QSource:
+        """The fully observable Q the bot mixes on a board beyond 3x3: the engine (one per
+        process) or the learned model of ``q=net:model=PATH``."""
+        return q_source(game, self.opponent_model, self.q, self.depth)
 
     def prepare(self, game: Game) -> None:
         self.resolve_model(game)

@@ -45,8 +45,10 @@ from bots.base import Bot, window_of
 from rbt_arena import jit
 from rbt_arena.belief.particles import ParticleBelief, ParticleFilter
 from rbt_arena.belief.trackers import Particles, step
-from rbt_arena.fully_observable.engine import engine_for, scale_model
+from rbt_arena.fully_observable import network
+from rbt_arena.fully_observable.engine import engine_for, q_source, scale_model
 from rbt_arena.fully_observable.qvalues import check_q, q_table
+from rbt_arena.fully_observable.search import DEPTH
 from rbt_arena.rules.game import MASK, MOVER_RETURN, Game, Seat
 from rbt_arena.rules.positions import position_numbers
 
@@ -80,8 +82,9 @@ class POMCPBot(Bot):
 
     def __init__(self, simulations: int = 1000, particles: int = 256, c: float = 1.0,
                  opponent_model: str = "uniform", leaf: str = "rollout", prior: str | None = None,
-                 q: str = "expectimax", tau: float = 0.1, leaf_particles: int = 16) -> None:
-        for name, value in (("simulations", simulations), ("particles", particles), ("leaf_particles", leaf_particles)):
+                 q: str = "expectimax", tau: float = 0.1, leaf_particles: int = 16, depth: int = DEPTH) -> None:
+        for name, value in (("simulations", simulations), ("particles", particles), ("leaf_particles", leaf_particles),
+                            ("depth", depth)):
             if not isinstance(value, int) or isinstance(value, bool) or value < 1:
                 raise ValueError(f"{name} is a whole number of at least 1, got {value!r}")
         for name, number, low in (("c", c, 0.0), ("tau", tau, None)):
@@ -97,6 +100,7 @@ class POMCPBot(Bot):
         self.simulations, self.particles, self.c, self.tau = simulations, particles, float(c), float(tau)
         self.opponent_model = scale_model(opponent_model)
         self.leaf, self.prior, self.q, self.leaf_particles = leaf, prior, check_q(q), leaf_particles
+        self.depth = depth
         self.uses_q = leaf == "q" or prior == "q"
 
     def check(self, game: Game) -> None:
@@ -105,6 +109,9 @@ class POMCPBot(Bot):
             jit.require(f"the pomcp bot's {self.opponent_model} model on the {game.rows}x{game.cols} board")
         if not game.is_classic and self.uses_q:
             jit.require(f"the pomcp bot's fully observable Q on the {game.rows}x{game.cols} board")
+        path = network.parse_q(self.q)
+        if path is not None and self.uses_q:  # a learned Q is for one board and move order
+            network.fitted(path, game)
 
     def prepare(self, game: Game) -> None:
         self.check(game)
@@ -174,7 +181,7 @@ class POMCPBot(Bot):
         if game.is_classic:
             x, o = (own, sighted) if game.blind_first else (sighted, own)
             return q_table(self.opponent_model, self.q)[position_numbers(x, o)]
-        return engine_for(game.geometry, self.opponent_model, self.q).q_rows(own, sighted)
+        return q_source(game, self.opponent_model, self.q, self.depth).q_rows(own, sighted)
 
     def _node(self, own: int, boards: np.ndarray) -> _Node:
         """A history holding particles ``boards`` (the blind seat holding ``own``, to move)."""

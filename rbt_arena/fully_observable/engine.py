@@ -21,16 +21,18 @@ On the 3x3 board the values are today's tables to the last bit; the 3x3 bots rea
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 
 from rbt_arena import jit, memo
 from rbt_arena.errors import InvalidValue, UnsupportedGame
-from rbt_arena.fully_observable import retrograde, search
+from rbt_arena.fully_observable import network, retrograde, search
 from rbt_arena.fully_observable.models import OpponentModel
 from rbt_arena.fully_observable.opponents import canonical
 from rbt_arena.fully_observable.qvalues import check_q
 from rbt_arena.rules.game import MASK, Geometry
+from rbt_arena.rules.settings import Settings
 
 TABLE_MODELS = ("a sighted bot as the opponent model (bot:<spec>) needs the 3x3 board; beyond it the models are "
                 "uniform, minimax and epsilon:<e>")
@@ -60,6 +62,8 @@ class Engine:
         self.opponent_model = scale_model(self.opponent_model)
         self.model = OpponentModel.parse(self.opponent_model)  # once: every call below takes it parsed
         self.q = check_q(self.q)
+        if network.parse_q(self.q) is not None:
+            raise InvalidValue(f"q={self.q} is a learned Q, not an engine's: ask q_source for it")
         if not isinstance(self.depth, int) or isinstance(self.depth, bool) or self.depth < 1:
             raise InvalidValue(f"depth is a whole number of plies of at least 1, got {self.depth!r}")
         g = self.geometry
@@ -116,4 +120,22 @@ def engine_for(geometry: Geometry, opponent_model: str = "uniform", q: str = "ex
     return Engine(geometry, opponent_model, q, depth)
 
 
-__all__ = ["MAX_KEPT", "TABLE_MODELS", "Engine", "best_moves", "engine_for", "scale_model"]
+class QSource(Protocol):
+    """What gives a bot its Q rows beyond 3x3: an :class:`Engine` or a learned
+    :class:`~rbt_arena.fully_observable.network.QNetwork`."""
+
+    def q_rows(self, blind: np.ndarray | list[int], sighted: np.ndarray | list[int]) -> np.ndarray:
+        """The blind seat's Q row at each board (the blind seat to move)."""
+
+
+def q_source(game: Settings, opponent_model: str = "uniform", q: str = "expectimax",
+             depth: int = search.DEPTH) -> QSource:
+    """The Q a bot names with ``q``: the engine of ``game``'s board (``expectimax``, ``minimax``) or
+    the learned model of ``net:model=PATH``, checked to fit the game."""
+    path = network.parse_q(q)
+    if path is not None:
+        return network.fitted(path, game)
+    return engine_for(game.geometry, opponent_model, q, depth)
+
+
+__all__ = ["MAX_KEPT", "TABLE_MODELS", "Engine", "QSource", "best_moves", "engine_for", "q_source", "scale_model"]

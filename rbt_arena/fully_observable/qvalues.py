@@ -18,6 +18,7 @@ import numpy as np
 
 from rbt_arena import memo
 from rbt_arena.errors import InvalidValue
+from rbt_arena.fully_observable import network
 from rbt_arena.fully_observable.opponents import canonical, policy_table
 from rbt_arena.rules.positions import CHILD, DEPTH, GOES_ON, ILLEGAL, N_POSITIONS, ONGOING, OUTCOME, RESULT
 
@@ -25,8 +26,10 @@ Q_KINDS = ("expectimax", "minimax")
 
 
 def check_q(q: str) -> str:
-    if q not in Q_KINDS:
-        raise InvalidValue(f"unknown q {q!r}; choose one of: {', '.join(Q_KINDS)}")
+    """``q`` if it names a Q: an engine's kind (:data:`Q_KINDS`) or a learned one
+    (``net:model=PATH``, :mod:`rbt_arena.fully_observable.network`)."""
+    if q not in Q_KINDS and network.parse_q(q) is None:
+        raise InvalidValue(f"unknown q {q!r}; choose one of: {', '.join(Q_KINDS)}, net:model=PATH")
     return q
 
 
@@ -38,6 +41,9 @@ def q_table(opponent_model: str = "uniform", q: str = "expectimax") -> np.ndarra
     tables of :mod:`rbt_arena.rules.positions`.
     """
     kind = check_q(q)
+    path = network.parse_q(kind)
+    if path is not None:  # a learned Q: its values at every position (the model is its own)
+        return network.table(path)
     pi = policy_table(canonical(opponent_model))
     Q = np.zeros((N_POSITIONS, 9))
     V = np.zeros(N_POSITIONS)  # value for the mover, defined at ongoing positions

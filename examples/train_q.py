@@ -1,0 +1,198 @@
+"""Train a fully observable Q with Stable-Baselines3's DQN, and save it for ``q=net:model=PATH``.
+
+    python examples/train_q.py --board 8x8 --k 5 --minutes 30 --out models/q_8x8_k5.npz
+    python examples/train_q.py --board 3x3 --k 3 --minutes 5 --out q_3x3.npz   # then measured against exact Q
+
+The fully observable game is the env with a window the size of the board: the blind seat sees
+every mark, so its Q is the paper's Q(s, a). DQN trains on :class:`bots.vector.VectorEnv` (through
+:class:`bots.vector_sb3.SB3VecEnv`, ``--num-envs`` games stepped as one batch) against
+``--opponent`` (``random``, the uniform model, or ``minimax``), its input the blind seat's marks and
+the opponent's as two 0/1 planes, undiscounted (the Q of a move is the game's expected final
+return). The action mask is not used: a move onto an occupied cell loses at once, so the network
+learns −1 there, the paper's convention. It shows a progress bar, stops after ``--minutes`` of
+training, saves the network (weights and what it was trained for, as
+:class:`rbt_arena.fully_observable.network.QNetwork`) and draws its learning curve (mean return of
+the last 1,000 games, every ``--every`` steps) beside the model (``.png``). Where exact Q exists
+(3x3; 4x4 with k = 3 or 4) it then prints how often the network's best move is an exact best move
+over the positions where the blind seat is to move (``--check``). Needs ``pip install -e ".[rl]"``
+and matplotlib (``.[plots]``) for the curve.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+from stable_baselines3 import DQN
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.vec_env import VecEnvWrapper, VecMonitor
+from gymnasium import spaces
+
+from bots.vector import VectorEnv
+from bots.vector_sb3 import SB3VecEnv
+from rbt_arena.fully_observable.network import QNetwork
+from rbt_arena.rules.game import Game
+
+
+class Planes(VecEnvWrapper):
+    """The blind seat's observation as the network's input: its marks and the opponent's, each a
+    0/1 plane of the board's cells (with the whole board in view, the window shows every mark)."""
+
+    def __init__(self, venv, cells: int) -> None:
+        self.cells = cells
+        super().__init__(venv, observation_space=spaces.Box(0.0, 1.0, (2 * cells,), np.float32))
+
+    def _features(self, obs: dict) -> np.ndarray:
+        planes = obs["observation"]  # (n, rows, cols, 4): own marks, the window's opponent marks, ...
+        n = planes.shape[0]
+        return np.concatenate([planes[..., 0].reshape(n, -1), planes[..., 1].reshape(n, -1)], 1).astype(np.float32)
+
+    def reset(self) -> np.ndarray:
+        return self._features(self.venv.reset())
+
+    def step_wait(self):
+        obs, rewards, dones, infos = self.venv.step_wait()
+        for info in infos:
+            if "terminal_observation" in info:
+                info["terminal_observation"] = self._features({k: v[None] for k, v in
+                                                               info["terminal_observation"].items()})[0]
+        return self._features(obs), rewards, dones, infos
+
+
+class Training(BaseCallback):
+    """A progress bar over the time budget, a point of the learning curve every ``every`` steps,
+    and the stop when the budget is spent."""
+
+    def __init__(self, seconds: float, every: int) -> None:
+        super().__init__()
+        self.seconds, self.every, self.next = seconds, every, every
+        self.curve: list[tuple[int, float]] = []
+
+    def _on_training_start(self) -> None:
+        self.start = time.perf_counter()
+        self.bar = Progress(TextColumn("training"), BarColumn(), TextColumn("{task.fields[steps]:,} steps"),
+                            TextColumn("mean return {task.fields[ret]}"), TimeRemainingColumn())
+        self.bar.start()
+        self.task = self.bar.add_task("dqn", total=self.seconds, steps=0, ret="—")
+
+    def fraction(self) -> float:
+        """The share of the time budget spent."""
+        start = getattr(self, "start", None)
+        return 0.0 if start is None else min(1.0, (time.perf_counter() - start) / self.seconds)
+
+    def _mean_return(self) -> float | None:
+        episodes = self.model.ep_info_buffer
+        return float(np.mean([e["r"] for e in episodes])) if episodes else None
+
+    def _on_step(self) -> bool:
+        elapsed = time.perf_counter() - self.start
+        if self.num_timesteps >= self.next:
+            self.next += self.every
+            mean = self._mean_return()
+            if mean is not None:
+                self.curve.append((self.num_timesteps, mean))
+        mean = self._mean_return()
+        self.bar.update(self.task, completed=min(elapsed, self.seconds), steps=self.num_timesteps,
+                        ret="—" if mean is None else f"{mean:+.3f}")
+        return elapsed < self.seconds
+
+    def _on_training_end(self) -> None:
+        self.bar.stop()
+
+
+def export(model: DQN, game: Game, opponent: str) -> QNetwork:
+    """The DQN's Q network as numpy layers (``torch.nn.Linear`` keeps ``(out, in)`` weights)."""
+    linear = [m for m in model.q_net.q_net if isinstance(m, torch.nn.Linear)]
+    layers = tuple((m.weight.detach().cpu().numpy().T.copy(), m.bias.detach().cpu().numpy().copy()) for m in linear)
+    return QNetwork(game.rows, game.cols, game.k, "uniform" if opponent == "random" else opponent, game.blind_first,
+                    layers)
+
+
+def agreement(net: QNetwork, game: Game, opponent: str, sample: int = 20_000) -> tuple[float, int]:
+    """How often the network's best move is an exact best move, over positions where the blind
+    seat (moving first) is to move: every one on 3x3, a sample of ``sample`` on 4x4."""
+    from rbt_arena.fully_observable import retrograde
+    from rbt_arena.fully_observable.engine import engine_for
+
+    model = "uniform" if opponent == "random" else opponent
+    order, starts = retrograde.layers(game.geometry)
+    codes = order[np.isin(np.searchsorted(starts, np.arange(len(order)), side="right") - 1, np.arange(0, 99, 2))]
+    rng = np.random.default_rng(0)
+    if len(codes) > sample:
+        codes = rng.choice(codes, sample, replace=False)
+    n = game.geometry.cells
+    digits = (codes[:, None] // 3 ** np.arange(n)) % 3
+    own = (digits == 1) @ (1 << np.arange(n, dtype=np.uint64))
+    other = (digits == 2) @ (1 << np.arange(n, dtype=np.uint64))
+    exact = engine_for(game.geometry, model).q_rows(own, other)
+    learned = net.q_rows(own, other)
+    best = exact >= exact.max(axis=1, keepdims=True) - 1e-9
+    return float(best[np.arange(len(codes)), learned.argmax(axis=1)].mean()), len(codes)
+
+
+def plot(curve: list[tuple[int, float]], path: Path, title: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    if curve:
+        ax.plot([s for s, _ in curve], [r for _, r in curve])
+    ax.set_xlabel("steps")
+    ax.set_ylabel("mean return, last 1,000 games")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--board", default="3x3")
+    parser.add_argument("--k", type=int, default=3)
+    parser.add_argument("--opponent", default="random", choices=["random", "minimax"])
+    parser.add_argument("--minutes", type=float, default=10.0, help="training time (default 10)")
+    parser.add_argument("--num-envs", type=int, default=16)
+    parser.add_argument("--hidden", type=int, default=256, help="units in each of the two hidden layers")
+    parser.add_argument("--every", type=int, default=20_000, help="steps between points of the curve")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--check", action="store_true", help="measure the best moves against exact Q")
+    parser.add_argument("--out", type=Path, default=None, help="the model (default q_<board>_k<k>.npz)")
+    args = parser.parse_args()
+    game = Game.make(board=args.board, k=args.k, window=args.board)
+    out = args.out or Path(f"q_{args.board}_k{args.k}.npz")
+    torch.manual_seed(args.seed)
+    torch.set_num_threads(1)
+    envs = VecMonitor(Planes(SB3VecEnv(VectorEnv(args.num_envs, "blind", args.opponent, "planes", "same_step",
+                                                 **game.to_dict()), seed=args.seed), game.geometry.cells))
+    model = DQN("MlpPolicy", envs, learning_rate=5e-4, buffer_size=200_000, learning_starts=2_000, batch_size=256,
+                gamma=1.0, train_freq=1, gradient_steps=1, target_update_interval=2_000, policy_kwargs={"net_arch": [args.hidden, args.hidden]}, seed=args.seed,
+                stats_window_size=1_000, device="cpu")
+    training = Training(60 * args.minutes, args.every)
+    # The budget is time, not steps: exploration falls from 1 to 0.1 over its first fifth (0.1 after:
+    # the Q of positions good play avoids is measured too).
+    model.exploration_schedule = lambda _: max(0.1, 1.0 - 0.9 * training.fraction() / 0.2)
+    model.learn(total_timesteps=10**12, callback=training)
+    net = export(model, game, args.opponent)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    net.save(out)
+    size = out.stat().st_size
+    print(f"saved {net.describe()} to {out} ({size / 1e6:.2f} MB) after {model.num_timesteps:,} steps")
+    plot(training.curve, out.with_suffix(".png"), f"DQN, {args.board} k={args.k} against {args.opponent}")
+    print(f"learning curve: {out.with_suffix('.png')}")
+    if args.check:
+        if game.geometry.cells > 16:
+            print("no exact Q on this board to check against (it exists up to 16 cells)")
+        else:
+            share, positions = agreement(net, game, args.opponent)
+            print(f"best move agrees with exact Q's on {share:.1%} of {positions:,} positions (blind to move)")
+
+
+if __name__ == "__main__":
+    main()
