@@ -143,8 +143,14 @@ NOT_MODULES = {"rbt_arena.bots"}  # the entry-point group of plugin bots
 def test_every_module_and_file_a_document_names_exists(doc):
     text = doc.read_text()
     missing = [name for name in NAMED.findall(text) if name not in NOT_MODULES and not _resolves(name, [])]
-    missing += [path for path in PATH.findall(text) if "-v0" not in path and not (ROOT / path).exists()]
+    missing += [path for path in PATH.findall(text) if "-v0" not in path and not _exists(path)]
     assert missing == []
+
+
+def _exists(path: str) -> bool:
+    """A file of the repository, or a shipped model as ``q=net:model=models/<file>`` names it
+    (``rbt_arena.fully_observable.network.load``: ``rbt_arena/models/<file>``)."""
+    return (ROOT / path).exists() or path.startswith("models/") and (ROOT / "rbt_arena" / path).exists()
 
 
 def test_no_file_points_outside_the_repository():
