@@ -88,7 +88,9 @@ def test_the_default_is_today_s_pomcp_and_bad_parameters_are_errors():
                           ("pomcp:prior=uniform", "unknown prior 'uniform'; choose one of: q, none"),
                           ("pomcp:leaf=q,q=negamax", "unknown q 'negamax'"),
                           ("pomcp:tau=0", "tau is a number above 0"),
-                          ("pomcp:leaf_particles=0", "leaf_particles is a whole number of at least 1")):
+                          ("pomcp:leaf_particles=0", "leaf_particles is a whole number of at least 1"),
+                          ("pomcp:depth=0", "depth is a whole number of at least 1"),
+                          ("pomcp:leaf=q,q=net", "q=net:model=PATH")):
         with pytest.raises(bots.BotLoadError, match=message):
             bots.load(spec)
 

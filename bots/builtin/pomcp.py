@@ -29,8 +29,9 @@ with ``leaf=q``) chooses moves by PUCT, as AlphaZero does: ``mean(a) + c P(a) sq
 n(a))``, with ``P`` the softmax (temperature ``tau``, default 0.1) of the Q-mixture over the moves
 not known to be taken, and a move not yet tried scored by its Q-mixture; ``prior=none`` keeps
 UCB1 (untried moves first). The Q is the engine's (:mod:`rbt_arena.fully_observable.engine`:
-exact tables up to 16 cells, the depth-2 search beyond) for ``opponent_model`` and ``q``
-(``expectimax`` or ``minimax``). ``leaf=rollout``, the default, is the POMCP above, draw for draw.
+exact tables up to 16 cells, the ``depth``-ply search beyond, default 2) for ``opponent_model``
+and ``q`` (``expectimax`` or ``minimax``), or a learned one (``q=net:model=PATH``,
+:mod:`rbt_arena.fully_observable.network`). ``leaf=rollout``, the default, is the POMCP above, draw for draw.
 """
 
 from __future__ import annotations
