@@ -23,14 +23,15 @@ from __future__ import annotations
 import argparse
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import torch
+from gymnasium import spaces
 from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 from stable_baselines3 import DQN
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import VecEnvWrapper, VecMonitor
-from gymnasium import spaces
 
 from bots.vector import VectorEnv
 from bots.vector_sb3 import SB3VecEnv
@@ -46,7 +47,7 @@ class Planes(VecEnvWrapper):
         self.cells = cells
         super().__init__(venv, observation_space=spaces.Box(0.0, 1.0, (2 * cells,), np.float32))
 
-    def _features(self, obs: dict) -> np.ndarray:
+    def _features(self, obs: Any) -> np.ndarray:
         planes = obs["observation"]  # (n, rows, cols, 4): own marks, the window's opponent marks, ...
         n = planes.shape[0]
         return np.concatenate([planes[..., 0].reshape(n, -1), planes[..., 1].reshape(n, -1)], 1).astype(np.float32)
@@ -172,7 +173,8 @@ def main() -> None:
     envs = VecMonitor(Planes(SB3VecEnv(VectorEnv(args.num_envs, "blind", args.opponent, "planes", "same_step",
                                                  **game.to_dict()), seed=args.seed), game.geometry.cells))
     model = DQN("MlpPolicy", envs, learning_rate=5e-4, buffer_size=200_000, learning_starts=2_000, batch_size=256,
-                gamma=1.0, train_freq=1, gradient_steps=1, target_update_interval=2_000, policy_kwargs={"net_arch": [args.hidden, args.hidden]}, seed=args.seed,
+                gamma=1.0, train_freq=1, gradient_steps=1, target_update_interval=2_000,
+                policy_kwargs={"net_arch": [args.hidden, args.hidden]}, seed=args.seed,
                 stats_window_size=1_000, device="cpu")
     training = Training(60 * args.minutes, args.every)
     # The budget is time, not steps: exploration falls from 1 to 0.1 over its first fifth (0.1 after:

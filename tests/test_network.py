@@ -16,7 +16,7 @@ from rbt_arena.fully_observable.network import QNetwork, parse_q
 from rbt_arena.fully_observable.qvalues import q_table
 from rbt_arena.policies import as_blind_policy
 from rbt_arena.rules.game import Game
-from rbt_arena.rules.positions import MOVER, O_MASK, ONGOING, OUTCOME, X, X_MASK
+from rbt_arena.rules.positions import MOVER, O_MASK, ONGOING, OUTCOME, X_MASK, X
 
 
 def _random_net(rows: int, cols: int, k: int, seed: int = 0, hidden: int = 16, blind_first: bool = True) -> QNetwork:
@@ -91,7 +91,8 @@ def test_on_3x3_a_learned_q_is_a_table_and_qmix_on_it_is_evaluated_exactly(tmp_p
     ongoing = OUTCOME == ONGOING
     assert np.allclose(table[ongoing], net.q_rows(own[ongoing], other[ongoing]), atol=1e-4)  # float32 sums
     assert (table[~ongoing] == 0).all()
-    value = evaluate(as_blind_policy(bots.load(f"qmix:q=net:model={path}")), bots.load("random"), Game()).expected_return
+    bot = as_blind_policy(bots.load(f"qmix:q=net:model={path}"))
+    value = evaluate(bot, bots.load("random"), Game()).expected_return
     assert -1 <= value <= 1
 
 

@@ -30,7 +30,9 @@ n(a))``, with ``P`` the softmax (temperature ``tau``, default 0.1) of the Q-mixt
 not known to be taken, and a move not yet tried scored by its Q-mixture; ``prior=none`` keeps
 UCB1 (untried moves first). The Q is the engine's (:mod:`rbt_arena.fully_observable.engine`:
 exact tables up to 16 cells, the ``depth``-ply search beyond, default 2) for ``opponent_model``
-and ``q`` (``expectimax`` or ``minimax``), or a learned one (``q=net:model=PATH``,
+and ``q``: ``minimax`` (the default: adversarial values, which met the targets of
+``docs/reproduction.md`` where expectimax values, saturated at +1 on boards the first player
+wins, did not), ``expectimax``, or a learned one (``q=net:model=PATH``,
 :mod:`rbt_arena.fully_observable.network`). ``leaf=rollout``, the default, is the POMCP above, draw for draw.
 """
 
@@ -83,7 +85,7 @@ class POMCPBot(Bot):
 
     def __init__(self, simulations: int = 1000, particles: int = 256, c: float = 1.0,
                  opponent_model: str = "uniform", leaf: str = "rollout", prior: str | None = None,
-                 q: str = "expectimax", tau: float = 0.1, leaf_particles: int = 16, depth: int = DEPTH) -> None:
+                 q: str = "minimax", tau: float = 0.1, leaf_particles: int = 16, depth: int = DEPTH) -> None:
         for name, value in (("simulations", simulations), ("particles", particles), ("leaf_particles", leaf_particles),
                             ("depth", depth)):
             if not isinstance(value, int) or isinstance(value, bool) or value < 1:
