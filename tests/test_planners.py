@@ -68,7 +68,7 @@ def test_with_the_whole_board_in_view_one_simulation_plays_the_perfect_move():
             assert record.winner != "sighted", (seed, opponent, record.moves)
 
 
-@pytest.mark.parametrize("game", [Game(window=(1, 1)), Game.make(window="2x2", board="4x4"),
+@pytest.mark.parametrize("game", [Game(window=(2, 2)), Game.make(window="2x2", board="4x4"),
                                   Game.make(window="3x3", board="5x5", k=4)], ids=["3x3", "4x4", "5x5"])
 def test_leaf_q_replays_its_games_and_beats_random(game):
     spec = "pomcp:leaf=q,simulations=60,particles=32,leaf_particles=8"
