@@ -573,6 +573,16 @@ def test_rbt_match_leaves_no_log_directory_and_names_logs_plainly(tmp_path, monk
     assert [p.name for p in here.iterdir()] == ["results"]
 
 
+def test_rbt_match_says_why_games_were_forfeited(tmp_path, monkeypatch, capsys):
+    (tmp_path / "faulty.py").write_text("from bots import RandomBot\n\nclass Faulty(RandomBot):\n"
+                                        "    def act(self, observation, info):\n"
+                                        "        raise ValueError('no idea')\n")
+    code, out, _ = rbt_here("match", "faulty.py", "random", "--games", "3", "--isolate", "none", cwd=tmp_path,
+                            monkeypatch=monkeypatch, capsys=capsys)
+    assert code == 0 and "forfeit 3" in out
+    assert "forfeited 3 games: blind bot failed: ValueError: no idea" in out
+
+
 @pytest.mark.parametrize("blind, sighted, game", [("qmix", "minimax", Game((2, 2))), ("random", "random", Game((1, 1))),
                                                   ("minimax", "random", Game((3, 1), blind_first=False))])
 def test_batch_rows_are_the_rows_of_the_records(blind, sighted, game):

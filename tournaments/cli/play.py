@@ -147,6 +147,8 @@ def _match(args: argparse.Namespace) -> int:
     print(f"win {result.win}  draw {result.draw}  loss {result.loss}  illegal {result.illegal}  "
           f"forfeit {result.forfeit}   ({seats[0]}'s view)")
     print(f"mean {seats[0]} return {result.expected_return:+.3f} ± {result.ci95:.3f} (95% CI)")
+    for error, n in result.errors:  # why games were forfeited: a new user's first question
+        print(f"forfeited {n} game{'s' if n > 1 else ''}: {error}")
     return 0
 
 

@@ -76,6 +76,8 @@ class MatchResult:
     forfeit: int
     expected_return: float
     ci95: float
+    errors: tuple[tuple[str, int], ...] = ()
+    """Why games were forfeited: each distinct error and how many games it ended, most first."""
 
     def to_dict(self) -> dict[str, Any]:
         """The documented JSON form (``rbt match --json``)."""
@@ -87,6 +89,7 @@ def match(blind_spec: str, sighted_spec: str, game: Game, games: int = 100, seed
           referee: Referee | None = None) -> MatchResult:
     """Play ``games`` games of one pairing (game ``i`` has the seed ``game_seed(seed, i)``)."""
     players = Players(referee or Referee())
+    errors: tuple[tuple[str, int], ...] = ()  # the fast runner's table bots keep no records
     try:
         blind = _seated(players, blind_spec, "blind", game)
         sighted = _seated(players, sighted_spec, "sighted", game)
@@ -102,10 +105,11 @@ def match(blind_spec: str, sighted_spec: str, game: Game, games: int = 100, seed
             records = play_games(blind, sighted, game, seeds, players.referee.move_timeout)
             returns = np.array([r.blind_return for r in records], dtype=float)
             count = Counter(r.outcome for r in records)
+            errors = tuple(Counter(r.error for r in records if r.error).most_common())
     finally:
         players.close()
     mean, half = mean_ci(returns)
     return MatchResult(blind_spec, sighted_spec, games,
                        count[Outcome.BLIND_WINS] + count[Outcome.SIGHTED_ILLEGAL] + count[Outcome.SIGHTED_FORFEITS],
                        count[Outcome.DRAW], count[Outcome.SIGHTED_WINS], count[Outcome.BLIND_ILLEGAL],
-                       count[Outcome.BLIND_FORFEITS], mean, half)
+                       count[Outcome.BLIND_FORFEITS], mean, half, errors)
