@@ -296,3 +296,17 @@ def test_a_model_the_engines_do_not_know_is_refused_naming_the_engine(name):
 
     with pytest.raises(InvalidValue, match=f"the search beyond 16 cells takes the opponent models.*not '{name}'"):
         OpponentModel.parse(name, "the search beyond 16 cells")
+
+
+def test_an_engine_that_starts_its_kept_rows_afresh_still_answers_every_board(monkeypatch):
+    """When the kept rows would pass MAX_KEPT they are dropped, those this call had found kept
+    among them: each is searched again, never a KeyError (pomcp:leaf=q met it on 5x5)."""
+    from rbt_arena.fully_observable import engine as engine_module
+
+    monkeypatch.setattr(engine_module, "MAX_KEPT", 3)
+    engine = Engine(geometry(5, 5, 4))
+    first = engine.q_rows([0, 1], [2, 4])  # two rows kept
+    both = engine.q_rows([0, 1, 8, 16], [2, 4, 32, 64])  # two kept, two new: 4 > 3, so all are searched
+    assert np.array_equal(both[:2], first)
+    fresh = Engine(geometry(5, 5, 4)).q_rows([8, 16], [32, 64])
+    assert np.array_equal(both[2:], fresh)

@@ -87,6 +87,7 @@ class Engine:
         if missing:
             if len(self._rows) + len(missing) > MAX_KEPT:
                 self._rows.clear()
+                missing = list(range(len(keys)))  # the rows this call found kept are gone too
             found = search.searched_q_rows(self.geometry, self.model, self.q, self.depth, blind[missing],
                                            sighted[missing])
             for i, row in zip(missing, found):
