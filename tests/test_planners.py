@@ -106,3 +106,16 @@ def test_propagate_drops_the_boards_where_the_blind_move_ends_the_game():
     f = ParticleFilter(game, 8)
     boards = np.array([0, 0b100, 0b1000], dtype=np.uint64)  # X's third in a row wins; onto O loses
     assert f.propagate(np.random.default_rng(0), 0b011, boards, 2, 0, 0).tolist() == []
+
+
+def test_leaf_q_plays_the_games_it_played_when_its_figures_were_measured():
+    """A digest of six games (taken when docs/reproduction.md's scores were measured): a change
+    to the search that changes its moves shows here."""
+    import hashlib
+
+    h = hashlib.sha256()
+    for game in (Game(window=(2, 2)), Game.make(window="2x2", board="4x4")):
+        for seed in range(3):
+            r = play_game(bots.load("pomcp:leaf=q,simulations=200,particles=64"), bots.load("minimax"), game, seed)
+            h.update(repr((r.moves, r.winner)).encode())
+    assert h.hexdigest() == "4de5d67acd985f23c786354bfe4a6363083815104b8bec99aef69c95f6c48293"

@@ -65,7 +65,7 @@ class _Node:
     """A history of the search tree: its visits, per move its visits and summed return, and
     (with ``leaf=q`` or ``prior=q``) its particles and their Q-mixture."""
 
-    __slots__ = ("visits", "counts", "totals", "children", "boards", "mixture")
+    __slots__ = ("visits", "counts", "totals", "children", "boards", "mixture", "prior")
 
     def __init__(self, boards: np.ndarray | None = None, mixture: np.ndarray | None = None) -> None:
         self.visits = 0
@@ -76,6 +76,9 @@ class _Node:
         """The sighted marks the history may have led to (the root's: the belief's particles)."""
         self.mixture = mixture
         """Their mean fully observable Q row: the Q-mixture of each move."""
+        self.prior: tuple[list[tuple[int, float, float]], float] | None = None
+        """PUCT's (move, Q-mixture, prior weight) of each move not known to be taken, and the
+        weights' sum (made when first asked)."""
 
 
 class POMCPBot(Bot):
@@ -201,15 +204,19 @@ class POMCPBot(Bot):
 
     def _puct(self, node: _Node, allowed: list[int]) -> int:
         """PUCT's move: the mean return (an untried move: its Q-mixture) plus the prior's bonus."""
-        assert node.mixture is not None
-        mixture = node.mixture[allowed].tolist()
-        top = max(mixture)
-        weights = [math.exp((v - top) / self.tau) for v in mixture]
-        scale = self.c * math.sqrt(node.visits) / sum(weights)
+        if node.prior is None:  # a history's moves and mixture are fixed: its prior is made once
+            assert node.mixture is not None
+            mixture = node.mixture[allowed].tolist()
+            top = max(mixture)
+            weights = [math.exp((v - top) / self.tau) for v in mixture]
+            node.prior = (list(zip(allowed, mixture, weights)), sum(weights))
+        prior, total = node.prior
+        scale = self.c * math.sqrt(node.visits) / total
+        counts, totals = node.counts, node.totals
         best, cell = -math.inf, allowed[0]
-        for c, v, w in zip(allowed, mixture, weights):
-            n = node.counts.get(c, 0)
-            score = (node.totals[c] / n if n else v) + scale * w / (1 + n)
+        for c, v, w in prior:
+            n = counts.get(c, 0)
+            score = (totals[c] / n if n else v) + scale * w / (1 + n)
             if score > best:
                 best, cell = score, c
         return cell
