@@ -10,7 +10,8 @@ every mark, so its Q is the paper's Q(s, a). DQN trains on :class:`bots.vector.V
 the opponent's as two 0/1 planes, undiscounted (the Q of a move is the game's expected final
 return). The action mask is not used: a move onto an occupied cell loses at once, so the network
 learns −1 there, the paper's convention. It shows a progress bar, stops after ``--minutes`` of
-training, saves the network (weights and what it was trained for, as
+training (``--checkpoint`` continues a run of an earlier session), saves the network (weights
+and what it was trained for, as
 :class:`rbt_arena.fully_observable.network.QNetwork`) and draws its learning curve (mean return of
 the last 1,000 games, every ``--every`` steps) beside the model (``.png``). Where exact Q exists
 (3x3; 4x4 with k = 3 or 4) it then prints how often the network's best move is an exact best move
@@ -31,6 +32,7 @@ from gymnasium import spaces
 from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 from stable_baselines3 import DQN
 from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.utils import ConstantSchedule
 from stable_baselines3.common.vec_env import VecEnvWrapper, VecMonitor
 
 from bots.vector import VectorEnv
@@ -165,6 +167,9 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--check", action="store_true", help="measure the best moves against exact Q")
     parser.add_argument("--out", type=Path, default=None, help="the model (default q_<board>_k<k>.npz)")
+    parser.add_argument("--checkpoint", type=Path, default=None,
+                        help="an SB3 .zip to continue training from, if it exists, and to save to at the end "
+                             "(training longer than a session: run again with the same --checkpoint)")
     args = parser.parse_args()
     game = Game.make(board=args.board, k=args.k, window=args.board)
     out = args.out or Path(f"q_{args.board}_k{args.k}.npz")
@@ -172,15 +177,23 @@ def main() -> None:
     torch.set_num_threads(1)
     envs = VecMonitor(Planes(SB3VecEnv(VectorEnv(args.num_envs, "blind", args.opponent, "planes", "same_step",
                                                  **game.to_dict()), seed=args.seed), game.geometry.cells))
-    model = DQN("MlpPolicy", envs, learning_rate=5e-4, buffer_size=200_000, learning_starts=2_000, batch_size=256,
-                gamma=1.0, train_freq=1, gradient_steps=1, target_update_interval=2_000,
-                policy_kwargs={"net_arch": [args.hidden, args.hidden]}, seed=args.seed,
-                stats_window_size=1_000, device="cpu")
+    resumed = args.checkpoint is not None and args.checkpoint.is_file()
+    if resumed:
+        model = DQN.load(args.checkpoint, env=envs, device="cpu")
+        print(f"continuing {args.checkpoint} after {model.num_timesteps:,} steps")
+    else:
+        model = DQN("MlpPolicy", envs, learning_rate=5e-4, buffer_size=200_000, learning_starts=2_000,
+                    batch_size=256, gamma=1.0, train_freq=1, gradient_steps=1, target_update_interval=2_000,
+                    policy_kwargs={"net_arch": [args.hidden, args.hidden]}, seed=args.seed, stats_window_size=1_000,
+                    device="cpu")
     training = Training(60 * args.minutes, args.every)
     # The budget is time, not steps: exploration falls from 1 to 0.1 over its first fifth (0.1 after:
-    # the Q of positions good play avoids is measured too).
-    model.exploration_schedule = lambda _: max(0.1, 1.0 - 0.9 * training.fraction() / 0.2)
-    model.learn(total_timesteps=10**12, callback=training)
+    # the Q of positions good play avoids is measured too); a resumed run stays at 0.1.
+    model.exploration_schedule = lambda _: 0.1 if resumed else max(0.1, 1.0 - 0.9 * training.fraction() / 0.2)
+    model.learn(total_timesteps=10**12, callback=training, reset_num_timesteps=not resumed)
+    if args.checkpoint is not None:
+        model.exploration_schedule = ConstantSchedule(0.1)  # picklable, as a resumed run explores
+        model.save(args.checkpoint)
     net = export(model, game, args.opponent)
     out.parent.mkdir(parents=True, exist_ok=True)
     net.save(out)

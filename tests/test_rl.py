@@ -150,10 +150,14 @@ def test_the_committed_models_have_the_exact_values_docs_reproduction_gives():
 def test_train_q_trains_saves_plots_and_measures_a_q_network(tmp_path):
     """examples/train_q.py for a few seconds on 3x3: a model that loads as the board's, its
     learning curve, the share of exact best moves; ``qmix:q=net`` plays it."""
-    out = subprocess.run([sys.executable, str(ROOT / "examples" / "train_q.py"), "--board", "3x3", "--minutes", "0.1",
-                          "--num-envs", "8", "--every", "2000", "--check", "--out", "q.npz"], cwd=tmp_path,
-                         capture_output=True, text=True, timeout=600)
+    command = [sys.executable, str(ROOT / "examples" / "train_q.py"), "--board", "3x3", "--minutes", "0.1",
+               "--num-envs", "8", "--every", "2000", "--check", "--out", "q.npz", "--checkpoint", "run.zip"]
+    first = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert first.returncode == 0, first.stderr
+    steps = int(re.search(r"after ([0-9,]+) steps", first.stdout).group(1).replace(",", ""))
+    out = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True, timeout=600)  # the next session's
     assert out.returncode == 0, out.stderr
+    assert f"continuing run.zip after {steps:,} steps" in out.stdout
     assert "saved a Q network for 3x3 k=3 against uniform to q.npz" in out.stdout
     share = float(re.search(r"best move agrees with exact Q's on ([0-9.]+)% of 2,423 positions", out.stdout).group(1))
     assert 0 <= share <= 100 and (tmp_path / "q.png").is_file()
