@@ -164,6 +164,8 @@ def main() -> None:
     parser.add_argument("--num-envs", type=int, default=16)
     parser.add_argument("--hidden", type=int, default=256, help="units in each of the two hidden layers")
     parser.add_argument("--every", type=int, default=20_000, help="steps between points of the curve")
+    parser.add_argument("--lr", type=float, default=5e-4, help="Adam's learning rate (default 5e-4)")
+    parser.add_argument("--gradient-steps", type=int, default=1, help="gradient steps per batch of env steps")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--check", action="store_true", help="measure the best moves against exact Q")
     parser.add_argument("--out", type=Path, default=None, help="the model (default q_<board>_k<k>.npz)")
@@ -182,8 +184,9 @@ def main() -> None:
         model = DQN.load(args.checkpoint, env=envs, device="cpu")
         print(f"continuing {args.checkpoint} after {model.num_timesteps:,} steps")
     else:
-        model = DQN("MlpPolicy", envs, learning_rate=5e-4, buffer_size=200_000, learning_starts=2_000,
-                    batch_size=256, gamma=1.0, train_freq=1, gradient_steps=1, target_update_interval=2_000,
+        model = DQN("MlpPolicy", envs, learning_rate=args.lr, buffer_size=200_000, learning_starts=2_000,
+                    batch_size=256, gamma=1.0, train_freq=1, gradient_steps=args.gradient_steps,
+                    target_update_interval=2_000,
                     policy_kwargs={"net_arch": [args.hidden, args.hidden]}, seed=args.seed, stats_window_size=1_000,
                     device="cpu")
     training = Training(60 * args.minutes, args.every)
