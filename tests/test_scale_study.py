@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
+from rbt_arena.rules.game import Game
 from tests.helpers import rbt_here
 
 SMALL = ["scale", "--boards", "3x4:3,5x4:4", "--windows", "2x2", "--bots", "qmix,maxbelief,random",
@@ -117,3 +119,29 @@ def test_the_readme_shows_the_real_output_of_its_small_study(tmp_path):
 
     assert untimed(proc.stdout) == untimed(shown)
     assert (tmp_path / "results" / "scale-4x4" / "scale.json").exists()
+
+
+def test_with_q_net_the_q_bots_take_each_board_s_learned_model(tmp_path, monkeypatch, capsys):
+    """``--q net``: qmix, maxbelief and pomcp:leaf=q name the board's model (models/ of the folder
+    it runs in, else the shipped ones); the others are left alone; a board without one is refused."""
+    from rbt_arena.fully_observable.network import QNetwork
+    from tournaments.studies.scale import with_q
+
+    game = Game.make(board="3x4", k=3, window="2x2")
+    assert with_q(game, ["qmix", "maxbelief:ties=sample", "pomcp:leaf=q", "pomcp", "random", "qmix:q=minimax"],
+                  "net") == ["qmix:q=net:model=models/q_3x4_k3.npz",
+                             "maxbelief:ties=sample,q=net:model=models/q_3x4_k3.npz",
+                             "pomcp:leaf=q,q=net:model=models/q_3x4_k3.npz", "pomcp", "random", "qmix:q=minimax"]
+    rng = np.random.default_rng(0)
+    layers = ((rng.normal(size=(24, 8)).astype(np.float32), np.zeros(8, np.float32)),
+              (rng.normal(size=(8, 12)).astype(np.float32), np.zeros(12, np.float32)))
+    (tmp_path / "models").mkdir()
+    QNetwork(3, 4, 3, "uniform", True, layers).save(tmp_path / "models" / "q_3x4_k3.npz")
+    args = ["scale", "--boards", "3x4:3", "--windows", "2x2", "--bots", "qmix,random", "--against", "random",
+            "--games", "3", "--ns", "none", "--q", "net", "--out", "o", "--json"]
+    code, out, err = rbt_here(*args, cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
+    assert code == 0, err
+    assert {r["blind"] for r in json.loads(out)} == {"qmix:q=net:model=models/q_3x4_k3.npz", "random"}
+    args[2] = "4x4:3"
+    code, out, err = rbt_here(*args, cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
+    assert code == 2 and "no Q network at" in err and "q_4x4_k3.npz" in err, err

@@ -37,7 +37,7 @@ import numpy as np
 
 import bots
 from rbt_arena.belief.sets import SetTracker
-from rbt_arena.errors import InvalidGame, UnsupportedGame
+from rbt_arena.errors import InvalidGame, InvalidValue, UnsupportedGame
 from rbt_arena.rules.game import Game, Seat, parse_size, replay, size_text
 from rbt_arena.rules.streams import game_seed
 from tournaments.reports.figures import pyplot
@@ -146,6 +146,32 @@ def pairings(game: Game, blind: Sequence[str], against: Sequence[str],
     return pairs
 
 
+QS = ("search", "net")
+"""Where the study's Q comes from (``rbt scale --q``): the engines (exact tables, then the search)
+or the learned models of ``models/`` (:func:`with_q`)."""
+
+
+def model_path(game: Game) -> str:
+    """The learned Q a study uses on ``game``'s board: ``models/q_<R>x<C>_k<k>.npz``."""
+    return f"models/q_{game.rows}x{game.cols}_k{game.k}.npz"
+
+
+def with_q(game: Game, blind: Sequence[str], q: str) -> list[str]:
+    """The blind specs of ``game`` under ``rbt scale --q``: with ``net`` every bot that mixes a Q
+    and names none (``qmix``, ``maxbelief``, ``pomcp:leaf=q``) takes the board's learned one."""
+    if q not in QS:
+        raise InvalidValue(f"unknown q {q!r}; choose one of: {', '.join(QS)}")
+    if q == "search":
+        return list(blind)
+    out = []
+    for spec in blind:
+        bot = bots.load(spec)
+        takes = isinstance(getattr(bot, "q", None), str) and getattr(bot, "uses_q", True) and ":q=" not in spec \
+            and ",q=" not in spec
+        out.append(f"{spec}{',' if ':' in spec else ':'}q=net:model={model_path(game)}" if takes else spec)
+    return out
+
+
 def check_bots(game: Game, blind: Sequence[str], against: Sequence[str]) -> None:
     """Every bot can take its seat in ``game``; else one error naming every refusal."""
     refused = []
@@ -210,17 +236,21 @@ def margin_table(found: Sequence[Margin]) -> list[list[str]]:
 
 def run(games_of: Sequence[Game], blind: Sequence[str], against: Sequence[str], games: int, seed: int, jobs: int,
         out: Path, ns: Sequence[int] = NS, on_played: Callable[[int], None] | None = None,
-        on_setting: Callable[[str, int], None] | None = None, particle_games: int | None = None) -> list[Row]:
+        on_setting: Callable[[str, int], None] | None = None, particle_games: int | None = None,
+        q: str = "search") -> list[Row]:
     """Play what the stores lack and return every pairing's row (see the module docstring); the
-    particle count's pairings play ``particle_games`` games (default ``games``)."""
+    particle count's pairings play ``particle_games`` games (default ``games``); ``q``: where
+    the bots' Q comes from (:data:`QS`, :func:`with_q`)."""
+    blind_of = {game: with_q(game, blind, q) for game in games_of}
     for game in games_of:
-        check_bots(game, blind, against)
+        check_bots(game, blind_of[game], against)
     rows: list[Row] = []
     (out / "stores").mkdir(parents=True, exist_ok=True)
     referee = Referee(move_timeout=None)
     for game in games_of:
-        pairs = pairings(game, blind, against, ns)
-        count = {p: games if p[0] in blind else particle_games or games for p in pairs}
+        mine = blind_of[game]
+        pairs = pairings(game, mine, against, ns)
+        count = {p: games if p[0] in mine else particle_games or games for p in pairs}
         path = out / "stores" / f"{label(game)}.sqlite"
         store = Store.open(path, store_identity(game, seed, None))
         try:
@@ -352,6 +382,6 @@ def _plot(rows: Sequence[Row], path: Path) -> Path:
     return path
 
 
-__all__ = ["AGAINST", "BOARDS", "BOTS", "FITS", "NS", "WINDOWS", "Margin", "Row", "check_bots", "exact_fits",
-           "label", "margin_table", "margins", "pairings", "parse_boards", "particle_answers", "run", "settings",
-           "table", "write"]
+__all__ = ["AGAINST", "BOARDS", "BOTS", "FITS", "NS", "QS", "WINDOWS", "Margin", "Row", "check_bots", "exact_fits",
+           "label", "margin_table", "margins", "model_path", "pairings", "parse_boards", "particle_answers", "run",
+           "settings", "table", "with_q", "write"]
