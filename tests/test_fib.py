@@ -56,7 +56,8 @@ def _brute(window: tuple[int, int]):
     return alpha
 
 
-@pytest.mark.parametrize("window", [(2, 2), (1, 1), (3, 1)])
+@pytest.mark.parametrize("window", [(2, 2), pytest.param((1, 1), marks=pytest.mark.slow),
+                                    pytest.param((3, 1), marks=pytest.mark.slow)])
 def test_the_table_is_the_definition_on_every_position(window):
     table, alpha = fib_table("uniform", window), _brute(window)
     checked = 0
@@ -69,8 +70,12 @@ def test_the_table_is_the_definition_on_every_position(window):
     assert checked > 4000
 
 
-@pytest.mark.parametrize("window", [(0, 0), (1, 1), (2, 2), (3, 2)])
-@pytest.mark.parametrize("model", ["uniform", "minimax"])
+SLOW_BOUNDS = [((0, 0), "uniform"), ((1, 1), "uniform"), ((3, 2), "uniform"), ((0, 0), "minimax"), ((1, 1), "minimax"),
+               ((2, 2), "minimax")]
+
+
+@pytest.mark.parametrize("window, model", [((2, 2), "uniform"), ((3, 2), "minimax")] + [
+    pytest.param(w, m, marks=pytest.mark.slow) for w, m in SLOW_BOUNDS])
 def test_at_every_belief_the_bound_lies_between_the_optimal_value_and_qmdp(window, model):
     game = Game(window)
     alpha, Q = fib_table(model, window), q_table(model)
@@ -105,7 +110,7 @@ FIB_VALUES = {(1, 1): (0.2242, 0.3636, 0.4683), (2, 1): (0.4558, 0.5455, 0.6021)
               (3, 1): (0.6323, 0.7029, 0.735), (3, 2): (0.9553, 0.9764, 0.9831)}
 
 
-@pytest.mark.parametrize("window", list(FIB_VALUES))
+@pytest.mark.parametrize("window", [w if w == (2, 2) else pytest.param(w, marks=pytest.mark.slow) for w in FIB_VALUES])
 def test_the_fib_bot_is_evaluated_exactly_between_qmix_and_optimal(window):
     game = Game(window=window)
     value = tuple(round(evaluate(as_blind_policy(bots.load(spec)), bots.load("random"), game).expected_return, 4)

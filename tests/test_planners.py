@@ -68,7 +68,8 @@ def test_with_the_whole_board_in_view_one_simulation_plays_the_perfect_move():
             assert record.winner != "sighted", (seed, opponent, record.moves)
 
 
-@pytest.mark.parametrize("game", [Game(window=(2, 2)), Game.make(window="2x2", board="4x4"),
+@pytest.mark.parametrize("game", [Game(window=(2, 2)),
+                                  pytest.param(Game.make(window="2x2", board="4x4"), marks=pytest.mark.slow),  # tables
                                   Game.make(window="3x3", board="5x5", k=4)], ids=["3x3", "4x4", "5x5"])
 def test_leaf_q_replays_its_games_and_beats_random(game):
     spec = "pomcp:leaf=q,simulations=60,particles=32,leaf_particles=8"
@@ -108,6 +109,7 @@ def test_propagate_drops_the_boards_where_the_blind_move_ends_the_game():
     assert f.propagate(np.random.default_rng(0), 0b011, boards, 2, 0, 0).tolist() == []
 
 
+@pytest.mark.slow  # 9 s: the 4x4 exact tables
 def test_leaf_q_plays_the_games_it_played_when_its_figures_were_measured():
     """A digest of six games (taken when docs/reproduction.md's scores were measured): a change
     to the search that changes its moves shows here."""
