@@ -228,7 +228,7 @@ def test_rbt_play_refuses_a_bot_that_cannot_sit_the_other_seat(tmp_path):
     assert proc.returncode == 2 and "cannot sit sighted" in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
 
 
-@pytest.mark.parametrize("board", ["4x4", "6x5"])
+@pytest.mark.parametrize("board", ["4x4", "6x5", "8x8"])
 def test_a_replay_s_column_labels_start_where_their_grids_do(tmp_path, board):
     from rbt_arena.rules.game import Game
     from tests.helpers import run_here
