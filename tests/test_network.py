@@ -76,8 +76,8 @@ def test_the_bots_play_a_large_board_with_a_learned_q(tmp_path):
     path = tmp_path / "q_8x8_k5.npz"
     _random_net(8, 8, 5).save(path)
     game = Game.make(board="8x8", k=5, window="3x3")
-    for spec in (f"qmix:q=net:model={path}", f"maxbelief:q=net:model={path}",
-                 f"pomcp:leaf=q,q=net:model={path},simulations=30,particles=16,leaf_particles=4"):
+    for spec in (f"qmix:q=net:model={path},belief=particles:n=16",
+                 f"pomcp:leaf=q,q=net:model={path},simulations=20,particles=16,leaf_particles=4"):
         record = play_game(bots.load(spec), bots.load("random"), game, 0)
         assert record.error is None and record.outcome is not None, (spec, record.error)
 

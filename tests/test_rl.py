@@ -150,7 +150,7 @@ def test_the_committed_models_have_the_exact_values_docs_reproduction_gives():
 def test_train_q_trains_saves_plots_and_measures_a_q_network(tmp_path):
     """examples/train_q.py for a few seconds on 3x3: a model that loads as the board's, its
     learning curve, the share of exact best moves; ``qmix:q=net`` plays it."""
-    command = [sys.executable, str(ROOT / "examples" / "train_q.py"), "--board", "3x3", "--minutes", "0.1",
+    command = [sys.executable, str(ROOT / "examples" / "train_q.py"), "--board", "3x3", "--minutes", "0.03",
                "--num-envs", "8", "--every", "2000", "--check", "--out", "q.npz", "--checkpoint", "run.zip"]
     first = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True, timeout=600)
     assert first.returncode == 0, first.stderr

@@ -32,7 +32,7 @@ def _games(board: str, k: int, window: str, blind: str, sighted: str, n: int = 2
     return [play_game(bots.load(blind), bots.load(sighted), game, seed) for seed in range(n)]
 
 
-LARGEST = [("8x8", 5, "3x3"), ("7x8", 4, "2x2")]  # 64 and 56 cells: the masks' top bits in play
+LARGEST = [("8x8", 5, "3x3")]  # 64 cells: the masks' top bit in play (7x8 is the env's and the engine's tests')
 
 
 @pytest.mark.parametrize("board, k, window", QUICK + [pytest.param(*b, marks=pytest.mark.slow)
