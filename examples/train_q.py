@@ -123,7 +123,8 @@ def agreement(net: QNetwork, game: Game, opponent: str, sample: int = 20_000) ->
 
     model = "uniform" if opponent == "random" else opponent
     order, starts = retrograde.layers(game.geometry)
-    codes = order[np.isin(np.searchsorted(starts, np.arange(len(order)), side="right") - 1, np.arange(0, 99, 2))]
+    marks = np.searchsorted(starts, np.arange(len(order)), side="right") - 1  # each code's number of marks
+    codes = order[marks % 2 == 0]  # an even number: X, the blind seat, to move
     rng = np.random.default_rng(0)
     if len(codes) > sample:
         codes = rng.choice(codes, sample, replace=False)
