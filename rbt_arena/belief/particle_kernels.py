@@ -16,7 +16,7 @@ import numpy as np
 from rbt_arena.fully_observable.retrograde import pairwise_sum
 from rbt_arena.jit import njit
 from rbt_arena.rules.game import GOES_ON_CODE
-from rbt_arena.rules.kernels import place, popcount
+from rbt_arena.rules.kernels import is_set, place, popcount
 
 
 @njit
@@ -45,10 +45,10 @@ def sighted_step(boards: np.ndarray, own: np.ndarray, alive: np.ndarray, table: 
         banned, needed = forbidden[seg[i]], required[seg[i]] & ~taken
         n_forced = popcount(needed)
         for c in range(cells):
-            ok = pi[c] > 0 and not (banned >> np.uint64(c)) & np.uint64(1)
+            ok = pi[c] > 0 and not is_set(banned, c)
             if ok:
                 ok = place(board, mine, c, full, through_start, through_lines)[1] == GOES_ON_CODE
-            if n_forced == 1 and not (needed >> np.uint64(c)) & np.uint64(1):
+            if n_forced == 1 and not is_set(needed, c):
                 ok = False
             weights[c] = pi[c] if ok else 0.0
         total = pairwise_sum(weights, cells)
@@ -63,7 +63,7 @@ def sighted_step(boards: np.ndarray, own: np.ndarray, alive: np.ndarray, table: 
         cell = min(cell, cells - 1)
         arg[i] = pi[cell] if n_forced == 1 else total
         weighed[i] = live
-        lands = live and not (taken >> np.uint64(cell)) & np.uint64(1)
+        lands = live and not is_set(taken, cell)
         after[i] = lands
         out_boards[i] = board | (np.uint64(1) << np.uint64(cell)) if lands else np.uint64(0)
     return out_boards, weighed, after, arg

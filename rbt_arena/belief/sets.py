@@ -33,7 +33,7 @@ from rbt_arena.fully_observable.engine import Engine, engine_for
 from rbt_arena.jit import njit
 from rbt_arena.rules.game import GOES_ON_CODE, MASK, Game, Seat
 from rbt_arena.rules.history import Observation, window_masks
-from rbt_arena.rules.kernels import bits, board_arrays, place
+from rbt_arena.rules.kernels import bits, board_arrays, is_set, place
 
 
 @dataclass(frozen=True, eq=False)
@@ -72,7 +72,7 @@ def _replies(own: np.ndarray, sighted: np.ndarray, probs: np.ndarray, pi: np.nda
         occupied = own[i] | sighted[i]
         for c in range(n):
             w = probs[i] * pi[i, c]
-            if w <= 0.0 or (occupied >> np.uint64(c)) & np.uint64(1):
+            if w <= 0.0 or is_set(occupied, c):
                 continue
             after, result = place(sighted[i], own[i], c, full, through_start, through_lines)
             if result != GOES_ON_CODE:
