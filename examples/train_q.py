@@ -167,6 +167,8 @@ def main() -> None:
     parser.add_argument("--every", type=int, default=20_000, help="steps between points of the curve")
     parser.add_argument("--lr", type=float, default=5e-4, help="Adam's learning rate (default 5e-4)")
     parser.add_argument("--gradient-steps", type=int, default=1, help="gradient steps per batch of env steps")
+    parser.add_argument("--gamma", type=float, default=1.0, help="the discount (default 1: the game's return)")
+    parser.add_argument("--n-steps", type=int, default=1, help="the n of DQN's n-step returns (default 1)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--check", action="store_true", help="measure the best moves against exact Q")
     parser.add_argument("--out", type=Path, default=None, help="the model (default q_<board>_k<k>.npz)")
@@ -186,8 +188,8 @@ def main() -> None:
         print(f"continuing {args.checkpoint} after {model.num_timesteps:,} steps")
     else:
         model = DQN("MlpPolicy", envs, learning_rate=args.lr, buffer_size=200_000, learning_starts=2_000,
-                    batch_size=256, gamma=1.0, train_freq=1, gradient_steps=args.gradient_steps,
-                    target_update_interval=2_000,
+                    batch_size=256, gamma=args.gamma, n_steps=args.n_steps, train_freq=1,
+                    gradient_steps=args.gradient_steps, target_update_interval=2_000,
                     policy_kwargs={"net_arch": [args.hidden, args.hidden]}, seed=args.seed, stats_window_size=1_000,
                     device="cpu")
     training = Training(60 * args.minutes, args.every)

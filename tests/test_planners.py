@@ -120,4 +120,4 @@ def test_leaf_q_plays_the_games_it_played_when_its_figures_were_measured():
         for seed in range(3):
             r = play_game(bots.load("pomcp:leaf=q,simulations=200,particles=64"), bots.load("minimax"), game, seed)
             h.update(repr((r.moves, r.winner)).encode())
-    assert h.hexdigest() == "4de5d67acd985f23c786354bfe4a6363083815104b8bec99aef69c95f6c48293"
+    assert h.hexdigest() == "8cd8f1051deaf9bac1b79246e4ea9d835cf7c72cafc9f64f7db55b40c9685f49"

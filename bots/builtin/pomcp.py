@@ -18,10 +18,11 @@ seen. Parameters: ``simulations`` (per move, default 1000), ``particles`` (defau
 between equally visited moves are broken by the bot's stream.
 
 **The fully observable Q in the search** (``pomcp:leaf=q``). With ``leaf=q`` every history of the
-tree holds particles: the root the belief's, a new history the boards of its parent's particles
-after its move, one reply each from the model, and its window
-(:meth:`~rbt_arena.belief.particles.ParticleFilter.propagate`), at most ``leaf_particles``
-(default 16) with the simulated board among them. Their mean Q row is the history's Q-mixture,
+tree holds particles: the root the belief's, a new history the simulated board and those of its
+parent's particles, after its move and one reply each from the model
+(:meth:`~rbt_arena.belief.particles.ParticleFilter.advance`, drawn once per move of the parent and
+shared by the move's child histories), that its window shows, at most ``leaf_particles`` (default
+16) in all. Their mean Q row is the history's Q-mixture,
 and it values the tree's edge instead of a random rollout: a move's first visit returns its
 Q-mixture, and a new history returns the best Q-mixture of its moves not known to be taken (the
 QMDP value of its particles, so what the next window will show counts). ``prior=q`` (the default
@@ -65,9 +66,12 @@ class _Node:
     """A history of the search tree: its visits, per move its visits and summed return, and
     (with ``leaf=q`` or ``prior=q``) its particles and their Q-mixture."""
 
-    __slots__ = ("visits", "counts", "totals", "children", "boards", "mixture", "prior")
+    __slots__ = ("visits", "counts", "totals", "children", "allowed", "boards", "mixture", "prior", "edges")
 
-    def __init__(self, boards: np.ndarray | None = None, mixture: np.ndarray | None = None) -> None:
+    def __init__(self, allowed: list[int], boards: np.ndarray | None = None,
+                 mixture: np.ndarray | None = None) -> None:
+        self.allowed = allowed
+        """The moves not known to be taken (a history fixes the bot's marks and every window)."""
         self.visits = 0
         self.counts: dict[int, int] = {}
         self.totals: dict[int, float] = {}
@@ -79,6 +83,10 @@ class _Node:
         self.prior: tuple[list[tuple[int, float, float]], float] | None = None
         """PUCT's (move, Q-mixture, prior weight) of each move not known to be taken, and the
         weights' sum (made when first asked)."""
+        self.edges: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        """Per move tried, the particles after it and one reply each, and their Q rows: every
+        child history of the move keeps those its window shows (drawn once per move, not per
+        child)."""
 
 
 class POMCPBot(Bot):
@@ -148,7 +156,7 @@ class POMCPBot(Bot):
         self.seen |= int(self.belief.boards[0]) & window  # every particle shows the window's marks
         own = self.belief.own
         allowed = [c for c in range(self.game.geometry.cells) if not (own | self.seen) >> c & 1]
-        root = self._node(own, self.belief.boards) if self.uses_q else _Node()
+        root = self._node(own, self.seen, self.belief.boards) if self.uses_q else _Node(allowed)
         boards = self.belief.boards.tolist()
         self._random = random.Random(int(self.rng.integers(2**63)))  # the search's draws, from the bot's generator
         if self.uses_q:  # the particles' replies, drawn from the bot's generator too
@@ -189,18 +197,34 @@ class POMCPBot(Bot):
             return q_table(self.opponent_model, self.q)[position_numbers(x, o)]
         return q_source(game, self.opponent_model, self.q, self.depth).q_rows(own, sighted)
 
-    def _node(self, own: int, boards: np.ndarray) -> _Node:
-        """A history holding particles ``boards`` (the blind seat holding ``own``, to move)."""
-        return _Node(boards, self._q_rows(self.game, np.full(len(boards), own, dtype=MASK), boards).mean(axis=0))
+    def _allowed(self, own: int, seen: int) -> list[int]:
+        return [c for c in range(self.game.geometry.cells) if not (own | seen) >> c & 1]
 
-    def _child(self, parent: _Node, own: int, cell: int, placement: int, shown: int, sighted: int) -> _Node:
+    def _node(self, own: int, seen: int, boards: np.ndarray) -> _Node:
+        """The root: the history holding particles ``boards`` (the blind seat holding ``own``, to
+        move, the windows having shown ``seen``)."""
+        rows = self._q_rows(self.game, np.full(len(boards), own, dtype=MASK), boards)
+        return _Node(self._allowed(own, seen), boards, rows.mean(axis=0))
+
+    def _child(self, parent: _Node, own: int, seen: int, cell: int, placement: int, shown: int,
+               sighted: int) -> _Node:
         """The history after ``parent``'s move ``cell`` and the window ``placement`` showing
-        ``shown``, where the simulation's board is ``sighted``: its particles are the parent's
-        propagated through them, the simulation's board first, at most ``leaf_particles``."""
+        ``shown``, where the simulation's board is ``sighted``: its particles are the simulation's
+        board and those of the parent's propagated through the move (the edge's) that the window
+        shows, at most ``leaf_particles`` in all."""
         assert parent.boards is not None
-        after = self.beliefs.filter.propagate(self._replies, own, parent.boards, cell, self._masks[placement], shown)
-        boards = np.concatenate([np.array([sighted], dtype=MASK), after[: self.leaf_particles - 1]])
-        return self._node(own | 1 << cell, boards)
+        moved = own | 1 << cell
+        edge = parent.edges.get(cell)
+        if edge is None:
+            after = self.beliefs.filter.advance(self._replies, own, parent.boards, cell)
+            edge = parent.edges[cell] = after, self._q_rows(self.game, np.full(len(after), moved, dtype=MASK), after)
+        after, rows = edge
+        window = np.uint64(self._masks[placement])
+        keep = np.flatnonzero((after & window) == np.uint64(shown))[: self.leaf_particles - 1]
+        boards = np.concatenate([np.array([sighted], dtype=MASK), after[keep]])
+        row = self._q_rows(self.game, np.array([moved], dtype=MASK), boards[:1])[0]
+        mixture = (row + rows[keep].sum(axis=0)) / len(boards)
+        return _Node(self._allowed(moved, seen | shown), boards, mixture)
 
     def _puct(self, node: _Node, allowed: list[int]) -> int:
         """PUCT's move: the mean return (an untried move: its Q-mixture) plus the prior's bonus."""
@@ -222,8 +246,7 @@ class POMCPBot(Bot):
         return cell
 
     def _simulate(self, node: _Node, own: int, sighted: int, seen: int, depth: int) -> float:
-        cells = self.game.geometry.cells
-        allowed = [c for c in range(cells) if not (own | seen) >> c & 1]
+        allowed = node.allowed
         if self.leaf == "q" and depth and not node.visits:  # a new history: the QMDP value of its particles
             assert node.mixture is not None
             node.visits = 1
@@ -254,8 +277,8 @@ class POMCPBot(Bot):
                 key = (cell, placement, shown)
                 child = node.children.get(key)
                 if child is None:
-                    child = node.children[key] = (self._child(node, own, cell, placement, shown, sighted2)
-                                                  if self.uses_q else _Node())
+                    child = node.children[key] = (self._child(node, own, seen, cell, placement, shown, sighted2)
+                                                  if self.uses_q else _Node(self._allowed(own2, seen | shown)))
                 value = self._simulate(child, own2, sighted2, seen | shown, depth + 1)
         node.visits += 1
         node.counts[cell] = node.counts.get(cell, 0) + 1

@@ -209,18 +209,15 @@ class ParticleFilter:
         return self._settle(rngs, owns, replies[alive], seg[alive], histories, list(observations),
                             [b.regenerations for b in beliefs], [b.regenerated for b in beliefs])
 
-    def propagate(self, rng: np.random.Generator, own: int, boards: np.ndarray, action: int, window: int,
-                  shown: int) -> np.ndarray:
-        """The filter's step without regeneration or resampling, for a planner's imagined
-        histories: the boards (the blind seat holding ``own``) where ``action`` leaves the game
-        going on, each after one reply drawn from the model where the game still goes on, and
-        that show the sighted marks ``shown`` in the cells of the mask ``window``, in the order of
-        ``boards`` (none, if no board does). X in the centre; the window at cells 0, 1, 3 and 4
-        shows no O, so the replies drawn there are dropped:
+    def advance(self, rng: np.random.Generator, own: int, boards: np.ndarray, action: int) -> np.ndarray:
+        """The filter's step without its window, regeneration or resampling, for a planner's
+        imagined histories: the boards (the blind seat holding ``own``) where ``action`` leaves the
+        game going on, each after one reply drawn from the model where the game still goes on, in
+        the order of ``boards``. X in the centre of four empty boards; O replies at cells 6, 2, 0, 0:
 
             >>> f = ParticleFilter(Game(window=(2, 2)), n=4)
-            >>> f.propagate(np.random.default_rng(0), 0, np.zeros(4, dtype=np.uint64), 4, 0b11011, 0).tolist()
-            [64, 4]
+            >>> f.advance(np.random.default_rng(0), 0, np.zeros(4, dtype=np.uint64), 4).tolist()
+            [64, 4, 1, 1]
         """
         boards = np.asarray(boards, dtype=MASK)
         fast = regeneration.COMPILED
@@ -228,7 +225,19 @@ class ParticleFilter:
         moved = boards[regeneration.goes_on(self.game, np.full(len(boards), own, dtype=MASK), boards, moves, fast)]
         after, alive = self._replies([rng], np.array([own | 1 << action], dtype=MASK), moved,
                                      np.zeros(len(moved), dtype=np.int64), np.array([len(moved)]), fast)
-        after = after[alive]
+        return after[alive]
+
+    def propagate(self, rng: np.random.Generator, own: int, boards: np.ndarray, action: int, window: int,
+                  shown: int) -> np.ndarray:
+        """:meth:`advance`'s boards that show the sighted marks ``shown`` in the cells of the mask
+        ``window`` (none, if no board does). The window at cells 0, 1, 3 and 4 shows no O, so the
+        boards of the replies drawn there are dropped:
+
+            >>> f = ParticleFilter(Game(window=(2, 2)), n=4)
+            >>> f.propagate(np.random.default_rng(0), 0, np.zeros(4, dtype=np.uint64), 4, 0b11011, 0).tolist()
+            [64, 4]
+        """
+        after = self.advance(rng, own, boards, action)
         return after[(after & np.uint64(window)) == np.uint64(shown)]
 
     def regenerate(self, rng: np.random.Generator, history: tuple, count: int) -> tuple[np.ndarray, np.ndarray]:
