@@ -112,7 +112,7 @@ def export(model: DQN, game: Game, opponent: str) -> QNetwork:
     linear = [m for m in model.q_net.q_net if isinstance(m, torch.nn.Linear)]
     layers = tuple((m.weight.detach().cpu().numpy().T.copy(), m.bias.detach().cpu().numpy().copy()) for m in linear)
     return QNetwork(game.rows, game.cols, game.k, "uniform" if opponent == "random" else opponent, game.blind_first,
-                    layers)
+                    layers, float(model.gamma))
 
 
 def agreement(net: QNetwork, game: Game, opponent: str, sample: int = 20_000) -> tuple[float, int]:

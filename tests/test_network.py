@@ -4,6 +4,8 @@ with it, evaluated exactly on 3x3."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -38,10 +40,16 @@ def test_a_saved_network_loads_as_itself_and_its_rows_are_the_forward_pass(tmp_p
     sighted = np.array([0, 1 << 62, 0b1010], dtype=np.uint64)
     x = np.array([[b >> c & 1 for c in range(64)] + [s >> c & 1 for c in range(64)]
                   for b, s in zip(blind.tolist(), sighted.tolist())], dtype=np.float32)
+    occupied = (x[:, :64] + x[:, 64:]) > 0
     for i, (w, b) in enumerate(net.layers):  # the forward pass written out
         x = x @ w + b
         x = np.maximum(x, 0) if i < len(net.layers) - 1 else x
-    assert np.allclose(again.q_rows(blind, sighted), x, atol=1e-5)
+    assert np.allclose(again.q_rows(blind, sighted), np.where(occupied, -1, x), atol=1e-5)  # the rule's −1
+    assert again.gamma == 1.0
+    discounted = dataclasses.replace(net, gamma=0.95)
+    discounted.save(tmp_path / "discounted.npz")
+    assert network.load(tmp_path / "discounted.npz").gamma == 0.95
+    assert discounted.describe() == "a Q network for 8x8 k=5 against uniform, discounted 0.95"
 
 
 @pytest.mark.parametrize("q, message", [("net", "q=net:model=PATH"), ("net:model=", "q=net:model=PATH"),
@@ -110,4 +118,4 @@ def test_the_shipped_3x3_model_agrees_with_exact_q_and_its_value_stands_beside_q
     assert best[np.arange(len(rows)), learned[rows].argmax(axis=1)].mean() >= 0.95
     value = evaluate(as_blind_policy(bots.load(f"qmix:q=net:model={SHIPPED_3X3}")), bots.load("random"),
                      Game(window=(2, 2))).expected_return
-    assert value == pytest.approx(0.656087, abs=1e-6)  # qmix on exact Q: 0.802862
+    assert value == pytest.approx(0.656535, abs=1e-6)  # qmix on exact Q: 0.802862

@@ -3,7 +3,8 @@
 Where exact Q does not exist (beyond 16 cells) the search Q is a depth-2 heuristic; the paper
 assumes instead "a policy trained in a simulator". A :class:`QNetwork` is that policy's values: a
 multilayer perceptron (ReLU between layers) from the board, the blind seat's marks and the
-opponent's as two 0/1 planes of ``cells`` each, to one value per cell. It is trained by
+opponent's as two 0/1 planes of ``cells`` each, to one value per cell (an occupied cell's is the
+rule's −1, whatever the network says: the network learns it only approximately). It is trained by
 ``examples/train_q.py`` (Stable-Baselines3's DQN on the vector env with a window the size of the
 board, so the game is fully observable; an occupied cell loses at once, so the network learns −1
 there, the paper's convention) and saved as a ``.npz`` of its weights and what it was trained
@@ -14,6 +15,8 @@ runs wherever the bots do; the whole belief's rows are one batch of matrix produ
     >>> net = QNetwork(3, 3, 3, "uniform", True, ((np.zeros((18, 9), np.float32), np.full(9, 0.5, np.float32)),))
     >>> net.q_rows([0], [0]).tolist()
     [[0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5]]
+    >>> net.q_rows([0b1], [0b10]).tolist()  # X in cell 0, O in cell 1: the rule's −1 there
+    [[-1.0, -1.0, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5]]
 
 Bots take it as ``q=net:model=PATH`` (``qmix``, ``maxbelief``, ``pomcp:leaf=q``); :func:`parse_q`
 reads that value.
@@ -51,6 +54,9 @@ class QNetwork:
     """The opponent model it was trained against (``random``: the uniform model, or ``minimax``)."""
     blind_first: bool
     layers: tuple[tuple[np.ndarray, np.ndarray], ...]
+    gamma: float = 1.0
+    """The discount it was trained with (1: the game's expected return; below 1, a win sooner is
+    worth more, and a move onto an occupied cell is still −1)."""
 
     @property
     def cells(self) -> int:
@@ -62,23 +68,27 @@ class QNetwork:
         return np.concatenate([bits(blind, n), bits(sighted, n)], axis=-1).astype(np.float32)
 
     def q_rows(self, blind: Any, sighted: Any) -> np.ndarray:
-        """The blind seat's Q row at each board (the blind seat to move), one row per board."""
-        x = self.features(np.atleast_1d(np.asarray(blind, dtype=np.uint64)),
-                          np.atleast_1d(np.asarray(sighted, dtype=np.uint64)))
+        """The blind seat's Q row at each board (the blind seat to move), one row per board: the
+        network's values, and −1 on the occupied cells, where the rule, not the network, says what
+        a move is worth."""
+        x = features = self.features(np.atleast_1d(np.asarray(blind, dtype=np.uint64)),
+                                     np.atleast_1d(np.asarray(sighted, dtype=np.uint64)))
         for i, (w, b) in enumerate(self.layers):
             x = x @ w + b
             if i < len(self.layers) - 1:
                 np.maximum(x, 0.0, out=x)
-        return x.astype(np.float64)
+        n = self.cells
+        return np.where(features[:, :n] + features[:, n:] > 0, -1.0, x.astype(np.float64))
 
     def describe(self) -> str:
         order = "" if self.blind_first else ", sighted first"
-        return f"a Q network for {self.rows}x{self.cols} k={self.k} against {self.opponent}{order}"
+        discount = "" if self.gamma == 1.0 else f", discounted {self.gamma:g}"
+        return f"a Q network for {self.rows}x{self.cols} k={self.k} against {self.opponent}{order}{discount}"
 
     def save(self, path: str | Path) -> None:
         """Write the model as ``.npz``: ``w0, b0, w1, ...`` and its metadata as JSON."""
         meta = {"format": FORMAT, "rows": self.rows, "cols": self.cols, "k": self.k, "opponent": self.opponent,
-                "blind_first": self.blind_first, "layers": len(self.layers)}
+                "blind_first": self.blind_first, "layers": len(self.layers), "gamma": self.gamma}
         arrays: dict[str, Any] = {f"{kind}{i}": a for i, (w, b) in enumerate(self.layers)
                                   for kind, a in (("w", w), ("b", b))}
         arrays["meta"] = np.array(json.dumps(meta))
@@ -113,7 +123,8 @@ def _load(path: str) -> QNetwork:
         if isinstance(exc, InvalidValue):
             raise
         raise InvalidValue(f"{path} is not a readable Q network: {exc}") from None
-    net = QNetwork(meta["rows"], meta["cols"], meta["k"], meta["opponent"], meta["blind_first"], layers)
+    net = QNetwork(meta["rows"], meta["cols"], meta["k"], meta["opponent"], meta["blind_first"], layers,
+                   float(meta.get("gamma", 1.0)))  # models saved before the discount was recorded: 1
     if layers[0][0].shape[0] != 2 * net.cells or layers[-1][0].shape[1] != net.cells:
         raise InvalidValue(f"{path}: its layers do not fit a {net.rows}x{net.cols} board")
     return net
