@@ -121,3 +121,27 @@ def test_leaf_q_plays_the_games_it_played_when_its_figures_were_measured():
             r = play_game(bots.load("pomcp:leaf=q,simulations=200,particles=64"), bots.load("minimax"), game, seed)
             h.update(repr((r.moves, r.winner)).encode())
     assert h.hexdigest() == "8cd8f1051deaf9bac1b79246e4ea9d835cf7c72cafc9f64f7db55b40c9685f49"
+
+
+def test_under_chosen_sensing_leaf_q_with_sense_voi_looks_where_it_pays():
+    """With the 1x1 window, where to look decides the game (the Q-mixture's exact value against
+    random: +0.22 looking at random, +0.82 by voi): on the same 60 seeds, ``sense=voi`` wins far
+    more than ``sense=random``, and ``entropy`` chooses its windows too."""
+    game = Game(window=(1, 1), sensing="chosen")
+    spec = "pomcp:leaf=q,simulations=50,particles=64,sense="
+    returns = {rule: [play_game(bots.load(spec + rule), bots.load("random"), game, seed).blind_return
+                      for seed in range(60)] for rule in ("random", "voi")}
+    assert np.mean(returns["voi"]) - np.mean(returns["random"]) > 0.25, returns
+    record = play_game(bots.load(spec + "entropy"), bots.load("random"), game, 0)
+    assert record.error is None and record.outcome is not None
+
+
+def test_a_sense_rule_needs_chosen_sensing_and_a_known_name():
+    from rbt_arena.errors import UnsupportedGame
+
+    with pytest.raises(UnsupportedGame, match="chooses where to look \\(sense=voi\\).*add --sensing chosen"):
+        bots.load("pomcp:leaf=q,sense=voi").check(Game())
+    with pytest.raises(bots.BotLoadError, match="unknown sense 'best'"):
+        bots.load("pomcp:sense=best")
+    game = Game.make(window="2x2", board="5x5", k=4, sensing="chosen")  # the rollout search, voi's Q beyond 3x3
+    assert play_game(bots.load("pomcp:sense=voi,simulations=20"), bots.load("random"), game, 0).error is None

@@ -103,9 +103,7 @@ class BeliefBot(PolicyBot):
 
     def check(self, game: Game) -> None:
         who = f"the {self.spec or type(self).__name__} bot"
-        if self.sense_rule != "random" and not game.chosen:  # else the rule would be silently unused
-            raise UnsupportedGame(f"{who} chooses where to look (sense={self.sense_rule}), but this game draws its "
-                                  "windows at random: add --sensing chosen, or leave sense out")
+        sensing.require_chosen(who, self.sense_rule, game)
         if game.both_blind:
             if not game.is_classic:
                 raise UnsupportedGame(f"{who} plays both-blind games on the 3x3 board only, got board "

@@ -35,6 +35,12 @@ and ``q``: ``minimax`` (the default: adversarial values, which met the targets o
 ``docs/reproduction.md`` where expectimax values, saturated at +1 on boards the first player
 wins, did not), ``expectimax``, or a learned one (``q=net:model=PATH``,
 :mod:`rbt_arena.fully_observable.network`). ``leaf=rollout``, the default, is the POMCP above, draw for draw.
+
+**Where to look** (chosen sensing, ``--sensing chosen``). ``sense=random`` (the default) draws
+the window uniformly; ``sense=entropy`` and ``sense=voi`` choose it as the belief bots do
+(:mod:`rbt_arena.belief.sensing`), at the predictive belief of the bot's particles, ``voi`` by the
+Q-mixture of ``q`` after the window (``pomcp:leaf=q,sense=voi`` values its windows and its moves
+with the same Q). A rule other than ``random`` in a game that draws its windows is an error.
 """
 
 from __future__ import annotations
@@ -47,6 +53,7 @@ import numpy as np
 
 from bots.base import Bot, window_of
 from rbt_arena import jit
+from rbt_arena.belief import sensing
 from rbt_arena.belief.particles import ParticleBelief, ParticleFilter
 from rbt_arena.belief.trackers import Particles, step
 from rbt_arena.fully_observable import network
@@ -96,7 +103,8 @@ class POMCPBot(Bot):
 
     def __init__(self, simulations: int = 1000, particles: int = 256, c: float = 1.0,
                  opponent_model: str = "uniform", leaf: str = "rollout", prior: str | None = None,
-                 q: str = "minimax", tau: float = 0.1, leaf_particles: int = 16, depth: int = DEPTH) -> None:
+                 q: str = "minimax", tau: float = 0.1, leaf_particles: int = 16, depth: int = DEPTH,
+                 sense: str = "random") -> None:
         for name, value in (("simulations", simulations), ("particles", particles), ("leaf_particles", leaf_particles),
                             ("depth", depth)):
             if not isinstance(value, int) or isinstance(value, bool) or value < 1:
@@ -115,23 +123,26 @@ class POMCPBot(Bot):
         self.opponent_model = scale_model(opponent_model)
         self.leaf, self.prior, self.q, self.leaf_particles = leaf, prior, check_q(q), leaf_particles
         self.depth = depth
+        self.sense_rule = sensing.check_rule(sense)
         self.uses_q = leaf == "q" or prior == "q"
+        self.needs_q = self.uses_q or self.sense_rule == "voi"  # the search's Q, or the window's value
 
     def check(self, game: Game) -> None:
         game.require_observation("the pomcp bot", chosen=True)
+        sensing.require_chosen("the pomcp bot", self.sense_rule, game)
         if not game.is_classic and self.opponent_model != "uniform":
             jit.require(f"the pomcp bot's {self.opponent_model} model on the {game.rows}x{game.cols} board")
-        if not game.is_classic and self.uses_q:
+        if not game.is_classic and self.needs_q:
             jit.require(f"the pomcp bot's fully observable Q on the {game.rows}x{game.cols} board")
         path = network.parse_q(self.q)
-        if path is not None and self.uses_q:  # a learned Q is for one board and move order
+        if path is not None and self.needs_q:  # a learned Q is for one board and move order
             network.fitted(path, game)
 
     def prepare(self, game: Game) -> None:
         self.check(game)
         if self.opponent_model != "uniform" and not game.is_classic:
             engine_for(game.geometry, self.opponent_model).model_rows([0], [0])
-        if self.uses_q:
+        if self.needs_q:
             self._q_rows(game, np.zeros(1, dtype=MASK), np.zeros(1, dtype=MASK))  # tables solved before workers fork
 
     def reset(self, seat: Seat | str, rng: np.random.Generator, game: Game) -> None:
@@ -147,6 +158,22 @@ class POMCPBot(Bot):
         self.seen = 0  # the sighted marks any window has shown
 
     # --- the game --------------------------------------------------------------------------
+
+    def sense(self, observation: dict, info: dict) -> int:
+        """Under chosen sensing, before each move: ``sense=random`` (the default) draws the window
+        uniformly; ``entropy`` and ``voi`` score each placement at the predictive belief, the
+        particles after the bot's last move and the model's reply (:mod:`rbt_arena.belief.sensing`),
+        ``voi`` with the Q-mixture of ``q`` as a belief's value. Ties: the bot's generator."""
+        if self.sense_rule == "random":
+            return super().sense(observation, info)
+        own = 0 if self.belief is None else self.belief.own
+        own, boards, weights, _ = self.beliefs.predictive(self.belief, own, self.last)
+        value = None
+        if self.sense_rule == "voi":
+            q = self._q_rows(self.game, np.full(len(boards), own, dtype=MASK), np.asarray(boards, dtype=MASK))
+            value = sensing.mixture_value(q, weights)
+        masks = self.game.placement_masks
+        return sensing.draw(sensing.sense_distribution(self.sense_rule, boards, weights, masks, value), self.rng)
 
     def act(self, observation: dict, info: dict) -> int:
         obs = window_of(observation, info, self.game)

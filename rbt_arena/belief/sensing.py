@@ -30,7 +30,9 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from rbt_arena.errors import UnsupportedGame
 from rbt_arena.rules.board import MASK
+from rbt_arena.rules.settings import Settings
 
 RULES = ("random", "entropy", "voi")
 """The sense rules of the belief bots (``sense=...``)."""
@@ -43,6 +45,20 @@ def check_rule(rule: str) -> str:
     if rule not in RULES:
         raise ValueError(f"unknown sense {rule!r}; choose one of: {', '.join(RULES)}")
     return rule
+
+
+def require_chosen(who: str, rule: str, game: Settings) -> None:
+    """An error naming the fix if ``rule`` chooses windows in a game that draws them at random
+    (else the rule would be silently unused)."""
+    if rule != "random" and not game.chosen:
+        raise UnsupportedGame(f"{who} chooses where to look (sense={rule}), but this game draws its windows at "
+                              "random: add --sensing chosen, or leave sense out")
+
+
+def draw(probs: np.ndarray, rng: np.random.Generator) -> int:
+    """A placement drawn from a rule's distribution (uniform over its best) with ``rng``."""
+    best = np.flatnonzero(probs >= probs.max() - TOLERANCE)
+    return int(best[rng.integers(len(best))]) if len(best) > 1 else int(best[0])
 
 
 def groups(boards: np.ndarray, mask: int) -> tuple[np.ndarray, int]:
@@ -114,5 +130,5 @@ def sense_distribution(rule: str, boards: np.ndarray, probs: np.ndarray, masks: 
     return best(expected_value(boards, probs, masks, value))
 
 
-__all__ = ["RULES", "TOLERANCE", "best", "check_rule", "expected_entropy", "expected_value", "groups",
-           "mixture_value", "sense_distribution", "uniform"]
+__all__ = ["RULES", "TOLERANCE", "best", "check_rule", "draw", "expected_entropy", "expected_value", "groups",
+           "mixture_value", "require_chosen", "sense_distribution", "uniform"]
