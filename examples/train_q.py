@@ -14,9 +14,10 @@ training (``--checkpoint`` continues a run of an earlier session), saves the net
 and what it was trained for, as
 :class:`rbt_arena.fully_observable.network.QNetwork`) and draws its learning curve (mean return of
 the last 1,000 games, every ``--every`` steps) beside the model (``.png``). Where exact Q exists
-(3x3; 4x4 with k = 3 or 4) it then prints how often the network's best move is an exact best move
-over the positions where the blind seat is to move (``--check``). Needs ``pip install -e ".[rl]"``
-and matplotlib (``.[plots]``) for the curve.
+(3x3; 4x4 with k = 3 or 4) ``--check`` then prints how often the network's best move is an exact
+best move over the positions where the blind seat is to move; beyond, the score of greedy play
+with the whole board in view against the opponent, beside the search Q's on the same seeds.
+Needs ``pip install -e ".[rl]"`` and matplotlib (``.[plots]``) for the curve.
 """
 
 from __future__ import annotations
@@ -138,6 +139,19 @@ def agreement(net: QNetwork, game: Game, opponent: str, sample: int = 20_000) ->
     return float(best[np.arange(len(codes)), learned.argmax(axis=1)].mean()), len(codes)
 
 
+def strength(path: Path, game: Game, opponent: str, games: int = 200) -> dict[str, float]:
+    """Where exact Q does not exist: the mean score (win 1, draw ½, loss 0) of greedy play with
+    the whole board in view against ``opponent``, on the network's Q and on the search Q, on the
+    same ``games`` seeds (``qmix`` with a window the size of the board is greedy on one board's Q)."""
+    import bots
+    from bots.play import play_game
+
+    specs = {"learned": f"qmix:q=net:model={path}", "search": "qmix"}
+    return {name: float(np.mean([(play_game(bots.load(spec), bots.load(opponent), game, seed).blind_return + 1) / 2
+                                 for seed in range(games)]))
+            for name, spec in specs.items()}
+
+
 def plot(curve: list[tuple[int, float]], path: Path, title: str) -> None:
     import matplotlib
 
@@ -170,7 +184,9 @@ def main() -> None:
     parser.add_argument("--gamma", type=float, default=1.0, help="the discount (default 1: the game's return)")
     parser.add_argument("--n-steps", type=int, default=1, help="the n of DQN's n-step returns (default 1)")
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--check", action="store_true", help="measure the best moves against exact Q")
+    parser.add_argument("--check", action="store_true",
+                        help="measure the best moves against exact Q (beyond 16 cells: play, beside the search Q)")
+    parser.add_argument("--check-games", type=int, default=200, help="games of the check beyond 16 cells")
     parser.add_argument("--out", type=Path, default=None, help="the model (default q_<board>_k<k>.npz)")
     parser.add_argument("--checkpoint", type=Path, default=None,
                         help="an SB3 .zip to continue training from, if it exists, and to save to at the end "
@@ -208,8 +224,10 @@ def main() -> None:
     plot(training.curve, out.with_suffix(".png"), f"DQN, {args.board} k={args.k} against {args.opponent}")
     print(f"learning curve: {out.with_suffix('.png')}")
     if args.check:
-        if game.geometry.cells > 16:
-            print("no exact Q on this board to check against (it exists up to 16 cells)")
+        if game.geometry.cells > 16:  # no exact Q to check against: play it, beside the search Q
+            scores = strength(out, game, args.opponent, args.check_games)
+            print(f"greedy with the board in view against {args.opponent}, {args.check_games} games: learned Q scores "
+                  f"{scores['learned']:.3f}, the search Q {scores['search']:.3f}")
         else:
             share, positions = agreement(net, game, args.opponent)
             print(f"best move agrees with exact Q's on {share:.1%} of {positions:,} positions (blind to move)")
