@@ -22,19 +22,19 @@ tree holds particles: the root the belief's, a new history the simulated board a
 parent's particles, after its move and one reply each from the model
 (:meth:`~rbt_arena.belief.particles.ParticleFilter.advance`, drawn once per move of the parent and
 shared by the move's child histories), that its window shows, at most ``leaf_particles`` (default
-16) in all. Their mean Q row is the history's Q-mixture,
-and it values the tree's edge instead of a random rollout: a move's first visit returns its
-Q-mixture, and a new history returns the best Q-mixture of its moves not known to be taken (the
-QMDP value of its particles, so what the next window will show counts). ``prior=q`` (the default
-with ``leaf=q``) chooses moves by PUCT, as AlphaZero does: ``mean(a) + c P(a) sqrt(N) / (1 +
-n(a))``, with ``P`` the softmax (temperature ``tau``, default 0.1) of the Q-mixture over the moves
-not known to be taken, and a move not yet tried scored by its Q-mixture; ``prior=none`` keeps
-UCB1 (untried moves first). The Q is the engine's (:mod:`rbt_arena.fully_observable.engine`:
-exact tables up to 16 cells, the ``depth``-ply search beyond, default 2) for ``opponent_model``
-and ``q``: ``minimax`` (the default: adversarial values, which met the targets of
-``docs/reproduction.md`` where expectimax values, saturated at +1 on boards the first player
-wins, did not), ``expectimax``, or a learned one (``q=net:model=PATH``,
-:mod:`rbt_arena.fully_observable.network`). ``leaf=rollout``, the default, is the POMCP above, draw for draw.
+16) in all. Their mean Q row is the history's Q-mixture, and it values the tree's edge instead of a
+random rollout: a move's first visit returns its Q-mixture, and a new history returns the best
+Q-mixture of its moves not known to be taken (the QMDP value of its particles, so what the next
+window will show counts). ``prior=q`` (the default with ``leaf=q``) chooses moves by PUCT, as
+AlphaZero does: ``mean(a) + c P(a) sqrt(N) / (1 + n(a))``, with ``P`` the softmax (temperature
+``tau``, default 0.1) of the Q-mixture over the moves not known to be taken, and a move not yet
+tried scored by its Q-mixture; ``prior=none`` keeps UCB1 (untried moves first). The Q is the
+engine's (:mod:`rbt_arena.fully_observable.engine`: exact tables up to 16 cells, the ``depth``-ply
+search beyond, default 2) for ``opponent_model`` and ``q``: ``minimax`` (the default: adversarial
+values, which met the targets of ``docs/reproduction.md`` where expectimax values, saturated at +1
+on boards the first player wins, did not), ``expectimax``, or a learned one (``q=net:model=PATH``,
+:mod:`rbt_arena.fully_observable.network`). ``leaf=rollout``, the default, is the POMCP above, draw
+for draw.
 
 **Where to look** (chosen sensing, ``--sensing chosen``). ``sense=random`` (the default) draws
 the window uniformly; ``sense=entropy`` and ``sense=voi`` choose it as the belief bots do
@@ -182,7 +182,7 @@ class POMCPBot(Bot):
         window = sum(1 << c for c in obs[0])
         self.seen |= int(self.belief.boards[0]) & window  # every particle shows the window's marks
         own = self.belief.own
-        allowed = [c for c in range(self.game.geometry.cells) if not (own | self.seen) >> c & 1]
+        allowed = self._allowed(own, self.seen)
         root = self._node(own, self.seen, self.belief.boards) if self.uses_q else _Node(allowed)
         boards = self.belief.boards.tolist()
         self._random = random.Random(int(self.rng.integers(2**63)))  # the search's draws, from the bot's generator
