@@ -179,7 +179,11 @@ def main() -> None:
     parser.add_argument("--num-envs", type=int, default=16)
     parser.add_argument("--hidden", type=int, default=256, help="units in each of the two hidden layers")
     parser.add_argument("--every", type=int, default=20_000, help="steps between points of the curve")
-    parser.add_argument("--lr", type=float, default=5e-4, help="Adam's learning rate (default 5e-4)")
+    parser.add_argument("--lr", type=float, default=None,
+                        help="Adam's learning rate (default 5e-4; a resumed run keeps its own unless given)")
+    parser.add_argument("--epsilon", type=float, default=0.1,
+                        help="the exploration rate after the first fifth of the run, and all through a resumed "
+                             "one (default 0.1; more explores positions good play avoids)")
     parser.add_argument("--gradient-steps", type=int, default=1, help="gradient steps per batch of env steps")
     parser.add_argument("--gamma", type=float, default=1.0, help="the discount (default 1: the game's return)")
     parser.add_argument("--n-steps", type=int, default=1, help="the n of DQN's n-step returns (default 1)")
@@ -200,21 +204,27 @@ def main() -> None:
                                                  **game.to_dict()), seed=args.seed), game.geometry.cells))
     resumed = args.checkpoint is not None and args.checkpoint.is_file()
     if resumed:
-        model = DQN.load(args.checkpoint, env=envs, device="cpu")
+        rate = {} if args.lr is None else {"learning_rate": args.lr, "lr_schedule": ConstantSchedule(args.lr)}
+        model = DQN.load(args.checkpoint, env=envs, device="cpu", custom_objects=rate)
         print(f"continuing {args.checkpoint} after {model.num_timesteps:,} steps")
     else:
-        model = DQN("MlpPolicy", envs, learning_rate=args.lr, buffer_size=200_000, learning_starts=2_000,
+        model = DQN("MlpPolicy", envs, learning_rate=args.lr or 5e-4, buffer_size=200_000, learning_starts=2_000,
                     batch_size=256, gamma=args.gamma, n_steps=args.n_steps, train_freq=1,
                     gradient_steps=args.gradient_steps, target_update_interval=2_000,
                     policy_kwargs={"net_arch": [args.hidden, args.hidden]}, seed=args.seed, stats_window_size=1_000,
                     device="cpu")
     training = Training(60 * args.minutes, args.every)
-    # The budget is time, not steps: exploration falls from 1 to 0.1 over its first fifth (0.1 after:
-    # the Q of positions good play avoids is measured too); a resumed run stays at 0.1.
-    model.exploration_schedule = lambda _: 0.1 if resumed else max(0.1, 1.0 - 0.9 * training.fraction() / 0.2)
+    # The budget is time, not steps: exploration falls from 1 to --epsilon over its first fifth (and
+    # stays there: the Q of positions good play avoids is measured too); a resumed run stays there.
+    floor = args.epsilon
+
+    def exploration(_: float) -> float:
+        return floor if resumed else max(floor, 1.0 - (1.0 - floor) * training.fraction() / 0.2)
+
+    model.exploration_schedule = exploration
     model.learn(total_timesteps=10**12, callback=training, reset_num_timesteps=not resumed)
     if args.checkpoint is not None:
-        model.exploration_schedule = ConstantSchedule(0.1)  # picklable, as a resumed run explores
+        model.exploration_schedule = ConstantSchedule(floor)  # picklable, as a resumed run explores
         model.save(args.checkpoint)
     net = export(model, game, args.opponent)
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -119,3 +119,20 @@ def test_the_shipped_3x3_model_agrees_with_exact_q_and_its_value_stands_beside_q
     value = evaluate(as_blind_policy(bots.load(f"qmix:q=net:model={SHIPPED_3X3}")), bots.load("random"),
                      Game(window=(2, 2))).expected_return
     assert value == pytest.approx(0.656535, abs=1e-6)  # qmix on exact Q: 0.802862
+
+
+@pytest.mark.slow  # 2-4 s each: 30 games with the board in view, one with the 3x3 window
+@pytest.mark.parametrize("board", ["6x6", "7x7", "8x8"])
+def test_the_shipped_large_board_models_play_their_board(board):
+    """Each shipped model for the large boards (k = 5, at most 5 MB) is its board's; greedy on it
+    with the whole board in view beats random (docs/reproduction.md has the 200-game scores), and
+    ``qmix:q=net`` plays it with the 3x3 window."""
+    name = f"models/q_{board}_k5.npz"
+    assert (network.SHIPPED / name.removeprefix("models/")).stat().st_size <= 5_000_000
+    full = Game.make(board=board, k=5, window=board)
+    assert network.fitted(name, full).gamma == 0.95
+    spec = f"qmix:q=net:model={name}"
+    scores = [(play_game(bots.load(spec), bots.load("random"), full, seed).blind_return + 1) / 2 for seed in range(30)]
+    assert np.mean(scores) >= 0.9, scores
+    record = play_game(bots.load(spec), bots.load("random"), Game.make(board=board, k=5, window="3x3"), 0)
+    assert record.error is None and record.outcome is not None
