@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import time
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -205,6 +206,9 @@ def main() -> None:
     resumed = args.checkpoint is not None and args.checkpoint.is_file()
     if resumed:
         rate = {} if args.lr is None else {"learning_rate": args.lr, "lr_schedule": ConstantSchedule(args.lr)}
+        # The saved run keeps its n-step buffer's settings (replay_buffer_kwargs), so SB3's warning
+        # that n_steps is ignored on load does not apply.
+        warnings.filterwarnings("ignore", message="`n_steps=.*` is ignored because a custom")
         model = DQN.load(args.checkpoint, env=envs, device="cpu", custom_objects=rate)
         print(f"continuing {args.checkpoint} after {model.num_timesteps:,} steps")
     else:
