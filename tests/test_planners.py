@@ -123,6 +123,7 @@ def test_leaf_q_plays_the_games_it_played_when_its_figures_were_measured():
     assert h.hexdigest() == "8cd8f1051deaf9bac1b79246e4ea9d835cf7c72cafc9f64f7db55b40c9685f49"
 
 
+@pytest.mark.slow  # 7 s: 120 searched games
 def test_under_chosen_sensing_leaf_q_with_sense_voi_looks_where_it_pays():
     """With the 1x1 window, where to look decides the game (the Q-mixture's exact value against
     random: +0.22 looking at random, +0.82 by voi): on the same 60 seeds, ``sense=voi`` wins far
