@@ -132,6 +132,9 @@ def test_with_q_net_the_q_bots_take_each_board_s_learned_model(tmp_path, monkeyp
                   "net") == ["qmix:q=net:model=models/q_3x4_k3.npz",
                              "maxbelief:ties=sample,q=net:model=models/q_3x4_k3.npz",
                              "pomcp:leaf=q,q=net:model=models/q_3x4_k3.npz", "pomcp", "random", "qmix:q=minimax"]
+    assert with_q(game, ["qmix", "pomcp", "pomcp:sense=voi", "random"], ["search", "net"]) == [
+        "qmix", "pomcp", "pomcp:sense=voi", "random", "qmix:q=net:model=models/q_3x4_k3.npz",
+        "pomcp:sense=voi,q=net:model=models/q_3x4_k3.npz"]  # each Q bot in both forms, the others once
     rng = np.random.default_rng(0)
     layers = ((rng.normal(size=(24, 8)).astype(np.float32), np.zeros(8, np.float32)),
               (rng.normal(size=(8, 12)).astype(np.float32), np.zeros(12, np.float32)))
@@ -142,6 +145,15 @@ def test_with_q_net_the_q_bots_take_each_board_s_learned_model(tmp_path, monkeyp
     code, out, err = rbt_here(*args, cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
     assert code == 0, err
     assert {r["blind"] for r in json.loads(out)} == {"qmix:q=net:model=models/q_3x4_k3.npz", "random"}
+    args[args.index("net")] = "search,net"
+    code, out, err = rbt_here(*args, cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
+    assert code == 0, err
+    assert [r["blind"] for r in json.loads(out)] == ["qmix", "random", "qmix:q=net:model=models/q_3x4_k3.npz"]
+    assert "qmix − qmix:q=net:model=models/q_3x4_k3.npz" in (tmp_path / "o" / "scale.md").read_text()  # paired
+    args[args.index("search,net")] = "learned"
+    code, out, err = rbt_here(*args, cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
+    assert code == 2 and "unknown q 'learned'; choose one of: search, net" in err, err
+    args[args.index("learned")] = "net"
     args[2] = "4x4:3"
     code, out, err = rbt_here(*args, cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
     assert code == 2 and "no Q network at" in err and "q_4x4_k3.npz" in err, err

@@ -124,9 +124,10 @@ def _add_scale(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", type=types.nonempty, default="results/scale",
                    help="directory for the stores, scale.csv, scale.md, scale.json and scale.png "
                         "(default results/scale)")
-    p.add_argument("--q", choices=["search", "net"], default="search",
-                   help="the bots' Q: the engines (exact tables, then the search) or each board's learned model "
-                        "models/q_<R>x<C>_k<k>.npz (default search)")
+    p.add_argument("--q", type=types.nonempty, default="search",
+                   help="the bots' Q: search (the engines: exact tables, then the search), net (each board's "
+                        "learned model models/q_<R>x<C>_k<k>.npz), or search,net (each Q bot in both forms, "
+                        "paired) (default search)")
     p.add_argument("--json", action="store_true", help="print the rows as one JSON list")
 
 
@@ -154,7 +155,7 @@ def _scale(args: argparse.Namespace) -> int:
 
         rows = scale.run(games, split_specs(args.bots), split_specs(args.against), args.games, args.seed,
                          args.jobs or runner.default_jobs(), out, ns, lambda n: progress.advance(bar, n), on_setting,
-                         args.particle_games, args.q)
+                         args.particle_games, args.q.split(","))
     written = scale.write(rows, out)
     if args.json:
         print(json.dumps([r.to_dict() for r in rows]))

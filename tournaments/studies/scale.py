@@ -156,19 +156,24 @@ def model_path(game: Game) -> str:
     return f"models/q_{game.rows}x{game.cols}_k{game.k}.npz"
 
 
-def with_q(game: Game, blind: Sequence[str], q: str) -> list[str]:
+def with_q(game: Game, blind: Sequence[str], q: str | Sequence[str]) -> list[str]:
     """The blind specs of ``game`` under ``rbt scale --q``: with ``net`` every bot that mixes a Q
-    and names none (``qmix``, ``maxbelief``, ``pomcp:leaf=q``) takes the board's learned one."""
-    if q not in QS:
-        raise InvalidValue(f"unknown q {q!r}; choose one of: {', '.join(QS)}")
-    if q == "search":
-        return list(blind)
-    out = []
-    for spec in blind:
-        bot = bots.load(spec)
-        takes = isinstance(getattr(bot, "q", None), str) and getattr(bot, "uses_q", True) and ":q=" not in spec \
-            and ",q=" not in spec
-        out.append(f"{spec}{',' if ':' in spec else ':'}q=net:model={model_path(game)}" if takes else spec)
+    and names none (``qmix``, ``maxbelief``, ``pomcp:leaf=q``, ``pomcp:sense=voi``) takes the
+    board's learned one. With both (``search,net``) each such bot plays in both forms, the search's
+    first, so the margins pair them on the same seeds; a bot without a Q plays once."""
+    kinds = [q] if isinstance(q, str) else list(q)
+    for kind in kinds:
+        if kind not in QS:
+            raise InvalidValue(f"unknown q {kind!r}; choose one of: {', '.join(QS)}")
+    out: list[str] = []
+    for kind in kinds:
+        for spec in blind:
+            bot = bots.load(spec)
+            takes = kind == "net" and isinstance(getattr(bot, "q", None), str) \
+                and getattr(bot, "needs_q", getattr(bot, "uses_q", True)) and ":q=" not in spec and ",q=" not in spec
+            found = f"{spec}{',' if ':' in spec else ':'}q=net:model={model_path(game)}" if takes else spec
+            if found not in out:
+                out.append(found)
     return out
 
 
@@ -237,7 +242,7 @@ def margin_table(found: Sequence[Margin]) -> list[list[str]]:
 def run(games_of: Sequence[Game], blind: Sequence[str], against: Sequence[str], games: int, seed: int, jobs: int,
         out: Path, ns: Sequence[int] = NS, on_played: Callable[[int], None] | None = None,
         on_setting: Callable[[str, int], None] | None = None, particle_games: int | None = None,
-        q: str = "search") -> list[Row]:
+        q: str | Sequence[str] = "search") -> list[Row]:
     """Play what the stores lack and return every pairing's row (see the module docstring); the
     particle count's pairings play ``particle_games`` games (default ``games``); ``q``: where
     the bots' Q comes from (:data:`QS`, :func:`with_q`)."""
