@@ -149,7 +149,7 @@ def test_with_q_net_the_q_bots_take_each_board_s_learned_model(tmp_path, monkeyp
     code, out, err = rbt_here(*args, cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
     assert code == 0, err
     assert [r["blind"] for r in json.loads(out)] == ["qmix", "random", "qmix:q=net:model=models/q_3x4_k3.npz"]
-    assert "qmix − qmix:q=net:model=models/q_3x4_k3.npz" in (tmp_path / "o" / "scale.md").read_text()  # paired
+    assert "| qmix − qmix:q=net |" in (tmp_path / "o" / "scale.md").read_text()  # paired: one column, any board
     args[args.index("search,net")] = "learned"
     code, out, err = rbt_here(*args, cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
     assert code == 2 and "unknown q 'learned'; choose one of: search, net" in err, err

@@ -153,7 +153,11 @@ or the learned models of ``models/`` (:func:`with_q`)."""
 
 def model_path(game: Game) -> str:
     """The learned Q a study uses on ``game``'s board: ``models/q_<R>x<C>_k<k>.npz``."""
-    return f"models/q_{game.rows}x{game.cols}_k{game.k}.npz"
+    return _model_file(f"{game.rows}x{game.cols}", game.k)
+
+
+def _model_file(board: str, k: int) -> str:
+    return f"models/q_{board}_k{k}.npz"
 
 
 def with_q(game: Game, blind: Sequence[str], q: str | Sequence[str]) -> list[str]:
@@ -224,15 +228,21 @@ def margins(rows: Sequence[Row]) -> list[Margin]:
     return out
 
 
+def _column(m: Margin) -> str:
+    """The other bot of a margin as its column names it: a board's own learned model (``rbt scale
+    --q net``) shown as ``q=net``, so one column holds every board's."""
+    return m.other.replace(f"q=net:model={_model_file(m.board, m.k)}", "q=net")
+
+
 def margin_table(found: Sequence[Margin]) -> list[list[str]]:
     """Header and rows of the margins' Markdown table: a row per board, window and opponent."""
     if not found:
         return []
-    others = list(dict.fromkeys(m.other for m in found))
+    others = list(dict.fromkeys(_column(m) for m in found))
     header = ["board", "window", "vs", *[f"{found[0].reference} − {o}" for o in others]]
     out = [header]
     for board, k, window, sighted in dict.fromkeys((m.board, m.k, m.window, m.sighted) for m in found):
-        mine = {m.other: m for m in found if (m.board, m.k, m.window, m.sighted) == (board, k, window, sighted)}
+        mine = {_column(m): m for m in found if (m.board, m.k, m.window, m.sighted) == (board, k, window, sighted)}
         out.append([f"{board} k={k}", window, sighted, *[
             f"{mine[o].difference:+.3f} [{mine[o].ci95[0]:+.3f}, {mine[o].ci95[1]:+.3f}]" if o in mine else ""
             for o in others]])
