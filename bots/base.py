@@ -46,6 +46,7 @@ import numpy as np
 from rbt_arena.belief.exact import History, Observation
 from rbt_arena.policies import checked_cdf
 from rbt_arena.rules.game import SEATS, Game, Seat
+from rbt_arena.rules.kernels import bits
 from rbt_arena.rules.positions import ALLOWED, INDEX, board_from_text, mask_permutation
 from rbt_arena.rules.streams import M64, Rng, Stream
 
@@ -326,7 +327,7 @@ def allowed_cells(own: int, seen: int, cells: int = 9) -> np.ndarray:
     (read-only on the 3x3 board, where it is a table look-up)."""
     if cells == 9:
         return ALLOWED[own | seen]
-    return (own | seen) >> np.arange(cells) & 1 == 0
+    return bits(own | seen, cells) == 0  # unsigned: cell 63 of an 8x8 board is a bit like any other
 
 
 def known_image(own: int, seen: int, g: tuple[int, ...]) -> tuple[int, int]:

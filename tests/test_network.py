@@ -122,7 +122,7 @@ def test_the_shipped_3x3_model_agrees_with_exact_q_and_its_value_stands_beside_q
 
 
 @pytest.mark.slow  # 2-4 s each: 30 games with the board in view, one with the 3x3 window
-@pytest.mark.parametrize("board", ["6x6", "7x7"])
+@pytest.mark.parametrize("board", ["6x6", "7x7", "8x8"])
 def test_the_shipped_large_board_models_play_their_board(board):
     """Each shipped model for the large boards (k = 5, at most 5 MB) is its board's; greedy on it
     with the whole board in view beats random (docs/reproduction.md has the 200-game scores), and

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import bots
+from bots.base import allowed_cells
 from bots.play import play_game
 from rbt_arena.belief.particles import ParticleBelief
 from rbt_arena.belief.sets import BoardSet
@@ -162,3 +163,19 @@ def test_a_tournament_plays_the_paper_s_bots_on_a_large_board(tmp_path, monkeypa
                               monkeypatch=monkeypatch, capsys=capsys)
     assert code == 0, err
     assert "board 5x5 k=4" in out and "qmix" in out
+
+
+def test_the_cells_a_bot_may_play_include_the_top_bit_of_an_8x8_board():
+    assert allowed_cells(1 << 63, 0b1, 64).nonzero()[0].tolist() == list(range(1, 63))
+    assert allowed_cells(0, 0, 64).all() and not allowed_cells(0, 1 << 63, 64)[63]
+
+
+@pytest.mark.slow  # 4 s: 40 games on 8x8 with the learned Q
+def test_belief_bots_play_on_when_they_know_the_last_cell_of_an_8x8_board():
+    """With the whole board in view the blind seat knows every mark, cell 63 among them in some
+    of these games (before the masks were read unsigned, 32 of 200 such games were forfeited)."""
+    game = Game.make(window="8x8", board="8x8", k=5)
+    for spec in ("qmix:q=net:model=models/q_8x8_k5.npz", "maxbelief:q=net:model=models/q_8x8_k5.npz"):
+        records = [play_game(bots.load(spec), bots.load("random"), game, seed) for seed in range(20)]
+        assert all(r.error is None and r.outcome is not None for r in records), [r.error for r in records]
+        assert any(63 in r.moves for r in records)
