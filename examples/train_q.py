@@ -1,6 +1,6 @@
 """Train a fully observable Q with Stable-Baselines3's DQN, and save it for ``q=net:model=PATH``.
 
-    python examples/train_q.py --board 8x8 --k 5 --minutes 30 --out models/q_8x8_k5.npz
+    python examples/train_q.py --board 8x8 --k 5 --minutes 35 --gamma 0.95 --n-steps 3 --out q_8x8_k5.npz
     python examples/train_q.py --board 3x3 --k 3 --minutes 5 --out q_3x3.npz   # then measured against exact Q
 
 The fully observable game is the env with a window the size of the board: the blind seat sees
