@@ -201,7 +201,7 @@ class POMCPBot(Bot):
     def _reply(self, own: int, sighted: int) -> int:
         """The opponent model's reply on a board (the sighted seat to move)."""
         if self.opponent_model == "uniform":
-            empty = [c for c in range(self.game.geometry.cells) if not (own | sighted) >> c & 1]
+            empty = self._allowed(own, sighted)
             return empty[self._random.randrange(len(empty))]
         row = engine_for(self.game.geometry, self.opponent_model).model_rows([sighted], [own])[0].tolist()
         return self._random.choices(range(len(row)), weights=row)[0]
@@ -225,6 +225,7 @@ class POMCPBot(Bot):
         return q_source(game, self.opponent_model, self.q, self.depth).q_rows(own, sighted)
 
     def _allowed(self, own: int, seen: int) -> list[int]:
+        """The cells not in ``own | seen``, in order (a list: the search draws from it)."""
         return [c for c in range(self.game.geometry.cells) if not (own | seen) >> c & 1]
 
     def _node(self, own: int, seen: int, boards: np.ndarray) -> _Node:
@@ -315,13 +316,12 @@ class POMCPBot(Bot):
     def _rollout_from(self, own: int, sighted: int, seen: int, cell: int) -> float:
         """Play ``cell``, then random blind moves (onto cells not known to be taken) against the
         model, to the end."""
-        cells = self.game.geometry.cells
         while True:
             ended, own, sighted = self._step(own, sighted, cell)
             if ended is not None:
                 return ended
             seen |= sighted & self._masks[self._random.randrange(len(self._masks))]
-            allowed = [c for c in range(cells) if not (own | seen) >> c & 1]
+            allowed = self._allowed(own, seen)
             cell = allowed[self._random.randrange(len(allowed))]
 
     def cache_group(self) -> Any:

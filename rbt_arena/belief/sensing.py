@@ -57,7 +57,7 @@ def require_chosen(who: str, rule: str, game: Settings) -> None:
 
 def draw(probs: np.ndarray, rng: np.random.Generator) -> int:
     """A placement drawn from a rule's distribution (uniform over its best) with ``rng``."""
-    best = np.flatnonzero(probs >= probs.max() - TOLERANCE)
+    best = np.flatnonzero(probs > 0)  # the distribution is uniform on its support
     return int(best[rng.integers(len(best))]) if len(best) > 1 else int(best[0])
 
 
