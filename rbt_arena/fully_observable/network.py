@@ -33,6 +33,8 @@ import numpy as np
 
 from rbt_arena import memo
 from rbt_arena.errors import InvalidValue, UnsupportedGame
+from rbt_arena.rules.board import MOVER_RETURN
+from rbt_arena.rules.enums import Reason
 from rbt_arena.rules.kernels import bits
 from rbt_arena.rules.positions import MOVER, O_MASK, ONGOING, OUTCOME, X_MASK, X
 from rbt_arena.rules.settings import Settings
@@ -78,7 +80,7 @@ class QNetwork:
             if i < len(self.layers) - 1:
                 np.maximum(x, 0.0, out=x)
         n = self.cells
-        return np.where(features[:, :n] + features[:, n:] > 0, -1.0, x.astype(np.float64))
+        return np.where(features[:, :n] + features[:, n:] > 0, MOVER_RETURN[Reason.ILLEGAL], x.astype(np.float64))
 
     def describe(self) -> str:
         order = "" if self.blind_first else ", sighted first"
