@@ -14,7 +14,13 @@ arguments are those of :class:`bots.SingleAgentEnv` (``seat``, ``opponent``, ``o
 ``"next_step"`` (Gymnasium's default: the step after a game ends resets that env and ignores
 its action; the mask of a game that has ended allows every action, as pgx's does, so that it
 never empties) or ``"same_step"`` (the ending step returns the next game's first observation, the
-last one in ``infos["final_obs"]``, as Stable-Baselines3 expects).
+last one in ``infos["final_obs"]``, as Stable-Baselines3 expects), and ``opening``.
+
+``opening=N`` gives exploring starts, for learning values at positions that play from the empty
+board rarely reaches: each game begins with the learner's first ``j`` moves played uniformly at
+random (by ``random``, the opponent answering as usual), ``j`` drawn from ``0 .. N`` by the game's
+seed; the env's first observation is the position after them. A game that ends inside its opening
+is replaced by the env's next one. With ``opening=0`` (the default) the games are as above.
 
 If the opponent fails in a game, that game is forfeited (the opponent loses) and the step raises
 :class:`~bots.isolation.faults.BotFailed` naming the env, as :class:`bots.SingleAgentEnv` raises;
@@ -44,6 +50,7 @@ from gymnasium.vector.utils import batch_space
 from bots.base import role
 from bots.batch import TableSeat
 from bots.isolation.faults import BotFailed
+from bots.loading import load
 from bots.play import name_of
 from bots.single import _as_bot
 from rbt_arena.envs.aec import raw_env
@@ -58,7 +65,7 @@ from rbt_arena.envs.observation import (
 from rbt_arena.errors import IllegalAction, InvalidGame
 from rbt_arena.rules.batch import RETURNS, Games
 from rbt_arena.rules.game import Game, Seat
-from rbt_arena.rules.streams import bot_keys, fresh_seed, label, mix64s, seed_words, word_at
+from rbt_arena.rules.streams import below_at, bot_keys, fresh_seed, label, mix64s, seed_words, word_at
 
 __all__ = ["VectorEnv"]
 
@@ -77,9 +84,14 @@ class VectorEnv(gymnasium.vector.VectorEnv):
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP}
 
     def __init__(self, num_envs: int = 1, seat: str = "blind", opponent: Any = "random", observation: str = "planes",
-                 autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP, **env_kwargs: Any) -> None:
+                 autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP, opening: int = 0,
+                 **env_kwargs: Any) -> None:
         if not isinstance(num_envs, int) or isinstance(num_envs, bool) or num_envs < 1:
             raise ValueError(f"num_envs must be a whole number of at least 1, got {num_envs!r}")
+        if not isinstance(opening, int) or isinstance(opening, bool) or opening < 0:
+            raise ValueError(f"opening must be a whole number of at least 0 (the learner's random first moves), "
+                             f"got {opening!r}")
+        self.opening = opening
         self.num_envs = num_envs
         self.seat, self.observation_mode = Seat.parse(seat), check_mode(observation)
         self.other = self.seat.other
@@ -103,6 +115,8 @@ class VectorEnv(gymnasium.vector.VectorEnv):
             raise ValueError(f"opponent {name_of(self.opponent)!r} is not a table bot (bots.batch), so it does not "
                              "play in batches; use vectorization_mode='sync'")
         self.table = table
+        # exploring starts: the learner's first moves by the uniform bot, on tables as the opponent's
+        self.opener = TableSeat.of(load("random"), self.seat, self.game) if opening else None
         agent = self.game.agent(self.seat)
         self.single_observation_space = single.observation_space(agent)
         self.single_action_space = single.action_space(agent)
@@ -114,6 +128,8 @@ class VectorEnv(gymnasium.vector.VectorEnv):
         self._episodes = np.zeros(num_envs, dtype=np.uint64)  # each env's stream of next game seeds
         self._played = np.zeros(num_envs, dtype=np.int64)  # words taken from it
         table.begin(np.zeros(num_envs, dtype=np.uint64))  # the opponent's stream in each game: set at each start
+        if self.opener is not None:
+            self.opener.begin(np.zeros(num_envs, dtype=np.uint64))
         self._ended = np.zeros(num_envs, dtype=bool)  # next_step mode: ended last step, resets at this one
         self._started = False
 
@@ -126,11 +142,32 @@ class VectorEnv(gymnasium.vector.VectorEnv):
             self.seeds[i] = seed
         games.reset(index, seeds)
         self.table.restart(index, bot_keys(seeds, self.other.value, self.table.name))
+        if self.opener is not None:
+            self._open(index, seeds)
         self._respond(index)
 
-    def _respond(self, index: np.ndarray) -> None:
-        """In the games ``index`` going on: the opponent's move if it is to move, then the
-        learner's window if it is blind."""
+    def _open(self, index: np.ndarray, seeds: list[int]) -> None:
+        """Exploring starts: the learner's first moves in the new games ``index`` played by the
+        uniform bot; games that end inside them start over with their env's next seed."""
+        assert self.opener is not None
+        games, keys = self.games, bot_keys(seeds, self.seat.value, "opening")
+        self.opener.restart(index, keys)
+        plies = below_at(bot_keys(seeds, self.seat.value, "opening length"), np.zeros(len(index)), self.opening + 1)
+        for ply in range(self.opening):
+            self._respond(index, sense=False)  # the opener is shown its own windows
+            part = index[(plies > ply) & (games.outcome[index] == 0)]
+            if not len(part):
+                break
+            cells, _ = self.opener.moves_in(games, part)  # the uniform bot does not fail
+            games.move(part, cells)
+        self._respond(index, sense=False)  # the answers to the last of them
+        ended = index[games.outcome[index] != 0]
+        if len(ended):
+            self._start(ended, self._next_seeds(ended))
+
+    def _respond(self, index: np.ndarray, sense: bool = True) -> None:
+        """In the games ``index`` going on: the opponent's move if it is to move, then (if
+        ``sense``) the learner's window if it is blind."""
         games = self.games
         index = index[games.outcome[index] == 0]
         opponent_blind = self.other is Seat.BLIND
@@ -140,7 +177,7 @@ class VectorEnv(gymnasium.vector.VectorEnv):
             cells, failed = self.table.moves_in(games, part)
             games.forfeit(part[cells < 0], np.full(int(np.sum(cells < 0)), opponent_blind))
             games.move(part[cells >= 0], cells[cells >= 0])
-        if self.seat is Seat.BLIND:
+        if sense and self.seat is Seat.BLIND:
             games.sense(index[games.needs_window[index] & (games.outcome[index] == 0)])
         if failed:  # as SingleAgentEnv: the opponent forfeits and the error reaches the caller
             raise BotFailed("; ".join(f"env {i}: {m}" for i, m in sorted(failed.items())))

@@ -9,7 +9,9 @@ every mark, so its Q is the paper's Q(s, a). DQN trains on :class:`bots.vector.V
 ``--opponent`` (``random``, the uniform model, or ``minimax``), its input the blind seat's marks and
 the opponent's as two 0/1 planes, undiscounted (the Q of a move is the game's expected final
 return). The action mask is not used: a move onto an occupied cell loses at once, so the network
-learns −1 there, the paper's convention. It shows a progress bar, stops after ``--minutes`` of
+learns −1 there, the paper's convention. ``--opening N`` starts each game after up to N random
+moves of the learner (exploring starts: the vector env's ``opening``), so that positions good play
+avoids are trained on too. It shows a progress bar, stops after ``--minutes`` of
 training (``--checkpoint`` continues a run of an earlier session), saves the network (weights
 and what it was trained for, as
 :class:`rbt_arena.fully_observable.network.QNetwork`) and draws its learning curve (mean return of
@@ -188,6 +190,9 @@ def main() -> None:
     parser.add_argument("--gradient-steps", type=int, default=1, help="gradient steps per batch of env steps")
     parser.add_argument("--gamma", type=float, default=1.0, help="the discount (default 1: the game's return)")
     parser.add_argument("--n-steps", type=int, default=1, help="the n of DQN's n-step returns (default 1)")
+    parser.add_argument("--opening", type=int, default=0,
+                        help="exploring starts: each game begins after up to this many random moves of the learner "
+                             "(default 0; covers positions that play from the empty board rarely reaches)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--check", action="store_true",
                         help="measure the best moves against exact Q (beyond 16 cells: play, beside the search Q)")
@@ -202,7 +207,8 @@ def main() -> None:
     torch.manual_seed(args.seed)
     torch.set_num_threads(1)
     envs = VecMonitor(Planes(SB3VecEnv(VectorEnv(args.num_envs, "blind", args.opponent, "planes", "same_step",
-                                                 **game.to_dict()), seed=args.seed), game.geometry.cells))
+                                                 opening=args.opening, **game.to_dict()), seed=args.seed),
+                             game.geometry.cells))
     resumed = args.checkpoint is not None and args.checkpoint.is_file()
     if resumed:
         rate = {} if args.lr is None else {"learning_rate": args.lr, "lr_schedule": ConstantSchedule(args.lr)}

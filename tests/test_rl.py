@@ -164,7 +164,8 @@ def test_train_q_trains_saves_plots_and_measures_a_q_network(tmp_path):
     record = bots.play_game(bots.load(f"qmix:q=net:model={tmp_path / 'q.npz'}"), bots.load("random"), Game(), 0)
     assert record.error is None
     large = subprocess.run([sys.executable, str(ROOT / "examples" / "train_q.py"), "--board", "5x5", "--k", "4",
-                            "--minutes", "0.02", "--num-envs", "4", "--check", "--check-games", "4", "--out", "q5.npz"],
+                            "--minutes", "0.02", "--num-envs", "4", "--opening", "3", "--check", "--check-games", "4",
+                            "--out", "q5.npz"],
                            cwd=tmp_path, capture_output=True, text=True, timeout=600)
     assert large.returncode == 0, large.stderr
     found = re.search(r"greedy with the board in view against random, 4 games: learned Q scores ([0-9.]+), "

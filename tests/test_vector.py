@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import gymnasium
 import numpy as np
 import pytest
@@ -125,6 +127,36 @@ def test_bad_use_gets_a_clear_error() -> None:
         VectorEnv(2, seat="blind", opponent="qmix")
     with pytest.raises(ValueError, match="num_envs"):
         VectorEnv(0)
+    with pytest.raises(ValueError, match="opening must be a whole number of at least 0"):
+        VectorEnv(2, opening=-1)
+
+
+def _first_positions(envs: VectorEnv, steps: int) -> list[tuple[int, int, int]]:
+    """(blind marks, sighted marks, outcome) of every game's first position, at reset and at each
+    same-step autoreset, stepping uniformly random legal moves."""
+    obs, _ = envs.reset(seed=3)
+    games, rng = envs.games, np.random.default_rng(0)
+    first = [(int(games.blind[i]).bit_count(), int(games.sighted[i]).bit_count(), int(games.outcome[i]))
+             for i in range(envs.num_envs)]
+    for _ in range(steps):
+        actions = np.array([rng.choice(np.flatnonzero(m)) for m in envs.action_masks()])
+        _, _, terminated, _, _ = envs.step(actions)
+        first += [(int(games.blind[i]).bit_count(), int(games.sighted[i]).bit_count(), int(games.outcome[i]))
+                  for i in np.flatnonzero(terminated)]
+    return first
+
+
+@pytest.mark.parametrize("opponent", ["random", "minimax"])
+def test_opening_starts_each_game_after_up_to_n_random_learner_moves(opponent: str) -> None:
+    """Exploring starts: every game's first position has 0..N blind marks, each count comes up, the
+    opponent has answered each, the game is going on (one that ended inside its opening was
+    replaced), and the same seed gives the same games."""
+    settings: dict[str, Any] = dict(opponent=opponent, board="4x4", window="4x4", autoreset_mode="same_step")
+    first = _first_positions(VectorEnv(32, opening=4, **settings), 200)
+    assert {blind for blind, _, _ in first} == {0, 1, 2, 3, 4}
+    assert all(sighted == blind and outcome == 0 for blind, sighted, outcome in first)
+    assert first == _first_positions(VectorEnv(32, opening=4, **settings), 200)
+    assert {blind for blind, _, _ in _first_positions(VectorEnv(32, **settings), 200)} == {0}
 
 
 def test_a_seed_per_env_and_reset_starts_every_env_anew() -> None:
