@@ -3,7 +3,7 @@
     >>> import bots
     >>> bot = bots.load("maxbelief:ties=sample")
 
-See :mod:`bots.base` for the interface and README "Write your own bot" for a complete example.
+See :mod:`bots.base` for the interface and ``docs/writing-a-bot.md`` for the tutorial.
 """
 
 from __future__ import annotations

@@ -10,6 +10,7 @@ all (``ci``). ``RBT_TEST_PROFILE=dev|ci`` chooses either way (``tests/conftest.p
 from __future__ import annotations
 
 import os
+import re
 import select
 import signal
 import sqlite3
@@ -38,6 +39,31 @@ def examples(n: int, **options: Any) -> settings:
 
 ROOT = Path(__file__).resolve().parents[1]
 RBT = [sys.executable, "-m", "tournaments.cli"]
+PAGES = ("README.md", *sorted(f"docs/{p.name}" for p in (ROOT / "docs").glob("*.md") if p.name != "SUMMARY.md"),
+         "CONTRIBUTING.md", "CHANGELOG.md")
+"""The documentation's pages: the README (the site's home page), the site's pages in docs/ and the
+root files it shows, as paths from the repository's root."""
+
+
+def page(name: str) -> str:
+    """The text of one page of :data:`PAGES` (``"README.md"``, ``"docs/tournaments.md"``)."""
+    return (ROOT / name).read_text()
+
+
+MADE_BY_THE_PAGES = {"my_bot.py": ("README.md", "Save this as `my_bot.py`"),
+                     "corner_bot.py": ("docs/writing-a-bot.md", "Save this as `corner_bot.py`"),
+                     "game.json": ("docs/watching.md", "--json > game.json"),
+                     "ppo_blind_2x2.zip": ("docs/rl.md", "--out ppo_blind_2x2.zip")}
+"""Files a command of the pages uses that a step of the pages makes: the page and the words that make it."""
+BOT_FILES = ("my_bot.py", "corner_bot.py")
+
+
+def page_bot(name: str) -> str:
+    """The code of a bot file the pages make (``my_bot.py``: "Save this as `my_bot.py`:")."""
+    where, words = MADE_BY_THE_PAGES[name]
+    bot = re.search(re.escape(words) + r":\n\n```python\n(.*?)```", page(where), re.S)
+    assert bot is not None, f"{where} has no {name}"
+    return bot.group(1)
 
 
 def rbt_here(*args, cwd, monkeypatch, capsys) -> tuple[int, str, str]:

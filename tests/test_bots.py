@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import functools
-import re
 import subprocess
 import sys
 import textwrap
@@ -23,41 +22,38 @@ from rbt_arena.fully_observable.qvalues import maximisers, q_table
 from rbt_arena.rules.game import Game, geometry, parse_size
 from rbt_arena.rules.positions import INDEX, board_from_text
 from rbt_arena.rules.streams import Rng, bot_key
-from tests.helpers import examples
+from tests.helpers import BOT_FILES, examples, page_bot
 from tournaments.running.schedule import game_seed
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def readme_bot(tmp_path: Path) -> Path:
-    """The bot of README's "Write your own bot" section, written to a file as a user would."""
-    text = (ROOT / "README.md").read_text()
-    section = text.split("## Write your own bot", 1)[1]
-    found = re.search(r"```python\n(.*?)```", section, re.S)
-    assert found, "README has no bot example"
-    code = found.group(1)
-    path = tmp_path / "my_bot.py"
-    path.write_text(code)
+def page_bot_file(tmp_path: Path, name: str) -> Path:
+    """A bot file the pages have the reader save (README's ``my_bot.py``, the tutorial's
+    ``corner_bot.py``), written to a file as a user would."""
+    path = tmp_path / name
+    path.write_text(page_bot(name))
     return path
 
 
-def test_readme_bot_is_about_15_lines_and_loads(tmp_path):
-    path = readme_bot(tmp_path)
-    lines = [ln for ln in path.read_text().splitlines() if ln.strip()]
-    assert len(lines) <= 20
-    bot = bots.load(str(path))
-    assert isinstance(bot, bots.Bot) and bot.seats == ("blind", "sighted")
-    assert bots.load(f"{path}:shuffle=true").shuffle is True
+def test_the_pages_bots_are_short_and_load(tmp_path):
+    for name in BOT_FILES:
+        path = page_bot_file(tmp_path, name)
+        lines = [ln for ln in path.read_text().splitlines() if ln.strip()]
+        assert len(lines) <= 20
+        bot = bots.load(str(path))
+        assert isinstance(bot, bots.Bot) and bot.seats == ("blind", "sighted")
+    assert bots.load(f"{tmp_path / 'corner_bot.py'}:shuffle=true").shuffle is True
 
 
 SPECS = ["random", "minimax", "qmix", "maxbelief", "maxbelief:ties=sample", "qmix:opponent_model=epsilon:0.2,q=minimax"]
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("spec", SPECS + ["README"])
+@pytest.mark.parametrize("spec", SPECS + list(BOT_FILES))
 def test_every_bot_plays_1000_games_in_each_seat(spec, tmp_path):
-    if spec == "README":
-        spec = str(readme_bot(tmp_path))
+    if spec in BOT_FILES:
+        spec = str(page_bot_file(tmp_path, spec))
     bot = bots.load(spec)
     for seat in bot.seats:
         other = bots.load("random")
@@ -294,7 +290,7 @@ def test_play_games_forfeits_as_play_game_does(fault, seat):
 
 
 def test_play_games_plays_other_bots_with_play_game(tmp_path):
-    corner = bots.load(str(readme_bot(tmp_path)) + ":shuffle=true")
+    corner = bots.load(str(page_bot_file(tmp_path, "corner_bot.py")) + ":shuffle=true")
     for pair in ((corner, bots.load("minimax")), (bots.load("qmix"), corner), (Raiser(), bots.load("random"))):
         assert same_records(play_games(*pair, Game(), range(50)),
                             [play_game(*pair, Game(), s) for s in range(50)])

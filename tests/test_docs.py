@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import doctest
 import importlib
+import importlib.util
+import re
 
 import pytest
 
-from tests.helpers import our_modules
+from tests.helpers import PAGES, ROOT, our_modules, page
 
 
 def _with_examples() -> list[str]:
@@ -39,24 +41,48 @@ def test_docstring_examples(name, tmp_path, monkeypatch):
     assert result.failed == 0
 
 
-def test_the_rules_document_runs_as_shown():
-    from pathlib import Path
+def _blocks(text: str) -> list[tuple[str, str | None]]:
+    """A page's ```python blocks that are programs, each with the ```text block that shows its
+    output if one follows it ("prints"), else None; doctest blocks (``>>>``) and the bot files a
+    page has the reader save ("Save this as") are left out: doctest runs the one, the other is
+    played by tests/test_bots.py."""
+    found = []
+    for match in re.finditer(r"(Save this as `[^`]+`:\n\n)?```python\n(.*?)```(\n\nprints:?\n\n```text\n(.*?)```)?",
+                             text, re.S):
+        if match.group(1) is None and not match.group(2).lstrip().startswith(">>>"):
+            found.append((match.group(2), match.group(4)))
+    return found
 
-    result = doctest.testfile(str(Path(__file__).resolve().parents[1] / "docs" / "rules.md"), module_relative=False)
+
+WITH_PROGRAMS = [name for name in PAGES if _blocks(page(name))]
+WITH_DOCTESTS = [name for name in PAGES if re.search(r"```python\n>>>", page(name))]
+
+
+def test_the_pages_have_examples():
+    assert {"README.md", "docs/environment.md", "docs/tournaments.md"} <= set(WITH_PROGRAMS)
+    assert "docs/rules.md" in WITH_DOCTESTS
+
+
+@pytest.mark.parametrize("name", WITH_DOCTESTS)
+def test_each_page_s_doctests_run_as_shown(name):
+    result = doctest.testfile(str(ROOT / name), module_relative=False)
     assert result.attempted > 0 and result.failed == 0
 
 
-def test_the_readme_python_examples_run(tmp_path, monkeypatch, capsys):
-    """Every ```python block of the README but the bot file (tests/test_bots.py plays that one)."""
-    import re
-    from pathlib import Path
-
-    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
-    blocks = [b for b in re.findall(r"```python\n(.*?)```", readme, re.S) if "class CornerBot" not in b]
-    assert len(blocks) >= 3
+@pytest.mark.parametrize("name", WITH_PROGRAMS)
+def test_each_page_s_python_examples_run_and_print_what_it_shows(name, tmp_path, monkeypatch, capsys):
+    """Each program block of the page, in order, in one folder; where the page shows what a block
+    prints, it prints exactly that. A block about an extra that is not installed is skipped."""
     monkeypatch.chdir(tmp_path)
-    for block in blocks:
-        if "pyspiel" in block and importlib.util.find_spec("pyspiel") is None:
+    ran = 0
+    for code, shown in _blocks(page(name)):
+        if "pyspiel" in code and importlib.util.find_spec("pyspiel") is None:
             continue  # the openspiel extra is not installed
-        exec(compile(block, "README.md", "exec"), {})
-    assert capsys.readouterr().out.strip()
+        exec(compile(code, name, "exec"), {})
+        printed = capsys.readouterr().out
+        assert printed.strip(), f"{name}: an example that prints nothing"
+        if shown is not None:
+            assert printed == shown, f"{name}: the example prints something else than the page shows"
+        ran += 1
+    if not ran:
+        pytest.skip(f"{name}: every example needs an extra that is not installed")

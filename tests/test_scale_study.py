@@ -100,15 +100,14 @@ def test_the_particle_study_plays_its_own_number_of_games(tmp_path, monkeypatch,
 
 
 @pytest.mark.slow
-def test_the_readme_shows_the_real_output_of_its_small_study(tmp_path):
-    """The README's ``rbt scale`` example, run as shown: the same tables, but for the times."""
+def test_the_docs_show_the_real_output_of_the_small_study(tmp_path):
+    """The studies page's ``rbt scale`` example, run as shown: the same tables, but for the times."""
     import re
     import shlex
-    from pathlib import Path
 
-    from tests.helpers import rbt
+    from tests.helpers import page, rbt
 
-    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    readme = page("docs/studies.md")
     command = re.search(r"\(`(rbt scale --boards 4x4:3 [^`]*)`", readme.replace("\n", " ")).group(1)
     shown = readme.split("20 s) prints (ms/move varies with the machine):\n\n```\n")[1].split("```")[0]
     proc = rbt(*shlex.split(command)[1:], "--jobs", "2", cwd=tmp_path)

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.helpers import rbt_here
+from tests.helpers import page, rbt_here
 from tournaments.studies import sensing
 
 
@@ -55,9 +55,9 @@ def test_the_docs_show_the_whole_study_s_real_tables(tmp_path, monkeypatch, caps
     assert shown.group(1).strip() == written
 
 
-@pytest.mark.slow  # 4 s: the README's sensing commands
-def test_the_readme_shows_the_real_output_of_its_sensing_commands(tmp_path, monkeypatch, capsys):
-    readme = (Path(__file__).parents[1] / "README.md").read_text()
+@pytest.mark.slow  # 4 s: the studies page's sensing commands
+def test_the_docs_show_the_real_output_of_the_sensing_commands(tmp_path, monkeypatch, capsys):
+    readme = page("docs/studies.md")
     section = readme[readme.index("## Choosing where to look, and both seats blind"):]
     commands = re.findall(r"^(rbt evaluate [^\n#]*?)\s*$", section, re.M)
     shown = re.search(r"The first two print:\n\n```\n(.*?)```", section, re.S)

@@ -623,7 +623,8 @@ def test_rows_are_stored_as_given_in_statements_of_many_and_a_game_stored_twice_
 
 @pytest.mark.slow
 def test_readme_shows_the_real_output_of_a_million_game_match(tmp_path):
-    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
-    shown = readme.split("rbt match random random --games 1000000\n```\n```text\n")[1].split("```")[0]
+    from tests.helpers import page
+
+    shown = page("docs/rl.md").split("rbt match random random --games 1000000\n```\n```text\n")[1].split("```")[0]
     proc = rbt("match", "random", "random", "--games", "1000000", cwd=tmp_path)
     assert proc.returncode == 0 and proc.stdout == shown

@@ -1,5 +1,6 @@
-"""The README's commands, in the order shown: each parses, its bots can sit their seats, the files
-it names exist or an earlier step makes them, and no two tournaments share a store."""
+"""The documentation's commands (README and every page of the site), in the order each page shows
+them: each parses, its bots can sit their seats, the files it names exist or a step of the pages
+makes them, and no two tournaments share a store."""
 
 from __future__ import annotations
 
@@ -11,18 +12,13 @@ from typing import Any
 import pytest
 
 from bots.loading import _resolve_spec, bot_file
+from tests.helpers import BOT_FILES, MADE_BY_THE_PAGES, PAGES, ROOT, page, page_bot
 from tournaments.cli import build_parser
 from tournaments.cli.play import tournament_config
 
-ROOT = Path(__file__).resolve().parents[1]
-README = (ROOT / "README.md").read_text()
-MADE_BY_THE_README = {"my_bot.py": "Save this as `my_bot.py`", "game.json": "--json > game.json",
-                      "ppo_blind_2x2.zip": "--out ppo_blind_2x2.zip"}
-"""Files a README command uses that an earlier step of the README makes (and the words that make it)."""
 
-
-def readme_commands(text: str = README) -> list[str]:
-    """Every ``rbt`` command of the README's bash blocks, in order (continuations joined, comments,
+def readme_commands(text: str) -> list[str]:
+    """Every ``rbt`` command of a page's bash blocks, in order (continuations joined, comments,
     redirections and the shell's ``$(...)``, ``&`` and ``;`` taken apart)."""
     out = []
     for block in re.findall(r"```bash\n(.*?)```", text, re.S):
@@ -44,23 +40,26 @@ def seats_of(spec: str) -> tuple[str, ...]:
 
 @pytest.fixture
 def in_readme_dir(tmp_path, monkeypatch):
-    """Where the README's commands run: the repository's files and the README's bot file."""
-    bot = re.search(r"Save this as `my_bot.py`:\n\n```python\n(.*?)```", README, re.S)
-    assert bot is not None
-    (tmp_path / "my_bot.py").write_text(bot.group(1))
+    """Where the pages' commands run: the repository's files and the pages' bot files."""
+    for name in BOT_FILES:
+        (tmp_path / name).write_text(page_bot(name))
     (tmp_path / "configs").symlink_to(ROOT / "configs")
     monkeypatch.chdir(tmp_path)
     return tmp_path
 
 
-def test_the_readme_shows_the_commands_it_is_about():
-    commands = readme_commands()
-    assert len(commands) > 30 and commands[0] == "rbt tournament"
-    assert "rbt play --seat sighted --vs qmix --window 2x2" in commands
+ALL_COMMANDS = [(name, command) for name in PAGES for command in readme_commands(page(name))]
 
 
-@pytest.mark.parametrize("command", readme_commands())
-def test_each_readme_command_parses_and_its_bots_can_sit(command, in_readme_dir):
+def test_the_pages_show_the_commands_they_are_about():
+    assert readme_commands(page("README.md"))[0] == "rbt tournament"
+    assert "rbt play --seat sighted --vs qmix --window 2x2" in readme_commands(page("docs/watching.md"))
+    assert len(ALL_COMMANDS) > 40
+    assert len({name for name, _ in ALL_COMMANDS}) >= 10
+
+
+@pytest.mark.parametrize("name, command", ALL_COMMANDS)
+def test_each_command_of_the_pages_parses_and_its_bots_can_sit(name, command, in_readme_dir):
     args = build_parser().parse_args(shlex.split(command)[1:])  # argparse exits 2 on a bad flag
     name = args.command
     if name in ("match", "evaluate"):
@@ -78,13 +77,15 @@ def test_each_readme_command_parses_and_its_bots_can_sit(command, in_readme_dir)
         path = bot_file(word) if word.endswith(".py") or ".py:" in word else None
         path = path or (word if re.fullmatch(r"[\w./-]+\.(json|toml|zip)", word) else None)
         if path and not (ROOT / path).exists() and not Path(path).exists():
-            assert path in MADE_BY_THE_README and MADE_BY_THE_README[path] in README, f"{command}: no {path}"
+            assert path in MADE_BY_THE_PAGES, f"{name}: {command}: no {path}"
+            where, words = MADE_BY_THE_PAGES[path]
+            assert words in page(where), f"{name}: {command}: {where} no longer makes {path}"
 
 
-def test_the_readme_tournaments_in_order_never_meet_a_store_of_another_tournament(in_readme_dir):
+def test_the_pages_tournaments_in_order_never_meet_a_store_of_another_tournament(in_readme_dir):
     """Each tournament's store either is new or holds the same tournament (what the store checks)."""
     identities: dict[Path, dict] = {}
-    tournaments = [c for c in readme_commands() if c.startswith("rbt tournament")]
+    tournaments = [c for _, c in ALL_COMMANDS if c.startswith("rbt tournament")]
     assert len(tournaments) >= 5
     for command in tournaments:
         config = tournament_config(build_parser().parse_args(shlex.split(command)[1:]))
