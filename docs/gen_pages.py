@@ -3,9 +3,9 @@
 - The home page is README.md, the contributing page CONTRIBUTING.md and the changelog
   CHANGELOG.md, with their links into ``docs/`` made relative to the site: each text is written
   once, where GitHub shows it.
-- The API reference: a page per public module of ``rbt_arena``, ``bots`` and ``tournaments``,
-  each rendered from its docstrings by mkdocstrings, and the reference's navigation
-  (mkdocs-literate-nav).
+- The API reference: an overview, a page per public module of ``rbt_arena``, ``bots`` and
+  ``tournaments``, each rendered from its docstrings by mkdocstrings, and the reference's
+  navigation (mkdocs-literate-nav).
 """
 
 from __future__ import annotations
@@ -34,7 +34,25 @@ for name, root_file in FROM_ROOT.items():
         out.write(site_links((ROOT / root_file).read_text()))
     mkdocs_gen_files.set_edit_path(name, root_file)
 
+OVERVIEW = """# API reference
+
+A page per public module of the three packages, made from their docstrings, in the order the
+layers import one another: `rbt_arena` (the rules, the env, beliefs, the fully observable game,
+exact evaluation and the equilibrium), then `bots` (the bot interface, the built-in bots, the
+fast runner, the Gymnasium and vector envs), then `tournaments` (configs, running, storage,
+statistics, reports, the studies, the server and the command line). The names users start from:
+[`rbt_arena.Game`][rbt_arena.rules.game.Game] and [`rbt_arena.State`][rbt_arena.rules.state.State],
+[`rbt_arena.env`][rbt_arena.envs.aec.env], [`bots.Bot`][bots.base.Bot] and
+[`bots.PolicyBot`][bots.base.PolicyBot], [`bots.load`][bots.loading.load],
+[`tournaments.config.TournamentConfig`][tournaments.config.TournamentConfig] and
+[`run_tournament`][tournaments.tournament.run_tournament].
+"""
+
+with mkdocs_gen_files.open("api/index.md", "w") as out:
+    out.write(OVERVIEW)
+
 nav = mkdocs_gen_files.Nav()
+nav["Overview"] = "index.md"
 for package in PACKAGES:
     for source in sorted((ROOT / package).rglob("*.py")):
         parts = source.relative_to(ROOT).with_suffix("").parts

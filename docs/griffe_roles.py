@@ -64,9 +64,9 @@ def _fenced(lines: list[str]) -> list[str]:
         if block and line.strip():
             block.append(line)
             continue
-        if block:
+        if block:  # fenced at the margin: an indented fence would be an indented code block's text
             indent = len(block[0]) - len(block[0].lstrip())
-            chunks.append("\n".join([" " * indent + "```pycon", *block, " " * indent + "```"]))
+            chunks.append("\n".join(["```pycon", *(b[indent:] for b in block), "```"]))
             block = []
         if line.lstrip().startswith(">>> "):
             block = [line]
