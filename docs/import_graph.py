@@ -24,7 +24,7 @@ PACKAGES = ("rbt_arena", "bots", "tournaments")
 # package's list; a package may import from the packages before it.
 LAYERS: dict[str, list[tuple[str, ...]]] = {
     "rbt_arena": [
-        ("rbt_arena.errors", "rbt_arena.memo"),
+        ("rbt_arena.errors", "rbt_arena.memo", "rbt_arena.models"),
         ("rbt_arena.extras",),
         ("rbt_arena.jit", "rbt_arena.cache"),
         ("rbt_arena.rules",),

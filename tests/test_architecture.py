@@ -162,9 +162,16 @@ def test_no_file_points_outside_the_repository():
     assert found == []
 
 
+SITE_PAGES_OF_ROOT_FILES: dict[str, str] = ast.literal_eval(
+    re.search(r"^FROM_ROOT = (\{.*\})$", (ROOT / "docs" / "gen_pages.py").read_text(), re.M).group(1))  # type: ignore[union-attr]
+"""The site's pages that docs/gen_pages.py makes from root files as the site builds (its FROM_ROOT)."""
+
+
 def test_every_relative_link_in_the_docs_exists():
     for doc in _tracked(".md"):
         for target in re.findall(r"\]\(([^)#:]+)\)", doc.read_text()):
+            if doc.parent == ROOT / "docs" and target in SITE_PAGES_OF_ROOT_FILES:
+                target = f"../{SITE_PAGES_OF_ROOT_FILES[target]}"
             assert (doc.parent / target).exists(), f"{doc.name} links to a missing {target}"
 
 

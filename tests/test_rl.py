@@ -136,12 +136,13 @@ def test_bad_ppo_specs_are_one_line_errors(tmp_path):
 
 @pytest.mark.slow
 def test_the_committed_models_have_the_exact_values_docs_reproduction_gives():
-    """models/ppo_blind_<window>.zip are the runs of docs/reproduction.md's PPO table."""
+    """models/ppo_blind_<window>.zip (shipped: found from any folder) are the runs of
+    docs/reproduction.md's PPO table."""
     table = (ROOT / "docs" / "reproduction.md").read_text().split("## A learned policy: MaskablePPO")[1]
     rows = re.findall(r"^\| (\dx\d) \| \+[0-9.]+ \| ([+-][0-9.]+) \|", table, re.M)
     assert [w for w, _ in rows] == ["1x1", "2x1", "2x2", "3x1", "3x2"]
     for window, shown in rows:
-        bot = bots.load(f"ppo:model={ROOT / 'models' / f'ppo_blind_{window}.zip'}")
+        bot = bots.load(f"ppo:model=models/ppo_blind_{window}.zip")
         value = evaluate(bot, bots.load("random"), Game.make(window=window)).expected_return
         assert f"{value:+.3f}" == shown, window
 

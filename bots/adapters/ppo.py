@@ -26,6 +26,7 @@ from bots.adapters.observed import ObservationBot
 from rbt_arena.envs.observation import shape
 from rbt_arena.errors import UnsupportedGame
 from rbt_arena.extras import require
+from rbt_arena.models import shipped
 from rbt_arena.rules.game import Game, Seat
 
 
@@ -49,9 +50,10 @@ class PPOBot(ObservationBot):
     def __init__(self, model: str = "", greedy: bool = True) -> None:
         if not model:
             raise ValueError("give the model file: ppo:model=PATH")
-        if not os.path.isfile(model):
+        found = shipped(model)  # models/<file>: a shipped model, from any folder
+        if not found.is_file():
             raise ValueError(f"model file not found: {model!r}")
-        self.path = os.path.abspath(model)
+        self.path = os.path.abspath(found)
         self.greedy = greedy
         self.model = _load(self.path, os.path.getmtime(self.path))
         space = getattr(self.model.observation_space, "spaces", {}).get("observation")

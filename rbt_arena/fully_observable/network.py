@@ -33,6 +33,7 @@ import numpy as np
 
 from rbt_arena import memo
 from rbt_arena.errors import InvalidValue, UnsupportedGame
+from rbt_arena.models import SHIPPED, shipped
 from rbt_arena.rules.board import MOVER_RETURN
 from rbt_arena.rules.enums import Reason
 from rbt_arena.rules.kernels import bits
@@ -97,17 +98,11 @@ class QNetwork:
         np.savez_compressed(path, **arrays)
 
 
-SHIPPED = Path(__file__).resolve().parents[1] / "models"
-"""The models that come with RBT Arena (``rbt_arena/models``, in the wheel too)."""
-
-
 def load(path: str | Path) -> QNetwork:
     """The model saved at ``path`` (read once per process); a clear error if it is not one. A
-    path ``models/<file>`` that is not a file here names the shipped model of that name."""
-    where = Path(path)
-    if not where.is_file() and where.parts[:1] == ("models",) and (SHIPPED / Path(*where.parts[1:])).is_file():
-        where = SHIPPED / Path(*where.parts[1:])
-    return _load(str(where.resolve()))
+    path ``models/<file>`` that is not a file here names the shipped model of that name
+    (:func:`rbt_arena.models.shipped`)."""
+    return _load(str(shipped(path).resolve()))
 
 
 @memo.function("Q networks")
