@@ -39,6 +39,10 @@ def examples(n: int, **options: Any) -> settings:
 
 ROOT = Path(__file__).resolve().parents[1]
 RBT = [sys.executable, "-m", "tournaments.cli"]
+SOURCES = (ROOT / "rbt_arena" / "__init__.py").is_file()
+"""Whether the packages' sources are beside the tests (a clone or an sdist); False where the tests run
+against an installed wheel from a folder without them (.ci/run's wheel step), where the tests of
+the repository itself (its layout, its import graph) skip."""
 PAGES = ("README.md", *sorted(f"docs/{p.name}" for p in (ROOT / "docs").glob("*.md") if p.name != "SUMMARY.md"),
          "CONTRIBUTING.md", "CHANGELOG.md")
 """The documentation's pages: the README (the site's home page), the site's pages in docs/ and the

@@ -16,9 +16,12 @@ import pytest
 
 import rbt_arena
 from rbt_arena.extras import MissingExtra
-from tests.helpers import our_modules
+from tests.helpers import SOURCES, our_modules
 
 ROOT = Path(__file__).resolve().parents[1]
+if not SOURCES:
+    pytest.skip("the repository's layout and import graph: no sources beside the tests (a wheel's run)",
+                allow_module_level=True)
 _spec = importlib.util.spec_from_file_location("import_graph", ROOT / "docs" / "import_graph.py")
 assert _spec is not None and _spec.loader is not None
 graph_tool = importlib.util.module_from_spec(_spec)
