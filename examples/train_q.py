@@ -17,7 +17,8 @@ and what it was trained for, as
 :class:`rbt_arena.fully_observable.network.QNetwork`) and draws its learning curve (mean return of
 the last 1,000 games, every ``--every`` steps) beside the model (``.png``). Where exact Q exists
 (3x3; 4x4 with k = 3 or 4) ``--check`` then prints how often the network's best move is an exact
-best move over the positions where the blind seat is to move; beyond, the score of greedy play
+best move over every position where the blind seat is to move
+(:func:`rbt_arena.fully_observable.agreement.best_move_agreement`); beyond, the score of greedy play
 with the whole board in view against the opponent, beside the search Q's on the same seeds.
 Needs ``pip install -e ".[rl]"`` and matplotlib (``.[plots]``) for the curve.
 """
@@ -41,6 +42,7 @@ from stable_baselines3.common.vec_env import VecEnvWrapper, VecMonitor
 
 from bots.vector import VectorEnv
 from bots.vector_sb3 import SB3VecEnv
+from rbt_arena.fully_observable.agreement import best_move_agreement
 from rbt_arena.fully_observable.network import QNetwork
 from rbt_arena.rules.game import Game
 
@@ -117,29 +119,6 @@ def export(model: DQN, game: Game, opponent: str) -> QNetwork:
     layers = tuple((m.weight.detach().cpu().numpy().T.copy(), m.bias.detach().cpu().numpy().copy()) for m in linear)
     return QNetwork(game.rows, game.cols, game.k, "uniform" if opponent == "random" else opponent, game.blind_first,
                     layers, float(model.gamma))
-
-
-def agreement(net: QNetwork, game: Game, opponent: str, sample: int = 20_000) -> tuple[float, int]:
-    """How often the network's best move is an exact best move, over positions where the blind
-    seat (moving first) is to move: every one on 3x3, a sample of ``sample`` on 4x4."""
-    from rbt_arena.fully_observable import retrograde
-    from rbt_arena.fully_observable.engine import engine_for
-
-    model = "uniform" if opponent == "random" else opponent
-    order, starts = retrograde.layers(game.geometry)
-    marks = np.searchsorted(starts, np.arange(len(order)), side="right") - 1  # each code's number of marks
-    codes = order[marks % 2 == 0]  # an even number: X, the blind seat, to move
-    rng = np.random.default_rng(0)
-    if len(codes) > sample:
-        codes = rng.choice(codes, sample, replace=False)
-    n = game.geometry.cells
-    digits = (codes[:, None] // 3 ** np.arange(n)) % 3
-    own = (digits == 1) @ (1 << np.arange(n, dtype=np.uint64))
-    other = (digits == 2) @ (1 << np.arange(n, dtype=np.uint64))
-    exact = engine_for(game.geometry, model).q_rows(own, other)
-    learned = net.q_rows(own, other)
-    best = exact >= exact.max(axis=1, keepdims=True) - 1e-9
-    return float(best[np.arange(len(codes)), learned.argmax(axis=1)].mean()), len(codes)
 
 
 def strength(path: Path, game: Game, opponent: str, games: int = 200) -> dict[str, float]:
@@ -249,7 +228,7 @@ def main() -> None:
             print(f"greedy with the board in view against {args.opponent}, {args.check_games} games: learned Q scores "
                   f"{scores['learned']:.3f}, the search Q {scores['search']:.3f}")
         else:
-            share, positions = agreement(net, game, args.opponent)
+            share, positions = best_move_agreement(net)
             print(f"best move agrees with exact Q's on {share:.1%} of {positions:,} positions (blind to move)")
 
 

@@ -14,6 +14,7 @@ from bots.play import play_game
 from rbt_arena.errors import InvalidValue, UnsupportedGame
 from rbt_arena.exact.evaluation import evaluate
 from rbt_arena.fully_observable import network
+from rbt_arena.fully_observable.agreement import best_move_agreement
 from rbt_arena.fully_observable.network import QNetwork, parse_q
 from rbt_arena.fully_observable.qvalues import q_table
 from rbt_arena.policies import as_blind_policy
@@ -119,6 +120,25 @@ def test_the_shipped_3x3_model_agrees_with_exact_q_and_its_value_stands_beside_q
     value = evaluate(as_blind_policy(bots.load(f"qmix:q=net:model={SHIPPED_3X3}")), bots.load("random"),
                      Game(window=(2, 2))).expected_return
     assert value == pytest.approx(0.656535, abs=1e-6)  # qmix on exact Q: 0.802862
+
+
+def test_best_move_agreement_counts_what_the_table_test_counts():
+    """rbt_arena.fully_observable.agreement over every 3x3 position is the share counted above."""
+    share, positions = best_move_agreement(network.load(SHIPPED_3X3))
+    assert positions == 2423 and share == pytest.approx(0.961618, abs=1e-6)
+    sampled, n = best_move_agreement(network.load(SHIPPED_3X3), sample=500)
+    assert n == 500 and abs(sampled - share) < 0.05
+
+
+@pytest.mark.slow  # 8 s: the 4x4 tables (0.9 GB) and 200,000 positions
+def test_the_shipped_4x4_model_picks_an_exact_best_move_at_95_percent_of_positions():
+    """The issue's target on 4x4 with k = 3: at least 95 % of the positions where the blind seat is
+    to move (a seeded sample of 200,000 of the 1,815,621; all of them give 95.70 %,
+    docs/reproduction.md)."""
+    net = network.load("models/q_4x4_k3.npz")
+    assert net.describe() == "a Q network for 4x4 k=3 against uniform, discounted 0.95"
+    share, positions = best_move_agreement(net, sample=200_000)
+    assert positions == 200_000 and share >= 0.95
 
 
 @pytest.mark.slow  # 2-4 s each: 30 games with the board in view, one with the 3x3 window
