@@ -5,8 +5,9 @@
 One game of ``qmix`` (blind) against ``random`` (sighted), 2x2 window, seed 5, left to right: each
 blind turn once its window is shown, then the end, each the env's ``rgb_array`` render (the
 board, the window tinted, what the blind seat knows with unknown cells grey). The report's
-screenshot (``docs/img/report.png``) is made by ``tests/test_browser.py``, and the scale plot
-(``docs/img/scale.png``) by ``rbt scale``.
+screenshot (``docs/img/report.png``) is taken as ``tests/test_browser.py`` takes it, and the scale
+plot (``docs/img/scale.png``) is ``rbt scale``'s. ``tests/test_docs.py`` checks that the committed
+picture is what this script makes.
 """
 
 from __future__ import annotations

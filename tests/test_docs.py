@@ -86,3 +86,15 @@ def test_each_page_s_python_examples_run_and_print_what_it_shows(name, tmp_path,
         ran += 1
     if not ran:
         pytest.skip(f"{name}: every example needs an extra that is not installed")
+
+
+def test_the_picture_of_a_game_is_the_env_s_own_render():
+    """docs/img/game.png is what docs/pictures.py makes from the env's rgb_array render (run it
+    again if the render or the game changes)."""
+    plt = pytest.importorskip("matplotlib.pyplot")
+    spec = importlib.util.spec_from_file_location("pictures", ROOT / "docs" / "pictures.py")
+    assert spec is not None and spec.loader is not None
+    pictures = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(pictures)
+    shown = (plt.imread(ROOT / "docs" / "img" / "game.png")[..., :3] * 255).round().astype("uint8")
+    assert (shown == pictures.game_strip()).all(), "run: python docs/pictures.py"

@@ -60,6 +60,13 @@ game ends with ``info["reason"]``: ``"win"`` (k in a row), ``"draw"`` (full boar
 agent or None. ``infos["blind_0"]["window"]`` lists the cells shown this turn (and
 ``infos["blind_1"]["window"]`` the second seat's, when both are blind).
 
+**Render.** Three grids of the board: the true board, this turn's window over it, and what the
+blind seat knows (its marks, the opponent marks it has been shown, ``?`` elsewhere).
+``render_mode="ansi"`` returns them as text with a status line, ``"human"`` prints that text, and
+``"rgb_array"`` returns them as a uint8 H×W×3 picture (window cells tinted, unknown cells grey),
+drawn with numpy alone (no pygame). The picture of a game in ``docs/environment.md`` is made of
+these (``docs/pictures.py``).
+
 **Randomness.** The only randomness is the window placement (under random sensing), drawn from
 the game's chance stream (:mod:`rbt_arena.rules.streams`; the second seat's own, when both are
 blind): ``reset(seed=g)`` plays exactly the windows of game seed ``g``
