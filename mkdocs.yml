@@ -49,4 +49,5 @@ plugins:
               - docs/griffe_roles.py:SphinxRoles
 
 exclude_docs: |
+  SUMMARY.md
   *.py
