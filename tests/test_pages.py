@@ -51,6 +51,13 @@ def in_readme_dir(tmp_path, monkeypatch):
 ALL_COMMANDS = [(name, command) for name in PAGES for command in readme_commands(page(name))]
 
 
+def test_the_readme_is_a_landing_page():
+    """At most 250 lines: what RBT is, a picture, the two commands, an example each, the pages."""
+    readme = page("README.md")
+    assert len(readme.splitlines()) <= 250
+    assert "![" in readme and "```python" in readme and "docs/getting-started.md" in readme
+
+
 def test_the_pages_show_the_commands_they_are_about():
     assert readme_commands(page("README.md"))[0] == "rbt tournament"
     assert "rbt play --seat sighted --vs qmix --window 2x2" in readme_commands(page("docs/watching.md"))
