@@ -146,17 +146,20 @@ def _first_positions(envs: VectorEnv, steps: int) -> list[tuple[int, int, int]]:
     return first
 
 
-@pytest.mark.parametrize("opponent", ["random", "minimax"])
-def test_opening_starts_each_game_after_up_to_n_random_learner_moves(opponent: str) -> None:
-    """Exploring starts: every game's first position has 0..N blind marks, each count comes up, the
-    opponent has answered each, the game is going on (one that ended inside its opening was
-    replaced), and the same seed gives the same games."""
-    settings: dict[str, Any] = dict(opponent=opponent, board="4x4", window="4x4", autoreset_mode="same_step")
+@pytest.mark.parametrize("seat, opponent", [("blind", "random"), ("blind", "minimax"), ("sighted", "random")])
+def test_opening_starts_each_game_after_up_to_n_random_learner_moves(seat: str, opponent: str) -> None:
+    """Exploring starts: every game's first position has 0..N marks of the learner, each count comes
+    up, the opponent has answered each (the blind seat moves first), the game is going on (one that
+    ended inside its opening was replaced), and the same seed gives the same games."""
+    settings: dict[str, Any] = dict(seat=seat, opponent=opponent, board="4x4", window="4x4",
+                                    autoreset_mode="same_step")
     first = _first_positions(VectorEnv(32, opening=4, **settings), 200)
-    assert {blind for blind, _, _ in first} == {0, 1, 2, 3, 4}
-    assert all(sighted == blind and outcome == 0 for blind, sighted, outcome in first)
+    learner = [blind if seat == "blind" else sighted for blind, sighted, _ in first]
+    assert set(learner) == {0, 1, 2, 3, 4}
+    assert all(blind == sighted + (seat == "sighted") and outcome == 0 for blind, sighted, outcome in first)
     assert first == _first_positions(VectorEnv(32, opening=4, **settings), 200)
-    assert {blind for blind, _, _ in _first_positions(VectorEnv(32, **settings), 200)} == {0}
+    plain = _first_positions(VectorEnv(32, **settings), 200)
+    assert {blind if seat == "blind" else sighted for blind, sighted, _ in plain} == {0}
 
 
 def test_a_seed_per_env_and_reset_starts_every_env_anew() -> None:
