@@ -99,3 +99,43 @@ def test_the_pages_tournaments_in_order_never_meet_a_store_of_another_tournament
         before = identities.setdefault(config.db_path, config.identity())
         assert before == config.identity(), f"{command}: {config.db_path} holds another tournament"
 
+
+
+def _shown_block(text: str, first: str) -> str:
+    """The page's code block whose first line starts with ``first``."""
+    for kind, block in re.findall(r"^```(\w*)\n(.*?)^```", text, re.S | re.M):
+        if kind in ("", "text") and block.startswith(first):
+            return block
+    raise AssertionError(f"no block starting {first!r}")
+
+
+def _untimed(text: str) -> str:
+    return re.sub(r"\b\d+(\.\d+)? s\b", "T s", text)
+
+
+SHOWN_OUTPUTS = [  # (page, command, the shown block's first words, whole output or an excerpt of it)
+    ("docs/exact.md", "exploit qmix --window 2x2", "qmix (blind) vs its best response", "whole"),
+    ("docs/tournaments.md", "sprt qmix maxbelief:ties=sample --window 2x2", "Pairs 64", "whole"),
+    ("docs/watching.md", "replay results/default.sqlite --pairing qmix,random --index 3", "ply 5: blind", "excerpt"),
+]
+"""Outputs the pages show that are cheap to make again (the default tournament's, the million-game
+match's and the studies' are compared in their own modules; `rbt value --sighted-first`'s, two
+and a half minutes, is not made again)."""
+
+
+@pytest.mark.slow  # 4 s: a default tournament for the replay, the SPRT's 447 pairs
+@pytest.mark.parametrize("name, command, first, part", SHOWN_OUTPUTS)
+def test_the_pages_show_the_real_output_of_their_commands(name, command, first, part, tmp_path, monkeypatch,
+                                                          capsys):
+    from tests.helpers import rbt_here
+
+    assert f"rbt {command}" in page(name)
+    if "results/default.sqlite" in command:
+        assert rbt_here("tournament", cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)[0] == 0
+    code, out, _ = rbt_here(*shlex.split(command), cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
+    shown = _shown_block(page(name), first)
+    assert code == 0
+    if part == "whole":
+        assert _untimed(out) == _untimed(shown)
+    else:
+        assert shown in out
