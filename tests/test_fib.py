@@ -21,9 +21,10 @@ from rbt_arena.rules.streams import game_seed
 GEO = geometry(3, 3, 3)
 
 
-def _brute(window: tuple[int, int]):
+def _brute(window: tuple[int, int], leaf=None):
     """The bound by its definition, recursively on masks with Geometry.place (the uniform model:
-    each empty cell alike), independent of the position tables."""
+    each empty cell alike), independent of the position tables; with ``leaf`` (a Q row of the
+    blind seat's marks and the opponent's), one step of the rule over it instead."""
     placements = Game(window).placements
 
     @cache
@@ -48,7 +49,7 @@ def _brute(window: tuple[int, int]):
                 groups: dict[tuple, list[int]] = {}
                 for other1 in going:
                     groups.setdefault(tuple((own1 >> c & 1, other1 >> c & 1) for c in cells), []).append(other1)
-                per_placement.append(sum(max(sum(p * alpha(own1, o)[b] for o in group) for b in range(9))
+                per_placement.append(sum(max(sum(p * (leaf or alpha)(own1, o)[b] for o in group) for b in range(9))
                                          for group in groups.values()))
             row.append(ends + sum(per_placement) / len(per_placement))
         return tuple(row)
@@ -68,6 +69,36 @@ def test_the_table_is_the_definition_on_every_position(window):
         assert np.allclose(table[i], alpha(own, other), atol=1e-12), (x, o)
         checked += 1
     assert checked > 4000
+
+
+LEARNED = "net:model=models/q_3x3_k3.npz"
+
+
+def test_on_a_learned_q_the_rule_is_applied_once_over_it():
+    """fib:q=net: α_a(s) = r + Σ_o max_a' Σ_s' T O Q(s', a'), the learned Q's table as Q, against
+    the definition at every position with the blind seat (X) to move."""
+    from rbt_arena.exact.fib import informed_backup
+
+    learned = q_table("uniform", LEARNED)
+    table = informed_backup(LEARNED, "uniform", (2, 2))
+    alpha = _brute((2, 2), leaf=lambda own, other: learned[INDEX[(own, other)]])
+    checked = 0
+    for (x, o), i in INDEX.items():
+        if MOVER[i] != X or GEO.has_line(x) or GEO.has_line(o) or x | o == GEO.full:
+            continue
+        assert np.allclose(table[i], alpha(x, o), atol=1e-9), (x, o)
+        checked += 1
+    assert checked > 2000
+    assert not np.allclose(table, fib_table("uniform", (2, 2)))
+
+
+def test_fib_on_the_shipped_learned_q_is_evaluated_exactly():
+    """Its exact values are docs/reproduction.md's; a Q kind fib has no rule for is refused."""
+    game = Game(window=(2, 2))
+    value = evaluate(as_blind_policy(bots.load(f"fib:q={LEARNED}")), bots.load("random"), game).expected_return
+    assert value == pytest.approx(0.880015, abs=1e-6)  # qmix on it: 0.656535; fib: 0.880585
+    with pytest.raises(bots.BotLoadError, match="fib takes q=expectimax"):
+        bots.load("fib:q=minimax")
 
 
 SLOW_BOUNDS = [((0, 0), "uniform"), ((1, 1), "uniform"), ((3, 2), "uniform"), ((0, 0), "minimax"), ((1, 1), "minimax"),

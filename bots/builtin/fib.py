@@ -19,8 +19,13 @@ chosen sensing ``sense=voi`` or ``sense=entropy`` choose the window as for ``qmi
 sub-belief is its bound's mixture), on the bound of a window placed at random (the bound of a
 chosen window is not built: :func:`rbt_arena.exact.fib.fib_table`). Beyond 3x3 the bound would need
 a table of every position and move (3^16 codes on 4x4): ``fib`` plays the 3x3 board only and says
-so. Parameters: ``opponent_model`` (any 3x3 model, ``bot:<spec>`` too), ``belief`` (``auto``,
-``exact`` or ``particles:n=N``), ``sense``.
+so. Parameters: ``opponent_model`` (any 3x3 model, ``bot:<spec>`` too), ``q``, ``belief``
+(``auto``, ``exact`` or ``particles:n=N``), ``sense``.
+
+``q=expectimax`` (the default) is the bound itself, computed to the end of the game. With a
+learned Q, ``q=net:model=PATH``, the bound's rule is applied once over it
+(:func:`rbt_arena.exact.fib.informed_backup`): the next move must serve every board the next
+window cannot tell apart, and the learned Q values what follows.
 """
 
 from __future__ import annotations
@@ -29,15 +34,19 @@ import numpy as np
 
 from bots.builtin.belief_bots import QMixBot
 from rbt_arena.errors import UnsupportedGame
-from rbt_arena.exact.fib import fib_table
+from rbt_arena.exact.fib import fib_table, informed_backup
+from rbt_arena.fully_observable import network
 from rbt_arena.rules.game import Game, Seat
 
 
 class FIBBot(QMixBot):
     """The Q-mixture's rule on the fast informed bound (see the module docstring)."""
 
-    def __init__(self, opponent_model: str = "uniform", belief: str = "auto", sense: str = "random") -> None:
-        super().__init__(opponent_model=opponent_model, belief=belief, sense=sense)
+    def __init__(self, opponent_model: str = "uniform", q: str = "expectimax", belief: str = "auto",
+                 sense: str = "random") -> None:
+        if network.parse_q(q) is None and q != "expectimax":
+            raise ValueError(f"fib takes q=expectimax (the bound) or q=net:model=PATH (a learned Q), got q={q!r}")
+        super().__init__(opponent_model=opponent_model, q=q, belief=belief, sense=sense)
         self._windows: tuple | None = None
 
     def check(self, game: Game) -> None:
@@ -65,6 +74,8 @@ class FIBBot(QMixBot):
         if self._windows is None:
             raise RuntimeError("the fib bot's bound depends on the game: reset or prepare it first")
         window, rotate = self._windows
+        if network.parse_q(self.q) is not None:
+            return informed_backup(self.q, self.q_model, window, rotate)
         return fib_table(self.q_model, window, rotate)
 
     def extra_key(self) -> tuple:

@@ -26,7 +26,7 @@ import numpy as np
 
 from rbt_arena import memo
 from rbt_arena.fully_observable.opponents import canonical, policy_table
-from rbt_arena.fully_observable.qvalues import AFTER_REPLY, FINAL
+from rbt_arena.fully_observable.qvalues import AFTER_REPLY, FINAL, q_table
 from rbt_arena.rules.game import Game
 from rbt_arena.rules.positions import (
     CHILD,
@@ -50,20 +50,46 @@ def fib_table(opponent_model: str = "uniform", window: tuple[int, int] = (2, 2),
     (A window the blind seat chooses is not a maximum over placements here: that would choose it
     knowing the board. Its bound takes the move and the next window as one action, since nothing
     is seen between them; that table is not built.)"""
-    pi = policy_table(canonical(opponent_model))
-    game = Game(window, rotate)
-    codes = np.stack([window_codes(cells) for cells in game.placements])  # (placements, positions)
+    pi, codes = policy_table(canonical(opponent_model)), _codes(window, rotate)
     alpha = np.zeros((N_POSITIONS, 9))
     for depth in range(8, -1, -1):
         rows = np.flatnonzero((DEPTH == depth) & (OUTCOME == ONGOING))
-        result = RESULT[rows]  # (r, 9): what the blind move does
-        values = FINAL[result]
-        live = np.flatnonzero((result == GOES_ON).ravel())
-        after = CHILD[rows].ravel()[live]  # the position after each live blind move
-        values.ravel()[live] = _after_reply(after, pi, alpha, codes)
-        alpha[rows] = values
+        alpha[rows] = _backup(rows, pi, alpha, codes)
     alpha.flags.writeable = False
     return alpha
+
+
+@memo.function("informed backups of a Q")
+def informed_backup(q: str, opponent_model: str = "uniform", window: tuple[int, int] = (2, 2),
+                    rotate: bool = False) -> np.ndarray:
+    """``α[i, a]``: one step of the bound's rule over a given Q instead of over the bound itself,
+
+        α_a(s) = r(s, a) + Σ_o max_a' Σ_s' T(s' | s, a) O(o | s') Q(s', a'),
+
+    so the next move must serve every board the next window cannot tell apart, and from there on
+    the position is valued by ``q`` (``net:model=PATH``, a learned Q: ``fib:q=net:...``). Read-only,
+    as :func:`fib_table`."""
+    pi, codes = policy_table(canonical(opponent_model)), _codes(window, rotate)
+    rows = np.flatnonzero(OUTCOME == ONGOING)
+    alpha = np.zeros((N_POSITIONS, 9))
+    alpha[rows] = _backup(rows, pi, q_table(opponent_model, q), codes)
+    alpha.flags.writeable = False
+    return alpha
+
+
+def _codes(window: tuple[int, int], rotate: bool) -> np.ndarray:
+    """What each placement of the window shows at each position: (placements, positions)."""
+    return np.stack([window_codes(cells) for cells in Game(window, rotate).placements])
+
+
+def _backup(rows: np.ndarray, pi: np.ndarray, after: np.ndarray, codes: np.ndarray) -> np.ndarray:
+    """The rule's values of every move at positions ``rows`` (the blind seat to move), with
+    ``after`` the values of the blind seat's moves at the positions after the reply."""
+    result = RESULT[rows]  # (r, 9): what the blind move does
+    values = FINAL[result]
+    live = np.flatnonzero((result == GOES_ON).ravel())
+    values.ravel()[live] = _after_reply(CHILD[rows].ravel()[live], pi, after, codes)
+    return values
 
 
 def _after_reply(positions: np.ndarray, pi: np.ndarray, alpha: np.ndarray, codes: np.ndarray) -> np.ndarray:
@@ -86,4 +112,4 @@ def _after_reply(positions: np.ndarray, pi: np.ndarray, alpha: np.ndarray, codes
     return ends + np.mean(per_placement, axis=0)
 
 
-__all__ = ["fib_table"]
+__all__ = ["fib_table", "informed_backup"]
