@@ -153,6 +153,6 @@ def test_with_q_net_the_q_bots_take_each_board_s_learned_model(tmp_path, monkeyp
     code, out, err = rbt_here(*args, cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
     assert code == 2 and "unknown q 'learned'; choose one of: search, net" in err, err
     args[args.index("learned")] = "net"
-    args[2] = "4x4:3"
+    args[2] = "5x5:4"  # no model here, none shipped
     code, out, err = rbt_here(*args, cwd=tmp_path, monkeypatch=monkeypatch, capsys=capsys)
-    assert code == 2 and "no Q network at" in err and "q_4x4_k3.npz" in err, err
+    assert code == 2 and "no Q network at" in err and "q_5x5_k4.npz" in err, err
