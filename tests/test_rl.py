@@ -138,7 +138,8 @@ def test_bad_ppo_specs_are_one_line_errors(tmp_path):
 def test_the_committed_models_have_the_exact_values_docs_reproduction_gives():
     """models/ppo_blind_<window>.zip (shipped: found from any folder) are the runs of
     docs/reproduction.md's PPO table."""
-    table = (ROOT / "docs" / "reproduction.md").read_text().split("## A learned policy: MaskablePPO")[1].split("\n## ")[0]
+    section = (ROOT / "docs" / "reproduction.md").read_text().split("## A learned policy: MaskablePPO")[1]
+    table = section.split("\n## ")[0]
     rows = re.findall(r"^\| (\dx\d) \| \+[0-9.]+ \| ([+-][0-9.]+) \|", table, re.M)
     assert [w for w, _ in rows] == ["1x1", "2x1", "2x2", "3x1", "3x2"]
     for window, shown in rows:
