@@ -175,6 +175,8 @@ def test_every_relative_link_in_the_docs_exists():
         for target in re.findall(r"\]\(([^)#:]+)\)", doc.read_text()):
             if doc.parent == ROOT / "docs" and target in SITE_PAGES_OF_ROOT_FILES:
                 target = f"../{SITE_PAGES_OF_ROOT_FILES[target]}"
+            if doc.parent == ROOT / "docs" and target.startswith("api/"):
+                continue  # the API reference: docs/gen_pages.py makes it as the site builds
             assert (doc.parent / target).exists(), f"{doc.name} links to a missing {target}"
 
 
