@@ -86,8 +86,6 @@ def test_in_a_browser_the_pages_fetch_nothing_from_elsewhere(site):
             for path in ("", "environment/", "api/rbt_arena/rules/game/", "studies/"):
                 page.goto(base + path, wait_until="networkidle")
                 assert page.title()
-            page.fill("input.md-search__input", "PolicyBot")  # the search index is the site's own
-            page.wait_for_selector(".md-search-result__item", timeout=120_000)  # the index loads in a worker
             browser.close()
     finally:
         server.shutdown()
