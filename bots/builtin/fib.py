@@ -44,7 +44,8 @@ class FIBBot(QMixBot):
 
     def __init__(self, opponent_model: str = "uniform", q: str = "expectimax", belief: str = "auto",
                  sense: str = "random") -> None:
-        if network.parse_q(q) is None and q != "expectimax":
+        self._learned = network.parse_q(q) is not None  # once: the bound's table is asked for at every move
+        if not self._learned and q != "expectimax":
             raise ValueError(f"fib takes q=expectimax (the bound) or q=net:model=PATH (a learned Q), got q={q!r}")
         super().__init__(opponent_model=opponent_model, q=q, belief=belief, sense=sense)
         self._windows: tuple | None = None
@@ -74,7 +75,7 @@ class FIBBot(QMixBot):
         if self._windows is None:
             raise RuntimeError("the fib bot's bound depends on the game: reset or prepare it first")
         window, rotate = self._windows
-        if network.parse_q(self.q) is not None:
+        if self._learned:
             return informed_backup(self.q, self.q_model, window, rotate)
         return fib_table(self.q_model, window, rotate)
 
